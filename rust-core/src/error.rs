@@ -1,0 +1,56 @@
+//! Errors of the core. Every variant carries only `'static` data so that building
+//! one on the real-time path never allocates.
+
+use core::fmt;
+
+/// What went wrong, with enough context to tell the caller which input to fix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Error {
+    /// A number that must be finite was NaN or infinite.
+    NonFinite { what: &'static str, index: usize },
+    /// A slice had the wrong length.
+    WrongLength { what: &'static str, expected: usize, got: usize },
+    /// A quaternion whose norm is not 1 (tolerance 1e-3).
+    NonUnitQuaternion { norm: f64 },
+    /// A frame id that was never registered with the controller.
+    UnknownFrame { id: usize },
+    /// A configuration value outside its documented range.
+    InvalidConfig { what: &'static str },
+    /// A robot description that cannot be turned into a serial chain.
+    InvalidModel { what: &'static str, joint: usize },
+    /// A value outside its documented range (e.g. a speed scale outside [0, 1]).
+    OutOfRange { what: &'static str, value: f64 },
+    /// The operation needs a target and none has been set.
+    NoTarget,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NonFinite { what, index } => write!(f, "{what}[{index}] is NaN or infinite"),
+            Error::WrongLength { what, expected, got } => {
+                write!(f, "{what} has length {got}, expected {expected}")
+            }
+            Error::NonUnitQuaternion { norm } => {
+                write!(f, "quaternion norm is {norm}, expected 1 (tolerance 1e-3)")
+            }
+            Error::UnknownFrame { id } => write!(f, "frame id {id} is not registered"),
+            Error::InvalidConfig { what } => write!(f, "invalid configuration: {what}"),
+            Error::InvalidModel { what, joint } => {
+                write!(f, "invalid robot model at joint {joint}: {what}")
+            }
+            Error::OutOfRange { what, value } => write!(f, "{what} = {value} is out of range"),
+            Error::NoTarget => write!(f, "no target has been set"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Checks that every element of `values` is finite.
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Error> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(Error::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,199 @@
+//! Forward kinematics and the 6×N geometric Jacobian in the base frame (linear rows
+//! first, reference point at the tool origin), allocation-free: the model is const and
+//! the scratch lives in a reusable [`KinematicsData`].
+
+use nalgebra::{Matrix3, SMatrix, Vector3};
+
+use crate::model::RobotModel;
+use crate::spatial::{Transform, axis_angle_matrix};
+
+/// Reusable workspace of the kinematics (Pinocchio's `Data`).
+#[derive(Debug, Clone)]
+pub struct KinematicsData<const N: usize> {
+    /// `base_T_tool` of the last [`forward_kinematics`] call.
+    pub base_T_tool: Transform,
+    /// 6×N Jacobian `[v; ω] = J q̇` of the tool origin, in the base frame.
+    pub jacobian: SMatrix<f64, 6, N>,
+    joint_axis_base: [Vector3<f64>; N],
+    joint_origin_base_m: [Vector3<f64>; N],
+}
+
+impl<const N: usize> Default for KinematicsData<N> {
+    fn default() -> Self {
+        Self {
+            base_T_tool: Transform::identity(),
+            jacobian: SMatrix::zeros(),
+            joint_axis_base: [Vector3::zeros(); N],
+            joint_origin_base_m: [Vector3::zeros(); N],
+        }
+    }
+}
+
+impl<const N: usize> KinematicsData<N> {
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// Computes `data.base_T_tool` and `data.jacobian` at `q_rad`. The caller guarantees
+/// `q_rad` is finite (public entry points validate before calling).
+pub fn forward_kinematics<const N: usize>(model: &RobotModel<N>, q_rad: &[f64; N], data: &mut KinematicsData<N>) {
+    let mut rot = Matrix3::identity();
+    let mut pos = Vector3::zeros();
+    for (i, joint) in model.joints.iter().enumerate() {
+        // base_T_joint(i) = base_T_moving(i-1) · origin(i)
+        pos += rot * joint.origin.translation_m;
+        rot *= joint.origin.rotation;
+        let axis_base = rot * joint.axis;
+        data.joint_axis_base[i] = axis_base;
+        data.joint_origin_base_m[i] = pos;
+        if joint.prismatic {
+            pos += axis_base * q_rad[i];
+        } else {
+            let (s, c) = q_rad[i].sin_cos();
+            rot *= axis_angle_matrix(&joint.axis, s, c);
+        }
+    }
+    let flange = model.last_T_flange.compose(&model.flange_T_tool);
+    pos += rot * flange.translation_m;
+    rot *= flange.rotation;
+    data.base_T_tool = Transform::new(rot, pos);
+    for i in 0..N {
+        let z = data.joint_axis_base[i];
+        let (lin, ang) = if model.joints[i].prismatic {
+            (z, Vector3::zeros())
+        } else {
+            (z.cross(&(pos - data.joint_origin_base_m[i])), z)
+        };
+        data.jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
+        data.jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&ang);
+    }
+}
+
+/// Forward kinematics only, for callers that do not need the Jacobian.
+pub fn tool_pose<const N: usize>(model: &RobotModel<N>, q_rad: &[f64; N]) -> Transform {
+    let mut data = KinematicsData::<N>::new();
+    forward_kinematics(model, q_rad, &mut data);
+    data.base_T_tool
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{JointDesc, JointKind, panda, panda_flange};
+
+    fn reference() -> serde_json::Value {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/panda_kinematics_pinocchio.json");
+        let text = std::fs::read_to_string(path).expect("../shared/reference/panda_kinematics_pinocchio.json is readable");
+        serde_json::from_str(&text).unwrap()
+    }
+
+    fn as_f64s(v: &serde_json::Value) -> Vec<f64> {
+        v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    }
+
+    #[test]
+    fn matches_pinocchio_reference_for_flange_and_tcp() {
+        let doc = reference();
+        let cases = doc["cases"].as_array().unwrap();
+        assert_eq!(cases.len(), 24);
+        for (frame, model) in [("panda_link8", panda_flange()), ("panda_hand_tcp", panda())] {
+            let mut data = KinematicsData::<7>::new();
+            for case in cases {
+                let q: [f64; 7] = as_f64s(&case["q_rad"]).try_into().unwrap();
+                forward_kinematics(&model, &q, &mut data);
+                let f = &case["frames"][frame];
+                let p = as_f64s(&f["position_m"]);
+                for k in 0..3 {
+                    assert!((data.base_T_tool.translation_m[k] - p[k]).abs() <= 1e-9, "{frame} position at {q:?}");
+                }
+                let r = as_f64s(&f["rotation_row_major"]);
+                for a in 0..3 {
+                    for b in 0..3 {
+                        assert!((data.base_T_tool.rotation[(a, b)] - r[3 * a + b]).abs() <= 1e-9, "{frame} rotation");
+                    }
+                }
+                let rows = f["jacobian_world_aligned_rows_vx_vy_vz_wx_wy_wz"].as_array().unwrap();
+                for (a, row) in rows.iter().enumerate() {
+                    for (b, v) in as_f64s(row).iter().enumerate() {
+                        assert!((data.jacobian[(a, b)] - v).abs() <= 1e-9, "{frame} J[{a},{b}] at {q:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// Central finite differences of FK against the analytic Jacobian.
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let model = panda();
+        let q = [0.3, -0.4, 0.2, -2.0, 0.5, 1.9, -0.6];
+        let mut data = KinematicsData::<7>::new();
+        forward_kinematics(&model, &q, &mut data);
+        let j = data.jacobian;
+        let r0 = data.base_T_tool.rotation;
+        let h = 1e-6;
+        for i in 0..7 {
+            let mut qp = q;
+            let mut qm = q;
+            qp[i] += h;
+            qm[i] -= h;
+            let tp = tool_pose(&model, &qp);
+            let tm = tool_pose(&model, &qm);
+            let dp = (tp.translation_m - tm.translation_m) / (2.0 * h);
+            // ω^ = Ṙ Rᵀ
+            let w = (tp.rotation - tm.rotation) / (2.0 * h) * r0.transpose();
+            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            for k in 0..3 {
+                assert!((dp[k] - j[(k, i)]).abs() < 1e-7, "linear column {i}");
+                assert!((omega[k] - j[(3 + k, i)]).abs() < 1e-7, "angular column {i}");
+            }
+        }
+    }
+
+    /// A planar 3R arm with unit-free closed form: x = Σ l cos(Σθ), y = Σ l sin(Σθ).
+    #[test]
+    fn planar_arm_closed_form() {
+        let l = [0.5, 0.3, 0.2];
+        let rev = |x: f64| JointDesc {
+            kind: JointKind::Revolute,
+            origin_xyz_m: [x, 0.0, 0.0],
+            origin_rpy_rad: [0.0; 3],
+            axis: [0.0, 0.0, 1.0],
+            q_min: -3.0,
+            q_max: 3.0,
+            qd_max: 1.0,
+            qdd_max: 1.0,
+            qddd_max: 1.0,
+        };
+        let joints = [rev(0.0), rev(l[0]), rev(l[1]), JointDesc::fixed([l[2], 0.0, 0.0], [0.0; 3])];
+        let model = RobotModel::<3>::from_joints(&joints).unwrap();
+        let q = [0.4, -1.1, 0.7];
+        let mut data = KinematicsData::<3>::new();
+        forward_kinematics(&model, &q, &mut data);
+        let (a1, a2, a3) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        let x = l[0] * a1.cos() + l[1] * a2.cos() + l[2] * a3.cos();
+        let y = l[0] * a1.sin() + l[1] * a2.sin() + l[2] * a3.sin();
+        assert!((data.base_T_tool.translation_m - Vector3::new(x, y, 0.0)).norm() < 1e-14);
+        // ∂x/∂θ1 = -y, ∂y/∂θ1 = x; ∂x/∂θ3 = -l3 sin(a3)
+        assert!((data.jacobian[(0, 0)] + y).abs() < 1e-14 && (data.jacobian[(1, 0)] - x).abs() < 1e-14);
+        assert!((data.jacobian[(0, 2)] + l[2] * a3.sin()).abs() < 1e-14);
+        assert!((data.jacobian[(5, 1)] - 1.0).abs() < 1e-14);
+        // Yaw of the tool is the sum of the angles.
+        assert!((data.base_T_tool.rotation[(1, 0)].atan2(data.base_T_tool.rotation[(0, 0)]) - a3).abs() < 1e-14);
+    }
+
+    #[test]
+    fn model_construction_rejects_bad_descriptions() {
+        let mut joints = crate::model::panda_joints();
+        assert!(RobotModel::<6>::from_joints(&joints).is_err());
+        joints[2].axis = [0.0; 3];
+        assert!(RobotModel::<7>::from_joints(&joints).is_err());
+        let mut joints = crate::model::panda_joints();
+        joints[1].q_min = 2.0;
+        assert!(RobotModel::<7>::from_joints(&joints).is_err());
+        let mut joints = crate::model::panda_joints();
+        joints[4].qdd_max = f64::NAN;
+        assert!(RobotModel::<7>::from_joints(&joints).is_err());
+    }
+}

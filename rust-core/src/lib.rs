@@ -1,0 +1,11 @@
+//! `reactive_grasp`: the reactive grasp controller of Maranci, Avizzano and D'Avella,
+//! "Reactive grasp controller for dynamic grasping of moving objects", Robotics and
+//! Autonomous Systems (2026), §3.
+#![allow(non_snake_case)]
+
+pub mod error;
+pub mod kinematics;
+pub mod model;
+pub mod spatial;
+
+pub use error::Error;

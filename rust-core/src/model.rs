@@ -1,0 +1,244 @@
+//! Robot model: a serial chain built from joint descriptions exactly as walking a URDF
+//! with urdfdom yields them (type, origin xyz + rpy relative to the parent, axis,
+//! limits). The model is constant after construction (Pinocchio's model/data split);
+//! all per-call scratch lives in [`crate::kinematics::KinematicsData`].
+
+use nalgebra::Vector3;
+
+use crate::error::{Error, check_finite};
+use crate::spatial::Transform;
+
+/// Joint type. Values are part of the C ABI: never renumber.
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    Revolute = 0,
+    Prismatic = 1,
+    Fixed = 2,
+    /// Revolute without position limits.
+    Continuous = 3,
+}
+
+impl JointKind {
+    pub fn from_i32(v: i32) -> Option<Self> {
+        match v {
+            0 => Some(Self::Revolute),
+            1 => Some(Self::Prismatic),
+            2 => Some(Self::Fixed),
+            3 => Some(Self::Continuous),
+            _ => None,
+        }
+    }
+    fn is_actuated(self) -> bool {
+        !matches!(self, JointKind::Fixed)
+    }
+}
+
+/// One joint as a URDF describes it, plus the acceleration and jerk limits that a URDF
+/// does not carry (they come from configuration, e.g. `franka_limits.md`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointDesc {
+    pub kind: JointKind,
+    /// `parent_T_joint` translation.
+    pub origin_xyz_m: [f64; 3],
+    /// `parent_T_joint` rotation, URDF roll-pitch-yaw.
+    pub origin_rpy_rad: [f64; 3],
+    /// Motion axis in the joint frame (need not be normalised; must be non-zero).
+    pub axis: [f64; 3],
+    pub q_min: f64,
+    pub q_max: f64,
+    pub qd_max: f64,
+    pub qdd_max: f64,
+    pub qddd_max: f64,
+}
+
+impl JointDesc {
+    pub fn fixed(origin_xyz_m: [f64; 3], origin_rpy_rad: [f64; 3]) -> Self {
+        Self {
+            kind: JointKind::Fixed,
+            origin_xyz_m,
+            origin_rpy_rad,
+            axis: [0.0, 0.0, 1.0],
+            q_min: 0.0,
+            q_max: 0.0,
+            qd_max: 0.0,
+            qdd_max: 0.0,
+            qddd_max: 0.0,
+        }
+    }
+}
+
+/// Per-joint limits of the actuated joints, in the robot's own units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits<const N: usize> {
+    pub q_min_rad: [f64; N],
+    pub q_max_rad: [f64; N],
+    pub qd_max_rad_s: [f64; N],
+    pub qdd_max_rad_s2: [f64; N],
+    pub qddd_max_rad_s3: [f64; N],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ChainJoint {
+    /// Transform from the previous actuated joint's moving frame to this joint's frame
+    /// (fixed joints in between folded in).
+    pub origin: Transform,
+    pub axis: Vector3<f64>,
+    pub prismatic: bool,
+}
+
+/// A constant serial-chain model with `N` actuated joints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotModel<const N: usize> {
+    pub(crate) joints: [ChainJoint; N],
+    /// From the last actuated joint's moving frame to the flange (trailing fixed joints).
+    pub(crate) last_T_flange: Transform,
+    /// From the flange to the tool frame (configurable tool offset).
+    pub(crate) flange_T_tool: Transform,
+    pub limits: JointLimits<N>,
+}
+
+impl<const N: usize> RobotModel<N> {
+    /// Builds the chain from joints ordered base → tip. Fixed joints are folded into the
+    /// next actuated joint's origin (or into the flange when they trail the last one).
+    /// The number of actuated joints must equal `N`.
+    pub fn from_joints(joints: &[JointDesc]) -> Result<Self, Error> {
+        let actuated = joints.iter().filter(|j| j.kind.is_actuated()).count();
+        if actuated != N {
+            return Err(Error::InvalidModel { what: "number of actuated joints differs from the model's DoF", joint: actuated });
+        }
+        let mut chain = [ChainJoint { origin: Transform::identity(), axis: Vector3::z(), prismatic: false }; N];
+        let mut limits = JointLimits {
+            q_min_rad: [0.0; N],
+            q_max_rad: [0.0; N],
+            qd_max_rad_s: [0.0; N],
+            qdd_max_rad_s2: [0.0; N],
+            qddd_max_rad_s3: [0.0; N],
+        };
+        let mut pending = Transform::identity();
+        let mut k = 0;
+        for (i, j) in joints.iter().enumerate() {
+            check_finite("joint origin_xyz_m", &j.origin_xyz_m).map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
+            check_finite("joint origin_rpy_rad", &j.origin_rpy_rad).map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
+            let origin = pending.compose(&Transform::from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad));
+            if !j.kind.is_actuated() {
+                pending = origin;
+                continue;
+            }
+            let axis = Vector3::from(j.axis);
+            if !axis.iter().all(|v| v.is_finite()) || axis.norm() < 1e-9 {
+                return Err(Error::InvalidModel { what: "axis is zero or non-finite", joint: i });
+            }
+            let (q_min, q_max) = if j.kind == JointKind::Continuous {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                if !(j.q_min.is_finite() && j.q_max.is_finite() && j.q_min < j.q_max) {
+                    return Err(Error::InvalidModel { what: "position limits must be finite with q_min < q_max", joint: i });
+                }
+                (j.q_min, j.q_max)
+            };
+            for (v, what) in [(j.qd_max, "qd_max"), (j.qdd_max, "qdd_max"), (j.qddd_max, "qddd_max")] {
+                if !(v.is_finite() && v > 0.0) {
+                    let _ = what;
+                    return Err(Error::InvalidModel { what: "velocity, acceleration and jerk limits must be finite and > 0", joint: i });
+                }
+            }
+            chain[k] = ChainJoint { origin, axis: axis.normalize(), prismatic: j.kind == JointKind::Prismatic };
+            limits.q_min_rad[k] = q_min;
+            limits.q_max_rad[k] = q_max;
+            limits.qd_max_rad_s[k] = j.qd_max;
+            limits.qdd_max_rad_s2[k] = j.qdd_max;
+            limits.qddd_max_rad_s3[k] = j.qddd_max;
+            pending = Transform::identity();
+            k += 1;
+        }
+        Ok(Self { joints: chain, last_T_flange: pending, flange_T_tool: Transform::identity(), limits })
+    }
+
+    /// Replaces the flange → tool offset (e.g. a different gripper or grasp depth).
+    pub fn with_tool(mut self, flange_T_tool: Transform) -> Self {
+        self.flange_T_tool = flange_T_tool;
+        self
+    }
+
+    pub fn flange_T_tool(&self) -> &Transform {
+        &self.flange_T_tool
+    }
+
+    /// Largest distance the tool can be from the first joint's origin: an upper bound
+    /// on reach used to report unreachable targets.
+    pub fn reach_bound_m(&self) -> f64 {
+        let mut total = 0.0;
+        for j in self.joints.iter().skip(1) {
+            total += j.origin.translation_m.norm();
+        }
+        total + self.last_T_flange.translation_m.norm() + self.flange_T_tool.translation_m.norm()
+    }
+
+    pub(crate) fn first_joint_origin_m(&self) -> Vector3<f64> {
+        self.joints[0].origin.translation_m
+    }
+}
+
+/// Franka Panda joint names, base → tip.
+pub const PANDA_JOINT_NAMES: [&str; 7] =
+    ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"];
+
+/// The Panda "ready" configuration used by franka_ros as home.
+pub const PANDA_Q_READY_RAD: [f64; 7] = [0.0, -core::f64::consts::FRAC_PI_4, 0.0, -3.0 * core::f64::consts::FRAC_PI_4, 0.0, core::f64::consts::FRAC_PI_2, core::f64::consts::FRAC_PI_4];
+
+/// The joint list of `panda.urdf` from `panda_link0` to `panda_hand_tcp` (finger joints
+/// excluded), with the limits of the Franka Control Interface specification
+/// (`franka_limits.md`).
+pub fn panda_joints() -> [JointDesc; 10] {
+    use core::f64::consts::FRAC_PI_2 as H;
+    const QMIN: [f64; 7] = [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973];
+    const QMAX: [f64; 7] = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
+    const QD: [f64; 7] = [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61];
+    const QDD: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
+    const QDDD: [f64; 7] = [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0];
+    const XYZ: [[f64; 3]; 7] = [
+        [0.0, 0.0, 0.333],
+        [0.0, 0.0, 0.0],
+        [0.0, -0.316, 0.0],
+        [0.0825, 0.0, 0.0],
+        [-0.0825, 0.384, 0.0],
+        [0.0, 0.0, 0.0],
+        [0.088, 0.0, 0.0],
+    ];
+    const RPY: [[f64; 3]; 7] = [[0.0, 0.0, 0.0], [-H, 0.0, 0.0], [H, 0.0, 0.0], [H, 0.0, 0.0], [-H, 0.0, 0.0], [H, 0.0, 0.0], [H, 0.0, 0.0]];
+    let rev = |i: usize| JointDesc {
+        kind: JointKind::Revolute,
+        origin_xyz_m: XYZ[i],
+        origin_rpy_rad: RPY[i],
+        axis: [0.0, 0.0, 1.0],
+        q_min: QMIN[i],
+        q_max: QMAX[i],
+        qd_max: QD[i],
+        qdd_max: QDD[i],
+        qddd_max: QDDD[i],
+    };
+    [
+        rev(0),
+        rev(1),
+        rev(2),
+        rev(3),
+        rev(4),
+        rev(5),
+        rev(6),
+        // panda_joint8 (flange), panda_hand_joint, panda_hand_tcp_joint
+        JointDesc::fixed([0.0, 0.0, 0.107], [0.0; 3]),
+        JointDesc::fixed([0.0; 3], [0.0, 0.0, -core::f64::consts::FRAC_PI_4]),
+        JointDesc::fixed([0.0, 0.0, 0.1034], [0.0; 3]),
+    ]
+}
+
+/// Built-in Panda: base `panda_link0`, tool `panda_hand_tcp`.
+pub fn panda() -> RobotModel<7> {
+    RobotModel::from_joints(&panda_joints()).expect("built-in Panda description is valid")
+}
+
+/// Built-in Panda with the tool at the flange (`panda_link8`).
+pub fn panda_flange() -> RobotModel<7> {
+    RobotModel::from_joints(&panda_joints()[..8]).expect("built-in Panda description is valid")
+}
