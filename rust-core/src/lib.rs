@@ -9,3 +9,8 @@ pub mod model;
 pub mod spatial;
 
 pub use error::Error;
+pub mod interpolation;
+pub mod limits;
+pub mod trace;
+pub mod orientation;
+pub mod regulation;

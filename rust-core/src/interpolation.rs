@@ -1,0 +1,521 @@
+//! Micro-interpolation (§3.6, Eqs. 23–24): planner setpoints (60 Hz by default) become
+//! a 1 kHz joint-velocity stream.
+//!
+//! Between setpoints each joint follows the quintic sigmoid of Eq. (24),
+//! `v(τ) = (1 − σ(τ)) v_prev + σ(τ) v_curr`, over the rise time `T_c`. A setpoint that
+//! arrives mid-transition starts from the current output: the segment is then the
+//! unique quintic matching the current velocity, acceleration and jerk at its start and
+//! reaching the new value with zero acceleration and jerk; from rest it reduces exactly
+//! to Eq. (23). Every segment is shaped against the exact finite differences the robot
+//! computes (velocity, 1st and 2nd difference over the sample period), so the emitted
+//! stream is inside the (margined) limits whatever the planner asks. If setpoints stop
+//! for `stale_after_s`, the stream ramps down to zero by itself.
+//!
+//! [`Interpolator::sample`] allocates nothing, locks nothing, logs nothing and calls
+//! nothing back: it is meant for a 1 kHz real-time loop.
+
+use crate::error::{Error, check_finite};
+use crate::limits::StepBudget;
+use crate::model::JointLimits;
+
+/// Flat parameters of the interpolator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InterpolatorConfig {
+    /// Output period (1 ms for the Franka FCI).
+    pub sample_period_s: f64,
+    /// Nominal period of the planner's setpoints `T_p`.
+    pub setpoint_period_s: f64,
+    /// Rise time `T_c` as a fraction of `T_p` (the paper uses 80 %).
+    pub rise_fraction: f64,
+    /// Fraction in (0, 1] of the velocity, acceleration and jerk limits that the
+    /// stream may use.
+    pub limit_margin: f64,
+    /// Distance kept from each position limit.
+    pub position_margin_rad: f64,
+    /// Without a new setpoint for this long, the stream ramps down to zero.
+    pub stale_after_s: f64,
+}
+
+impl Default for InterpolatorConfig {
+    fn default() -> Self {
+        Self {
+            sample_period_s: 1e-3,
+            setpoint_period_s: 1.0 / 60.0,
+            rise_fraction: 0.8,
+            limit_margin: 0.9,
+            position_margin_rad: 0.02,
+            stale_after_s: 0.05,
+        }
+    }
+}
+
+impl InterpolatorConfig {
+    pub fn validate(&self) -> Result<(), Error> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        if !ok(self.sample_period_s) || !ok(self.setpoint_period_s) || self.setpoint_period_s < self.sample_period_s {
+            return Err(Error::InvalidConfig { what: "periods must be > 0 with setpoint_period_s >= sample_period_s" });
+        }
+        if !(self.rise_fraction > 0.0 && self.rise_fraction <= 1.0) {
+            return Err(Error::InvalidConfig { what: "rise_fraction must be in (0, 1]" });
+        }
+        if !(self.limit_margin > 0.0 && self.limit_margin <= 1.0) {
+            return Err(Error::InvalidConfig { what: "limit_margin must be in (0, 1]" });
+        }
+        if !(self.position_margin_rad.is_finite() && self.position_margin_rad >= 0.0) {
+            return Err(Error::InvalidConfig { what: "position_margin_rad must be >= 0" });
+        }
+        if !(self.stale_after_s.is_finite() && self.stale_after_s >= self.setpoint_period_s) {
+            return Err(Error::InvalidConfig { what: "stale_after_s must be >= setpoint_period_s" });
+        }
+        Ok(())
+    }
+
+    pub fn rise_time_s(&self) -> f64 {
+        (self.rise_fraction * self.setpoint_period_s).max(self.sample_period_s)
+    }
+
+    /// The limits, margins and per-setpoint step these parameters imply.
+    pub fn budget<const N: usize>(&self, limits: &JointLimits<N>) -> StepBudget<N> {
+        StepBudget::new(limits, self.limit_margin, self.position_margin_rad, self.setpoint_period_s, self.rise_time_s(), self.stale_after_s)
+    }
+}
+
+/// Eq. (24): `σ(t_d) = t_d³ (6 t_d² − 15 t_d + 10)` clamped to [0, 1].
+#[inline]
+pub fn sigmoid(t_d: f64) -> f64 {
+    if t_d <= 0.0 {
+        0.0
+    } else if t_d >= 1.0 {
+        1.0
+    } else {
+        t_d * t_d * t_d * (t_d * (6.0 * t_d - 15.0) + 10.0)
+    }
+}
+
+/// One joint's transition: a quintic in normalised time over `ticks` samples, then hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    /// Coefficients of `v(τ) = Σ c_k τ^k`.
+    c: [f64; 6],
+    ticks: u32,
+    /// Samples emitted since the segment started.
+    k: u32,
+    v_end: f64,
+}
+
+impl Segment {
+    fn hold(v: f64) -> Self {
+        Segment { c: [v, 0.0, 0.0, 0.0, 0.0, 0.0], ticks: 1, k: 1, v_end: v }
+    }
+
+    fn done(&self) -> bool {
+        self.k >= self.ticks
+    }
+
+    #[inline]
+    fn value_at(&self, k: u32) -> f64 {
+        if k >= self.ticks {
+            return self.v_end;
+        }
+        let t = k as f64 / self.ticks as f64;
+        let c = &self.c;
+        c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))))
+    }
+
+    /// (v, dv/dt, d²v/dt²) at the current sample, with `dt_seg` the segment duration.
+    fn state(&self, dt_seg: f64) -> (f64, f64, f64) {
+        if self.done() {
+            return (self.v_end, 0.0, 0.0);
+        }
+        let t = self.k as f64 / self.ticks as f64;
+        let c = &self.c;
+        let v = self.value_at(self.k);
+        let d1 = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+        let d2 = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+        (v, d1 / dt_seg, d2 / (dt_seg * dt_seg))
+    }
+
+    /// Quintic from (v0, a0, j0) to v1 with zero end acceleration and jerk, over `ticks`
+    /// samples of `dt` (time derivatives, converted to normalised time here).
+    fn quintic(v0: f64, a0: f64, j0: f64, v1: f64, ticks: u32, dt: f64) -> Self {
+        let t = ticks as f64 * dt;
+        let (c0, c1, c2) = (v0, a0 * t, 0.5 * j0 * t * t);
+        let d = v1 - c0 - c1 - c2;
+        let e = -(c1 + 2.0 * c2);
+        let f = -2.0 * c2;
+        Segment {
+            c: [c0, c1, c2, 10.0 * d - 4.0 * e + 0.5 * f, -15.0 * d + 7.0 * e - f, 6.0 * d - 3.0 * e + 0.5 * f],
+            ticks,
+            k: 0,
+            v_end: v1,
+        }
+    }
+}
+
+/// What the last shaping did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct InterpolatorReport {
+    /// Joints whose setpoint was changed to stay inside the limits.
+    pub clamped_joints: u32,
+    /// Joints whose transition had to be stretched beyond `T_c` to be feasible.
+    pub stretched_joints: u32,
+}
+
+/// State of the output stream.
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StreamState {
+    /// Following the planner's setpoints.
+    Tracking = 0,
+    /// No fresh setpoint (or a stop request): ramping down to zero.
+    RampingDown = 1,
+    /// Ramped down: the output is zero.
+    Stopped = 2,
+}
+
+/// The 1 kHz micro-interpolator for `N` joints.
+#[derive(Debug, Clone)]
+pub struct Interpolator<const N: usize> {
+    config: InterpolatorConfig,
+    limits: JointLimits<N>,
+    budget: StepBudget<N>,
+    rise_ticks: u32,
+    stale_ticks: u32,
+    segments: [Segment; N],
+    /// Last two emitted samples, `y[n−1]` and `y[n]`.
+    y_prev: [f64; N],
+    y_curr: [f64; N],
+    /// Joint position the stream has driven to (integrated output), resynchronised with
+    /// the measured position at each setpoint.
+    q_est_rad: [f64; N],
+    ticks_since_setpoint: u32,
+    stop_requested: bool,
+    report: InterpolatorReport,
+}
+
+const STRETCH_FACTORS: [u32; 5] = [1, 2, 3, 5, 8];
+
+impl<const N: usize> Interpolator<N> {
+    /// A stream at rest at `q_rad`.
+    pub fn new(config: InterpolatorConfig, limits: &JointLimits<N>, q_rad: &[f64; N]) -> Result<Self, Error> {
+        config.validate()?;
+        check_finite("q_rad", q_rad)?;
+        let rise_ticks = (config.rise_time_s() / config.sample_period_s).round().max(1.0) as u32;
+        let stale_ticks = (config.stale_after_s / config.sample_period_s).round() as u32;
+        Ok(Self {
+            config,
+            limits: *limits,
+            budget: config.budget(limits),
+            rise_ticks,
+            stale_ticks,
+            segments: [Segment::hold(0.0); N],
+            y_prev: [0.0; N],
+            y_curr: [0.0; N],
+            q_est_rad: *q_rad,
+            ticks_since_setpoint: 0,
+            stop_requested: true,
+            report: InterpolatorReport::default(),
+        })
+    }
+
+    pub fn config(&self) -> &InterpolatorConfig {
+        &self.config
+    }
+
+    pub fn budget(&self) -> &StepBudget<N> {
+        &self.budget
+    }
+
+    /// The last emitted velocity command.
+    pub fn output(&self) -> &[f64; N] {
+        &self.y_curr
+    }
+
+    /// Joint position implied by the emitted stream.
+    pub fn position_estimate(&self) -> &[f64; N] {
+        &self.q_est_rad
+    }
+
+    pub fn last_report(&self) -> InterpolatorReport {
+        self.report
+    }
+
+    pub fn state(&self) -> StreamState {
+        if !self.stop_requested && self.ticks_since_setpoint <= self.stale_ticks {
+            StreamState::Tracking
+        } else if self.y_curr.iter().all(|v| *v == 0.0) && self.segments.iter().all(|s| s.done()) {
+            StreamState::Stopped
+        } else {
+            StreamState::RampingDown
+        }
+    }
+
+    /// A new setpoint from the planner, taking effect from the next sample.
+    /// `q_measured_rad`, when given, resynchronises the position estimate used to brake
+    /// before position limits. On error nothing changes.
+    pub fn set_setpoint(&mut self, qd_rad_s: &[f64; N], q_measured_rad: Option<&[f64; N]>) -> Result<InterpolatorReport, Error> {
+        check_finite("qd_rad_s", qd_rad_s)?;
+        if let Some(q) = q_measured_rad {
+            check_finite("q_measured_rad", q)?;
+            self.q_est_rad = *q;
+        }
+        self.stop_requested = false;
+        self.ticks_since_setpoint = 0;
+        self.report = InterpolatorReport::default();
+        for i in 0..N {
+            self.start_segment(i, qd_rad_s[i]);
+        }
+        Ok(self.report)
+    }
+
+    /// Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
+    pub fn request_stop(&mut self) {
+        if !self.stop_requested {
+            self.stop_requested = true;
+            for i in 0..N {
+                self.start_segment(i, 0.0);
+            }
+        }
+    }
+
+    /// Restarts at rest at `q_rad` (only when the robot is known to be at rest).
+    pub fn reset(&mut self, q_rad: &[f64; N]) -> Result<(), Error> {
+        check_finite("q_rad", q_rad)?;
+        *self = Self::new(self.config, &self.limits, q_rad)?;
+        Ok(())
+    }
+
+    /// Emits the next 1 kHz sample into `qd_rad_s`. Real-time safe.
+    pub fn sample(&mut self, qd_rad_s: &mut [f64; N]) -> StreamState {
+        self.ticks_since_setpoint = self.ticks_since_setpoint.saturating_add(1);
+        let stale = self.stop_requested || self.ticks_since_setpoint > self.stale_ticks;
+        let dt = self.config.sample_period_s;
+        for i in 0..N {
+            if stale && self.segments[i].done() && self.y_curr[i] != 0.0 {
+                // Chain ramp-down transitions back to back until the output is zero.
+                self.start_segment(i, 0.0);
+            }
+            let seg = &mut self.segments[i];
+            seg.k = seg.k.saturating_add(1);
+            let y = seg.value_at(seg.k);
+            self.y_prev[i] = self.y_curr[i];
+            self.y_curr[i] = y;
+            self.q_est_rad[i] += y * dt;
+            qd_rad_s[i] = y;
+        }
+        self.state()
+    }
+
+    /// Starts joint `i`'s transition toward `target` from the current output, with the
+    /// target clamped to the interval that keeps every emitted difference inside the
+    /// limits. Allocation-free; O(stretch × ticks).
+    fn start_segment(&mut self, i: usize, target: f64) {
+        let dt = self.config.sample_period_s;
+        let seg_now = self.segments[i];
+        let (v0, a0, j0) = seg_now.state(seg_now.ticks as f64 * dt);
+        let (v0, a0, j0) = if seg_now.done() { (self.y_curr[i], 0.0, 0.0) } else { (v0, a0, j0) };
+        let mut best: Option<(Segment, bool)> = None;
+        for (n, factor) in STRETCH_FACTORS.iter().enumerate() {
+            let ticks = self.rise_ticks * factor;
+            let (lo, hi) = self.feasible_interval(i, v0, a0, j0, ticks);
+            if lo <= hi {
+                let v1 = target.clamp(lo, hi);
+                if v1 != target {
+                    self.report.clamped_joints += 1;
+                }
+                best = Some((Segment::quintic(v0, a0, j0, v1, ticks, dt), n > 0));
+                break;
+            }
+            if n + 1 == STRETCH_FACTORS.len() {
+                // Not reached in the property tests; keep the gentlest segment toward rest.
+                let v1 = if target.abs() < v0.abs() { target } else { v0 };
+                best = Some((Segment::quintic(v0, a0, j0, v1, ticks, dt), true));
+            }
+        }
+        if let Some((seg, stretched)) = best {
+            if stretched {
+                self.report.stretched_joints += 1;
+            }
+            self.segments[i] = seg;
+        }
+    }
+
+    /// Interval of end velocities `v1` for which every sample of the new segment (and two
+    /// samples of hold after it) satisfies the velocity, first-difference and
+    /// second-difference limits, and the joint can still brake before its position limit.
+    fn feasible_interval(&self, i: usize, v0: f64, a0: f64, j0: f64, ticks: u32) -> (f64, f64) {
+        let dt = self.config.sample_period_s;
+        let b = &self.budget;
+        let (vmax, amax, jmax) = (b.qd_max_rad_s[i], b.qdd_max_rad_s2[i] * dt, b.qddd_max_rad_s3[i] * dt * dt);
+        // y_k = base_k + v1·s_k.
+        let base = Segment::quintic(v0, a0, j0, 0.0, ticks, dt);
+        let sig_at = |k: u32| if k >= ticks { 1.0 } else { sigmoid(k as f64 / ticks as f64) };
+        let base_at = |k: u32| if k >= ticks { 0.0 } else { base.value_at(k) };
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut feasible = true;
+        let mut clip = |beta: f64, gamma: f64, limit: f64| {
+            // |beta + v1·gamma| <= limit
+            if gamma.abs() < 1e-12 {
+                if beta.abs() > limit * (1.0 + 1e-9) + 1e-15 {
+                    feasible = false;
+                }
+            } else {
+                let (a, c) = ((-limit - beta) / gamma, (limit - beta) / gamma);
+                let (a, c) = if gamma > 0.0 { (a, c) } else { (c, a) };
+                lo = lo.max(a);
+                hi = hi.min(c);
+            }
+        };
+        let (mut bm2, mut sm2) = (self.y_prev[i], 0.0);
+        let (mut bm1, mut sm1) = (self.y_curr[i], 0.0);
+        let mut sum_b = 0.0;
+        let mut sum_s = 0.0;
+        for k in 1..=ticks + 2 {
+            let (bk, sk) = (base_at(k), sig_at(k));
+            if k <= ticks {
+                sum_b += bk;
+                sum_s += sk;
+            }
+            clip(bk, sk, vmax);
+            clip(bk - bm1, sk - sm1, amax);
+            clip(bk - 2.0 * bm1 + bm2, sk - 2.0 * sm1 + sm2, jmax);
+            (bm2, sm2, bm1, sm1) = (bm1, sm1, bk, sk);
+        }
+        if !feasible {
+            return (1.0, -1.0);
+        }
+        // Brake before position limits: judge the position at the segment's end with the
+        // hold and braking distance of the end velocity (affine in v1: q_end = qb + v1·g).
+        let q_base_end = self.q_est_rad[i] + dt * sum_b;
+        let g = dt * sum_s;
+        let (blo, bhi) = b.braking_interval(i, q_base_end + g * v0, 0.0);
+        // Keep v0 reachable: never demand more braking than the dynamic limits allow.
+        let (lo2, hi2) = (lo.max(blo.min(hi)), hi.min(bhi.max(lo)));
+        (lo2, hi2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{PANDA_Q_READY_RAD, panda};
+
+    /// Checks a stream with the robot's own rule: finite differences over 1 ms.
+    pub(crate) fn check_stream(stream: &[[f64; 7]], limits: &JointLimits<7>, dt: f64) -> Result<(), String> {
+        for (k, w) in stream.windows(3).enumerate() {
+            for i in 0..7 {
+                let v = w[2][i];
+                let a = (w[2][i] - w[1][i]) / dt;
+                let j = (w[2][i] - 2.0 * w[1][i] + w[0][i]) / (dt * dt);
+                if v.abs() > limits.qd_max_rad_s[i] || a.abs() > limits.qdd_max_rad_s2[i] || j.abs() > limits.qddd_max_rad_s3[i] {
+                    return Err(format!("sample {k} joint {i}: v={v} a={a} j={j}"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn from_rest_reproduces_eq23_exactly() {
+        let limits = panda().limits;
+        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &PANDA_Q_READY_RAD).unwrap();
+        let target = [0.01, -0.02, 0.015, 0.0, 0.02, -0.01, 0.03];
+        it.set_setpoint(&target, None).unwrap();
+        let ticks = 13; // round(0.8 · 16.67 ms / 1 ms)
+        let mut out = [0.0; 7];
+        for k in 1..=20 {
+            it.sample(&mut out);
+            let s = sigmoid(k as f64 / ticks as f64);
+            for i in 0..7 {
+                assert!((out[i] - s * target[i]).abs() < 1e-15, "tick {k} joint {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn mid_transition_setpoint_is_continuous_in_velocity_acceleration_and_jerk() {
+        let limits = panda().limits;
+        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &PANDA_Q_READY_RAD).unwrap();
+        let mut stream = vec![[0.0; 7]; 2];
+        let mut out = [0.0; 7];
+        it.set_setpoint(&[0.04; 7], None).unwrap();
+        for _ in 0..6 {
+            it.sample(&mut out);
+            stream.push(out);
+        }
+        it.set_setpoint(&[-0.04; 7], None).unwrap();
+        for _ in 0..40 {
+            it.sample(&mut out);
+            stream.push(out);
+        }
+        check_stream(&stream, &limits, 1e-3).unwrap();
+        // The output at the switch continues from where it was (no jump).
+        let d = (stream[9][0] - stream[8][0]).abs();
+        assert!(d < 0.01, "jump {d}");
+        assert!((stream.last().unwrap()[0] + 0.04).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ramps_down_to_zero_when_setpoints_stop() {
+        let limits = panda().limits;
+        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &PANDA_Q_READY_RAD).unwrap();
+        let mut out = [0.0; 7];
+        let mut stream = vec![[0.0; 7]; 2];
+        let mut target = [0.0; 7];
+        for _ in 0..30 {
+            for (i, t) in target.iter_mut().enumerate() {
+                *t += 0.04 * if i % 2 == 0 { 1.0 } else { -1.0 };
+            }
+            it.set_setpoint(&target, None).unwrap();
+            for _ in 0..17 {
+                it.sample(&mut out);
+                stream.push(out);
+            }
+        }
+        assert!(out[0] > 0.5);
+        let mut state = StreamState::Tracking;
+        for _ in 0..3000 {
+            state = it.sample(&mut out);
+            stream.push(out);
+        }
+        assert_eq!(state, StreamState::Stopped);
+        assert!(out.iter().all(|v| *v == 0.0));
+        check_stream(&stream, &limits, 1e-3).unwrap();
+    }
+
+    #[test]
+    fn huge_setpoints_are_shaped_inside_limits() {
+        let limits = panda().limits;
+        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0]).unwrap();
+        let mut out = [0.0; 7];
+        let mut stream = vec![[0.0; 7]; 2];
+        for n in 0..600 {
+            let sign = if (n / 40) % 2 == 0 { 1.0 } else { -1.0 };
+            let r = it.set_setpoint(&[sign * 100.0; 7], None).unwrap();
+            assert!(r.clamped_joints > 0);
+            for _ in 0..(1 + n % 23) {
+                it.sample(&mut out);
+                stream.push(out);
+            }
+        }
+        check_stream(&stream, &limits, 1e-3).unwrap();
+        // Position stays inside the limits (the stream brakes before them).
+        let q = it.position_estimate();
+        for i in 0..7 {
+            assert!(q[i] >= limits.q_min_rad[i] && q[i] <= limits.q_max_rad[i], "joint {i} at {}", q[i]);
+        }
+    }
+
+    #[test]
+    fn rejects_non_finite_setpoints_and_keeps_state() {
+        let limits = panda().limits;
+        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &PANDA_Q_READY_RAD).unwrap();
+        let mut bad = [0.1; 7];
+        bad[3] = f64::NAN;
+        assert!(matches!(it.set_setpoint(&bad, None), Err(Error::NonFinite { index: 3, .. })));
+        let mut out = [1.0; 7];
+        it.sample(&mut out);
+        assert!(out.iter().all(|v| *v == 0.0));
+        assert!(InterpolatorConfig { rise_fraction: 1.5, ..Default::default() }.validate().is_err());
+    }
+}

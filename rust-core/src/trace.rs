@@ -1,0 +1,338 @@
+//! Trace control geometry (§3.3, Eqs. 2–11).
+//!
+//! Around the waypoint closest to the end-effector, the 2L+1 waypoints are fitted by
+//! least squares with two univariate polynomials of degree D in one basis variable ζ
+//! (Eqs. 2–3), the curve being their intersection `C(p) = 0` (Eq. 5). ζ is the axis
+//! whose power matrix (Eq. 4) has the lowest condition number. From the fit come
+//! `C(p)` (Eq. 5), its Jacobian `C_p(p)` (Eq. 9) and the null-space direction `S(p)`
+//! (Eq. 11), normalised and oriented along the path toward the goal.
+//!
+//! Two numerical choices the paper leaves open: the power matrix is built from the
+//! centred basis variable (so that the criterion does not depend on where the robot's
+//! base is), and the fit itself is solved in the centred *and scaled* variable, which
+//! spans the same polynomials and so gives the same curve with a well-conditioned
+//! normal matrix. Everything is on fixed-size arrays: no allocation.
+
+use nalgebra::{Matrix2x3, Vector2, Vector3};
+
+/// Largest half window `L` (the window has up to `2L+1` waypoints).
+pub const MAX_HALF_WINDOW: usize = 16;
+/// Largest window length.
+pub const MAX_WINDOW: usize = 2 * MAX_HALF_WINDOW + 1;
+/// Largest polynomial degree `D`.
+pub const MAX_DEGREE: usize = 4;
+const M: usize = MAX_DEGREE + 1;
+
+/// The local polynomial approximation `C̄(p)|_ζ` of the path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceFit {
+    /// Basis variable ζ: 0 = x, 1 = y, 2 = z.
+    pub axis: usize,
+    /// Degree actually used (reduced when the window has fewer than D+1 points).
+    pub degree: usize,
+    /// Condition number of the power matrix of the chosen axis (Eq. 4, centred).
+    pub condition_number: f64,
+    center: f64,
+    scale: f64,
+    /// Coefficients Γ of the two dependent coordinates, in the scaled variable.
+    gamma: [[f64; M]; 2],
+    /// Direction of travel along the window (first → last waypoint).
+    forward: Vector3<f64>,
+}
+
+/// `C̄(p)`, `C̄_p(p)` and the unit advancing direction at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceEval {
+    /// Eq. (5): residual of the two dependent coordinates.
+    pub c: Vector2<f64>,
+    /// Eq. (9).
+    pub c_p: Matrix2x3<f64>,
+    /// Eq. (11), normalised, with `S · forward > 0`.
+    pub s: Vector3<f64>,
+}
+
+impl TraceFit {
+    /// Fits `points` (ordered along the path, 2..=MAX_WINDOW of them) with degree
+    /// `degree` (1..=MAX_DEGREE). Returns `None` when the points do not span a curve
+    /// (all coincident) or the sizes are out of range.
+    pub fn fit(points: &[Vector3<f64>], degree: usize) -> Option<TraceFit> {
+        let n = points.len();
+        if !(2..=MAX_WINDOW).contains(&n) || !(1..=MAX_DEGREE).contains(&degree) {
+            return None;
+        }
+        let d = degree.min(n - 1);
+        let forward = points[n - 1] - points[0];
+        if forward.norm() < 1e-12 {
+            return None;
+        }
+        // Eq. (4) criterion: choose ζ with the best-conditioned power matrix.
+        let mut best = (f64::INFINITY, 0usize);
+        for axis in 0..3 {
+            let mean = points.iter().map(|p| p[axis]).sum::<f64>() / n as f64;
+            let cond = power_matrix_condition(points.iter().map(|p| p[axis] - mean), d);
+            if cond < best.0 {
+                best = (cond, axis);
+            }
+        }
+        let (condition_number, axis) = best;
+        if !condition_number.is_finite() {
+            return None;
+        }
+        let (b, c) = dependents(axis);
+        let lo = points.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
+        let hi = points.iter().map(|p| p[axis]).fold(f64::NEG_INFINITY, f64::max);
+        let center = 0.5 * (lo + hi);
+        let scale = 0.5 * (hi - lo);
+        if scale < 1e-12 {
+            return None;
+        }
+        // Normal equations (Xᵀ X) Γᵀ = Xᵀ Ỹ in the scaled variable (Eq. 3).
+        let m = d + 1;
+        let mut ata = [[0.0; M]; M];
+        let mut atb = [[0.0; M]; 2];
+        for p in points {
+            let mut pw = [0.0; M];
+            powers((p[axis] - center) / scale, m, &mut pw);
+            for r in 0..m {
+                for k in 0..m {
+                    ata[r][k] += pw[r] * pw[k];
+                }
+                atb[0][r] += pw[r] * p[b];
+                atb[1][r] += pw[r] * p[c];
+            }
+        }
+        let chol = cholesky(&ata, m)?;
+        let mut gamma = [[0.0; M]; 2];
+        for dep in 0..2 {
+            gamma[dep] = cholesky_solve(&chol, &atb[dep], m);
+        }
+        Some(TraceFit { axis, degree: d, condition_number, center, scale, gamma, forward })
+    }
+
+    /// Polynomial value and derivative (with respect to the unscaled ζ) of dependent `dep`.
+    fn poly(&self, dep: usize, zeta: f64) -> (f64, f64) {
+        let u = (zeta - self.center) / self.scale;
+        let g = &self.gamma[dep];
+        let mut v = 0.0;
+        let mut dv = 0.0;
+        for k in (0..=self.degree).rev() {
+            dv = dv * u + v;
+            v = v * u + g[k];
+        }
+        (v, dv / self.scale)
+    }
+
+    /// The curve point at basis coordinate `zeta`.
+    pub fn point_at(&self, zeta: f64) -> Vector3<f64> {
+        let (b, c) = dependents(self.axis);
+        let mut p = Vector3::zeros();
+        p[self.axis] = zeta;
+        p[b] = self.poly(0, zeta).0;
+        p[c] = self.poly(1, zeta).0;
+        p
+    }
+
+    /// Eqs. (5), (9), (11) at `p`.
+    pub fn eval(&self, p: &Vector3<f64>) -> TraceEval {
+        let (a, b, c) = (self.axis, dependents(self.axis).0, dependents(self.axis).1);
+        let (fb, dfb) = self.poly(0, p[a]);
+        let (fc, dfc) = self.poly(1, p[a]);
+        let mut c_p = Matrix2x3::zeros();
+        c_p[(0, a)] = -dfb;
+        c_p[(0, b)] = 1.0;
+        c_p[(1, a)] = -dfc;
+        c_p[(1, c)] = 1.0;
+        let mut s = Vector3::zeros();
+        s[a] = 1.0;
+        s[b] = dfb;
+        s[c] = dfc;
+        let mut s = s.normalize();
+        if s.dot(&self.forward) < 0.0 {
+            s = -s;
+        }
+        TraceEval { c: Vector2::new(p[b] - fb, p[c] - fc), c_p, s }
+    }
+}
+
+fn dependents(axis: usize) -> (usize, usize) {
+    match axis {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
+fn powers(u: f64, m: usize, out: &mut [f64; M]) {
+    let mut v = 1.0;
+    for o in out.iter_mut().take(m) {
+        *o = v;
+        v *= u;
+    }
+}
+
+/// 2-norm condition number `‖X‖·‖X⁺‖` of the power matrix whose rows are
+/// `[1, u, …, u^d]`, from the eigenvalues of `XᵀX` (cyclic Jacobi, fixed size).
+fn power_matrix_condition(values: impl Iterator<Item = f64>, d: usize) -> f64 {
+    let m = d + 1;
+    let mut a = [[0.0; M]; M];
+    for u in values {
+        let mut pw = [0.0; M];
+        powers(u, m, &mut pw);
+        for r in 0..m {
+            for k in 0..m {
+                a[r][k] += pw[r] * pw[k];
+            }
+        }
+    }
+    for _sweep in 0..30 {
+        let mut off = 0.0;
+        for r in 0..m {
+            for k in r + 1..m {
+                off += a[r][k] * a[r][k];
+            }
+        }
+        if off < 1e-30 * (a[0][0] * a[0][0] + 1e-300) {
+            break;
+        }
+        for p in 0..m {
+            for q in p + 1..m {
+                if a[p][q].abs() < 1e-300 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..m {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..m {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    let mut lmax: f64 = 0.0;
+    let mut lmin = f64::INFINITY;
+    for (r, row) in a.iter().enumerate().take(m) {
+        lmax = lmax.max(row[r]);
+        lmin = lmin.min(row[r]);
+    }
+    if lmin <= lmax * 1e-28 { f64::INFINITY } else { (lmax / lmin).sqrt() }
+}
+
+fn cholesky(a: &[[f64; M]; M], m: usize) -> Option<[[f64; M]; M]> {
+    let mut l = [[0.0; M]; M];
+    for i in 0..m {
+        for j in 0..=i {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if s <= a[i][i] * 1e-14 {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    Some(l)
+}
+
+fn cholesky_solve(l: &[[f64; M]; M], b: &[f64; M], m: usize) -> [f64; M] {
+    let mut y = [0.0; M];
+    for i in 0..m {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    let mut x = [0.0; M];
+    for i in (0..m).rev() {
+        let mut s = y[i];
+        for k in i + 1..m {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points exactly on y = 2x² − x + 0.3, z = 0.5: the degree-2 fit recovers the curve,
+    /// so C, C_p and S equal their hand-computed values.
+    #[test]
+    fn parabola_is_recovered_with_hand_computed_c_cp_and_s() {
+        let pts: Vec<_> = (0..9).map(|k| {
+            let x = 0.3 + 0.02 * k as f64;
+            Vector3::new(x, 2.0 * x * x - x + 0.3, 0.5)
+        }).collect();
+        let fit = TraceFit::fit(&pts, 2).unwrap();
+        assert_eq!(fit.axis, 0);
+        let p = Vector3::new(0.37, 0.2, 0.55);
+        let e = fit.eval(&p);
+        let f = 2.0 * 0.37 * 0.37 - 0.37 + 0.3;
+        let df = 4.0 * 0.37 - 1.0;
+        assert!((e.c - Vector2::new(0.2 - f, 0.05)).norm() < 1e-12);
+        let cp = Matrix2x3::new(-df, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert!((e.c_p - cp).norm() < 1e-10);
+        let s = Vector3::new(1.0, df, 0.0).normalize();
+        assert!((e.s - s).norm() < 1e-10);
+        // Eq. (11) spans the null space of Eq. (9).
+        assert!((e.c_p * e.s).norm() < 1e-12);
+    }
+
+    /// A straight line along y (x and z constant): the criterion picks ζ = y, C is the
+    /// offset from the line and S is the line direction toward the last waypoint.
+    #[test]
+    fn straight_line_picks_the_spanning_axis() {
+        let pts: Vec<_> = (0..11).map(|k| Vector3::new(0.5, 0.2 - 0.01 * k as f64, 0.1)).collect();
+        let fit = TraceFit::fit(&pts, 3).unwrap();
+        assert_eq!(fit.axis, 1);
+        let e = fit.eval(&Vector3::new(0.53, 0.15, 0.08));
+        assert!((e.c - Vector2::new(0.03, -0.02)).norm() < 1e-12);
+        assert!((e.s - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
+    }
+
+    /// Waypoints on a circle arc of radius 0.3 in a tilted plane: the curve passes through
+    /// the arc and S is the analytic tangent.
+    #[test]
+    fn circle_arc_tangent_and_residual() {
+        let r = 0.3;
+        let n = Vector3::new(0.0, 0.3, 1.0).normalize();
+        let u = Vector3::new(1.0, 0.0, 0.0);
+        let v = n.cross(&u);
+        let c0 = Vector3::new(0.4, 0.0, 0.3);
+        let arc = |t: f64| c0 + r * (t.cos() * u + t.sin() * v);
+        let tangent = |t: f64| (-t.sin() * u + t.cos() * v).normalize();
+        let pts: Vec<_> = (0..11).map(|k| arc(0.4 + 0.02 * k as f64)).collect();
+        let fit = TraceFit::fit(&pts, 3).unwrap();
+        let t = 0.5;
+        let e = fit.eval(&arc(t));
+        assert!(e.c.norm() < 5e-6, "residual {}", e.c.norm());
+        assert!((e.s - tangent(t)).norm() < 1e-4, "tangent error {}", (e.s - tangent(t)).norm());
+    }
+
+    #[test]
+    fn degenerate_windows_are_refused() {
+        let p = Vector3::new(0.1, 0.2, 0.3);
+        assert!(TraceFit::fit(&[p, p, p], 2).is_none());
+        assert!(TraceFit::fit(&[p], 2).is_none());
+        assert!(TraceFit::fit(&[p, p + Vector3::x()], 0).is_none());
+        // Two points: the degree drops to 1 (a line).
+        let f = TraceFit::fit(&[p, p + Vector3::new(0.0, 0.0, 0.1)], 3).unwrap();
+        assert_eq!((f.axis, f.degree), (2, 1));
+    }
+}
