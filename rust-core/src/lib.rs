@@ -14,3 +14,7 @@ pub mod limits;
 pub mod trace;
 pub mod orientation;
 pub mod regulation;
+pub mod line;
+pub mod law;
+pub mod advance;
+pub mod controller;

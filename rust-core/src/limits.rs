@@ -115,14 +115,16 @@ pub fn shape_setpoint<const N: usize>(
         let hi = bhi.min(qd_previous[i] + budget.step_rad_s[i]);
         intervals[i] = (lo, hi);
         let delta = qd_desired[i] - qd_previous[i];
-        // Largest s with qd_previous + s·delta inside [lo, hi]; qd_previous itself may lie
-        // outside when a braking bound shrank, then the per-joint clamp below applies.
-        if delta > 0.0 && hi > qd_previous[i] {
+        // Largest s with qd_previous + s·delta inside [lo, hi]. A joint whose previous
+        // setpoint already lies outside (a braking bound shrank) is clamped on its own
+        // below and does not hold the other joints back.
+        if qd_previous[i] < lo || qd_previous[i] > hi {
+            continue;
+        }
+        if delta > 0.0 {
             scale = scale.min((hi - qd_previous[i]) / delta);
-        } else if delta < 0.0 && lo < qd_previous[i] {
+        } else if delta < 0.0 {
             scale = scale.min((lo - qd_previous[i]) / delta);
-        } else if delta != 0.0 {
-            scale = 0.0;
         }
     }
     let scale = scale.clamp(0.0, 1.0);
@@ -130,7 +132,9 @@ pub fn shape_setpoint<const N: usize>(
     for i in 0..N {
         let v = qd_previous[i] + scale * (qd_desired[i] - qd_previous[i]);
         let (lo, hi) = intervals[i];
-        let c = if lo <= hi { v.clamp(lo, hi) } else { lo.min(qd_previous[i] + budget.step_rad_s[i]) };
+        // An empty interval means the braking bound moved further than one step: take the
+        // full step toward it.
+        let c = if lo <= hi { v.clamp(lo, hi) } else if hi < qd_previous[i] { qd_previous[i] - budget.step_rad_s[i] } else { qd_previous[i] + budget.step_rad_s[i] };
         clamped |= c != v;
         qd_out[i] = c;
     }

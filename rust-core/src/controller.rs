@@ -1,0 +1,672 @@
+//! The planner: one [`Controller::update`] per planner period (60 Hz by default) turns
+//! the measured joint state and the latest target into a joint-velocity setpoint for
+//! the [`crate::interpolation::Interpolator`].
+//!
+//! Per cycle: forward kinematics; EE⁻/EE⁺ update (§3.2); local fit and `C̄`, `C̄_p`, `S`
+//! (§3.3); orientation error (§3.4, optionally the virtual orientation of §4); α from the
+//! PI (§5); clearance of EE⁺ and Eq. (25) (§3.7); Eq. (20) through the damped
+//! pseudo-inverse with the joint-limit task in the null space (§3.5); limit shaping of
+//! the setpoint; the grasp event. After construction nothing here allocates.
+
+use nalgebra::{SVector, Vector3};
+
+use crate::advance::{AdvanceGains, AdvancePi};
+use crate::error::{Error, check_finite};
+use crate::interpolation::InterpolatorConfig;
+use crate::kinematics::{KinematicsData, forward_kinematics};
+use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
+use crate::limits::{StepBudget, shape_setpoint};
+use crate::line::LinePath;
+use crate::model::RobotModel;
+use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
+use crate::regulation::{ClearanceQuery, regulate};
+use crate::spatial::Transform;
+use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW, MAX_WINDOW, TraceEval, TraceFit};
+
+/// Largest number of points of EE⁺ asked in one clearance query.
+pub const MAX_QUERY_POINTS: usize = 256;
+/// Capacity of EE⁺ (longer lines get a larger spacing) and of the EE⁻ history.
+pub const MAX_PATH_POINTS: usize = 1024;
+
+/// Flat parameters of the planner (defaults: the paper's setup, tuned in simulation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerConfig {
+    /// Periods, rise time and limit margins shared with the interpolator; the planner
+    /// runs every `stream.setpoint_period_s`.
+    pub stream: InterpolatorConfig,
+    /// δ, spacing of the waypoints of EE⁺ (§3.2).
+    pub waypoint_spacing_m: f64,
+    /// L, waypoints on each side of `w_ee` in the local fit (§3.3).
+    pub window_half_size: usize,
+    /// D, degree of the local polynomials (§3.3).
+    pub polynomial_degree: usize,
+    /// Restart the line from the tool when it is this far from its waypoint (pushed away).
+    pub reanchor_distance_m: f64,
+    /// ξ of Eq. (10) / the position weight of K in Eq. (20).
+    pub trace_gain_per_s: f64,
+    /// K_R of Eq. (14) / the orientation weight of K in Eq. (20).
+    pub orientation_gain_per_s: f64,
+    /// Cap of the advancing speed α.
+    pub alpha_max_m_s: f64,
+    pub alpha_kp_per_s: f64,
+    pub alpha_ki_per_s2: f64,
+    /// The PI integrates only within this remaining distance.
+    pub alpha_integral_zone_m: f64,
+    /// Caps of the Cartesian twist.
+    pub linear_speed_max_m_s: f64,
+    pub angular_speed_max_rad_s: f64,
+    /// Eq. (25): full stop at `d_min_m` from the first blocked waypoint (a waypoint with
+    /// clearance below `d_min_m`), full speed from `d_max_m`.
+    pub d_min_m: f64,
+    pub d_max_m: f64,
+    /// Damping of the pseudo-inverse grows below this manipulability `√det(J Jᵀ)`.
+    pub manipulability_threshold: f64,
+    pub damping_max: f64,
+    /// Gain of the joint-limit task in the null space.
+    pub nullspace_gain_per_s: f64,
+    /// Grasp event tolerances.
+    pub grasp_position_tolerance_m: f64,
+    pub grasp_orientation_tolerance_rad: f64,
+    pub grasp_velocity_tolerance_m_s: f64,
+    /// A target older than this brings the arm to a smooth stop.
+    pub target_timeout_s: f64,
+    /// Virtual orientation along EE⁺ (§4, tasks 2–3).
+    pub virtual_orientation: bool,
+    /// Distance at which the virtual orientation has fully handed over to the grasp one.
+    pub virtual_orientation_blend_m: f64,
+    /// Time constant of the target-velocity estimate used by the grasp event.
+    pub target_velocity_filter_s: f64,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            stream: InterpolatorConfig::default(),
+            waypoint_spacing_m: 0.01,
+            window_half_size: 5,
+            polynomial_degree: 3,
+            reanchor_distance_m: 0.05,
+            trace_gain_per_s: 4.0,
+            orientation_gain_per_s: 3.0,
+            alpha_max_m_s: 0.3,
+            alpha_kp_per_s: 2.0,
+            alpha_ki_per_s2: 1.0,
+            alpha_integral_zone_m: 0.15,
+            linear_speed_max_m_s: 0.6,
+            angular_speed_max_rad_s: 1.5,
+            d_min_m: 0.05,
+            d_max_m: 0.25,
+            manipulability_threshold: 0.01,
+            damping_max: 0.05,
+            nullspace_gain_per_s: 1.0,
+            grasp_position_tolerance_m: 0.01,
+            grasp_orientation_tolerance_rad: 0.1,
+            grasp_velocity_tolerance_m_s: 0.05,
+            target_timeout_s: 0.5,
+            virtual_orientation: false,
+            virtual_orientation_blend_m: 0.3,
+            target_velocity_filter_s: 0.1,
+        }
+    }
+}
+
+impl ControllerConfig {
+    pub fn validate(&self) -> Result<(), Error> {
+        self.stream.validate()?;
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        let checks: [(bool, &'static str); 19] = [
+            (pos(self.waypoint_spacing_m), "waypoint_spacing_m must be > 0"),
+            ((1..=MAX_HALF_WINDOW).contains(&self.window_half_size), "window_half_size must be in 1..=16"),
+            ((1..=MAX_DEGREE).contains(&self.polynomial_degree), "polynomial_degree must be in 1..=4"),
+            (pos(self.reanchor_distance_m), "reanchor_distance_m must be > 0"),
+            (nonneg(self.trace_gain_per_s), "trace_gain_per_s must be >= 0"),
+            (nonneg(self.orientation_gain_per_s), "orientation_gain_per_s must be >= 0"),
+            (pos(self.alpha_max_m_s), "alpha_max_m_s must be > 0"),
+            (nonneg(self.alpha_kp_per_s) && nonneg(self.alpha_ki_per_s2), "alpha gains must be >= 0"),
+            (nonneg(self.alpha_integral_zone_m), "alpha_integral_zone_m must be >= 0"),
+            (pos(self.linear_speed_max_m_s) && pos(self.angular_speed_max_rad_s), "speed caps must be > 0"),
+            (nonneg(self.d_min_m) && self.d_max_m.is_finite() && self.d_max_m > self.d_min_m, "need 0 <= d_min_m < d_max_m"),
+            (nonneg(self.manipulability_threshold), "manipulability_threshold must be >= 0"),
+            (pos(self.damping_max), "damping_max must be > 0"),
+            (nonneg(self.nullspace_gain_per_s), "nullspace_gain_per_s must be >= 0"),
+            (pos(self.grasp_position_tolerance_m), "grasp_position_tolerance_m must be > 0"),
+            (pos(self.grasp_orientation_tolerance_rad), "grasp_orientation_tolerance_rad must be > 0"),
+            (pos(self.grasp_velocity_tolerance_m_s), "grasp_velocity_tolerance_m_s must be > 0"),
+            (pos(self.target_timeout_s), "target_timeout_s must be > 0"),
+            (pos(self.virtual_orientation_blend_m) && pos(self.target_velocity_filter_s), "virtual_orientation_blend_m and target_velocity_filter_s must be > 0"),
+        ];
+        for (ok, what) in checks {
+            if !ok {
+                return Err(Error::InvalidConfig { what });
+            }
+        }
+        Ok(())
+    }
+
+    fn advance_gains(&self) -> AdvanceGains {
+        AdvanceGains {
+            alpha_max_m_s: self.alpha_max_m_s,
+            kp_per_s: self.alpha_kp_per_s,
+            ki_per_s2: self.alpha_ki_per_s2,
+            integral_zone_m: self.alpha_integral_zone_m,
+        }
+    }
+}
+
+/// Where the controller is. Values are part of the C ABI: never renumber.
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Phase {
+    /// No target yet.
+    #[default]
+    Idle = 0,
+    /// Moving along the line toward the target.
+    Approaching = 1,
+    /// Within the grasp tolerances (latched); the tool keeps tracking the target.
+    GraspReady = 2,
+    /// Commanding a smooth stop (see [`StopReason`]).
+    Stopping = 3,
+}
+
+/// Why the command is (ramping) to zero. Values are part of the C ABI: never renumber.
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StopReason {
+    #[default]
+    None = 0,
+    NoTarget = 1,
+    TargetStale = 2,
+    /// An obstacle within `d_min` of the path stopped the advance (Eq. 25).
+    ObstacleOnPath = 3,
+    /// The clearance query failed: treated as blocked at the tool.
+    ClearanceQueryFailed = 4,
+    StopRequested = 5,
+}
+
+/// Bits of [`PlannerOutput::flags`]. Values are part of the C ABI.
+pub mod flags {
+    /// The desired joint velocity exceeded a joint's limit and was scaled down.
+    pub const JOINT_VELOCITY_SATURATED: u32 = 1;
+    /// The setpoint change was limited to what one transition can do.
+    pub const STEP_LIMITED: u32 = 2;
+    /// A joint is braking before its position limit.
+    pub const POSITION_BRAKING: u32 = 4;
+    /// The target is beyond the arm's reach: the motion saturates toward it.
+    pub const OUT_OF_REACH: u32 = 8;
+    /// The pseudo-inverse is damped (near a singularity).
+    pub const NEAR_SINGULARITY: u32 = 16;
+    /// The local fit was degenerate; the straight line direction was used.
+    pub const FIT_FALLBACK: u32 = 32;
+    /// The Cartesian speed cap was active.
+    pub const CARTESIAN_SPEED_CAPPED: u32 = 64;
+}
+
+/// One planner cycle's input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerInput<const N: usize> {
+    /// Controller clock, the same clock as the targets' stamps.
+    pub t_s: f64,
+    pub q_rad: [f64; N],
+    /// Measured joint velocity, if available (used for the grasp velocity match).
+    pub qd_rad_s: Option<[f64; N]>,
+}
+
+/// One planner cycle's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerOutput<const N: usize> {
+    /// The setpoint for the interpolator, already inside the limits' per-step budget.
+    pub qd_setpoint_rad_s: [f64; N],
+    pub phase: Phase,
+    pub stop_reason: StopReason,
+    /// True in the one cycle in which the grasp tolerances were first met.
+    pub grasp_event: bool,
+    /// Advancing speed α after all scales.
+    pub alpha_m_s: f64,
+    /// Collision regulation scale (Eq. 25) × external speed scale.
+    pub velocity_scale: f64,
+    pub distance_to_target_m: f64,
+    pub orientation_error_rad: f64,
+    /// First blocked waypoint of EE⁺ (valid when `blocked`).
+    pub blocked: bool,
+    pub blocked_waypoint_m: [f64; 3],
+    pub distance_to_blocked_m: f64,
+    /// Smallest clearance reported for the queried points.
+    pub min_clearance_m: f64,
+    pub manipulability: f64,
+    pub damping: f64,
+    /// Bits of [`flags`].
+    pub flags: u32,
+    pub base_T_tool: Transform,
+    /// Estimated target velocity (base frame).
+    pub target_velocity_m_s: [f64; 3],
+}
+
+impl<const N: usize> Default for PlannerOutput<N> {
+    fn default() -> Self {
+        Self {
+            qd_setpoint_rad_s: [0.0; N],
+            phase: Phase::Idle,
+            stop_reason: StopReason::NoTarget,
+            grasp_event: false,
+            alpha_m_s: 0.0,
+            velocity_scale: 0.0,
+            distance_to_target_m: f64::INFINITY,
+            orientation_error_rad: 0.0,
+            blocked: false,
+            blocked_waypoint_m: [0.0; 3],
+            distance_to_blocked_m: f64::INFINITY,
+            min_clearance_m: f64::INFINITY,
+            manipulability: 0.0,
+            damping: 0.0,
+            flags: 0,
+            base_T_tool: Transform::identity(),
+            target_velocity_m_s: [0.0; 3],
+        }
+    }
+}
+
+/// A named frame the targets may be expressed in.
+pub type FrameId = usize;
+/// The robot's base frame, always registered.
+pub const BASE_FRAME: FrameId = 0;
+
+#[derive(Debug, Clone, Copy)]
+struct Target {
+    base_T_goal: Transform,
+    stamp_s: f64,
+}
+
+/// The reactive grasp planner for an `N`-joint arm.
+#[derive(Debug, Clone)]
+pub struct Controller<const N: usize> {
+    model: RobotModel<N>,
+    config: ControllerConfig,
+    budget: StepBudget<N>,
+    kin: KinematicsData<N>,
+    line: LinePath,
+    frames: Vec<(String, Transform)>,
+    target: Option<Target>,
+    target_velocity: Vector3<f64>,
+    pi: AdvancePi,
+    speed_scale: f64,
+    stop_requested: bool,
+    grasp_latched: bool,
+    qd_previous: [f64; N],
+    last_t_s: Option<f64>,
+    window: [Vector3<f64>; MAX_WINDOW],
+    query_points: [[f64; 3]; MAX_QUERY_POINTS],
+    query_clearance: [f64; MAX_QUERY_POINTS],
+}
+
+impl<const N: usize> Controller<N> {
+    pub fn new(model: RobotModel<N>, config: ControllerConfig) -> Result<Self, Error> {
+        config.validate()?;
+        if N < 6 {
+            return Err(Error::InvalidModel { what: "the controller needs at least 6 joints (3 position + 3 orientation)", joint: N });
+        }
+        Ok(Self {
+            budget: config.stream.budget(&model.limits),
+            model,
+            config,
+            kin: KinematicsData::new(),
+            line: LinePath::new(config.waypoint_spacing_m, MAX_PATH_POINTS, MAX_PATH_POINTS),
+            frames: vec![("base".to_string(), Transform::identity())],
+            target: None,
+            target_velocity: Vector3::zeros(),
+            pi: AdvancePi::default(),
+            speed_scale: 1.0,
+            stop_requested: false,
+            grasp_latched: false,
+            qd_previous: [0.0; N],
+            last_t_s: None,
+            window: [Vector3::zeros(); MAX_WINDOW],
+            query_points: [[0.0; 3]; MAX_QUERY_POINTS],
+            query_clearance: [0.0; MAX_QUERY_POINTS],
+        })
+    }
+
+    pub fn model(&self) -> &RobotModel<N> {
+        &self.model
+    }
+
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// Changes tunable parameters at run time (α_max, gains, d_min/d_max, …). The
+    /// stream parameters (periods, margins) must stay those the interpolator runs with.
+    pub fn set_config(&mut self, config: ControllerConfig) -> Result<(), Error> {
+        config.validate()?;
+        if config.stream != self.config.stream || config.waypoint_spacing_m != self.config.waypoint_spacing_m {
+            return Err(Error::InvalidConfig { what: "stream parameters and waypoint spacing cannot change at run time" });
+        }
+        self.config = config;
+        Ok(())
+    }
+
+    /// Registers a frame for targets (`base_T_frame`: the frame's pose in the base
+    /// frame), e.g. a calibrated camera. Name the base frame itself by `base_name` at
+    /// init with [`Self::set_base_frame_name`]. Call at initialisation: this allocates.
+    pub fn add_frame(&mut self, name: &str, base_T_frame: Transform) -> Result<FrameId, Error> {
+        check_finite("base_T_frame.translation_m", base_T_frame.translation_m.as_slice())?;
+        check_finite("base_T_frame.rotation", base_T_frame.rotation.as_slice())?;
+        if self.frame_id(name).is_some() {
+            return Err(Error::InvalidConfig { what: "frame name already registered" });
+        }
+        self.frames.push((name.to_string(), base_T_frame));
+        Ok(self.frames.len() - 1)
+    }
+
+    /// Names the base frame (default "base"; e.g. "panda_link0").
+    pub fn set_base_frame_name(&mut self, name: &str) {
+        self.frames[BASE_FRAME].0 = name.to_string();
+    }
+
+    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
+        self.frames.iter().position(|(n, _)| n == name)
+    }
+
+    /// The desired tool pose for the grasp, `frame_T_goal`, perceived at `stamp_s`.
+    /// Rejected (the last good target kept) on NaN/Inf, an unknown frame or a stamp
+    /// older than the current target's.
+    pub fn set_target(&mut self, stamp_s: f64, frame: FrameId, frame_T_goal: &Transform) -> Result<(), Error> {
+        if !stamp_s.is_finite() {
+            return Err(Error::NonFinite { what: "stamp_s", index: 0 });
+        }
+        check_finite("target position_m", frame_T_goal.translation_m.as_slice())?;
+        check_finite("target rotation", frame_T_goal.rotation.as_slice())?;
+        let (_, base_T_frame) = self.frames.get(frame).ok_or(Error::UnknownFrame { id: frame })?;
+        let base_T_goal = base_T_frame.compose(frame_T_goal);
+        if let Some(prev) = self.target {
+            if stamp_s < prev.stamp_s {
+                return Err(Error::OutOfRange { what: "target stamp_s older than the current target", value: stamp_s });
+            }
+            let dt = stamp_s - prev.stamp_s;
+            if dt > 1e-4 {
+                let raw = (base_T_goal.translation_m - prev.base_T_goal.translation_m) / dt;
+                let k = 1.0 - (-dt / self.config.target_velocity_filter_s).exp();
+                self.target_velocity += (raw - self.target_velocity) * k;
+            }
+        } else {
+            self.target_velocity = Vector3::zeros();
+        }
+        self.target = Some(Target { base_T_goal, stamp_s });
+        Ok(())
+    }
+
+    /// [`Self::set_target`] from position + quaternion `(x, y, z, w)`.
+    pub fn set_target_pose(&mut self, stamp_s: f64, frame: FrameId, position_m: [f64; 3], quat_xyzw: [f64; 4]) -> Result<(), Error> {
+        let t = Transform::from_position_quaternion(position_m, quat_xyzw)?;
+        self.set_target(stamp_s, frame, &t)
+    }
+
+    /// Forgets the target, the path and the grasp latch (e.g. before the next object).
+    pub fn clear_target(&mut self) {
+        self.target = None;
+        self.line.clear();
+        self.pi.reset();
+        self.grasp_latched = false;
+        self.target_velocity = Vector3::zeros();
+    }
+
+    /// External speed scale in [0, 1] (e.g. a person near the robot, §4.3).
+    pub fn set_speed_scale(&mut self, scale: f64) -> Result<(), Error> {
+        if !(scale.is_finite() && (0.0..=1.0).contains(&scale)) {
+            return Err(Error::OutOfRange { what: "speed scale", value: scale });
+        }
+        self.speed_scale = scale;
+        Ok(())
+    }
+
+    /// Commands a smooth stop until [`Self::resume`].
+    pub fn request_stop(&mut self) {
+        self.stop_requested = true;
+    }
+
+    pub fn resume(&mut self) {
+        self.stop_requested = false;
+    }
+
+    /// EE⁺, from the current waypoint to the goal.
+    pub fn path_plus(&self) -> &[Vector3<f64>] {
+        self.line.plus()
+    }
+
+    /// EE⁻, oldest first (bounded history).
+    pub fn path_minus(&self) -> impl Iterator<Item = &Vector3<f64>> + '_ {
+        self.line.minus()
+    }
+
+    /// The setpoint of the previous cycle (what the interpolator is heading to).
+    pub fn previous_setpoint(&self) -> &[f64; N] {
+        &self.qd_previous
+    }
+
+    /// Re-synchronises with a stream that was stopped or reset outside the planner.
+    pub fn set_previous_setpoint(&mut self, qd_rad_s: &[f64; N]) -> Result<(), Error> {
+        check_finite("qd_rad_s", qd_rad_s)?;
+        self.qd_previous = *qd_rad_s;
+        Ok(())
+    }
+
+    /// One planner cycle. On error `out` is left untouched and no state changes: the
+    /// caller keeps the interpolator on its last setpoint (it ramps down by itself if
+    /// errors persist).
+    pub fn update(&mut self, input: &PlannerInput<N>, clearance: &mut dyn ClearanceQuery, out: &mut PlannerOutput<N>) -> Result<(), Error> {
+        if !input.t_s.is_finite() {
+            return Err(Error::NonFinite { what: "t_s", index: 0 });
+        }
+        check_finite("q_rad", &input.q_rad)?;
+        if let Some(qd) = &input.qd_rad_s {
+            check_finite("qd_rad_s", qd)?;
+        }
+        let period = self.config.stream.setpoint_period_s;
+        let dt = match self.last_t_s {
+            Some(last) if input.t_s < last => {
+                return Err(Error::OutOfRange { what: "t_s went backwards", value: input.t_s });
+            }
+            Some(last) => (input.t_s - last).min(5.0 * period),
+            None => period,
+        };
+        self.last_t_s = Some(input.t_s);
+
+        forward_kinematics(&self.model, &input.q_rad, &mut self.kin);
+        let mut o = PlannerOutput::<N> { base_T_tool: self.kin.base_T_tool, ..Default::default() };
+        o.target_velocity_m_s = self.target_velocity.into();
+
+        let mut qd_desired = [0.0; N];
+        let reason = match self.target {
+            _ if self.stop_requested => StopReason::StopRequested,
+            None => StopReason::NoTarget,
+            Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s => StopReason::TargetStale,
+            Some(t) => self.track(&t, input, dt, clearance, &mut qd_desired, &mut o),
+        };
+        if matches!(reason, StopReason::StopRequested | StopReason::NoTarget | StopReason::TargetStale) {
+            // Keep the PI from winding while we are not advancing.
+            if let Some(t) = self.target {
+                let p = self.kin.base_T_tool.translation_m;
+                o.distance_to_target_m = (t.base_T_goal.translation_m - p).norm();
+            }
+        }
+        o.stop_reason = reason;
+
+        let mut shaped = [0.0; N];
+        let report = shape_setpoint(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
+        if report.step_scale < 1.0 {
+            o.flags |= flags::STEP_LIMITED;
+        }
+        if report.clamped {
+            o.flags |= flags::POSITION_BRAKING;
+        }
+        self.qd_previous = shaped;
+        o.qd_setpoint_rad_s = shaped;
+        o.phase = if reason != StopReason::None && reason != StopReason::ObstacleOnPath {
+            Phase::Stopping
+        } else if self.grasp_latched {
+            Phase::GraspReady
+        } else {
+            Phase::Approaching
+        };
+        if self.target.is_none() {
+            o.phase = Phase::Idle;
+        }
+        *out = o;
+        Ok(())
+    }
+
+    /// The tracking law. Returns why the motion is slowed to zero, if it is.
+    fn track(
+        &mut self,
+        target: &Target,
+        input: &PlannerInput<N>,
+        dt: f64,
+        clearance: &mut dyn ClearanceQuery,
+        qd_desired: &mut [f64; N],
+        o: &mut PlannerOutput<N>,
+    ) -> StopReason {
+        let cfg = self.config;
+        let p = self.kin.base_T_tool.translation_m;
+        let r_ee = self.kin.base_T_tool.rotation;
+        let goal = target.base_T_goal.translation_m;
+
+        // §3.2: EE⁻ / EE⁺.
+        if self.line.is_empty() {
+            self.line.restart(&p, &goal);
+        }
+        self.line.advance(&p);
+        if (self.line.plus()[0] - p).norm() > cfg.reanchor_distance_m {
+            self.line.restart(&p, &goal);
+        }
+        self.line.regenerate(&goal);
+
+        // §3.3: local fit around w_ee.
+        let n = self.line.window(cfg.window_half_size, &mut self.window);
+        let direction = *self.line.direction();
+        let eval = match TraceFit::fit(&self.window[..n], cfg.polynomial_degree) {
+            Some(fit) => fit.eval(&p),
+            None => {
+                o.flags |= flags::FIT_FALLBACK;
+                TraceEval { c: Default::default(), c_p: Default::default(), s: direction }
+            }
+        };
+
+        // §3.7: clearance of the tool and of EE⁺ up to d_max ahead.
+        let mut m = 0;
+        let mut arc = 0.0;
+        let mut prev = p;
+        self.query_points[m] = p.into();
+        m += 1;
+        for w in self.line.plus().iter().skip(1) {
+            if m == MAX_QUERY_POINTS || arc > cfg.d_max_m + cfg.waypoint_spacing_m {
+                break;
+            }
+            arc += (w - prev).norm();
+            prev = *w;
+            self.query_points[m] = (*w).into();
+            m += 1;
+        }
+        let reg = match clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]) {
+            Ok(()) => regulate(&self.query_points[..m], &self.query_clearance[..m], cfg.d_min_m, cfg.d_max_m),
+            Err(_) => {
+                o.blocked = true;
+                o.blocked_waypoint_m = p.into();
+                o.distance_to_blocked_m = 0.0;
+                o.min_clearance_m = 0.0;
+                return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
+            }
+        };
+        o.min_clearance_m = reg.min_clearance_m;
+        if let Some(k) = reg.blocked_index {
+            o.blocked = true;
+            o.blocked_waypoint_m = self.query_points[k];
+            o.distance_to_blocked_m = reg.distance_to_blocked_m;
+        }
+        let scale = reg.scale * self.speed_scale;
+        o.velocity_scale = scale;
+
+        // α from the PI on the signed remaining distance along the line.
+        let to_goal = goal - p;
+        let distance = to_goal.norm();
+        o.distance_to_target_m = distance;
+        let along = to_goal.dot(&direction);
+        let alpha = self.pi.update(&cfg.advance_gains(), along, dt, scale > 0.999);
+        o.alpha_m_s = alpha * scale;
+        if (goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {
+            o.flags |= flags::OUT_OF_REACH;
+        }
+
+        // §3.4: orientation, optionally the virtual one along EE⁺.
+        let r_grasp = target.base_T_goal.rotation;
+        let r_des = if cfg.virtual_orientation { virtual_orientation(&r_grasp, &to_goal, distance, cfg.virtual_orientation_blend_m) } else { r_grasp };
+        let omega = angular_correction_base(&r_ee, &r_des);
+        let e_grasp = log_so3(&(r_grasp.transpose() * r_ee)).norm();
+        o.orientation_error_rad = e_grasp;
+
+        // §3.5, Eq. (20), with the Cartesian caps, then the common scale.
+        let mut twist = eq20_twist(&eval, alpha, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, &omega);
+        let v = twist.fixed_rows::<3>(0).norm();
+        if v > cfg.linear_speed_max_m_s {
+            twist.fixed_rows_mut::<3>(0).scale_mut(cfg.linear_speed_max_m_s / v);
+            o.flags |= flags::CARTESIAN_SPEED_CAPPED;
+        }
+        let w = twist.fixed_rows::<3>(3).norm();
+        if w > cfg.angular_speed_max_rad_s {
+            twist.fixed_rows_mut::<3>(3).scale_mut(cfg.angular_speed_max_rad_s / w);
+            o.flags |= flags::CARTESIAN_SPEED_CAPPED;
+        }
+        twist *= scale;
+        let j = self.kin.jacobian;
+        let secondary: SVector<f64, N> = joint_limit_gradient(&input.q_rad, &self.model.limits) * (cfg.nullspace_gain_per_s * scale);
+        // Joints braking before a position limit are held at their bound and the twist
+        // re-solved with the others (SNS).
+        let mut lo = [0.0; N];
+        let mut hi = [0.0; N];
+        for i in 0..N {
+            (lo[i], hi[i]) = self.budget.braking_interval(i, input.q_rad[i], cfg.stream.setpoint_period_s);
+        }
+        let res = resolve_within_bounds(&j, &twist, &secondary, &lo, &hi, cfg.manipulability_threshold, cfg.damping_max);
+        let qd = res.qd_rad_s;
+        o.manipulability = res.manipulability;
+        o.damping = res.damping;
+        if res.damping > 0.0 {
+            o.flags |= flags::NEAR_SINGULARITY;
+        }
+        if res.saturated_mask != 0 {
+            o.flags |= flags::POSITION_BRAKING;
+        }
+        // Uniform scaling into the velocity limits keeps the direction of motion.
+        let mut s: f64 = 1.0;
+        for i in 0..N {
+            let lim = self.budget.qd_max_rad_s[i];
+            if qd[i].abs() > lim {
+                s = s.min(lim / qd[i].abs());
+            }
+        }
+        if s < 1.0 {
+            o.flags |= flags::JOINT_VELOCITY_SATURATED;
+        }
+        for i in 0..N {
+            qd_desired[i] = qd[i] * s;
+        }
+
+        // Grasp event: within tolerances and moving with the target.
+        let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
+        let v_ee = (j * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
+        let v_rel = (v_ee - self.target_velocity).norm();
+        if !self.grasp_latched
+            && distance <= cfg.grasp_position_tolerance_m
+            && e_grasp <= cfg.grasp_orientation_tolerance_rad
+            && v_rel <= cfg.grasp_velocity_tolerance_m_s
+        {
+            self.grasp_latched = true;
+            o.grasp_event = true;
+        }
+        if reg.scale == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+    }
+
+    fn command_zero(&mut self, qd_desired: &mut [f64; N], reason: StopReason) -> StopReason {
+        qd_desired.fill(0.0);
+        reason
+    }
+}

@@ -1,0 +1,225 @@
+//! Reactive end-effector line waypoints (§3.2).
+//!
+//! The path is `EE = EE⁻ ∪ EE⁺`: EE⁻ the waypoints already executed, EE⁺ the straight
+//! line of waypoints spaced δ from the current waypoint `w_i` to the goal. At each
+//! target update EE⁺ is regenerated from `w_i`, so the path bends as the target moves
+//! (Fig. 1). Storage is allocated once, at construction.
+
+use nalgebra::Vector3;
+
+use crate::trace::MAX_WINDOW;
+
+/// EE⁻ and EE⁺ with fixed capacities.
+#[derive(Debug, Clone)]
+pub struct LinePath {
+    spacing_m: f64,
+    plus: Vec<Vector3<f64>>,
+    capacity_plus: usize,
+    /// Ring buffer of executed waypoints, newest at `minus_head − 1`.
+    minus: Vec<Vector3<f64>>,
+    minus_head: usize,
+    minus_len: usize,
+    /// Unit direction of the last non-degenerate EE⁺.
+    direction: Vector3<f64>,
+}
+
+impl LinePath {
+    /// `max_waypoints` bounds EE⁺ (longer lines get a proportionally larger spacing);
+    /// `history` bounds EE⁻.
+    pub fn new(spacing_m: f64, max_waypoints: usize, history: usize) -> Self {
+        let capacity_plus = max_waypoints.max(2);
+        Self {
+            spacing_m,
+            plus: Vec::with_capacity(capacity_plus),
+            capacity_plus,
+            minus: vec![Vector3::zeros(); history.max(MAX_WINDOW)],
+            minus_head: 0,
+            minus_len: 0,
+            direction: Vector3::x(),
+        }
+    }
+
+    pub fn spacing_m(&self) -> f64 {
+        self.spacing_m
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.plus.is_empty()
+    }
+
+    /// Starts a new line from `start` (the previous path, if any, stays in EE⁻).
+    pub fn restart(&mut self, start: &Vector3<f64>, goal: &Vector3<f64>) {
+        if let Some(w) = self.plus.first().copied() {
+            self.push_minus(w);
+        }
+        self.plus.clear();
+        self.plus.push(*start);
+        self.regenerate(goal);
+    }
+
+    /// Forgets EE⁻ and EE⁺.
+    pub fn clear(&mut self) {
+        self.plus.clear();
+        self.minus_len = 0;
+        self.minus_head = 0;
+    }
+
+    /// Moves the waypoints the tool has passed into EE⁻: `w_i` becomes the waypoint of
+    /// EE⁺ closest to `p_ee`. Distance to the points of a straight line is convex in the
+    /// index, so walking forward while it decreases finds the minimum.
+    pub fn advance(&mut self, p_ee: &Vector3<f64>) -> usize {
+        let mut k = 0;
+        let mut best = match self.plus.first() {
+            Some(w) => (w - p_ee).norm_squared(),
+            None => return 0,
+        };
+        while k + 1 < self.plus.len() {
+            let d = (self.plus[k + 1] - p_ee).norm_squared();
+            if d > best {
+                break;
+            }
+            best = d;
+            k += 1;
+        }
+        for j in 0..k {
+            let w = self.plus[j];
+            self.push_minus(w);
+        }
+        if k > 0 {
+            self.plus.drain(..k);
+        }
+        k
+    }
+
+    /// Regenerates EE⁺ as the straight line from `w_i` to `goal` (§3.2).
+    pub fn regenerate(&mut self, goal: &Vector3<f64>) {
+        let start = match self.plus.first() {
+            Some(w) => *w,
+            None => *goal,
+        };
+        self.plus.clear();
+        let delta = goal - start;
+        let length = delta.norm();
+        if length < 1e-9 {
+            self.plus.push(*goal);
+            return;
+        }
+        self.direction = delta / length;
+        // Spacing δ, or larger when the line would exceed the capacity; the last
+        // segment (≤ spacing) lands on the goal.
+        let nominal_segments = (length / self.spacing_m).ceil() as usize;
+        let spacing = if nominal_segments < self.capacity_plus { self.spacing_m } else { length / (self.capacity_plus - 1) as f64 };
+        let mut k = 0;
+        while spacing * (k as f64) < length - 1e-9 && self.plus.len() + 1 < self.capacity_plus {
+            self.plus.push(start + self.direction * (spacing * k as f64));
+            k += 1;
+        }
+        self.plus.push(*goal);
+    }
+
+    /// EE⁺, `w_i` first and the goal last.
+    pub fn plus(&self) -> &[Vector3<f64>] {
+        &self.plus
+    }
+
+    /// EE⁻ from oldest to newest (bounded history).
+    pub fn minus(&self) -> impl Iterator<Item = &Vector3<f64>> + '_ {
+        let cap = self.minus.len();
+        (0..self.minus_len).map(move |k| &self.minus[(self.minus_head + cap - self.minus_len + k) % cap])
+    }
+
+    pub fn minus_len(&self) -> usize {
+        self.minus_len
+    }
+
+    /// Unit direction of EE⁺ (kept from the last non-degenerate line).
+    pub fn direction(&self) -> &Vector3<f64> {
+        &self.direction
+    }
+
+    /// The local waypoints `{w_{ee±l}}, l ≤ L` around `w_i` (§3.3), ordered along the path.
+    pub fn window(&self, half: usize, out: &mut [Vector3<f64>; MAX_WINDOW]) -> usize {
+        let half = half.min((MAX_WINDOW - 1) / 2);
+        let behind = half.min(self.minus_len);
+        let cap = self.minus.len();
+        let mut n = 0;
+        for k in 0..behind {
+            out[n] = self.minus[(self.minus_head + cap - behind + k) % cap];
+            n += 1;
+        }
+        for w in self.plus.iter().take(half + 1) {
+            out[n] = *w;
+            n += 1;
+        }
+        n
+    }
+
+    fn push_minus(&mut self, w: Vector3<f64>) {
+        let cap = self.minus.len();
+        // Skip duplicates (a restart at the current waypoint).
+        if self.minus_len > 0 && (self.minus[(self.minus_head + cap - 1) % cap] - w).norm() < 1e-12 {
+            return;
+        }
+        self.minus[self.minus_head] = w;
+        self.minus_head = (self.minus_head + 1) % cap;
+        self.minus_len = (self.minus_len + 1).min(cap);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waypoints_are_spaced_delta_and_end_on_the_goal() {
+        let mut l = LinePath::new(0.01, 512, 64);
+        let start = Vector3::new(0.3, 0.0, 0.5);
+        let goal = Vector3::new(0.5, -0.2, 0.1);
+        l.restart(&start, &goal);
+        let p = l.plus();
+        assert_eq!(p[0], start);
+        assert!((p[p.len() - 1] - goal).norm() < 1e-12);
+        for w in p.windows(2).take(p.len() - 2) {
+            assert!(((w[1] - w[0]).norm() - 0.01).abs() < 1e-12);
+        }
+        let last = (p[p.len() - 1] - p[p.len() - 2]).norm();
+        assert!(last > 0.0 && last <= 0.01 + 1e-12);
+        // Every waypoint is on the segment.
+        let u = (goal - start).normalize();
+        for w in p {
+            assert!(((w - start) - u * u.dot(&(w - start))).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn advancing_moves_passed_waypoints_to_ee_minus_and_the_line_bends_at_w_i() {
+        let mut l = LinePath::new(0.01, 512, 64);
+        l.restart(&Vector3::zeros(), &Vector3::new(0.2, 0.0, 0.0));
+        let moved = l.advance(&Vector3::new(0.052, 0.003, 0.0));
+        assert_eq!(moved, 5);
+        assert!((l.plus()[0] - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+        assert_eq!(l.minus_len(), 5);
+        let new_goal = Vector3::new(0.2, 0.1, 0.0);
+        l.regenerate(&new_goal);
+        assert!((l.plus()[0] - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+        assert!((l.direction() - (new_goal - l.plus()[0]).normalize()).norm() < 1e-12);
+        let mut buf = [Vector3::zeros(); MAX_WINDOW];
+        let n = l.window(3, &mut buf);
+        assert_eq!(n, 7);
+        assert!((buf[0] - Vector3::new(0.02, 0.0, 0.0)).norm() < 1e-12);
+        assert!((buf[3] - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn long_lines_respect_the_capacity() {
+        let mut l = LinePath::new(0.001, 100, 64);
+        l.restart(&Vector3::zeros(), &Vector3::new(1.0, 0.0, 0.0));
+        assert!(l.plus().len() <= 100);
+        assert!((l.plus().last().unwrap() - Vector3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
+        let cap_before = l.plus.capacity();
+        for k in 0..50 {
+            l.regenerate(&Vector3::new(1.0, 0.01 * k as f64, 0.0));
+        }
+        assert_eq!(l.plus.capacity(), cap_before);
+    }
+}

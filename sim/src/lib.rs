@@ -1,0 +1,7 @@
+//! Closed-loop simulation of a Franka Panda running the `reactive_grasp` controller on
+//! the scenarios of the paper, and the metrics of its §5.
+
+pub mod metrics;
+pub mod rng;
+pub mod scenario;
+pub mod simulate;

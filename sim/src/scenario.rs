@@ -1,0 +1,324 @@
+//! Scenarios of §4 (and §5.1's curved path): how the target — the desired tool pose for
+//! the grasp, in the base frame — moves, when the trial ends, and the obstacle.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use reactive_grasp::spatial::Transform;
+use serde::Serialize;
+
+use crate::rng::Rng;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ScenarioKind {
+    /// Task 1: a cube on a conveyor belt, 0.9 m to the photocell.
+    Conveyor,
+    /// Task 2: a cube on the table pushed 2–3 times while the robot approaches.
+    Tabletop,
+    /// Task 3: a hand-held object drifting in 3-D inside the operator's area.
+    Handover,
+    /// §5.1: a curved path at 5 m/min.
+    Curve,
+}
+
+impl ScenarioKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioKind::Conveyor => "conveyor",
+            ScenarioKind::Tabletop => "tabletop",
+            ScenarioKind::Handover => "handover",
+            ScenarioKind::Curve => "curve",
+        }
+    }
+}
+
+/// Everything that defines one trial. A trial is a pure function of these values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScenarioParams {
+    pub kind: ScenarioKind,
+    /// Belt / path speed (conveyor, curve).
+    pub target_speed_m_min: f64,
+    pub perception_hz: f64,
+    pub latency_ms: f64,
+    /// Standard deviation of the perceived position, per axis.
+    pub position_noise_m: f64,
+    /// Standard deviation of the perceived orientation, per axis (rotation vector).
+    pub orientation_noise_rad: f64,
+    pub seed: u64,
+    /// An obstacle appears on the path and later leaves.
+    pub obstacle: bool,
+    /// First-order time constant of the robot's joint-velocity tracking.
+    pub robot_lag_s: f64,
+    /// Conveyor: start position along the belt (0 = nominal, positive = closer to the photocell).
+    pub start_offset_m: f64,
+    /// Conveyor: belt pauses, (start time, duration) in s.
+    pub pauses: Vec<(f64, f64)>,
+    /// Object yaw relative to the nominal pose (the gripper uses the symmetric grasp
+    /// closest to its own yaw: a cube repeats every 90°).
+    pub object_yaw_rad: f64,
+    /// Time the gripper needs to close; the tool must stay on the object meanwhile.
+    pub gripper_close_s: f64,
+    /// Success tolerances during closure (Table 2: 2.5 cm and 0.3 rad).
+    pub success_position_m: f64,
+    pub success_orientation_rad: f64,
+}
+
+impl ScenarioParams {
+    pub fn new(kind: ScenarioKind) -> Self {
+        Self {
+            kind,
+            target_speed_m_min: 5.0,
+            perception_hz: 60.0,
+            latency_ms: 20.0,
+            position_noise_m: 0.001,
+            orientation_noise_rad: 0.01,
+            seed: 1,
+            obstacle: false,
+            robot_lag_s: 0.005,
+            start_offset_m: 0.0,
+            pauses: Vec::new(),
+            object_yaw_rad: 0.0,
+            gripper_close_s: 0.2,
+            success_position_m: 0.025,
+            success_orientation_rad: 0.3,
+        }
+    }
+}
+
+/// Nominal grasp orientation from above: tool z down, as the Panda's ready pose.
+fn top_grasp(yaw: f64) -> Matrix3<f64> {
+    (Rotation3::from_axis_angle(&Vector3::z_axis(), yaw) * Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)).into_inner()
+}
+
+/// A cube's grasp yaw: the symmetric equivalent of `yaw` closest to 0 (period 90°).
+pub fn cube_grasp_yaw(yaw: f64) -> f64 {
+    let q = std::f64::consts::FRAC_PI_2;
+    yaw - q * (yaw / q).round()
+}
+
+fn smoothstep(x: f64) -> f64 {
+    reactive_grasp::interpolation::sigmoid(x)
+}
+
+/// A push of the tabletop cube: displacement applied smoothly over `duration_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Push {
+    t_s: f64,
+    duration_s: f64,
+    displacement_m: Vector3<f64>,
+    yaw_rad: f64,
+}
+
+/// The target's true motion for one trial.
+#[derive(Debug, Clone)]
+pub struct TargetMotion {
+    params: ScenarioParams,
+    start_m: Vector3<f64>,
+    pushes: Vec<Push>,
+    drift_amplitude_m: Vector3<f64>,
+    drift_frequency_hz: Vector3<f64>,
+    drift_phase: Vector3<f64>,
+    base_yaw: f64,
+    /// Handover: the operator's area.
+    pub interaction_area: Option<reactive_grasp::regulation::InteractionCylinder>,
+}
+
+pub const CONVEYOR_X_M: f64 = 0.55;
+pub const CONVEYOR_Z_M: f64 = 0.05;
+pub const CONVEYOR_LENGTH_M: f64 = 0.9;
+pub const CURVE_CENTER_M: [f64; 3] = [0.42, 0.0, 0.05];
+pub const CURVE_RADIUS_M: f64 = 0.22;
+
+impl TargetMotion {
+    pub fn new(params: &ScenarioParams) -> Self {
+        let mut rng = Rng::new(params.seed.wrapping_mul(0x5851_F42D_4C95_7F2D).wrapping_add(17));
+        let mut m = TargetMotion {
+            params: params.clone(),
+            start_m: Vector3::zeros(),
+            pushes: Vec::new(),
+            drift_amplitude_m: Vector3::zeros(),
+            drift_frequency_hz: Vector3::zeros(),
+            drift_phase: Vector3::zeros(),
+            base_yaw: 0.0,
+            interaction_area: None,
+        };
+        match params.kind {
+            ScenarioKind::Conveyor => {
+                m.start_m = Vector3::new(CONVEYOR_X_M, -0.5 * CONVEYOR_LENGTH_M + params.start_offset_m, CONVEYOR_Z_M);
+                m.base_yaw = cube_grasp_yaw(params.object_yaw_rad);
+            }
+            ScenarioKind::Tabletop => {
+                // A cube in the 0.6 × 0.4 m working area, pushed 2–3 times by a few cm.
+                m.start_m = Vector3::new(rng.range(0.35, 0.65), rng.range(-0.2, 0.2), 0.03);
+                m.base_yaw = cube_grasp_yaw(rng.range(-0.6, 0.6) + params.object_yaw_rad);
+                let n = 2 + (rng.uniform() * 2.0) as usize;
+                let mut t = rng.range(0.6, 1.0);
+                let mut pos = m.start_m;
+                for _ in 0..n {
+                    let mut d = Vector3::zeros();
+                    for _ in 0..20 {
+                        let ang = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+                        let len = rng.range(0.03, 0.07);
+                        d = Vector3::new(len * ang.cos(), len * ang.sin(), 0.0);
+                        let p = pos + d;
+                        if (0.3..=0.7).contains(&p.x) && (-0.2..=0.2).contains(&p.y) {
+                            break;
+                        }
+                    }
+                    pos += d;
+                    m.pushes.push(Push { t_s: t, duration_s: rng.range(0.1, 0.25), displacement_m: d, yaw_rad: rng.range(-0.25, 0.25) });
+                    t += rng.range(0.5, 1.0);
+                }
+            }
+            ScenarioKind::Handover => {
+                m.start_m = Vector3::new(rng.range(0.5, 0.62), rng.range(-0.25, 0.25), rng.range(0.3, 0.45));
+                m.base_yaw = rng.range(-0.3, 0.3);
+                m.drift_amplitude_m = Vector3::new(rng.range(0.01, 0.03), rng.range(0.02, 0.05), rng.range(0.02, 0.04));
+                m.drift_frequency_hz = Vector3::new(rng.range(0.1, 0.3), rng.range(0.1, 0.3), rng.range(0.1, 0.3));
+                m.drift_phase = Vector3::new(rng.range(0.0, 6.3), rng.range(0.0, 6.3), rng.range(0.0, 6.3));
+                m.interaction_area = Some(reactive_grasp::regulation::InteractionCylinder {
+                    base_center_m: [m.start_m.x + 0.05, m.start_m.y, 0.0],
+                    radius_m: 0.12,
+                    height_m: 0.9,
+                });
+            }
+            ScenarioKind::Curve => {
+                m.base_yaw = 0.0;
+            }
+        }
+        m
+    }
+
+    fn speed_m_s(&self) -> f64 {
+        self.params.target_speed_m_min / 60.0
+    }
+
+    /// Belt travel until `t_s`, with pauses.
+    fn belt_travel_m(&self, t_s: f64) -> f64 {
+        let mut moving = t_s.max(0.0);
+        for &(start, duration) in &self.params.pauses {
+            moving -= (t_s - start).clamp(0.0, duration);
+        }
+        self.speed_m_s() * moving
+    }
+
+    /// The true grasp pose at `t_s`.
+    pub fn pose(&self, t_s: f64) -> Transform {
+        match self.params.kind {
+            ScenarioKind::Conveyor => {
+                let p = self.start_m + Vector3::y() * self.belt_travel_m(t_s);
+                Transform::new(top_grasp(self.base_yaw), p)
+            }
+            ScenarioKind::Tabletop => {
+                let mut p = self.start_m;
+                let mut yaw = self.base_yaw;
+                for push in &self.pushes {
+                    let s = smoothstep((t_s - push.t_s) / push.duration_s);
+                    p += push.displacement_m * s;
+                    yaw += push.yaw_rad * s;
+                }
+                Transform::new(top_grasp(cube_grasp_yaw(yaw)), p)
+            }
+            ScenarioKind::Handover => {
+                let w = 2.0 * std::f64::consts::PI * t_s;
+                let d = Vector3::new(
+                    self.drift_amplitude_m.x * (w * self.drift_frequency_hz.x + self.drift_phase.x).sin(),
+                    self.drift_amplitude_m.y * (w * self.drift_frequency_hz.y + self.drift_phase.y).sin(),
+                    self.drift_amplitude_m.z * (w * self.drift_frequency_hz.z + self.drift_phase.z).sin(),
+                );
+                // Approach along +x tilted 45° downward (the ready pose pitched forward),
+                // turned by the operator's wrist.
+                let r = Rotation3::from_axis_angle(&Vector3::z_axis(), self.base_yaw)
+                    * Rotation3::from_axis_angle(&Vector3::y_axis(), -std::f64::consts::FRAC_PI_4)
+                    * Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+                Transform::new(r.into_inner(), self.start_m + d)
+            }
+            ScenarioKind::Curve => {
+                let c = Vector3::from(CURVE_CENTER_M);
+                let theta = -std::f64::consts::FRAC_PI_2 + self.speed_m_s() * t_s.max(0.0) / CURVE_RADIUS_M;
+                let p = c + Vector3::new(theta.cos(), theta.sin(), 0.0) * CURVE_RADIUS_M;
+                // The cube turns with the belt.
+                Transform::new(top_grasp(cube_grasp_yaw(self.base_yaw + theta + std::f64::consts::FRAC_PI_2)), p)
+            }
+        }
+    }
+
+    /// When the trial fails if not grasped: the photocell for the conveyor (0.9 m of belt),
+    /// the end of the curve, a fixed budget otherwise.
+    pub fn deadline_s(&self) -> f64 {
+        match self.params.kind {
+            ScenarioKind::Conveyor => {
+                let travel = CONVEYOR_LENGTH_M - self.params.start_offset_m;
+                let mut t = travel / self.speed_m_s().max(1e-6);
+                // Pauses that start before the object reaches the photocell delay it.
+                let mut pauses = self.params.pauses.clone();
+                pauses.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for (start, duration) in pauses {
+                    if start < t {
+                        t += duration;
+                    }
+                }
+                t
+            }
+            ScenarioKind::Curve => std::f64::consts::PI * CURVE_RADIUS_M / self.speed_m_s().max(1e-6),
+            ScenarioKind::Tabletop | ScenarioKind::Handover => 15.0,
+        }
+    }
+}
+
+/// A sphere that appears on the path and later leaves (§4.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obstacle {
+    pub center_m: Vector3<f64>,
+    pub radius_m: f64,
+    pub appear_s: f64,
+    pub leave_s: f64,
+}
+
+impl Obstacle {
+    pub fn present(&self, t_s: f64) -> bool {
+        t_s >= self.appear_s && t_s < self.leave_s
+    }
+
+    pub fn clearance_m(&self, p: &Vector3<f64>) -> f64 {
+        ((p - self.center_m).norm() - self.radius_m).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conveyor_reaches_the_photocell_at_the_deadline_with_pauses() {
+        let mut p = ScenarioParams::new(ScenarioKind::Conveyor);
+        p.pauses = vec![(2.0, 1.5)];
+        let m = TargetMotion::new(&p);
+        let t = m.deadline_s();
+        assert!((t - (0.9 / (5.0 / 60.0) + 1.5)).abs() < 1e-9);
+        let y = m.pose(t).translation_m.y;
+        assert!((y - 0.45).abs() < 1e-9);
+    }
+
+    #[test]
+    fn cube_yaw_symmetry() {
+        assert!((cube_grasp_yaw(135f64.to_radians()) - 45f64.to_radians()).abs() < 1e-12);
+        assert!((cube_grasp_yaw(60f64.to_radians()) + 30f64.to_radians()).abs() < 1e-12);
+        assert!((cube_grasp_yaw(-45f64.to_radians()).abs() - 45f64.to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tabletop_pushes_stay_in_the_area_and_move_a_few_cm() {
+        for seed in 0..20 {
+            let mut p = ScenarioParams::new(ScenarioKind::Tabletop);
+            p.seed = seed;
+            let m = TargetMotion::new(&p);
+            assert!((2..=3).contains(&m.pushes.len()));
+            for push in &m.pushes {
+                let d = push.displacement_m.norm();
+                assert!((0.03..=0.07).contains(&d));
+            }
+            let end = m.pose(20.0).translation_m;
+            assert!(end.x > 0.2 && end.x < 0.8 && end.y.abs() < 0.35);
+        }
+    }
+}

@@ -1,0 +1,290 @@
+//! The closed loop: perception → planner (60 Hz) → interpolator (1 kHz) → robot
+//! (first-order velocity tracking) → joint state, with the metrics of §5.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector3;
+use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput, StopReason};
+use reactive_grasp::interpolation::Interpolator;
+use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
+use reactive_grasp::model::{JointLimits, PANDA_Q_READY_RAD, RobotModel, panda};
+use reactive_grasp::orientation::{exp_so3, log_so3};
+use reactive_grasp::regulation::{ClearanceQuery, QueryFailed};
+use reactive_grasp::spatial::Transform;
+use serde::Serialize;
+
+use crate::metrics::{LimitMonitor, LimitViolations, PeakFractions};
+use crate::rng::Rng;
+use crate::scenario::{Obstacle, ScenarioKind, ScenarioParams, TargetMotion};
+
+/// Samples kept for plotting (every tick when recording).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Trace {
+    pub t_s: Vec<f64>,
+    pub tool_m: Vec<[f64; 3]>,
+    pub target_m: Vec<[f64; 3]>,
+    pub qd_cmd_rad_s: Vec<[f64; 7]>,
+    pub qdd_cmd_rad_s2: Vec<[f64; 7]>,
+    pub velocity_scale: Vec<f64>,
+}
+
+/// The outcome of one trial.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    pub scenario: &'static str,
+    pub success: bool,
+    /// Time until the gripper closed on the object (or the deadline, on failure).
+    pub time_s: f64,
+    /// Time of the grasp event (the close-gripper request), if any.
+    pub grasp_event_s: Option<f64>,
+    pub path_length_m: f64,
+    pub effort_rad: f64,
+    pub final_position_error_m: f64,
+    pub final_orientation_error_rad: f64,
+    /// Smallest distance from the tool to the obstacle's surface (infinite without one).
+    pub min_clearance_m: f64,
+    /// The tool came to rest (< 5 mm/s) while the obstacle blocked the path.
+    pub stopped_for_obstacle: bool,
+    pub limit_violations: LimitViolations,
+    pub peak_fraction_of_limit: PeakFractions,
+    pub deadline_s: f64,
+    pub failure: Option<&'static str>,
+    #[serde(skip)]
+    pub trace: Option<Trace>,
+    #[serde(skip)]
+    pub obstacle: Option<Obstacle>,
+}
+
+/// Options of the loop that are not part of the scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct SimOptions {
+    pub record_trace: bool,
+    pub config: ControllerConfig,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self { record_trace: false, config: default_config_for(ScenarioKind::Conveyor) }
+    }
+}
+
+/// The controller parameters used for each task (§4: "a different advancing speed on
+/// trace has been selected for each experiment"; tasks 2–3 use the virtual orientation).
+pub fn default_config_for(kind: ScenarioKind) -> ControllerConfig {
+    let mut c = ControllerConfig::default();
+    match kind {
+        ScenarioKind::Conveyor | ScenarioKind::Curve => {}
+        ScenarioKind::Tabletop => {
+            c.virtual_orientation = true;
+            c.alpha_max_m_s = 0.25;
+        }
+        ScenarioKind::Handover => {
+            c.virtual_orientation = true;
+            c.alpha_max_m_s = 0.25;
+        }
+    }
+    c
+}
+
+struct ObstacleQuery<'a> {
+    obstacle: Option<&'a Obstacle>,
+    t_s: f64,
+}
+
+impl ClearanceQuery for ObstacleQuery<'_> {
+    fn clearance(&mut self, points_m: &[[f64; 3]], clearance_m: &mut [f64]) -> Result<(), QueryFailed> {
+        for (p, c) in points_m.iter().zip(clearance_m.iter_mut()) {
+            *c = match self.obstacle {
+                Some(o) if o.present(self.t_s) => o.clearance_m(&Vector3::from(*p)),
+                _ => f64::INFINITY,
+            };
+        }
+        Ok(())
+    }
+}
+
+/// Perturbs a pose with Gaussian position and orientation noise.
+fn perceive(pose: &Transform, params: &ScenarioParams, rng: &mut Rng) -> Transform {
+    let dp = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * params.position_noise_m;
+    let dr = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * params.orientation_noise_rad;
+    Transform::new(exp_so3(&dr) * pose.rotation, pose.translation_m + dp)
+}
+
+/// Runs one trial of `params` with the Panda from its ready pose.
+pub fn run(params: &ScenarioParams, options: &SimOptions) -> RunResult {
+    run_with_model(params, options, panda(), PANDA_Q_READY_RAD)
+}
+
+pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: RobotModel<7>, q0: [f64; 7]) -> RunResult {
+    let dt = options.config.stream.sample_period_s;
+    let limits: JointLimits<7> = model.limits;
+    let mut controller = Controller::new(model.clone(), options.config).expect("valid controller configuration");
+    let mut interp = Interpolator::new(options.config.stream, &limits, &q0).expect("valid stream configuration");
+    let motion = TargetMotion::new(params);
+    let deadline = motion.deadline_s();
+    let mut rng = Rng::new(params.seed);
+
+    let mut kin = KinematicsData::<7>::new();
+    let mut q = q0;
+    let mut qd = [0.0; 7];
+    forward_kinematics(&model, &q, &mut kin);
+    let mut tool_prev = kin.base_T_tool.translation_m;
+
+    // The obstacle: a sphere placed on the straight line from the tool to the target,
+    // 0.3 m ahead of the tool (or midway when closer), present for 1.5 s.
+    let appear_s = 0.8;
+    let mut obstacle: Option<Obstacle> = None;
+
+    let mut perception: VecDeque<(f64, f64, Transform)> = VecDeque::new();
+    let mut next_measurement_s = 0.0;
+    let latency_s = params.latency_ms * 1e-3;
+    let planner_period = options.config.stream.setpoint_period_s;
+    let mut next_planner_s = 0.0;
+    let mut out = PlannerOutput::<7>::default();
+    let mut monitor = LimitMonitor::new(&limits, dt);
+    let mut trace = options.record_trace.then(Trace::default);
+
+    let mut path_length = 0.0;
+    let mut effort = 0.0;
+    let mut min_clearance = f64::INFINITY;
+    let mut stopped_for_obstacle = false;
+    let mut grasp_event_s: Option<f64> = None;
+    let mut failure: Option<&'static str> = None;
+    let mut success = false;
+    let mut end_s = deadline;
+    let mut cmd = [0.0; 7];
+    let mut prev_cmd = [0.0; 7];
+    let lag = if params.robot_lag_s > 0.0 { 1.0 - (-dt / params.robot_lag_s).exp() } else { 1.0 };
+
+    let total_ticks = ((deadline + 1.0) / dt).ceil() as u64;
+    for k in 0..total_ticks {
+        let t = k as f64 * dt;
+        if t > deadline + 1e-9 && grasp_event_s.is_none() {
+            failure = Some("deadline reached before the grasp");
+            end_s = deadline;
+            break;
+        }
+        let truth = motion.pose(t);
+
+        // Perception: measured at its rate, delivered after the latency.
+        while next_measurement_s <= t + 1e-12 {
+            let measured = perceive(&motion.pose(next_measurement_s), params, &mut rng);
+            perception.push_back((next_measurement_s + latency_s, next_measurement_s, measured));
+            next_measurement_s += 1.0 / params.perception_hz;
+        }
+        while perception.front().is_some_and(|m| m.0 <= t + 1e-12) {
+            let (_, stamp, pose) = perception.pop_front().expect("checked non-empty");
+            controller.set_target(stamp, BASE_FRAME, &pose).expect("perceived poses are valid");
+        }
+
+        if params.obstacle && obstacle.is_none() && t >= appear_s {
+            let to_target = truth.translation_m - tool_prev;
+            let ahead = (0.3f64).min(0.5 * to_target.norm());
+            obstacle = Some(Obstacle {
+                center_m: tool_prev + to_target.normalize() * (ahead + 0.04),
+                radius_m: 0.04,
+                appear_s,
+                leave_s: appear_s + 1.5,
+            });
+        }
+
+        // Planner at its own rate (fractional schedule: 16/17 ms intervals at 60 Hz).
+        if t + 1e-12 >= next_planner_s {
+            next_planner_s += planner_period;
+            if let Some(area) = motion.interaction_area {
+                let p: [f64; 3] = kin.base_T_tool.translation_m.into();
+                controller.set_speed_scale(area.speed_scale(&p, 0.3, 0.3)).expect("scale in [0, 1]");
+            }
+            let input = PlannerInput { t_s: t, q_rad: q, qd_rad_s: Some(qd) };
+            let mut query = ObstacleQuery { obstacle: obstacle.as_ref(), t_s: t };
+            controller.update(&input, &mut query, &mut out).expect("simulated joint states are valid");
+            interp.set_setpoint(&out.qd_setpoint_rad_s, Some(&q)).expect("planner setpoints are finite");
+            if std::env::var("RGC_DEBUG").is_ok() && (k % 300) < 17 {
+                eprintln!("t={t:.2} reason={:?} phase={:?} flags={:#x} d={:.3} alpha={:.3} scale={:.2} damp={:.3} w={:.4} q={:?} qd={:?}", out.stop_reason, out.phase, out.flags, out.distance_to_target_m, out.alpha_m_s, out.velocity_scale, out.damping, out.manipulability, q.map(|v| (v * 100.0).round() / 100.0), out.qd_setpoint_rad_s.map(|v| (v * 100.0).round() / 100.0));
+            }
+            if out.grasp_event && grasp_event_s.is_none() {
+                grasp_event_s = Some(t);
+            }
+            if let Some(o) = &obstacle {
+                if o.present(t) && out.stop_reason == StopReason::ObstacleOnPath {
+                    let v = (kin.jacobian * nalgebra::SVector::<f64, 7>::from(qd)).fixed_rows::<3>(0).norm();
+                    stopped_for_obstacle |= v < 0.005;
+                }
+            }
+        }
+
+        // 1 kHz stream, robot, metrics.
+        interp.sample(&mut cmd);
+        monitor.push(&cmd, &q);
+        for i in 0..7 {
+            qd[i] += (cmd[i] - qd[i]) * lag;
+            let dq = qd[i] * dt;
+            q[i] += dq;
+            effort += dq.abs();
+        }
+        forward_kinematics(&model, &q, &mut kin);
+        let tool = kin.base_T_tool.translation_m;
+        path_length += (tool - tool_prev).norm();
+        tool_prev = tool;
+        if let Some(o) = &obstacle {
+            if o.present(t) {
+                min_clearance = min_clearance.min(o.clearance_m(&tool));
+            }
+        }
+        if let Some(tr) = trace.as_mut() {
+            tr.t_s.push(t);
+            tr.tool_m.push(tool.into());
+            tr.target_m.push(truth.translation_m.into());
+            tr.qd_cmd_rad_s.push(cmd);
+            let mut acc = [0.0; 7];
+            for i in 0..7 {
+                acc[i] = (cmd[i] - prev_cmd[i]) / dt;
+            }
+            tr.qdd_cmd_rad_s2.push(acc);
+            tr.velocity_scale.push(out.velocity_scale);
+        }
+        prev_cmd = cmd;
+
+        // Gripper closure: the tool must stay on the object for `gripper_close_s`.
+        if let Some(te) = grasp_event_s {
+            let (pe, oe) = errors(&kin.base_T_tool, &truth);
+            if pe > params.success_position_m || oe > params.success_orientation_rad {
+                failure = Some("object slipped out of tolerance while the gripper closed");
+                end_s = t;
+                break;
+            }
+            if t >= te + params.gripper_close_s {
+                success = true;
+                end_s = t;
+                break;
+            }
+        }
+    }
+    let (pe, oe) = errors(&kin.base_T_tool, &motion.pose(end_s));
+    let (limit_violations, peak_fraction_of_limit) = monitor.finish();
+    RunResult {
+        scenario: params.kind.name(),
+        success,
+        time_s: end_s,
+        grasp_event_s,
+        path_length_m: path_length,
+        effort_rad: effort,
+        final_position_error_m: pe,
+        final_orientation_error_rad: oe,
+        min_clearance_m: min_clearance,
+        stopped_for_obstacle,
+        limit_violations,
+        peak_fraction_of_limit,
+        deadline_s: deadline,
+        failure: if success { None } else { failure.or(Some("deadline reached before the grasp")) },
+        trace,
+        obstacle,
+    }
+}
+
+/// Position and orientation error of the tool against the true grasp pose.
+pub fn errors(tool: &Transform, target: &Transform) -> (f64, f64) {
+    let pe = (tool.translation_m - target.translation_m).norm();
+    let oe = log_so3(&(target.rotation.transpose() * tool.rotation)).norm();
+    (pe, oe)
+}
