@@ -25,6 +25,15 @@ use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW, MAX_WINDOW, TraceEval, TraceFit}
 
 /// Largest number of points of EE⁺ asked in one clearance query.
 pub const MAX_QUERY_POINTS: usize = 256;
+/// Eq. (25) alone only approaches `d_min` asymptotically (speed ∝ remaining free arc);
+/// below this scale the regulation latches a full stop, i.e. the arm comes to rest with
+/// 10 % of `d_max − d_min` of free path left, and above `RESUME_SCALE` it releases.
+const STOP_SCALE: f64 = 0.1;
+const RESUME_SCALE: f64 = 0.2;
+
+/// EE⁺ turning by more than 60° between cycles restarts the line from the tool.
+const CORNER_COS: f64 = 0.5;
+
 /// Capacity of EE⁺ (longer lines get a larger spacing) and of the EE⁻ history.
 pub const MAX_PATH_POINTS: usize = 1024;
 
@@ -46,12 +55,19 @@ pub struct ControllerConfig {
     pub trace_gain_per_s: f64,
     /// K_R of Eq. (14) / the orientation weight of K in Eq. (20).
     pub orientation_gain_per_s: f64,
+    /// Integral gain on the orientation error (within `alpha_integral_zone_m` of the
+    /// goal): a target that keeps turning (a cube on a curved belt) is tracked without
+    /// the lag `ω_target / K_R` of Eq. (14) alone.
+    pub orientation_ki_per_s2: f64,
     /// Cap of the advancing speed α.
     pub alpha_max_m_s: f64,
     pub alpha_kp_per_s: f64,
     pub alpha_ki_per_s2: f64,
     /// The PI integrates only within this remaining distance.
     pub alpha_integral_zone_m: f64,
+    /// Within this distance of the goal the line law blends into a direct servo
+    /// (the line is shorter than a waypoint step there).
+    pub terminal_distance_m: f64,
     /// Caps of the Cartesian twist.
     pub linear_speed_max_m_s: f64,
     pub angular_speed_max_rad_s: f64,
@@ -64,6 +80,10 @@ pub struct ControllerConfig {
     pub damping_max: f64,
     /// Gain of the joint-limit task in the null space.
     pub nullspace_gain_per_s: f64,
+    /// Gain of the posture task in the null space: the redundant degree of freedom is
+    /// pulled toward the rest posture (the configuration at the first cycle unless set),
+    /// which keeps the elbow where the cell expects it and the effort low.
+    pub posture_gain_per_s: f64,
     /// Grasp event tolerances.
     pub grasp_position_tolerance_m: f64,
     pub grasp_orientation_tolerance_rad: f64,
@@ -88,10 +108,12 @@ impl Default for ControllerConfig {
             reanchor_distance_m: 0.05,
             trace_gain_per_s: 4.0,
             orientation_gain_per_s: 3.0,
+            orientation_ki_per_s2: 2.25,
             alpha_max_m_s: 0.3,
-            alpha_kp_per_s: 2.0,
-            alpha_ki_per_s2: 1.0,
-            alpha_integral_zone_m: 0.15,
+            alpha_kp_per_s: 4.0,
+            alpha_ki_per_s2: 4.0,
+            alpha_integral_zone_m: 0.06,
+            terminal_distance_m: 0.015,
             linear_speed_max_m_s: 0.6,
             angular_speed_max_rad_s: 1.5,
             d_min_m: 0.05,
@@ -99,6 +121,7 @@ impl Default for ControllerConfig {
             manipulability_threshold: 0.01,
             damping_max: 0.05,
             nullspace_gain_per_s: 1.0,
+            posture_gain_per_s: 0.5,
             grasp_position_tolerance_m: 0.01,
             grasp_orientation_tolerance_rad: 0.1,
             grasp_velocity_tolerance_m_s: 0.05,
@@ -121,15 +144,15 @@ impl ControllerConfig {
             ((1..=MAX_DEGREE).contains(&self.polynomial_degree), "polynomial_degree must be in 1..=4"),
             (pos(self.reanchor_distance_m), "reanchor_distance_m must be > 0"),
             (nonneg(self.trace_gain_per_s), "trace_gain_per_s must be >= 0"),
-            (nonneg(self.orientation_gain_per_s), "orientation_gain_per_s must be >= 0"),
+            (nonneg(self.orientation_gain_per_s) && nonneg(self.orientation_ki_per_s2), "orientation gains must be >= 0"),
             (pos(self.alpha_max_m_s), "alpha_max_m_s must be > 0"),
             (nonneg(self.alpha_kp_per_s) && nonneg(self.alpha_ki_per_s2), "alpha gains must be >= 0"),
-            (nonneg(self.alpha_integral_zone_m), "alpha_integral_zone_m must be >= 0"),
+            (nonneg(self.alpha_integral_zone_m) && nonneg(self.terminal_distance_m), "alpha_integral_zone_m and terminal_distance_m must be >= 0"),
             (pos(self.linear_speed_max_m_s) && pos(self.angular_speed_max_rad_s), "speed caps must be > 0"),
             (nonneg(self.d_min_m) && self.d_max_m.is_finite() && self.d_max_m > self.d_min_m, "need 0 <= d_min_m < d_max_m"),
             (nonneg(self.manipulability_threshold), "manipulability_threshold must be >= 0"),
             (pos(self.damping_max), "damping_max must be > 0"),
-            (nonneg(self.nullspace_gain_per_s), "nullspace_gain_per_s must be >= 0"),
+            (nonneg(self.nullspace_gain_per_s) && nonneg(self.posture_gain_per_s), "null-space gains must be >= 0"),
             (pos(self.grasp_position_tolerance_m), "grasp_position_tolerance_m must be > 0"),
             (pos(self.grasp_orientation_tolerance_rad), "grasp_orientation_tolerance_rad must be > 0"),
             (pos(self.grasp_velocity_tolerance_m_s), "grasp_velocity_tolerance_m_s must be > 0"),
@@ -150,6 +173,7 @@ impl ControllerConfig {
             kp_per_s: self.alpha_kp_per_s,
             ki_per_s2: self.alpha_ki_per_s2,
             integral_zone_m: self.alpha_integral_zone_m,
+            terminal_m: self.terminal_distance_m,
         }
     }
 }
@@ -289,10 +313,13 @@ pub struct Controller<const N: usize> {
     target: Option<Target>,
     target_velocity: Vector3<f64>,
     pi: AdvancePi,
+    orientation_integral_rad_s: Vector3<f64>,
     speed_scale: f64,
     stop_requested: bool,
     grasp_latched: bool,
+    obstacle_stop: bool,
     qd_previous: [f64; N],
+    rest_posture_rad: Option<[f64; N]>,
     last_t_s: Option<f64>,
     window: [Vector3<f64>; MAX_WINDOW],
     query_points: [[f64; 3]; MAX_QUERY_POINTS],
@@ -315,10 +342,13 @@ impl<const N: usize> Controller<N> {
             target: None,
             target_velocity: Vector3::zeros(),
             pi: AdvancePi::default(),
+            orientation_integral_rad_s: Vector3::zeros(),
             speed_scale: 1.0,
             stop_requested: false,
             grasp_latched: false,
+            obstacle_stop: false,
             qd_previous: [0.0; N],
+            rest_posture_rad: None,
             last_t_s: None,
             window: [Vector3::zeros(); MAX_WINDOW],
             query_points: [[0.0; 3]; MAX_QUERY_POINTS],
@@ -406,6 +436,7 @@ impl<const N: usize> Controller<N> {
         self.target = None;
         self.line.clear();
         self.pi.reset();
+        self.orientation_integral_rad_s = Vector3::zeros();
         self.grasp_latched = false;
         self.target_velocity = Vector3::zeros();
     }
@@ -436,6 +467,13 @@ impl<const N: usize> Controller<N> {
     /// EE⁻, oldest first (bounded history).
     pub fn path_minus(&self) -> impl Iterator<Item = &Vector3<f64>> + '_ {
         self.line.minus()
+    }
+
+    /// The posture the null-space task pulls toward (default: the first cycle's).
+    pub fn set_rest_posture(&mut self, q_rad: &[f64; N]) -> Result<(), Error> {
+        check_finite("q_rad", q_rad)?;
+        self.rest_posture_rad = Some(*q_rad);
+        Ok(())
     }
 
     /// The setpoint of the previous cycle (what the interpolator is heading to).
@@ -470,6 +508,9 @@ impl<const N: usize> Controller<N> {
             None => period,
         };
         self.last_t_s = Some(input.t_s);
+        if self.rest_posture_rad.is_none() {
+            self.rest_posture_rad = Some(input.q_rad);
+        }
 
         forward_kinematics(&self.model, &input.q_rad, &mut self.kin);
         let mut o = PlannerOutput::<N> { base_T_tool: self.kin.base_T_tool, ..Default::default() };
@@ -535,16 +576,29 @@ impl<const N: usize> Controller<N> {
             self.line.restart(&p, &goal);
         }
         self.line.advance(&p);
+        let previous_direction = *self.line.direction();
         if (self.line.plus()[0] - p).norm() > cfg.reanchor_distance_m {
             self.line.restart(&p, &goal);
         }
         self.line.regenerate(&goal);
+        // A target that jumped sideways or behind the tool turns EE⁺ sharply: start a new
+        // straight line from the tool (as the human model does) instead of fitting a corner.
+        if self.line.direction().dot(&previous_direction) < CORNER_COS {
+            self.line.restart(&p, &goal);
+        }
 
         // §3.3: local fit around w_ee.
         let n = self.line.window(cfg.window_half_size, &mut self.window);
         let direction = *self.line.direction();
         let eval = match TraceFit::fit(&self.window[..n], cfg.polynomial_degree) {
-            Some(fit) => fit.eval(&p),
+            // S(p) points toward the goal along EE⁺.
+            Some(fit) => {
+                let mut e = fit.eval(&p);
+                if e.s.dot(&direction) < 0.0 {
+                    e.s = -e.s;
+                }
+                e
+            }
             None => {
                 o.flags |= flags::FIT_FALLBACK;
                 TraceEval { c: Default::default(), c_p: Default::default(), s: direction }
@@ -582,16 +636,27 @@ impl<const N: usize> Controller<N> {
             o.blocked_waypoint_m = self.query_points[k];
             o.distance_to_blocked_m = reg.distance_to_blocked_m;
         }
-        let scale = reg.scale * self.speed_scale;
-        o.velocity_scale = scale;
+        // Eq. (25) scales the advance; the latched stop zeroes every term, and the motion
+        // resumes by itself when the path clears.
+        if reg.scale < STOP_SCALE {
+            self.obstacle_stop = true;
+        } else if reg.scale > RESUME_SCALE {
+            self.obstacle_stop = false;
+        }
+        let r = if self.obstacle_stop { 0.0 } else { reg.scale };
+        let fade = if self.obstacle_stop { 0.0 } else { 1.0 };
+        // The external scale (§4.3) caps every Cartesian speed, the PI's α included.
+        let s = self.speed_scale;
+        o.velocity_scale = r * s;
 
-        // α from the PI on the signed remaining distance along the line.
+        // α from the PI on the remaining distance.
         let to_goal = goal - p;
         let distance = to_goal.norm();
         o.distance_to_target_m = distance;
-        let along = to_goal.dot(&direction);
-        let alpha = self.pi.update(&cfg.advance_gains(), along, dt, scale > 0.999);
-        o.alpha_m_s = alpha * scale;
+        let mut gains = cfg.advance_gains();
+        gains.alpha_max_m_s *= s;
+        let adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
+        o.alpha_m_s = adv.alpha_m_s * r * fade;
         if (goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {
             o.flags |= flags::OUT_OF_REACH;
         }
@@ -600,24 +665,45 @@ impl<const N: usize> Controller<N> {
         let r_grasp = target.base_T_goal.rotation;
         let r_des = if cfg.virtual_orientation { virtual_orientation(&r_grasp, &to_goal, distance, cfg.virtual_orientation_blend_m) } else { r_grasp };
         let omega = angular_correction_base(&r_ee, &r_des);
+        if r > 0.999 && s > 0.0 && distance < cfg.alpha_integral_zone_m {
+            self.orientation_integral_rad_s += omega * (cfg.orientation_ki_per_s2 * dt);
+            let n = self.orientation_integral_rad_s.norm();
+            let cap = 0.5 * cfg.angular_speed_max_rad_s;
+            if n > cap {
+                self.orientation_integral_rad_s *= cap / n;
+            }
+        }
         let e_grasp = log_so3(&(r_grasp.transpose() * r_ee)).norm();
         o.orientation_error_rad = e_grasp;
 
-        // §3.5, Eq. (20), with the Cartesian caps, then the common scale.
-        let mut twist = eq20_twist(&eval, alpha, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, &omega);
+        // §3.5, Eq. (20), with the Cartesian caps (scaled by the external scale).
+        // Eq. (20) with α S replaced by the PI's advance (α S on the line, the terminal
+        // servo at the goal) and the trace term weighted out where the line ends.
+        let trace = TraceEval { c: eval.c * adv.line_weight, ..eval };
+        let mut twist = eq20_twist(&trace, 0.0, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, &omega);
+        let v_adv = adv.velocity_m_s * r;
+        let w_int = self.orientation_integral_rad_s * r;
+        for k in 0..3 {
+            twist[k] += v_adv[k];
+            twist[3 + k] += w_int[k];
+        }
+        let (v_cap, w_cap) = (cfg.linear_speed_max_m_s * s, cfg.angular_speed_max_rad_s * s);
         let v = twist.fixed_rows::<3>(0).norm();
-        if v > cfg.linear_speed_max_m_s {
-            twist.fixed_rows_mut::<3>(0).scale_mut(cfg.linear_speed_max_m_s / v);
+        if v > v_cap {
+            twist.fixed_rows_mut::<3>(0).scale_mut(v_cap / v);
             o.flags |= flags::CARTESIAN_SPEED_CAPPED;
         }
         let w = twist.fixed_rows::<3>(3).norm();
-        if w > cfg.angular_speed_max_rad_s {
-            twist.fixed_rows_mut::<3>(3).scale_mut(cfg.angular_speed_max_rad_s / w);
+        if w > w_cap {
+            twist.fixed_rows_mut::<3>(3).scale_mut(w_cap / w);
             o.flags |= flags::CARTESIAN_SPEED_CAPPED;
         }
-        twist *= scale;
+        twist *= fade;
         let j = self.kin.jacobian;
-        let secondary: SVector<f64, N> = joint_limit_gradient(&input.q_rad, &self.model.limits) * (cfg.nullspace_gain_per_s * scale);
+        let rest = self.rest_posture_rad.unwrap_or(input.q_rad);
+        let posture = SVector::<f64, N>::from(rest) - SVector::<f64, N>::from(input.q_rad);
+        let secondary: SVector<f64, N> =
+            (joint_limit_gradient(&input.q_rad, &self.model.limits) * cfg.nullspace_gain_per_s + posture * cfg.posture_gain_per_s) * (fade * s);
         // Joints braking before a position limit are held at their bound and the twist
         // re-solved with the others (SNS).
         let mut lo = [0.0; N];
@@ -662,7 +748,7 @@ impl<const N: usize> Controller<N> {
             self.grasp_latched = true;
             o.grasp_event = true;
         }
-        if reg.scale == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+        if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
     }
 
     fn command_zero(&mut self, qd_desired: &mut [f64; N], reason: StopReason) -> StopReason {

@@ -19,6 +19,9 @@ pub struct LinePath {
     minus: Vec<Vector3<f64>>,
     minus_head: usize,
     minus_len: usize,
+    /// Waypoints of EE⁻ since the last restart: only these may enter the local fit, so
+    /// that a corner (a target that jumped behind the tool) is never fitted.
+    minus_since_restart: usize,
     /// Unit direction of the last non-degenerate EE⁺.
     direction: Vector3<f64>,
 }
@@ -35,6 +38,7 @@ impl LinePath {
             minus: vec![Vector3::zeros(); history.max(MAX_WINDOW)],
             minus_head: 0,
             minus_len: 0,
+            minus_since_restart: 0,
             direction: Vector3::x(),
         }
     }
@@ -52,6 +56,7 @@ impl LinePath {
         if let Some(w) = self.plus.first().copied() {
             self.push_minus(w);
         }
+        self.minus_since_restart = 0;
         self.plus.clear();
         self.plus.push(*start);
         self.regenerate(goal);
@@ -62,6 +67,7 @@ impl LinePath {
         self.plus.clear();
         self.minus_len = 0;
         self.minus_head = 0;
+        self.minus_since_restart = 0;
     }
 
     /// Moves the waypoints the tool has passed into EE⁻: `w_i` becomes the waypoint of
@@ -140,7 +146,7 @@ impl LinePath {
     /// The local waypoints `{w_{ee±l}}, l ≤ L` around `w_i` (§3.3), ordered along the path.
     pub fn window(&self, half: usize, out: &mut [Vector3<f64>; MAX_WINDOW]) -> usize {
         let half = half.min((MAX_WINDOW - 1) / 2);
-        let behind = half.min(self.minus_len);
+        let behind = half.min(self.minus_len).min(self.minus_since_restart);
         let cap = self.minus.len();
         let mut n = 0;
         for k in 0..behind {
@@ -163,6 +169,7 @@ impl LinePath {
         self.minus[self.minus_head] = w;
         self.minus_head = (self.minus_head + 1) % cap;
         self.minus_len = (self.minus_len + 1).min(cap);
+        self.minus_since_restart += 1;
     }
 }
 
@@ -208,6 +215,11 @@ mod tests {
         assert_eq!(n, 7);
         assert!((buf[0] - Vector3::new(0.02, 0.0, 0.0)).norm() < 1e-12);
         assert!((buf[3] - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+        // After a restart the window holds no point from before the corner.
+        l.restart(&Vector3::new(0.06, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.0));
+        assert_eq!(l.window(3, &mut buf), 4);
+        assert!((buf[0] - Vector3::new(0.06, 0.0, 0.0)).norm() < 1e-12);
+        assert!(l.minus_len() > 5);
     }
 
     #[test]

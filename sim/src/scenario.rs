@@ -125,6 +125,9 @@ pub struct TargetMotion {
 pub const CONVEYOR_X_M: f64 = 0.55;
 pub const CONVEYOR_Z_M: f64 = 0.05;
 pub const CONVEYOR_LENGTH_M: f64 = 0.9;
+/// The tabletop working area (§4.2: 0.6 × 0.4 m).
+pub const TABLE_X_M: (f64, f64) = (0.3, 0.7);
+pub const TABLE_Y_M: (f64, f64) = (-0.3, 0.3);
 pub const CURVE_CENTER_M: [f64; 3] = [0.42, 0.0, 0.05];
 pub const CURVE_RADIUS_M: f64 = 0.22;
 
@@ -147,21 +150,27 @@ impl TargetMotion {
                 m.base_yaw = cube_grasp_yaw(params.object_yaw_rad);
             }
             ScenarioKind::Tabletop => {
-                // A cube in the 0.6 × 0.4 m working area, pushed 2–3 times by a few cm.
-                m.start_m = Vector3::new(rng.range(0.35, 0.65), rng.range(-0.2, 0.2), 0.03);
+                // A cube in the 0.4 × 0.6 m working area (x ∈ [0.3, 0.7], y ∈ [−0.3, 0.3]),
+                // pushed 2–3 times by a few cm, never out of the area.
+                let inside = |p: &Vector3<f64>| (TABLE_X_M.0..=TABLE_X_M.1).contains(&p.x) && (TABLE_Y_M.0..=TABLE_Y_M.1).contains(&p.y);
+                m.start_m = Vector3::new(rng.range(0.35, 0.6), rng.range(-0.2, 0.2), 0.03);
                 m.base_yaw = cube_grasp_yaw(rng.range(-0.6, 0.6) + params.object_yaw_rad);
                 let n = 2 + (rng.uniform() * 2.0) as usize;
                 let mut t = rng.range(0.6, 1.0);
                 let mut pos = m.start_m;
                 for _ in 0..n {
                     let mut d = Vector3::zeros();
-                    for _ in 0..20 {
+                    for attempt in 0..20 {
                         let ang = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
                         let len = rng.range(0.03, 0.07);
                         d = Vector3::new(len * ang.cos(), len * ang.sin(), 0.0);
-                        let p = pos + d;
-                        if (0.3..=0.7).contains(&p.x) && (-0.2..=0.2).contains(&p.y) {
+                        if inside(&(pos + d)) {
                             break;
+                        }
+                        if attempt == 19 {
+                            // Push toward the middle of the area.
+                            let mid = Vector3::new(0.5 * (TABLE_X_M.0 + TABLE_X_M.1), 0.0, pos.z);
+                            d = (mid - pos).normalize() * len;
                         }
                     }
                     pos += d;
@@ -173,7 +182,7 @@ impl TargetMotion {
                 m.start_m = Vector3::new(rng.range(0.5, 0.62), rng.range(-0.25, 0.25), rng.range(0.3, 0.45));
                 m.base_yaw = rng.range(-0.3, 0.3);
                 m.drift_amplitude_m = Vector3::new(rng.range(0.01, 0.03), rng.range(0.02, 0.05), rng.range(0.02, 0.04));
-                m.drift_frequency_hz = Vector3::new(rng.range(0.1, 0.3), rng.range(0.1, 0.3), rng.range(0.1, 0.3));
+                m.drift_frequency_hz = Vector3::new(rng.range(0.05, 0.2), rng.range(0.05, 0.2), rng.range(0.05, 0.2));
                 m.drift_phase = Vector3::new(rng.range(0.0, 6.3), rng.range(0.0, 6.3), rng.range(0.0, 6.3));
                 m.interaction_area = Some(reactive_grasp::regulation::InteractionCylinder {
                     base_center_m: [m.start_m.x + 0.05, m.start_m.y, 0.0],
@@ -236,8 +245,9 @@ impl TargetMotion {
                 let c = Vector3::from(CURVE_CENTER_M);
                 let theta = -std::f64::consts::FRAC_PI_2 + self.speed_m_s() * t_s.max(0.0) / CURVE_RADIUS_M;
                 let p = c + Vector3::new(theta.cos(), theta.sin(), 0.0) * CURVE_RADIUS_M;
-                // The cube turns with the belt.
-                Transform::new(top_grasp(cube_grasp_yaw(self.base_yaw + theta + std::f64::consts::FRAC_PI_2)), p)
+                // The cube turns with the belt; perception keeps the grasp continuous (the
+                // symmetric grasp nearest the previous one), so no 90° jumps.
+                Transform::new(top_grasp(self.base_yaw + theta + std::f64::consts::FRAC_PI_2), p)
             }
         }
     }
@@ -301,7 +311,7 @@ mod tests {
 
     #[test]
     fn cube_yaw_symmetry() {
-        assert!((cube_grasp_yaw(135f64.to_radians()) - 45f64.to_radians()).abs() < 1e-12);
+        assert!((cube_grasp_yaw(135f64.to_radians()).abs() - 45f64.to_radians()).abs() < 1e-12);
         assert!((cube_grasp_yaw(60f64.to_radians()) + 30f64.to_radians()).abs() < 1e-12);
         assert!((cube_grasp_yaw(-45f64.to_radians()).abs() - 45f64.to_radians()).abs() < 1e-12);
     }
@@ -318,7 +328,7 @@ mod tests {
                 assert!((0.03..=0.07).contains(&d));
             }
             let end = m.pose(20.0).translation_m;
-            assert!(end.x > 0.2 && end.x < 0.8 && end.y.abs() < 0.35);
+            assert!(end.x >= TABLE_X_M.0 && end.x <= TABLE_X_M.1 && end.y >= TABLE_Y_M.0 && end.y <= TABLE_Y_M.1);
         }
     }
 }

@@ -17,6 +17,14 @@ use crate::metrics::{LimitMonitor, LimitViolations, PeakFractions};
 use crate::rng::Rng;
 use crate::scenario::{Obstacle, ScenarioKind, ScenarioParams, TargetMotion};
 
+/// Handover (§4.3): full speed beyond this distance from the operator's area, falling
+/// linearly to the minimum scale at its boundary.
+pub const HANDOVER_SLOW_DISTANCE_M: f64 = 0.3;
+pub const HANDOVER_MIN_SCALE: f64 = 0.5;
+
+/// Radius of the simulated obstacle (a box of a few cm moved into the path by a person).
+pub const OBSTACLE_RADIUS_M: f64 = 0.06;
+
 /// Samples kept for plotting (every tick when recording).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Trace {
@@ -75,7 +83,7 @@ pub fn default_config_for(kind: ScenarioKind) -> ControllerConfig {
     match kind {
         ScenarioKind::Conveyor | ScenarioKind::Curve => {}
         ScenarioKind::Tabletop => {
-            c.virtual_orientation = true;
+            c.virtual_orientation = std::env::var("RGC_VO").is_ok();
             c.alpha_max_m_s = 0.25;
         }
         ScenarioKind::Handover => {
@@ -131,7 +139,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
     let mut tool_prev = kin.base_T_tool.translation_m;
 
     // The obstacle: a sphere placed on the straight line from the tool to the target,
-    // 0.3 m ahead of the tool (or midway when closer), present for 1.5 s.
+    // 0.3 m ahead of the tool (or midway when closer), present for 3 s.
     let appear_s = 0.8;
     let mut obstacle: Option<Obstacle> = None;
 
@@ -181,10 +189,10 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             let to_target = truth.translation_m - tool_prev;
             let ahead = (0.3f64).min(0.5 * to_target.norm());
             obstacle = Some(Obstacle {
-                center_m: tool_prev + to_target.normalize() * (ahead + 0.04),
-                radius_m: 0.04,
+                center_m: tool_prev + to_target.normalize() * (ahead + OBSTACLE_RADIUS_M),
+                radius_m: OBSTACLE_RADIUS_M,
                 appear_s,
-                leave_s: appear_s + 1.5,
+                leave_s: appear_s + 3.0,
             });
         }
 
@@ -193,7 +201,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             next_planner_s += planner_period;
             if let Some(area) = motion.interaction_area {
                 let p: [f64; 3] = kin.base_T_tool.translation_m.into();
-                controller.set_speed_scale(area.speed_scale(&p, 0.3, 0.3)).expect("scale in [0, 1]");
+                controller.set_speed_scale(area.speed_scale(&p, HANDOVER_SLOW_DISTANCE_M, HANDOVER_MIN_SCALE)).expect("scale in [0, 1]");
             }
             let input = PlannerInput { t_s: t, q_rad: q, qd_rad_s: Some(qd) };
             let mut query = ObstacleQuery { obstacle: obstacle.as_ref(), t_s: t };
