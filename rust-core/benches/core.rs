@@ -1,1 +1,84 @@
-fn main(){}
+//! Speed of the real-time pieces (criterion). Reproduce with
+//! `cargo bench -p reactive_grasp --bench core`; figures in docs/PERFORMANCE.md.
+
+use criterion::{BatchSize, Criterion, black_box, criterion_group, criterion_main};
+use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput};
+use reactive_grasp::interpolation::{Interpolator, InterpolatorConfig};
+use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
+use reactive_grasp::model::{PANDA_Q_READY_RAD, panda};
+use reactive_grasp::regulation::NoObstacles;
+
+fn kinematics(c: &mut Criterion) {
+    let model = panda();
+    let mut data = KinematicsData::<7>::new();
+    let q = [0.3, -0.4, 0.2, -2.0, 0.5, 1.9, -0.6];
+    c.bench_function("fk_and_jacobian_6x7", |b| {
+        b.iter(|| {
+            forward_kinematics(&model, black_box(&q), &mut data);
+            black_box(&data.jacobian);
+        })
+    });
+}
+
+/// One planner cycle mid-approach (line, fit, law, SNS pseudo-inverse, shaping), with
+/// the clearance query answering "free" (its cost is the caller's).
+fn planner_step(c: &mut Criterion) {
+    let model = panda();
+    let mut controller = Controller::new(model.clone(), ControllerConfig::default()).unwrap();
+    let mut out = PlannerOutput::<7>::default();
+    let mut q = PANDA_Q_READY_RAD;
+    let mut t = 0.0;
+    // Warm up into the approach phase.
+    for _ in 0..20 {
+        controller.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
+        controller.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+        for i in 0..7 {
+            q[i] += out.qd_setpoint_rad_s[i] / 60.0;
+        }
+        t += 1.0 / 60.0;
+    }
+    c.bench_function("planner_step", |b| {
+        b.iter_batched(
+            || controller.clone(),
+            |mut ctl| {
+                ctl.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
+                ctl.update(&PlannerInput { t_s: t + 1.0 / 60.0, q_rad: black_box(q), qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+                black_box(out.qd_setpoint_rad_s);
+                ctl
+            },
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+fn interpolator_sample(c: &mut Criterion) {
+    let model = panda();
+    let mut it = Interpolator::new(InterpolatorConfig::default(), &model.limits, &PANDA_Q_READY_RAD).unwrap();
+    let mut y = [0.0; 7];
+    let mut k = 0u32;
+    c.bench_function("interpolator_sample", |b| {
+        b.iter(|| {
+            // A new setpoint every 17 samples, as at 60 Hz; the shaping cost is part of
+            // the tick it lands on.
+            if k % 17 == 0 {
+                let s = if (k / 340) % 2 == 0 { 0.5 } else { -0.5 };
+                it.set_setpoint(&[s; 7], None).unwrap();
+            }
+            k = k.wrapping_add(1);
+            black_box(it.sample(&mut y));
+        })
+    });
+    let mut it2 = Interpolator::new(InterpolatorConfig::default(), &model.limits, &PANDA_Q_READY_RAD).unwrap();
+    it2.set_setpoint(&[0.1; 7], None).unwrap();
+    c.bench_function("interpolator_sample_only", |b| b.iter(|| black_box(it2.sample(&mut y))));
+    c.bench_function("interpolator_set_setpoint", |b| {
+        let mut s = 0.1;
+        b.iter(|| {
+            s = -s;
+            black_box(it2.set_setpoint(&[s; 7], None).unwrap());
+        })
+    });
+}
+
+criterion_group!(benches, kinematics, planner_step, interpolator_sample);
+criterion_main!(benches);

@@ -39,8 +39,11 @@ pub struct DampedPseudoInverse<const N: usize> {
 /// `λ² = λ_max² (1 − w/w₀)²` when the manipulability `w = √det(J Jᵀ)` is below `w₀`.
 pub fn damped_pseudo_inverse<const N: usize>(j: &SMatrix<f64, 6, N>, w0: f64, lambda_max: f64) -> DampedPseudoInverse<N> {
     let jjt = j * j.transpose();
-    let det = jjt.determinant().max(0.0);
-    let w = det.sqrt();
+    // det(J Jᵀ) from its Cholesky factor (singular or indefinite by rounding: w = 0).
+    let w = match jjt.cholesky() {
+        Some(c) => c.l_dirty().diagonal().iter().product::<f64>().abs(),
+        None => 0.0,
+    };
     let lambda = if w < w0 { lambda_max * (1.0 - w / w0) } else { 0.0 };
     // A tiny floor keeps the factorisation defined exactly at a singularity.
     let reg = jjt + SMatrix::<f64, 6, 6>::identity() * (lambda * lambda + 1e-12);

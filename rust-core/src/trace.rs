@@ -30,7 +30,8 @@ pub struct TraceFit {
     pub axis: usize,
     /// Degree actually used (reduced when the window has fewer than D+1 points).
     pub degree: usize,
-    /// Condition number of the power matrix of the chosen axis (Eq. 4, centred).
+    /// Condition number of the power matrix of the chosen axis (Eq. 4, centred; see
+    /// [`power_matrix_condition`]).
     pub condition_number: f64,
     center: f64,
     scale: f64,
@@ -86,21 +87,24 @@ impl TraceFit {
         if scale < 1e-12 {
             return None;
         }
-        // Normal equations (Xᵀ X) Γᵀ = Xᵀ Ỹ in the scaled variable (Eq. 3).
+        // Normal equations (Xᵀ X) Γᵀ = Xᵀ Ỹ in the scaled variable (Eq. 3). XᵀX is the
+        // Hankel matrix of the power sums Σ u^(r+k).
         let m = d + 1;
-        let mut ata = [[0.0; M]; M];
+        let mut moments = [0.0; 2 * MAX_DEGREE + 1];
         let mut atb = [[0.0; M]; 2];
         for p in points {
-            let mut pw = [0.0; M];
-            powers((p[axis] - center) / scale, m, &mut pw);
-            for r in 0..m {
-                for k in 0..m {
-                    ata[r][k] += pw[r] * pw[k];
+            let u = (p[axis] - center) / scale;
+            let mut pw = 1.0;
+            for (j, mo) in moments.iter_mut().enumerate().take(2 * d + 1) {
+                *mo += pw;
+                if j < m {
+                    atb[0][j] += pw * p[b];
+                    atb[1][j] += pw * p[c];
                 }
-                atb[0][r] += pw[r] * p[b];
-                atb[1][r] += pw[r] * p[c];
+                pw *= u;
             }
         }
+        let ata = hankel(&moments, m);
         let chol = cholesky(&ata, m)?;
         let mut gamma = [[0.0; M]; 2];
         for dep in 0..2 {
@@ -162,68 +166,97 @@ fn dependents(axis: usize) -> (usize, usize) {
     }
 }
 
-fn powers(u: f64, m: usize, out: &mut [f64; M]) {
-    let mut v = 1.0;
-    for o in out.iter_mut().take(m) {
-        *o = v;
-        v *= u;
+fn hankel(moments: &[f64; 2 * MAX_DEGREE + 1], m: usize) -> [[f64; M]; M] {
+    let mut a = [[0.0; M]; M];
+    for (r, row) in a.iter_mut().enumerate().take(m) {
+        for (k, v) in row.iter_mut().enumerate().take(m) {
+            *v = moments[r + k];
+        }
+    }
+    a
+}
+
+/// Condition number of the power matrix whose rows are `[1, u, …, u^d]`, measured as
+/// the 1-norm condition number `‖A‖₁ ‖A⁻¹‖₁` of its normal matrix `A = XᵀX` (exact, from
+/// a Cholesky factorisation: O(d³) instead of an eigen-decomposition). It ranks the
+/// candidate axes as the 2-norm `κ(X)² = κ₂(A)` does, within a factor d+1.
+fn power_matrix_condition(values: impl Iterator<Item = f64>, d: usize) -> f64 {
+    let mut moments = [0.0; 2 * MAX_DEGREE + 1];
+    for u in values {
+        let mut pw = 1.0;
+        for mo in moments.iter_mut().take(2 * d + 1) {
+            *mo += pw;
+            pw *= u;
+        }
+    }
+    // Fixed sizes let the compiler unroll the small factorisations.
+    match d {
+        1 => condition_of_hankel::<2>(&moments),
+        2 => condition_of_hankel::<3>(&moments),
+        3 => condition_of_hankel::<4>(&moments),
+        _ => condition_of_hankel::<5>(&moments),
     }
 }
 
-/// 2-norm condition number `‖X‖·‖X⁺‖` of the power matrix whose rows are
-/// `[1, u, …, u^d]`, from the eigenvalues of `XᵀX` (cyclic Jacobi, fixed size).
-fn power_matrix_condition(values: impl Iterator<Item = f64>, d: usize) -> f64 {
-    let m = d + 1;
-    let mut a = [[0.0; M]; M];
-    for u in values {
-        let mut pw = [0.0; M];
-        powers(u, m, &mut pw);
-        for r in 0..m {
-            for k in 0..m {
-                a[r][k] += pw[r] * pw[k];
+fn condition_of_hankel<const K: usize>(moments: &[f64; 2 * MAX_DEGREE + 1]) -> f64 {
+    let mut a = [[0.0; K]; K];
+    for (r, row) in a.iter_mut().enumerate() {
+        for (k, v) in row.iter_mut().enumerate() {
+            *v = moments[r + k];
+        }
+    }
+    let Some(l) = cholesky_k(&a) else {
+        return f64::INFINITY;
+    };
+    // A⁻¹ = L⁻ᵀ L⁻¹, with L⁻¹ by forward substitution.
+    let mut li = [[0.0; K]; K];
+    for k in 0..K {
+        for i in k..K {
+            let mut s = if i == k { 1.0 } else { 0.0 };
+            for j in k..i {
+                s -= l[i][j] * li[j][k];
+            }
+            li[i][k] = s / l[i][i];
+        }
+    }
+    let mut norm_a: f64 = 0.0;
+    let mut norm_inv: f64 = 0.0;
+    for k in 0..K {
+        let mut col_a = 0.0;
+        let mut col_inv = 0.0;
+        for r in 0..K {
+            col_a += a[r][k].abs();
+            let mut v = 0.0;
+            for j in r.max(k)..K {
+                v += li[j][r] * li[j][k];
+            }
+            col_inv += v.abs();
+        }
+        norm_a = norm_a.max(col_a);
+        norm_inv = norm_inv.max(col_inv);
+    }
+    norm_a * norm_inv
+}
+
+fn cholesky_k<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64; K]; K]> {
+    let mut l = [[0.0; K]; K];
+    for i in 0..K {
+        for j in 0..=i {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if s <= a[i][i] * 1e-15 || s <= 1e-300 {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
             }
         }
     }
-    for _sweep in 0..30 {
-        let mut off = 0.0;
-        for r in 0..m {
-            for k in r + 1..m {
-                off += a[r][k] * a[r][k];
-            }
-        }
-        if off < 1e-30 * (a[0][0] * a[0][0] + 1e-300) {
-            break;
-        }
-        for p in 0..m {
-            for q in p + 1..m {
-                if a[p][q].abs() < 1e-300 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..m {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..m {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-            }
-        }
-    }
-    let mut lmax: f64 = 0.0;
-    let mut lmin = f64::INFINITY;
-    for (r, row) in a.iter().enumerate().take(m) {
-        lmax = lmax.max(row[r]);
-        lmin = lmin.min(row[r]);
-    }
-    if lmin <= lmax * 1e-28 { f64::INFINITY } else { (lmax / lmin).sqrt() }
+    Some(l)
 }
 
 fn cholesky(a: &[[f64; M]; M], m: usize) -> Option<[[f64; M]; M]> {
@@ -235,7 +268,7 @@ fn cholesky(a: &[[f64; M]; M], m: usize) -> Option<[[f64; M]; M]> {
                 s -= l[i][k] * l[j][k];
             }
             if i == j {
-                if s <= a[i][i] * 1e-14 {
+                if s <= a[i][i] * 1e-15 || s <= 1e-300 {
                     return None;
                 }
                 l[i][i] = s.sqrt();
@@ -323,6 +356,29 @@ mod tests {
         let e = fit.eval(&arc(t));
         assert!(e.c.norm() < 5e-6, "residual {}", e.c.norm());
         assert!((e.s - tangent(t)).norm() < 1e-4, "tangent error {}", (e.s - tangent(t)).norm());
+    }
+
+    /// The cheap criterion against the paper's ‖X‖·‖X⁺‖ (2-norm, by SVD): within the
+    /// equivalence factor of norms, so the axis ranking agrees up to near-ties.
+    #[test]
+    fn condition_number_matches_the_svd_definition() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for d in 1..=MAX_DEGREE {
+            for _ in 0..50 {
+                let spread = 0.01 + 0.3 * rnd();
+                let us: Vec<f64> = (0..11).map(|_| spread * (rnd() - 0.5)).collect();
+                let x = nalgebra::DMatrix::from_fn(us.len(), d + 1, |r, k| us[r].powi(k as i32));
+                let sv = x.singular_values();
+                let k2 = (sv.max() / sv.min()).powi(2);
+                let k1 = power_matrix_condition(us.iter().copied(), d);
+                let m = (d + 1) as f64;
+                assert!(k1 >= k2 / m * (1.0 - 1e-6) && k1 <= k2 * m * (1.0 + 1e-6), "d={d}: κ1={k1} κ2²={k2}");
+            }
+        }
     }
 
     #[test]
