@@ -587,23 +587,14 @@ impl<const N: usize> Controller<N> {
             self.line.restart(&p, &goal);
         }
 
-        // §3.3: local fit around w_ee.
-        let n = self.line.window(cfg.window_half_size, &mut self.window);
-        let direction = *self.line.direction();
-        let eval = match TraceFit::fit(&self.window[..n], cfg.polynomial_degree) {
-            // S(p) points toward the goal along EE⁺.
-            Some(fit) => {
-                let mut e = fit.eval(&p);
-                if e.s.dot(&direction) < 0.0 {
-                    e.s = -e.s;
-                }
-                e
-            }
-            None => {
-                o.flags |= flags::FIT_FALLBACK;
-                TraceEval { c: Default::default(), c_p: Default::default(), s: direction }
-            }
-        };
+        // §3.3: local fit around w_ee. If the fitted curve no longer heads toward the
+        // goal (the target moved sideways faster than the path could bend), the path
+        // restarts as a fresh straight line from the tool.
+        let mut eval = self.local_trace(&p, &mut o.flags);
+        if eval.s.dot(self.line.direction()) < CORNER_COS && self.line.minus_len() > 0 {
+            self.line.restart(&p, &goal);
+            eval = self.local_trace(&p, &mut o.flags);
+        }
 
         // §3.7: clearance of the tool and of EE⁺ up to d_max ahead.
         let mut m = 0;
@@ -749,6 +740,26 @@ impl<const N: usize> Controller<N> {
             o.grasp_event = true;
         }
         if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+    }
+
+    /// C̄, C̄_p and S at `p` from the fit around the current waypoint, S oriented toward
+    /// the goal along EE⁺; the straight line's direction when the fit is degenerate.
+    fn local_trace(&mut self, p: &Vector3<f64>, flags_out: &mut u32) -> TraceEval {
+        let n = self.line.window(self.config.window_half_size, &mut self.window);
+        let direction = *self.line.direction();
+        match TraceFit::fit(&self.window[..n], self.config.polynomial_degree) {
+            Some(fit) => {
+                let mut e = fit.eval(p);
+                if e.s.dot(&direction) < 0.0 {
+                    e.s = -e.s;
+                }
+                e
+            }
+            None => {
+                *flags_out |= flags::FIT_FALLBACK;
+                TraceEval { c: Default::default(), c_p: Default::default(), s: direction }
+            }
+        }
     }
 
     fn command_zero(&mut self, qd_desired: &mut [f64; N], reason: StopReason) -> StopReason {

@@ -60,6 +60,10 @@ pub struct ScenarioParams {
     /// Success tolerances during closure (Table 2: 2.5 cm and 0.3 rad).
     pub success_position_m: f64,
     pub success_orientation_rad: f64,
+    /// Perception delivers nothing in this window, (start, end) in s: the target goes stale.
+    pub perception_dropout: Option<(f64, f64)>,
+    /// Probability that a measurement arrives corrupted (NaN), as a failing detector would.
+    pub corrupt_probability: f64,
 }
 
 impl ScenarioParams {
@@ -80,6 +84,8 @@ impl ScenarioParams {
             gripper_close_s: 0.2,
             success_position_m: 0.025,
             success_orientation_rad: 0.3,
+            perception_dropout: None,
+            corrupt_probability: 0.0,
         }
     }
 }
@@ -156,7 +162,9 @@ impl TargetMotion {
                 m.start_m = Vector3::new(rng.range(0.35, 0.6), rng.range(-0.2, 0.2), 0.03);
                 m.base_yaw = cube_grasp_yaw(rng.range(-0.6, 0.6) + params.object_yaw_rad);
                 let n = 2 + (rng.uniform() * 2.0) as usize;
-                let mut t = rng.range(0.6, 1.0);
+                // The operator pushes while the robot approaches: the first push early, the
+                // others every 0.4–0.7 s.
+                let mut t = rng.range(0.4, 0.8);
                 let mut pos = m.start_m;
                 for _ in 0..n {
                     let mut d = Vector3::zeros();
@@ -175,7 +183,7 @@ impl TargetMotion {
                     }
                     pos += d;
                     m.pushes.push(Push { t_s: t, duration_s: rng.range(0.1, 0.25), displacement_m: d, yaw_rad: rng.range(-0.25, 0.25) });
-                    t += rng.range(0.5, 1.0);
+                    t += rng.range(0.4, 0.7);
                 }
             }
             ScenarioKind::Handover => {

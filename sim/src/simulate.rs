@@ -57,6 +57,10 @@ pub struct RunResult {
     pub peak_fraction_of_limit: PeakFractions,
     pub deadline_s: f64,
     pub failure: Option<&'static str>,
+    /// Perceived targets the controller rejected (corrupted measurements).
+    pub rejected_targets: u64,
+    /// Longest time the commanded stream was at rest after starting to move.
+    pub longest_rest_s: f64,
     #[serde(skip)]
     pub trace: Option<Trace>,
     #[serde(skip)]
@@ -157,6 +161,10 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
     let mut min_clearance = f64::INFINITY;
     let mut stopped_for_obstacle = false;
     let mut grasp_event_s: Option<f64> = None;
+    let mut rejected_targets = 0u64;
+    let mut rest_since: Option<f64> = None;
+    let mut longest_rest_s: f64 = 0.0;
+    let mut has_moved = false;
     let mut failure: Option<&'static str> = None;
     let mut success = false;
     let mut end_s = deadline;
@@ -176,13 +184,22 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
 
         // Perception: measured at its rate, delivered after the latency.
         while next_measurement_s <= t + 1e-12 {
-            let measured = perceive(&motion.pose(next_measurement_s), params, &mut rng);
-            perception.push_back((next_measurement_s + latency_s, next_measurement_s, measured));
+            let mut measured = perceive(&motion.pose(next_measurement_s), params, &mut rng);
+            if params.corrupt_probability > 0.0 && rng.uniform() < params.corrupt_probability {
+                measured.translation_m.x = f64::NAN;
+            }
+            let dropped = params.perception_dropout.is_some_and(|(a, b)| next_measurement_s >= a && next_measurement_s < b);
+            if !dropped {
+                perception.push_back((next_measurement_s + latency_s, next_measurement_s, measured));
+            }
             next_measurement_s += 1.0 / params.perception_hz;
         }
         while perception.front().is_some_and(|m| m.0 <= t + 1e-12) {
             let (_, stamp, pose) = perception.pop_front().expect("checked non-empty");
-            controller.set_target(stamp, BASE_FRAME, &pose).expect("perceived poses are valid");
+            // A corrupted measurement is rejected; the controller keeps the last good one.
+            if controller.set_target(stamp, BASE_FRAME, &pose).is_err() {
+                rejected_targets += 1;
+            }
         }
 
         if params.obstacle && obstacle.is_none() && t >= appear_s {
@@ -224,6 +241,15 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         // 1 kHz stream, robot, metrics.
         interp.sample(&mut cmd);
         monitor.push(&cmd, &q);
+        if cmd.iter().all(|v| *v == 0.0) {
+            if has_moved {
+                let since = *rest_since.get_or_insert(t);
+                longest_rest_s = longest_rest_s.max(t - since);
+            }
+        } else {
+            has_moved = true;
+            rest_since = None;
+        }
         for i in 0..7 {
             qd[i] += (cmd[i] - qd[i]) * lag;
             let dq = qd[i] * dt;
@@ -285,6 +311,8 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         peak_fraction_of_limit,
         deadline_s: deadline,
         failure: if success { None } else { failure.or(Some("deadline reached before the grasp")) },
+        rejected_targets,
+        longest_rest_s,
         trace,
         obstacle,
     }
