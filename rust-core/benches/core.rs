@@ -42,7 +42,12 @@ fn planner_step(c: &mut Criterion) {
             || controller.clone(),
             |mut ctl| {
                 ctl.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
-                ctl.update(&PlannerInput { t_s: t + 1.0 / 60.0, q_rad: black_box(q), qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+                ctl.update(
+                    &PlannerInput { t_s: t + 1.0 / 60.0, q_rad: black_box(q), qd_rad_s: None },
+                    &mut NoObstacles,
+                    &mut out,
+                )
+                .unwrap();
                 black_box(out.qd_setpoint_rad_s);
                 ctl
             },

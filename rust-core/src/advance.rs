@@ -58,7 +58,14 @@ impl AdvancePi {
 
     /// The advance for position error `e = p_goal − p` and unit path direction `s`
     /// (pointing toward the goal), then one integration step if `integrate`.
-    pub fn update(&mut self, gains: &AdvanceGains, e: &Vector3<f64>, s: &Vector3<f64>, dt_s: f64, integrate: bool) -> Advance {
+    pub fn update(
+        &mut self,
+        gains: &AdvanceGains,
+        e: &Vector3<f64>,
+        s: &Vector3<f64>,
+        dt_s: f64,
+        integrate: bool,
+    ) -> Advance {
         let adv = self.advance(gains, e, s);
         if integrate && !adv.saturated && e.norm() < gains.integral_zone_m {
             self.integral_m_s += e * (gains.ki_per_s2 * dt_s);
@@ -90,7 +97,8 @@ impl AdvancePi {
 mod tests {
     use super::*;
 
-    const G: AdvanceGains = AdvanceGains { alpha_max_m_s: 0.3, kp_per_s: 3.0, ki_per_s2: 3.0, integral_zone_m: 0.15, terminal_m: 0.015 };
+    const G: AdvanceGains =
+        AdvanceGains { alpha_max_m_s: 0.3, kp_per_s: 3.0, ki_per_s2: 3.0, integral_zone_m: 0.15, terminal_m: 0.015 };
 
     /// Closed loop ṗ = v toward a target moving at constant velocity: the integral learns
     /// the target velocity and the remaining distance goes to zero (type-2 loop), where a

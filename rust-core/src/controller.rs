@@ -144,12 +144,21 @@ impl ControllerConfig {
             ((1..=MAX_DEGREE).contains(&self.polynomial_degree), "polynomial_degree must be in 1..=4"),
             (pos(self.reanchor_distance_m), "reanchor_distance_m must be > 0"),
             (nonneg(self.trace_gain_per_s), "trace_gain_per_s must be >= 0"),
-            (nonneg(self.orientation_gain_per_s) && nonneg(self.orientation_ki_per_s2), "orientation gains must be >= 0"),
+            (
+                nonneg(self.orientation_gain_per_s) && nonneg(self.orientation_ki_per_s2),
+                "orientation gains must be >= 0",
+            ),
             (pos(self.alpha_max_m_s), "alpha_max_m_s must be > 0"),
             (nonneg(self.alpha_kp_per_s) && nonneg(self.alpha_ki_per_s2), "alpha gains must be >= 0"),
-            (nonneg(self.alpha_integral_zone_m) && nonneg(self.terminal_distance_m), "alpha_integral_zone_m and terminal_distance_m must be >= 0"),
+            (
+                nonneg(self.alpha_integral_zone_m) && nonneg(self.terminal_distance_m),
+                "alpha_integral_zone_m and terminal_distance_m must be >= 0",
+            ),
             (pos(self.linear_speed_max_m_s) && pos(self.angular_speed_max_rad_s), "speed caps must be > 0"),
-            (nonneg(self.d_min_m) && self.d_max_m.is_finite() && self.d_max_m > self.d_min_m, "need 0 <= d_min_m < d_max_m"),
+            (
+                nonneg(self.d_min_m) && self.d_max_m.is_finite() && self.d_max_m > self.d_min_m,
+                "need 0 <= d_min_m < d_max_m",
+            ),
             (nonneg(self.manipulability_threshold), "manipulability_threshold must be >= 0"),
             (pos(self.damping_max), "damping_max must be > 0"),
             (nonneg(self.nullspace_gain_per_s) && nonneg(self.posture_gain_per_s), "null-space gains must be >= 0"),
@@ -157,7 +166,10 @@ impl ControllerConfig {
             (pos(self.grasp_orientation_tolerance_rad), "grasp_orientation_tolerance_rad must be > 0"),
             (pos(self.grasp_velocity_tolerance_m_s), "grasp_velocity_tolerance_m_s must be > 0"),
             (pos(self.target_timeout_s), "target_timeout_s must be > 0"),
-            (pos(self.virtual_orientation_blend_m) && pos(self.target_velocity_filter_s), "virtual_orientation_blend_m and target_velocity_filter_s must be > 0"),
+            (
+                pos(self.virtual_orientation_blend_m) && pos(self.target_velocity_filter_s),
+                "virtual_orientation_blend_m and target_velocity_filter_s must be > 0",
+            ),
         ];
         for (ok, what) in checks {
             if !ok {
@@ -330,7 +342,10 @@ impl<const N: usize> Controller<N> {
     pub fn new(model: RobotModel<N>, config: ControllerConfig) -> Result<Self, Error> {
         config.validate()?;
         if N < 6 {
-            return Err(Error::InvalidModel { what: "the controller needs at least 6 joints (3 position + 3 orientation)", joint: N });
+            return Err(Error::InvalidModel {
+                what: "the controller needs at least 6 joints (3 position + 3 orientation)",
+                joint: N,
+            });
         }
         Ok(Self {
             budget: config.stream.budget(&model.limits),
@@ -369,7 +384,9 @@ impl<const N: usize> Controller<N> {
     pub fn set_config(&mut self, config: ControllerConfig) -> Result<(), Error> {
         config.validate()?;
         if config.stream != self.config.stream || config.waypoint_spacing_m != self.config.waypoint_spacing_m {
-            return Err(Error::InvalidConfig { what: "stream parameters and waypoint spacing cannot change at run time" });
+            return Err(Error::InvalidConfig {
+                what: "stream parameters and waypoint spacing cannot change at run time",
+            });
         }
         self.config = config;
         Ok(())
@@ -426,7 +443,13 @@ impl<const N: usize> Controller<N> {
     }
 
     /// [`Self::set_target`] from position + quaternion `(x, y, z, w)`.
-    pub fn set_target_pose(&mut self, stamp_s: f64, frame: FrameId, position_m: [f64; 3], quat_xyzw: [f64; 4]) -> Result<(), Error> {
+    pub fn set_target_pose(
+        &mut self,
+        stamp_s: f64,
+        frame: FrameId,
+        position_m: [f64; 3],
+        quat_xyzw: [f64; 4],
+    ) -> Result<(), Error> {
         let t = Transform::from_position_quaternion(position_m, quat_xyzw)?;
         self.set_target(stamp_s, frame, &t)
     }
@@ -491,7 +514,12 @@ impl<const N: usize> Controller<N> {
     /// One planner cycle. On error `out` is left untouched and no state changes: the
     /// caller keeps the interpolator on its last setpoint (it ramps down by itself if
     /// errors persist).
-    pub fn update(&mut self, input: &PlannerInput<N>, clearance: &mut dyn ClearanceQuery, out: &mut PlannerOutput<N>) -> Result<(), Error> {
+    pub fn update(
+        &mut self,
+        input: &PlannerInput<N>,
+        clearance: &mut dyn ClearanceQuery,
+        out: &mut PlannerOutput<N>,
+    ) -> Result<(), Error> {
         if !input.t_s.is_finite() {
             return Err(Error::NonFinite { what: "t_s", index: 0 });
         }
@@ -654,7 +682,11 @@ impl<const N: usize> Controller<N> {
 
         // §3.4: orientation, optionally the virtual one along EE⁺.
         let r_grasp = target.base_T_goal.rotation;
-        let r_des = if cfg.virtual_orientation { virtual_orientation(&r_grasp, &to_goal, distance, cfg.virtual_orientation_blend_m) } else { r_grasp };
+        let r_des = if cfg.virtual_orientation {
+            virtual_orientation(&r_grasp, &to_goal, distance, cfg.virtual_orientation_blend_m)
+        } else {
+            r_grasp
+        };
         let omega = angular_correction_base(&r_ee, &r_des);
         if r > 0.999 && s > 0.0 && distance < cfg.alpha_integral_zone_m {
             self.orientation_integral_rad_s += omega * (cfg.orientation_ki_per_s2 * dt);
@@ -693,8 +725,10 @@ impl<const N: usize> Controller<N> {
         let j = self.kin.jacobian;
         let rest = self.rest_posture_rad.unwrap_or(input.q_rad);
         let posture = SVector::<f64, N>::from(rest) - SVector::<f64, N>::from(input.q_rad);
-        let secondary: SVector<f64, N> =
-            (joint_limit_gradient(&input.q_rad, &self.model.limits) * cfg.nullspace_gain_per_s + posture * cfg.posture_gain_per_s) * (fade * s);
+        let secondary: SVector<f64, N> = (joint_limit_gradient(&input.q_rad, &self.model.limits)
+            * cfg.nullspace_gain_per_s
+            + posture * cfg.posture_gain_per_s)
+            * (fade * s);
         // Joints braking before a position limit are held at their bound and the twist
         // re-solved with the others (SNS).
         let mut lo = [0.0; N];
@@ -702,7 +736,8 @@ impl<const N: usize> Controller<N> {
         for i in 0..N {
             (lo[i], hi[i]) = self.budget.braking_interval(i, input.q_rad[i], cfg.stream.setpoint_period_s);
         }
-        let res = resolve_within_bounds(&j, &twist, &secondary, &lo, &hi, cfg.manipulability_threshold, cfg.damping_max);
+        let res =
+            resolve_within_bounds(&j, &twist, &secondary, &lo, &hi, cfg.manipulability_threshold, cfg.damping_max);
         let qd = res.qd_rad_s;
         o.manipulability = res.manipulability;
         o.damping = res.damping;

@@ -76,7 +76,14 @@ impl InterpolatorConfig {
 
     /// The limits, margins and per-setpoint step these parameters imply.
     pub fn budget<const N: usize>(&self, limits: &JointLimits<N>) -> StepBudget<N> {
-        StepBudget::new(limits, self.limit_margin, self.position_margin_rad, self.setpoint_period_s, self.rise_time_s(), self.stale_after_s)
+        StepBudget::new(
+            limits,
+            self.limit_margin,
+            self.position_margin_rad,
+            self.setpoint_period_s,
+            self.rise_time_s(),
+            self.stale_after_s,
+        )
     }
 }
 
@@ -253,7 +260,11 @@ impl<const N: usize> Interpolator<N> {
     /// A new setpoint from the planner, taking effect from the next sample.
     /// `q_measured_rad`, when given, resynchronises the position estimate used to brake
     /// before position limits. On error nothing changes.
-    pub fn set_setpoint(&mut self, qd_rad_s: &[f64; N], q_measured_rad: Option<&[f64; N]>) -> Result<InterpolatorReport, Error> {
+    pub fn set_setpoint(
+        &mut self,
+        qd_rad_s: &[f64; N],
+        q_measured_rad: Option<&[f64; N]>,
+    ) -> Result<InterpolatorReport, Error> {
         check_finite("qd_rad_s", qd_rad_s)?;
         if let Some(q) = q_measured_rad {
             check_finite("q_measured_rad", q)?;
@@ -407,7 +418,10 @@ mod tests {
                 let v = w[2][i];
                 let a = (w[2][i] - w[1][i]) / dt;
                 let j = (w[2][i] - 2.0 * w[1][i] + w[0][i]) / (dt * dt);
-                if v.abs() > limits.qd_max_rad_s[i] || a.abs() > limits.qdd_max_rad_s2[i] || j.abs() > limits.qddd_max_rad_s3[i] {
+                if v.abs() > limits.qd_max_rad_s[i]
+                    || a.abs() > limits.qdd_max_rad_s2[i]
+                    || j.abs() > limits.qddd_max_rad_s3[i]
+                {
                     return Err(format!("sample {k} joint {i}: v={v} a={a} j={j}"));
                 }
             }
@@ -486,7 +500,8 @@ mod tests {
     #[test]
     fn huge_setpoints_are_shaped_inside_limits() {
         let limits = panda().limits;
-        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0]).unwrap();
+        let mut it =
+            Interpolator::new(InterpolatorConfig::default(), &limits, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0]).unwrap();
         let mut out = [0.0; 7];
         let mut stream = vec![[0.0; 7]; 2];
         for n in 0..600 {

@@ -84,7 +84,8 @@ mod tests {
 
     fn reference() -> serde_json::Value {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/panda_kinematics_pinocchio.json");
-        let text = std::fs::read_to_string(path).expect("../shared/reference/panda_kinematics_pinocchio.json is readable");
+        let text =
+            std::fs::read_to_string(path).expect("../shared/reference/panda_kinematics_pinocchio.json is readable");
         serde_json::from_str(&text).unwrap()
     }
 

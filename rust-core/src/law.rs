@@ -15,7 +15,13 @@ use crate::model::JointLimits;
 use crate::trace::TraceEval;
 
 /// Eq. (20)'s Cartesian twist `[v; ω]` in the base frame.
-pub fn eq20_twist(trace: &TraceEval, alpha_m_s: f64, xi_per_s: f64, kr_per_s: f64, omega_correction: &Vector3<f64>) -> Vector6<f64> {
+pub fn eq20_twist(
+    trace: &TraceEval,
+    alpha_m_s: f64,
+    xi_per_s: f64,
+    kr_per_s: f64,
+    omega_correction: &Vector3<f64>,
+) -> Vector6<f64> {
     let v = -(trace.c_p.transpose() * trace.c) * xi_per_s + trace.s * alpha_m_s;
     let w = omega_correction * kr_per_s;
     Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
@@ -37,7 +43,11 @@ pub struct DampedPseudoInverse<const N: usize> {
 }
 
 /// `λ² = λ_max² (1 − w/w₀)²` when the manipulability `w = √det(J Jᵀ)` is below `w₀`.
-pub fn damped_pseudo_inverse<const N: usize>(j: &SMatrix<f64, 6, N>, w0: f64, lambda_max: f64) -> DampedPseudoInverse<N> {
+pub fn damped_pseudo_inverse<const N: usize>(
+    j: &SMatrix<f64, 6, N>,
+    w0: f64,
+    lambda_max: f64,
+) -> DampedPseudoInverse<N> {
     let jjt = j * j.transpose();
     // det(J Jᵀ) from its Cholesky factor (singular or indefinite by rounding: w = 0).
     let w = match jjt.cholesky() {
@@ -143,7 +153,12 @@ pub fn resolve_within_bounds<const N: usize>(
                 worst = Some((i, excess));
             }
         }
-        last = Some(Resolution { qd_rad_s: qd, saturated_mask: active, damping: dpi.damping, manipulability: dpi.manipulability });
+        last = Some(Resolution {
+            qd_rad_s: qd,
+            saturated_mask: active,
+            damping: dpi.damping,
+            manipulability: dpi.manipulability,
+        });
         match worst {
             None => break,
             Some((i, _)) => {
@@ -192,7 +207,8 @@ mod tests {
         let mut data = KinematicsData::<7>::new();
         forward_kinematics(&model, &[0.2, -0.5, 0.3, -2.0, 0.4, 1.8, 0.5], &mut data);
         let twist = Vector6::new(0.0, 0.3, 0.0, 0.0, 0.0, 0.0);
-        let free = resolve(&data.jacobian, &damped_pseudo_inverse(&data.jacobian, 1e-6, 0.05), &twist, &SVector::zeros());
+        let free =
+            resolve(&data.jacobian, &damped_pseudo_inverse(&data.jacobian, 1e-6, 0.05), &twist, &SVector::zeros());
         assert!(free[0].abs() > 0.05);
         let mut lo = [-10.0; 7];
         let mut hi = [10.0; 7];

@@ -134,7 +134,13 @@ pub fn shape_setpoint<const N: usize>(
         let (lo, hi) = intervals[i];
         // An empty interval means the braking bound moved further than one step: take the
         // full step toward it.
-        let c = if lo <= hi { v.clamp(lo, hi) } else if hi < qd_previous[i] { qd_previous[i] - budget.step_rad_s[i] } else { qd_previous[i] + budget.step_rad_s[i] };
+        let c = if lo <= hi {
+            v.clamp(lo, hi)
+        } else if hi < qd_previous[i] {
+            qd_previous[i] - budget.step_rad_s[i]
+        } else {
+            qd_previous[i] + budget.step_rad_s[i]
+        };
         clamped |= c != v;
         qd_out[i] = c;
     }

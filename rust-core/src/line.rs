@@ -114,7 +114,11 @@ impl LinePath {
         // Spacing δ, or larger when the line would exceed the capacity; the last
         // segment (≤ spacing) lands on the goal.
         let nominal_segments = (length / self.spacing_m).ceil() as usize;
-        let spacing = if nominal_segments < self.capacity_plus { self.spacing_m } else { length / (self.capacity_plus - 1) as f64 };
+        let spacing = if nominal_segments < self.capacity_plus {
+            self.spacing_m
+        } else {
+            length / (self.capacity_plus - 1) as f64
+        };
         let mut k = 0;
         while spacing * (k as f64) < length - 1e-9 && self.plus.len() + 1 < self.capacity_plus {
             self.plus.push(start + self.direction * (spacing * k as f64));

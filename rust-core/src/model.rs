@@ -105,7 +105,10 @@ impl<const N: usize> RobotModel<N> {
     pub fn from_joints(joints: &[JointDesc]) -> Result<Self, Error> {
         let actuated = joints.iter().filter(|j| j.kind.is_actuated()).count();
         if actuated != N {
-            return Err(Error::InvalidModel { what: "number of actuated joints differs from the model's DoF", joint: actuated });
+            return Err(Error::InvalidModel {
+                what: "number of actuated joints differs from the model's DoF",
+                joint: actuated,
+            });
         }
         let mut chain = [ChainJoint { origin: Transform::identity(), axis: Vector3::z(), prismatic: false }; N];
         let mut limits = JointLimits {
@@ -118,8 +121,10 @@ impl<const N: usize> RobotModel<N> {
         let mut pending = Transform::identity();
         let mut k = 0;
         for (i, j) in joints.iter().enumerate() {
-            check_finite("joint origin_xyz_m", &j.origin_xyz_m).map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
-            check_finite("joint origin_rpy_rad", &j.origin_rpy_rad).map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
+            check_finite("joint origin_xyz_m", &j.origin_xyz_m)
+                .map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
+            check_finite("joint origin_rpy_rad", &j.origin_rpy_rad)
+                .map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
             let origin = pending.compose(&Transform::from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad));
             if !j.kind.is_actuated() {
                 pending = origin;
@@ -133,14 +138,20 @@ impl<const N: usize> RobotModel<N> {
                 (f64::NEG_INFINITY, f64::INFINITY)
             } else {
                 if !(j.q_min.is_finite() && j.q_max.is_finite() && j.q_min < j.q_max) {
-                    return Err(Error::InvalidModel { what: "position limits must be finite with q_min < q_max", joint: i });
+                    return Err(Error::InvalidModel {
+                        what: "position limits must be finite with q_min < q_max",
+                        joint: i,
+                    });
                 }
                 (j.q_min, j.q_max)
             };
             for (v, what) in [(j.qd_max, "qd_max"), (j.qdd_max, "qdd_max"), (j.qddd_max, "qddd_max")] {
                 if !(v.is_finite() && v > 0.0) {
                     let _ = what;
-                    return Err(Error::InvalidModel { what: "velocity, acceleration and jerk limits must be finite and > 0", joint: i });
+                    return Err(Error::InvalidModel {
+                        what: "velocity, acceleration and jerk limits must be finite and > 0",
+                        joint: i,
+                    });
                 }
             }
             chain[k] = ChainJoint { origin, axis: axis.normalize(), prismatic: j.kind == JointKind::Prismatic };
@@ -185,7 +196,15 @@ pub const PANDA_JOINT_NAMES: [&str; 7] =
     ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"];
 
 /// The Panda "ready" configuration used by franka_ros as home.
-pub const PANDA_Q_READY_RAD: [f64; 7] = [0.0, -core::f64::consts::FRAC_PI_4, 0.0, -3.0 * core::f64::consts::FRAC_PI_4, 0.0, core::f64::consts::FRAC_PI_2, core::f64::consts::FRAC_PI_4];
+pub const PANDA_Q_READY_RAD: [f64; 7] = [
+    0.0,
+    -core::f64::consts::FRAC_PI_4,
+    0.0,
+    -3.0 * core::f64::consts::FRAC_PI_4,
+    0.0,
+    core::f64::consts::FRAC_PI_2,
+    core::f64::consts::FRAC_PI_4,
+];
 
 /// The joint list of `panda.urdf` from `panda_link0` to `panda_hand_tcp` (finger joints
 /// excluded), with the limits of the Franka Control Interface specification
@@ -206,7 +225,8 @@ pub fn panda_joints() -> [JointDesc; 10] {
         [0.0, 0.0, 0.0],
         [0.088, 0.0, 0.0],
     ];
-    const RPY: [[f64; 3]; 7] = [[0.0, 0.0, 0.0], [-H, 0.0, 0.0], [H, 0.0, 0.0], [H, 0.0, 0.0], [-H, 0.0, 0.0], [H, 0.0, 0.0], [H, 0.0, 0.0]];
+    const RPY: [[f64; 3]; 7] =
+        [[0.0, 0.0, 0.0], [-H, 0.0, 0.0], [H, 0.0, 0.0], [H, 0.0, 0.0], [-H, 0.0, 0.0], [H, 0.0, 0.0], [H, 0.0, 0.0]];
     let rev = |i: usize| JointDesc {
         kind: JointKind::Revolute,
         origin_xyz_m: XYZ[i],

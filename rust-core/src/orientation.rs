@@ -102,7 +102,9 @@ mod tests {
 
     #[test]
     fn log_inverts_exp_over_the_whole_range() {
-        for (k, angle) in [0.0, 1e-9, 1e-4, 0.3, 1.5, 3.0, core::f64::consts::PI - 1e-6, core::f64::consts::PI].iter().enumerate() {
+        for (k, angle) in
+            [0.0, 1e-9, 1e-4, 0.3, 1.5, 3.0, core::f64::consts::PI - 1e-6, core::f64::consts::PI].iter().enumerate()
+        {
             let axis = Vector3::new(0.3, -0.5 + k as f64 * 0.1, 0.8).normalize();
             let r = Rotation3::from_axis_angle(&Unit::new_normalize(axis), *angle);
             let v = log_so3(r.matrix());

@@ -79,7 +79,7 @@ pub fn regulate(points: &[[f64; 3]], clearance_m: &[f64], d_min_m: f64, d_max_m:
             arc += (b - a).norm();
         }
         min_clearance = min_clearance.min(c);
-        if !(c >= d_min_m) {
+        if c.is_nan() || c < d_min_m {
             // NaN counts as blocked too.
             let free_arc = if k == 0 {
                 0.0
@@ -96,7 +96,13 @@ pub fn regulate(points: &[[f64; 3]], clearance_m: &[f64], d_min_m: f64, d_max_m:
             };
         }
     }
-    Regulation { scale: 1.0, blocked_index: None, distance_to_blocked_m: f64::INFINITY, min_clearance_m: min_clearance, query_failed: false }
+    Regulation {
+        scale: 1.0,
+        blocked_index: None,
+        distance_to_blocked_m: f64::INFINITY,
+        min_clearance_m: min_clearance,
+        query_failed: false,
+    }
 }
 
 /// The operator's interaction area of §4.3: an upright cylinder.

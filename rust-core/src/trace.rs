@@ -308,10 +308,12 @@ mod tests {
     /// so C, C_p and S equal their hand-computed values.
     #[test]
     fn parabola_is_recovered_with_hand_computed_c_cp_and_s() {
-        let pts: Vec<_> = (0..9).map(|k| {
-            let x = 0.3 + 0.02 * k as f64;
-            Vector3::new(x, 2.0 * x * x - x + 0.3, 0.5)
-        }).collect();
+        let pts: Vec<_> = (0..9)
+            .map(|k| {
+                let x = 0.3 + 0.02 * k as f64;
+                Vector3::new(x, 2.0 * x * x - x + 0.3, 0.5)
+            })
+            .collect();
         let fit = TraceFit::fit(&pts, 2).unwrap();
         assert_eq!(fit.axis, 0);
         let p = Vector3::new(0.37, 0.2, 0.55);

@@ -3,14 +3,15 @@
 //! to a smooth stop or a saturated, reported motion — never a panic or a jump.
 
 use nalgebra::Vector3;
-use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason, flags};
+use reactive_grasp::controller::{
+    BASE_FRAME, Controller, ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason, flags,
+};
 use reactive_grasp::error::Error;
 use reactive_grasp::interpolation::Interpolator;
 use reactive_grasp::kinematics::tool_pose;
 use reactive_grasp::model::{PANDA_Q_READY_RAD, panda};
 use reactive_grasp::regulation::{ClearanceQuery, NoObstacles, QueryFailed};
 use reactive_grasp::spatial::Transform;
-
 
 const DOWN: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
 
@@ -40,7 +41,12 @@ impl Loop {
     }
 
     /// Runs `seconds` of planner cycles at 60 Hz; `target` gives the target at time t.
-    fn run(&mut self, seconds: f64, query: &mut dyn ClearanceQuery, target: impl Fn(f64) -> Option<[f64; 3]>) -> PlannerOutput<7> {
+    fn run(
+        &mut self,
+        seconds: f64,
+        query: &mut dyn ClearanceQuery,
+        target: impl Fn(f64) -> Option<[f64; 3]>,
+    ) -> PlannerOutput<7> {
         let mut out = PlannerOutput::default();
         let mut y = [0.0; 7];
         for _ in 0..(seconds * 60.0).round() as usize {
@@ -69,7 +75,9 @@ fn assert_within_limits(stream: &[[f64; 7]]) {
         for i in 0..7 {
             let a = (w[2][i] - w[1][i]) / 1e-3;
             let j = (w[2][i] - 2.0 * w[1][i] + w[0][i]) / 1e-6;
-            assert!(w[2][i].abs() <= l.qd_max_rad_s[i] && a.abs() <= l.qdd_max_rad_s2[i] && j.abs() <= l.qddd_max_rad_s3[i]);
+            assert!(
+                w[2][i].abs() <= l.qd_max_rad_s[i] && a.abs() <= l.qdd_max_rad_s2[i] && j.abs() <= l.qddd_max_rad_s3[i]
+            );
         }
     }
 }
@@ -79,10 +87,16 @@ fn bad_targets_are_rejected_and_the_last_good_one_kept() {
     let mut c = controller();
     c.set_target_pose(0.0, BASE_FRAME, [0.5, 0.0, 0.2], DOWN).unwrap();
     assert!(matches!(c.set_target_pose(0.1, BASE_FRAME, [f64::NAN, 0.0, 0.2], DOWN), Err(Error::NonFinite { .. })));
-    assert!(matches!(c.set_target_pose(0.1, BASE_FRAME, [0.5, 0.0, 0.2], [0.0, 0.0, 0.0, 2.0]), Err(Error::NonUnitQuaternion { .. })));
+    assert!(matches!(
+        c.set_target_pose(0.1, BASE_FRAME, [0.5, 0.0, 0.2], [0.0, 0.0, 0.0, 2.0]),
+        Err(Error::NonUnitQuaternion { .. })
+    ));
     assert!(matches!(c.set_target_pose(0.1, 42, [0.5, 0.0, 0.2], DOWN), Err(Error::UnknownFrame { id: 42 })));
     assert!(matches!(c.set_target_pose(-1.0, BASE_FRAME, [0.5, 0.0, 0.2], DOWN), Err(Error::OutOfRange { .. })));
-    assert!(matches!(c.set_target_pose(f64::INFINITY, BASE_FRAME, [0.5, 0.0, 0.2], DOWN), Err(Error::NonFinite { .. })));
+    assert!(matches!(
+        c.set_target_pose(f64::INFINITY, BASE_FRAME, [0.5, 0.0, 0.2], DOWN),
+        Err(Error::NonFinite { .. })
+    ));
     // The first target is still the one tracked.
     let mut out = PlannerOutput::default();
     c.update(&input(0.05, PANDA_Q_READY_RAD), &mut NoObstacles, &mut out).unwrap();
@@ -95,16 +109,21 @@ fn bad_targets_are_rejected_and_the_last_good_one_kept() {
 fn bad_joint_state_is_rejected_and_output_untouched() {
     let mut c = controller();
     c.set_target_pose(0.0, BASE_FRAME, [0.5, 0.0, 0.2], DOWN).unwrap();
-    let mut out = PlannerOutput::default();
-    out.alpha_m_s = 123.0;
+    let mut out = PlannerOutput::<7> { alpha_m_s: 123.0, ..Default::default() };
     let mut q = PANDA_Q_READY_RAD;
     q[3] = f64::NAN;
-    assert!(matches!(c.update(&input(0.0, q), &mut NoObstacles, &mut out), Err(Error::NonFinite { what: "q_rad", index: 3 })));
+    assert!(matches!(
+        c.update(&input(0.0, q), &mut NoObstacles, &mut out),
+        Err(Error::NonFinite { what: "q_rad", index: 3 })
+    ));
     let bad_qd = PlannerInput { t_s: 0.0, q_rad: PANDA_Q_READY_RAD, qd_rad_s: Some([f64::INFINITY; 7]) };
     assert!(c.update(&bad_qd, &mut NoObstacles, &mut out).is_err());
     assert_eq!(out.alpha_m_s, 123.0);
     c.update(&input(1.0, PANDA_Q_READY_RAD), &mut NoObstacles, &mut out).unwrap();
-    assert!(matches!(c.update(&input(0.5, PANDA_Q_READY_RAD), &mut NoObstacles, &mut out), Err(Error::OutOfRange { .. })));
+    assert!(matches!(
+        c.update(&input(0.5, PANDA_Q_READY_RAD), &mut NoObstacles, &mut out),
+        Err(Error::OutOfRange { .. })
+    ));
 }
 
 #[test]

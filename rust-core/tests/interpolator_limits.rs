@@ -55,7 +55,14 @@ impl Check {
             let a = ((y[i] - self.prev[1][i]) / dt).abs() / l.qdd_max_rad_s2[i];
             let j = ((y[i] - 2.0 * self.prev[1][i] + self.prev[0][i]) / (dt * dt)).abs() / l.qddd_max_rad_s3[i];
             self.worst = [self.worst[0].max(v), self.worst[1].max(a), self.worst[2].max(j)];
-            prop_assert!(v <= 1.0 && a <= 1.0 && j <= 1.0, "joint {} v={} a={} j={} (fractions of the limits)", i, v, a, j);
+            prop_assert!(
+                v <= 1.0 && a <= 1.0 && j <= 1.0,
+                "joint {} v={} a={} j={} (fractions of the limits)",
+                i,
+                v,
+                a,
+                j
+            );
         }
         self.prev[0] = self.prev[1];
         self.prev[1] = *y;
@@ -74,7 +81,12 @@ fn run_case(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Resul
         check.push(&out)?;
         for i in 0..7 {
             q[i] += out[i] * 1e-3;
-            prop_assert!(q[i] >= limits.q_min_rad[i] && q[i] <= limits.q_max_rad[i], "joint {} left its range: {}", i, q[i]);
+            prop_assert!(
+                q[i] >= limits.q_min_rad[i] && q[i] <= limits.q_max_rad[i],
+                "joint {} left its range: {}",
+                i,
+                q[i]
+            );
         }
         Ok(())
     };
@@ -131,10 +143,17 @@ fn random_setpoint_sequences_never_exceed_the_limits() {
 #[test]
 fn limits_hold_for_other_planner_rates() {
     for (seed, hz, rise) in [(11u8, 30.0, 0.8), (12, 100.0, 0.5), (13, 15.0, 1.0)] {
-        let config = InterpolatorConfig { setpoint_period_s: 1.0 / hz, rise_fraction: rise, stale_after_s: 3.0 / hz, ..Default::default() };
+        let config = InterpolatorConfig {
+            setpoint_period_s: 1.0 / hz,
+            rise_fraction: rise,
+            stale_after_s: 3.0 / hz,
+            ..Default::default()
+        };
         let mut r = runner(seed, 64);
-        r.run(&(start_configuration(), prop::collection::vec(event(), 1..60)), |(q0, events)| run_case(q0, &events, config).map(|_| ()))
-            .unwrap();
+        r.run(&(start_configuration(), prop::collection::vec(event(), 1..60)), |(q0, events)| {
+            run_case(q0, &events, config).map(|_| ())
+        })
+        .unwrap();
     }
 }
 

@@ -84,7 +84,12 @@ fn planner_step_interpolator_sample_and_kinematics_do_not_allocate() {
     let mut sphere = Sphere;
     // Warm up: the first cycles create the line.
     let mut t = 0.0;
-    let mut step = |t: f64, q: &mut [f64; 7], qd: &mut [f64; 7], controller: &mut Controller<7>, interp: &mut Interpolator<7>, out: &mut PlannerOutput<7>| {
+    let mut step = |t: f64,
+                    q: &mut [f64; 7],
+                    qd: &mut [f64; 7],
+                    controller: &mut Controller<7>,
+                    interp: &mut Interpolator<7>,
+                    out: &mut PlannerOutput<7>| {
         let y = 0.1 * t;
         controller.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + y, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
         controller.update(&PlannerInput { t_s: t, q_rad: *q, qd_rad_s: Some(*qd) }, &mut sphere, out).unwrap();
@@ -124,8 +129,33 @@ fn planner_step_interpolator_sample_and_kinematics_do_not_allocate() {
 #[test]
 fn real_time_modules_have_no_locks_logging_or_io() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/src");
-    let forbidden = ["Mutex", "RwLock", "Condvar", "println!", "eprintln!", "print!", "dbg!", "log::", "std::io", "std::fs", "thread::sleep", "std::time::Instant"];
-    for module in ["interpolation.rs", "limits.rs", "controller.rs", "law.rs", "trace.rs", "line.rs", "advance.rs", "regulation.rs", "orientation.rs", "kinematics.rs", "spatial.rs"] {
+    let forbidden = [
+        "Mutex",
+        "RwLock",
+        "Condvar",
+        "println!",
+        "eprintln!",
+        "print!",
+        "dbg!",
+        "log::",
+        "std::io",
+        "std::fs",
+        "thread::sleep",
+        "std::time::Instant",
+    ];
+    for module in [
+        "interpolation.rs",
+        "limits.rs",
+        "controller.rs",
+        "law.rs",
+        "trace.rs",
+        "line.rs",
+        "advance.rs",
+        "regulation.rs",
+        "orientation.rs",
+        "kinematics.rs",
+        "spatial.rs",
+    ] {
         let text = std::fs::read_to_string(format!("{dir}/{module}")).unwrap();
         // Only the production part: stop at the unit tests.
         let code = text.split("#[cfg(test)]").next().unwrap();

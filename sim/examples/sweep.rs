@@ -26,13 +26,29 @@ fn main() {
                     ok += 1;
                     times += r.time_s;
                 } else {
-                    println!("  FAIL {} obstacle={} seed={} t={:.2} pe={:.3} oe={:.3} {:?}", kind.name(), obstacle, seed, r.time_s, r.final_position_error_m, r.final_orientation_error_rad, r.failure);
+                    println!(
+                        "  FAIL {} obstacle={} seed={} t={:.2} pe={:.3} oe={:.3} {:?}",
+                        kind.name(),
+                        obstacle,
+                        seed,
+                        r.time_s,
+                        r.final_position_error_m,
+                        r.final_orientation_error_rad,
+                        r.failure
+                    );
                 }
                 if r.limit_violations.total() > 0 {
                     println!("  LIMITS {} seed={} {:?}", kind.name(), seed, r.limit_violations);
                 }
             }
-            println!("{} obstacle={}: {}/{} mean time {:.2}", kind.name(), obstacle, ok, seeds, times / ok.max(1) as f64);
+            println!(
+                "{} obstacle={}: {}/{} mean time {:.2}",
+                kind.name(),
+                obstacle,
+                ok,
+                seeds,
+                times / ok.max(1) as f64
+            );
         }
     }
 }

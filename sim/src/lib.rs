@@ -2,6 +2,7 @@
 //! the scenarios of the paper, and the metrics of its §5.
 
 pub mod metrics;
+pub mod plot;
 pub mod rng;
 pub mod scenario;
 pub mod simulate;

@@ -43,7 +43,14 @@ pub struct LimitMonitor {
 impl LimitMonitor {
     /// The stream is assumed to start from rest (two zero samples before the first).
     pub fn new(limits: &JointLimits<7>, dt: f64) -> Self {
-        Self { limits: *limits, dt, history: [[0.0; 7]; 2], samples: 0, violations: LimitViolations::default(), peaks: PeakFractions::default() }
+        Self {
+            limits: *limits,
+            dt,
+            history: [[0.0; 7]; 2],
+            samples: 0,
+            violations: LimitViolations::default(),
+            peaks: PeakFractions::default(),
+        }
     }
 
     pub fn push(&mut self, qd_cmd: &[f64; 7], q: &[f64; 7]) {
@@ -75,7 +82,10 @@ impl LimitMonitor {
 
 /// Cartesian path length of a polyline.
 pub fn path_length_m(points: &[[f64; 3]]) -> f64 {
-    points.windows(2).map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2) + (w[1][2] - w[0][2]).powi(2)).sqrt()).sum()
+    points
+        .windows(2)
+        .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2) + (w[1][2] - w[0][2]).powi(2)).sqrt())
+        .sum()
 }
 
 /// Effort as §5.1 defines it: the path travelled in configuration space, Σ_k Σ_i |Δq_i|.

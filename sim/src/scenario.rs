@@ -92,7 +92,9 @@ impl ScenarioParams {
 
 /// Nominal grasp orientation from above: tool z down, as the Panda's ready pose.
 fn top_grasp(yaw: f64) -> Matrix3<f64> {
-    (Rotation3::from_axis_angle(&Vector3::z_axis(), yaw) * Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)).into_inner()
+    (Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
+    .into_inner()
 }
 
 /// A cube's grasp yaw: the symmetric equivalent of `yaw` closest to 0 (period 90°).
@@ -158,7 +160,9 @@ impl TargetMotion {
             ScenarioKind::Tabletop => {
                 // A cube in the 0.4 × 0.6 m working area (x ∈ [0.3, 0.7], y ∈ [−0.3, 0.3]),
                 // pushed 2–3 times by a few cm, never out of the area.
-                let inside = |p: &Vector3<f64>| (TABLE_X_M.0..=TABLE_X_M.1).contains(&p.x) && (TABLE_Y_M.0..=TABLE_Y_M.1).contains(&p.y);
+                let inside = |p: &Vector3<f64>| {
+                    (TABLE_X_M.0..=TABLE_X_M.1).contains(&p.x) && (TABLE_Y_M.0..=TABLE_Y_M.1).contains(&p.y)
+                };
                 m.start_m = Vector3::new(rng.range(0.35, 0.6), rng.range(-0.2, 0.2), 0.03);
                 m.base_yaw = cube_grasp_yaw(rng.range(-0.6, 0.6) + params.object_yaw_rad);
                 let n = 2 + (rng.uniform() * 2.0) as usize;
@@ -182,7 +186,12 @@ impl TargetMotion {
                         }
                     }
                     pos += d;
-                    m.pushes.push(Push { t_s: t, duration_s: rng.range(0.1, 0.25), displacement_m: d, yaw_rad: rng.range(-0.25, 0.25) });
+                    m.pushes.push(Push {
+                        t_s: t,
+                        duration_s: rng.range(0.1, 0.25),
+                        displacement_m: d,
+                        yaw_rad: rng.range(-0.25, 0.25),
+                    });
                     t += rng.range(0.4, 0.7);
                 }
             }

@@ -188,7 +188,8 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             if params.corrupt_probability > 0.0 && rng.uniform() < params.corrupt_probability {
                 measured.translation_m.x = f64::NAN;
             }
-            let dropped = params.perception_dropout.is_some_and(|(a, b)| next_measurement_s >= a && next_measurement_s < b);
+            let dropped =
+                params.perception_dropout.is_some_and(|(a, b)| next_measurement_s >= a && next_measurement_s < b);
             if !dropped {
                 perception.push_back((next_measurement_s + latency_s, next_measurement_s, measured));
             }
@@ -218,14 +219,28 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             next_planner_s += planner_period;
             if let Some(area) = motion.interaction_area {
                 let p: [f64; 3] = kin.base_T_tool.translation_m.into();
-                controller.set_speed_scale(area.speed_scale(&p, HANDOVER_SLOW_DISTANCE_M, HANDOVER_MIN_SCALE)).expect("scale in [0, 1]");
+                controller
+                    .set_speed_scale(area.speed_scale(&p, HANDOVER_SLOW_DISTANCE_M, HANDOVER_MIN_SCALE))
+                    .expect("scale in [0, 1]");
             }
             let input = PlannerInput { t_s: t, q_rad: q, qd_rad_s: Some(qd) };
             let mut query = ObstacleQuery { obstacle: obstacle.as_ref(), t_s: t };
             controller.update(&input, &mut query, &mut out).expect("simulated joint states are valid");
             interp.set_setpoint(&out.qd_setpoint_rad_s, Some(&q)).expect("planner setpoints are finite");
             if std::env::var("RGC_DEBUG").is_ok() && (k % 300) < 17 {
-                eprintln!("t={t:.2} reason={:?} phase={:?} flags={:#x} d={:.3} alpha={:.3} scale={:.2} damp={:.3} w={:.4} q={:?} qd={:?}", out.stop_reason, out.phase, out.flags, out.distance_to_target_m, out.alpha_m_s, out.velocity_scale, out.damping, out.manipulability, q.map(|v| (v * 100.0).round() / 100.0), out.qd_setpoint_rad_s.map(|v| (v * 100.0).round() / 100.0));
+                eprintln!(
+                    "t={t:.2} reason={:?} phase={:?} flags={:#x} d={:.3} alpha={:.3} scale={:.2} damp={:.3} w={:.4} q={:?} qd={:?}",
+                    out.stop_reason,
+                    out.phase,
+                    out.flags,
+                    out.distance_to_target_m,
+                    out.alpha_m_s,
+                    out.velocity_scale,
+                    out.damping,
+                    out.manipulability,
+                    q.map(|v| (v * 100.0).round() / 100.0),
+                    out.qd_setpoint_rad_s.map(|v| (v * 100.0).round() / 100.0)
+                );
             }
             if out.grasp_event && grasp_event_s.is_none() {
                 grasp_event_s = Some(t);
