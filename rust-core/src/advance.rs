@@ -51,6 +51,13 @@ impl AdvancePi {
         self.integral_m_s = Vector3::zeros();
     }
 
+    /// Presets the integral (bumpless start): with the target's estimated velocity, the
+    /// PI starts at the steady state a moving target needs instead of building it up.
+    pub fn preset(&mut self, integral_m_s: &Vector3<f64>, alpha_max_m_s: f64) {
+        let n = integral_m_s.norm();
+        self.integral_m_s = if n > alpha_max_m_s { integral_m_s * (alpha_max_m_s / n) } else { *integral_m_s };
+    }
+
     /// The integral's contribution `k_i ∫ e dt`: at steady state, the target's velocity.
     pub fn integral_m_s(&self) -> &Vector3<f64> {
         &self.integral_m_s

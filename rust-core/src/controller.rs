@@ -18,7 +18,7 @@ use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
 use crate::line::LinePath;
 use crate::model::RobotModel;
-use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
+use crate::orientation::{angular_correction_base, log_so3, slerp, virtual_orientation};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::Transform;
 use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW, MAX_WINDOW, TraceEval, TraceFit};
@@ -96,6 +96,12 @@ pub struct ControllerConfig {
     pub virtual_orientation_blend_m: f64,
     /// Time constant of the target-velocity estimate used by the grasp event.
     pub target_velocity_filter_s: f64,
+    /// Time constant of the low-pass on the perceived target pose (0: none).
+    pub target_filter_s: f64,
+    /// Predict the target to the current time from its estimated velocity (compensates
+    /// perception latency, the low-pass and slow perception rates), up to this horizon
+    /// (0: no prediction, the paper's behaviour).
+    pub target_prediction_max_s: f64,
 }
 
 impl Default for ControllerConfig {
@@ -129,6 +135,8 @@ impl Default for ControllerConfig {
             virtual_orientation: false,
             virtual_orientation_blend_m: 0.3,
             target_velocity_filter_s: 0.1,
+            target_filter_s: 0.03,
+            target_prediction_max_s: 0.3,
         }
     }
 }
@@ -138,7 +146,7 @@ impl ControllerConfig {
         self.stream.validate()?;
         let pos = |v: f64| v.is_finite() && v > 0.0;
         let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        let checks: [(bool, &'static str); 19] = [
+        let checks: [(bool, &'static str); 20] = [
             (pos(self.waypoint_spacing_m), "waypoint_spacing_m must be > 0"),
             ((1..=MAX_HALF_WINDOW).contains(&self.window_half_size), "window_half_size must be in 1..=16"),
             ((1..=MAX_DEGREE).contains(&self.polynomial_degree), "polynomial_degree must be in 1..=4"),
@@ -166,6 +174,10 @@ impl ControllerConfig {
             (pos(self.grasp_orientation_tolerance_rad), "grasp_orientation_tolerance_rad must be > 0"),
             (pos(self.grasp_velocity_tolerance_m_s), "grasp_velocity_tolerance_m_s must be > 0"),
             (pos(self.target_timeout_s), "target_timeout_s must be > 0"),
+            (
+                nonneg(self.target_filter_s) && nonneg(self.target_prediction_max_s),
+                "target_filter_s and target_prediction_max_s must be >= 0",
+            ),
             (
                 pos(self.virtual_orientation_blend_m) && pos(self.target_velocity_filter_s),
                 "virtual_orientation_blend_m and target_velocity_filter_s must be > 0",
@@ -309,7 +321,10 @@ pub const BASE_FRAME: FrameId = 0;
 
 #[derive(Debug, Clone, Copy)]
 struct Target {
+    /// The filtered grasp pose the controller tracks.
     base_T_goal: Transform,
+    /// The last perceived position, for the velocity estimate.
+    raw_position_m: Vector3<f64>,
     stamp_s: f64,
 }
 
@@ -330,6 +345,7 @@ pub struct Controller<const N: usize> {
     stop_requested: bool,
     grasp_latched: bool,
     obstacle_stop: bool,
+    in_integral_zone: bool,
     qd_previous: [f64; N],
     rest_posture_rad: Option<[f64; N]>,
     last_t_s: Option<f64>,
@@ -362,6 +378,7 @@ impl<const N: usize> Controller<N> {
             stop_requested: false,
             grasp_latched: false,
             obstacle_stop: false,
+            in_integral_zone: false,
             qd_previous: [0.0; N],
             rest_posture_rad: None,
             last_t_s: None,
@@ -424,21 +441,32 @@ impl<const N: usize> Controller<N> {
         check_finite("target position_m", frame_T_goal.translation_m.as_slice())?;
         check_finite("target rotation", frame_T_goal.rotation.as_slice())?;
         let (_, base_T_frame) = self.frames.get(frame).ok_or(Error::UnknownFrame { id: frame })?;
-        let base_T_goal = base_T_frame.compose(frame_T_goal);
+        let r = &frame_T_goal.rotation;
+        if (r.transpose() * r - nalgebra::Matrix3::identity()).norm() > 1e-6 || r.determinant() < 0.0 {
+            return Err(Error::InvalidConfig { what: "target rotation is not orthonormal with det +1" });
+        }
+        let raw = base_T_frame.compose(frame_T_goal);
+        let mut base_T_goal = raw;
         if let Some(prev) = self.target {
             if stamp_s < prev.stamp_s {
                 return Err(Error::OutOfRange { what: "target stamp_s older than the current target", value: stamp_s });
             }
             let dt = stamp_s - prev.stamp_s;
             if dt > 1e-4 {
-                let raw = (base_T_goal.translation_m - prev.base_T_goal.translation_m) / dt;
+                let v = (raw.translation_m - prev.raw_position_m) / dt;
                 let k = 1.0 - (-dt / self.config.target_velocity_filter_s).exp();
-                self.target_velocity += (raw - self.target_velocity) * k;
+                self.target_velocity += (v - self.target_velocity) * k;
             }
+            // First-order low-pass of the perceived pose: detector noise would otherwise
+            // reach the joints through the gains (the PI's integral absorbs the lag).
+            let k =
+                if self.config.target_filter_s > 0.0 { 1.0 - (-dt / self.config.target_filter_s).exp() } else { 1.0 };
+            let p = prev.base_T_goal.translation_m + (raw.translation_m - prev.base_T_goal.translation_m) * k;
+            base_T_goal = Transform::new(slerp(&prev.base_T_goal.rotation, &raw.rotation, k), p);
         } else {
             self.target_velocity = Vector3::zeros();
         }
-        self.target = Some(Target { base_T_goal, stamp_s });
+        self.target = Some(Target { base_T_goal, raw_position_m: raw.translation_m, stamp_s });
         Ok(())
     }
 
@@ -460,6 +488,7 @@ impl<const N: usize> Controller<N> {
         self.line.clear();
         self.pi.reset();
         self.orientation_integral_rad_s = Vector3::zeros();
+        self.in_integral_zone = false;
         self.grasp_latched = false;
         self.target_velocity = Vector3::zeros();
     }
@@ -597,7 +626,10 @@ impl<const N: usize> Controller<N> {
         let cfg = self.config;
         let p = self.kin.base_T_tool.translation_m;
         let r_ee = self.kin.base_T_tool.rotation;
-        let goal = target.base_T_goal.translation_m;
+        // The perceived pose is `t − stamp` old and the low-pass lags by its time constant:
+        // extrapolate with the estimated velocity, within the configured horizon.
+        let horizon = (input.t_s - target.stamp_s + cfg.target_filter_s).clamp(0.0, cfg.target_prediction_max_s);
+        let goal = target.base_T_goal.translation_m + self.target_velocity * horizon;
 
         // §3.2: EE⁻ / EE⁺.
         if self.line.is_empty() {
@@ -674,6 +706,11 @@ impl<const N: usize> Controller<N> {
         o.distance_to_target_m = distance;
         let mut gains = cfg.advance_gains();
         gains.alpha_max_m_s *= s;
+        // Entering the integral zone: preset the integral with the target's velocity.
+        if distance < cfg.alpha_integral_zone_m && !self.in_integral_zone {
+            self.pi.preset(&self.target_velocity, gains.alpha_max_m_s);
+        }
+        self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
         let adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
         o.alpha_m_s = adv.alpha_m_s * r * fade;
         if (goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {

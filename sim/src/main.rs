@@ -2,12 +2,12 @@
 //! and reports the metrics of the paper's §5, as text or JSON, optionally with a figure.
 
 use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use reactive_grasp::model::panda;
-use rgc::scenario::{ScenarioKind, ScenarioParams, TargetMotion};
+use rgc::scenario::{ScenarioKind, ScenarioParams};
 use rgc::simulate::{RunResult, SimOptions, default_config_for, run};
 use serde::Serialize;
 
@@ -215,23 +215,6 @@ fn write_report(out: &mut impl Write, p: &ScenarioParams, r: &RunResult) -> io::
     Ok(())
 }
 
-/// Debugging aid kept from the earlier tool: with `RGC_DUMP=FILE` the trace is written
-/// as text lines `t tool target qd_cmd velocity_scale`.
-fn dump_trace(path: &Path, r: &RunResult) -> io::Result<()> {
-    let Some(tr) = r.trace.as_ref() else { return Ok(()) };
-    let mut s = String::new();
-    for k in 0..tr.t_s.len() {
-        s += &format!(
-            "{} {:?} {:?} {:?} {}\n",
-            tr.t_s[k], tr.tool_m[k], tr.target_m[k], tr.qd_cmd_rad_s[k], tr.velocity_scale[k]
-        );
-    }
-    std::fs::write(path, s)
-}
-
-/// Simulated time above which a trial is reported as possibly very long.
-const LONG_TRIAL_S: f64 = 600.0;
-
 fn run_command(args: &RunArgs) -> ExitCode {
     let params = args.params();
     if let Some(path) = &args.plot {
@@ -241,17 +224,7 @@ fn run_command(args: &RunArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    let deadline_s = TargetMotion::new(&params).deadline_s();
-    if deadline_s > LONG_TRIAL_S {
-        eprintln!(
-            "rgc: warning: at {} m/min the trial's deadline is {deadline_s:.3e} s of simulated time: \
-             the run ends at the grasp, and does not finish in practice if the grasp fails",
-            params.target_speed_m_min
-        );
-    }
-    let dump = std::env::var_os("RGC_DUMP").map(PathBuf::from);
-    let options =
-        SimOptions { record_trace: args.plot.is_some() || dump.is_some(), config: default_config_for(params.kind) };
+    let options = SimOptions { record_trace: args.plot.is_some(), config: default_config_for(params.kind) };
     let result = run(&params, &options);
 
     let mut code = ExitCode::SUCCESS;
@@ -285,12 +258,6 @@ fn run_command(args: &RunArgs) -> ExitCode {
                 eprintln!("rgc: {e}");
                 code = ExitCode::FAILURE;
             }
-        }
-    }
-    if let Some(path) = &dump {
-        if let Err(e) = dump_trace(path, &result) {
-            eprintln!("rgc: cannot write RGC_DUMP={}: {e}", path.display());
-            code = ExitCode::FAILURE;
         }
     }
     code
@@ -360,7 +327,7 @@ mod tests {
         ])
         .unwrap();
         assert!(a.obstacle && a.json);
-        assert_eq!(a.plot.as_deref(), Some(Path::new("out.svg")));
+        assert_eq!(a.plot.as_deref(), Some(std::path::Path::new("out.svg")));
         let p = a.params();
         let mut expected = ScenarioParams::new(ScenarioKind::Curve);
         expected.target_speed_m_min = 7.5;

@@ -133,6 +133,9 @@ pub struct TargetMotion {
 pub const CONVEYOR_X_M: f64 = 0.55;
 pub const CONVEYOR_Z_M: f64 = 0.05;
 pub const CONVEYOR_LENGTH_M: f64 = 0.9;
+/// Longest simulated trial.
+pub const MAX_TRIAL_S: f64 = 60.0;
+
 /// The tabletop working area (§4.2: 0.6 × 0.4 m).
 pub const TABLE_X_M: (f64, f64) = (0.3, 0.7);
 pub const TABLE_Y_M: (f64, f64) = (-0.3, 0.3);
@@ -270,8 +273,13 @@ impl TargetMotion {
     }
 
     /// When the trial fails if not grasped: the photocell for the conveyor (0.9 m of belt),
-    /// the end of the curve, a fixed budget otherwise.
+    /// the end of the curve, a fixed budget otherwise; never more than [`MAX_TRIAL_S`]
+    /// (a belt at rest never reaches the photocell).
     pub fn deadline_s(&self) -> f64 {
+        self.natural_deadline_s().min(MAX_TRIAL_S)
+    }
+
+    fn natural_deadline_s(&self) -> f64 {
         match self.params.kind {
             ScenarioKind::Conveyor => {
                 let travel = CONVEYOR_LENGTH_M - self.params.start_offset_m;

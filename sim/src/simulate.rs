@@ -87,7 +87,7 @@ pub fn default_config_for(kind: ScenarioKind) -> ControllerConfig {
     match kind {
         ScenarioKind::Conveyor | ScenarioKind::Curve => {}
         ScenarioKind::Tabletop => {
-            c.virtual_orientation = std::env::var("RGC_VO").is_ok();
+            c.virtual_orientation = true;
             c.alpha_max_m_s = 0.25;
         }
         ScenarioKind::Handover => {
@@ -205,6 +205,8 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
 
         if params.obstacle && obstacle.is_none() && t >= appear_s {
             let to_target = truth.translation_m - tool_prev;
+            // On the target already: put it just beyond, along the approach axis.
+            let to_target = if to_target.norm() < 1e-6 { Vector3::new(0.0, 0.0, -1e-3) } else { to_target };
             let ahead = (0.3f64).min(0.5 * to_target.norm());
             obstacle = Some(Obstacle {
                 center_m: tool_prev + to_target.normalize() * (ahead + OBSTACLE_RADIUS_M),
@@ -227,21 +229,6 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             let mut query = ObstacleQuery { obstacle: obstacle.as_ref(), t_s: t };
             controller.update(&input, &mut query, &mut out).expect("simulated joint states are valid");
             interp.set_setpoint(&out.qd_setpoint_rad_s, Some(&q)).expect("planner setpoints are finite");
-            if std::env::var("RGC_DEBUG").is_ok() && (k % 300) < 17 {
-                eprintln!(
-                    "t={t:.2} reason={:?} phase={:?} flags={:#x} d={:.3} alpha={:.3} scale={:.2} damp={:.3} w={:.4} q={:?} qd={:?}",
-                    out.stop_reason,
-                    out.phase,
-                    out.flags,
-                    out.distance_to_target_m,
-                    out.alpha_m_s,
-                    out.velocity_scale,
-                    out.damping,
-                    out.manipulability,
-                    q.map(|v| (v * 100.0).round() / 100.0),
-                    out.qd_setpoint_rad_s.map(|v| (v * 100.0).round() / 100.0)
-                );
-            }
             if out.grasp_event && grasp_event_s.is_none() {
                 grasp_event_s = Some(t);
             }
