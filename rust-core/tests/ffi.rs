@@ -1,0 +1,278 @@
+//! The C ABI called from Rust: NULL, wrong lengths, NaN and bad enums give the documented
+//! status and never a crash; out-parameters stay untouched on failure; results equal the
+//! Rust API's. (The C and C++ suites under tests/ cover the same from the other side.)
+
+use core::ffi::c_void;
+use std::ffi::CStr;
+use std::ptr::{null, null_mut};
+
+use reactive_grasp::ffi::*;
+use reactive_grasp::kinematics::tool_pose;
+use reactive_grasp::model::{PANDA_Q_READY_RAD, panda, panda_joints};
+
+fn panda_model() -> *mut rg_model {
+    let mut m = null_mut();
+    assert_eq!(unsafe { rg_model_new_panda(&mut m) }, rg_status::RG_OK);
+    m
+}
+
+fn last_error(c: *const rg_controller) -> String {
+    unsafe { CStr::from_ptr(rg_controller_last_error(c)) }.to_string_lossy().into_owned()
+}
+
+#[test]
+fn free_null_is_a_no_op_and_null_arguments_are_refused() {
+    unsafe {
+        rg_model_free(null_mut());
+        rg_controller_free(null_mut());
+        rg_interpolator_free(null_mut());
+        assert_eq!(rg_model_new_panda(null_mut()), rg_status::RG_ERR_NULL_POINTER);
+        assert_eq!(rg_config_init(null_mut()), rg_status::RG_ERR_NULL_POINTER);
+        let mut dof = 99usize;
+        assert_eq!(rg_model_dof(null_mut(), &mut dof), rg_status::RG_ERR_NULL_POINTER);
+        assert_eq!(dof, 99);
+        let mut c = null_mut();
+        assert_eq!(rg_controller_new(null(), null(), &mut c), rg_status::RG_ERR_NULL_POINTER);
+        assert!(c.is_null());
+        assert!(!rg_status_str(rg_status::RG_ERR_PANIC as i32).is_null());
+        assert_eq!(CStr::from_ptr(rg_status_str(12345)).to_str().unwrap(), "unknown status");
+        assert_eq!(rg_abi_version(), RG_ABI_VERSION);
+    }
+}
+
+#[test]
+fn kinematics_through_the_abi_equal_the_rust_api_and_reject_bad_lengths() {
+    let m = panda_model();
+    let q = [0.3, -0.4, 0.2, -2.0, 0.5, 1.9, -0.6];
+    let (mut p, mut quat, mut rot, mut jac) = ([0.0; 3], [0.0; 4], [0.0; 9], [0.0; 42]);
+    unsafe {
+        let s = rg_model_forward_kinematics(
+            m,
+            q.as_ptr(),
+            7,
+            p.as_mut_ptr(),
+            quat.as_mut_ptr(),
+            rot.as_mut_ptr(),
+            jac.as_mut_ptr(),
+            42,
+        );
+        assert_eq!(s, rg_status::RG_OK);
+        let t = tool_pose(&panda(), &q);
+        for k in 0..3 {
+            assert_eq!(p[k], t.translation_m[k]);
+        }
+        for a in 0..3 {
+            for b in 0..3 {
+                assert_eq!(rot[3 * a + b], t.rotation[(a, b)]);
+            }
+        }
+        let before = p;
+        assert_eq!(
+            rg_model_forward_kinematics(m, q.as_ptr(), 6, p.as_mut_ptr(), quat.as_mut_ptr(), null_mut(), null_mut(), 0),
+            rg_status::RG_ERR_WRONG_LENGTH
+        );
+        assert_eq!(
+            rg_model_forward_kinematics(
+                m,
+                q.as_ptr(),
+                7,
+                p.as_mut_ptr(),
+                quat.as_mut_ptr(),
+                null_mut(),
+                jac.as_mut_ptr(),
+                41
+            ),
+            rg_status::RG_ERR_WRONG_LENGTH
+        );
+        let mut bad = q;
+        bad[2] = f64::NAN;
+        assert_eq!(
+            rg_model_forward_kinematics(
+                m,
+                bad.as_ptr(),
+                7,
+                p.as_mut_ptr(),
+                quat.as_mut_ptr(),
+                null_mut(),
+                null_mut(),
+                0
+            ),
+            rg_status::RG_ERR_NON_FINITE
+        );
+        assert_eq!(p, before, "out-parameters untouched on failure");
+        rg_model_free(m);
+    }
+}
+
+#[test]
+fn joint_arrays_build_models_and_bad_enums_are_refused() {
+    let descs: Vec<rg_joint_desc> = panda_joints()
+        .iter()
+        .map(|j| rg_joint_desc {
+            kind: j.kind as i32,
+            origin_xyz_m: j.origin_xyz_m,
+            origin_rpy_rad: j.origin_rpy_rad,
+            axis: j.axis,
+            q_min: j.q_min,
+            q_max: j.q_max,
+            qd_max: j.qd_max,
+            qdd_max: j.qdd_max,
+            qddd_max: j.qddd_max,
+        })
+        .collect();
+    unsafe {
+        let mut m = null_mut();
+        assert_eq!(rg_model_new_from_joints(descs.as_ptr(), descs.len(), &mut m), rg_status::RG_OK);
+        let mut dof = 0;
+        assert_eq!(rg_model_dof(m, &mut dof), rg_status::RG_OK);
+        assert_eq!(dof, 7);
+        rg_model_free(m);
+        let mut bad = descs.clone();
+        bad[3].kind = 7;
+        let mut m2 = null_mut();
+        assert_eq!(rg_model_new_from_joints(bad.as_ptr(), bad.len(), &mut m2), rg_status::RG_ERR_INVALID_ENUM);
+        assert!(m2.is_null());
+        // Four actuated joints: unsupported.
+        assert_eq!(rg_model_new_from_joints(descs.as_ptr(), 4, &mut m2), rg_status::RG_ERR_UNSUPPORTED_DOF);
+        // Six: a 6-DoF arm is supported.
+        let mut six = descs[..6].to_vec();
+        six.push(descs[7]);
+        assert_eq!(rg_model_new_from_joints(six.as_ptr(), six.len(), &mut m2), rg_status::RG_OK);
+        rg_model_free(m2);
+    }
+}
+
+struct Sphere {
+    center: [f64; 3],
+    radius: f64,
+    calls: usize,
+}
+
+unsafe extern "C" fn sphere_clearance(user: *mut c_void, points: *const f64, n: usize, out: *mut f64) -> i32 {
+    let s = unsafe { &mut *(user as *mut Sphere) };
+    s.calls += 1;
+    let pts = unsafe { std::slice::from_raw_parts(points, 3 * n) };
+    let out = unsafe { std::slice::from_raw_parts_mut(out, n) };
+    for k in 0..n {
+        let d = ((pts[3 * k] - s.center[0]).powi(2)
+            + (pts[3 * k + 1] - s.center[1]).powi(2)
+            + (pts[3 * k + 2] - s.center[2]).powi(2))
+        .sqrt();
+        out[k] = (d - s.radius).max(0.0);
+    }
+    0
+}
+
+unsafe extern "C" fn failing_clearance(_: *mut c_void, _: *const f64, _: usize, _: *mut f64) -> i32 {
+    -1
+}
+
+#[test]
+fn controller_and_interpolator_close_the_loop_through_the_abi() {
+    unsafe {
+        let m = panda_model();
+        let mut cfg = std::mem::zeroed::<rg_config>();
+        assert_eq!(rg_config_init(&mut cfg), rg_status::RG_OK);
+        let mut c = null_mut();
+        assert_eq!(rg_controller_new(m, &cfg, &mut c), rg_status::RG_OK);
+        let mut it = null_mut();
+        assert_eq!(rg_interpolator_new(m, &cfg, PANDA_Q_READY_RAD.as_ptr(), 7, &mut it), rg_status::RG_OK);
+        let mut sphere = Sphere { center: [2.0, 2.0, 2.0], radius: 0.05, calls: 0 };
+        assert_eq!(
+            rg_controller_set_clearance_callback(c, Some(sphere_clearance), (&mut sphere as *mut Sphere).cast()),
+            rg_status::RG_OK
+        );
+        let down = [1.0, 0.0, 0.0, 0.0];
+        let goal = [0.45, 0.1, 0.25];
+        let mut q = PANDA_Q_READY_RAD;
+        let mut out = std::mem::zeroed::<rg_planner_output>();
+        let mut y = [0.0; 7];
+        let mut events = 0;
+        for k in 0..240 {
+            let t = k as f64 / 60.0;
+            assert_eq!(rg_controller_set_target(c, t, 0, goal.as_ptr(), down.as_ptr()), rg_status::RG_OK);
+            assert_eq!(rg_controller_update(c, t, q.as_ptr(), 7, null(), 0, &mut out), rg_status::RG_OK);
+            events += out.grasp_event as usize;
+            assert_eq!(
+                rg_interpolator_set_setpoint(it, out.qd_setpoint_rad_s.as_ptr(), 7, q.as_ptr(), 7),
+                rg_status::RG_OK
+            );
+            for _ in 0..17 {
+                let mut st = rg_stream_state::RG_STREAM_STOPPED;
+                assert_eq!(rg_interpolator_sample(it, y.as_mut_ptr(), 7, &mut st), rg_status::RG_OK);
+                for i in 0..7 {
+                    q[i] += y[i] * 1e-3;
+                }
+            }
+        }
+        assert_eq!(events, 1);
+        assert_eq!(out.phase, rg_phase::RG_PHASE_GRASP_READY);
+        assert!(sphere.calls >= 240);
+        let p = tool_pose(&panda(), &q).translation_m;
+        assert!(((p.x - goal[0]).powi(2) + (p.y - goal[1]).powi(2) + (p.z - goal[2]).powi(2)).sqrt() < 0.01);
+        // Paths.
+        let mut n = 0usize;
+        assert_eq!(rg_controller_path_plus(c, null_mut(), 0, &mut n), rg_status::RG_ERR_BUFFER_TOO_SMALL);
+        assert!(n >= 1);
+        let mut buf = vec![0.0; 3 * n];
+        assert_eq!(rg_controller_path_plus(c, buf.as_mut_ptr(), n, &mut n), rg_status::RG_OK);
+        // Bad inputs: the documented statuses, with a message; the last good target stays.
+        let nan = [f64::NAN, 0.0, 0.0];
+        assert_eq!(rg_controller_set_target(c, 5.0, 0, nan.as_ptr(), down.as_ptr()), rg_status::RG_ERR_NON_FINITE);
+        assert!(last_error(c).contains("NaN"));
+        let not_unit = [0.0, 0.0, 0.0, 3.0];
+        assert_eq!(
+            rg_controller_set_target(c, 5.0, 0, goal.as_ptr(), not_unit.as_ptr()),
+            rg_status::RG_ERR_NON_UNIT_QUATERNION
+        );
+        assert_eq!(rg_controller_set_target(c, 5.0, 9, goal.as_ptr(), down.as_ptr()), rg_status::RG_ERR_UNKNOWN_FRAME);
+        assert_eq!(rg_controller_set_speed_scale(c, 2.0), rg_status::RG_ERR_OUT_OF_RANGE);
+        assert_eq!(rg_controller_update(c, 5.0, q.as_ptr(), 6, null(), 0, &mut out), rg_status::RG_ERR_WRONG_LENGTH);
+        assert_eq!(rg_controller_update(c, 5.0, q.as_ptr(), 7, null(), 0, null_mut()), rg_status::RG_ERR_NULL_POINTER);
+        let mut frame = 0usize;
+        assert_eq!(rg_controller_frame_id(c, c"camera".as_ptr(), &mut frame), rg_status::RG_ERR_UNKNOWN_FRAME);
+        let cam_p = [0.5, 0.0, 1.0];
+        assert_eq!(
+            rg_controller_add_frame(c, c"camera".as_ptr(), cam_p.as_ptr(), down.as_ptr(), &mut frame),
+            rg_status::RG_OK
+        );
+        assert_eq!(frame, 1);
+        // A config from a different build of the header is refused.
+        let mut cfg2 = cfg;
+        cfg2.struct_size -= 8;
+        assert_eq!(rg_controller_set_config(c, &cfg2), rg_status::RG_ERR_INCOMPATIBLE_STRUCT);
+        cfg2 = cfg;
+        cfg2.d_min_m = 1.0;
+        assert_eq!(rg_controller_set_config(c, &cfg2), rg_status::RG_ERR_INVALID_CONFIG);
+        // A failing clearance callback stops the robot.
+        assert_eq!(rg_controller_set_clearance_callback(c, Some(failing_clearance), null_mut()), rg_status::RG_OK);
+        assert_eq!(rg_controller_set_target(c, 4.0, 0, goal.as_ptr(), down.as_ptr()), rg_status::RG_OK);
+        assert_eq!(rg_controller_update(c, 4.0, q.as_ptr(), 7, null(), 0, &mut out), rg_status::RG_OK);
+        assert_eq!(out.stop_reason, rg_stop_reason::RG_STOP_CLEARANCE_QUERY_FAILED);
+        assert_eq!(rg_interpolator_sample(it, y.as_mut_ptr(), 6, null_mut()), rg_status::RG_ERR_WRONG_LENGTH);
+        rg_interpolator_free(it);
+        rg_controller_free(c);
+        rg_model_free(m);
+    }
+}
+
+#[test]
+fn helpers_validate_their_input() {
+    unsafe {
+        let cyl = rg_interaction_cylinder { base_center_m: [0.6, 0.0, 0.0], radius_m: 0.2, height_m: 1.0 };
+        let mut s = 0.0;
+        let p = [0.6, 0.5, 0.5];
+        assert_eq!(rg_interaction_cylinder_speed_scale(&cyl, p.as_ptr(), 0.6, 0.2, &mut s), rg_status::RG_OK);
+        assert!((s - 0.6).abs() < 1e-12);
+        assert_eq!(
+            rg_interaction_cylinder_speed_scale(&cyl, p.as_ptr(), 0.6, 1.5, &mut s),
+            rg_status::RG_ERR_OUT_OF_RANGE
+        );
+        let r = [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0];
+        let mut q = [0.0; 4];
+        assert_eq!(rg_rotation_to_quaternion(r.as_ptr(), q.as_mut_ptr()), rg_status::RG_OK);
+        assert!((q[0].abs() - 1.0).abs() < 1e-12);
+        let skew = [1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        assert_eq!(rg_rotation_to_quaternion(skew.as_ptr(), q.as_mut_ptr()), rg_status::RG_ERR_OUT_OF_RANGE);
+    }
+}
