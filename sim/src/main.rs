@@ -66,6 +66,14 @@ struct RunArgs {
           help = format!("Standard deviation of the perceived position per axis, in m (the orientation noise keeps its default) [default: {}]", defaults().position_noise_m))]
     noise_m: Option<f64>,
 
+    #[arg(long, value_name = "RAD", value_parser = parse_non_negative, allow_negative_numbers = true,
+          help = format!("Standard deviation of the perceived orientation per axis, in rad [default: {}]", defaults().orientation_noise_rad))]
+    orientation_noise_rad: Option<f64>,
+
+    /// Perfect sensing (§5.1): no noise and no latency (overrides --noise-m, --orientation-noise-rad and --latency-ms).
+    #[arg(long)]
+    perfect_sensing: bool,
+
     #[arg(long, value_name = "SEED", allow_negative_numbers = true, help = format!("Seed of the perception noise and of the scenario's random motion [default: {}]", defaults().seed))]
     seed: Option<u64>,
 
@@ -119,6 +127,14 @@ impl RunArgs {
         }
         if let Some(v) = self.noise_m {
             p.position_noise_m = v;
+        }
+        if let Some(v) = self.orientation_noise_rad {
+            p.orientation_noise_rad = v;
+        }
+        if self.perfect_sensing {
+            p.position_noise_m = 0.0;
+            p.orientation_noise_rad = 0.0;
+            p.latency_ms = 0.0;
         }
         if let Some(v) = self.seed {
             p.seed = v;
