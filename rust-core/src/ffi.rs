@@ -542,10 +542,6 @@ fn c_str<'a>(p: *const c_char, what: &'static str) -> Result<&'a str, Fail> {
         .map_err(|_| Fail::msg(rg_status::RG_ERR_INVALID_UTF8, "a string argument is not valid UTF-8"))
 }
 
-fn quat_of(r: &Matrix3<f64>) -> [f64; 4] {
-    Transform::new(*r, Default::default()).quaternion_xyzw()
-}
-
 // ---------------------------------------------------------------------------------------
 // Version and status strings.
 
@@ -761,6 +757,9 @@ pub unsafe extern "C" fn rg_model_forward_kinematics(
     jacobian_row_major: *mut f64,
     jacobian_len: usize,
 ) -> rg_status {
+    /// Validates everything first, then computes and writes straight into the caller's
+    /// buffers: nothing is written on failure, and nothing is copied twice.
+    #[allow(clippy::too_many_arguments)]
     fn run<const N: usize>(
         r: &RobotModel<N>,
         kin: &mut KinematicsData<N>,
@@ -779,7 +778,7 @@ pub unsafe extern "C" fn rg_model_forward_kinematics(
         }
         forward_kinematics(r, &q, kin);
         pos.copy_from_slice(kin.base_T_tool.translation_m.as_slice());
-        quat.copy_from_slice(&quat_of(&kin.base_T_tool.rotation));
+        quat.copy_from_slice(&kin.base_T_tool.quaternion_xyzw());
         if let Some(rot) = rot {
             for a in 0..3 {
                 for b in 0..3 {
@@ -804,27 +803,10 @@ pub unsafe extern "C" fn rg_model_forward_kinematics(
             .then(|| unsafe { core::slice::from_raw_parts_mut(base_R_tool_row_major, 9) });
         let jac = (!jacobian_row_major.is_null())
             .then(|| unsafe { core::slice::from_raw_parts_mut(jacobian_row_major, jacobian_len) });
-        // Compute into locals first: out-parameters are written only on success.
-        let (mut p, mut qu, mut ro, mut ja) = ([0.0; 3], [0.0; 4], [0.0; 9], [0.0; 6 * RG_MAX_DOF]);
-        let dof = m.dof();
-        let want_jac = jac.is_some();
-        if want_jac && jacobian_len != 6 * dof {
-            return Err(Error::WrongLength { what: "jacobian_row_major", expected: 6 * dof, got: jacobian_len }.into());
-        }
-        let jac_tmp = want_jac.then_some(&mut ja[..6 * dof]);
         match &mut m.inner {
-            ModelAny::D6(r, k) => run(r, k, q, &mut p, &mut qu, Some(&mut ro), jac_tmp)?,
-            ModelAny::D7(r, k) => run(r, k, q, &mut p, &mut qu, Some(&mut ro), jac_tmp)?,
+            ModelAny::D6(r, k) => run(r, k, q, pos, quat, rot, jac),
+            ModelAny::D7(r, k) => run(r, k, q, pos, quat, rot, jac),
         }
-        pos.copy_from_slice(&p);
-        quat.copy_from_slice(&qu);
-        if let Some(rot) = rot {
-            rot.copy_from_slice(&ro);
-        }
-        if let Some(jac) = jac {
-            jac.copy_from_slice(&ja[..6 * dof]);
-        }
-        Ok(())
     })
 }
 

@@ -1,7 +1,7 @@
 //! Rigid transforms stored as a rotation matrix and a translation: composing two of
 //! them is 36 multiply-adds, cheaper than quaternions for the forward kinematics.
 
-use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::error::{Error, check_finite};
 
@@ -46,12 +46,28 @@ impl Transform {
         Ok(Self { rotation: *uq.to_rotation_matrix().matrix(), translation_m: Vector3::from(position_m) })
     }
 
-    /// Quaternion `(x, y, z, w)` of the rotation part, with w >= 0.
+    /// Quaternion `(x, y, z, w)` of the rotation part, with w >= 0 (Shepperd's method:
+    /// the square root is taken of the largest of the four candidates, so it is accurate
+    /// for every rotation and costs one `sqrt`).
     pub fn quaternion_xyzw(&self) -> [f64; 4] {
-        let uq = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rotation));
-        let q = uq.quaternion();
-        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-        [s * q.i, s * q.j, s * q.k, s * q.w]
+        let m = &self.rotation;
+        let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
+        let trace = m00 + m11 + m22;
+        let q = if trace >= m00.max(m11).max(m22) {
+            let s = 2.0 * (1.0 + trace).sqrt();
+            [(m[(2, 1)] - m[(1, 2)]) / s, (m[(0, 2)] - m[(2, 0)]) / s, (m[(1, 0)] - m[(0, 1)]) / s, 0.25 * s]
+        } else if m00 >= m11 && m00 >= m22 {
+            let s = 2.0 * (1.0 + m00 - m11 - m22).sqrt();
+            [0.25 * s, (m[(0, 1)] + m[(1, 0)]) / s, (m[(0, 2)] + m[(2, 0)]) / s, (m[(2, 1)] - m[(1, 2)]) / s]
+        } else if m11 >= m22 {
+            let s = 2.0 * (1.0 + m11 - m00 - m22).sqrt();
+            [(m[(0, 1)] + m[(1, 0)]) / s, 0.25 * s, (m[(1, 2)] + m[(2, 1)]) / s, (m[(0, 2)] - m[(2, 0)]) / s]
+        } else {
+            let s = 2.0 * (1.0 + m22 - m00 - m11).sqrt();
+            [(m[(0, 2)] + m[(2, 0)]) / s, (m[(1, 2)] + m[(2, 1)]) / s, 0.25 * s, (m[(1, 0)] - m[(0, 1)]) / s]
+        };
+        let sign = if q[3] < 0.0 { -1.0 } else { 1.0 };
+        [sign * q[0], sign * q[1], sign * q[2], sign * q[3]]
     }
 
     #[inline]
@@ -129,6 +145,26 @@ mod tests {
         let r = axis_angle_matrix(&axis, angle.sin(), angle.cos());
         let expected = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
         assert!((r - expected.matrix()).norm() < 1e-14);
+    }
+
+    /// Shepperd's method against nalgebra's conversion, over rotations that exercise each
+    /// branch (small angles, half turns about each axis, random).
+    #[test]
+    fn quaternion_of_every_branch_matches_nalgebra() {
+        let mut cases = vec![Matrix3::identity()];
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, -2.0, 0.5)] {
+            for angle in [1e-9, 0.3, 2.0, 3.0, std::f64::consts::PI] {
+                cases.push(*Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle).matrix());
+            }
+        }
+        for r in cases {
+            let t = Transform::new(r, Vector3::zeros());
+            let q = t.quaternion_xyzw();
+            let uq = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2]));
+            assert!((uq.to_rotation_matrix().matrix() - r).norm() < 1e-12);
+            assert!(q[3] >= 0.0);
+            assert!(((q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) - 1.0).abs() < 1e-12);
+        }
     }
 
     #[test]
