@@ -129,6 +129,7 @@ pub fn axis_angle_matrix(axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation3;
 
     #[test]
     fn rpy_matches_nalgebra_euler() {
