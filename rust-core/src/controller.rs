@@ -580,8 +580,8 @@ impl<const N: usize> Controller<N> {
             Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s => StopReason::TargetStale,
             Some(t) => self.track(&t, input, dt, clearance, &mut qd_desired, &mut o),
         };
-        if matches!(reason, StopReason::StopRequested | StopReason::NoTarget | StopReason::TargetStale) {
-            // Keep the PI from winding while we are not advancing.
+        if matches!(reason, StopReason::StopRequested | StopReason::TargetStale) {
+            // Not tracking: still report how far the (last) target is.
             if let Some(t) = self.target {
                 let p = self.kin.base_T_tool.translation_m;
                 o.distance_to_target_m = (t.base_T_goal.translation_m - p).norm();
