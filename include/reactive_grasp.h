@@ -310,13 +310,17 @@ rg_status rg_model_new_from_joints(const struct rg_joint_desc *joints,
 // Frees a model (NULL: nothing). Controllers and interpolators made from it keep their own copy.
 void rg_model_free(struct rg_model *model);
 
-// Number of actuated joints.
+// Number of actuated joints. (Model functions take a non-const handle because the handle
+// records the last error and, for kinematics, holds the workspace.)
 rg_status rg_model_dof(struct rg_model *model, size_t *dof);
 
 // The model's joint limits.
 rg_status rg_model_limits(struct rg_model *model, struct rg_joint_limits *limits);
 
-// Sets the flange → tool offset (`flange_T_tool`: position + quaternion x, y, z, w).
+// Sets the tool offset `flange_T_tool` (position + quaternion x, y, z, w), where the
+// "flange" is the frame the described chain ends in (for `rg_model_new_panda`,
+// `panda_hand_tcp`; for a joint array, the child frame of its last joint). It replaces any
+// previous offset (it does not compose with it). Use it for another gripper or a grasp depth.
 rg_status rg_model_set_tool(struct rg_model *model,
                             const double *position_m,
                             const double *quat_xyzw);

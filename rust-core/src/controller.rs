@@ -495,7 +495,10 @@ impl<const N: usize> Controller<N> {
 
     /// External speed scale in [0, 1] (e.g. a person near the robot, §4.3).
     pub fn set_speed_scale(&mut self, scale: f64) -> Result<(), Error> {
-        if !(scale.is_finite() && (0.0..=1.0).contains(&scale)) {
+        if !scale.is_finite() {
+            return Err(Error::NonFinite { what: "speed scale", index: 0 });
+        }
+        if !(0.0..=1.0).contains(&scale) {
             return Err(Error::OutOfRange { what: "speed scale", value: scale });
         }
         self.speed_scale = scale;

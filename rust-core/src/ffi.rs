@@ -263,6 +263,41 @@ impl rg_config {
                 "rg_config.struct_size differs from this library's sizeof(rg_config): call rg_config_init",
             ));
         }
+        let values = [
+            self.sample_period_s,
+            self.setpoint_period_s,
+            self.rise_fraction,
+            self.limit_margin,
+            self.position_margin_rad,
+            self.stale_after_s,
+            self.waypoint_spacing_m,
+            self.reanchor_distance_m,
+            self.trace_gain_per_s,
+            self.orientation_gain_per_s,
+            self.orientation_ki_per_s2,
+            self.alpha_max_m_s,
+            self.alpha_kp_per_s,
+            self.alpha_ki_per_s2,
+            self.alpha_integral_zone_m,
+            self.terminal_distance_m,
+            self.linear_speed_max_m_s,
+            self.angular_speed_max_rad_s,
+            self.d_min_m,
+            self.d_max_m,
+            self.manipulability_threshold,
+            self.damping_max,
+            self.nullspace_gain_per_s,
+            self.posture_gain_per_s,
+            self.grasp_position_tolerance_m,
+            self.grasp_orientation_tolerance_rad,
+            self.grasp_velocity_tolerance_m_s,
+            self.target_timeout_s,
+            self.virtual_orientation_blend_m,
+            self.target_velocity_filter_s,
+            self.target_filter_s,
+            self.target_prediction_max_s,
+        ];
+        crate::error::check_finite("rg_config (fields in declaration order, struct_size excluded)", &values)?;
         let c = ControllerConfig {
             stream: InterpolatorConfig {
                 sample_period_s: self.sample_period_s,
@@ -524,6 +559,12 @@ macro_rules! out_ptr {
     }};
 }
 
+/// Checks a caller's array length against the expected one before any slice is formed
+/// from the pointer (a wrong length must be an error, not a slice over foreign memory).
+fn expect_len(n: usize, expected: usize, what: &'static str) -> Result<(), Fail> {
+    if n == expected { Ok(()) } else { Err(Error::WrongLength { what, expected, got: n }.into()) }
+}
+
 fn fixed<const N: usize>(s: &[f64], what: &'static str) -> Result<[f64; N], Fail> {
     if s.len() != N {
         return Err(Error::WrongLength { what, expected: N, got: s.len() }.into());
@@ -647,7 +688,26 @@ pub unsafe extern "C" fn rg_model_new_from_joints(
         let js = slice_in!(joints, n, "joints");
         check_null!(out, "out");
         let mut descs = Vec::with_capacity(n);
-        for j in js {
+        for (i, j) in js.iter().enumerate() {
+            let geometry = [
+                j.origin_xyz_m[0],
+                j.origin_xyz_m[1],
+                j.origin_xyz_m[2],
+                j.origin_rpy_rad[0],
+                j.origin_rpy_rad[1],
+                j.origin_rpy_rad[2],
+                j.axis[0],
+                j.axis[1],
+                j.axis[2],
+            ];
+            let actuated = j.kind != rg_joint_kind::RG_JOINT_FIXED as i32;
+            let bounded = j.kind != rg_joint_kind::RG_JOINT_CONTINUOUS as i32;
+            let finite = geometry.iter().all(|v| v.is_finite())
+                && (!actuated || [j.qd_max, j.qdd_max, j.qddd_max].iter().all(|v| v.is_finite()))
+                && (!actuated || !bounded || (j.q_min.is_finite() && j.q_max.is_finite()));
+            if !finite {
+                return Err(Error::NonFinite { what: "joints[i] (origin, axis or limits)", index: i }.into());
+            }
             let kind = match j.kind {
                 0 => JointKind::Revolute,
                 1 => JointKind::Prismatic,
@@ -693,7 +753,8 @@ pub unsafe extern "C" fn rg_model_free(model: *mut rg_model) {
     }
 }
 
-/// Number of actuated joints.
+/// Number of actuated joints. (Model functions take a non-const handle because the handle
+/// records the last error and, for kinematics, holds the workspace.)
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_dof(model: *mut rg_model, dof: *mut usize) -> rg_status {
     with_handle(model, |m| {
@@ -724,7 +785,10 @@ pub unsafe extern "C" fn rg_model_limits(model: *mut rg_model, limits: *mut rg_j
     })
 }
 
-/// Sets the flange → tool offset (`flange_T_tool`: position + quaternion x, y, z, w).
+/// Sets the tool offset `flange_T_tool` (position + quaternion x, y, z, w), where the
+/// "flange" is the frame the described chain ends in (for `rg_model_new_panda`,
+/// `panda_hand_tcp`; for a joint array, the child frame of its last joint). It replaces any
+/// previous offset (it does not compose with it). Use it for another gripper or a grasp depth.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_set_tool(
     model: *mut rg_model,
@@ -796,6 +860,11 @@ pub unsafe extern "C" fn rg_model_forward_kinematics(
         Ok(())
     }
     with_handle(model, |m| {
+        let dof = m.dof();
+        expect_len(n, dof, "q_rad")?;
+        if !jacobian_row_major.is_null() {
+            expect_len(jacobian_len, 6 * dof, "jacobian_row_major")?;
+        }
         let q = slice_in!(q_rad, n, "q_rad");
         let pos = slice_out!(base_T_tool_position_m, 3, "base_T_tool_position_m");
         let quat = slice_out!(base_T_tool_quat_xyzw, 4, "base_T_tool_quat_xyzw");
@@ -825,6 +894,15 @@ pub struct rg_controller {
     user: *mut c_void,
     error: LastError,
     poisoned: bool,
+}
+
+impl rg_controller {
+    fn dof(&self) -> usize {
+        match self.inner {
+            ControllerAny::D6(_) => 6,
+            ControllerAny::D7(_) => 7,
+        }
+    }
 }
 
 impl Handle for rg_controller {
@@ -1110,6 +1188,11 @@ pub unsafe extern "C" fn rg_controller_update(
         Ok(convert_output(&out))
     }
     with_handle(controller, |c| {
+        let dof = c.dof();
+        expect_len(n_q, dof, "q_rad")?;
+        if !qd_rad_s.is_null() {
+            expect_len(n_qd, dof, "qd_rad_s")?;
+        }
         let q = slice_in!(q_rad, n_q, "q_rad");
         let qd = (!qd_rad_s.is_null()).then(|| unsafe { core::slice::from_raw_parts(qd_rad_s, n_qd) });
         let out = out_ptr!(output, "output");
@@ -1197,8 +1280,13 @@ fn copy_path(
             *count = needed;
             return Err(Fail::msg(rg_status::RG_ERR_BUFFER_TOO_SMALL, "capacity is smaller than the path"));
         }
-        let buf = slice_out!(points, 3 * capacity, "points_xyz_m");
         let mut k = 0;
+        if needed == 0 {
+            // Nothing to copy: a size query with (NULL, 0) is fine.
+            *count = 0;
+            return Ok(());
+        }
+        let buf = slice_out!(points, 3 * capacity, "points_xyz_m");
         with_controller!(c, ctl => {
             let mut put = |p: &nalgebra::Vector3<f64>| {
                 buf[3 * k..3 * k + 3].copy_from_slice(p.as_slice());
@@ -1224,6 +1312,15 @@ pub struct rg_interpolator {
     inner: InterpAny,
     error: LastError,
     poisoned: bool,
+}
+
+impl rg_interpolator {
+    fn dof(&self) -> usize {
+        match self.inner {
+            InterpAny::D6(_) => 6,
+            InterpAny::D7(_) => 7,
+        }
+    }
 }
 
 impl Handle for rg_interpolator {
@@ -1256,6 +1353,10 @@ pub unsafe extern "C" fn rg_interpolator_new(
 ) -> rg_status {
     guarded(|| {
         let m = out_ptr_const(model, "model is NULL")?;
+        if m.poisoned {
+            return Err(Fail::msg(rg_status::RG_ERR_POISONED, "model is poisoned"));
+        }
+        expect_len(n, m.dof(), "q_rad")?;
         let q = slice_in!(q_rad, n, "q_rad");
         check_null!(out, "out");
         let cfg = config_or_default(config)?;
@@ -1307,6 +1408,10 @@ pub unsafe extern "C" fn rg_interpolator_set_setpoint(
         Ok(())
     }
     with_handle(interpolator, |i| {
+        expect_len(n, i.dof(), "qd_rad_s")?;
+        if !q_measured_rad.is_null() {
+            expect_len(n_q, i.dof(), "q_measured_rad")?;
+        }
         let qd = slice_in!(qd_rad_s, n, "qd_rad_s");
         let q = (!q_measured_rad.is_null()).then(|| unsafe { core::slice::from_raw_parts(q_measured_rad, n_q) });
         with_interp!(i, it => run(it, qd, q))
@@ -1336,6 +1441,7 @@ pub unsafe extern "C" fn rg_interpolator_sample(
         })
     }
     with_handle(interpolator, |i| {
+        expect_len(n, i.dof(), "qd_rad_s")?;
         let out = slice_out!(qd_rad_s, n, "qd_rad_s");
         let s = with_interp!(i, it => run(it, out)?);
         if let Some(st) = unsafe { state.as_mut() } {
@@ -1362,6 +1468,7 @@ pub unsafe extern "C" fn rg_interpolator_position_estimate(
     n: usize,
 ) -> rg_status {
     with_handle(interpolator, |i| {
+        expect_len(n, i.dof(), "q_rad")?;
         let out = slice_out!(q_rad, n, "q_rad");
         let est: &[f64] = with_interp!(i, it => it.position_estimate().as_slice());
         if est.len() != n {
