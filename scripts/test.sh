@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The project's test command (README.md, "Test it"); .ci/run runs exactly this after installing
+# the Debian packages it needs. Rust: fmt, clippy, cargo test. Then the committed C header must
+# equal the one cargo's build.rs regenerated, and the C/C++ side (CMake) is configured, built
+# and tested twice: build/ (Release) and build-sanitize/ (-DRG_SANITIZE=ON: ASan + UBSan on the
+# C/C++ code; the Rust library is not instrumented).
+#
+# Environment: RG_JOBS (default 2) parallel jobs for cmake --build and ctest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="${RG_JOBS:-2}"
+SECONDS=0
+stage() { printf '== %s (at %ds)\n' "$1" "$SECONDS"; }
+
+stage "formatting"
+cargo fmt --all -- --check
+stage "clippy (warnings are errors)"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+stage "Rust tests: cargo test --workspace"
+cargo test --workspace --locked
+
+# cargo build (above, through build.rs) rewrote include/reactive_grasp.h if src/ffi.rs or
+# cbindgen.toml changed it: the committed header must be the generated one.
+stage "generated header include/reactive_grasp.h is committed and current"
+if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+  if ! git ls-files --error-unmatch include/reactive_grasp.h >/dev/null 2>&1; then
+    echo "include/reactive_grasp.h is not tracked by git: commit the generated header" >&2
+    exit 1
+  fi
+  if ! git diff --exit-code -- include/reactive_grasp.h; then
+    echo "include/reactive_grasp.h differs from what cbindgen generated from rust-core/src/ffi.rs:" >&2
+    echo "commit the regenerated header (never edit it by hand)" >&2
+    exit 1
+  fi
+else
+  echo "not a git work tree: header check skipped" >&2
+fi
+
+stage "C/C++: configure, build and ctest in build/"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$jobs"
+ctest --test-dir build --output-on-failure -j"$jobs"
+
+# Same cargo output as build/ (Rust is not instrumented), so cargo does not build it twice.
+stage "C/C++ with AddressSanitizer + UBSan: configure, build and ctest in build-sanitize/"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Release -DRG_SANITIZE=ON -DRG_CARGO_TARGET_DIR="$PWD/build/cargo"
+cmake --build build-sanitize -j"$jobs"
+ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+
+stage "all tests passed"
