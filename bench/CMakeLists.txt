@@ -4,12 +4,17 @@
 #   ./build/bench/rg_bench_fk
 find_package(benchmark REQUIRED)
 find_package(orocos_kdl REQUIRED)
-find_package(kdl_parser REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+# Debian's kdl_parser CMake config pulls in urdf -> pluginlib -> ament (and its Python); the
+# library and its header are all this benchmark needs.
+find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
 
 add_executable(rg_bench_fk fk_vs_kdl.cpp)
 target_compile_features(rg_bench_fk PRIVATE cxx_std_17)
 target_compile_options(rg_bench_fk PRIVATE -O2 -Wall -Wextra)
-target_include_directories(rg_bench_fk PRIVATE ${kdl_parser_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(rg_bench_fk PRIVATE reactive_grasp::reactive_grasp benchmark::benchmark ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
+target_include_directories(rg_bench_fk PRIVATE ${KDL_PARSER_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(rg_bench_fk PRIVATE reactive_grasp::reactive_grasp benchmark::benchmark ${KDL_PARSER_LIBRARY}
+                                          ${orocos_kdl_LIBRARIES} Eigen3::Eigen)
 get_filename_component(RG_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/reference" ABSOLUTE)
 target_compile_definitions(rg_bench_fk PRIVATE RG_PANDA_URDF="${RG_REFERENCE_DIR}/panda.urdf")

@@ -288,11 +288,19 @@ typedef struct rg_interaction_cylinder {
 extern "C" {
 #endif // __cplusplus
 
+// The message of the last failed call without a handle (`*_new`, `rg_config_init`,
+// `rg_rotation_to_quaternion`, `rg_interaction_cylinder_speed_scale`) on the calling
+// thread; "" after a success. Valid until the next such call on this thread.
+const char *rg_last_error(void);
+
 // The ABI version of the loaded library (`RG_ABI_VERSION` of the header it was built with).
 uint32_t rg_abi_version(void);
 
 // A static, NUL-terminated description of a status value (never NULL).
 const char *rg_status_str(int32_t status);
+
+// The Panda's "ready" configuration (franka_ros home) into `q_rad[0..n]`, n = 7.
+rg_status rg_panda_q_ready(double *q_rad, size_t n);
 
 // Writes the default parameters (the paper's setup) into `*config`, `struct_size` included.
 rg_status rg_config_init(struct rg_config *config);
@@ -351,6 +359,9 @@ const char *rg_controller_last_error(const struct rg_controller *controller);
 
 // The message of the last failed call on this model.
 const char *rg_model_last_error(const struct rg_model *model);
+
+// Number of actuated joints of the controller's model.
+rg_status rg_controller_dof(struct rg_controller *controller, size_t *dof);
 
 // Replaces the tunable parameters at run time (α_max, gains, d_min/d_max, …); the stream
 // parameters and the waypoint spacing must stay those the controller was made with.
@@ -457,6 +468,9 @@ rg_status rg_interpolator_sample(struct rg_interpolator *interpolator,
                                  double *qd_rad_s,
                                  size_t n,
                                  rg_stream_state *state);
+
+// Number of joints of the stream.
+rg_status rg_interpolator_dof(struct rg_interpolator *interpolator, size_t *dof);
 
 // Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
 rg_status rg_interpolator_request_stop(struct rg_interpolator *interpolator);

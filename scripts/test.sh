@@ -37,14 +37,25 @@ else
 fi
 
 stage "C/C++: configure, build and ctest in build/"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRG_BUILD_BENCHMARKS=ON
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
+
+# The benchmark first checks that reactive_grasp and KDL agree (exit 1 otherwise); a very
+# short run here proves that and that it runs. Its timings are read in docs/PERFORMANCE.md,
+# never asserted.
+stage "benchmark smoke run (FK vs KDL agreement)"
+build/bench/rg_bench_fk --benchmark_min_time=0.01 >/dev/null
 
 # Same cargo output as build/ (Rust is not instrumented), so cargo does not build it twice.
 stage "C/C++ with AddressSanitizer + UBSan: configure, build and ctest in build-sanitize/"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Release -DRG_SANITIZE=ON -DRG_CARGO_TARGET_DIR="$PWD/build/cargo"
 cmake --build build-sanitize -j"$jobs"
 ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+
+if [ -f scripts/ros_test.sh ] && [ -d ros1_wrapper ]; then
+  stage "ROS 1 wrapper: catkin build, gtest and rostest (scripts/ros_test.sh)"
+  bash scripts/ros_test.sh
+fi
 
 stage "all tests passed"

@@ -114,7 +114,12 @@ int main(void) {
 
     /* Configuration. */
     memset(&cfg, 0, sizeof cfg);
+    CHECK(rg_config_init(NULL) == RG_ERR_NULL_POINTER);
+    CHECK(rg_last_error() != NULL && strlen(rg_last_error()) > 0);
     CHECK_OK(rg_config_init(&cfg));
+    CHECK(rg_last_error()[0] == '\0');
+    CHECK_OK(rg_panda_q_ready(q, 7));
+    CHECK(q[3] == Q_READY[3]);
     CHECK(cfg.struct_size == sizeof(rg_config));
     CHECK(cfg.sample_period_s == 1e-3);
     CHECK(fabs(cfg.setpoint_period_s - 1.0 / 60.0) < 1e-15);
@@ -144,6 +149,9 @@ int main(void) {
 
     /* Controller. */
     CHECK_OK(rg_controller_new(panda, &cfg, &ctl));
+    dof = 0;
+    CHECK_OK(rg_controller_dof(ctl, &dof));
+    CHECK(dof == 7);
     CHECK(ctl != NULL);
     CHECK(rg_controller_last_error(ctl) != NULL && rg_controller_last_error(ctl)[0] == '\0');
     cfg.alpha_max_m_s = 0.2;
@@ -168,6 +176,9 @@ int main(void) {
 
     /* Interpolator. */
     CHECK_OK(rg_interpolator_new(panda, &cfg, Q_READY, 7, &it));
+    dof = 0;
+    CHECK_OK(rg_interpolator_dof(it, &dof));
+    CHECK(dof == 7);
     CHECK(it != NULL);
     CHECK(rg_interpolator_last_error(it) != NULL && rg_interpolator_last_error(it)[0] == '\0');
 

@@ -499,13 +499,41 @@ fn with_handle<H: Handle>(h: *mut H, f: impl FnOnce(&mut H) -> Result<(), Fail>)
     }
 }
 
-/// Runs a function that has no handle yet (constructors, free functions) in a panic guard.
+thread_local! {
+    /// The message of the last failed handle-less call (constructors, free functions) on
+    /// this thread: a fixed buffer, so reporting never allocates.
+    static THREAD_ERROR: core::cell::RefCell<LastError> = core::cell::RefCell::new(LastError::new());
+}
+
+fn set_thread_error(what: &dyn fmt::Display) {
+    let _ = THREAD_ERROR.try_with(|e| e.borrow_mut().set(what));
+}
+
+/// Runs a function that has no handle yet (constructors, free functions) in a panic guard;
+/// its message goes to the calling thread's `rg_last_error()`.
 fn guarded(f: impl FnOnce() -> Result<(), Fail>) -> rg_status {
     match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(Ok(())) => rg_status::RG_OK,
-        Ok(Err(fail)) => fail.status,
-        Err(_) => rg_status::RG_ERR_PANIC,
+        Ok(Ok(())) => {
+            let _ = THREAD_ERROR.try_with(|e| e.borrow_mut().clear());
+            rg_status::RG_OK
+        }
+        Ok(Err(fail)) => {
+            set_thread_error(&fail);
+            fail.status
+        }
+        Err(_) => {
+            set_thread_error(&"internal error (panic) caught at the C boundary");
+            rg_status::RG_ERR_PANIC
+        }
     }
+}
+
+/// The message of the last failed call without a handle (`*_new`, `rg_config_init`,
+/// `rg_rotation_to_quaternion`, `rg_interaction_cylinder_speed_scale`) on the calling
+/// thread; "" after a success. Valid until the next such call on this thread.
+#[unsafe(no_mangle)]
+pub extern "C" fn rg_last_error() -> *const c_char {
+    THREAD_ERROR.try_with(|e| e.borrow().buf.as_ptr().cast::<c_char>()).unwrap_or(c"".as_ptr())
 }
 
 /// `&[T]` from `(ptr, len)`, with NULL refused.
@@ -615,6 +643,17 @@ pub extern "C" fn rg_status_str(status: i32) -> *const c_char {
         _ => c"unknown status",
     };
     s.as_ptr()
+}
+
+/// The Panda's "ready" configuration (franka_ros home) into `q_rad[0..n]`, n = 7.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_panda_q_ready(q_rad: *mut f64, n: usize) -> rg_status {
+    guarded(|| {
+        expect_len(n, 7, "q_rad")?;
+        let out = slice_out!(q_rad, n, "q_rad");
+        out.copy_from_slice(&crate::model::PANDA_Q_READY_RAD);
+        Ok(())
+    })
 }
 
 /// Writes the default parameters (the paper's setup) into `*config`, `struct_size` included.
@@ -1009,6 +1048,15 @@ macro_rules! with_controller {
             ControllerAny::D7($ctl) => $body,
         }
     };
+}
+
+/// Number of actuated joints of the controller's model.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_dof(controller: *mut rg_controller, dof: *mut usize) -> rg_status {
+    with_handle(controller, |c| {
+        *out_ptr!(dof, "dof") = c.dof();
+        Ok(())
+    })
 }
 
 /// Replaces the tunable parameters at run time (α_max, gains, d_min/d_max, …); the stream
@@ -1447,6 +1495,15 @@ pub unsafe extern "C" fn rg_interpolator_sample(
         if let Some(st) = unsafe { state.as_mut() } {
             *st = s;
         }
+        Ok(())
+    })
+}
+
+/// Number of joints of the stream.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_dof(interpolator: *mut rg_interpolator, dof: *mut usize) -> rg_status {
+    with_handle(interpolator, |i| {
+        *out_ptr!(dof, "dof") = i.dof();
         Ok(())
     })
 }

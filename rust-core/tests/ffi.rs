@@ -37,6 +37,13 @@ fn free_null_is_a_no_op_and_null_arguments_are_refused() {
         assert!(!rg_status_str(rg_status::RG_ERR_PANIC as i32).is_null());
         assert_eq!(CStr::from_ptr(rg_status_str(12345)).to_str().unwrap(), "unknown status");
         assert_eq!(rg_abi_version(), RG_ABI_VERSION);
+        // Handle-less failures leave their message in the thread's rg_last_error().
+        assert!(CStr::from_ptr(rg_last_error()).to_str().unwrap().contains("NULL"));
+        let mut q = [0.0; 7];
+        assert_eq!(rg_panda_q_ready(q.as_mut_ptr(), 7), rg_status::RG_OK);
+        assert_eq!(q, PANDA_Q_READY_RAD);
+        assert_eq!(CStr::from_ptr(rg_last_error()).to_str().unwrap(), "");
+        assert_eq!(rg_panda_q_ready(q.as_mut_ptr(), 6), rg_status::RG_ERR_WRONG_LENGTH);
     }
 }
 
@@ -177,6 +184,10 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
         assert_eq!(rg_controller_new(m, &cfg, &mut c), rg_status::RG_OK);
         let mut it = null_mut();
         assert_eq!(rg_interpolator_new(m, &cfg, PANDA_Q_READY_RAD.as_ptr(), 7, &mut it), rg_status::RG_OK);
+        let (mut dc, mut di) = (0usize, 0usize);
+        assert_eq!(rg_controller_dof(c, &mut dc), rg_status::RG_OK);
+        assert_eq!(rg_interpolator_dof(it, &mut di), rg_status::RG_OK);
+        assert_eq!((dc, di), (7, 7));
         let mut sphere = Sphere { center: [2.0, 2.0, 2.0], radius: 0.05, calls: 0 };
         assert_eq!(
             rg_controller_set_clearance_callback(c, Some(sphere_clearance), (&mut sphere as *mut Sphere).cast()),
