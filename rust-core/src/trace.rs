@@ -104,12 +104,12 @@ impl TraceFit {
                 pw *= u;
             }
         }
-        let ata = hankel(&moments, m);
-        let chol = cholesky(&ata, m)?;
-        let mut gamma = [[0.0; M]; 2];
-        for dep in 0..2 {
-            gamma[dep] = cholesky_solve(&chol, &atb[dep], m);
-        }
+        let gamma = match d {
+            1 => solve_normal_equations::<2>(&moments, &atb)?,
+            2 => solve_normal_equations::<3>(&moments, &atb)?,
+            3 => solve_normal_equations::<4>(&moments, &atb)?,
+            _ => solve_normal_equations::<5>(&moments, &atb)?,
+        };
         Some(TraceFit { axis, degree: d, condition_number, center, scale, gamma, forward })
     }
 
@@ -166,14 +166,43 @@ fn dependents(axis: usize) -> (usize, usize) {
     }
 }
 
-fn hankel(moments: &[f64; 2 * MAX_DEGREE + 1], m: usize) -> [[f64; M]; M] {
-    let mut a = [[0.0; M]; M];
-    for (r, row) in a.iter_mut().enumerate().take(m) {
-        for (k, v) in row.iter_mut().enumerate().take(m) {
+/// `XᵀX` as the Hankel matrix of the power sums `Σ u^(r+k)`.
+fn hankel<const K: usize>(moments: &[f64; 2 * MAX_DEGREE + 1]) -> [[f64; K]; K] {
+    let mut a = [[0.0; K]; K];
+    for (r, row) in a.iter_mut().enumerate() {
+        for (k, v) in row.iter_mut().enumerate() {
             *v = moments[r + k];
         }
     }
     a
+}
+
+/// Solves the normal equations of both dependent coordinates (fixed size K = D+1).
+fn solve_normal_equations<const K: usize>(
+    moments: &[f64; 2 * MAX_DEGREE + 1],
+    atb: &[[f64; M]; 2],
+) -> Option<[[f64; M]; 2]> {
+    let l = cholesky_k(&hankel::<K>(moments))?;
+    let mut gamma = [[0.0; M]; 2];
+    for dep in 0..2 {
+        // L y = b, then Lᵀ x = y.
+        let mut y = [0.0; K];
+        for i in 0..K {
+            let mut v = atb[dep][i];
+            for k in 0..i {
+                v -= l[i][k] * y[k];
+            }
+            y[i] = v / l[i][i];
+        }
+        for i in (0..K).rev() {
+            let mut v = y[i];
+            for k in i + 1..K {
+                v -= l[k][i] * gamma[dep][k];
+            }
+            gamma[dep][i] = v / l[i][i];
+        }
+    }
+    Some(gamma)
 }
 
 /// Condition number of the power matrix whose rows are `[1, u, …, u^d]`, measured as
@@ -199,12 +228,7 @@ fn power_matrix_condition(values: impl Iterator<Item = f64>, d: usize) -> f64 {
 }
 
 fn condition_of_hankel<const K: usize>(moments: &[f64; 2 * MAX_DEGREE + 1]) -> f64 {
-    let mut a = [[0.0; K]; K];
-    for (r, row) in a.iter_mut().enumerate() {
-        for (k, v) in row.iter_mut().enumerate() {
-            *v = moments[r + k];
-        }
-    }
+    let a = hankel::<K>(moments);
     let Some(l) = cholesky_k(&a) else {
         return f64::INFINITY;
     };
@@ -257,47 +281,6 @@ fn cholesky_k<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64; K]; K]> {
         }
     }
     Some(l)
-}
-
-fn cholesky(a: &[[f64; M]; M], m: usize) -> Option<[[f64; M]; M]> {
-    let mut l = [[0.0; M]; M];
-    for i in 0..m {
-        for j in 0..=i {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
-            if i == j {
-                if s <= a[i][i] * 1e-15 || s <= 1e-300 {
-                    return None;
-                }
-                l[i][i] = s.sqrt();
-            } else {
-                l[i][j] = s / l[j][j];
-            }
-        }
-    }
-    Some(l)
-}
-
-fn cholesky_solve(l: &[[f64; M]; M], b: &[f64; M], m: usize) -> [f64; M] {
-    let mut y = [0.0; M];
-    for i in 0..m {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i][k] * y[k];
-        }
-        y[i] = s / l[i][i];
-    }
-    let mut x = [0.0; M];
-    for i in (0..m).rev() {
-        let mut s = y[i];
-        for k in i + 1..m {
-            s -= l[k][i] * x[k];
-        }
-        x[i] = s / l[i][i];
-    }
-    x
 }
 
 #[cfg(test)]
