@@ -1,0 +1,200 @@
+# reactive_grasp_ros: the catkin package of the ROS 1 wrapper.
+#
+# The Rust core is built by cargo through the repository's own cmake/ReactiveGraspCargo.cmake
+# (the same logic as the top-level CMakeLists.txt, included, not copied): this package must stay
+# inside the repository (ros1_wrapper/), or RG_REPO_ROOT must point at a checkout. In a catkin
+# workspace the package is usually a symbolic link src/reactive_grasp_ros -> <repo>/ros1_wrapper;
+# the link is resolved to find the repository.
+cmake_minimum_required(VERSION 3.16)
+project(reactive_grasp_ros LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# ---------------------------------------------------------------------------------------
+# The repository and its Rust core.
+get_filename_component(rg_package_dir "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+get_filename_component(rg_default_root "${rg_package_dir}/.." ABSOLUTE)
+set(RG_REPO_ROOT "${rg_default_root}" CACHE PATH "reactive_grasp repository root (with cmake/ReactiveGraspCargo.cmake)")
+if(NOT EXISTS "${RG_REPO_ROOT}/cmake/ReactiveGraspCargo.cmake")
+  message(FATAL_ERROR "reactive_grasp_ros: ${RG_REPO_ROOT}/cmake/ReactiveGraspCargo.cmake not found: "
+                      "build the package from the repository (ros1_wrapper/) or set -DRG_REPO_ROOT=<checkout>")
+endif()
+include("${RG_REPO_ROOT}/cmake/ReactiveGraspCargo.cmake")
+set(RG_CARGO_TARGET_DIR "" CACHE PATH "CARGO_TARGET_DIR for the Rust core (empty: <build>/cargo)")
+if(RG_CARGO_TARGET_DIR)
+  reactive_grasp_cargo_build(ROOT "${RG_REPO_ROOT}" TARGET_DIR "${RG_CARGO_TARGET_DIR}")
+else()
+  reactive_grasp_cargo_build(ROOT "${RG_REPO_ROOT}")
+endif()
+message(STATUS "reactive_grasp_ros: core ${REACTIVE_GRASP_VERSION} (ABI ${REACTIVE_GRASP_ABI_VERSION}) from ${RG_REPO_ROOT}")
+
+# ---------------------------------------------------------------------------------------
+# ROS.
+set(rg_catkin_components
+  roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs
+  tf2 tf2_ros tf2_geometry_msgs urdf dynamic_reconfigure message_generation)
+find_package(catkin REQUIRED COMPONENTS ${rg_catkin_components})
+find_package(octomap REQUIRED)
+find_package(dynamicEDT3D QUIET)
+find_package(Threads REQUIRED)
+
+# ros_control (Noetic: ros-noetic-controller-interface, -hardware-interface, pluginlib). Not
+# packaged in Debian: there the plugin is skipped, its logic (RealtimeStream) is still built and
+# tested.
+find_package(controller_interface QUIET)
+find_package(hardware_interface QUIET)
+find_package(pluginlib QUIET)
+if(controller_interface_FOUND AND hardware_interface_FOUND AND pluginlib_FOUND)
+  set(RG_BUILD_ROS_CONTROL_PLUGIN ON)
+  message(STATUS "reactive_grasp_ros: ros_control found: building the JointVelocityController plugin")
+else()
+  set(RG_BUILD_ROS_CONTROL_PLUGIN OFF)
+  message(STATUS "reactive_grasp_ros: controller_interface/hardware_interface/pluginlib not all found: "
+                 "the ros_control plugin is not built")
+endif()
+
+add_message_files(FILES Status.msg StreamSample.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_dynamic_reconfigure_options(cfg/ReactiveGrasp.cfg)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES reactive_grasp_ros_core
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs tf2 tf2_ros
+                 tf2_geometry_msgs urdf dynamic_reconfigure message_runtime
+  DEPENDS OCTOMAP)
+
+include_directories(include ${catkin_INCLUDE_DIRS})
+include_directories(SYSTEM ${OCTOMAP_INCLUDE_DIRS})
+set(rg_warnings -Wall -Wextra)
+
+# ---------------------------------------------------------------------------------------
+# The package's library: URDF chain walker, JointState mapping, the 1 kHz stream with its
+# lock-free hand-over, the OctoMap clearance.
+add_library(reactive_grasp_ros_core
+  src/urdf_chain.cpp
+  src/joint_state_mapper.cpp
+  src/realtime_stream.cpp
+  src/octomap_clearance.cpp)
+target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
+target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
+                      ${OCTOMAP_LIBRARIES} Threads::Threads)
+if(dynamicEDT3D_FOUND OR DYNAMICEDT3D_LIBRARIES)
+  target_compile_definitions(reactive_grasp_ros_core PUBLIC REACTIVE_GRASP_ROS_HAVE_EDT=1)
+  target_include_directories(reactive_grasp_ros_core SYSTEM PUBLIC ${DYNAMICEDT3D_INCLUDE_DIRS})
+  target_link_libraries(reactive_grasp_ros_core PUBLIC ${DYNAMICEDT3D_LIBRARIES})
+  message(STATUS "reactive_grasp_ros: DynamicEDT3D found (EdtClearance)")
+endif()
+add_dependencies(reactive_grasp_ros_core ${catkin_EXPORTED_TARGETS})
+
+add_executable(reactive_grasp_node src/reactive_grasp_node.cpp)
+target_compile_options(reactive_grasp_node PRIVATE ${rg_warnings})
+target_link_libraries(reactive_grasp_node reactive_grasp_ros_core ${catkin_LIBRARIES})
+add_dependencies(reactive_grasp_node ${PROJECT_NAME}_gencfg ${PROJECT_NAME}_generate_messages_cpp
+                 ${catkin_EXPORTED_TARGETS})
+
+# Simulation without a robot.
+add_executable(sim_robot_node src/sim_robot_node.cpp)
+target_compile_options(sim_robot_node PRIVATE ${rg_warnings})
+target_link_libraries(sim_robot_node ${catkin_LIBRARIES})
+add_executable(conveyor_target_node src/conveyor_target_node.cpp)
+target_compile_options(conveyor_target_node PRIVATE ${rg_warnings})
+target_link_libraries(conveyor_target_node ${catkin_LIBRARIES})
+add_executable(static_frame_publisher src/static_frame_publisher.cpp)
+target_compile_options(static_frame_publisher PRIVATE ${rg_warnings})
+target_link_libraries(static_frame_publisher ${catkin_LIBRARIES})
+
+# ros_control plugin (only where ros_control is installed).
+if(RG_BUILD_ROS_CONTROL_PLUGIN)
+  add_library(reactive_grasp_ros_plugins src/joint_velocity_controller.cpp)
+  target_compile_options(reactive_grasp_ros_plugins PRIVATE ${rg_warnings})
+  target_include_directories(reactive_grasp_ros_plugins SYSTEM PRIVATE ${controller_interface_INCLUDE_DIRS}
+                             ${hardware_interface_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
+  target_link_libraries(reactive_grasp_ros_plugins reactive_grasp_ros_core ${controller_interface_LIBRARIES}
+                        ${hardware_interface_LIBRARIES} ${pluginlib_LIBRARIES} ${catkin_LIBRARIES})
+  install(TARGETS reactive_grasp_ros_plugins
+          LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+elseif(pluginlib_FOUND)
+  # No ros_control here: type-check the plugin's code against stand-ins with ros_control's
+  # declarations (test/ros_control_stubs/README.md). An object library: compiled, never linked.
+  add_library(rg_plugin_compile_check OBJECT src/joint_velocity_controller.cpp)
+  target_include_directories(rg_plugin_compile_check BEFORE PRIVATE test/ros_control_stubs)
+  target_compile_options(rg_plugin_compile_check PRIVATE ${rg_warnings})
+  target_link_libraries(rg_plugin_compile_check PRIVATE reactive_grasp_ros_core pluginlib::pluginlib)
+  add_dependencies(rg_plugin_compile_check ${PROJECT_NAME}_generate_messages_cpp)
+endif()
+
+# ---------------------------------------------------------------------------------------
+# Install (catkin install space). The core's shared library goes next to the package's
+# libraries (lib/, on LD_LIBRARY_PATH once setup.bash is sourced).
+install(TARGETS reactive_grasp_ros_core
+        ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS reactive_grasp_node sim_robot_node conveyor_target_node static_frame_publisher
+        RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES "${REACTIVE_GRASP_STAGING_DIR}/${REACTIVE_GRASP_SHARED_REALNAME}"
+              "${REACTIVE_GRASP_STAGING_DIR}/${REACTIVE_GRASP_SONAME}"
+              "${REACTIVE_GRASP_STAGING_DIR}/libreactive_grasp.so"
+        DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION})
+install(DIRECTORY include/reactive_grasp_ros DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(FILES "${REACTIVE_GRASP_INCLUDE_DIR}/reactive_grasp.h" "${REACTIVE_GRASP_INCLUDE_DIR}/reactive_grasp.hpp"
+        DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES controller_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---------------------------------------------------------------------------------------
+# Benchmark: the clearance query, OcTree neighbourhood search vs DynamicEDT3D (not run by the
+# tests; see PERFORMANCE_NOTES.md).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_clearance bench/bench_clearance.cpp)
+  target_link_libraries(bench_clearance reactive_grasp_ros_core benchmark::benchmark)
+endif()
+
+# ---------------------------------------------------------------------------------------
+# Tests.
+if(CATKIN_ENABLE_TESTING)
+  set(RG_PANDA_URDF "${RG_REPO_ROOT}/../shared/reference/panda.urdf" CACHE FILEPATH
+      "panda.urdf used by the tests (shared/reference/panda.urdf beside the repository)")
+  if(NOT EXISTS "${RG_PANDA_URDF}" AND EXISTS "/work/shared/reference/panda.urdf")
+    set(RG_PANDA_URDF "/work/shared/reference/panda.urdf" CACHE FILEPATH "panda.urdf used by the tests" FORCE)
+  endif()
+  message(STATUS "reactive_grasp_ros: tests use ${RG_PANDA_URDF}")
+
+  catkin_add_gtest(test_urdf_chain test/test_urdf_chain.cpp)
+  target_link_libraries(test_urdf_chain reactive_grasp_ros_core)
+  target_compile_definitions(test_urdf_chain PRIVATE "RG_PANDA_URDF=\"${RG_PANDA_URDF}\"")
+
+  catkin_add_gtest(test_octomap_clearance test/test_octomap_clearance.cpp)
+  target_link_libraries(test_octomap_clearance reactive_grasp_ros_core)
+
+  catkin_add_gtest(test_joint_state_mapper test/test_joint_state_mapper.cpp)
+  target_link_libraries(test_joint_state_mapper reactive_grasp_ros_core)
+
+  catkin_add_gtest(test_realtime_stream test/test_realtime_stream.cpp)
+  target_link_libraries(test_realtime_stream reactive_grasp_ros_core)
+
+  find_package(rostest REQUIRED)
+  # One test binary (add_rostest_gtest cannot pass launch arguments), one .test file per
+  # scenario: each starts sim.launch afresh under its own master (rostest's). The URDF path is
+  # passed to the launch files as an argument.
+  if(GTEST_FOUND)
+    add_executable(test_sim_loop EXCLUDE_FROM_ALL test/test_sim_loop.cpp)
+    target_include_directories(test_sim_loop SYSTEM PRIVATE ${GTEST_INCLUDE_DIRS})
+    target_link_libraries(test_sim_loop reactive_grasp_ros_core ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+    add_dependencies(test_sim_loop reactive_grasp_node sim_robot_node conveyor_target_node static_frame_publisher
+                     ${PROJECT_NAME}_generate_messages_cpp)
+    if(TARGET tests)
+      add_dependencies(tests test_sim_loop)
+    endif()
+    foreach(scenario sim_grasp sim_grasp_60hz sim_grasp_5hz_bad_targets sim_obstacle sim_obstacle_edt
+                     sim_joint_state_loss sim_interaction startup_errors)
+      add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
+    endforeach()
+  endif()
+endif()

@@ -1,0 +1,102 @@
+// reactive_grasp_ros/JointVelocityController: the reactive grasp controller as a ros_control
+// plugin on a hardware_interface::VelocityJointInterface (franka_hw exposes one for the Panda).
+//
+// update() (the hardware's 1 kHz real-time loop) writes the measured joint state into a triple
+// buffer for the planner and commands the joints with RealtimeStream::tick (the core's
+// interpolator): no lock, no allocation, no ROS call. The planner runs in a non-real-time thread at
+// the planner rate: rg_controller_update on the latest measured state, setpoints handed to the
+// stream through its triple buffer, the status and grasp event published from there. Targets
+// (geometry_msgs/PoseStamped, any tf2 frame) and point clouds (the OctoMap clearance) come in
+// through the controller's node handle, as for reactive_grasp_node.
+//
+// Switching: starting() activates a stream at rest that the planner thread prepared beforehand
+// (two RealtimeStream objects alternate, so the real-time thread never allocates); stopping()
+// leaves the hardware to its own stop behaviour (franka_hw holds the robot).
+//
+// Built only where controller_interface, hardware_interface and pluginlib are found (Noetic with
+// ros_control / franka_ros); the logic it relies on (RealtimeStream, TripleBuffer, ClearanceMap,
+// the URDF walker) is built and tested everywhere.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <controller_interface/controller.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <hardware_interface/joint_command_interface.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "reactive_grasp.hpp"
+#include "reactive_grasp_ros/octomap_clearance.h"
+#include "reactive_grasp_ros/realtime_stream.h"
+#include "reactive_grasp_ros/triple_buffer.h"
+
+namespace reactive_grasp_ros {
+
+class JointVelocityController
+    : public controller_interface::Controller<hardware_interface::VelocityJointInterface> {
+ public:
+  JointVelocityController();
+  ~JointVelocityController() override;
+
+  bool init(hardware_interface::VelocityJointInterface* hw, ros::NodeHandle& root_nh,
+            ros::NodeHandle& controller_nh) override;
+  void starting(const ros::Time& time) override;
+  void update(const ros::Time& time, const ros::Duration& period) override;
+  void stopping(const ros::Time& time) override;
+
+ private:
+  struct Measured {
+    double stamp_s = 0.0;
+    std::uint64_t tick = 0;
+    std::array<double, RG_MAX_DOF> q{};
+    std::array<double, RG_MAX_DOF> qd{};
+  };
+  struct StreamSlot {
+    std::unique_ptr<RealtimeStream> stream;
+    std::atomic<bool> fresh{false};  ///< at rest, never ticked: starting() may take it
+  };
+
+  void planner_loop();
+  void prepare_spare_stream(const double* q);
+  void on_target(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void on_cloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
+
+  std::vector<hardware_interface::JointHandle> joints_;
+  std::size_t dof_ = 0;
+  std::string base_link_;
+  std::unique_ptr<reactive_grasp::Model> model_;
+  rg_config config_{};
+
+  // Real-time side.
+  std::array<StreamSlot, 2> slots_;
+  std::atomic<int> active_{-1};
+  TripleBuffer<Measured> measured_;
+  std::uint64_t tick_ = 0;
+  std::array<double, RG_MAX_DOF> command_{};
+
+  // Non-real-time side.
+  std::mutex controller_mutex_;
+  std::unique_ptr<reactive_grasp::Controller> controller_;
+  std::unique_ptr<ClearanceMap> map_;
+  double clearance_radius_m_ = 0.3;
+  double max_range_m_ = 3.0;
+  double measured_timeout_s_ = 0.05;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Subscriber target_sub_, cloud_sub_;
+  ros::Publisher status_pub_, grasp_pub_;
+  ros::Time t0_;
+  std::atomic<bool> running_{false};
+  std::thread planner_thread_;
+};
+
+}  // namespace reactive_grasp_ros

@@ -1,0 +1,236 @@
+// sim_robot_node: a Panda without a robot. It integrates the commanded joint velocities
+// (std_msgs/Float64MultiArray, what velocity_controllers/JointGroupVelocityController takes) at
+// 1 kHz through a first-order lag (qd += (cmd - qd)(1 - exp(-dt/lag)), q += qd dt), and publishes
+// sensor_msgs/JointState (arm joints and the two fixed finger joints) and the TF of the URDF's
+// links (what robot_state_publisher would do; it is not packaged in Debian).
+//
+// ~pause_joint_states (std_srvs/SetBool): true stops publishing /joint_states (the simulated
+// robot keeps integrating), for tests of a lost joint-state stream.
+#include <time.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_srvs/SetBool.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <tf2/LinearMath/Transform.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <urdf/model.h>
+
+namespace {
+
+struct Robot {
+  std::vector<std::string> names;
+  std::vector<double> q, qd, cmd;
+  std::vector<double> q_min, q_max;
+};
+
+tf2::Transform origin_of(const urdf::Joint& j) {
+  const urdf::Pose& o = j.parent_to_joint_origin_transform;
+  return tf2::Transform(tf2::Quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
+                        tf2::Vector3(o.position.x, o.position.y, o.position.z));
+}
+
+geometry_msgs::TransformStamped to_msg(const tf2::Transform& t, const std::string& parent, const std::string& child,
+                                       const ros::Time& stamp) {
+  geometry_msgs::TransformStamped m;
+  m.header.stamp = stamp;
+  m.header.frame_id = parent;
+  m.child_frame_id = child;
+  m.transform = tf2::toMsg(t);
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_robot");
+  ros::NodeHandle nh, pnh("~");
+
+  Robot robot;
+  pnh.param<std::vector<std::string>>(
+      "joint_names", robot.names,
+      {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"});
+  // franka_ros' "ready" pose.
+  pnh.param<std::vector<double>>("initial_positions", robot.q,
+                                 {0.0, -M_PI_4, 0.0, -3.0 * M_PI_4, 0.0, M_PI_2, M_PI_4});
+  if (robot.q.size() != robot.names.size()) {
+    ROS_FATAL("sim_robot: ~initial_positions must have one entry per ~joint_names entry");
+    return 1;
+  }
+  std::vector<std::string> extra_names;
+  std::vector<double> extra_positions;
+  pnh.param<std::vector<std::string>>("extra_joint_names", extra_names, {"panda_finger_joint1", "panda_finger_joint2"});
+  pnh.param<std::vector<double>>("extra_joint_positions", extra_positions, {0.04, 0.04});
+  extra_positions.resize(extra_names.size(), 0.0);
+  const std::size_t n = robot.names.size();
+  robot.qd.assign(n, 0.0);
+  robot.cmd.assign(n, 0.0);
+
+  double rate = 1000.0, publish_rate = 250.0, lag_s = 0.005, command_timeout = 0.1, tf_rate = 30.0;
+  pnh.param("rate", rate, rate);
+  pnh.param("publish_rate", publish_rate, publish_rate);
+  pnh.param("lag", lag_s, lag_s);
+  pnh.param("command_timeout", command_timeout, command_timeout);
+  pnh.param("tf_rate", tf_rate, tf_rate);
+  std::string command_topic;
+  pnh.param<std::string>("command_topic", command_topic, "/joint_group_velocity_controller/command");
+  const double dt = 1.0 / rate;
+  const double lag = lag_s > 0.0 ? 1.0 - std::exp(-dt / lag_s) : 1.0;
+
+  // URDF: position limits (the sim clamps q like the robot's own limits would stop it) and TF.
+  urdf::Model urdf;
+  const bool have_urdf = urdf.initParam("robot_description");
+  if (!have_urdf) ROS_WARN("sim_robot: no usable robot_description: no TF, no position limits");
+  robot.q_min.assign(n, -1e9);
+  robot.q_max.assign(n, 1e9);
+  std::vector<urdf::JointConstSharedPtr> moving_joints;
+  if (have_urdf) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto j = urdf.getJoint(robot.names[i]);
+      if (!j) {
+        ROS_FATAL("sim_robot: joint '%s' is not in robot_description", robot.names[i].c_str());
+        return 1;
+      }
+      if (j->limits && j->type != urdf::Joint::CONTINUOUS) {
+        robot.q_min[i] = j->limits->lower;
+        robot.q_max[i] = j->limits->upper;
+      }
+    }
+    for (const auto& kv : urdf.joints_) {
+      if (kv.second->type != urdf::Joint::FIXED) moving_joints.push_back(kv.second);
+    }
+  }
+
+  tf2_ros::TransformBroadcaster tf_broadcaster;
+  tf2_ros::StaticTransformBroadcaster static_broadcaster;
+  if (have_urdf) {
+    std::vector<geometry_msgs::TransformStamped> fixed;
+    for (const auto& kv : urdf.joints_) {
+      if (kv.second->type == urdf::Joint::FIXED) {
+        fixed.push_back(to_msg(origin_of(*kv.second), kv.second->parent_link_name, kv.second->child_link_name,
+                               ros::Time::now()));
+      }
+    }
+    static_broadcaster.sendTransform(fixed);
+  }
+
+  ros::Time last_command = ros::Time(0);
+  auto on_command = [&](const std_msgs::Float64MultiArray::ConstPtr& msg) {
+    if (msg->data.size() != n) {
+      ROS_WARN_THROTTLE(1.0, "sim_robot: command with %zu values ignored (%zu joints)", msg->data.size(), n);
+      return;
+    }
+    for (double v : msg->data) {
+      if (!std::isfinite(v)) {
+        ROS_WARN_THROTTLE(1.0, "sim_robot: non-finite command ignored");
+        return;
+      }
+    }
+    robot.cmd = msg->data;
+    last_command = ros::Time::now();
+  };
+  ros::Subscriber sub = nh.subscribe<std_msgs::Float64MultiArray>(command_topic, 100, on_command,
+                                                                   ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  bool paused = false;
+  ros::ServiceServer pause_srv = pnh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+      "pause_joint_states", [&](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+        paused = req.data;
+        res.success = true;
+        res.message = paused ? "joint states paused" : "joint states resumed";
+        ROS_INFO("sim_robot: %s", res.message.c_str());
+        return true;
+      });
+  ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+
+  sensor_msgs::JointState js;
+  js.name = robot.names;
+  js.name.insert(js.name.end(), extra_names.begin(), extra_names.end());
+  js.position.assign(js.name.size(), 0.0);
+  js.velocity.assign(js.name.size(), 0.0);
+  js.effort.clear();
+
+  const long period_ns = std::lround(dt * 1e9);
+  const int publish_every = std::max(1, static_cast<int>(std::lround(rate / publish_rate)));
+  const int tf_every = tf_rate > 0.0 ? std::max(1, static_cast<int>(std::lround(rate / tf_rate))) : 0;
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  long tick = 0;
+  ROS_INFO("sim_robot: %zu joints, %.0f Hz, lag %.4f s, joint_states at %.0f Hz, commands on %s", n, rate, lag_s,
+           rate / publish_every, sub.getTopic().c_str());
+  while (ros::ok()) {
+    next.tv_nsec += period_ns;
+    while (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    // Integrate every period that has elapsed (real time), at most 50 at once.
+    long long behind = (static_cast<long long>(now.tv_sec) - next.tv_sec) * 1000000000LL + (now.tv_nsec - next.tv_nsec);
+    int steps = 1 + static_cast<int>(std::min<long long>(behind / period_ns, 49));
+    if (behind / period_ns > 49) next = now;
+    ros::getGlobalCallbackQueue()->callAvailable();
+    const bool command_fresh =
+        command_timeout <= 0.0 || (!last_command.isZero() && (ros::Time::now() - last_command).toSec() < command_timeout);
+    for (int s = 0; s < steps; ++s) {
+      if (s > 0) {
+        next.tv_nsec += period_ns;
+        while (next.tv_nsec >= 1000000000L) {
+          next.tv_nsec -= 1000000000L;
+          ++next.tv_sec;
+        }
+      }
+      ++tick;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double c = command_fresh ? robot.cmd[i] : 0.0;
+        robot.qd[i] += (c - robot.qd[i]) * lag;
+        robot.q[i] += robot.qd[i] * dt;
+        if (robot.q[i] < robot.q_min[i] || robot.q[i] > robot.q_max[i]) {
+          robot.q[i] = std::min(std::max(robot.q[i], robot.q_min[i]), robot.q_max[i]);
+          robot.qd[i] = 0.0;
+          ROS_ERROR_THROTTLE(1.0, "sim_robot: joint %s hit its position limit", robot.names[i].c_str());
+        }
+      }
+    }
+    if (tick % publish_every < steps && !paused) {
+      js.header.stamp = ros::Time::now();
+      for (std::size_t i = 0; i < n; ++i) {
+        js.position[i] = robot.q[i];
+        js.velocity[i] = robot.qd[i];
+      }
+      for (std::size_t k = 0; k < extra_names.size(); ++k) js.position[n + k] = extra_positions[k];
+      js_pub.publish(js);
+    }
+    if (tf_every > 0 && tick % tf_every < steps && have_urdf) {
+      std::map<std::string, double> positions;
+      for (std::size_t i = 0; i < n; ++i) positions[robot.names[i]] = robot.q[i];
+      for (std::size_t k = 0; k < extra_names.size(); ++k) positions[extra_names[k]] = extra_positions[k];
+      std::vector<geometry_msgs::TransformStamped> tfs;
+      const ros::Time stamp = ros::Time::now();
+      for (const auto& j : moving_joints) {
+        const double q = positions.count(j->name) ? positions[j->name] : 0.0;
+        tf2::Transform motion = tf2::Transform::getIdentity();
+        const tf2::Vector3 axis(j->axis.x, j->axis.y, j->axis.z);
+        if (j->type == urdf::Joint::PRISMATIC) {
+          motion.setOrigin(axis * q);
+        } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
+          motion.setRotation(tf2::Quaternion(axis, q));
+        }
+        tfs.push_back(to_msg(origin_of(*j) * motion, j->parent_link_name, j->child_link_name, stamp));
+      }
+      tf_broadcaster.sendTransform(tfs);
+    }
+  }
+  return 0;
+}

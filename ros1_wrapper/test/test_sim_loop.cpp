@@ -1,0 +1,773 @@
+// rostest scenarios on a real master (rostest's), each in its own .test file with sim.launch:
+//
+//   SimLoop.ConveyorTargetIsGraspedBeforeThePhotocell   (sim_grasp.test, 30 Hz; sim_grasp_60hz.test)
+//   SimLoop.SlowTargetsWithBadMessagesInBetweenAreStillGrasped   (sim_grasp_5hz_bad_targets.test)
+//   SimLoop.ObstacleOnThePathStopsTheArmAndItResumesWhenCleared   (sim_obstacle.test)
+//   SimLoop.LosingJointStatesRampsTheOutputToZero   (sim_joint_state_loss.test)
+//   SimLoop.OperatorHandSlowsTheArmAndReconfigureChangesTheCore   (sim_interaction.test; and the services)
+//   StartupErrors.*   (startup_errors.test)
+//
+// Every SimLoop scenario also checks the whole published stream against the Franka limits
+// (franka_limits.md): velocity, and acceleration / jerk as finite differences of consecutive
+// samples over 1 ms. Consecutive means consecutive sample indices of ~stream (the node's own
+// sample counter), not arrival times: ROS delivers messages in bursts on a loaded machine, the
+// robot would see them 1 ms apart.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <dynamic_reconfigure/DoubleParameter.h>
+#include <dynamic_reconfigure/Reconfigure.h>
+#include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_msgs/Empty.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_srvs/SetBool.h>
+#include <std_srvs/Trigger.h>
+#include <tf2/LinearMath/Transform.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "reactive_grasp.hpp"
+#include "reactive_grasp_ros/Status.h"
+#include "reactive_grasp_ros/StreamSample.h"
+#include "reactive_grasp_ros/limit_check.h"
+
+namespace rg = reactive_grasp;
+using reactive_grasp_ros::Status;
+using reactive_grasp_ros::StreamLimitCheck;
+using reactive_grasp_ros::StreamSample;
+
+namespace {
+
+constexpr double kPhotocellDeadline = 0.9 / (5.0 / 60.0);  // 0.9 m of belt at 5 m/min = 10.8 s
+
+double now_s() { return ros::WallTime::now().toSec(); }
+
+/// Everything the scenarios watch, filled by the subscribers' callbacks.
+class Observer {
+ public:
+  Observer() : limits_(rg::Model::panda().limits()), check_(limits_, 1e-3) {
+    ros::NodeHandle nh;
+    ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+    stream_sub_ = nh.subscribe("/reactive_grasp/stream", 20000, &Observer::on_stream, this, hints);
+    command_sub_ = nh.subscribe("/joint_group_velocity_controller/command", 20000, &Observer::on_command, this, hints);
+    status_sub_ = nh.subscribe("/reactive_grasp/status", 100, &Observer::on_status, this);
+    grasp_sub_ = nh.subscribe("/reactive_grasp/grasp", 10, &Observer::on_grasp, this);
+    target_sub_ = nh.subscribe("/grasp_target", 100, &Observer::on_target, this);
+    marker_sub_ = nh.subscribe("/reactive_grasp/markers", 10, &Observer::on_markers, this);
+    joint_state_sub_ = nh.subscribe("/joint_states", 10, &Observer::on_joint_state, this);
+  }
+
+  /// Waits until `pred()` (called under the lock) holds or `timeout_s` passes.
+  bool wait_for(const std::function<bool()>& pred, double timeout_s) {
+    const double end = now_s() + timeout_s;
+    while (now_s() < end && ros::ok()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (pred()) return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    return pred();
+  }
+
+  std::mutex mutex_;
+  rg_joint_limits limits_;
+  StreamLimitCheck check_;
+  // Stream.
+  std::uint64_t samples = 0, first_index = 0, last_index = 0;
+  double first_sample_s = 0.0, last_sample_s = 0.0;
+  std::array<double, 7> qd{};
+  double max_abs_qd = 0.0;          // of the last sample
+  double zero_since_s = -1.0;       // wall time since which every sample was exactly zero (-1: not zero)
+  std::uint64_t commands = 0;
+  std::size_t bad_command_size = 0;
+  // Status.
+  Status status;
+  bool have_status = false;
+  std::vector<std::pair<double, Status>> statuses;
+  // Events.
+  double grasp_s = -1.0;
+  double first_target_s = -1.0, first_target_stamp_s = -1.0;
+  geometry_msgs::PoseStamped last_target;
+  // Markers: the largest point count seen per namespace (ADD only), and the blocked waypoint.
+  std::map<std::string, std::size_t> marker_points;
+  bool blocked_marker = false;
+  sensor_msgs::JointState last_joint_state;
+
+ private:
+  void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& mk : m->markers) {
+      if (mk.action != visualization_msgs::Marker::ADD) continue;
+      marker_points[mk.ns] = std::max(marker_points[mk.ns], mk.points.size());
+      if (mk.ns == "blocked_waypoint") blocked_marker = true;
+    }
+  }
+  void on_joint_state(const sensor_msgs::JointState::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_joint_state = *m;
+  }
+  void on_stream(const StreamSample::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double t = now_s();
+    if (samples == 0) {
+      first_index = m->index;
+      first_sample_s = t;
+    }
+    ++samples;
+    last_index = m->index;
+    last_sample_s = t;
+    check_.add(m->index, m->velocity.data(), m->velocity.size());
+    max_abs_qd = 0.0;
+    for (std::size_t i = 0; i < m->velocity.size() && i < 7; ++i) {
+      qd[i] = m->velocity[i];
+      max_abs_qd = std::max(max_abs_qd, std::fabs(m->velocity[i]));
+    }
+    if (max_abs_qd == 0.0) {
+      if (zero_since_s < 0.0) zero_since_s = t;
+    } else {
+      zero_since_s = -1.0;
+    }
+  }
+  void on_command(const std_msgs::Float64MultiArray::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++commands;
+    if (m->data.size() != 7) ++bad_command_size;
+  }
+  void on_status(const Status::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    status = *m;
+    have_status = true;
+    statuses.emplace_back(now_s(), *m);
+  }
+  void on_grasp(const std_msgs::Empty::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (grasp_s < 0.0) grasp_s = now_s();
+  }
+  void on_target(const geometry_msgs::PoseStamped::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (first_target_s < 0.0) {
+      first_target_s = now_s();
+      first_target_stamp_s = m->header.stamp.toSec();
+    }
+    last_target = *m;
+  }
+
+  ros::Subscriber stream_sub_, command_sub_, status_sub_, grasp_sub_, target_sub_, marker_sub_, joint_state_sub_;
+};
+
+/// The checks every scenario ends with: the stream respected the Franka limits, ran at 1 kHz
+/// (by its own sample count over wall time) and the command topic carried it.
+void expect_stream_healthy(Observer& o, std::uint64_t min_samples = 2000) {
+  std::lock_guard<std::mutex> lock(o.mutex_);
+  EXPECT_TRUE(o.check_.ok()) << (o.check_.failures().empty() ? "" : o.check_.failures().front());
+  EXPECT_GT(o.check_.samples(), min_samples);
+  const double span = o.last_sample_s - o.first_sample_s;
+  const double rate = span > 0.0 ? static_cast<double>(o.last_index - o.first_index) / span : 0.0;
+  EXPECT_GT(rate, 900.0) << "stream samples per second of wall time";
+  EXPECT_LT(rate, 1100.0);
+  // Messages lost between the node and this test (subscriber queue) are allowed, but rare.
+  EXPECT_LT(static_cast<double>(o.check_.gaps()), 0.02 * static_cast<double>(o.samples) + 5.0);
+  EXPECT_GT(o.commands, o.samples / 2);
+  EXPECT_EQ(o.bad_command_size, 0u);
+  std::printf("stream: %llu samples (indices %llu..%llu), %.1f Hz, %llu gaps; max |v|/limit %.3f, |a|/limit %.3f, "
+              "|j|/limit %.3f; %llu command messages\n",
+              static_cast<unsigned long long>(o.samples), static_cast<unsigned long long>(o.first_index),
+              static_cast<unsigned long long>(o.last_index), rate, static_cast<unsigned long long>(o.check_.gaps()),
+              o.check_.max_velocity_ratio(), o.check_.max_acceleration_ratio(), o.check_.max_jerk_ratio(),
+              static_cast<unsigned long long>(o.commands));
+  ::testing::Test::RecordProperty("max_acceleration_ratio", std::to_string(o.check_.max_acceleration_ratio()));
+  ::testing::Test::RecordProperty("max_jerk_ratio", std::to_string(o.check_.max_jerk_ratio()));
+}
+
+/// The status transitions (phase / stop reason), for failure messages.
+std::string timeline(Observer& o) {
+  std::lock_guard<std::mutex> lock(o.mutex_);
+  std::string out, last;
+  const double t0 = o.statuses.empty() ? 0.0 : o.statuses.front().first;
+  for (const auto& ts : o.statuses) {
+    const Status& s = ts.second;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s | %s | tool (%.3f, %.3f, %.3f) d %.3f", s.phase_name.c_str(),
+                  s.stop_reason_text.c_str(), s.tool_position.x, s.tool_position.y, s.tool_position.z,
+                  s.distance_to_target);
+    const std::string key = s.phase_name + s.stop_reason_text.substr(0, 20);
+    if (key != last) {
+      char t[32];
+      std::snprintf(t, sizeof t, "\n  %7.3f s: ", ts.first - t0);
+      out += t;
+      out += buf;
+      last = key;
+    }
+  }
+  return out;
+}
+
+bool wait_until_running(Observer& o) {
+  return o.wait_for([&] { return o.samples > 100 && o.have_status; }, 30.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Point clouds for the obstacle scenario (built in the base frame, published in camera_link).
+
+struct Sphere {
+  tf2::Vector3 center;
+  double radius;
+};
+
+/// Points a downward camera at `sensor` sees: the sphere's visible cap and a floor patch at
+/// `floor_z` around the sphere's shadow, minus the floor points the sphere hides.
+std::vector<tf2::Vector3> scene(const tf2::Vector3& sensor, const Sphere* sphere, const tf2::Vector3& shadow_center,
+                                double floor_z) {
+  std::vector<tf2::Vector3> pts;
+  auto hidden = [&](const tf2::Vector3& p) {
+    if (sphere == nullptr) return false;
+    const tf2::Vector3 d = (p - sensor).normalized();
+    const tf2::Vector3 oc = sensor - sphere->center;
+    const double b = oc.dot(d);
+    const double c = oc.length2() - sphere->radius * sphere->radius;
+    const double disc = b * b - c;
+    if (disc < 0.0) return false;
+    const double t = -b - std::sqrt(disc);
+    return t > 0.0 && t < (p - sensor).length() - 1e-6;
+  };
+  for (double dx = -0.25; dx <= 0.25 + 1e-9; dx += 0.01) {
+    for (double dy = -0.25; dy <= 0.25 + 1e-9; dy += 0.01) {
+      const tf2::Vector3 p(shadow_center.x() + dx, shadow_center.y() + dy, floor_z);
+      if (!hidden(p)) pts.push_back(p);
+    }
+  }
+  if (sphere != nullptr) {
+    const int n = 3000;
+    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < n; ++i) {
+      const double z = 1.0 - 2.0 * (i + 0.5) / n;
+      const double rho = std::sqrt(1.0 - z * z);
+      const tf2::Vector3 p = sphere->center + sphere->radius * tf2::Vector3(rho * std::cos(golden * i),
+                                                                             rho * std::sin(golden * i), z);
+      if ((p - sphere->center).dot(sensor - p) > 0.0) pts.push_back(p);  // the cap facing the sensor
+    }
+  }
+  return pts;
+}
+
+sensor_msgs::PointCloud2 to_cloud(const std::vector<tf2::Vector3>& base_points, const tf2::Transform& sensor_T_base,
+                                  const std::string& frame) {
+  sensor_msgs::PointCloud2 cloud;
+  cloud.header.frame_id = frame;
+  cloud.header.stamp = ros::Time::now();
+  sensor_msgs::PointCloud2Modifier mod(cloud);
+  mod.setPointCloud2FieldsByString(1, "xyz");
+  mod.resize(base_points.size());
+  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+  for (const tf2::Vector3& p : base_points) {
+    const tf2::Vector3 s = sensor_T_base * p;
+    *x = static_cast<float>(s.x());
+    *y = static_cast<float>(s.y());
+    *z = static_cast<float>(s.z());
+    ++x;
+    ++y;
+    ++z;
+  }
+  return cloud;
+}
+
+tf2::Vector3 vec(const geometry_msgs::Point& p) { return tf2::Vector3(p.x, p.y, p.z); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+TEST(SimLoop, ConveyorTargetIsGraspedBeforeThePhotocell) {
+  Observer o;
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(o.wait_for([&] { return o.first_target_s > 0.0; }, 20.0)) << "no conveyor target";
+  // Wait for the grasp event (deadline plus a margin, to report how late a failure is).
+  o.wait_for([&] { return o.grasp_s > 0.0; }, kPhotocellDeadline + 3.0);
+  double grasp_after_s = 0.0, object_y = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    ASSERT_GT(o.grasp_s, 0.0) << "no grasp event; last status: " << o.status.phase_name << " / "
+                              << o.status.stop_reason_text;
+    grasp_after_s = o.grasp_s - o.first_target_s;
+    object_y = -0.45 + 5.0 / 60.0 * grasp_after_s;
+    EXPECT_TRUE(o.status.grasped);
+  }
+  std::printf("grasp event %.2f s after the first target (deadline %.1f s), object at y = %.3f\n", grasp_after_s,
+              kPhotocellDeadline, object_y);
+  RecordProperty("grasp_after_s", std::to_string(grasp_after_s));
+  EXPECT_LT(grasp_after_s, kPhotocellDeadline);
+  // Keep watching while the arm follows the object for a second: still within limits.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_EQ(o.status.phase, Status::PHASE_GRASP_READY) << o.status.phase_name;
+    EXPECT_LT(o.status.distance_to_target, 0.03);
+    // RViz markers: EE+ (to the goal) and EE- (the executed waypoints) as line strips.
+    EXPECT_GE(o.marker_points["ee_plus"], 2u);
+    EXPECT_GE(o.marker_points["ee_minus"], 10u);
+  }
+  expect_stream_healthy(o);
+}
+
+TEST(SimLoop, SlowTargetsWithBadMessagesInBetweenAreStillGrasped) {
+  // The conveyor publishes at 5 Hz (in its own frame); between its messages this test publishes
+  // bad ones on the same topic. Each is rejected with its reason on ~status; the last good target
+  // is kept, and the object is grasped before the photocell.
+  Observer o;
+  ros::NodeHandle nh;
+  ros::Publisher bad_pub = nh.advertise<geometry_msgs::PoseStamped>("/grasp_target", 10);
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(o.wait_for([&] { return o.first_target_s > 0.0; }, 20.0)) << "no conveyor target";
+  std::vector<std::pair<std::string, geometry_msgs::PoseStamped>> bad;
+  geometry_msgs::PoseStamped p;
+  p.header.frame_id = "panda_link0";
+  p.pose.position.x = 0.5;
+  p.pose.orientation.x = 1.0;
+  auto with = [&](auto f) {
+    geometry_msgs::PoseStamped q = p;
+    f(q);
+    return q;
+  };
+  bad.emplace_back("position is not finite", with([](auto& q) { q.pose.position.y = std::nan(""); }));
+  bad.emplace_back("norm", with([](auto& q) { q.pose.orientation.w = 0.5; }));
+  bad.emplace_back("orientation is not finite", with([](auto& q) { q.pose.orientation.z = INFINITY; }));
+  bad.emplace_back("no transform", with([](auto& q) { q.header.frame_id = "no_such_frame"; }));
+  bad.emplace_back("frame_id is empty", with([](auto& q) { q.header.frame_id = ""; }));
+  std::vector<bool> seen(bad.size(), false);
+  const double end = now_s() + kPhotocellDeadline;
+  std::size_t k = 0;
+  while (now_s() < end && ros::ok()) {
+    geometry_msgs::PoseStamped m = bad[k % bad.size()].second;
+    m.header.stamp = ros::Time::now();
+    bad_pub.publish(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(70));
+    {
+      std::lock_guard<std::mutex> lock(o.mutex_);
+      for (const auto& ts : o.statuses) {
+        for (std::size_t i = 0; i < bad.size(); ++i) {
+          if (!ts.second.target_ok && ts.second.last_target_error.find(bad[i].first) != std::string::npos) {
+            seen[i] = true;
+          }
+        }
+      }
+      if (o.grasp_s > 0.0 && k >= 2 * bad.size()) break;
+    }
+    ++k;
+  }
+  for (std::size_t i = 0; i < bad.size(); ++i) EXPECT_TRUE(seen[i]) << "no status reported '" << bad[i].first << "'";
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    ASSERT_GT(o.grasp_s, 0.0) << "no grasp event; last status: " << o.status.stop_reason_text;
+    const double after = o.grasp_s - o.first_target_s;
+    std::printf("5 Hz target with bad messages: grasp event %.2f s after the first target\n", after);
+    RecordProperty("grasp_after_s", std::to_string(after));
+    EXPECT_LT(after, kPhotocellDeadline);
+  }
+  expect_stream_healthy(o);
+}
+
+TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
+  Observer o;
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf(ros::Duration(10.0));
+  tf2_ros::TransformListener listener(tf);
+  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("/camera/depth/points", 2);
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  geometry_msgs::TransformStamped base_T_camera_msg;
+  try {
+    base_T_camera_msg = tf.lookupTransform("panda_link0", "camera_link", ros::Time(0), ros::Duration(10.0));
+  } catch (const tf2::TransformException& e) {
+    FAIL() << "no camera_link frame: " << e.what();
+  }
+  tf2::Transform base_T_camera;
+  tf2::fromMsg(base_T_camera_msg.transform, base_T_camera);
+  const tf2::Transform camera_T_base = base_T_camera.inverse();
+  const tf2::Vector3 sensor = base_T_camera.getOrigin();
+
+  // The target is static (speed 0): wait until the arm is on its way.
+  geometry_msgs::Point start_tool;
+  ASSERT_TRUE(o.wait_for([&] { return o.first_target_s > 0.0 && o.status.phase == Status::PHASE_APPROACHING; }, 20.0));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    start_tool = o.status.tool_position;
+  }
+  ASSERT_TRUE(o.wait_for([&] { return (vec(o.status.tool_position) - vec(start_tool)).length() > 0.02; }, 10.0))
+      << "the arm does not move toward the target";
+
+  // An obstacle (a 5 cm ball) on the line from the tool to the target, 0.22 m ahead.
+  Sphere ball{};
+  tf2::Vector3 goal;
+  double d_min = 0.05;
+  ros::param::get("/reactive_grasp/d_min_m", d_min);
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    goal = vec(o.last_target.pose.position);  // published in panda_link0 by the scenario
+    const tf2::Vector3 tool = vec(o.status.tool_position);
+    const tf2::Vector3 dir = (goal - tool).normalized();
+    ball.center = tool + dir * 0.22;
+    ball.radius = 0.05;
+  }
+  const double floor_z = -0.2;
+  const tf2::Vector3 shadow = sensor + (ball.center - sensor) * ((sensor.z() - floor_z) / (sensor.z() - ball.center.z()));
+  const sensor_msgs::PointCloud2 with_ball = to_cloud(scene(sensor, &ball, shadow, floor_z), camera_T_base, "camera_link");
+  const sensor_msgs::PointCloud2 without_ball = to_cloud(scene(sensor, nullptr, shadow, floor_z), camera_T_base, "camera_link");
+
+  // The "camera" streams at 5 Hz.
+  std::atomic<bool> ball_present{true}, publishing{true};
+  std::thread camera([&] {
+    while (publishing.load() && ros::ok()) {
+      sensor_msgs::PointCloud2 c = ball_present.load() ? with_ball : without_ball;
+      c.header.stamp = ros::Time::now();
+      cloud_pub.publish(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
+  const double obstacle_from = now_s();
+
+  // The arm stops: the core reports the obstacle and the stream is exactly zero for 0.5 s.
+  const bool stopped = o.wait_for(
+      [&] {
+        return o.status.stop_reason == Status::STOP_OBSTACLE_ON_PATH && o.zero_since_s > 0.0 &&
+               now_s() - o.zero_since_s > 0.5;
+      },
+      8.0);
+  double stopped_clearance = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_TRUE(stopped) << "last status: " << o.status.stop_reason_text << ", max |qd| " << o.max_abs_qd;
+    // The tool never came closer to the ball's surface than d_min (minus the map resolution, to
+    // which the map knows the ball).
+    double closest = 1e9;
+    for (const auto& ts : o.statuses) {
+      if (ts.first < obstacle_from) continue;
+      closest = std::min(closest, (vec(ts.second.tool_position) - ball.center).length() - ball.radius);
+    }
+    stopped_clearance = (vec(o.status.tool_position) - ball.center).length() - ball.radius;
+    std::printf("obstacle: stopped %.3f m from the ball's surface (closest %.3f m, d_min %.3f m); %s\n",
+                stopped_clearance, closest, d_min, o.status.stop_reason_text.c_str());
+    RecordProperty("stopped_clearance_m", std::to_string(stopped_clearance));
+    EXPECT_GT(closest, d_min - 0.02);
+    EXPECT_TRUE(o.status.blocked);
+  }
+  EXPECT_TRUE(o.wait_for([&] { return o.blocked_marker && o.marker_points["obstacles"] > 10; }, 2.0))
+      << "no blocked-waypoint / obstacle markers";
+
+  // The ball is taken away: the camera sees the floor through where it was, ray casting clears
+  // its voxels, the motion resumes and the target is grasped.
+  ball_present = false;
+  const bool resumed = o.wait_for([&] { return o.max_abs_qd > 0.01 && o.status.stop_reason == Status::STOP_NONE; }, 8.0);
+  EXPECT_TRUE(resumed) << "motion did not resume; last status: " << o.status.stop_reason_text;
+  const bool grasped = o.wait_for([&] { return o.grasp_s > 0.0; }, 15.0);
+  EXPECT_TRUE(grasped) << "no grasp after the obstacle was removed; status timeline:" << timeline(o);
+  publishing = false;
+  camera.join();
+  expect_stream_healthy(o);
+}
+
+TEST(SimLoop, LosingJointStatesRampsTheOutputToZero) {
+  Observer o;
+  ros::NodeHandle nh;
+  ros::ServiceClient pause = nh.serviceClient<std_srvs::SetBool>("/sim_robot/pause_joint_states");
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(pause.waitForExistence(ros::Duration(10.0)));
+  // Moving fast toward the conveyor.
+  ASSERT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.1; }, 20.0)) << "the arm never moved";
+  std_srvs::SetBool srv;
+  srv.request.data = true;
+  ASSERT_TRUE(pause.call(srv));
+  const double paused_at = now_s();
+  // Output exactly zero within joint_state_timeout (0.1 s) + the ramp; the status says why.
+  const bool zero = o.wait_for([&] { return o.zero_since_s > 0.0; }, 2.0);
+  double took = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    took = o.zero_since_s - paused_at;
+    ASSERT_TRUE(zero) << "max |qd| still " << o.max_abs_qd;
+  }
+  std::printf("joint states paused: output at zero after %.3f s\n", took);
+  RecordProperty("zero_after_s", std::to_string(took));
+  EXPECT_LT(took, 1.0);
+  EXPECT_TRUE(o.wait_for([&] { return o.status.stop_reason == Status::STOP_JOINT_STATE; }, 1.0));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_FALSE(o.status.joint_state_ok);
+    EXPECT_NE(o.status.stop_reason_text.find("stale"), std::string::npos) << o.status.stop_reason_text;
+  }
+  // It stays at zero while the joint states are missing ...
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  sensor_msgs::JointState good;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_EQ(o.max_abs_qd, 0.0);
+    good = o.last_joint_state;
+  }
+  ASSERT_EQ(good.name.size(), good.position.size());
+  // ... and while they come but are unusable: a NaN position, then a missing arm joint.
+  ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("/joint_states", 10);
+  auto publish_for = [&](const sensor_msgs::JointState& m, double seconds) {
+    const double end = now_s() + seconds;
+    while (now_s() < end) {
+      sensor_msgs::JointState c = m;
+      c.header.stamp = ros::Time::now();
+      js_pub.publish(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  };
+  sensor_msgs::JointState nan_state = good;
+  for (std::size_t i = 0; i < nan_state.name.size(); ++i) {
+    if (nan_state.name[i] == "panda_joint3") nan_state.position[i] = std::nan("");
+  }
+  publish_for(nan_state, 0.5);
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_EQ(o.max_abs_qd, 0.0);
+    EXPECT_EQ(o.status.stop_reason, Status::STOP_JOINT_STATE);
+    EXPECT_NE(o.status.stop_reason_text.find("'panda_joint3' is not finite"), std::string::npos)
+        << o.status.stop_reason_text;
+  }
+  sensor_msgs::JointState missing = good;
+  for (std::size_t i = 0; i < missing.name.size(); ++i) {
+    if (missing.name[i] == "panda_joint4") {
+      missing.name.erase(missing.name.begin() + static_cast<long>(i));
+      missing.position.erase(missing.position.begin() + static_cast<long>(i));
+      if (!missing.velocity.empty()) missing.velocity.erase(missing.velocity.begin() + static_cast<long>(i));
+      break;
+    }
+  }
+  publish_for(missing, 0.5);
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_EQ(o.max_abs_qd, 0.0);
+    EXPECT_NE(o.status.stop_reason_text.find("no joint 'panda_joint4'"), std::string::npos)
+        << o.status.stop_reason_text;
+  }
+  // Joint states back: the motion resumes (and the stream stays smooth).
+  srv.request.data = false;
+  ASSERT_TRUE(pause.call(srv));
+  EXPECT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.01 && o.status.joint_state_ok; }, 5.0));
+  // ... and goes on to the grasp.
+  EXPECT_TRUE(o.wait_for([&] { return o.grasp_s > 0.0; }, 10.0)) << "no grasp after the joint states came back";
+  expect_stream_healthy(o, 1500);
+}
+
+namespace {
+
+/// Sets doubles through the node's dynamic_reconfigure service; returns the values it kept.
+std::map<std::string, double> reconfigure(const std::map<std::string, double>& values) {
+  dynamic_reconfigure::Reconfigure srv;
+  for (const auto& kv : values) {
+    dynamic_reconfigure::DoubleParameter p;
+    p.name = kv.first;
+    p.value = kv.second;
+    srv.request.config.doubles.push_back(p);
+  }
+  std::map<std::string, double> kept;
+  if (!ros::service::call("/reactive_grasp/set_parameters", srv)) return kept;
+  for (const auto& p : srv.response.config.doubles) kept[p.name] = p.value;
+  return kept;
+}
+
+}  // namespace
+
+TEST(SimLoop, OperatorHandSlowsTheArmAndReconfigureChangesTheCore) {
+  Observer o;
+  ros::NodeHandle nh;
+  ros::Publisher hand_pub = nh.advertise<geometry_msgs::PointStamped>("/reactive_grasp/operator_hand", 10);
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(ros::service::waitForService("/reactive_grasp/set_parameters", 10000));
+  ASSERT_TRUE(o.wait_for([&] { return o.status.phase == Status::PHASE_APPROACHING && o.max_abs_qd > 0.05; }, 20.0));
+
+  // The operator's hand (in the camera frame, so the node needs tf2) 0.55 m beside the tool:
+  // 0.25 m from the 0.3 m cylinder around it, inside slow_distance (0.5 m): scale about 0.5.
+  std::atomic<bool> hand{true};
+  std::thread hand_thread([&] {
+    tf2_ros::Buffer tf(ros::Duration(10.0));
+    tf2_ros::TransformListener listener(tf);
+    while (hand.load() && ros::ok()) {
+      geometry_msgs::Point tool;
+      {
+        std::lock_guard<std::mutex> lock(o.mutex_);
+        tool = o.status.tool_position;
+      }
+      geometry_msgs::PointStamped base_hand, cam_hand;
+      base_hand.header.frame_id = "panda_link0";
+      base_hand.point.x = tool.x;
+      base_hand.point.y = tool.y + 0.55;
+      base_hand.point.z = 1.0;
+      try {
+        const auto t = tf.lookupTransform("camera_link", "panda_link0", ros::Time(0), ros::Duration(1.0));
+        tf2::doTransform(base_hand, cam_hand, t);
+        cam_hand.header.frame_id = "camera_link";
+        cam_hand.header.stamp = ros::Time::now();
+        hand_pub.publish(cam_hand);
+      } catch (const tf2::TransformException&) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  const bool slowed = o.wait_for([&] { return o.status.speed_scale > 0.2 && o.status.speed_scale < 0.8; }, 5.0);
+  double scale = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    scale = o.status.speed_scale;
+  }
+  hand = false;
+  hand_thread.join();
+  EXPECT_TRUE(slowed) << "speed scale with the hand near: " << scale;
+  std::printf("operator hand 0.25 m from the tool's cylinder: speed scale %.3f\n", scale);
+  // Without hand messages for hand_timeout (1 s) the area is gone (interaction/enabled is false).
+  EXPECT_TRUE(o.wait_for([&] { return o.status.speed_scale == 1.0; }, 3.0));
+
+  // dynamic_reconfigure: a lower alpha_max caps the advancing speed; d_min >= d_max is refused.
+  std::map<std::string, double> kept = reconfigure({{"alpha_max_m_s", 0.05}});
+  EXPECT_DOUBLE_EQ(kept["alpha_max_m_s"], 0.05);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    const double since = now_s() - 0.2;
+    for (const auto& ts : o.statuses) {
+      if (ts.first > since) EXPECT_LE(ts.second.alpha, 0.05 + 1e-9);
+    }
+  }
+  kept = reconfigure({{"d_min_m", 0.3}, {"d_max_m", 0.2}});
+  EXPECT_DOUBLE_EQ(kept["d_min_m"], 0.05) << "refused: the previous values are kept";
+  EXPECT_DOUBLE_EQ(kept["d_max_m"], 0.25);
+  kept = reconfigure({{"alpha_max_m_s", 0.3}});
+  EXPECT_DOUBLE_EQ(kept["alpha_max_m_s"], 0.3);
+
+  // Services: ~stop (smooth, by the core), ~start, ~abort (the stream ramps down at once, the target
+  // is forgotten), ~start again.
+  std_srvs::Trigger trigger;
+  ASSERT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.01; }, 5.0));
+  ASSERT_TRUE(ros::service::call("/reactive_grasp/stop", trigger));
+  EXPECT_TRUE(o.wait_for([&] { return o.zero_since_s > 0.0; }, 3.0)) << "~stop did not bring the output to zero";
+  EXPECT_TRUE(o.wait_for([&] { return o.status.stop_reason == Status::STOP_NOT_STARTED; }, 1.0))
+      << o.status.stop_reason_text;
+  ASSERT_TRUE(ros::service::call("/reactive_grasp/start", trigger));
+  EXPECT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.01; }, 3.0)) << "~start did not resume";
+  ASSERT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.05; }, 3.0));
+  ASSERT_TRUE(ros::service::call("/reactive_grasp/abort", trigger));
+  const double aborted_at = now_s();
+  EXPECT_TRUE(o.wait_for([&] { return o.zero_since_s > 0.0; }, 2.0)) << "~abort did not bring the output to zero";
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    std::printf("~abort: output at zero after %.3f s\n", o.zero_since_s - aborted_at);
+    EXPECT_NE(o.status.stop_reason_text.find("abort"), std::string::npos) << o.status.stop_reason_text;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_EQ(o.max_abs_qd, 0.0) << "aborted: no setpoint may restart the stream";
+  }
+  ASSERT_TRUE(ros::service::call("/reactive_grasp/start", trigger));
+  EXPECT_TRUE(o.wait_for([&] { return o.grasp_s > 0.0; }, 15.0)) << "no grasp";
+  expect_stream_healthy(o);
+}
+
+// ---------------------------------------------------------------------------------------
+// Start-up errors: the node exits non-zero and says why. Each case runs the node binary (next to
+// this test's) under a name of its own, against rostest's master.
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;
+};
+
+RunResult run_node(const std::string& args) {
+  char self[4096] = {};
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  std::string dir = n > 0 ? std::string(self, static_cast<std::size_t>(n)) : std::string();
+  dir = dir.substr(0, dir.rfind('/'));
+  const std::string cmd = "timeout 30 " + dir + "/reactive_grasp_node " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST(StartupErrors, AnUnknownTipLinkExitsNonZeroWithTheReason) {
+  const RunResult r = run_node("__name:=rg_bad_tip _tip_link:=no_such_link");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("tip link 'no_such_link'"), std::string::npos) << r.output;
+}
+
+TEST(StartupErrors, ABrokenChainExitsNonZeroWithTheReason) {
+  // panda_leftfinger hangs off panda_hand, not below panda_hand_tcp.
+  const RunResult r = run_node("__name:=rg_broken _base_link:=panda_hand_tcp _tip_link:=panda_leftfinger");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("broken chain"), std::string::npos) << r.output;
+}
+
+TEST(StartupErrors, AFloatingJointOnTheChainExitsNonZeroWithTheReason) {
+  ros::NodeHandle nh;
+  std::string urdf;
+  ASSERT_TRUE(nh.getParam("/robot_description", urdf));
+  // Replace panda_joint3 by a floating joint.
+  const std::string from = "<joint name=\"panda_joint3\" type=\"revolute\">";
+  const auto at = urdf.find(from);
+  ASSERT_NE(at, std::string::npos);
+  urdf.replace(at, from.size(), "<joint name=\"panda_joint3\" type=\"floating\">");
+  nh.setParam("/floating_description", urdf);
+  const RunResult r = run_node("__name:=rg_floating _robot_description_param:=/floating_description");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("'panda_joint3' is floating"), std::string::npos) << r.output;
+}
+
+TEST(StartupErrors, AMissingRobotDescriptionExitsNonZeroWithTheReason) {
+  const RunResult r = run_node("__name:=rg_no_urdf _robot_description_param:=/no_such_param");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no_such_param"), std::string::npos) << r.output;
+}
+
+TEST(StartupErrors, AnUnreadableMapFileExitsNonZeroWithTheReason) {
+  const RunResult r = run_node("__name:=rg_bad_map _map/file:=/nonexistent/cell.bt");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot read the binary OcTree file '/nonexistent/cell.bt'"), std::string::npos) << r.output;
+}
+
+TEST(StartupErrors, AnInvalidCoreConfigurationExitsNonZeroWithTheReason) {
+  const RunResult r = run_node("__name:=rg_bad_config _d_min_m:=0.5 _d_max_m:=0.2");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("d_min_m"), std::string::npos) << r.output;
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_sim_loop");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
+}

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Builds and tests the ROS 1 wrapper (ros1_wrapper/, catkin package reactive_grasp_ros) in a
+# catkin workspace of its own, with Debian 12's ROS 1 packages (no /opt/ros; see
+# docs/ROS_BUILD_NOTES.md). It installs nothing. The packages it needs:
+#
+#   apt-get install -y --no-install-recommends catkin ros-core-dev ros-base-dev rosbash python3-roslaunch python3-rostest librostest-dev libroscpp-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libstd-srvs-dev libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros liburdf-dev liburdfdom-dev liboctomap-dev libdynamicedt3d-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev libgtest-dev libbenchmark-dev cmake g++
+#
+# plus the Rust toolchain (cargo) that builds the core, as for scripts/test.sh.
+#
+# What it does: a workspace in $RG_ROS_WS (default <repo>/build-ros) with src/reactive_grasp_ros
+# a symbolic link to <repo>/ros1_wrapper; catkin_make (Release; Debian's python3 even where pyenv
+# comes first on PATH); catkin_make tests; catkin_make run_tests (the gtests, then each rostest
+# under its own master); the exit code is catkin_test_results' (catkin_make run_tests exits 0
+# even when tests fail). The last line is "ros: N passed, N failed" (test cases, counted once).
+#
+# Environment: RG_ROS_WS (workspace dir, reused between runs: incremental), RG_JOBS (default 2),
+# RG_PANDA_URDF (default <repo>/../shared/reference/panda.urdf).
+set -euo pipefail
+repo="$(cd "$(dirname "$0")/.." && pwd)"
+ws="${RG_ROS_WS:-$repo/build-ros}"
+jobs="${RG_JOBS:-2}"
+SECONDS=0
+stage() { printf '== %s (at %ds)\n' "$1" "$SECONDS"; }
+
+# Debian's python3 first (pyenv's lacks catkin_pkg, rospkg, ...), and a hostname that resolves.
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
+export ROS_HOSTNAME=localhost
+unset ROS_MASTER_URI ROS_IP ROS_PACKAGE_PATH CMAKE_PREFIX_PATH 2>/dev/null || true
+export ROS_LOG_DIR="$ws/log"
+if [ ! -x "$(command -v cargo || true)" ] && [ -x "$HOME/.cargo/bin/cargo" ]; then
+  export PATH="$PATH:$HOME/.cargo/bin"
+fi
+for tool in catkin_make catkin_test_results rostest cargo; do
+  command -v "$tool" >/dev/null || { echo "ros_test.sh: '$tool' not found (see the apt-get line at the top)" >&2; exit 2; }
+done
+
+urdf="${RG_PANDA_URDF:-$repo/../shared/reference/panda.urdf}"
+if [ ! -f "$urdf" ]; then
+  echo "ros_test.sh: panda.urdf not found at $urdf (set RG_PANDA_URDF)" >&2
+  exit 2
+fi
+urdf="$(cd "$(dirname "$urdf")" && pwd)/$(basename "$urdf")"
+
+stage "workspace $ws"
+mkdir -p "$ws/src" "$ROS_LOG_DIR"
+ln -sfn "$repo/ros1_wrapper" "$ws/src/reactive_grasp_ros"
+cd "$ws"
+cmake_flags=(-DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3
+             -DCMAKE_BUILD_TYPE=Release "-DRG_PANDA_URDF=$urdf")
+
+stage "catkin_make (the Rust core through cmake/ReactiveGraspCargo.cmake, the package)"
+catkin_make "${cmake_flags[@]}" -j"$jobs"
+stage "catkin_make tests"
+catkin_make tests -j"$jobs"
+
+set +u
+# shellcheck disable=SC1091
+source devel/setup.bash
+set -u
+rm -rf build/test_results
+stage "catkin_make run_tests (gtests, then rostests with their own masters)"
+# Its exit code says nothing about the tests (it is 0 when tests fail): catkin_test_results does.
+catkin_make run_tests -j1 || echo "ros_test.sh: catkin_make run_tests exited $? (results are checked below)"
+
+stage "results"
+rc=0
+catkin_test_results build/test_results || rc=$?
+# catkin_test_results counts gtest 1.12 files twice and rostest's wrapper files too: count the
+# test cases once (the rosunit-*.xml / gtest-*.xml files, not the rostest-* wrappers).
+/usr/bin/python3 - build/test_results <<'EOF'
+import glob, sys, xml.etree.ElementTree as ET
+t = f = 0
+for p in sorted(glob.glob(sys.argv[1] + "/**/*.xml", recursive=True)):
+    if "/rostest-" in p:
+        continue
+    try:
+        r = ET.parse(p).getroot()
+    except ET.ParseError:
+        print(f"unreadable result file {p}")
+        f += 1
+        continue
+    if r.tag == "testsuites" or r.tag == "testsuite":
+        t += int(r.get("tests", 0))
+        f += int(r.get("failures", 0)) + int(r.get("errors", 0))
+print(f"ros: {t - f} passed, {f} failed")
+EOF
+if [ "$rc" -eq 0 ] && ! ls build/test_results/reactive_grasp_ros/*.xml >/dev/null 2>&1; then
+  echo "ros_test.sh: no test results were written" >&2
+  rc=1
+fi
+stage "done (exit $rc)"
+exit "$rc"
