@@ -12,13 +12,14 @@ use nalgebra::{SVector, Vector3};
 
 use crate::advance::{AdvanceGains, AdvancePi};
 use crate::error::{Error, check_finite};
+use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator};
 use crate::interpolation::InterpolatorConfig;
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
 use crate::line::LinePath;
 use crate::model::RobotModel;
-use crate::orientation::{angular_correction_base, log_so3, slerp, virtual_orientation};
+use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::Transform;
 use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW, MAX_WINDOW, TraceEval, TraceFit};
@@ -142,6 +143,15 @@ impl Default for ControllerConfig {
 }
 
 impl ControllerConfig {
+    /// The parameters of the target estimate.
+    pub fn estimator_params(&self) -> EstimatorParams {
+        EstimatorParams {
+            velocity_filter_s: self.target_velocity_filter_s,
+            pose_filter_s: self.target_filter_s,
+            prediction_max_s: self.target_prediction_max_s,
+        }
+    }
+
     pub fn validate(&self) -> Result<(), Error> {
         self.stream.validate()?;
         let pos = |v: f64| v.is_finite() && v > 0.0;
@@ -319,15 +329,6 @@ pub type FrameId = usize;
 /// The robot's base frame, always registered.
 pub const BASE_FRAME: FrameId = 0;
 
-#[derive(Debug, Clone, Copy)]
-struct Target {
-    /// The filtered grasp pose the controller tracks.
-    base_T_goal: Transform,
-    /// The last perceived position, for the velocity estimate.
-    raw_position_m: Vector3<f64>,
-    stamp_s: f64,
-}
-
 /// The reactive grasp planner for an `N`-joint arm.
 #[derive(Debug, Clone)]
 pub struct Controller<const N: usize> {
@@ -337,8 +338,7 @@ pub struct Controller<const N: usize> {
     kin: KinematicsData<N>,
     line: LinePath,
     frames: Vec<(String, Transform)>,
-    target: Option<Target>,
-    target_velocity: Vector3<f64>,
+    estimate: TargetEstimator,
     pi: AdvancePi,
     orientation_integral_rad_s: Vector3<f64>,
     speed_scale: f64,
@@ -370,8 +370,7 @@ impl<const N: usize> Controller<N> {
             kin: KinematicsData::new(),
             line: LinePath::new(config.waypoint_spacing_m, MAX_PATH_POINTS, MAX_PATH_POINTS),
             frames: vec![("base".to_string(), Transform::identity())],
-            target: None,
-            target_velocity: Vector3::zeros(),
+            estimate: TargetEstimator::default(),
             pi: AdvancePi::default(),
             orientation_integral_rad_s: Vector3::zeros(),
             speed_scale: 1.0,
@@ -445,28 +444,9 @@ impl<const N: usize> Controller<N> {
         if (r.transpose() * r - nalgebra::Matrix3::identity()).norm() > 1e-6 || r.determinant() < 0.0 {
             return Err(Error::InvalidConfig { what: "target rotation is not orthonormal with det +1" });
         }
-        let raw = base_T_frame.compose(frame_T_goal);
-        let mut base_T_goal = raw;
-        if let Some(prev) = self.target {
-            if stamp_s < prev.stamp_s {
-                return Err(Error::OutOfRange { what: "target stamp_s older than the current target", value: stamp_s });
-            }
-            let dt = stamp_s - prev.stamp_s;
-            if dt > 1e-4 {
-                let v = (raw.translation_m - prev.raw_position_m) / dt;
-                let k = 1.0 - (-dt / self.config.target_velocity_filter_s).exp();
-                self.target_velocity += (v - self.target_velocity) * k;
-            }
-            // First-order low-pass of the perceived pose: detector noise would otherwise
-            // reach the joints through the gains (the PI's integral absorbs the lag).
-            let k =
-                if self.config.target_filter_s > 0.0 { 1.0 - (-dt / self.config.target_filter_s).exp() } else { 1.0 };
-            let p = prev.base_T_goal.translation_m + (raw.translation_m - prev.base_T_goal.translation_m) * k;
-            base_T_goal = Transform::new(slerp(&prev.base_T_goal.rotation, &raw.rotation, k), p);
-        } else {
-            self.target_velocity = Vector3::zeros();
-        }
-        self.target = Some(Target { base_T_goal, raw_position_m: raw.translation_m, stamp_s });
+        let base_T_goal = base_T_frame.compose(frame_T_goal);
+        let params = self.config.estimator_params();
+        self.estimate.update(&params, stamp_s, &base_T_goal)?;
         Ok(())
     }
 
@@ -484,13 +464,12 @@ impl<const N: usize> Controller<N> {
 
     /// Forgets the target, the path and the grasp latch (e.g. before the next object).
     pub fn clear_target(&mut self) {
-        self.target = None;
+        self.estimate.clear();
         self.line.clear();
         self.pi.reset();
         self.orientation_integral_rad_s = Vector3::zeros();
         self.in_integral_zone = false;
         self.grasp_latched = false;
-        self.target_velocity = Vector3::zeros();
     }
 
     /// External speed scale in [0, 1] (e.g. a person near the robot, §4.3).
@@ -574,10 +553,10 @@ impl<const N: usize> Controller<N> {
 
         forward_kinematics(&self.model, &input.q_rad, &mut self.kin);
         let mut o = PlannerOutput::<N> { base_T_tool: self.kin.base_T_tool, ..Default::default() };
-        o.target_velocity_m_s = self.target_velocity.into();
+        o.target_velocity_m_s = (*self.estimate.velocity_m_s()).into();
 
         let mut qd_desired = [0.0; N];
-        let reason = match self.target {
+        let reason = match self.estimate.estimate().copied() {
             _ if self.stop_requested => StopReason::StopRequested,
             None => StopReason::NoTarget,
             Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s => StopReason::TargetStale,
@@ -585,7 +564,7 @@ impl<const N: usize> Controller<N> {
         };
         if matches!(reason, StopReason::StopRequested | StopReason::TargetStale) {
             // Not tracking: still report how far the (last) target is.
-            if let Some(t) = self.target {
+            if let Some(t) = self.estimate.estimate() {
                 let p = self.kin.base_T_tool.translation_m;
                 o.distance_to_target_m = (t.base_T_goal.translation_m - p).norm();
             }
@@ -609,7 +588,7 @@ impl<const N: usize> Controller<N> {
         } else {
             Phase::Approaching
         };
-        if self.target.is_none() {
+        if self.estimate.estimate().is_none() {
             o.phase = Phase::Idle;
         }
         *out = o;
@@ -619,7 +598,7 @@ impl<const N: usize> Controller<N> {
     /// The tracking law. Returns why the motion is slowed to zero, if it is.
     fn track(
         &mut self,
-        target: &Target,
+        target: &TargetEstimate,
         input: &PlannerInput<N>,
         dt: f64,
         clearance: &mut dyn ClearanceQuery,
@@ -629,10 +608,8 @@ impl<const N: usize> Controller<N> {
         let cfg = self.config;
         let p = self.kin.base_T_tool.translation_m;
         let r_ee = self.kin.base_T_tool.rotation;
-        // The perceived pose is `t − stamp` old and the low-pass lags by its time constant:
-        // extrapolate with the estimated velocity, within the configured horizon.
-        let horizon = (input.t_s - target.stamp_s + cfg.target_filter_s).clamp(0.0, cfg.target_prediction_max_s);
-        let goal = target.base_T_goal.translation_m + self.target_velocity * horizon;
+        let goal = target.base_T_goal.translation_m
+            + self.estimate.velocity_m_s() * self.estimate.prediction_horizon_s(&cfg.estimator_params(), input.t_s);
 
         // §3.2: EE⁻ / EE⁺.
         if self.line.is_empty() {
@@ -711,7 +688,7 @@ impl<const N: usize> Controller<N> {
         gains.alpha_max_m_s *= s;
         // Entering the integral zone: preset the integral with the target's velocity.
         if distance < cfg.alpha_integral_zone_m && !self.in_integral_zone {
-            self.pi.preset(&self.target_velocity, gains.alpha_max_m_s);
+            self.pi.preset(self.estimate.velocity_m_s(), gains.alpha_max_m_s);
         }
         self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
         let adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
@@ -805,7 +782,7 @@ impl<const N: usize> Controller<N> {
         // Grasp event: within tolerances and moving with the target.
         let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
         let v_ee = (j * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
-        let v_rel = (v_ee - self.target_velocity).norm();
+        let v_rel = (v_ee - self.estimate.velocity_m_s()).norm();
         if !self.grasp_latched
             && distance <= cfg.grasp_position_tolerance_m
             && e_grasp <= cfg.grasp_orientation_tolerance_rad

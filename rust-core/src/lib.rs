@@ -11,6 +11,7 @@ pub mod spatial;
 pub use error::Error;
 pub mod advance;
 pub mod controller;
+pub mod estimate;
 pub mod ffi;
 pub mod interpolation;
 pub mod law;

@@ -1,0 +1,156 @@
+//! The perceived target as the planner uses it: a first-order low-pass of the perceived
+//! pose, a velocity estimate from successive perceptions and the prediction of the
+//! position to the planner's time.
+//!
+//! The paper's law uses the last perceived pose as it is ("no velocity model has been
+//! used", §5); the low-pass and the prediction are this project's additions (both can be
+//! switched off: `pose_filter_s = 0`, `prediction_max_s = 0`). The velocity estimate is
+//! what the grasp event and the PI preset need either way. The estimator is its own type
+//! so that every control law of the simulator's comparison (§5.1) sees the same target.
+
+use nalgebra::Vector3;
+
+use crate::error::Error;
+use crate::orientation::slerp;
+use crate::spatial::Transform;
+
+/// Flat parameters of [`TargetEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorParams {
+    /// Time constant of the velocity estimate's low-pass (> 0).
+    pub velocity_filter_s: f64,
+    /// Time constant of the low-pass on the perceived pose (0: none).
+    pub pose_filter_s: f64,
+    /// Longest prediction horizon (0: no prediction).
+    pub prediction_max_s: f64,
+}
+
+/// The current estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetEstimate {
+    /// The filtered grasp pose, in the base frame, at `stamp_s`.
+    pub base_T_goal: Transform,
+    /// The last perceived position (unfiltered), for the velocity estimate.
+    pub raw_position_m: Vector3<f64>,
+    pub stamp_s: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TargetEstimator {
+    estimate: Option<TargetEstimate>,
+    velocity_m_s: Vector3<f64>,
+}
+
+impl TargetEstimator {
+    /// Takes a perception `base_T_goal` stamped `stamp_s`; the caller has validated the
+    /// pose (finite, a rotation). Rejected if older than the current estimate.
+    pub fn update(&mut self, params: &EstimatorParams, stamp_s: f64, base_T_goal: &Transform) -> Result<(), Error> {
+        let raw = *base_T_goal;
+        let mut filtered = raw;
+        if let Some(prev) = self.estimate {
+            if stamp_s < prev.stamp_s {
+                return Err(Error::OutOfRange { what: "target stamp_s older than the current target", value: stamp_s });
+            }
+            let dt = stamp_s - prev.stamp_s;
+            if dt > 1e-4 {
+                let v = (raw.translation_m - prev.raw_position_m) / dt;
+                let k = 1.0 - (-dt / params.velocity_filter_s).exp();
+                self.velocity_m_s += (v - self.velocity_m_s) * k;
+            }
+            // Detector noise would otherwise reach the joints through the gains (the PI's
+            // integral absorbs the lag this adds).
+            let k = if params.pose_filter_s > 0.0 { 1.0 - (-dt / params.pose_filter_s).exp() } else { 1.0 };
+            let p = prev.base_T_goal.translation_m + (raw.translation_m - prev.base_T_goal.translation_m) * k;
+            filtered = Transform::new(slerp(&prev.base_T_goal.rotation, &raw.rotation, k), p);
+        } else {
+            self.velocity_m_s = Vector3::zeros();
+        }
+        self.estimate = Some(TargetEstimate { base_T_goal: filtered, raw_position_m: raw.translation_m, stamp_s });
+        Ok(())
+    }
+
+    pub fn estimate(&self) -> Option<&TargetEstimate> {
+        self.estimate.as_ref()
+    }
+
+    /// The estimated target velocity (zero until two perceptions arrived).
+    pub fn velocity_m_s(&self) -> &Vector3<f64> {
+        &self.velocity_m_s
+    }
+
+    /// How far ahead of the estimate the goal is predicted at `t_s`: the filtered pose is
+    /// `t − stamp` old and the low-pass lags by its time constant, so it is extrapolated
+    /// with the estimated velocity over that horizon, at most `prediction_max_s`.
+    pub fn prediction_horizon_s(&self, params: &EstimatorParams, t_s: f64) -> f64 {
+        match self.estimate {
+            Some(e) => (t_s - e.stamp_s + params.pose_filter_s).clamp(0.0, params.prediction_max_s),
+            None => 0.0,
+        }
+    }
+
+    /// The goal position predicted to `t_s` (see [`Self::prediction_horizon_s`]).
+    pub fn predicted_position_m(&self, params: &EstimatorParams, t_s: f64) -> Option<Vector3<f64>> {
+        let h = self.prediction_horizon_s(params, t_s);
+        self.estimate.map(|e| e.base_T_goal.translation_m + self.velocity_m_s * h)
+    }
+
+    pub fn clear(&mut self) {
+        *self = Self::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: EstimatorParams = EstimatorParams { velocity_filter_s: 0.1, pose_filter_s: 0.0, prediction_max_s: 0.3 };
+
+    fn at(p: Vector3<f64>) -> Transform {
+        Transform::new(nalgebra::Matrix3::identity(), p)
+    }
+
+    /// A target at constant velocity: the estimate converges to it (first-order filter,
+    /// error × e^(−t/τ)) and the prediction to `t` is exact once it has.
+    #[test]
+    fn constant_velocity_is_learned_and_predicted() {
+        let v = Vector3::new(0.0, 5.0 / 60.0, 0.01);
+        let mut e = TargetEstimator::default();
+        let dt = 1.0 / 30.0;
+        for k in 0..60 {
+            let t = k as f64 * dt;
+            e.update(&P, t, &at(Vector3::new(0.5, -0.4, 0.05) + v * t)).unwrap();
+        }
+        // 59 steps of 1/30 s through τ = 0.1 s: the error is e^{-19.7} of v.
+        assert!((e.velocity_m_s() - v).norm() < 1e-9);
+        let t_last = 59.0 * dt;
+        let p = e.predicted_position_m(&P, t_last + 0.2).unwrap();
+        let truth = Vector3::new(0.5, -0.4, 0.05) + v * (t_last + 0.2);
+        assert!((p - truth).norm() < 1e-9);
+        // The horizon is capped.
+        let far = e.predicted_position_m(&P, t_last + 2.0).unwrap();
+        assert!((far - (Vector3::new(0.5, -0.4, 0.05) + v * (t_last + 0.3))).norm() < 1e-9);
+    }
+
+    #[test]
+    fn an_older_stamp_is_rejected_and_nothing_changes() {
+        let mut e = TargetEstimator::default();
+        e.update(&P, 1.0, &at(Vector3::new(0.1, 0.2, 0.3))).unwrap();
+        let before = e;
+        assert!(e.update(&P, 0.5, &at(Vector3::zeros())).is_err());
+        assert_eq!(e, before);
+        e.clear();
+        assert!(e.estimate().is_none() && e.predicted_position_m(&P, 1.0).is_none());
+    }
+
+    /// The pose low-pass is the exact discretisation of a first-order lag: a step of size
+    /// 1 is followed by 1 − e^(−dt/τ) after one perception.
+    #[test]
+    fn pose_filter_is_a_first_order_lag() {
+        let p = EstimatorParams { pose_filter_s: 0.05, ..P };
+        let mut e = TargetEstimator::default();
+        e.update(&p, 0.0, &at(Vector3::zeros())).unwrap();
+        e.update(&p, 0.02, &at(Vector3::new(1.0, 0.0, 0.0))).unwrap();
+        let x = e.estimate().unwrap().base_T_goal.translation_m.x;
+        assert!((x - (1.0 - (-0.02f64 / 0.05).exp())).abs() < 1e-15);
+    }
+}
