@@ -241,12 +241,14 @@ inline TrialResult run_conveyor(const ConveyorParams &params, bool record = true
         rg_stream_state state = RG_STREAM_STOPPED;
         int32_t s = rg_interpolator_sample(interp.get(), cmd.data(), 7, &state);
         if (s != RG_OK) fail_call(s, "rg_interpolator_sample", rg_interpolator_last_error(interp.get()));
+        double step_sq = 0.0;
         for (int i = 0; i < 7; ++i) {
             qd[i] += (cmd[i] - qd[i]) * lag;
             const double dq = qd[i] * dt;
             q[i] += dq;
-            r.effort_rad += std::fabs(dq);
+            step_sq += dq * dq;
         }
+        r.effort_rad += std::sqrt(step_sq);  // arc length in joint space, as rgc's effort_rad
         Vec3 tool{};
         fk(tool);
         r.path_length_m += norm3(sub3(tool, tool_prev));

@@ -201,7 +201,8 @@ impl ControllerConfig {
         Ok(())
     }
 
-    fn advance_gains(&self) -> AdvanceGains {
+    /// The gains of the advance PI.
+    pub fn advance_gains(&self) -> AdvanceGains {
         AdvanceGains {
             alpha_max_m_s: self.alpha_max_m_s,
             kp_per_s: self.alpha_kp_per_s,

@@ -151,6 +151,7 @@ fn real_time_modules_have_no_locks_logging_or_io() {
         "trace.rs",
         "line.rs",
         "advance.rs",
+        "estimate.rs",
         "regulation.rs",
         "orientation.rs",
         "kinematics.rs",

@@ -4,12 +4,12 @@
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use rgc::scenario::{ScenarioKind, ScenarioParams};
-use rgc::simulate::{SimOptions, default_config_for, run};
+use rgc::simulate::{SimOptions, run};
 
 fn trials(c: &mut Criterion) {
     for kind in [ScenarioKind::Conveyor, ScenarioKind::Tabletop] {
         let params = ScenarioParams::new(kind);
-        let options = SimOptions { record_trace: false, config: default_config_for(kind) };
+        let options = SimOptions::for_scenario(kind);
         let simulated_s = run(&params, &options).time_s;
         eprintln!("{}: one trial simulates {simulated_s:.3} s", kind.name());
         c.bench_function(&format!("sim_trial_{}", kind.name()), |b| {

@@ -1,7 +1,7 @@
 //! Runs every scenario over a range of seeds and prints one line per trial: a quick way
 //! to see the spread of outcomes (`cargo run --release -p rgc --example sweep -- 20`).
 use rgc::scenario::{ScenarioKind, ScenarioParams};
-use rgc::simulate::{SimOptions, default_config_for, run};
+use rgc::simulate::{SimOptions, run};
 
 fn main() {
     let seeds: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(10);
@@ -21,7 +21,7 @@ fn main() {
                 let mut p = ScenarioParams::new(kind);
                 p.seed = seed;
                 p.obstacle = obstacle;
-                let r = run(&p, &SimOptions { record_trace: false, config: default_config_for(kind) });
+                let r = run(&p, &SimOptions::for_scenario(kind));
                 if r.success {
                     ok += 1;
                     times += r.time_s;

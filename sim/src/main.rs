@@ -1,14 +1,17 @@
 //! `rgc`: simulates one grasp trial of the reactive grasp controller on a Franka Panda
 //! and reports the metrics of the paper's §5, as text or JSON, optionally with a figure.
 
-use std::io::{self, Write};
+use std::io::{self, IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
 use reactive_grasp::model::panda;
+use rgc::bench::{self, BenchOptions, TableId};
+use rgc::method::Method;
 use rgc::scenario::{ScenarioKind, ScenarioParams};
-use rgc::simulate::{RunResult, SimOptions, default_config_for, run};
+use rgc::simulate::{RunResult, SimOptions, run};
 use serde::Serialize;
 
 const RUN_AFTER_HELP: &str = "\
@@ -19,8 +22,8 @@ Exit status: 0 when the trial ran to its end, whether or not the grasp succeeded
 plot could not be written.
 
 --json prints one JSON object: the metrics (scenario, success, time_s, grasp_event_s,
-path_length_m, effort_rad, final_position_error_m, final_orientation_error_rad,
-min_clearance_m, stopped_for_obstacle, limit_violations{position,velocity,acceleration,
+path_length_m, effort_rad (joint-space arc length), joint_travel_rad,
+final_position_error_m, final_orientation_error_rad, min_clearance_m, stopped_for_obstacle, limit_violations{position,velocity,acceleration,
 jerk}, peak_fraction_of_limit{velocity,acceleration,jerk}, deadline_s, failure, ...)
 and `params`, the scenario parameters used. min_clearance_m is null without an obstacle
 (it is infinite); grasp_event_s and failure are null when they do not apply.";
@@ -37,6 +40,57 @@ enum Command {
     /// Simulate one grasp trial and report its metrics.
     #[command(after_help = RUN_AFTER_HELP)]
     Run(RunArgs),
+    /// Run the paper's experiments (Tables 1–3) and the baselines, in parallel.
+    #[command(after_help = BENCH_AFTER_HELP)]
+    Bench(BenchArgs),
+}
+
+const BENCH_AFTER_HELP: &str = "\
+Prints each table as Markdown (ours, the paper's value in brackets) and writes to DIR:
+<table>.md, <table>_trials.csv (every trial), <table>_success.svg and (tables 1-2)
+<table>_time.svg. --json prints {\"rows\": [...]} instead, one object per table row with
+table, method (ours, pij, vs), the row's conditions (task, condition, target_speed_m_min,
+perception_hz as they apply), trials, successes, success_pct, fail_pct, path_length_m,
+effort_rad, time_s (null without a success), limit_violations, min_clearance_m (null
+without an obstacle) and paper {success_pct, path_length_m, effort_rad, time_s}.
+
+A progress bar is drawn on stderr when it is a terminal. The results do not depend on the
+number of threads (RAYON_NUM_THREADS). Exit status: 0 when the tables were produced, 1
+when a file could not be written, 2 for invalid arguments.";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum TableChoice {
+    Table1,
+    Table2,
+    Table3,
+    All,
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// Which table to reproduce.
+    #[arg(value_enum)]
+    table: TableChoice,
+
+    /// Trials per row (default: the paper's counts; Table 2: 10 per condition).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    trials: Option<u64>,
+
+    /// Base seed of every trial's scenario and perception noise.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+
+    /// Directory for the Markdown tables, the CSVs and the plots (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "rgc-bench")]
+    out: PathBuf,
+
+    /// Print {"rows": [...]} instead of the Markdown tables.
+    #[arg(long)]
+    json: bool,
+
+    /// Run ours with the paper's law: no target prediction (target_prediction_max_s = 0).
+    #[arg(long)]
+    paper_law: bool,
 }
 
 /// The defaults the options fall back to (the same for every scenario kind).
@@ -80,6 +134,10 @@ struct RunArgs {
     /// An obstacle (a sphere) appears on the path and later leaves.
     #[arg(long)]
     obstacle: bool,
+
+    /// The control law: ours, or a baseline of §5.1 (pij, vs).
+    #[arg(long, value_enum, default_value = "ours")]
+    method: Method,
 
     #[arg(long, value_name = "MS", value_parser = parse_non_negative, allow_negative_numbers = true,
           help = format!("Time constant of the robot's joint-velocity tracking, in ms [default: {}]", defaults().robot_lag_s * 1e3))]
@@ -166,7 +224,9 @@ fn percent(fraction: f64) -> String {
 /// The human-readable report.
 fn write_report(out: &mut impl Write, p: &ScenarioParams, r: &RunResult) -> io::Result<()> {
     let speed = match p.kind {
-        ScenarioKind::Conveyor | ScenarioKind::Curve => format!("speed {} m/min, ", p.target_speed_m_min),
+        ScenarioKind::Conveyor | ScenarioKind::Curve | ScenarioKind::Linear => {
+            format!("speed {} m/min, ", p.target_speed_m_min)
+        }
         ScenarioKind::Tabletop | ScenarioKind::Handover => String::new(),
     };
     writeln!(
@@ -194,7 +254,11 @@ fn write_report(out: &mut impl Write, p: &ScenarioParams, r: &RunResult) -> io::
         None => writeln!(out, "  grasp event        none")?,
     }
     writeln!(out, "  path length        {:.3} m", r.path_length_m)?;
-    writeln!(out, "  effort             {:.3} rad (sum of |dq| over the joints)", r.effort_rad)?;
+    writeln!(
+        out,
+        "  effort             {:.3} rad (joint-space arc length; joint travel {:.3} rad)",
+        r.effort_rad, r.joint_travel_rad
+    )?;
     writeln!(
         out,
         "  final error        {:.1} mm, {:.3} rad ({:.1} deg)",
@@ -240,7 +304,8 @@ fn run_command(args: &RunArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    let options = SimOptions { record_trace: args.plot.is_some(), config: default_config_for(params.kind) };
+    let options =
+        SimOptions { record_trace: args.plot.is_some(), method: args.method, ..SimOptions::for_scenario(params.kind) };
     let result = run(&params, &options);
 
     let mut code = ExitCode::SUCCESS;
@@ -279,10 +344,97 @@ fn run_command(args: &RunArgs) -> ExitCode {
     code
 }
 
+fn bench_command(args: &BenchArgs) -> ExitCode {
+    let opts = BenchOptions { trials: args.trials.map(|n| n as usize), seed: args.seed, paper_law: args.paper_law };
+    let tables: Vec<TableId> = match args.table {
+        TableChoice::Table1 => vec![TableId::Table1],
+        TableChoice::Table2 => vec![TableId::Table2],
+        TableChoice::Table3 => vec![TableId::Table3],
+        TableChoice::All => TableId::ALL.to_vec(),
+    };
+    if let Err(e) = std::fs::create_dir_all(&args.out) {
+        eprintln!("rgc: cannot create {}: {e}", args.out.display());
+        return ExitCode::FAILURE;
+    }
+    let plans: Vec<_> = tables.iter().map(|&t| bench::plan(t, &opts)).collect();
+    let total: usize = plans.iter().map(|p| p.trials.len()).sum();
+    let bar = if io::stderr().is_terminal() {
+        let bar = ProgressBar::new(total as u64);
+        if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} trials, {elapsed} (eta {eta})")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let started = std::time::Instant::now();
+    let mut runs = Vec::new();
+    for plan in &plans {
+        bar.set_prefix(plan.table.name());
+        let trials = bench::run_plan(plan, &|| bar.inc(1));
+        let rows = bench::summarize(plan, &trials);
+        runs.push(bench::TableRun { table: plan.table, rows, trials });
+    }
+    bar.finish_and_clear();
+    eprintln!(
+        "rgc bench: {total} trials in {:.1} s on {} threads",
+        started.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
+
+    let mut code = ExitCode::SUCCESS;
+    for run in &runs {
+        let name = run.table.name();
+        let mut write = |file: String, contents: &str| {
+            let path = args.out.join(file);
+            if let Err(e) = std::fs::write(&path, contents) {
+                eprintln!("rgc: cannot write {}: {e}", path.display());
+                code = ExitCode::FAILURE;
+            }
+        };
+        write(format!("{name}.md"), &bench::markdown(run, &opts));
+        write(format!("{name}_trials.csv"), &bench::csv(run));
+        for (stem, chart) in bench::charts(run) {
+            let path = args.out.join(format!("{stem}.svg"));
+            if let Err(e) = rgc::bar_plot::plot_bars(&chart, &path) {
+                eprintln!("rgc: {e}");
+                code = ExitCode::FAILURE;
+            }
+        }
+    }
+    let stdout = io::stdout();
+    let mut out = stdout.lock();
+    let written = if args.json {
+        #[derive(Serialize)]
+        struct Rows<'a> {
+            rows: Vec<&'a bench::Row>,
+        }
+        let rows = Rows { rows: runs.iter().flat_map(|r| r.rows.iter()).collect() };
+        match serde_json::to_string_pretty(&rows) {
+            Ok(s) => writeln!(out, "{s}"),
+            Err(e) => Err(io::Error::other(e)),
+        }
+    } else {
+        runs.iter().try_for_each(|r| writeln!(out, "{}", bench::markdown(r, &opts)))
+    };
+    if let Err(e) = written.and_then(|()| out.flush()) {
+        if e.kind() != io::ErrorKind::BrokenPipe {
+            eprintln!("rgc: cannot write the tables: {e}");
+        }
+        code = ExitCode::FAILURE;
+    }
+    if code == ExitCode::SUCCESS {
+        eprintln!("rgc bench: tables, CSVs and plots in {}", args.out.display());
+    }
+    code
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match &cli.command {
         Command::Run(args) => run_command(args),
+        Command::Bench(args) => bench_command(args),
     }
 }
 
@@ -293,8 +445,32 @@ mod tests {
 
     fn run_args(argv: &[&str]) -> Result<RunArgs, clap::Error> {
         let cli = Cli::try_parse_from(std::iter::once("rgc").chain(argv.iter().copied()))?;
-        let Command::Run(args) = cli.command;
-        Ok(args)
+        match cli.command {
+            Command::Run(args) => Ok(args),
+            Command::Bench(_) => panic!("not a run"),
+        }
+    }
+
+    fn bench_args(argv: &[&str]) -> Result<BenchArgs, clap::Error> {
+        let cli = Cli::try_parse_from(std::iter::once("rgc").chain(argv.iter().copied()))?;
+        match cli.command {
+            Command::Bench(args) => Ok(args),
+            Command::Run(_) => panic!("not a bench"),
+        }
+    }
+
+    #[test]
+    fn bench_arguments() {
+        let a = bench_args(&["bench", "all"]).unwrap();
+        assert_eq!((a.table, a.trials, a.seed, a.json, a.paper_law), (TableChoice::All, None, 1, false, false));
+        assert_eq!(a.out, PathBuf::from("rgc-bench"));
+        let a = bench_args(&["bench", "table3", "--trials", "4", "--seed", "9", "--out", "/tmp/x", "--json"]).unwrap();
+        assert_eq!((a.table, a.trials, a.seed, a.json), (TableChoice::Table3, Some(4), 9, true));
+        assert_eq!(a.out, PathBuf::from("/tmp/x"));
+        assert_eq!(bench_args(&["bench", "table4"]).unwrap_err().kind(), ErrorKind::InvalidValue);
+        assert_eq!(bench_args(&["bench", "all", "--trials", "0"]).unwrap_err().kind(), ErrorKind::ValueValidation);
+        assert_eq!(bench_args(&["bench", "all", "--trials", "-3"]).unwrap_err().kind(), ErrorKind::UnknownArgument);
+        assert_eq!(bench_args(&["bench"]).unwrap_err().kind(), ErrorKind::MissingRequiredArgument);
     }
 
     #[test]
@@ -403,7 +579,7 @@ mod tests {
     fn reports_of_a_real_run() {
         let mut p = ScenarioParams::new(ScenarioKind::Tabletop);
         p.obstacle = true;
-        let r = run(&p, &SimOptions { record_trace: false, config: default_config_for(p.kind) });
+        let r = run(&p, &SimOptions::for_scenario(p.kind));
         let v: serde_json::Value = serde_json::from_str(&json_report(&r, &p).unwrap()).unwrap();
         for key in [
             "scenario",

@@ -88,8 +88,14 @@ pub fn path_length_m(points: &[[f64; 3]]) -> f64 {
         .sum()
 }
 
-/// Effort as §5.1 defines it: the path travelled in configuration space, Σ_k Σ_i |Δq_i|.
+/// Effort as §5.1 defines it, "the amount of path traveled in configuration space": the
+/// arc length of the joint trajectory, Σ_k ‖Δq_k‖₂.
 pub fn effort_rad(q: &[[f64; 7]]) -> f64 {
+    q.windows(2).map(|w| (0..7).map(|i| (w[1][i] - w[0][i]).powi(2)).sum::<f64>().sqrt()).sum()
+}
+
+/// Total joint travel, Σ_k Σ_i |Δq_i| (each joint's distance, summed).
+pub fn joint_travel_rad(q: &[[f64; 7]]) -> f64 {
     q.windows(2).map(|w| (0..7).map(|i| (w[1][i] - w[0][i]).abs()).sum::<f64>()).sum()
 }
 
@@ -107,7 +113,9 @@ mod tests {
         q[1][0] = 0.5;
         q[1][6] = -0.25;
         q[2][0] = 0.25;
-        assert!((effort_rad(&q) - (0.5 + 0.25 + 0.25 + 0.25)).abs() < 1e-12);
+        assert!((joint_travel_rad(&q) - (0.5 + 0.25 + 0.25 + 0.25)).abs() < 1e-12);
+        // Arc length: √(0.5² + 0.25²) then √(0.25² + 0.25²).
+        assert!((effort_rad(&q) - (0.3125f64.sqrt() + 0.125f64.sqrt())).abs() < 1e-12);
     }
 
     #[test]

@@ -36,7 +36,7 @@ const TARGET_COLOR: RGBColor = RGBColor(255, 127, 14);
 const OBSTACLE_COLOR: RGBColor = RGBColor(214, 39, 40);
 const LIMIT_COLOR: RGBColor = RGBColor(110, 110, 110);
 const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
-const GRID_BOLD: RGBColor = RGBColor(212, 212, 212);
+pub(crate) const GRID_BOLD: RGBColor = RGBColor(212, 212, 212);
 /// One colour per joint (matplotlib's "tab10").
 const JOINT_COLORS: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
@@ -57,6 +57,8 @@ pub enum PlotError {
     UnsupportedFormat(PathBuf),
     /// No usable font for PNG output.
     Font(String),
+    /// The data cannot be plotted (e.g. a bar series with the wrong number of values).
+    InvalidInput(String),
     /// Plotters failed while drawing.
     Draw(String),
     /// The file could not be written.
@@ -73,6 +75,7 @@ impl fmt::Display for PlotError {
                 write!(f, "cannot plot to `{}`: unsupported file extension (use .svg or .png)", p.display())
             }
             PlotError::Font(message) => f.write_str(message),
+            PlotError::InvalidInput(message) => write!(f, "cannot plot the data: {message}"),
             PlotError::Draw(message) => write!(f, "drawing the plot failed: {message}"),
             PlotError::Write { path, message } => write!(f, "cannot write the plot to `{}`: {message}", path.display()),
         }
@@ -99,14 +102,14 @@ impl PlotFormat {
 }
 
 /// The PNG font, loaded once per process.
-struct LoadedFont {
+pub(crate) struct LoadedFont {
     path: PathBuf,
-    font: FontRef<'static>,
+    pub(crate) font: FontRef<'static>,
 }
 
 static PNG_FONT: OnceLock<Result<LoadedFont, String>> = OnceLock::new();
 
-fn loaded_png_font() -> Result<&'static LoadedFont, PlotError> {
+pub(crate) fn loaded_png_font() -> Result<&'static LoadedFont, PlotError> {
     PNG_FONT.get_or_init(load_png_font).as_ref().map_err(|message| PlotError::Font(message.clone()))
 }
 
@@ -190,7 +193,7 @@ pub fn plot_run(result: &RunResult, limits: &JointLimits<7>, path: &Path) -> Res
     }
 }
 
-fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
+pub(crate) fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
     PlotError::Draw(e.to_string())
 }
 
@@ -200,9 +203,9 @@ fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) ->
 ///   lay out labels, although the viewer draws the text;
 /// - with a font (PNG), glyphs are placed with their side bearings (plotters 0.3.7's
 ///   `ab_glyph` renderer drops them, which squeezes e.g. "cl" into "d").
-struct TextBackend<'f, B> {
-    inner: B,
-    font: Option<&'f FontRef<'static>>,
+pub(crate) struct TextBackend<'f, B> {
+    pub(crate) inner: B,
+    pub(crate) font: Option<&'f FontRef<'static>>,
 }
 
 /// Width, ascent and height (ascent − descent) of `text` in px.
@@ -363,9 +366,9 @@ impl<B: DrawingBackend> DrawingBackend for TextBackend<'_, B> {
     }
 }
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn text_style(size: f64) -> TextStyle<'static> {
+pub(crate) fn text_style(size: f64) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).color(&BLACK)
 }
 
@@ -427,7 +430,7 @@ fn draw_figure<DB: DrawingBackend>(
 }
 
 /// Tick labels: shortest decimal form, without "-0".
-fn tick(v: &f64) -> String {
+pub(crate) fn tick(v: &f64) -> String {
     let r = (v * 1e6).round() / 1e6 + 0.0;
     format!("{r}")
 }
@@ -492,7 +495,7 @@ fn envelope(t: &[f64], y: impl Fn(usize) -> f64, buckets: usize) -> Vec<(f64, f6
     out
 }
 
-enum Mark {
+pub(crate) enum Mark {
     Line,
     Dashed,
     Dot,
@@ -500,21 +503,21 @@ enum Mark {
     Patch,
 }
 
-struct LegendEntry {
+pub(crate) struct LegendEntry {
     mark: Mark,
     color: RGBColor,
     label: String,
 }
 
 impl LegendEntry {
-    fn new(mark: Mark, color: RGBColor, label: impl Into<String>) -> Self {
+    pub(crate) fn new(mark: Mark, color: RGBColor, label: impl Into<String>) -> Self {
         Self { mark, color, label: label.into() }
     }
 }
 
 /// Draws legend entries left to right, wrapping to a new row when the area is full, or
 /// one per row (`vertical`).
-fn draw_legend<DB: DrawingBackend>(
+pub(crate) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     vertical: bool,
@@ -729,7 +732,7 @@ fn draw_joint_panel<DB: DrawingBackend>(
 mod tests {
     use super::*;
     use crate::scenario::{ScenarioKind, ScenarioParams};
-    use crate::simulate::{SimOptions, default_config_for, run};
+    use crate::simulate::{SimOptions, run};
     use reactive_grasp::model::panda;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -738,7 +741,7 @@ mod tests {
         static RUN: OnceLock<RunResult> = OnceLock::new();
         RUN.get_or_init(|| {
             let p = ScenarioParams::new(ScenarioKind::Conveyor);
-            run(&p, &SimOptions { record_trace: true, config: default_config_for(p.kind) })
+            run(&p, &SimOptions { record_trace: true, ..SimOptions::for_scenario(p.kind) })
         })
     }
 

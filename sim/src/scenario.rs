@@ -18,6 +18,8 @@ pub enum ScenarioKind {
     Handover,
     /// §5.1: a curved path at 5 m/min.
     Curve,
+    /// §5.1: a straight target path (resembling task 1) at any speed.
+    Linear,
 }
 
 impl ScenarioKind {
@@ -27,6 +29,7 @@ impl ScenarioKind {
             ScenarioKind::Tabletop => "tabletop",
             ScenarioKind::Handover => "handover",
             ScenarioKind::Curve => "curve",
+            ScenarioKind::Linear => "linear",
         }
     }
 }
@@ -64,6 +67,18 @@ pub struct ScenarioParams {
     pub perception_dropout: Option<(f64, f64)>,
     /// Probability that a measurement arrives corrupted (NaN), as a failing detector would.
     pub corrupt_probability: f64,
+    /// Conveyor: the belt speed changes on the fly (conveyor b, §4.1): breakpoints
+    /// `(t_s, speed_m_min)` of a piecewise-linear profile, held after the last; empty: the
+    /// constant `target_speed_m_min`.
+    pub speed_profile: Vec<(f64, f64)>,
+    /// Conveyor: across-belt offset of the object (toward the robot is negative).
+    pub lateral_offset_m: f64,
+    /// Linear and curve: draw the path's placement, direction and (curve) radius from the
+    /// seed instead of the nominal path (§5.1's trials on several trajectories).
+    pub path_variation: bool,
+    /// Each joint of the start configuration is offset from the ready pose by a uniform
+    /// draw in ±this (from the seed), inside the joint range.
+    pub start_posture_jitter_rad: f64,
 }
 
 impl ScenarioParams {
@@ -86,6 +101,10 @@ impl ScenarioParams {
             success_orientation_rad: 0.3,
             perception_dropout: None,
             corrupt_probability: 0.0,
+            speed_profile: Vec::new(),
+            lateral_offset_m: 0.0,
+            path_variation: false,
+            start_posture_jitter_rad: 0.0,
         }
     }
 }
@@ -126,6 +145,13 @@ pub struct TargetMotion {
     drift_frequency_hz: Vector3<f64>,
     drift_phase: Vector3<f64>,
     base_yaw: f64,
+    /// Linear: start point and unit direction; curve: centre, radius, start angle, sense.
+    line_start_m: Vector3<f64>,
+    line_direction: Vector3<f64>,
+    curve_center_m: Vector3<f64>,
+    curve_radius_m: f64,
+    curve_start_rad: f64,
+    curve_sense: f64,
     /// Handover: the operator's area.
     pub interaction_area: Option<reactive_grasp::regulation::InteractionCylinder>,
 }
@@ -141,6 +167,8 @@ pub const TABLE_X_M: (f64, f64) = (0.3, 0.7);
 pub const TABLE_Y_M: (f64, f64) = (-0.3, 0.3);
 pub const CURVE_CENTER_M: [f64; 3] = [0.42, 0.0, 0.05];
 pub const CURVE_RADIUS_M: f64 = 0.22;
+/// Length of the §5.1 straight paths (as the conveyor's).
+pub const LINEAR_PATH_LENGTH_M: f64 = 0.9;
 
 impl TargetMotion {
     pub fn new(params: &ScenarioParams) -> Self {
@@ -153,11 +181,21 @@ impl TargetMotion {
             drift_frequency_hz: Vector3::zeros(),
             drift_phase: Vector3::zeros(),
             base_yaw: 0.0,
+            line_start_m: Vector3::zeros(),
+            line_direction: Vector3::y(),
+            curve_center_m: Vector3::from(CURVE_CENTER_M),
+            curve_radius_m: CURVE_RADIUS_M,
+            curve_start_rad: -std::f64::consts::FRAC_PI_2,
+            curve_sense: 1.0,
             interaction_area: None,
         };
         match params.kind {
             ScenarioKind::Conveyor => {
-                m.start_m = Vector3::new(CONVEYOR_X_M, -0.5 * CONVEYOR_LENGTH_M + params.start_offset_m, CONVEYOR_Z_M);
+                m.start_m = Vector3::new(
+                    CONVEYOR_X_M + params.lateral_offset_m,
+                    -0.5 * CONVEYOR_LENGTH_M + params.start_offset_m,
+                    CONVEYOR_Z_M,
+                );
                 m.base_yaw = cube_grasp_yaw(params.object_yaw_rad);
             }
             ScenarioKind::Tabletop => {
@@ -212,6 +250,25 @@ impl TargetMotion {
             }
             ScenarioKind::Curve => {
                 m.base_yaw = 0.0;
+                if params.path_variation {
+                    m.curve_center_m =
+                        Vector3::new(rng.range(0.38, 0.46), rng.range(-0.05, 0.05), rng.range(0.05, 0.2));
+                    m.curve_radius_m = rng.range(0.18, 0.26);
+                    m.curve_sense = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+                    m.curve_start_rad = -m.curve_sense * std::f64::consts::FRAC_PI_2 + rng.range(-0.3, 0.3);
+                }
+            }
+            ScenarioKind::Linear => {
+                let (center, angle, sense) = if params.path_variation {
+                    let c = Vector3::new(rng.range(0.42, 0.6), rng.range(-0.1, 0.1), rng.range(0.05, 0.25));
+                    (c, rng.range(-0.5, 0.5), if rng.uniform() < 0.5 { 1.0 } else { -1.0 })
+                } else {
+                    (Vector3::new(0.5, 0.0, 0.1), 0.0, 1.0)
+                };
+                // The path crosses the workspace in front of the robot, at `angle` from +y.
+                m.line_direction = Vector3::new(-angle.sin(), angle.cos(), 0.0) * sense;
+                m.line_start_m = center - m.line_direction * (0.5 * LINEAR_PATH_LENGTH_M);
+                m.base_yaw = cube_grasp_yaw(angle);
             }
         }
         m
@@ -221,13 +278,47 @@ impl TargetMotion {
         self.params.target_speed_m_min / 60.0
     }
 
+    /// `∫₀ᵗ v` of the speed profile, in m (constant speed without one).
+    fn profile_travel_m(&self, t_s: f64) -> f64 {
+        let prof = &self.params.speed_profile;
+        let t_s = t_s.max(0.0);
+        let mut travel = 0.0;
+        let mut t0 = 0.0;
+        let mut v0 = prof
+            .first()
+            .map_or(self.params.target_speed_m_min, |p| if p.0 <= 0.0 { p.1 } else { self.params.target_speed_m_min })
+            / 60.0;
+        for &(t1, v1) in prof {
+            let v1 = v1 / 60.0;
+            if t1 <= t0 {
+                v0 = v1;
+                continue;
+            }
+            if t_s <= t1 {
+                let v_t = v0 + (v1 - v0) * (t_s - t0) / (t1 - t0);
+                return travel + 0.5 * (v0 + v_t) * (t_s - t0);
+            }
+            travel += 0.5 * (v0 + v1) * (t1 - t0);
+            t0 = t1;
+            v0 = v1;
+        }
+        travel + v0 * (t_s - t0)
+    }
+
     /// Belt travel until `t_s`, with pauses.
     fn belt_travel_m(&self, t_s: f64) -> f64 {
-        let mut moving = t_s.max(0.0);
-        for &(start, duration) in &self.params.pauses {
-            moving -= (t_s - start).clamp(0.0, duration);
+        if self.params.speed_profile.is_empty() {
+            let mut moving = t_s.max(0.0);
+            for &(start, duration) in &self.params.pauses {
+                moving -= (t_s - start).clamp(0.0, duration);
+            }
+            return self.speed_m_s() * moving;
         }
-        self.speed_m_s() * moving
+        let mut travel = self.profile_travel_m(t_s);
+        for &(start, duration) in &self.params.pauses {
+            travel -= self.profile_travel_m(t_s.min(start + duration)) - self.profile_travel_m(t_s.min(start));
+        }
+        travel
     }
 
     /// The true grasp pose at `t_s`.
@@ -262,12 +353,17 @@ impl TargetMotion {
                 Transform::new(r.into_inner(), self.start_m + d)
             }
             ScenarioKind::Curve => {
-                let c = Vector3::from(CURVE_CENTER_M);
-                let theta = -std::f64::consts::FRAC_PI_2 + self.speed_m_s() * t_s.max(0.0) / CURVE_RADIUS_M;
-                let p = c + Vector3::new(theta.cos(), theta.sin(), 0.0) * CURVE_RADIUS_M;
+                let c = self.curve_center_m;
+                let turned = self.curve_sense * self.speed_m_s() * t_s.max(0.0) / self.curve_radius_m;
+                let theta = self.curve_start_rad + turned;
+                let p = c + Vector3::new(theta.cos(), theta.sin(), 0.0) * self.curve_radius_m;
                 // The cube turns with the belt; perception keeps the grasp continuous (the
                 // symmetric grasp nearest the previous one), so no 90° jumps.
-                Transform::new(top_grasp(self.base_yaw + theta + std::f64::consts::FRAC_PI_2), p)
+                Transform::new(top_grasp(self.base_yaw + turned), p)
+            }
+            ScenarioKind::Linear => {
+                let travel = (self.speed_m_s() * t_s.max(0.0)).min(LINEAR_PATH_LENGTH_M);
+                Transform::new(top_grasp(self.base_yaw), self.line_start_m + self.line_direction * travel)
             }
         }
     }
@@ -281,7 +377,7 @@ impl TargetMotion {
 
     fn natural_deadline_s(&self) -> f64 {
         match self.params.kind {
-            ScenarioKind::Conveyor => {
+            ScenarioKind::Conveyor if self.params.speed_profile.is_empty() => {
                 let travel = CONVEYOR_LENGTH_M - self.params.start_offset_m;
                 let mut t = travel / self.speed_m_s().max(1e-6);
                 // Pauses that start before the object reaches the photocell delay it.
@@ -294,7 +390,21 @@ impl TargetMotion {
                 }
                 t
             }
-            ScenarioKind::Curve => std::f64::consts::PI * CURVE_RADIUS_M / self.speed_m_s().max(1e-6),
+            ScenarioKind::Conveyor => {
+                // The travel is monotone in t: bisect for the photocell.
+                let travel = CONVEYOR_LENGTH_M - self.params.start_offset_m;
+                if self.belt_travel_m(MAX_TRIAL_S) < travel {
+                    return MAX_TRIAL_S;
+                }
+                let (mut lo, mut hi) = (0.0, MAX_TRIAL_S);
+                for _ in 0..80 {
+                    let mid = 0.5 * (lo + hi);
+                    if self.belt_travel_m(mid) < travel { lo = mid } else { hi = mid }
+                }
+                hi
+            }
+            ScenarioKind::Linear => LINEAR_PATH_LENGTH_M / self.speed_m_s().max(1e-6),
+            ScenarioKind::Curve => std::f64::consts::PI * self.curve_radius_m / self.speed_m_s().max(1e-6),
             ScenarioKind::Tabletop | ScenarioKind::Handover => 15.0,
         }
     }
@@ -355,5 +465,76 @@ mod tests {
             let end = m.pose(20.0).translation_m;
             assert!(end.x >= TABLE_X_M.0 && end.x <= TABLE_X_M.1 && end.y >= TABLE_Y_M.0 && end.y <= TABLE_Y_M.1);
         }
+    }
+
+    /// The belt's travel is ∫ v of the piecewise-linear profile (trapezoids by hand), the
+    /// photocell deadline is where it reaches the belt length, and a profile that is
+    /// constant gives what the constant speed gives, pauses included.
+    #[test]
+    fn speed_profile_travel_and_deadline() {
+        let mut p = ScenarioParams::new(ScenarioKind::Conveyor);
+        p.speed_profile = vec![(0.0, 3.0), (1.0, 3.0), (1.5, 9.0)];
+        let m = TargetMotion::new(&p);
+        let y0 = m.pose(0.0).translation_m.y;
+        let at = |t: f64| m.pose(t).translation_m.y - y0;
+        assert!((at(0.5) - 0.025).abs() < 1e-12);
+        assert!((at(1.25) - (0.05 + 0.5 * (3.0 + 6.0) / 60.0 * 0.25)).abs() < 1e-12);
+        assert!((at(2.0) - (0.05 + 0.05 + 0.075)).abs() < 1e-12);
+        let t = m.deadline_s();
+        assert!((at(t) - 0.9).abs() < 1e-9, "travel at the deadline {}", at(t));
+        assert!((t - (2.0 + (0.9 - 0.175) / 0.15)).abs() < 1e-9);
+
+        let mut c = ScenarioParams::new(ScenarioKind::Conveyor);
+        c.pauses = vec![(1.0, 0.7), (3.0, 0.4)];
+        let mut q = c.clone();
+        q.speed_profile = vec![(0.0, 5.0)];
+        let (mc, mq) = (TargetMotion::new(&c), TargetMotion::new(&q));
+        for k in 0..100 {
+            let t = k as f64 * 0.137;
+            assert!((mc.pose(t).translation_m - mq.pose(t).translation_m).norm() < 1e-12);
+        }
+        assert!((mc.deadline_s() - mq.deadline_s()).abs() < 1e-9);
+        // A belt that stops for good never reaches the photocell.
+        let mut s = ScenarioParams::new(ScenarioKind::Conveyor);
+        s.speed_profile = vec![(0.0, 5.0), (1.0, 0.0)];
+        assert_eq!(TargetMotion::new(&s).deadline_s(), MAX_TRIAL_S);
+    }
+
+    #[test]
+    fn linear_and_curved_paths_vary_with_the_seed_and_keep_their_length() {
+        let mut seen = Vec::new();
+        for seed in 0..20 {
+            let mut p = ScenarioParams::new(ScenarioKind::Linear);
+            p.seed = seed;
+            p.path_variation = true;
+            p.target_speed_m_min = 8.0;
+            let m = TargetMotion::new(&p);
+            let t = m.deadline_s();
+            assert!((t - 0.9 / (8.0 / 60.0)).abs() < 1e-12);
+            let (a, b) = (m.pose(0.0).translation_m, m.pose(t).translation_m);
+            assert!(((b - a).norm() - LINEAR_PATH_LENGTH_M).abs() < 1e-9);
+            // Through the workspace in front of the robot, within the Panda's reach.
+            let mid = 0.5 * (a + b);
+            assert!(mid.x > 0.4 && mid.x < 0.62 && mid.z >= 0.05 && mid.z <= 0.25);
+            assert!((m.pose(t + 5.0).translation_m - b).norm() < 1e-12, "the path ends at its end");
+            seen.push(a);
+
+            let mut c = ScenarioParams::new(ScenarioKind::Curve);
+            c.seed = seed;
+            c.path_variation = true;
+            let mc = TargetMotion::new(&c);
+            let r = (mc.pose(0.0).translation_m - mc.curve_center_m).norm();
+            assert!((0.18..=0.26).contains(&r) && (r - mc.curve_radius_m).abs() < 1e-12);
+            // Half a turn at the deadline.
+            let end = mc.pose(mc.deadline_s()).translation_m;
+            assert!((end - mc.pose(0.0).translation_m).norm() > 2.0 * r - 1e-9);
+        }
+        seen.dedup();
+        assert_eq!(seen.len(), 20);
+        // Without variation: the nominal path.
+        let p = ScenarioParams::new(ScenarioKind::Curve);
+        let m = TargetMotion::new(&p);
+        let expect = Vector3::from(CURVE_CENTER_M) + Vector3::new(0.0, -CURVE_RADIUS_M, 0.0);
+        assert!((m.pose(0.0).translation_m - expect).norm() < 1e-12);
     }
 }

@@ -4,7 +4,7 @@
 use std::collections::VecDeque;
 
 use nalgebra::Vector3;
-use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput, StopReason};
+use reactive_grasp::controller::{ControllerConfig, PlannerInput, PlannerOutput, StopReason};
 use reactive_grasp::interpolation::Interpolator;
 use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
 use reactive_grasp::model::{JointLimits, PANDA_Q_READY_RAD, RobotModel, panda};
@@ -13,6 +13,7 @@ use reactive_grasp::regulation::{ClearanceQuery, QueryFailed};
 use reactive_grasp::spatial::Transform;
 use serde::Serialize;
 
+use crate::method::Method;
 use crate::metrics::{LimitMonitor, LimitViolations, PeakFractions};
 use crate::rng::Rng;
 use crate::scenario::{Obstacle, ScenarioKind, ScenarioParams, TargetMotion};
@@ -46,7 +47,10 @@ pub struct RunResult {
     /// Time of the grasp event (the close-gripper request), if any.
     pub grasp_event_s: Option<f64>,
     pub path_length_m: f64,
+    /// Arc length of the joint trajectory, Σ‖Δq‖₂ (§5.1's effort).
     pub effort_rad: f64,
+    /// Σ|Δq_i| over the joints.
+    pub joint_travel_rad: f64,
     pub final_position_error_m: f64,
     pub final_orientation_error_rad: f64,
     /// Smallest distance from the tool to the obstacle's surface (infinite without one).
@@ -72,11 +76,20 @@ pub struct RunResult {
 pub struct SimOptions {
     pub record_trace: bool,
     pub config: ControllerConfig,
+    /// The control law (§5.1); the rest of the loop is the same for all.
+    pub method: Method,
+}
+
+impl SimOptions {
+    /// Ours with the task's configuration, no trace.
+    pub fn for_scenario(kind: ScenarioKind) -> Self {
+        Self { record_trace: false, config: default_config_for(kind), method: Method::Ours }
+    }
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
-        Self { record_trace: false, config: default_config_for(ScenarioKind::Conveyor) }
+        Self { record_trace: false, config: default_config_for(ScenarioKind::Conveyor), method: Method::Ours }
     }
 }
 
@@ -85,7 +98,7 @@ impl Default for SimOptions {
 pub fn default_config_for(kind: ScenarioKind) -> ControllerConfig {
     let mut c = ControllerConfig::default();
     match kind {
-        ScenarioKind::Conveyor | ScenarioKind::Curve => {}
+        ScenarioKind::Conveyor | ScenarioKind::Curve | ScenarioKind::Linear => {}
         ScenarioKind::Tabletop => {
             c.virtual_orientation = true;
             c.alpha_max_m_s = 0.25;
@@ -122,15 +135,33 @@ fn perceive(pose: &Transform, params: &ScenarioParams, rng: &mut Rng) -> Transfo
     Transform::new(exp_so3(&dr) * pose.rotation, pose.translation_m + dp)
 }
 
-/// Runs one trial of `params` with the Panda from its ready pose.
+/// Runs one trial of `params` with the Panda from its ready pose (offset by
+/// `start_posture_jitter_rad`).
 pub fn run(params: &ScenarioParams, options: &SimOptions) -> RunResult {
-    run_with_model(params, options, panda(), PANDA_Q_READY_RAD)
+    let model = panda();
+    let q0 = start_configuration(params, &model.limits);
+    run_with_model(params, options, model, q0)
+}
+
+/// The ready pose with each joint offset by a seeded uniform draw in
+/// ±`start_posture_jitter_rad`, kept 10 % of the range inside the joint limits.
+pub fn start_configuration(params: &ScenarioParams, limits: &JointLimits<7>) -> [f64; 7] {
+    let mut q = PANDA_Q_READY_RAD;
+    if params.start_posture_jitter_rad > 0.0 {
+        let mut rng = Rng::new(params.seed ^ 0xA076_1D64_78BD_642F);
+        for i in 0..7 {
+            let margin = 0.1 * (limits.q_max_rad[i] - limits.q_min_rad[i]);
+            let j = params.start_posture_jitter_rad;
+            q[i] = (q[i] + rng.range(-j, j)).clamp(limits.q_min_rad[i] + margin, limits.q_max_rad[i] - margin);
+        }
+    }
+    q
 }
 
 pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: RobotModel<7>, q0: [f64; 7]) -> RunResult {
     let dt = options.config.stream.sample_period_s;
     let limits: JointLimits<7> = model.limits;
-    let mut controller = Controller::new(model.clone(), options.config).expect("valid controller configuration");
+    let mut controller = options.method.planner(model.clone(), options.config).expect("valid controller configuration");
     let mut interp = Interpolator::new(options.config.stream, &limits, &q0).expect("valid stream configuration");
     let motion = TargetMotion::new(params);
     let deadline = motion.deadline_s();
@@ -158,6 +189,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
 
     let mut path_length = 0.0;
     let mut effort = 0.0;
+    let mut joint_travel = 0.0;
     let mut min_clearance = f64::INFINITY;
     let mut stopped_for_obstacle = false;
     let mut grasp_event_s: Option<f64> = None;
@@ -198,7 +230,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         while perception.front().is_some_and(|m| m.0 <= t + 1e-12) {
             let (_, stamp, pose) = perception.pop_front().expect("checked non-empty");
             // A corrupted measurement is rejected; the controller keeps the last good one.
-            if controller.set_target(stamp, BASE_FRAME, &pose).is_err() {
+            if controller.set_target(stamp, &pose).is_err() {
                 rejected_targets += 1;
             }
         }
@@ -252,12 +284,15 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             has_moved = true;
             rest_since = None;
         }
+        let mut step_sq = 0.0;
         for i in 0..7 {
             qd[i] += (cmd[i] - qd[i]) * lag;
             let dq = qd[i] * dt;
             q[i] += dq;
-            effort += dq.abs();
+            joint_travel += dq.abs();
+            step_sq += dq * dq;
         }
+        effort += step_sq.sqrt();
         forward_kinematics(&model, &q, &mut kin);
         let tool = kin.base_T_tool.translation_m;
         path_length += (tool - tool_prev).norm();
@@ -305,6 +340,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         grasp_event_s,
         path_length_m: path_length,
         effort_rad: effort,
+        joint_travel_rad: joint_travel,
         final_position_error_m: pe,
         final_orientation_error_rad: oe,
         min_clearance_m: min_clearance,

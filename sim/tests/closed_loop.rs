@@ -8,7 +8,7 @@ use rgc::simulate::{RunResult, SimOptions, default_config_for, run};
 fn trial(kind: ScenarioKind, edit: impl FnOnce(&mut ScenarioParams)) -> RunResult {
     let mut p = ScenarioParams::new(kind);
     edit(&mut p);
-    run(&p, &SimOptions { record_trace: false, config: default_config_for(kind) })
+    run(&p, &SimOptions::for_scenario(kind))
 }
 
 fn assert_clean(r: &RunResult) {
