@@ -12,7 +12,8 @@
 //   gripper_close_s = 0.2 s have passed; failure at the photocell (0.9 m of belt).
 //
 // Optionally an obstacle, placed as simulate.rs places it (a sphere of radius 6 cm on the line
-// from the tool to the target, 0.3 m ahead or midway, at 0.8 s, for 3 s), whose clearance the
+// from the tool to the target, 0.3 m ahead or midway, at 0.8 s or earlier when the tool comes
+// within 0.3 m of the target, for 3 s), whose clearance the
 // C++ side computes in the rg_clearance_fn; and a clearance query that fails from a given time.
 #pragma once
 
@@ -207,12 +208,14 @@ inline TrialResult run_conveyor(const ConveyorParams &params, bool record = true
             if (s != RG_OK) fail_call(s, "rg_controller_set_target", rg_controller_last_error(ctl.get()));
         }
 
-        if (params.obstacle && !r.obstacle && t >= 0.8) {
+        if (params.obstacle && !r.obstacle && (t >= 0.8 || norm3(sub3(truth, tool_prev)) <= 0.3)) {
             Vec3 to_target = sub3(truth, tool_prev);
             if (norm3(to_target) < 1e-6) to_target = {0.0, 0.0, -1e-3};
             const double len = norm3(to_target);
             const double ahead = std::min(0.3, 0.5 * len);
             Sphere s;
+            s.appear_s = t;
+            s.leave_s = t + 3.0;
             for (int i = 0; i < 3; ++i) s.center_m[i] = tool_prev[i] + to_target[i] / len * (ahead + s.radius_m);
             r.obstacle = s;
         }

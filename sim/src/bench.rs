@@ -729,9 +729,7 @@ type GroupKey<'a> = (Option<&'a str>, Option<&'a str>, Option<f64>, Option<f64>)
 
 /// The figures of a table: (file stem, chart).
 pub fn charts(run: &TableRun) -> Vec<(String, BarChart)> {
-    let series_by_method = |groups: &[GroupKey<'_>],
-                            value: &dyn Fn(&Row) -> Option<f64>|
-     -> Vec<BarSeries> {
+    let series_by_method = |groups: &[GroupKey<'_>], value: &dyn Fn(&Row) -> Option<f64>| -> Vec<BarSeries> {
         let mut out = Vec::new();
         for method in Method::ALL {
             let values: Vec<Option<f64>> = groups

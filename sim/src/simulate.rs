@@ -25,6 +25,11 @@ pub const HANDOVER_MIN_SCALE: f64 = 0.5;
 
 /// Radius of the simulated obstacle (a box of a few cm moved into the path by a person).
 pub const OBSTACLE_RADIUS_M: f64 = 0.06;
+/// The obstacle appears at this time, or earlier when the tool comes within
+/// [`OBSTACLE_TRIGGER_DISTANCE_M`] of the target, and stays for [`OBSTACLE_DURATION_S`].
+pub const OBSTACLE_APPEAR_S: f64 = 0.8;
+pub const OBSTACLE_TRIGGER_DISTANCE_M: f64 = 0.3;
+pub const OBSTACLE_DURATION_S: f64 = 3.0;
 
 /// Samples kept for plotting (every tick when recording).
 #[derive(Debug, Clone, Default, Serialize)]
@@ -174,8 +179,10 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
     let mut tool_prev = kin.base_T_tool.translation_m;
 
     // The obstacle: a sphere placed on the straight line from the tool to the target,
-    // 0.3 m ahead of the tool (or midway when closer), present for 3 s.
-    let appear_s = 0.8;
+    // 0.3 m ahead of the tool (or midway when closer), present for 3 s. It appears at
+    // 0.8 s, or earlier when the tool comes within 0.3 m of the target: an obstacle that
+    // appears closer than the tool's stopping distance cannot be avoided by any law, and
+    // one put in midway on a short approach would be.
     let mut obstacle: Option<Obstacle> = None;
 
     let mut perception: VecDeque<(f64, f64, Transform)> = VecDeque::new();
@@ -235,7 +242,8 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             }
         }
 
-        if params.obstacle && obstacle.is_none() && t >= appear_s {
+        let near = (truth.translation_m - tool_prev).norm() <= OBSTACLE_TRIGGER_DISTANCE_M;
+        if params.obstacle && obstacle.is_none() && (t >= OBSTACLE_APPEAR_S || near) {
             let to_target = truth.translation_m - tool_prev;
             // On the target already: put it just beyond, along the approach axis.
             let to_target = if to_target.norm() < 1e-6 { Vector3::new(0.0, 0.0, -1e-3) } else { to_target };
@@ -243,8 +251,8 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             obstacle = Some(Obstacle {
                 center_m: tool_prev + to_target.normalize() * (ahead + OBSTACLE_RADIUS_M),
                 radius_m: OBSTACLE_RADIUS_M,
-                appear_s,
-                leave_s: appear_s + 3.0,
+                appear_s: t,
+                leave_s: t + OBSTACLE_DURATION_S,
             });
         }
 

@@ -55,3 +55,33 @@ fn table1_tasks_succeed_and_keep_clear_of_the_obstacle() {
         }
     }
 }
+
+/// The whole suite at the paper's trial counts and seed 1, as docs/RESULTS.md reports
+/// it: no method's stream ever breaks a Franka limit, the tool never comes within d_min
+/// of an obstacle, ours reproduces or beats every success rate the paper gives, and no
+/// baseline succeeds more often than ours in Table 2.
+#[test]
+fn full_suite_reproduces_or_beats_the_paper_and_keeps_the_invariants() {
+    let opts = BenchOptions::default();
+    let d_min = default_config_for(rgc::scenario::ScenarioKind::Conveyor).d_min_m;
+    let mut checked = 0;
+    for table in TableId::ALL {
+        let rows = run_table(table, &opts, &|| {}).rows;
+        for r in &rows {
+            assert_eq!(r.limit_violations, 0, "{r:?}");
+            if let Some(c) = r.min_clearance_m {
+                assert!(c >= d_min, "clearance {c} < d_min: {r:?}");
+            }
+            if let (Method::Ours, Some(p)) = (r.conditions.method, r.paper.success_pct) {
+                assert!(r.success_pct >= p, "ours below the paper: {r:?}");
+                checked += 1;
+            }
+        }
+        if table == TableId::Table2 {
+            let ours = all_row(&rows, Method::Ours).success_pct;
+            assert!(ours >= all_row(&rows, Method::Pij).success_pct && ours >= all_row(&rows, Method::Vs).success_pct);
+        }
+    }
+    // Table 1's 8 rows, Table 2's ours row, Table 3's 12 cells.
+    assert_eq!(checked, 8 + 1 + 12);
+}
