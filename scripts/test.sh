@@ -19,6 +19,27 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 stage "Rust tests: cargo test --workspace"
 cargo test --workspace --locked
 
+# The paper's experiments (docs/RESULTS.md): the whole suite in release mode. Its invariants
+# (zero limit violations, clearance >= d_min, ours >= the paper and >= the baselines) are
+# asserted by sim/tests/bench.rs above; here the committed tables are regenerated and compared.
+# A difference is reported, not fatal: the trials are deterministic on one machine, but libm
+# may round differently on another CPU. Regenerate with the commands in docs/RESULTS.md.
+stage "evaluation suite: rgc bench all, compared with docs/results"
+cargo build --release --locked -p rgc
+rm -rf build/rgc-bench
+mkdir -p build
+target/release/rgc bench all --seed 1 --out build/rgc-bench >/dev/null
+target/release/rgc bench all --seed 1 --paper-law --out build/rgc-bench/paper-law >/dev/null
+stale=0
+for f in docs/results/*.md docs/results/paper-law/*.md; do
+  if ! diff -u "$f" "build/rgc-bench/${f#docs/results/}"; then stale=1; fi
+done
+if [ "$stale" = 1 ]; then
+  echo "WARNING: docs/results differs from what rgc bench produces now (diff above)" >&2
+else
+  echo "docs/results reproduced exactly"
+fi
+
 # cargo build (above, through build.rs) rewrote include/reactive_grasp.h if src/ffi.rs or
 # cbindgen.toml changed it: the committed header must be the generated one.
 stage "generated header include/reactive_grasp.h is committed and current"
