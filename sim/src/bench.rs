@@ -758,6 +758,23 @@ pub fn charts(run: &TableRun) -> Vec<(String, BarChart)> {
     let key = |r: &Row| {
         (r.conditions.task, r.conditions.condition, r.conditions.target_speed_m_min, r.conditions.perception_hz)
     };
+    // The paper's value for ours beside the simulated ones, where it gives one.
+    let with_paper =
+        |mut series: Vec<BarSeries>, groups: &[GroupKey<'_>], value: &dyn Fn(&PaperValues) -> Option<f64>| {
+            let values: Vec<Option<f64>> = groups
+                .iter()
+                .map(|g| {
+                    run.rows
+                        .iter()
+                        .find(|r| r.conditions.method == Method::Ours && key(r) == *g)
+                        .and_then(|r| value(&r.paper))
+                })
+                .collect();
+            if values.iter().any(Option::is_some) {
+                series.push(BarSeries { name: "paper (ours)".to_string(), values });
+            }
+            series
+        };
     let mut groups = Vec::new();
     for r in &run.rows {
         if !groups.contains(&key(r)) {
@@ -784,7 +801,7 @@ pub fn charts(run: &TableRun) -> Vec<(String, BarChart)> {
             y_label: "success [%]".to_string(),
             y_max: Some(110.0),
             groups: names.clone(),
-            series: series_by_method(&groups, &|r| Some(r.success_pct)),
+            series: with_paper(series_by_method(&groups, &|r| Some(r.success_pct)), &groups, &|p| p.success_pct),
         },
     )];
     if run.table != TableId::Table3 {
@@ -795,7 +812,7 @@ pub fn charts(run: &TableRun) -> Vec<(String, BarChart)> {
                 y_label: "time [s]".to_string(),
                 y_max: None,
                 groups: names,
-                series: series_by_method(&groups, &|r| r.time_s),
+                series: with_paper(series_by_method(&groups, &|r| r.time_s), &groups, &|p| p.time_s),
             },
         ));
     }
@@ -966,7 +983,11 @@ mod tests {
         let charts = charts(&run);
         assert_eq!(charts.len(), 2);
         assert_eq!(charts[0].1.groups.len(), 8);
-        assert_eq!(charts[0].1.series.len(), 1);
+        // Ours, then the paper's values for ours.
+        assert_eq!(charts[0].1.series.len(), 2);
         assert_eq!(charts[0].1.series[0].values[1], Some(0.0));
+        assert_eq!(charts[0].1.series[1].name, "paper (ours)");
+        assert_eq!(charts[0].1.series[1].values[0], Some(93.33));
+        assert_eq!(charts[1].1.series[1].values[7], None);
     }
 }
