@@ -96,7 +96,7 @@ install(FILES "${REACTIVE_GRASP_STAGING_DIR}/${REACTIVE_GRASP_SONAME}"
               "${REACTIVE_GRASP_STAGING_DIR}/libreactive_grasp.so"
               "${REACTIVE_GRASP_STAGING_DIR}/libreactive_grasp.a"
         DESTINATION "${rg_libdir}")
-install(FILES include/reactive_grasp.h include/reactive_grasp.hpp DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(FILES include/reactive_grasp.h include/reactive_grasp.hpp include/reactive_grasp_urdf.hpp DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 
 list(TRANSFORM REACTIVE_GRASP_NATIVE_STATIC_LIBS PREPEND "-l" OUTPUT_VARIABLE rg_pc_libs)
 string(JOIN " " rg_pc_private_libs ${rg_pc_libs} -lpthread)

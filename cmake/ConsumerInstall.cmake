@@ -31,6 +31,7 @@ if(IS_SYMLINK "${lib}/${REALNAME}" OR NOT EXISTS "${lib}/${REALNAME}")
   message(FATAL_ERROR "${lib}/${REALNAME} is not a regular file")
 endif()
 foreach(f "${lib}/libreactive_grasp.a" "${PREFIX}/include/reactive_grasp.h" "${PREFIX}/include/reactive_grasp.hpp"
+          "${PREFIX}/include/reactive_grasp_urdf.hpp"
           "${lib}/cmake/reactive_grasp/reactive_graspConfig.cmake"
           "${lib}/cmake/reactive_grasp/reactive_graspConfigVersion.cmake" "${lib}/pkgconfig/reactive_grasp.pc")
   if(NOT EXISTS "${f}")

@@ -11,10 +11,12 @@
 #include <vector>
 
 #include "rg_test_support.hpp"
-#include "urdf_chain.hpp"
+#include "reactive_grasp_urdf.hpp"
 
 using namespace rgt;
 using nlohmann::json;
+
+namespace urdf_chain = reactive_grasp::urdf_chain;
 
 namespace {
 

@@ -1,16 +1,19 @@
-// The Panda of ../shared/reference/panda.urdf, walked with urdfdom (tests/urdf_chain.hpp)
+// The Panda of ../shared/reference/panda.urdf, walked with urdfdom (include/reactive_grasp_urdf.hpp)
 // into rg_joint_desc and built with rg_model_new_from_joints, equals the built-in Panda
 // (rg_model_new_panda): FK and Jacobian at 100 random configurations within the limits
 // (1e-12), and the same limits. Unsupported joints and broken chains give clear errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <string>
 
 #include "rg_test_support.hpp"
-#include "urdf_chain.hpp"
+#include "reactive_grasp_urdf.hpp"
 
 using namespace rgt;
+
+namespace urdf_chain = reactive_grasp::urdf_chain;
 
 namespace {
 
@@ -190,9 +193,35 @@ TEST(UrdfChain, BrokenChainsAndUnknownLinksAreReported) {
     EXPECT_NE(e.find("cannot parse"), std::string::npos) << e;
 }
 
+TEST(UrdfChain, EmptyDocumentsFixedOnlyChainsAndInvalidExtraLimitsAreReported) {
+    std::string e = error_of([&] { urdf_chain::walk_string("", "base", "tip", kTinyExtra); });
+    EXPECT_NE(e.find("empty"), std::string::npos) << e;
+    e = error_of([&] { urdf_chain::walk_string(tiny_urdf("revolute"), "base", "elsewhere", kTinyExtra); });
+    EXPECT_NE(e.find("no actuated joint"), std::string::npos) << e;
+    for (const double bad : {0.0, -1.0, std::nan(""), static_cast<double>(INFINITY)}) {
+        const std::map<std::string, urdf_chain::ExtraLimits> extra = {{"j1", {bad, 10}}, {"j2", {1, bad}}};
+        e = error_of([&] { urdf_chain::walk_string(tiny_urdf("revolute"), "base", "tip", extra); });
+        EXPECT_NE(e.find("'j1'"), std::string::npos) << bad << ": " << e;
+        EXPECT_NE(e.find("finite and > 0"), std::string::npos) << bad << ": " << e;
+    }
+}
+
+/// The header's Panda acceleration/jerk limits are those of franka_limits.md (the test's own
+/// table, rg_test_support.hpp).
+TEST(UrdfChain, FrankaExtraLimitsAreTheReferenceOnes) {
+    const auto m = urdf_chain::franka_extra_limits();
+    ASSERT_EQ(m.size(), 7u);
+    for (int i = 0; i < 7; ++i) {
+        const auto &x = m.at("panda_joint" + std::to_string(i + 1));
+        EXPECT_EQ(x.qdd_max, FrankaLimits::qdd_max[i]) << i;
+        EXPECT_EQ(x.qddd_max, FrankaLimits::qddd_max[i]) << i;
+    }
+}
+
 TEST(UrdfChain, MissingAccelerationLimitsAndMimicJointsAreReported) {
     std::string e = error_of([&] { urdf_chain::walk_string(tiny_urdf("revolute"), "base", "tip", {{"j1", {1, 10}}}); });
     EXPECT_NE(e.find("'j2'"), std::string::npos) << e;
+    EXPECT_NE(e.find("joint_limits/j2/{max_acceleration,max_jerk}"), std::string::npos) << e;
     const std::string mimic = R"(<?xml version="1.0"?>
 <robot name="m">
   <link name="base"/><link name="a"/><link name="tip"/>
