@@ -97,7 +97,8 @@ using JointDesc = rg_joint_desc;
 using JointLimits = rg_joint_limits;
 using InteractionCylinder = rg_interaction_cylinder;
 
-/// The Franka Panda "ready" configuration used by franka_ros as home [rad].
+/// The Franka Panda "ready" configuration used by franka_ros as home [rad]; a compile-time copy
+/// of rg_panda_q_ready (cmake/header_check/check_hpp.cpp checks that they are equal).
 inline constexpr std::array<double, 7> panda_q_ready_rad{
     {0.0, -0.78539816339744831, 0.0, -2.3561944901923448, 0.0, 1.5707963267948966, 0.78539816339744831}};
 

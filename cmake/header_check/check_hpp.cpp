@@ -62,6 +62,10 @@ int main() {
     EXPECT(model.dof() == 7);
     const rg::JointLimits limits = model.limits();
     EXPECT(limits.dof == 7 && limits.qd_max_rad_s[0] > 0.0);
+    // The wrapper's compile-time ready pose is the library's (rg_panda_q_ready), bit for bit.
+    double q_lib[7] = {};
+    EXPECT(rg_panda_q_ready(q_lib, 7) == RG_OK);
+    for (int i = 0; i < 7; ++i) EXPECT(q_lib[i] == rg::panda_q_ready_rad[i]);
     const rg::Kinematics kin = model.forward_kinematics(rg::panda_q_ready_rad);
     EXPECT(kin.dof == 7 && std::abs(kin.base_T_tool.position_m[0]) > 0.1);
     const double q6[6] = {0, 0, 0, 0, 0, 0};
