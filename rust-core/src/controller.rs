@@ -12,7 +12,7 @@ use nalgebra::{SVector, Vector3};
 
 use crate::advance::{AdvanceGains, AdvancePi};
 use crate::error::{Error, check_finite};
-use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator};
+use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::interpolation::InterpolatorConfig;
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
@@ -201,6 +201,25 @@ impl ControllerConfig {
         Ok(())
     }
 
+    /// The grasp event's condition: within the position and orientation tolerances and
+    /// moving with the target (relative speed of the tool).
+    pub fn grasp_tolerances_met(&self, distance_m: f64, orientation_error_rad: f64, relative_speed_m_s: f64) -> bool {
+        distance_m <= self.grasp_position_tolerance_m
+            && orientation_error_rad <= self.grasp_orientation_tolerance_rad
+            && relative_speed_m_s <= self.grasp_velocity_tolerance_m_s
+    }
+
+    /// One step of the orientation integral, `I += k_i ω dt`, its norm capped at half the
+    /// angular speed cap (a target that keeps turning is tracked without the lag `ω / K_R`).
+    pub fn integrate_orientation(&self, integral_rad_s: &mut Vector3<f64>, omega: &Vector3<f64>, dt_s: f64) {
+        *integral_rad_s += omega * (self.orientation_ki_per_s2 * dt_s);
+        let n = integral_rad_s.norm();
+        let cap = 0.5 * self.angular_speed_max_rad_s;
+        if n > cap {
+            *integral_rad_s *= cap / n;
+        }
+    }
+
     /// The gains of the advance PI.
     pub fn advance_gains(&self) -> AdvanceGains {
         AdvanceGains {
@@ -330,6 +349,51 @@ pub type FrameId = usize;
 /// The robot's base frame, always registered.
 pub const BASE_FRAME: FrameId = 0;
 
+/// Checks a planner cycle's input and advances the planner clock `last_t_s`. Returns the
+/// time since the previous cycle, at most five periods (a stalled caller does not integrate
+/// one long step), one period at the first cycle.
+pub fn begin_cycle<const N: usize>(
+    input: &PlannerInput<N>,
+    last_t_s: &mut Option<f64>,
+    period_s: f64,
+) -> Result<f64, Error> {
+    if !input.t_s.is_finite() {
+        return Err(Error::NonFinite { what: "t_s", index: 0 });
+    }
+    check_finite("q_rad", &input.q_rad)?;
+    if let Some(qd) = &input.qd_rad_s {
+        check_finite("qd_rad_s", qd)?;
+    }
+    let dt = match *last_t_s {
+        Some(last) if input.t_s < last => {
+            return Err(Error::OutOfRange { what: "t_s went backwards", value: input.t_s });
+        }
+        Some(last) => (input.t_s - last).min(5.0 * period_s),
+        None => period_s,
+    };
+    *last_t_s = Some(input.t_s);
+    Ok(dt)
+}
+
+/// [`shape_setpoint`] and the [`flags`] that report what it changed.
+pub fn shape_setpoint_flags<const N: usize>(
+    budget: &StepBudget<N>,
+    q_rad: &[f64; N],
+    qd_previous: &[f64; N],
+    qd_desired: &[f64; N],
+    qd_out: &mut [f64; N],
+) -> u32 {
+    let report = shape_setpoint(budget, q_rad, qd_previous, qd_desired, qd_out);
+    let mut f = 0;
+    if report.step_scale < 1.0 {
+        f |= flags::STEP_LIMITED;
+    }
+    if report.clamped {
+        f |= flags::POSITION_BRAKING;
+    }
+    f
+}
+
 /// The reactive grasp planner for an `N`-joint arm.
 #[derive(Debug, Clone)]
 pub struct Controller<const N: usize> {
@@ -435,16 +499,8 @@ impl<const N: usize> Controller<N> {
     /// Rejected (the last good target kept) on NaN/Inf, an unknown frame or a stamp
     /// older than the current target's.
     pub fn set_target(&mut self, stamp_s: f64, frame: FrameId, frame_T_goal: &Transform) -> Result<(), Error> {
-        if !stamp_s.is_finite() {
-            return Err(Error::NonFinite { what: "stamp_s", index: 0 });
-        }
-        check_finite("target position_m", frame_T_goal.translation_m.as_slice())?;
-        check_finite("target rotation", frame_T_goal.rotation.as_slice())?;
+        check_target_pose(stamp_s, frame_T_goal)?;
         let (_, base_T_frame) = self.frames.get(frame).ok_or(Error::UnknownFrame { id: frame })?;
-        let r = &frame_T_goal.rotation;
-        if (r.transpose() * r - nalgebra::Matrix3::identity()).norm() > 1e-6 || r.determinant() < 0.0 {
-            return Err(Error::InvalidConfig { what: "target rotation is not orthonormal with det +1" });
-        }
         let base_T_goal = base_T_frame.compose(frame_T_goal);
         let params = self.config.estimator_params();
         self.estimate.update(&params, stamp_s, &base_T_goal)?;
@@ -532,22 +588,7 @@ impl<const N: usize> Controller<N> {
         clearance: &mut dyn ClearanceQuery,
         out: &mut PlannerOutput<N>,
     ) -> Result<(), Error> {
-        if !input.t_s.is_finite() {
-            return Err(Error::NonFinite { what: "t_s", index: 0 });
-        }
-        check_finite("q_rad", &input.q_rad)?;
-        if let Some(qd) = &input.qd_rad_s {
-            check_finite("qd_rad_s", qd)?;
-        }
-        let period = self.config.stream.setpoint_period_s;
-        let dt = match self.last_t_s {
-            Some(last) if input.t_s < last => {
-                return Err(Error::OutOfRange { what: "t_s went backwards", value: input.t_s });
-            }
-            Some(last) => (input.t_s - last).min(5.0 * period),
-            None => period,
-        };
-        self.last_t_s = Some(input.t_s);
+        let dt = begin_cycle(input, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
         if self.rest_posture_rad.is_none() {
             self.rest_posture_rad = Some(input.q_rad);
         }
@@ -573,13 +614,7 @@ impl<const N: usize> Controller<N> {
         o.stop_reason = reason;
 
         let mut shaped = [0.0; N];
-        let report = shape_setpoint(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
-        if report.step_scale < 1.0 {
-            o.flags |= flags::STEP_LIMITED;
-        }
-        if report.clamped {
-            o.flags |= flags::POSITION_BRAKING;
-        }
+        o.flags |= shape_setpoint_flags(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
         self.qd_previous = shaped;
         o.qd_setpoint_rad_s = shaped;
         o.phase = if reason != StopReason::None && reason != StopReason::ObstacleOnPath {
@@ -707,12 +742,7 @@ impl<const N: usize> Controller<N> {
         };
         let omega = angular_correction_base(&r_ee, &r_des);
         if r > 0.999 && s > 0.0 && distance < cfg.alpha_integral_zone_m {
-            self.orientation_integral_rad_s += omega * (cfg.orientation_ki_per_s2 * dt);
-            let n = self.orientation_integral_rad_s.norm();
-            let cap = 0.5 * cfg.angular_speed_max_rad_s;
-            if n > cap {
-                self.orientation_integral_rad_s *= cap / n;
-            }
+            cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
         }
         let e_grasp = log_so3(&(r_grasp.transpose() * r_ee)).norm();
         o.orientation_error_rad = e_grasp;
@@ -766,13 +796,7 @@ impl<const N: usize> Controller<N> {
             o.flags |= flags::POSITION_BRAKING;
         }
         // Uniform scaling into the velocity limits keeps the direction of motion.
-        let mut s: f64 = 1.0;
-        for i in 0..N {
-            let lim = self.budget.qd_max_rad_s[i];
-            if qd[i].abs() > lim {
-                s = s.min(lim / qd[i].abs());
-            }
-        }
+        let s = self.budget.velocity_limit_scale(qd.as_slice());
         if s < 1.0 {
             o.flags |= flags::JOINT_VELOCITY_SATURATED;
         }
@@ -784,11 +808,7 @@ impl<const N: usize> Controller<N> {
         let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
         let v_ee = (j * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
         let v_rel = (v_ee - self.estimate.velocity_m_s()).norm();
-        if !self.grasp_latched
-            && distance <= cfg.grasp_position_tolerance_m
-            && e_grasp <= cfg.grasp_orientation_tolerance_rad
-            && v_rel <= cfg.grasp_velocity_tolerance_m_s
-        {
+        if !self.grasp_latched && cfg.grasp_tolerances_met(distance, e_grasp, v_rel) {
             self.grasp_latched = true;
             o.grasp_event = true;
         }

@@ -10,9 +10,24 @@
 
 use nalgebra::Vector3;
 
-use crate::error::Error;
+use crate::error::{Error, check_finite};
 use crate::orientation::slerp;
 use crate::spatial::Transform;
+
+/// Checks a perceived pose before it is used: a finite stamp, a finite position and a
+/// rotation matrix (orthonormal, det +1).
+pub fn check_target_pose(stamp_s: f64, pose: &Transform) -> Result<(), Error> {
+    if !stamp_s.is_finite() {
+        return Err(Error::NonFinite { what: "stamp_s", index: 0 });
+    }
+    check_finite("target position_m", pose.translation_m.as_slice())?;
+    check_finite("target rotation", pose.rotation.as_slice())?;
+    let r = &pose.rotation;
+    if (r.transpose() * r - nalgebra::Matrix3::identity()).norm() > 1e-6 || r.determinant() < 0.0 {
+        return Err(Error::InvalidConfig { what: "target rotation is not orthonormal with det +1" });
+    }
+    Ok(())
+}
 
 /// Flat parameters of [`TargetEstimator`].
 #[derive(Debug, Clone, Copy, PartialEq)]

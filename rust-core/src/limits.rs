@@ -70,6 +70,18 @@ impl<const N: usize> StepBudget<N> {
         b
     }
 
+    /// The largest factor in (0, 1] that brings every joint of `qd_rad_s` within its velocity
+    /// limit: scaling all joints by it keeps the direction of the motion.
+    pub fn velocity_limit_scale(&self, qd_rad_s: &[f64]) -> f64 {
+        let mut s: f64 = 1.0;
+        for (qd, lim) in qd_rad_s.iter().zip(self.qd_max_rad_s.iter()) {
+            if qd.abs() > *lim {
+                s = s.min(lim / qd.abs());
+            }
+        }
+        s
+    }
+
     /// Interval of velocities that joint `i` may be commanded for the next
     /// `travel_time_s` (starting at `q_rad`) and still stop inside its position range,
     /// braking one budget step per setpoint period after holding for `hold_time_s`.
@@ -154,6 +166,19 @@ mod tests {
 
     fn budget() -> StepBudget<7> {
         StepBudget::new(&panda().limits, 0.9, 0.02, 1.0 / 60.0, 0.8 / 60.0, 0.05)
+    }
+
+    /// The margined limits of franka_limits.md are 0.9 × (2.175, …, 2.61) rad/s: a command at
+    /// twice joint 4's limit (and within the others) is scaled by exactly 1/2.
+    #[test]
+    fn velocity_limit_scale_is_the_tightest_joint_ratio() {
+        let b = budget();
+        assert!((b.qd_max_rad_s[3] - 0.9 * 2.175).abs() < 1e-12);
+        let mut qd = [0.1; 7];
+        assert_eq!(b.velocity_limit_scale(&qd), 1.0);
+        qd[3] = -2.0 * b.qd_max_rad_s[3];
+        qd[6] = 1.5 * b.qd_max_rad_s[6];
+        assert!((b.velocity_limit_scale(&qd) - 0.5).abs() < 1e-15);
     }
 
     /// The sigmoid constants are the extrema of σ' and σ'' of Eq. (24).

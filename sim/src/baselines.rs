@@ -26,12 +26,13 @@
 use nalgebra::{SVector, Vector3, Vector6};
 use reactive_grasp::Error;
 use reactive_grasp::advance::AdvancePi;
-use reactive_grasp::controller::{ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason, flags};
-use reactive_grasp::error::check_finite;
-use reactive_grasp::estimate::{TargetEstimate, TargetEstimator};
+use reactive_grasp::controller::{
+    ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason, begin_cycle, flags, shape_setpoint_flags,
+};
+use reactive_grasp::estimate::{TargetEstimate, TargetEstimator, check_target_pose};
 use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
 use reactive_grasp::law::damped_pseudo_inverse;
-use reactive_grasp::limits::{StepBudget, shape_setpoint};
+use reactive_grasp::limits::StepBudget;
 use reactive_grasp::model::RobotModel;
 use reactive_grasp::orientation::{angular_correction_base, log_so3};
 use reactive_grasp::regulation::ClearanceQuery;
@@ -111,12 +112,7 @@ impl Baseline {
         let r_goal = target.base_T_goal.rotation;
         let omega = angular_correction_base(&r_ee, &r_goal);
         if s > 0.0 && distance < cfg.alpha_integral_zone_m {
-            self.orientation_integral_rad_s += omega * (cfg.orientation_ki_per_s2 * dt);
-            let n = self.orientation_integral_rad_s.norm();
-            let cap = 0.5 * cfg.angular_speed_max_rad_s;
-            if n > cap {
-                self.orientation_integral_rad_s *= cap / n;
-            }
+            cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
         }
         o.orientation_error_rad = log_so3(&(r_goal.transpose() * r_ee)).norm();
         let w = omega * cfg.orientation_gain_per_s + self.orientation_integral_rad_s;
@@ -154,11 +150,7 @@ impl Baseline {
 
 impl Planner for Baseline {
     fn set_target(&mut self, stamp_s: f64, base_T_goal: &Transform) -> Result<(), Error> {
-        if !stamp_s.is_finite() {
-            return Err(Error::NonFinite { what: "stamp_s", index: 0 });
-        }
-        check_finite("target position_m", base_T_goal.translation_m.as_slice())?;
-        check_finite("target rotation", base_T_goal.rotation.as_slice())?;
+        check_target_pose(stamp_s, base_T_goal)?;
         self.estimate.update(&self.config.estimator_params(), stamp_s, base_T_goal)
     }
 
@@ -176,20 +168,8 @@ impl Planner for Baseline {
         _clearance: &mut dyn ClearanceQuery,
         out: &mut PlannerOutput<7>,
     ) -> Result<(), Error> {
-        if !input.t_s.is_finite() {
-            return Err(Error::NonFinite { what: "t_s", index: 0 });
-        }
-        check_finite("q_rad", &input.q_rad)?;
         let cfg = self.config;
-        let period = cfg.stream.setpoint_period_s;
-        let dt = match self.last_t_s {
-            Some(last) if input.t_s < last => {
-                return Err(Error::OutOfRange { what: "t_s went backwards", value: input.t_s });
-            }
-            Some(last) => (input.t_s - last).min(5.0 * period),
-            None => period,
-        };
-        self.last_t_s = Some(input.t_s);
+        let dt = begin_cycle(input, &mut self.last_t_s, cfg.stream.setpoint_period_s)?;
         forward_kinematics(&self.model, &input.q_rad, &mut self.kin);
         let mut o = PlannerOutput::<7> { base_T_tool: self.kin.base_T_tool, ..Default::default() };
         o.target_velocity_m_s = (*self.estimate.velocity_m_s()).into();
@@ -207,13 +187,7 @@ impl Planner for Baseline {
                 let qd: SVector<f64, 7> = dpi.pinv * twist;
                 o.manipulability = dpi.manipulability;
                 o.damping = dpi.damping;
-                let mut k: f64 = 1.0;
-                for i in 0..7 {
-                    let lim = self.budget.qd_max_rad_s[i];
-                    if qd[i].abs() > lim {
-                        k = k.min(lim / qd[i].abs());
-                    }
-                }
+                let k = self.budget.velocity_limit_scale(qd.as_slice());
                 if k < 1.0 {
                     o.flags |= flags::JOINT_VELOCITY_SATURATED;
                 }
@@ -225,9 +199,7 @@ impl Planner for Baseline {
                 let v_ee = (j * qd_now).fixed_rows::<3>(0).into_owned();
                 let v_rel = (v_ee - self.estimate.velocity_m_s()).norm();
                 if !self.grasp_latched
-                    && o.distance_to_target_m <= cfg.grasp_position_tolerance_m
-                    && o.orientation_error_rad <= cfg.grasp_orientation_tolerance_rad
-                    && v_rel <= cfg.grasp_velocity_tolerance_m_s
+                    && cfg.grasp_tolerances_met(o.distance_to_target_m, o.orientation_error_rad, v_rel)
                 {
                     self.grasp_latched = true;
                     o.grasp_event = true;
@@ -236,13 +208,7 @@ impl Planner for Baseline {
             }
         };
         let mut shaped = [0.0; 7];
-        let report = shape_setpoint(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
-        if report.step_scale < 1.0 {
-            o.flags |= flags::STEP_LIMITED;
-        }
-        if report.clamped {
-            o.flags |= flags::POSITION_BRAKING;
-        }
+        o.flags |= shape_setpoint_flags(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
         self.qd_previous = shaped;
         o.qd_setpoint_rad_s = shaped;
         o.stop_reason = reason;
@@ -342,6 +308,16 @@ mod tests {
         bad.translation_m.x = f64::NAN;
         assert!(matches!(b.set_target(0.1, &bad), Err(Error::NonFinite { .. })));
         assert!(b.set_target(f64::INFINITY, &good).is_err());
+        let mut skewed = good;
+        skewed.rotation *= 1.01;
+        assert!(matches!(b.set_target(0.2, &skewed), Err(Error::InvalidConfig { .. })));
+        let mut q = PANDA_Q_READY_RAD;
+        let mut out = PlannerOutput::<7>::default();
+        q[2] = f64::NAN;
+        assert!(b.update(&PlannerInput { t_s: 0.0, q_rad: q, qd_rad_s: None }, &mut Free, &mut out).is_err());
+        let qd = [0.0, 0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0];
+        let input = PlannerInput { t_s: 0.0, q_rad: PANDA_Q_READY_RAD, qd_rad_s: Some(qd) };
+        assert!(matches!(b.update(&input, &mut Free, &mut out), Err(Error::NonFinite { what: "qd_rad_s", index: 3 })));
         assert!(b.set_speed_scale(1.5).is_err());
         assert_eq!(b.estimate.estimate().unwrap().stamp_s, 0.0);
     }

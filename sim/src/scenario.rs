@@ -307,6 +307,8 @@ impl TargetMotion {
 
     /// Belt travel until `t_s`, with pauses.
     fn belt_travel_m(&self, t_s: f64) -> f64 {
+        // Without a profile, the closed form the C++ closed loop (tests/closed_loop.hpp)
+        // reproduces to 12 digits.
         if self.params.speed_profile.is_empty() {
             let mut moving = t_s.max(0.0);
             for &(start, duration) in &self.params.pauses {
