@@ -8,8 +8,8 @@
 #
 # The Rust core is built by cargo (cmake/ReactiveGraspCargo.cmake): profile dev for
 # CMAKE_BUILD_TYPE=Debug, release otherwise (RG_CARGO_PROFILE overrides), with
-# CARGO_TARGET_DIR=<build>/cargo (RG_CARGO_TARGET_DIR overrides). cargo's build.rs regenerates
-# the committed header include/reactive_grasp.h in the source tree.
+# CARGO_TARGET_DIR=<build>/cargo (RG_CARGO_TARGET_DIR overrides). The committed header
+# include/reactive_grasp.h is regenerated only by `cargo run -p rg-header -- --write`.
 cmake_minimum_required(VERSION 3.16)
 project(reactive_grasp VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Reactive grasp controller for moving objects: real-time core with a C ABI")

@@ -281,11 +281,67 @@ private:
 // ---------------------------------------------------------------------------------------
 // Plain data: configuration, planner output, kinematics.
 
+using ParamKind = rg_param_kind;
+/// One row of the configuration table; its strings are static and owned by the library.
+using ParamInfo = rg_param_info;
+
+namespace detail {
+/// The status of a call without a handle, with the thread's `rg_last_error()` message (valid
+/// until the next such call on this thread).
+inline Status thread_status(rg_status code) noexcept { return Status(code, code == RG_OK ? "" : rg_last_error()); }
+}  // namespace detail
+
 /// `rg_config` initialised to the defaults (the paper's setup) by `rg_config_init`; change
-/// fields, then pass it to `Controller` / `Interpolator` (the same struct for both).
+/// fields (directly, or by name with `set`, which checks kind and range), then pass it to
+/// `Controller` / `Interpolator` (the same struct for both). The static functions iterate the
+/// table of parameters (`rg_config_param_*`): names, units, documentation, defaults, ranges.
+/// Failures carry the library's message naming the parameter, e.g.
+/// "alpha_max_m_s = -1 is out of range (0, inf) m/s".
 struct Config : rg_config {
     Config() noexcept : rg_config{} { (void)rg_config_init(this); }
     explicit Config(const rg_config& c) noexcept : rg_config(c) {}
+
+    /// Number of parameters (every field of rg_config but struct_size).
+    static std::size_t param_count() noexcept { return rg_config_param_count(); }
+    /// Row `index` (0 <= index < param_count(), in field order) of the table.
+    static Result<ParamInfo> try_param_info(std::size_t index) noexcept {
+        ParamInfo info{};
+        const Status s = detail::thread_status(rg_config_param_info(index, &info));
+        if (!s.ok()) return s;
+        return info;
+    }
+    static ParamInfo param_info(std::size_t index) { return try_param_info(index).value(); }
+    /// Every row of the table, in field order.
+    static std::vector<ParamInfo> params() {
+        std::vector<ParamInfo> rows;
+        rows.reserve(param_count());
+        for (std::size_t k = 0; k < param_count(); ++k) rows.push_back(param_info(k));
+        return rows;
+    }
+    /// The row of parameter `name` (RG_ERR_UNKNOWN_PARAMETER if there is none).
+    static Result<ParamInfo> try_param_info(const char* name) noexcept {
+        std::size_t index = 0;
+        const Status s = detail::thread_status(rg_config_param_index(name, &index));
+        if (!s.ok()) return s;
+        return try_param_info(index);
+    }
+
+    /// The value of parameter `name` (an integer or a bool as a double).
+    Result<double> try_get(const char* name) const noexcept {
+        double v = 0.0;
+        const Status s = detail::thread_status(rg_config_get_param(this, name, &v));
+        if (!s.ok()) return s;
+        return v;
+    }
+    double get(const char* name) const { return try_get(name).value(); }
+    /// Sets parameter `name` after checking its kind and range; on failure nothing changes.
+    Status try_set(const char* name, double value) noexcept {
+        return detail::thread_status(rg_config_set_param(this, name, value));
+    }
+    void set(const char* name, double value) { check(try_set(name, value), "rg_config_set_param"); }
+    /// What `Controller` checks: every range and the checks between fields.
+    Status try_validate() const noexcept { return detail::thread_status(rg_config_validate(this)); }
+    void validate() const { check(try_validate(), "rg_config_validate"); }
 };
 
 /// One planner cycle's result (`rg_planner_output`) with accessors.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The project's test command (README.md, "Test it"); .ci/run runs exactly this after installing
 # the Debian packages it needs. Rust: fmt, clippy, cargo test. Then the committed C header must
-# equal the one cargo's build.rs regenerated, and the C/C++ side (CMake) is configured, built
+# equal the generated one (tools/rg-header --check), and the C/C++ side (CMake) is configured, built
 # and tested twice: build/ (Release) and build-sanitize/ (-DRG_SANITIZE=ON: ASan + UBSan on the
 # C/C++ code; the Rust library is not instrumented).
 #
@@ -40,21 +40,12 @@ else
   echo "docs/results reproduced exactly"
 fi
 
-# cargo build (above, through build.rs) rewrote include/reactive_grasp.h if src/ffi.rs or
-# cbindgen.toml changed it: the committed header must be the generated one.
-stage "generated header include/reactive_grasp.h is committed and current"
-if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
-  if ! git ls-files --error-unmatch include/reactive_grasp.h >/dev/null 2>&1; then
-    echo "include/reactive_grasp.h is not tracked by git: commit the generated header" >&2
-    exit 1
-  fi
-  if ! git diff --exit-code -- include/reactive_grasp.h; then
-    echo "include/reactive_grasp.h differs from what cbindgen generated from rust-core/src/ffi.rs:" >&2
-    echo "commit the regenerated header (never edit it by hand)" >&2
-    exit 1
-  fi
-else
-  echo "not a git work tree: header check skipped" >&2
+# The committed C header must be the one generated from rust-core/src (tools/rg-header runs
+# cbindgen and writes what macros generate); the build never writes it.
+stage "generated header include/reactive_grasp.h is current (cargo run -p rg-header -- --check)"
+if ! cargo run --locked -q -p rg-header -- --check; then
+  echo "include/reactive_grasp.h is stale: run \`cargo run -p rg-header -- --write\` and commit it" >&2
+  exit 1
 fi
 
 stage "C/C++: configure, build and ctest in build/"

@@ -80,6 +80,39 @@ static size_t panda_joints(rg_joint_desc *j) {
     return 10;
 }
 
+/* The configuration table against the compiler's layout of rg_config: RG_CONFIG_PARAMS and the
+ * struct come from the same table as the library's, so a difference means that the header and
+ * the library disagree. Calls every rg_config_param_* function. */
+static void check_config_table(void) {
+    rg_config cfg;
+    rg_param_info info;
+    size_t index = 0, expected = 0;
+    double v = -1.0;
+    CHECK_OK(rg_config_init(&cfg));
+    CHECK(cfg.struct_size == sizeof(rg_config));
+#define RG_CHECK_FIELD(field, ctype, pkind)                            \
+    CHECK_OK(rg_config_param_index(#field, &index));                 \
+    CHECK(index == expected);                                       \
+    CHECK_OK(rg_config_param_info(index, &info));                   \
+    CHECK(strcmp(info.name, #field) == 0);                           \
+    CHECK(info.offset == offsetof(rg_config, field));                \
+    CHECK(info.kind == (int32_t)(pkind));                            \
+    CHECK(sizeof(ctype) == sizeof cfg.field);                         \
+    CHECK_OK(rg_config_get_param(&cfg, #field, &v));                 \
+    CHECK(v == (double)cfg.field && v == info.default_value);        \
+    ++expected;
+    RG_CONFIG_PARAMS(RG_CHECK_FIELD)
+#undef RG_CHECK_FIELD
+    CHECK(expected == rg_config_param_count());
+    CHECK(rg_config_param_info(expected, &info) == RG_ERR_OUT_OF_RANGE);
+    CHECK_OK(rg_config_set_param(&cfg, "alpha_max_m_s", 0.25));
+    CHECK(cfg.alpha_max_m_s == 0.25);
+    CHECK(rg_config_set_param(&cfg, "alpha_max_m_s", -1.0) == RG_ERR_INVALID_CONFIG);
+    CHECK(strstr(rg_last_error(), "alpha_max_m_s") != NULL);
+    CHECK(cfg.alpha_max_m_s == 0.25);
+    CHECK_OK(rg_config_validate(&cfg));
+}
+
 int main(void) {
     rg_config cfg;
     rg_model *panda = NULL;
@@ -118,6 +151,7 @@ int main(void) {
     CHECK(rg_last_error() != NULL && strlen(rg_last_error()) > 0);
     CHECK_OK(rg_config_init(&cfg));
     CHECK(rg_last_error()[0] == '\0');
+    check_config_table();
     CHECK_OK(rg_panda_q_ready(q, 7));
     CHECK(q[3] == Q_READY[3]);
     CHECK(cfg.struct_size == sizeof(rg_config));

@@ -183,7 +183,7 @@ TEST(HeaderCoverage, C99ProgramCallsEveryDeclaredFunction) {
 
 TEST(StatusStr, EveryStatusHasItsOwnDescriptionAndUnknownValuesAreNamedSo) {
     std::set<std::string> seen;
-    for (int32_t s = RG_OK; s <= RG_ERR_PANIC; ++s) {
+    for (int32_t s = RG_OK; s <= RG_ERR_UNKNOWN_PARAMETER; ++s) {
         const char *d = rg_status_str(s);
         ASSERT_NE(d, nullptr) << s;
         EXPECT_GT(std::strlen(d), 0u) << s;
@@ -191,7 +191,7 @@ TEST(StatusStr, EveryStatusHasItsOwnDescriptionAndUnknownValuesAreNamedSo) {
         EXPECT_TRUE(seen.insert(d).second) << "duplicate description for " << s << ": " << d;
     }
     EXPECT_STREQ(rg_status_str(RG_OK), "ok");
-    for (int32_t s : {-1, 16, 42, 1000, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max()}) {
+    for (int32_t s : {-1, 17, 42, 1000, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max()}) {
         ASSERT_NE(rg_status_str(s), nullptr);
         EXPECT_STREQ(rg_status_str(s), "unknown status") << s;
     }

@@ -11,9 +11,9 @@
 use nalgebra::{SVector, Vector3};
 
 use crate::advance::{AdvanceGains, AdvancePi};
+pub use crate::config::ControllerConfig;
 use crate::error::{Error, check_finite};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
-use crate::interpolation::InterpolatorConfig;
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
@@ -22,7 +22,7 @@ use crate::model::RobotModel;
 use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::Transform;
-use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW, MAX_WINDOW, TraceEval, TraceFit};
+use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
 
 /// Largest number of points of EE⁺ asked in one clearance query.
 pub const MAX_QUERY_POINTS: usize = 256;
@@ -38,110 +38,6 @@ const CORNER_COS: f64 = 0.5;
 /// Capacity of EE⁺ (longer lines get a larger spacing) and of the EE⁻ history.
 pub const MAX_PATH_POINTS: usize = 1024;
 
-/// Flat parameters of the planner (defaults: the paper's setup, tuned in simulation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControllerConfig {
-    /// Periods, rise time and limit margins shared with the interpolator; the planner
-    /// runs every `stream.setpoint_period_s`.
-    pub stream: InterpolatorConfig,
-    /// δ, spacing of the waypoints of EE⁺ (§3.2).
-    pub waypoint_spacing_m: f64,
-    /// L, waypoints on each side of `w_ee` in the local fit (§3.3).
-    pub window_half_size: usize,
-    /// D, degree of the local polynomials (§3.3).
-    pub polynomial_degree: usize,
-    /// Restart the line from the tool when it is this far from its waypoint (pushed away).
-    pub reanchor_distance_m: f64,
-    /// ξ of Eq. (10) / the position weight of K in Eq. (20).
-    pub trace_gain_per_s: f64,
-    /// K_R of Eq. (14) / the orientation weight of K in Eq. (20).
-    pub orientation_gain_per_s: f64,
-    /// Integral gain on the orientation error (within `alpha_integral_zone_m` of the
-    /// goal): a target that keeps turning (a cube on a curved belt) is tracked without
-    /// the lag `ω_target / K_R` of Eq. (14) alone.
-    pub orientation_ki_per_s2: f64,
-    /// Cap of the advancing speed α.
-    pub alpha_max_m_s: f64,
-    pub alpha_kp_per_s: f64,
-    pub alpha_ki_per_s2: f64,
-    /// The PI integrates only within this remaining distance.
-    pub alpha_integral_zone_m: f64,
-    /// Within this distance of the goal the line law blends into a direct servo
-    /// (the line is shorter than a waypoint step there).
-    pub terminal_distance_m: f64,
-    /// Caps of the Cartesian twist.
-    pub linear_speed_max_m_s: f64,
-    pub angular_speed_max_rad_s: f64,
-    /// Eq. (25): full stop at `d_min_m` from the first blocked waypoint (a waypoint with
-    /// clearance below `d_min_m`), full speed from `d_max_m`.
-    pub d_min_m: f64,
-    pub d_max_m: f64,
-    /// Damping of the pseudo-inverse grows below this manipulability `√det(J Jᵀ)`.
-    pub manipulability_threshold: f64,
-    pub damping_max: f64,
-    /// Gain of the joint-limit task in the null space.
-    pub nullspace_gain_per_s: f64,
-    /// Gain of the posture task in the null space: the redundant degree of freedom is
-    /// pulled toward the rest posture (the configuration at the first cycle unless set),
-    /// which keeps the elbow where the cell expects it and the effort low.
-    pub posture_gain_per_s: f64,
-    /// Grasp event tolerances.
-    pub grasp_position_tolerance_m: f64,
-    pub grasp_orientation_tolerance_rad: f64,
-    pub grasp_velocity_tolerance_m_s: f64,
-    /// A target older than this brings the arm to a smooth stop.
-    pub target_timeout_s: f64,
-    /// Virtual orientation along EE⁺ (§4, tasks 2–3).
-    pub virtual_orientation: bool,
-    /// Distance at which the virtual orientation has fully handed over to the grasp one.
-    pub virtual_orientation_blend_m: f64,
-    /// Time constant of the target-velocity estimate used by the grasp event.
-    pub target_velocity_filter_s: f64,
-    /// Time constant of the low-pass on the perceived target pose (0: none).
-    pub target_filter_s: f64,
-    /// Predict the target to the current time from its estimated velocity (compensates
-    /// perception latency, the low-pass and slow perception rates), up to this horizon
-    /// (0: no prediction, the paper's behaviour).
-    pub target_prediction_max_s: f64,
-}
-
-impl Default for ControllerConfig {
-    fn default() -> Self {
-        Self {
-            stream: InterpolatorConfig::default(),
-            waypoint_spacing_m: 0.01,
-            window_half_size: 5,
-            polynomial_degree: 3,
-            reanchor_distance_m: 0.05,
-            trace_gain_per_s: 4.0,
-            orientation_gain_per_s: 3.0,
-            orientation_ki_per_s2: 2.25,
-            alpha_max_m_s: 0.3,
-            alpha_kp_per_s: 4.0,
-            alpha_ki_per_s2: 4.0,
-            alpha_integral_zone_m: 0.06,
-            terminal_distance_m: 0.015,
-            linear_speed_max_m_s: 0.6,
-            angular_speed_max_rad_s: 1.5,
-            d_min_m: 0.05,
-            d_max_m: 0.25,
-            manipulability_threshold: 0.01,
-            damping_max: 0.05,
-            nullspace_gain_per_s: 1.0,
-            posture_gain_per_s: 0.5,
-            grasp_position_tolerance_m: 0.01,
-            grasp_orientation_tolerance_rad: 0.1,
-            grasp_velocity_tolerance_m_s: 0.05,
-            target_timeout_s: 0.5,
-            virtual_orientation: false,
-            virtual_orientation_blend_m: 0.3,
-            target_velocity_filter_s: 0.1,
-            target_filter_s: 0.03,
-            target_prediction_max_s: 0.3,
-        }
-    }
-}
-
 impl ControllerConfig {
     /// The parameters of the target estimate.
     pub fn estimator_params(&self) -> EstimatorParams {
@@ -150,55 +46,6 @@ impl ControllerConfig {
             pose_filter_s: self.target_filter_s,
             prediction_max_s: self.target_prediction_max_s,
         }
-    }
-
-    pub fn validate(&self) -> Result<(), Error> {
-        self.stream.validate()?;
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        let checks: [(bool, &'static str); 20] = [
-            (pos(self.waypoint_spacing_m), "waypoint_spacing_m must be > 0"),
-            ((1..=MAX_HALF_WINDOW).contains(&self.window_half_size), "window_half_size must be in 1..=16"),
-            ((1..=MAX_DEGREE).contains(&self.polynomial_degree), "polynomial_degree must be in 1..=4"),
-            (pos(self.reanchor_distance_m), "reanchor_distance_m must be > 0"),
-            (nonneg(self.trace_gain_per_s), "trace_gain_per_s must be >= 0"),
-            (
-                nonneg(self.orientation_gain_per_s) && nonneg(self.orientation_ki_per_s2),
-                "orientation gains must be >= 0",
-            ),
-            (pos(self.alpha_max_m_s), "alpha_max_m_s must be > 0"),
-            (nonneg(self.alpha_kp_per_s) && nonneg(self.alpha_ki_per_s2), "alpha gains must be >= 0"),
-            (
-                nonneg(self.alpha_integral_zone_m) && nonneg(self.terminal_distance_m),
-                "alpha_integral_zone_m and terminal_distance_m must be >= 0",
-            ),
-            (pos(self.linear_speed_max_m_s) && pos(self.angular_speed_max_rad_s), "speed caps must be > 0"),
-            (
-                nonneg(self.d_min_m) && self.d_max_m.is_finite() && self.d_max_m > self.d_min_m,
-                "need 0 <= d_min_m < d_max_m",
-            ),
-            (nonneg(self.manipulability_threshold), "manipulability_threshold must be >= 0"),
-            (pos(self.damping_max), "damping_max must be > 0"),
-            (nonneg(self.nullspace_gain_per_s) && nonneg(self.posture_gain_per_s), "null-space gains must be >= 0"),
-            (pos(self.grasp_position_tolerance_m), "grasp_position_tolerance_m must be > 0"),
-            (pos(self.grasp_orientation_tolerance_rad), "grasp_orientation_tolerance_rad must be > 0"),
-            (pos(self.grasp_velocity_tolerance_m_s), "grasp_velocity_tolerance_m_s must be > 0"),
-            (pos(self.target_timeout_s), "target_timeout_s must be > 0"),
-            (
-                nonneg(self.target_filter_s) && nonneg(self.target_prediction_max_s),
-                "target_filter_s and target_prediction_max_s must be >= 0",
-            ),
-            (
-                pos(self.virtual_orientation_blend_m) && pos(self.target_velocity_filter_s),
-                "virtual_orientation_blend_m and target_velocity_filter_s must be > 0",
-            ),
-        ];
-        for (ok, what) in checks {
-            if !ok {
-                return Err(Error::InvalidConfig { what });
-            }
-        }
-        Ok(())
     }
 
     /// The grasp event's condition: within the position and orientation tolerances and

@@ -3,6 +3,8 @@
 
 use core::fmt;
 
+use crate::config::{ParamInfo, ParamKind, ParamName, write_number};
+
 /// What went wrong, with enough context to tell the caller which input to fix.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Error {
@@ -20,8 +22,11 @@ pub enum Error {
     InvalidModel { what: &'static str, joint: usize },
     /// A value outside its documented range (e.g. a speed scale outside [0, 1]).
     OutOfRange { what: &'static str, value: f64 },
-    /// The operation needs a target and none has been set.
-    NoTarget,
+    /// A configuration parameter of the wrong kind or outside its range (see
+    /// [`crate::config::PARAMS`]).
+    InvalidParameter { param: &'static ParamInfo, value: f64 },
+    /// A parameter name that is not in the configuration table.
+    UnknownParameter { name: ParamName },
 }
 
 impl fmt::Display for Error {
@@ -40,7 +45,26 @@ impl fmt::Display for Error {
                 write!(f, "invalid robot model at joint {joint}: {what}")
             }
             Error::OutOfRange { what, value } => write!(f, "{what} = {value} is out of range"),
-            Error::NoTarget => write!(f, "no target has been set"),
+            Error::InvalidParameter { param, value } => {
+                write!(f, "{} = ", param.name())?;
+                write_number(f, value)?;
+                match param.kind {
+                    ParamKind::Bool if value != 0.0 && value != 1.0 => f.write_str(" is not a bool (0 or 1)"),
+                    ParamKind::Integer if value.is_finite() && value.fract() != 0.0 => {
+                        f.write_str(" is not an integer in ")?;
+                        param.write_range(f)
+                    }
+                    _ => {
+                        f.write_str(" is out of range ")?;
+                        param.write_range(f)?;
+                        match param.unit() {
+                            "" => Ok(()),
+                            unit => write!(f, " {unit}"),
+                        }
+                    }
+                }
+            }
+            Error::UnknownParameter { name } => write!(f, "unknown configuration parameter \"{name}\""),
         }
     }
 }

@@ -18,58 +18,9 @@ use crate::error::{Error, check_finite};
 use crate::limits::StepBudget;
 use crate::model::JointLimits;
 
-/// Flat parameters of the interpolator.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InterpolatorConfig {
-    /// Output period (1 ms for the Franka FCI).
-    pub sample_period_s: f64,
-    /// Nominal period of the planner's setpoints `T_p`.
-    pub setpoint_period_s: f64,
-    /// Rise time `T_c` as a fraction of `T_p` (the paper uses 80 %).
-    pub rise_fraction: f64,
-    /// Fraction in (0, 1] of the velocity, acceleration and jerk limits that the
-    /// stream may use.
-    pub limit_margin: f64,
-    /// Distance kept from each position limit.
-    pub position_margin_rad: f64,
-    /// Without a new setpoint for this long, the stream ramps down to zero.
-    pub stale_after_s: f64,
-}
-
-impl Default for InterpolatorConfig {
-    fn default() -> Self {
-        Self {
-            sample_period_s: 1e-3,
-            setpoint_period_s: 1.0 / 60.0,
-            rise_fraction: 0.8,
-            limit_margin: 0.9,
-            position_margin_rad: 0.02,
-            stale_after_s: 0.05,
-        }
-    }
-}
+pub use crate::config::InterpolatorConfig;
 
 impl InterpolatorConfig {
-    pub fn validate(&self) -> Result<(), Error> {
-        let ok = |v: f64| v.is_finite() && v > 0.0;
-        if !ok(self.sample_period_s) || !ok(self.setpoint_period_s) || self.setpoint_period_s < self.sample_period_s {
-            return Err(Error::InvalidConfig { what: "periods must be > 0 with setpoint_period_s >= sample_period_s" });
-        }
-        if !(self.rise_fraction > 0.0 && self.rise_fraction <= 1.0) {
-            return Err(Error::InvalidConfig { what: "rise_fraction must be in (0, 1]" });
-        }
-        if !(self.limit_margin > 0.0 && self.limit_margin <= 1.0) {
-            return Err(Error::InvalidConfig { what: "limit_margin must be in (0, 1]" });
-        }
-        if !(self.position_margin_rad.is_finite() && self.position_margin_rad >= 0.0) {
-            return Err(Error::InvalidConfig { what: "position_margin_rad must be >= 0" });
-        }
-        if !(self.stale_after_s.is_finite() && self.stale_after_s >= self.setpoint_period_s) {
-            return Err(Error::InvalidConfig { what: "stale_after_s must be >= setpoint_period_s" });
-        }
-        Ok(())
-    }
-
     pub fn rise_time_s(&self) -> f64 {
         (self.rise_fraction * self.setpoint_period_s).max(self.sample_period_s)
     }

@@ -10,6 +10,7 @@ pub mod spatial;
 
 pub use error::Error;
 pub mod advance;
+pub mod config;
 pub mod controller;
 pub mod estimate;
 pub mod ffi;

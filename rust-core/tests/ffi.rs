@@ -287,3 +287,72 @@ fn helpers_validate_their_input() {
         assert_eq!(rg_rotation_to_quaternion(skew.as_ptr(), q.as_mut_ptr()), rg_status::RG_ERR_OUT_OF_RANGE);
     }
 }
+
+/// The table's offsets are those of the Rust `rg_config` (the C layout is checked from C by
+/// tests/c99_header.c): setting a row by name changes exactly the bytes at its offset.
+#[test]
+fn config_table_rows_address_their_fields_and_errors_name_them() {
+    use reactive_grasp::config::ParamKind;
+    let n = rg_config_param_count();
+    assert_eq!(n, 35);
+    let bytes = |c: &rg_config| unsafe {
+        std::slice::from_raw_parts((c as *const rg_config).cast::<u8>(), size_of::<rg_config>()).to_vec()
+    };
+    let mut init = unsafe { std::mem::zeroed::<rg_config>() };
+    assert_eq!(unsafe { rg_config_init(&mut init) }, rg_status::RG_OK);
+    let size_of_kind = |kind: i32| match ParamKind::try_from(kind).unwrap() {
+        ParamKind::Real => 8,
+        ParamKind::Integer => size_of::<usize>(),
+        ParamKind::Bool => 1,
+    };
+    let infos: Vec<rg_param_info> = (0..n)
+        .map(|k| {
+            let mut info = unsafe { std::mem::zeroed::<rg_param_info>() };
+            assert_eq!(unsafe { rg_config_param_info(k, &mut info) }, rg_status::RG_OK);
+            info
+        })
+        .collect();
+    // Padding bytes (after the bool) may hold anything: only field bytes are compared.
+    let mut field_byte = vec![false; size_of::<rg_config>()];
+    field_byte[..size_of::<usize>()].fill(true);
+    for info in &infos {
+        let range = info.offset..info.offset + size_of_kind(info.kind);
+        assert!(range.clone().all(|b| !field_byte[b]), "fields overlap");
+        field_byte[range].fill(true);
+    }
+    for (k, info) in infos.iter().enumerate() {
+        let name = unsafe { CStr::from_ptr(info.name) };
+        let mut index = usize::MAX;
+        assert_eq!(unsafe { rg_config_param_index(name.as_ptr(), &mut index) }, rg_status::RG_OK);
+        assert_eq!(index, k);
+        let value = match ParamKind::try_from(info.kind).unwrap() {
+            ParamKind::Real if info.max_value.is_finite() => 0.5 * (info.default_value + info.max_value),
+            ParamKind::Real => info.default_value + 0.5,
+            ParamKind::Integer => info.min_value,
+            ParamKind::Bool => 1.0 - info.default_value,
+        };
+        let mut c = init;
+        assert_eq!(unsafe { rg_config_set_param(&mut c, name.as_ptr(), value) }, rg_status::RG_OK, "{name:?}");
+        let (before, after) = (bytes(&init), bytes(&c));
+        let changed: Vec<usize> = (0..before.len()).filter(|&b| field_byte[b] && before[b] != after[b]).collect();
+        assert!(!changed.is_empty(), "{name:?}");
+        let own = info.offset..info.offset + size_of_kind(info.kind);
+        assert!(changed.iter().all(|b| own.contains(b)), "{name:?}: {changed:?}");
+        let mut got = f64::NAN;
+        assert_eq!(unsafe { rg_config_get_param(&c, name.as_ptr(), &mut got) }, rg_status::RG_OK);
+        assert_eq!(got, value);
+    }
+    let mut c = init;
+    assert_eq!(
+        unsafe { rg_config_set_param(&mut c, c"alpha_max_m_s".as_ptr(), -1.0) },
+        rg_status::RG_ERR_INVALID_CONFIG
+    );
+    let msg = unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap();
+    assert_eq!(msg, "alpha_max_m_s = -1 is out of range (0, inf) m/s");
+    assert_eq!(bytes(&c), bytes(&init));
+    assert_eq!(unsafe { rg_config_set_param(&mut c, c"alpha".as_ptr(), 1.0) }, rg_status::RG_ERR_UNKNOWN_PARAMETER);
+    assert!(unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap().contains("\"alpha\""));
+    c.d_min_m = 0.3;
+    assert_eq!(unsafe { rg_config_validate(&c) }, rg_status::RG_ERR_INVALID_CONFIG);
+    assert!(unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap().contains("d_min_m must be < d_max_m"));
+}

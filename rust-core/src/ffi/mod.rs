@@ -26,9 +26,9 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
-use crate::controller::{Controller, ControllerConfig, FrameId, Phase, PlannerInput, PlannerOutput, StopReason};
+use crate::controller::{Controller, FrameId, Phase, PlannerInput, PlannerOutput, StopReason};
 use crate::error::Error;
-use crate::interpolation::{Interpolator, InterpolatorConfig, StreamState};
+use crate::interpolation::{Interpolator, StreamState};
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::model::{JointDesc, JointKind, JointLimits, RobotModel, panda};
 use crate::regulation::{ClearanceQuery, InteractionCylinder, QueryFailed};
@@ -76,6 +76,8 @@ pub enum rg_status {
     RG_ERR_POISONED = 14,
     /// An internal error was caught at the boundary (the handle is now poisoned).
     RG_ERR_PANIC = 15,
+    /// A parameter name that is not in the configuration table.
+    RG_ERR_UNKNOWN_PARAMETER = 16,
 }
 
 /// Joint type in `rg_joint_desc.kind`. Values are stable.
@@ -160,188 +162,6 @@ pub struct rg_joint_limits {
     pub qddd_max_rad_s3: [f64; RG_MAX_DOF],
 }
 
-/// Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
-/// agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields;
-/// pass to `rg_controller_new` / `rg_interpolator_new`. Meanings and units are those of the
-/// Rust `ControllerConfig` / `InterpolatorConfig`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct rg_config {
-    /// `sizeof(rg_config)` as the caller compiled it: checked against this library's.
-    pub struct_size: usize,
-    // Stream (§3.6).
-    pub sample_period_s: f64,
-    pub setpoint_period_s: f64,
-    pub rise_fraction: f64,
-    pub limit_margin: f64,
-    pub position_margin_rad: f64,
-    pub stale_after_s: f64,
-    // Path (§3.2–3.3).
-    pub waypoint_spacing_m: f64,
-    pub window_half_size: usize,
-    pub polynomial_degree: usize,
-    pub reanchor_distance_m: f64,
-    // Law (§3.4–3.5).
-    pub trace_gain_per_s: f64,
-    pub orientation_gain_per_s: f64,
-    pub orientation_ki_per_s2: f64,
-    pub alpha_max_m_s: f64,
-    pub alpha_kp_per_s: f64,
-    pub alpha_ki_per_s2: f64,
-    pub alpha_integral_zone_m: f64,
-    pub terminal_distance_m: f64,
-    pub linear_speed_max_m_s: f64,
-    pub angular_speed_max_rad_s: f64,
-    // Regulation (§3.7).
-    pub d_min_m: f64,
-    pub d_max_m: f64,
-    // Singularity and redundancy.
-    pub manipulability_threshold: f64,
-    pub damping_max: f64,
-    pub nullspace_gain_per_s: f64,
-    pub posture_gain_per_s: f64,
-    // Grasp event.
-    pub grasp_position_tolerance_m: f64,
-    pub grasp_orientation_tolerance_rad: f64,
-    pub grasp_velocity_tolerance_m_s: f64,
-    // Target handling.
-    pub target_timeout_s: f64,
-    pub virtual_orientation: bool,
-    pub virtual_orientation_blend_m: f64,
-    pub target_velocity_filter_s: f64,
-    pub target_filter_s: f64,
-    pub target_prediction_max_s: f64,
-}
-
-impl rg_config {
-    fn from_rust(c: &ControllerConfig) -> Self {
-        let s = &c.stream;
-        rg_config {
-            struct_size: core::mem::size_of::<rg_config>(),
-            sample_period_s: s.sample_period_s,
-            setpoint_period_s: s.setpoint_period_s,
-            rise_fraction: s.rise_fraction,
-            limit_margin: s.limit_margin,
-            position_margin_rad: s.position_margin_rad,
-            stale_after_s: s.stale_after_s,
-            waypoint_spacing_m: c.waypoint_spacing_m,
-            window_half_size: c.window_half_size,
-            polynomial_degree: c.polynomial_degree,
-            reanchor_distance_m: c.reanchor_distance_m,
-            trace_gain_per_s: c.trace_gain_per_s,
-            orientation_gain_per_s: c.orientation_gain_per_s,
-            orientation_ki_per_s2: c.orientation_ki_per_s2,
-            alpha_max_m_s: c.alpha_max_m_s,
-            alpha_kp_per_s: c.alpha_kp_per_s,
-            alpha_ki_per_s2: c.alpha_ki_per_s2,
-            alpha_integral_zone_m: c.alpha_integral_zone_m,
-            terminal_distance_m: c.terminal_distance_m,
-            linear_speed_max_m_s: c.linear_speed_max_m_s,
-            angular_speed_max_rad_s: c.angular_speed_max_rad_s,
-            d_min_m: c.d_min_m,
-            d_max_m: c.d_max_m,
-            manipulability_threshold: c.manipulability_threshold,
-            damping_max: c.damping_max,
-            nullspace_gain_per_s: c.nullspace_gain_per_s,
-            posture_gain_per_s: c.posture_gain_per_s,
-            grasp_position_tolerance_m: c.grasp_position_tolerance_m,
-            grasp_orientation_tolerance_rad: c.grasp_orientation_tolerance_rad,
-            grasp_velocity_tolerance_m_s: c.grasp_velocity_tolerance_m_s,
-            target_timeout_s: c.target_timeout_s,
-            virtual_orientation: c.virtual_orientation,
-            virtual_orientation_blend_m: c.virtual_orientation_blend_m,
-            target_velocity_filter_s: c.target_velocity_filter_s,
-            target_filter_s: c.target_filter_s,
-            target_prediction_max_s: c.target_prediction_max_s,
-        }
-    }
-
-    fn to_rust(self) -> Result<ControllerConfig, Fail> {
-        if self.struct_size != core::mem::size_of::<rg_config>() {
-            return Err(Fail::msg(
-                rg_status::RG_ERR_INCOMPATIBLE_STRUCT,
-                "rg_config.struct_size differs from this library's sizeof(rg_config): call rg_config_init",
-            ));
-        }
-        let values = [
-            self.sample_period_s,
-            self.setpoint_period_s,
-            self.rise_fraction,
-            self.limit_margin,
-            self.position_margin_rad,
-            self.stale_after_s,
-            self.waypoint_spacing_m,
-            self.reanchor_distance_m,
-            self.trace_gain_per_s,
-            self.orientation_gain_per_s,
-            self.orientation_ki_per_s2,
-            self.alpha_max_m_s,
-            self.alpha_kp_per_s,
-            self.alpha_ki_per_s2,
-            self.alpha_integral_zone_m,
-            self.terminal_distance_m,
-            self.linear_speed_max_m_s,
-            self.angular_speed_max_rad_s,
-            self.d_min_m,
-            self.d_max_m,
-            self.manipulability_threshold,
-            self.damping_max,
-            self.nullspace_gain_per_s,
-            self.posture_gain_per_s,
-            self.grasp_position_tolerance_m,
-            self.grasp_orientation_tolerance_rad,
-            self.grasp_velocity_tolerance_m_s,
-            self.target_timeout_s,
-            self.virtual_orientation_blend_m,
-            self.target_velocity_filter_s,
-            self.target_filter_s,
-            self.target_prediction_max_s,
-        ];
-        crate::error::check_finite("rg_config (fields in declaration order, struct_size excluded)", &values)?;
-        let c = ControllerConfig {
-            stream: InterpolatorConfig {
-                sample_period_s: self.sample_period_s,
-                setpoint_period_s: self.setpoint_period_s,
-                rise_fraction: self.rise_fraction,
-                limit_margin: self.limit_margin,
-                position_margin_rad: self.position_margin_rad,
-                stale_after_s: self.stale_after_s,
-            },
-            waypoint_spacing_m: self.waypoint_spacing_m,
-            window_half_size: self.window_half_size,
-            polynomial_degree: self.polynomial_degree,
-            reanchor_distance_m: self.reanchor_distance_m,
-            trace_gain_per_s: self.trace_gain_per_s,
-            orientation_gain_per_s: self.orientation_gain_per_s,
-            orientation_ki_per_s2: self.orientation_ki_per_s2,
-            alpha_max_m_s: self.alpha_max_m_s,
-            alpha_kp_per_s: self.alpha_kp_per_s,
-            alpha_ki_per_s2: self.alpha_ki_per_s2,
-            alpha_integral_zone_m: self.alpha_integral_zone_m,
-            terminal_distance_m: self.terminal_distance_m,
-            linear_speed_max_m_s: self.linear_speed_max_m_s,
-            angular_speed_max_rad_s: self.angular_speed_max_rad_s,
-            d_min_m: self.d_min_m,
-            d_max_m: self.d_max_m,
-            manipulability_threshold: self.manipulability_threshold,
-            damping_max: self.damping_max,
-            nullspace_gain_per_s: self.nullspace_gain_per_s,
-            posture_gain_per_s: self.posture_gain_per_s,
-            grasp_position_tolerance_m: self.grasp_position_tolerance_m,
-            grasp_orientation_tolerance_rad: self.grasp_orientation_tolerance_rad,
-            grasp_velocity_tolerance_m_s: self.grasp_velocity_tolerance_m_s,
-            target_timeout_s: self.target_timeout_s,
-            virtual_orientation: self.virtual_orientation,
-            virtual_orientation_blend_m: self.virtual_orientation_blend_m,
-            target_velocity_filter_s: self.target_velocity_filter_s,
-            target_filter_s: self.target_filter_s,
-            target_prediction_max_s: self.target_prediction_max_s,
-        };
-        c.validate().map_err(Fail::from)?;
-        Ok(c)
-    }
-}
-
 /// One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
@@ -412,9 +232,12 @@ impl From<Error> for Fail {
             Error::NonUnitQuaternion { .. } => rg_status::RG_ERR_NON_UNIT_QUATERNION,
             Error::UnknownFrame { .. } => rg_status::RG_ERR_UNKNOWN_FRAME,
             Error::InvalidConfig { .. } => rg_status::RG_ERR_INVALID_CONFIG,
+            // A NaN or infinite field is reported as such (the range would reject it too).
+            Error::InvalidParameter { value, .. } if !value.is_finite() => rg_status::RG_ERR_NON_FINITE,
+            Error::InvalidParameter { .. } => rg_status::RG_ERR_INVALID_CONFIG,
+            Error::UnknownParameter { .. } => rg_status::RG_ERR_UNKNOWN_PARAMETER,
             Error::InvalidModel { .. } => rg_status::RG_ERR_INVALID_MODEL,
             Error::OutOfRange { .. } => rg_status::RG_ERR_OUT_OF_RANGE,
-            Error::NoTarget => rg_status::RG_ERR_OUT_OF_RANGE,
         };
         Fail { status, error: Some(e), text: "" }
     }
@@ -611,6 +434,15 @@ fn c_str<'a>(p: *const c_char, what: &'static str) -> Result<&'a str, Fail> {
         .map_err(|_| Fail::msg(rg_status::RG_ERR_INVALID_UTF8, "a string argument is not valid UTF-8"))
 }
 
+mod config;
+mod enums;
+pub use config::*;
+pub(crate) use enums::abi_enum;
+pub use enums::{AbiEnumInfo, AbiVariant};
+
+/// The enums of the ABI that macros generate, in header order (for `tools/rg-header`).
+pub const ABI_ENUMS: &[&AbiEnumInfo] = &[&crate::config::ParamKind::ABI];
+
 // ---------------------------------------------------------------------------------------
 // Version and status strings.
 
@@ -640,6 +472,7 @@ pub extern "C" fn rg_status_str(status: i32) -> *const c_char {
         13 => c"struct_size does not match this library",
         14 => c"handle poisoned by an earlier internal error",
         15 => c"internal error caught at the C boundary",
+        16 => c"unknown configuration parameter",
         _ => c"unknown status",
     };
     s.as_ptr()
@@ -652,16 +485,6 @@ pub unsafe extern "C" fn rg_panda_q_ready(q_rad: *mut f64, n: usize) -> rg_statu
         expect_len(n, 7, "q_rad")?;
         let out = slice_out!(q_rad, n, "q_rad");
         out.copy_from_slice(&crate::model::PANDA_Q_READY_RAD);
-        Ok(())
-    })
-}
-
-/// Writes the default parameters (the paper's setup) into `*config`, `struct_size` included.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rg_config_init(config: *mut rg_config) -> rg_status {
-    guarded(|| {
-        let out = out_ptr!(config, "config");
-        *out = rg_config::from_rust(&ControllerConfig::default());
         Ok(())
     })
 }
@@ -975,13 +798,6 @@ impl ClearanceQuery for CallbackQuery {
     }
 }
 
-fn config_or_default(config: *const rg_config) -> Result<ControllerConfig, Fail> {
-    match unsafe { config.as_ref() } {
-        None => Ok(ControllerConfig::default()),
-        Some(c) => c.to_rust(),
-    }
-}
-
 /// A controller for `model` (copied) with `config` (NULL: defaults).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_new(
@@ -1082,7 +898,7 @@ fn out_ptr_const<'a, T>(p: *const T, what: &'static str) -> Result<&'a T, Fail> 
 pub unsafe extern "C" fn rg_controller_get_config(controller: *mut rg_controller, config: *mut rg_config) -> rg_status {
     with_handle(controller, |c| {
         let out = out_ptr!(config, "config");
-        *out = with_controller!(c, ctl => rg_config::from_rust(ctl.config()));
+        *out = with_controller!(c, ctl => rg_config::from_config(ctl.config()));
         Ok(())
     })
 }

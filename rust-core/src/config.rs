@@ -1,0 +1,558 @@
+//! The one table of the controller's parameters.
+//!
+//! Each parameter is written once below, in [`config_table!`]: name, type, default, unit,
+//! valid range and one line of documentation. From that table come the Rust
+//! [`InterpolatorConfig`] and [`ControllerConfig`], the C struct [`rg_config`], the
+//! conversions between them, the range validation and [`PARAMS`], the table the C ABI
+//! (`rg_config_param_*`), the header generator (`tools/rg-header`) and the bindings iterate.
+//! Only the checks between parameters (`d_min_m < d_max_m`, the periods) are written by hand,
+//! in [`InterpolatorConfig::validate`] and [`ControllerConfig::validate`].
+
+use core::ffi::CStr;
+use core::fmt;
+
+use crate::error::Error;
+use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW};
+
+const INF: f64 = f64::INFINITY;
+
+crate::ffi::abi_enum! {
+    /// Kind of a parameter's value (explicit values, never renumbered).
+    pub enum ParamKind as rg_param_kind {
+        /// `double`.
+        Real = 0 as RG_PARAM_REAL,
+        /// `size_t` field in rg_config; passed as a double holding an integer.
+        Integer = 1 as RG_PARAM_INTEGER,
+        /// `bool` field; passed as 0.0 / 1.0.
+        Bool = 2 as RG_PARAM_BOOL,
+    }
+}
+
+/// The Rust types a parameter may have, with their conversion to and from the `double` the
+/// table's functions pass.
+pub trait ParamValue: Copy {
+    /// The kind of this type's parameters.
+    const KIND: ParamKind;
+    /// The value as the table passes it.
+    fn to_f64(self) -> f64;
+    /// The value from a `double` already accepted by [`ParamInfo::check`].
+    fn from_f64(v: f64) -> Self;
+}
+
+impl ParamValue for f64 {
+    const KIND: ParamKind = ParamKind::Real;
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+}
+
+impl ParamValue for usize {
+    const KIND: ParamKind = ParamKind::Integer;
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    fn from_f64(v: f64) -> Self {
+        v as usize
+    }
+}
+
+impl ParamValue for bool {
+    const KIND: ParamKind = ParamKind::Bool;
+    fn to_f64(self) -> f64 {
+        if self { 1.0 } else { 0.0 }
+    }
+    fn from_f64(v: f64) -> Self {
+        v != 0.0
+    }
+}
+
+/// What the table knows about one parameter (everything but how to reach its field).
+#[derive(Debug, PartialEq)]
+pub struct ParamInfo {
+    name: &'static CStr,
+    unit: &'static CStr,
+    doc: &'static CStr,
+    /// Kind of the value.
+    pub kind: ParamKind,
+    /// Lower bound of the valid range.
+    pub min_value: f64,
+    /// Upper bound of the valid range (may be infinite).
+    pub max_value: f64,
+    /// The value must be `> min_value` (else `>=`).
+    pub min_exclusive: bool,
+    /// The value must be `< max_value` (else `<=`).
+    pub max_exclusive: bool,
+    /// Byte offset of the field in [`rg_config`].
+    pub offset: usize,
+}
+
+/// A string literal with a NUL appended, as a C string (leading blanks of a doc line removed).
+const fn c_text(s: &'static str) -> &'static CStr {
+    match CStr::from_bytes_with_nul(s.trim_ascii_start().as_bytes()) {
+        Ok(c) => c,
+        Err(_) => panic!("a configuration table string holds a NUL"),
+    }
+}
+
+impl ParamInfo {
+    /// The field name, e.g. `alpha_max_m_s`.
+    pub fn name(&self) -> &'static str {
+        self.name.to_str().unwrap_or("")
+    }
+    /// The unit ("m/s", "rad", "1/s", "s"; "" for none).
+    pub fn unit(&self) -> &'static str {
+        self.unit.to_str().unwrap_or("")
+    }
+    /// One line of documentation.
+    pub fn doc(&self) -> &'static str {
+        self.doc.to_str().unwrap_or("")
+    }
+    /// The name, unit and doc as NUL-terminated static strings (for the C ABI).
+    pub fn c_strings(&self) -> [&'static CStr; 3] {
+        [self.name, self.unit, self.doc]
+    }
+
+    /// Whether `value` is of the right kind and inside the range.
+    pub fn accepts(&self, value: f64) -> bool {
+        let above = if self.min_exclusive { value > self.min_value } else { value >= self.min_value };
+        let below = if self.max_exclusive { value < self.max_value } else { value <= self.max_value };
+        let integral = self.kind == ParamKind::Real || value.fract() == 0.0;
+        above && below && integral
+    }
+
+    /// `Ok` if [`Self::accepts`] `value`, else the error naming this parameter.
+    pub fn check(&'static self, value: f64) -> Result<(), Error> {
+        if self.accepts(value) { Ok(()) } else { Err(Error::InvalidParameter { param: self, value }) }
+    }
+
+    /// Writes the valid range as an interval, e.g. `(0, inf)` or `[1, 16]`.
+    pub fn write_range(&self, f: &mut impl fmt::Write) -> fmt::Result {
+        f.write_char(if self.min_exclusive { '(' } else { '[' })?;
+        write_number(f, self.min_value)?;
+        f.write_str(", ")?;
+        write_number(f, self.max_value)?;
+        f.write_char(if self.max_exclusive { ')' } else { ']' })
+    }
+}
+
+/// A number as a person reads it: `-1`, `0.001`, `inf`, `1e308` (never 300 digits).
+pub fn write_number(f: &mut impl fmt::Write, v: f64) -> fmt::Result {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) { write!(f, "{v}") } else { write!(f, "{v:e}") }
+}
+
+/// A parameter name as a caller spelled it, kept for the error message in a fixed buffer
+/// (truncated to 63 bytes at a character boundary) so that reporting it never allocates.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct ParamName {
+    bytes: [u8; 63],
+    len: u8,
+}
+
+impl From<&str> for ParamName {
+    fn from(s: &str) -> Self {
+        let mut len = s.len().min(63);
+        while !s.is_char_boundary(len) {
+            len -= 1;
+        }
+        let mut bytes = [0; 63];
+        bytes[..len].copy_from_slice(&s.as_bytes()[..len]);
+        ParamName { bytes, len: len as u8 }
+    }
+}
+
+impl ParamName {
+    /// The (possibly truncated) name.
+    pub fn as_str(&self) -> &str {
+        core::str::from_utf8(&self.bytes[..self.len as usize]).unwrap_or("")
+    }
+}
+
+impl fmt::Display for ParamName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl fmt::Debug for ParamName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+/// How to read and write a parameter's field.
+#[derive(Clone, Copy)]
+enum Access {
+    Stream(fn(&InterpolatorConfig) -> f64, fn(&mut InterpolatorConfig, f64)),
+    Planner(fn(&ControllerConfig) -> f64, fn(&mut ControllerConfig, f64)),
+}
+
+/// One row of the table: what it is and how to reach its field.
+pub struct Param {
+    /// Name, unit, documentation, kind, range.
+    pub info: ParamInfo,
+    access: Access,
+}
+
+impl Param {
+    /// The parameter's value in `c`.
+    pub fn get(&self, c: &ControllerConfig) -> f64 {
+        match self.access {
+            Access::Stream(get, _) => get(&c.stream),
+            Access::Planner(get, _) => get(c),
+        }
+    }
+
+    /// Sets the parameter in `c` if [`ParamInfo::check`] accepts `value` (else `c` is unchanged).
+    pub fn set(&'static self, c: &mut ControllerConfig, value: f64) -> Result<(), Error> {
+        self.info.check(value)?;
+        match self.access {
+            Access::Stream(_, set) => set(&mut c.stream, value),
+            Access::Planner(_, set) => set(c, value),
+        }
+        Ok(())
+    }
+
+    /// The default value.
+    pub fn default_value(&self) -> f64 {
+        self.get(&ControllerConfig::default())
+    }
+}
+
+impl fmt::Debug for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.info.fmt(f)
+    }
+}
+
+/// The parameter of that name, with its index in [`PARAMS`].
+pub fn find_param(name: &str) -> Option<(usize, &'static Param)> {
+    PARAMS.iter().enumerate().find(|(_, p)| p.info.name() == name)
+}
+
+/// `gt`/`lt` bounds are exclusive, `ge`/`le` inclusive.
+macro_rules! bound_exclusive {
+    (gt) => {
+        true
+    };
+    (ge) => {
+        false
+    };
+    (lt) => {
+        true
+    };
+    (le) => {
+        false
+    };
+}
+
+/// One [`Param`] of [`PARAMS`]; `$group` is the [`Access`] variant (which struct holds the field).
+macro_rules! param_row {
+    ($group:ident, $name:ident, $ty:ty, $unit:literal, $doc:literal, $lok:ident $lo:expr, $hik:ident $hi:expr) => {
+        Param {
+            info: ParamInfo {
+                name: c_text(concat!(stringify!($name), "\0")),
+                unit: c_text(concat!($unit, "\0")),
+                doc: c_text(concat!($doc, "\0")),
+                kind: <$ty as ParamValue>::KIND,
+                min_value: $lo,
+                max_value: $hi,
+                min_exclusive: bound_exclusive!($lok),
+                max_exclusive: bound_exclusive!($hik),
+                offset: core::mem::offset_of!(rg_config, $name),
+            },
+            access: Access::$group(|c| ParamValue::to_f64(c.$name), |c, v| c.$name = ParamValue::from_f64(v)),
+        }
+    };
+}
+
+/// Generates everything listed in the module documentation from one row per parameter:
+/// `/// doc` `name: type = default, "unit", (gt|ge min, lt|le max);`. The `stream` rows are
+/// the fields of [`InterpolatorConfig`] (`ControllerConfig::stream`), the `planner` rows those
+/// of [`ControllerConfig`]; [`rg_config`] holds both groups flat, in this order.
+macro_rules! config_table {
+    (
+        stream { $( #[doc = $sdoc:literal] $sname:ident : $sty:ty = $sdef:expr, $sunit:literal,
+                    ($slok:ident $slo:expr, $shik:ident $shi:expr); )* }
+        planner { $( #[doc = $pdoc:literal] $pname:ident : $pty:ty = $pdef:expr, $punit:literal,
+                     ($plok:ident $plo:expr, $phik:ident $phi:expr); )* }
+    ) => {
+        /// Parameters of the 1 kHz stream (§3.6), shared by the planner and the interpolator
+        /// so that the two loops agree.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct InterpolatorConfig {
+            $( #[doc = $sdoc] pub $sname: $sty, )*
+        }
+
+        impl Default for InterpolatorConfig {
+            fn default() -> Self {
+                Self { $( $sname: $sdef, )* }
+            }
+        }
+
+        /// Flat parameters of the planner (defaults: the paper's setup, tuned in simulation).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct ControllerConfig {
+            /// Periods, rise time and limit margins shared with the interpolator; the planner
+            /// runs every `stream.setpoint_period_s`.
+            pub stream: InterpolatorConfig,
+            $( #[doc = $pdoc] pub $pname: $pty, )*
+        }
+
+        impl Default for ControllerConfig {
+            fn default() -> Self {
+                Self { stream: InterpolatorConfig::default(), $( $pname: $pdef, )* }
+            }
+        }
+
+        /// Parameters of the planner and of the 1 kHz stream (one struct for both, so the two
+        /// loops agree). Initialise with `rg_config_init`, which also sets `struct_size`;
+        /// change fields (directly or by name with `rg_config_set_param`); pass to
+        /// `rg_controller_new` / `rg_interpolator_new`.
+        #[repr(C)]
+        #[allow(non_camel_case_types)]
+        #[derive(Debug, Clone, Copy)]
+        pub struct rg_config {
+            /// `sizeof(rg_config)` as the caller compiled it: checked against this library's.
+            pub struct_size: usize,
+            $( #[doc = $sdoc] pub $sname: $sty, )*
+            $( #[doc = $pdoc] pub $pname: $pty, )*
+        }
+
+        impl rg_config {
+            /// The C struct of `c`, `struct_size` set.
+            pub fn from_config(c: &ControllerConfig) -> Self {
+                rg_config {
+                    struct_size: core::mem::size_of::<rg_config>(),
+                    $( $sname: c.stream.$sname, )*
+                    $( $pname: c.$pname, )*
+                }
+            }
+
+            /// The same values as a [`ControllerConfig`], not validated (see
+            /// [`ControllerConfig::validate`]).
+            pub fn to_config_unchecked(&self) -> ControllerConfig {
+                ControllerConfig {
+                    stream: InterpolatorConfig { $( $sname: self.$sname, )* },
+                    $( $pname: self.$pname, )*
+                }
+            }
+        }
+
+        /// The table, in the order of the fields of [`rg_config`] (`struct_size` is not a
+        /// parameter).
+        pub static PARAMS: &[Param] = &[
+            $( param_row!(Stream, $sname, $sty, $sunit, $sdoc, $slok $slo, $shik $shi), )*
+            $( param_row!(Planner, $pname, $pty, $punit, $pdoc, $plok $plo, $phik $phi), )*
+        ];
+    };
+}
+
+config_table! {
+    stream {
+        /// Output period of the stream (1 ms for the Franka FCI).
+        sample_period_s: f64 = 1e-3, "s", (gt 0.0, lt INF);
+        /// Nominal period T_p of the planner's setpoints, at least sample_period_s; the planner runs at this period.
+        setpoint_period_s: f64 = 1.0 / 60.0, "s", (gt 0.0, lt INF);
+        /// Rise time T_c of a setpoint transition as a fraction of T_p (the paper uses 80 %).
+        rise_fraction: f64 = 0.8, "", (gt 0.0, le 1.0);
+        /// Fraction of the velocity, acceleration and jerk limits that the stream may use.
+        limit_margin: f64 = 0.9, "", (gt 0.0, le 1.0);
+        /// Distance kept from each joint position limit.
+        position_margin_rad: f64 = 0.02, "rad", (ge 0.0, lt INF);
+        /// Without a new setpoint for this long (at least setpoint_period_s), the stream ramps down to zero.
+        stale_after_s: f64 = 0.05, "s", (gt 0.0, lt INF);
+    }
+    planner {
+        /// δ, spacing of the waypoints of EE⁺ (§3.2).
+        waypoint_spacing_m: f64 = 0.01, "m", (gt 0.0, lt INF);
+        /// L, waypoints on each side of w_ee in the local fit (§3.3).
+        window_half_size: usize = 5, "", (ge 1.0, le MAX_HALF_WINDOW as f64);
+        /// D, degree of the local polynomials (§3.3).
+        polynomial_degree: usize = 3, "", (ge 1.0, le MAX_DEGREE as f64);
+        /// Restart the line from the tool when it is this far from its waypoint (pushed away).
+        reanchor_distance_m: f64 = 0.05, "m", (gt 0.0, lt INF);
+        /// ξ of Eq. (10), the position weight of K in Eq. (20).
+        trace_gain_per_s: f64 = 4.0, "1/s", (ge 0.0, lt INF);
+        /// K_R of Eq. (14), the orientation weight of K in Eq. (20).
+        orientation_gain_per_s: f64 = 3.0, "1/s", (ge 0.0, lt INF);
+        /// Integral gain on the orientation error within alpha_integral_zone_m of the goal (tracks a turning target without the lag of Eq. 14).
+        orientation_ki_per_s2: f64 = 2.25, "1/s^2", (ge 0.0, lt INF);
+        /// Cap of the advancing speed α (§5).
+        alpha_max_m_s: f64 = 0.3, "m/s", (gt 0.0, lt INF);
+        /// Proportional gain of the PI that sets α from the remaining distance (§5).
+        alpha_kp_per_s: f64 = 4.0, "1/s", (ge 0.0, lt INF);
+        /// Integral gain of the PI that sets α (§5).
+        alpha_ki_per_s2: f64 = 4.0, "1/s^2", (ge 0.0, lt INF);
+        /// The PI of α integrates only within this remaining distance.
+        alpha_integral_zone_m: f64 = 0.06, "m", (ge 0.0, lt INF);
+        /// Within this distance of the goal the line law blends into a direct servo.
+        terminal_distance_m: f64 = 0.015, "m", (ge 0.0, lt INF);
+        /// Cap of the linear speed of the Cartesian twist.
+        linear_speed_max_m_s: f64 = 0.6, "m/s", (gt 0.0, lt INF);
+        /// Cap of the angular speed of the Cartesian twist.
+        angular_speed_max_rad_s: f64 = 1.5, "rad/s", (gt 0.0, lt INF);
+        /// Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m).
+        d_min_m: f64 = 0.05, "m", (ge 0.0, lt INF);
+        /// Eq. (25): full speed from this distance to the first blocked waypoint on.
+        d_max_m: f64 = 0.25, "m", (gt 0.0, lt INF);
+        /// Damping of the pseudo-inverse grows below this manipulability sqrt(det(J J^T)).
+        manipulability_threshold: f64 = 0.01, "", (ge 0.0, lt INF);
+        /// Largest damping of the pseudo-inverse (at zero manipulability).
+        damping_max: f64 = 0.05, "", (gt 0.0, lt INF);
+        /// Gain of the joint-limit task in the null space.
+        nullspace_gain_per_s: f64 = 1.0, "1/s", (ge 0.0, lt INF);
+        /// Gain of the posture task in the null space (pulls the redundant degree of freedom toward the rest posture).
+        posture_gain_per_s: f64 = 0.5, "1/s", (ge 0.0, lt INF);
+        /// Grasp event: largest distance of the tool from the goal.
+        grasp_position_tolerance_m: f64 = 0.01, "m", (gt 0.0, lt INF);
+        /// Grasp event: largest orientation error of the tool.
+        grasp_orientation_tolerance_rad: f64 = 0.1, "rad", (gt 0.0, lt INF);
+        /// Grasp event: largest speed of the tool relative to the target.
+        grasp_velocity_tolerance_m_s: f64 = 0.05, "m/s", (gt 0.0, lt INF);
+        /// A target older than this brings the arm to a smooth stop.
+        target_timeout_s: f64 = 0.5, "s", (gt 0.0, lt INF);
+        /// Virtual orientation along EE⁺ (§4, tasks 2-3).
+        virtual_orientation: bool = false, "", (ge 0.0, le 1.0);
+        /// Distance at which the virtual orientation has fully handed over to the grasp one.
+        virtual_orientation_blend_m: f64 = 0.3, "m", (gt 0.0, lt INF);
+        /// Time constant of the target-velocity estimate used by the grasp event.
+        target_velocity_filter_s: f64 = 0.1, "s", (gt 0.0, lt INF);
+        /// Time constant of the low-pass on the perceived target pose (0: none).
+        target_filter_s: f64 = 0.03, "s", (ge 0.0, lt INF);
+        /// Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
+        target_prediction_max_s: f64 = 0.3, "s", (ge 0.0, lt INF);
+    }
+}
+
+/// The stream parameters: the first rows of [`PARAMS`].
+fn stream_params() -> impl Iterator<Item = &'static Param> + Clone {
+    PARAMS.iter().filter(|p| matches!(p.access, Access::Stream(..)))
+}
+
+/// Checks `values` row by row: first that every real is finite (a NaN anywhere is reported as
+/// such before any range), then each range.
+fn check_rows(mut rows: impl Iterator<Item = (&'static Param, f64)> + Clone) -> Result<(), Error> {
+    if let Some((p, v)) = rows.clone().find(|(_, v)| !v.is_finite()) {
+        return p.info.check(v);
+    }
+    rows.try_for_each(|(p, v)| p.info.check(v))
+}
+
+impl InterpolatorConfig {
+    /// Every stream parameter in its range, and `sample_period_s <= setpoint_period_s <=
+    /// stale_after_s`.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_rows(stream_params().map(|p| match p.access {
+            Access::Stream(get, _) => (p, get(self)),
+            Access::Planner(..) => unreachable!("stream_params yields stream rows"),
+        }))?;
+        if self.setpoint_period_s < self.sample_period_s {
+            return Err(Error::InvalidConfig { what: "setpoint_period_s must be >= sample_period_s" });
+        }
+        if self.stale_after_s < self.setpoint_period_s {
+            return Err(Error::InvalidConfig { what: "stale_after_s must be >= setpoint_period_s" });
+        }
+        Ok(())
+    }
+}
+
+impl ControllerConfig {
+    /// Every parameter in its range, the stream's checks, and `d_min_m < d_max_m`.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_rows(PARAMS.iter().map(|p| (p, p.get(self))))?;
+        self.stream.validate()?;
+        if self.d_min_m >= self.d_max_m {
+            return Err(Error::InvalidConfig { what: "d_min_m must be < d_max_m" });
+        }
+        Ok(())
+    }
+
+    /// The value of the parameter `name`.
+    pub fn param(&self, name: &str) -> Option<f64> {
+        find_param(name).map(|(_, p)| p.get(self))
+    }
+
+    /// Sets the parameter `name` after checking its kind and range (the checks between
+    /// parameters are [`Self::validate`]'s). On error `self` is unchanged.
+    pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        match find_param(name) {
+            Some((_, p)) => p.set(self, value),
+            None => Err(Error::UnknownParameter { name: name.into() }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_is_in_field_order_with_unique_names_and_valid_defaults() {
+        let mut last_end = core::mem::size_of::<usize>();
+        let mut names = std::collections::HashSet::new();
+        for p in PARAMS {
+            let size = match p.info.kind {
+                ParamKind::Real => 8,
+                ParamKind::Integer => core::mem::size_of::<usize>(),
+                ParamKind::Bool => 1,
+            };
+            assert!(p.info.offset >= last_end, "{} overlaps the previous field", p.info.name());
+            last_end = p.info.offset + size;
+            assert!(names.insert(p.info.name()), "{} twice", p.info.name());
+            assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
+            assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
+        }
+        assert!(last_end <= core::mem::size_of::<rg_config>());
+        assert_eq!(PARAMS.len(), 35);
+        assert_eq!(stream_params().count(), 6);
+        ControllerConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn conversions_round_trip_and_set_param_names_the_parameter() {
+        let mut c = ControllerConfig::default();
+        for (k, p) in PARAMS.iter().enumerate() {
+            let v = match p.info.kind {
+                ParamKind::Bool => 1.0,
+                ParamKind::Integer => p.info.max_value,
+                ParamKind::Real if p.info.max_value.is_finite() => p.info.max_value,
+                ParamKind::Real => 1.0 + k as f64,
+            };
+            p.set(&mut c, v).unwrap();
+            assert_eq!(p.get(&c), v);
+        }
+        assert_eq!(rg_config::from_config(&c).to_config_unchecked(), c);
+        let before = c;
+        let e = c.set_param("alpha_max_m_s", -1.0).unwrap_err();
+        assert_eq!(e.to_string(), "alpha_max_m_s = -1 is out of range (0, inf) m/s");
+        assert_eq!(c, before);
+        let e = c.set_param("window_half_size", 2.5).unwrap_err();
+        assert_eq!(e.to_string(), "window_half_size = 2.5 is not an integer in [1, 16]");
+        let e = c.set_param("virtual_orientation", 0.5).unwrap_err();
+        assert_eq!(e.to_string(), "virtual_orientation = 0.5 is not a bool (0 or 1)");
+        assert!(c.set_param("no_such_thing", 1.0).is_err());
+        assert_eq!(c, before);
+        let e = ControllerConfig { d_min_m: 0.3, ..Default::default() }.validate().unwrap_err();
+        assert!(e.to_string().contains("d_min_m must be < d_max_m"));
+        // A NaN anywhere is reported before a range error earlier in the table.
+        let c = ControllerConfig { alpha_max_m_s: -1.0, target_filter_s: f64::NAN, ..Default::default() };
+        assert_eq!(c.validate().unwrap_err().to_string(), "target_filter_s = NaN is out of range [0, inf) s");
+    }
+
+    #[test]
+    fn numbers_are_written_readably() {
+        let s = |v| {
+            let mut o = String::new();
+            write_number(&mut o, v).unwrap();
+            o
+        };
+        assert_eq!(s(-1.0), "-1");
+        assert_eq!(s(0.001), "0.001");
+        assert_eq!(s(1e308), "1e308");
+        assert_eq!(s(f64::INFINITY), "inf");
+        assert_eq!(s(1e-9), "1e-9");
+    }
+}

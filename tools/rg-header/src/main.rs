@@ -1,0 +1,161 @@
+//! Writes or checks the C header `include/reactive_grasp.h`.
+//!
+//! ```text
+//! cargo run -p rg-header -- --write   # regenerate the committed header
+//! cargo run -p rg-header -- --check   # fail if the committed header is not the generated one
+//! ```
+//!
+//! cbindgen (pinned by Cargo.lock) writes the functions and `#[repr(C)]` items of
+//! rust-core/src/ffi/. What macros generate, which cbindgen cannot see, is written here from
+//! the tables the crate exports: the ABI enums ([`reactive_grasp::ffi::ABI_ENUMS`]) and the
+//! configuration ([`reactive_grasp::config::PARAMS`]: `rg_config` with a comment per field, and
+//! the `RG_CONFIG_PARAMS` X-macro).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use reactive_grasp::config::{PARAMS, ParamKind, write_number};
+use reactive_grasp::ffi::{ABI_ENUMS, AbiEnumInfo};
+
+/// A C comment line per documentation line, in cbindgen's style (`// text`).
+fn comment(out: &mut String, indent: &str, lines: &[&str]) {
+    for l in lines {
+        let l = l.trim_end();
+        let _ = writeln!(out, "{indent}//{l}");
+    }
+}
+
+/// An enum exactly as cbindgen writes a `#[repr(i32)]` enum with this configuration.
+fn c_enum(out: &mut String, e: &AbiEnumInfo) {
+    comment(out, "", e.doc);
+    let n = e.c_name;
+    let _ = writeln!(out, "enum {n}");
+    out.push_str("#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L\n  : int32_t\n");
+    out.push_str("#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L\n {\n");
+    for v in e.variants {
+        comment(out, "    ", v.doc);
+        let _ = writeln!(out, "    {} = {},", v.c_name, v.value);
+    }
+    out.push_str("};\n#ifndef __cplusplus\n#if __STDC_VERSION__ >= 202311L\n");
+    let _ = writeln!(out, "typedef enum {n} {n};\n#else\ntypedef int32_t {n};");
+    out.push_str("#endif // __STDC_VERSION__ >= 202311L\n#endif // __cplusplus\n\n");
+}
+
+fn c_type(kind: ParamKind) -> &'static str {
+    match kind {
+        ParamKind::Real => "double",
+        ParamKind::Integer => "size_t",
+        ParamKind::Bool => "bool",
+    }
+}
+
+fn kind_name(kind: ParamKind) -> &'static str {
+    let value = i32::from(kind);
+    ParamKind::ABI.variants.iter().find(|v| v.value == value).map_or("?", |v| v.c_name)
+}
+
+/// `rg_config` and the X-macro over its fields, from the table.
+fn c_config(out: &mut String) {
+    out.push_str(
+        "// The rg_config parameters in table order, for X-macros: X(field name, C type, rg_param_kind).\n\
+         #define RG_CONFIG_PARAMS(X) \\\n",
+    );
+    for (k, p) in PARAMS.iter().enumerate() {
+        let end = if k + 1 == PARAMS.len() { "\n\n" } else { " \\\n" };
+        let _ = write!(out, "    X({}, {}, {}){end}", p.info.name(), c_type(p.info.kind), kind_name(p.info.kind));
+    }
+    out.push_str(
+        "// Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops\n\
+         // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields\n\
+         // (directly, or by name with `rg_config_set_param`, which checks the value); pass to\n\
+         // `rg_controller_new` / `rg_interpolator_new`. Each field: what it is; its unit, default\n\
+         // and valid range (the table `rg_config_param_info` returns; `rg_config_validate` also\n\
+         // checks sample_period_s <= setpoint_period_s <= stale_after_s and d_min_m < d_max_m).\n\
+         typedef struct rg_config {\n\
+         \x20   // `sizeof(rg_config)` as the caller compiled it: checked against this library's.\n\
+         \x20   size_t struct_size;\n",
+    );
+    for p in PARAMS {
+        let i = &p.info;
+        let _ = writeln!(out, "    // {}", i.doc());
+        out.push_str("    // ");
+        if !i.unit().is_empty() {
+            let _ = write!(out, "[{}], ", i.unit());
+        }
+        out.push_str("default ");
+        match i.kind {
+            ParamKind::Bool => out.push_str(if p.default_value() != 0.0 { "true" } else { "false" }),
+            _ => {
+                let _ = write_number(out, p.default_value());
+            }
+        }
+        if i.kind != ParamKind::Bool {
+            out.push_str(", range ");
+            let _ = i.write_range(out);
+        }
+        let _ = writeln!(out, ".\n    {} {};", c_type(i.kind), i.name());
+    }
+    out.push_str("} rg_config;");
+}
+
+fn generate(crate_dir: &Path) -> Result<String, String> {
+    let mut config = cbindgen::Config::from_file(crate_dir.join("cbindgen.toml"))?;
+    let mut items = String::from("\n");
+    for e in ABI_ENUMS {
+        c_enum(&mut items, e);
+    }
+    c_config(&mut items);
+    config.after_includes = Some(items);
+    let bindings = cbindgen::Builder::new()
+        .with_crate(crate_dir)
+        .with_config(config)
+        .generate()
+        .map_err(|e| format!("cbindgen: {e}"))?;
+    let mut text = Vec::new();
+    bindings.write(&mut text);
+    String::from_utf8(text).map_err(|e| e.to_string())
+}
+
+fn main() -> ExitCode {
+    let mode = std::env::args().nth(1).unwrap_or_default();
+    if mode != "--write" && mode != "--check" {
+        eprintln!("usage: cargo run -p rg-header -- --write | --check");
+        return ExitCode::from(2);
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let header = root.join("include/reactive_grasp.h");
+    let generated = match generate(&root.join("rust-core")) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("rg-header: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if mode == "--write" {
+        if let Err(e) = std::fs::write(&header, &generated) {
+            eprintln!("rg-header: cannot write {}: {e}", header.display());
+            return ExitCode::FAILURE;
+        }
+        return ExitCode::SUCCESS;
+    }
+    let committed = std::fs::read_to_string(&header).unwrap_or_default();
+    if committed == generated {
+        println!("include/reactive_grasp.h is the generated header");
+        return ExitCode::SUCCESS;
+    }
+    let line = committed
+        .lines()
+        .zip(generated.lines())
+        .position(|(a, b)| a != b)
+        .unwrap_or_else(|| committed.lines().count().min(generated.lines().count()));
+    eprintln!(
+        "include/reactive_grasp.h differs from the header generated from rust-core/src (first at line {}):\n  \
+         committed: {}\n  generated: {}\n\
+         Regenerate it with `cargo run -p rg-header -- --write` and commit it (never edit it by hand).",
+        line + 1,
+        committed.lines().nth(line).unwrap_or("<end of file>"),
+        generated.lines().nth(line).unwrap_or("<end of file>"),
+    );
+    ExitCode::FAILURE
+}
