@@ -54,6 +54,101 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
+enum rg_phase
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // No target yet.
+    RG_PHASE_IDLE = 0,
+    // Moving along the line toward the target.
+    RG_PHASE_APPROACHING = 1,
+    // Within the grasp tolerances (latched); the tool keeps tracking the target.
+    RG_PHASE_GRASP_READY = 2,
+    // Commanding a smooth stop (the stop reason says why).
+    RG_PHASE_STOPPING = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_phase rg_phase;
+#else
+typedef int32_t rg_phase;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are
+// part of the C ABI: never renumber.
+enum rg_stop_reason
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Not stopping.
+    RG_STOP_NONE = 0,
+    // No target has been set (or it was cleared).
+    RG_STOP_NO_TARGET = 1,
+    // The target is older than `target_timeout_s`.
+    RG_STOP_TARGET_STALE = 2,
+    // An obstacle within `d_min_m` of the path stopped the advance (Eq. 25).
+    RG_STOP_OBSTACLE_ON_PATH = 3,
+    // The clearance query failed: treated as blocked at the tool.
+    RG_STOP_CLEARANCE_QUERY_FAILED = 4,
+    // A stop was requested (until resumed).
+    RG_STOP_REQUESTED = 5,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_stop_reason rg_stop_reason;
+#else
+typedef int32_t rg_stop_reason;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// State of the 1 kHz output stream. Values are part of the C ABI: never renumber.
+enum rg_stream_state
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Following the planner's setpoints.
+    RG_STREAM_TRACKING = 0,
+    // No fresh setpoint (or a stop request): ramping down to zero.
+    RG_STREAM_RAMPING_DOWN = 1,
+    // Ramped down: the output is zero.
+    RG_STREAM_STOPPED = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_stream_state rg_stream_state;
+#else
+typedef int32_t rg_stream_state;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Joint type in `rg_joint_desc.kind`. Values are part of the C ABI: never renumber.
+enum rg_joint_kind
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Rotation about the axis, within position limits.
+    RG_JOINT_REVOLUTE = 0,
+    // Translation along the axis.
+    RG_JOINT_PRISMATIC = 1,
+    // No motion: folded into the chain.
+    RG_JOINT_FIXED = 2,
+    // Revolute without position limits.
+    RG_JOINT_CONTINUOUS = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_joint_kind rg_joint_kind;
+#else
+typedef int32_t rg_joint_kind;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Kind of a parameter's value (explicit values, never renumbered).
 enum rg_param_kind
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -298,84 +393,6 @@ enum rg_status
 typedef enum rg_status rg_status;
 #else
 typedef int32_t rg_status;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-// Controller phase in `rg_planner_output.phase`. Values are stable.
-enum rg_phase
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-    RG_PHASE_IDLE = 0,
-    RG_PHASE_APPROACHING = 1,
-    RG_PHASE_GRASP_READY = 2,
-    RG_PHASE_STOPPING = 3,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum rg_phase rg_phase;
-#else
-typedef int32_t rg_phase;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are stable.
-enum rg_stop_reason
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-    RG_STOP_NONE = 0,
-    RG_STOP_NO_TARGET = 1,
-    RG_STOP_TARGET_STALE = 2,
-    RG_STOP_OBSTACLE_ON_PATH = 3,
-    RG_STOP_CLEARANCE_QUERY_FAILED = 4,
-    RG_STOP_REQUESTED = 5,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum rg_stop_reason rg_stop_reason;
-#else
-typedef int32_t rg_stop_reason;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-// State of the 1 kHz stream. Values are stable.
-enum rg_stream_state
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-    RG_STREAM_TRACKING = 0,
-    RG_STREAM_RAMPING_DOWN = 1,
-    RG_STREAM_STOPPED = 2,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum rg_stream_state rg_stream_state;
-#else
-typedef int32_t rg_stream_state;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-// Joint type in `rg_joint_desc.kind`. Values are stable.
-enum rg_joint_kind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-    RG_JOINT_REVOLUTE = 0,
-    RG_JOINT_PRISMATIC = 1,
-    RG_JOINT_FIXED = 2,
-    // Revolute without position limits.
-    RG_JOINT_CONTINUOUS = 3,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum rg_joint_kind rg_joint_kind;
-#else
-typedef int32_t rg_joint_kind;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 

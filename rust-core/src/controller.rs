@@ -79,34 +79,53 @@ impl ControllerConfig {
     }
 }
 
-/// Where the controller is. Values are part of the C ABI: never renumber.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Phase {
-    /// No target yet.
-    #[default]
-    Idle = 0,
-    /// Moving along the line toward the target.
-    Approaching = 1,
-    /// Within the grasp tolerances (latched); the tool keeps tracking the target.
-    GraspReady = 2,
-    /// Commanding a smooth stop (see [`StopReason`]).
-    Stopping = 3,
+crate::ffi::abi_enum! {
+    /// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
+    pub enum Phase as rg_phase {
+        /// No target yet.
+        Idle = 0 as RG_PHASE_IDLE,
+        /// Moving along the line toward the target.
+        Approaching = 1 as RG_PHASE_APPROACHING,
+        /// Within the grasp tolerances (latched); the tool keeps tracking the target.
+        GraspReady = 2 as RG_PHASE_GRASP_READY,
+        /// Commanding a smooth stop (the stop reason says why).
+        Stopping = 3 as RG_PHASE_STOPPING,
+    }
 }
 
-/// Why the command is (ramping) to zero. Values are part of the C ABI: never renumber.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum StopReason {
-    #[default]
-    None = 0,
-    NoTarget = 1,
-    TargetStale = 2,
-    /// An obstacle within `d_min` of the path stopped the advance (Eq. 25).
-    ObstacleOnPath = 3,
-    /// The clearance query failed: treated as blocked at the tool.
-    ClearanceQueryFailed = 4,
-    StopRequested = 5,
+// Not derived: abi_enum! takes no `#[default]` on a variant.
+#[allow(clippy::derivable_impls)]
+impl Default for Phase {
+    fn default() -> Self {
+        Phase::Idle
+    }
+}
+
+crate::ffi::abi_enum! {
+    /// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are
+    /// part of the C ABI: never renumber.
+    pub enum StopReason as rg_stop_reason {
+        /// Not stopping.
+        None = 0 as RG_STOP_NONE,
+        /// No target has been set (or it was cleared).
+        NoTarget = 1 as RG_STOP_NO_TARGET,
+        /// The target is older than `target_timeout_s`.
+        TargetStale = 2 as RG_STOP_TARGET_STALE,
+        /// An obstacle within `d_min_m` of the path stopped the advance (Eq. 25).
+        ObstacleOnPath = 3 as RG_STOP_OBSTACLE_ON_PATH,
+        /// The clearance query failed: treated as blocked at the tool.
+        ClearanceQueryFailed = 4 as RG_STOP_CLEARANCE_QUERY_FAILED,
+        /// A stop was requested (until resumed).
+        StopRequested = 5 as RG_STOP_REQUESTED,
+    }
+}
+
+// Not derived: abi_enum! takes no `#[default]` on a variant.
+#[allow(clippy::derivable_impls)]
+impl Default for StopReason {
+    fn default() -> Self {
+        StopReason::None
+    }
 }
 
 /// Bits of [`PlannerOutput::flags`]. Values are part of the C ABI.

@@ -119,16 +119,16 @@ pub struct InterpolatorReport {
     pub stretched_joints: u32,
 }
 
-/// State of the output stream.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StreamState {
-    /// Following the planner's setpoints.
-    Tracking = 0,
-    /// No fresh setpoint (or a stop request): ramping down to zero.
-    RampingDown = 1,
-    /// Ramped down: the output is zero.
-    Stopped = 2,
+crate::ffi::abi_enum! {
+    /// State of the 1 kHz output stream. Values are part of the C ABI: never renumber.
+    pub enum StreamState as rg_stream_state {
+        /// Following the planner's setpoints.
+        Tracking = 0 as RG_STREAM_TRACKING,
+        /// No fresh setpoint (or a stop request): ramping down to zero.
+        RampingDown = 1 as RG_STREAM_RAMPING_DOWN,
+        /// Ramped down: the output is zero.
+        Stopped = 2 as RG_STREAM_STOPPED,
+    }
 }
 
 /// The 1 kHz micro-interpolator for `N` joints.

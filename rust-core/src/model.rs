@@ -8,27 +8,21 @@ use nalgebra::Vector3;
 use crate::error::{Error, check_finite};
 use crate::spatial::Transform;
 
-/// Joint type. Values are part of the C ABI: never renumber.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JointKind {
-    Revolute = 0,
-    Prismatic = 1,
-    Fixed = 2,
-    /// Revolute without position limits.
-    Continuous = 3,
+crate::ffi::abi_enum! {
+    /// Joint type in `rg_joint_desc.kind`. Values are part of the C ABI: never renumber.
+    pub enum JointKind as rg_joint_kind {
+        /// Rotation about the axis, within position limits.
+        Revolute = 0 as RG_JOINT_REVOLUTE,
+        /// Translation along the axis.
+        Prismatic = 1 as RG_JOINT_PRISMATIC,
+        /// No motion: folded into the chain.
+        Fixed = 2 as RG_JOINT_FIXED,
+        /// Revolute without position limits.
+        Continuous = 3 as RG_JOINT_CONTINUOUS,
+    }
 }
 
 impl JointKind {
-    pub fn from_i32(v: i32) -> Option<Self> {
-        match v {
-            0 => Some(Self::Revolute),
-            1 => Some(Self::Prismatic),
-            2 => Some(Self::Fixed),
-            3 => Some(Self::Continuous),
-            _ => None,
-        }
-    }
     fn is_actuated(self) -> bool {
         !matches!(self, JointKind::Fixed)
     }

@@ -209,7 +209,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
                 rg_status::RG_OK
             );
             for _ in 0..17 {
-                let mut st = rg_stream_state::RG_STREAM_STOPPED;
+                let mut st = rg_stream_state::Stopped;
                 assert_eq!(rg_interpolator_sample(it, y.as_mut_ptr(), 7, &mut st), rg_status::RG_OK);
                 for i in 0..7 {
                     q[i] += y[i] * 1e-3;
@@ -217,7 +217,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
             }
         }
         assert_eq!(events, 1);
-        assert_eq!(out.phase, rg_phase::RG_PHASE_GRASP_READY);
+        assert_eq!(out.phase, rg_phase::GraspReady);
         assert!(sphere.calls >= 240);
         let p = tool_pose(&panda(), &q).translation_m;
         assert!(((p.x - goal[0]).powi(2) + (p.y - goal[1]).powi(2) + (p.z - goal[2]).powi(2)).sqrt() < 0.01);
@@ -259,7 +259,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
         assert_eq!(rg_controller_set_clearance_callback(c, Some(failing_clearance), null_mut()), rg_status::RG_OK);
         assert_eq!(rg_controller_set_target(c, 4.0, 0, goal.as_ptr(), down.as_ptr()), rg_status::RG_OK);
         assert_eq!(rg_controller_update(c, 4.0, q.as_ptr(), 7, null(), 0, &mut out), rg_status::RG_OK);
-        assert_eq!(out.stop_reason, rg_stop_reason::RG_STOP_CLEARANCE_QUERY_FAILED);
+        assert_eq!(out.stop_reason, rg_stop_reason::ClearanceQueryFailed);
         assert_eq!(rg_interpolator_sample(it, y.as_mut_ptr(), 6, null_mut()), rg_status::RG_ERR_WRONG_LENGTH);
         rg_interpolator_free(it);
         rg_controller_free(c);

@@ -80,47 +80,14 @@ pub enum rg_status {
     RG_ERR_UNKNOWN_PARAMETER = 16,
 }
 
-/// Joint type in `rg_joint_desc.kind`. Values are stable.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum rg_joint_kind {
-    RG_JOINT_REVOLUTE = 0,
-    RG_JOINT_PRISMATIC = 1,
-    RG_JOINT_FIXED = 2,
-    /// Revolute without position limits.
-    RG_JOINT_CONTINUOUS = 3,
-}
-
-/// Controller phase in `rg_planner_output.phase`. Values are stable.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum rg_phase {
-    RG_PHASE_IDLE = 0,
-    RG_PHASE_APPROACHING = 1,
-    RG_PHASE_GRASP_READY = 2,
-    RG_PHASE_STOPPING = 3,
-}
-
-/// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are stable.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum rg_stop_reason {
-    RG_STOP_NONE = 0,
-    RG_STOP_NO_TARGET = 1,
-    RG_STOP_TARGET_STALE = 2,
-    RG_STOP_OBSTACLE_ON_PATH = 3,
-    RG_STOP_CLEARANCE_QUERY_FAILED = 4,
-    RG_STOP_REQUESTED = 5,
-}
-
-/// State of the 1 kHz stream. Values are stable.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum rg_stream_state {
-    RG_STREAM_TRACKING = 0,
-    RG_STREAM_RAMPING_DOWN = 1,
-    RG_STREAM_STOPPED = 2,
-}
+/// The C names of the core's ABI enums (one definition each, by `abi_enum!`).
+pub type rg_joint_kind = JointKind;
+/// See [`Phase`].
+pub type rg_phase = Phase;
+/// See [`StopReason`].
+pub type rg_stop_reason = StopReason;
+/// See [`StreamState`].
+pub type rg_stream_state = StreamState;
 
 /// Bits of `rg_planner_output.flags`.
 pub const RG_FLAG_JOINT_VELOCITY_SATURATED: u32 = 1;
@@ -441,7 +408,8 @@ pub(crate) use enums::abi_enum;
 pub use enums::{AbiEnumInfo, AbiVariant};
 
 /// The enums of the ABI that macros generate, in header order (for `tools/rg-header`).
-pub const ABI_ENUMS: &[&AbiEnumInfo] = &[&crate::config::ParamKind::ABI];
+pub const ABI_ENUMS: &[&AbiEnumInfo] =
+    &[&Phase::ABI, &StopReason::ABI, &StreamState::ABI, &JointKind::ABI, &crate::config::ParamKind::ABI];
 
 // ---------------------------------------------------------------------------------------
 // Version and status strings.
@@ -562,26 +530,16 @@ pub unsafe extern "C" fn rg_model_new_from_joints(
                 j.axis[1],
                 j.axis[2],
             ];
-            let actuated = j.kind != rg_joint_kind::RG_JOINT_FIXED as i32;
-            let bounded = j.kind != rg_joint_kind::RG_JOINT_CONTINUOUS as i32;
+            let kind = JointKind::try_from(j.kind)
+                .map_err(|_| Fail::msg(rg_status::RG_ERR_INVALID_ENUM, "rg_joint_desc.kind is not an rg_joint_kind"))?;
+            let actuated = kind != JointKind::Fixed;
+            let bounded = kind != JointKind::Continuous;
             let finite = geometry.iter().all(|v| v.is_finite())
                 && (!actuated || [j.qd_max, j.qdd_max, j.qddd_max].iter().all(|v| v.is_finite()))
                 && (!actuated || !bounded || (j.q_min.is_finite() && j.q_max.is_finite()));
             if !finite {
                 return Err(Error::NonFinite { what: "joints[i] (origin, axis or limits)", index: i }.into());
             }
-            let kind = match j.kind {
-                0 => JointKind::Revolute,
-                1 => JointKind::Prismatic,
-                2 => JointKind::Fixed,
-                3 => JointKind::Continuous,
-                _ => {
-                    return Err(Fail::msg(
-                        rg_status::RG_ERR_INVALID_ENUM,
-                        "rg_joint_desc.kind is not an rg_joint_kind",
-                    ));
-                }
-            };
             descs.push(JointDesc {
                 kind,
                 origin_xyz_m: j.origin_xyz_m,
@@ -1073,20 +1031,8 @@ fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {
     rg_planner_output {
         dof: N,
         qd_setpoint_rad_s: qd,
-        phase: match o.phase {
-            Phase::Idle => rg_phase::RG_PHASE_IDLE,
-            Phase::Approaching => rg_phase::RG_PHASE_APPROACHING,
-            Phase::GraspReady => rg_phase::RG_PHASE_GRASP_READY,
-            Phase::Stopping => rg_phase::RG_PHASE_STOPPING,
-        },
-        stop_reason: match o.stop_reason {
-            StopReason::None => rg_stop_reason::RG_STOP_NONE,
-            StopReason::NoTarget => rg_stop_reason::RG_STOP_NO_TARGET,
-            StopReason::TargetStale => rg_stop_reason::RG_STOP_TARGET_STALE,
-            StopReason::ObstacleOnPath => rg_stop_reason::RG_STOP_OBSTACLE_ON_PATH,
-            StopReason::ClearanceQueryFailed => rg_stop_reason::RG_STOP_CLEARANCE_QUERY_FAILED,
-            StopReason::StopRequested => rg_stop_reason::RG_STOP_REQUESTED,
-        },
+        phase: o.phase,
+        stop_reason: o.stop_reason,
         grasp_event: o.grasp_event,
         alpha_m_s: o.alpha_m_s,
         velocity_scale: o.velocity_scale,
@@ -1298,11 +1244,7 @@ pub unsafe extern "C" fn rg_interpolator_sample(
         let mut y = [0.0; N];
         let s = it.sample(&mut y);
         out.copy_from_slice(&y);
-        Ok(match s {
-            StreamState::Tracking => rg_stream_state::RG_STREAM_TRACKING,
-            StreamState::RampingDown => rg_stream_state::RG_STREAM_RAMPING_DOWN,
-            StreamState::Stopped => rg_stream_state::RG_STREAM_STOPPED,
-        })
+        Ok(s)
     }
     with_handle(interpolator, |i| {
         expect_len(n, i.dof(), "qd_rad_s")?;
@@ -1434,15 +1376,28 @@ mod tests {
         assert_eq!(RG_FLAG_CARTESIAN_SPEED_CAPPED, f::CARTESIAN_SPEED_CAPPED);
     }
 
-    /// The ABI enums mirror the core's, value for value.
+    /// Each ABI enum converts from every value its C spelling lists, back to the same value,
+    /// and refuses any other (the values themselves are pinned by the committed header).
     #[test]
-    fn enum_values_match_the_core() {
-        assert_eq!(rg_phase::RG_PHASE_GRASP_READY as i32, Phase::GraspReady as i32);
-        assert_eq!(rg_phase::RG_PHASE_STOPPING as i32, Phase::Stopping as i32);
-        assert_eq!(rg_stop_reason::RG_STOP_REQUESTED as i32, StopReason::StopRequested as i32);
-        assert_eq!(rg_stop_reason::RG_STOP_CLEARANCE_QUERY_FAILED as i32, StopReason::ClearanceQueryFailed as i32);
-        assert_eq!(rg_stream_state::RG_STREAM_STOPPED as i32, StreamState::Stopped as i32);
-        assert_eq!(rg_joint_kind::RG_JOINT_CONTINUOUS as i32, JointKind::Continuous as i32);
+    fn abi_enums_round_trip_through_i32() {
+        fn check<E: TryFrom<i32> + Into<i32> + Copy>(info: &AbiEnumInfo) {
+            let mut seen = std::collections::HashSet::new();
+            for v in info.variants {
+                assert!(seen.insert(v.value), "{}: {} twice", info.c_name, v.value);
+                let e = E::try_from(v.value).ok().expect("a listed value converts");
+                assert_eq!(e.into(), v.value);
+                assert!(v.c_name.starts_with("RG_"));
+            }
+            for bad in [-1, info.variants.len() as i32, i32::MIN, i32::MAX] {
+                assert!(E::try_from(bad).is_err(), "{}: {bad}", info.c_name);
+            }
+        }
+        check::<Phase>(&Phase::ABI);
+        check::<StopReason>(&StopReason::ABI);
+        check::<StreamState>(&StreamState::ABI);
+        check::<JointKind>(&JointKind::ABI);
+        check::<crate::config::ParamKind>(&crate::config::ParamKind::ABI);
+        assert_eq!(ABI_ENUMS.len(), 5);
     }
 
     /// A panic inside a call is caught, reported as RG_ERR_PANIC, and poisons the handle.
