@@ -405,32 +405,30 @@ typedef struct rg_interpolator rg_interpolator;
 // A robot model (serial chain) with its kinematics workspace.
 typedef struct rg_model rg_model;
 
-// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
-// acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
-// chain; `kind` is an `rg_joint_kind` value.
-typedef struct rg_joint_desc {
+// One row of the configuration table. All strings are static, NUL-terminated and owned by the
+// library: never free them.
+typedef struct rg_param_info {
+    // The `rg_config` field name, e.g. "alpha_max_m_s".
+    const char *name;
+    // "m/s", "rad", "1/s", "s", ... ("" for none).
+    const char *unit;
+    // One line of documentation.
+    const char *doc;
+    // An `rg_param_kind` value.
     int32_t kind;
-    // `parent_T_joint`: translation [m] and URDF roll-pitch-yaw [rad].
-    double origin_xyz_m[3];
-    double origin_rpy_rad[3];
-    // Motion axis in the joint frame (any non-zero length).
-    double axis[3];
-    double q_min;
-    double q_max;
-    double qd_max;
-    double qdd_max;
-    double qddd_max;
-} rg_joint_desc;
-
-// Per-joint limits of a model (entries past `dof` are 0).
-typedef struct rg_joint_limits {
-    size_t dof;
-    double q_min_rad[RG_MAX_DOF];
-    double q_max_rad[RG_MAX_DOF];
-    double qd_max_rad_s[RG_MAX_DOF];
-    double qdd_max_rad_s2[RG_MAX_DOF];
-    double qddd_max_rad_s3[RG_MAX_DOF];
-} rg_joint_limits;
+    // The value `rg_config_init` writes.
+    double default_value;
+    // Lower bound of the valid range.
+    double min_value;
+    // Upper bound of the valid range (may be +INFINITY).
+    double max_value;
+    // true: the value must be > `min_value`, else >=.
+    bool min_exclusive;
+    // true: the value must be < `max_value`, else <=.
+    bool max_exclusive;
+    // Byte offset of the field in `rg_config` (`offsetof(rg_config, name)`).
+    size_t offset;
+} rg_param_info;
 
 // Clearance query: write the distance [m] from `points_xyz_m[3k..3k+3]` to the nearest
 // obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
@@ -477,88 +475,64 @@ typedef struct rg_interaction_cylinder {
     double height_m;
 } rg_interaction_cylinder;
 
-// One row of the configuration table. All strings are static, NUL-terminated and owned by the
-// library: never free them.
-typedef struct rg_param_info {
-    // The `rg_config` field name, e.g. "alpha_max_m_s".
-    const char *name;
-    // "m/s", "rad", "1/s", "s", ... ("" for none).
-    const char *unit;
-    // One line of documentation.
-    const char *doc;
-    // An `rg_param_kind` value.
+// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
+// acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
+// chain; `kind` is an `rg_joint_kind` value.
+typedef struct rg_joint_desc {
     int32_t kind;
-    // The value `rg_config_init` writes.
-    double default_value;
-    // Lower bound of the valid range.
-    double min_value;
-    // Upper bound of the valid range (may be +INFINITY).
-    double max_value;
-    // true: the value must be > `min_value`, else >=.
-    bool min_exclusive;
-    // true: the value must be < `max_value`, else <=.
-    bool max_exclusive;
-    // Byte offset of the field in `rg_config` (`offsetof(rg_config, name)`).
-    size_t offset;
-} rg_param_info;
+    // `parent_T_joint`: translation [m] and URDF roll-pitch-yaw [rad].
+    double origin_xyz_m[3];
+    double origin_rpy_rad[3];
+    // Motion axis in the joint frame (any non-zero length).
+    double axis[3];
+    double q_min;
+    double q_max;
+    double qd_max;
+    double qdd_max;
+    double qddd_max;
+} rg_joint_desc;
+
+// Per-joint limits of a model (entries past `dof` are 0).
+typedef struct rg_joint_limits {
+    size_t dof;
+    double q_min_rad[RG_MAX_DOF];
+    double q_max_rad[RG_MAX_DOF];
+    double qd_max_rad_s[RG_MAX_DOF];
+    double qdd_max_rad_s2[RG_MAX_DOF];
+    double qddd_max_rad_s3[RG_MAX_DOF];
+} rg_joint_limits;
 
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
 
-// The message of the last failed call without a handle (`*_new`, `rg_config_init`,
-// `rg_rotation_to_quaternion`, `rg_interaction_cylinder_speed_scale`) on the calling
-// thread; "" after a success. Valid until the next such call on this thread.
-const char *rg_last_error(void);
+// Writes the default parameters (the paper's setup) into `*config`, `struct_size` included.
+rg_status rg_config_init(rg_config *config);
 
-// The ABI version of the loaded library (`RG_ABI_VERSION` of the header it was built with).
-uint32_t rg_abi_version(void);
+// Number of parameters in the table (the fields of `rg_config` but `struct_size`).
+size_t rg_config_param_count(void);
 
-// A static, NUL-terminated description of a status value (never NULL).
-const char *rg_status_str(int32_t status);
+// Row `index` (0 ≤ index < `rg_config_param_count()`, in the order of the `rg_config`
+// fields) of the table into `*info`; `RG_ERR_OUT_OF_RANGE` for a bad index.
+rg_status rg_config_param_info(size_t index, struct rg_param_info *info);
 
-// The Panda's "ready" configuration (franka_ros home) into `q_rad[0..n]`, n = 7.
-rg_status rg_panda_q_ready(double *q_rad, size_t n);
+// The index in the table of the parameter `name`; `RG_ERR_UNKNOWN_PARAMETER` (the message
+// names it) if there is none.
+rg_status rg_config_param_index(const char *name, size_t *index);
 
-// The built-in Franka Panda of `panda.urdf` (base `panda_link0`, tool `panda_hand_tcp`)
-// with the limits of the Franka Control Interface.
-rg_status rg_model_new_panda(struct rg_model **out);
+// The value of the parameter `name` in `*config` (an integer or a bool as 0.0 / 1.0).
+rg_status rg_config_get_param(const rg_config *config, const char *name, double *value);
 
-// A model from `n` joint descriptions ordered base → tip (fixed joints allowed and folded
-// in). The number of actuated joints must be 6 or 7.
-rg_status rg_model_new_from_joints(const struct rg_joint_desc *joints,
-                                   size_t n,
-                                   struct rg_model **out);
+// Sets the parameter `name` of `*config` to `value` after checking its kind (an integer, a
+// bool as 0.0 or 1.0) and its range; the error (`rg_last_error()`) names the parameter, e.g.
+// "alpha_max_m_s = -1 is out of range (0, inf) m/s". On error `*config` is unchanged. The
+// checks between parameters (`d_min_m < d_max_m`, the periods) are `rg_config_validate`'s.
+rg_status rg_config_set_param(rg_config *config, const char *name, double value);
 
-// Frees a model (NULL: nothing). Controllers and interpolators made from it keep their own copy.
-void rg_model_free(struct rg_model *model);
-
-// Number of actuated joints. (Model functions take a non-const handle because the handle
-// records the last error and, for kinematics, holds the workspace.)
-rg_status rg_model_dof(struct rg_model *model, size_t *dof);
-
-// The model's joint limits.
-rg_status rg_model_limits(struct rg_model *model, struct rg_joint_limits *limits);
-
-// Sets the tool offset `flange_T_tool` (position + quaternion x, y, z, w), where the
-// "flange" is the frame the described chain ends in (for `rg_model_new_panda`,
-// `panda_hand_tcp`; for a joint array, the child frame of its last joint). It replaces any
-// previous offset (it does not compose with it). Use it for another gripper or a grasp depth.
-rg_status rg_model_set_tool(struct rg_model *model,
-                            const double *position_m,
-                            const double *quat_xyzw);
-
-// Forward kinematics at `q_rad[0..n]` (n = DoF): `base_T_tool` as position and quaternion;
-// optionally (non-NULL) the row-major rotation (9 values) and the 6×n geometric Jacobian in
-// the base frame, row-major, linear rows first (`jacobian_len` must be 6·n).
-rg_status rg_model_forward_kinematics(struct rg_model *model,
-                                      const double *q_rad,
-                                      size_t n,
-                                      double *base_T_tool_position_m,
-                                      double *base_T_tool_quat_xyzw,
-                                      double *base_R_tool_row_major,
-                                      double *jacobian_row_major,
-                                      size_t jacobian_len);
+// Checks what `rg_controller_new` checks: `struct_size`, the range of every field and the
+// checks between fields (`d_min_m < d_max_m`, `sample_period_s <= setpoint_period_s <=
+// stale_after_s`); the error names the parameter(s).
+rg_status rg_config_validate(const rg_config *config);
 
 // A controller for `model` (copied) with `config` (NULL: defaults).
 rg_status rg_controller_new(const struct rg_model *model,
@@ -571,9 +545,6 @@ void rg_controller_free(struct rg_controller *controller);
 // The message of the last failed call on this controller ("" after a success). Valid until
 // the next call on the handle. Never NULL for a non-NULL handle.
 const char *rg_controller_last_error(const struct rg_controller *controller);
-
-// The message of the last failed call on this model.
-const char *rg_model_last_error(const struct rg_model *model);
 
 // Number of actuated joints of the controller's model.
 rg_status rg_controller_dof(struct rg_controller *controller, size_t *dof);
@@ -653,6 +624,11 @@ rg_status rg_controller_path_minus(struct rg_controller *controller,
                                    size_t capacity,
                                    size_t *n_points);
 
+// The message of the last failed call without a handle (`*_new`, `rg_config_init`,
+// `rg_rotation_to_quaternion`, `rg_interaction_cylinder_speed_scale`) on the calling
+// thread; "" after a success. Valid until the next such call on this thread.
+const char *rg_last_error(void);
+
 // A stream at rest at `q_rad[0..n]` for `model`'s limits, with the stream parameters of
 // `config` (NULL: defaults).
 rg_status rg_interpolator_new(const struct rg_model *model,
@@ -694,6 +670,15 @@ rg_status rg_interpolator_position_estimate(struct rg_interpolator *interpolator
                                             double *q_rad,
                                             size_t n);
 
+// The ABI version of the loaded library (`RG_ABI_VERSION` of the header it was built with).
+uint32_t rg_abi_version(void);
+
+// A static, NUL-terminated description of a status value (never NULL).
+const char *rg_status_str(int32_t status);
+
+// The Panda's "ready" configuration (franka_ros home) into `q_rad[0..n]`, n = 7.
+rg_status rg_panda_q_ready(double *q_rad, size_t n);
+
 // Speed scale in [`min_scale`, 1] for a tool at `p_m` near the operator's area (§4.3): 1
 // beyond `slow_distance_m` from the cylinder, falling linearly to `min_scale` at its boundary.
 rg_status rg_interaction_cylinder_speed_scale(const struct rg_interaction_cylinder *cylinder,
@@ -706,33 +691,48 @@ rg_status rg_interaction_cylinder_speed_scale(const struct rg_interaction_cylind
 // hold poses as matrices). The matrix must be orthonormal within 1e-6.
 rg_status rg_rotation_to_quaternion(const double *rotation_row_major, double *quat_xyzw);
 
-// Writes the default parameters (the paper's setup) into `*config`, `struct_size` included.
-rg_status rg_config_init(rg_config *config);
+// The built-in Franka Panda of `panda.urdf` (base `panda_link0`, tool `panda_hand_tcp`)
+// with the limits of the Franka Control Interface.
+rg_status rg_model_new_panda(struct rg_model **out);
 
-// Number of parameters in the table (the fields of `rg_config` but `struct_size`).
-size_t rg_config_param_count(void);
+// A model from `n` joint descriptions ordered base → tip (fixed joints allowed and folded
+// in). The number of actuated joints must be 6 or 7.
+rg_status rg_model_new_from_joints(const struct rg_joint_desc *joints,
+                                   size_t n,
+                                   struct rg_model **out);
 
-// Row `index` (0 ≤ index < `rg_config_param_count()`, in the order of the `rg_config`
-// fields) of the table into `*info`; `RG_ERR_OUT_OF_RANGE` for a bad index.
-rg_status rg_config_param_info(size_t index, struct rg_param_info *info);
+// Frees a model (NULL: nothing). Controllers and interpolators made from it keep their own copy.
+void rg_model_free(struct rg_model *model);
 
-// The index in the table of the parameter `name`; `RG_ERR_UNKNOWN_PARAMETER` (the message
-// names it) if there is none.
-rg_status rg_config_param_index(const char *name, size_t *index);
+// Number of actuated joints. (Model functions take a non-const handle because the handle
+// records the last error and, for kinematics, holds the workspace.)
+rg_status rg_model_dof(struct rg_model *model, size_t *dof);
 
-// The value of the parameter `name` in `*config` (an integer or a bool as 0.0 / 1.0).
-rg_status rg_config_get_param(const rg_config *config, const char *name, double *value);
+// The model's joint limits.
+rg_status rg_model_limits(struct rg_model *model, struct rg_joint_limits *limits);
 
-// Sets the parameter `name` of `*config` to `value` after checking its kind (an integer, a
-// bool as 0.0 or 1.0) and its range; the error (`rg_last_error()`) names the parameter, e.g.
-// "alpha_max_m_s = -1 is out of range (0, inf) m/s". On error `*config` is unchanged. The
-// checks between parameters (`d_min_m < d_max_m`, the periods) are `rg_config_validate`'s.
-rg_status rg_config_set_param(rg_config *config, const char *name, double value);
+// Sets the tool offset `flange_T_tool` (position + quaternion x, y, z, w), where the
+// "flange" is the frame the described chain ends in (for `rg_model_new_panda`,
+// `panda_hand_tcp`; for a joint array, the child frame of its last joint). It replaces any
+// previous offset (it does not compose with it). Use it for another gripper or a grasp depth.
+rg_status rg_model_set_tool(struct rg_model *model,
+                            const double *position_m,
+                            const double *quat_xyzw);
 
-// Checks what `rg_controller_new` checks: `struct_size`, the range of every field and the
-// checks between fields (`d_min_m < d_max_m`, `sample_period_s <= setpoint_period_s <=
-// stale_after_s`); the error names the parameter(s).
-rg_status rg_config_validate(const rg_config *config);
+// Forward kinematics at `q_rad[0..n]` (n = DoF): `base_T_tool` as position and quaternion;
+// optionally (non-NULL) the row-major rotation (9 values) and the 6×n geometric Jacobian in
+// the base frame, row-major, linear rows first (`jacobian_len` must be 6·n).
+rg_status rg_model_forward_kinematics(struct rg_model *model,
+                                      const double *q_rad,
+                                      size_t n,
+                                      double *base_T_tool_position_m,
+                                      double *base_T_tool_quat_xyzw,
+                                      double *base_R_tool_row_major,
+                                      double *jacobian_row_major,
+                                      size_t jacobian_len);
+
+// The message of the last failed call on this model.
+const char *rg_model_last_error(const struct rg_model *model);
 
 #ifdef __cplusplus
 }  // extern "C"

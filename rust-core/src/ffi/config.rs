@@ -3,7 +3,7 @@
 
 use core::ffi::c_char;
 
-use super::{Fail, c_str, guarded, out_ptr_const, rg_status};
+use super::{Fail, guarded, rg_status};
 use crate::config::{PARAMS, Param, find_param};
 use crate::controller::ControllerConfig;
 use crate::error::Error;
@@ -86,7 +86,7 @@ pub(super) fn config_or_default(config: *const rg_config) -> Result<ControllerCo
 }
 
 fn param_named(name: *const c_char) -> Result<(usize, &'static Param), Fail> {
-    let name = c_str(name, "name is NULL")?;
+    let name = str_in!(name, "name");
     find_param(name).ok_or_else(|| Error::UnknownParameter { name: name.into() }.into())
 }
 
@@ -94,7 +94,7 @@ fn param_named(name: *const c_char) -> Result<(usize, &'static Param), Fail> {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_config_init(config: *mut rg_config) -> rg_status {
     guarded(|| {
-        let out = out_ptr!(config, "config");
+        let out = ref_out!(config, "config");
         *out = rg_config::from_config(&ControllerConfig::default());
         Ok(())
     })
@@ -111,7 +111,7 @@ pub extern "C" fn rg_config_param_count() -> usize {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_config_param_info(index: usize, info: *mut rg_param_info) -> rg_status {
     guarded(|| {
-        let out = out_ptr!(info, "info");
+        let out = ref_out!(info, "info");
         let p = PARAMS.get(index).ok_or(Error::OutOfRange {
             what: "parameter index (0 <= index < rg_config_param_count())",
             value: index as f64,
@@ -126,7 +126,7 @@ pub unsafe extern "C" fn rg_config_param_info(index: usize, info: *mut rg_param_
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_config_param_index(name: *const c_char, index: *mut usize) -> rg_status {
     guarded(|| {
-        let out = out_ptr!(index, "index");
+        let out = ref_out!(index, "index");
         *out = param_named(name)?.0;
         Ok(())
     })
@@ -140,10 +140,10 @@ pub unsafe extern "C" fn rg_config_get_param(
     value: *mut f64,
 ) -> rg_status {
     guarded(|| {
-        let c = out_ptr_const(config, "config is NULL")?;
+        let c = ref_in!(config, "config");
         c.check_struct_size()?;
         let (_, p) = param_named(name)?;
-        let out = out_ptr!(value, "value");
+        let out = ref_out!(value, "value");
         *out = p.get(&c.to_config_unchecked());
         Ok(())
     })
@@ -156,7 +156,7 @@ pub unsafe extern "C" fn rg_config_get_param(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_config_set_param(config: *mut rg_config, name: *const c_char, value: f64) -> rg_status {
     guarded(|| {
-        let c = out_ptr!(config, "config");
+        let c = ref_out!(config, "config");
         c.check_struct_size()?;
         let (_, p) = param_named(name)?;
         let mut rust = c.to_config_unchecked();
@@ -172,7 +172,7 @@ pub unsafe extern "C" fn rg_config_set_param(config: *mut rg_config, name: *cons
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_config_validate(config: *const rg_config) -> rg_status {
     guarded(|| {
-        out_ptr_const(config, "config is NULL")?.to_rust()?;
+        ref_in!(config, "config").to_rust()?;
         Ok(())
     })
 }

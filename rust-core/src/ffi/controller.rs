@@ -1,0 +1,391 @@
+//! The planner handle (`rg_controller`): configuration, frames, targets, the clearance
+//! callback, one `rg_controller_update` per planner period, and the paths EE⁺ / EE⁻.
+
+use super::{
+    Fail, LastError, ModelAny, RG_MAX_DOF, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle,
+    last_error_of, rg_clearance_fn, rg_config, rg_model, rg_planner_output, rg_status, with_handle,
+};
+use crate::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
+use crate::regulation::{ClearanceQuery, QueryFailed};
+use crate::spatial::Transform;
+use core::ffi::{c_char, c_void};
+
+enum ControllerAny {
+    D6(Box<Controller<6>>),
+    D7(Box<Controller<7>>),
+}
+
+/// The planner: one `rg_controller_update` per planner period.
+pub struct rg_controller {
+    inner: ControllerAny,
+    callback: rg_clearance_fn,
+    user: *mut c_void,
+    error: LastError,
+    poisoned: bool,
+}
+
+impl rg_controller {
+    fn dof(&self) -> usize {
+        match self.inner {
+            ControllerAny::D6(_) => 6,
+            ControllerAny::D7(_) => 7,
+        }
+    }
+}
+
+impl_handle!(rg_controller);
+
+/// Adapts the C callback to the core's clearance query.
+struct CallbackQuery {
+    callback: rg_clearance_fn,
+    user: *mut c_void,
+}
+
+impl ClearanceQuery for CallbackQuery {
+    fn clearance(&mut self, points_m: &[[f64; 3]], clearance_m: &mut [f64]) -> Result<(), QueryFailed> {
+        match self.callback {
+            None => {
+                clearance_m.fill(f64::INFINITY);
+                Ok(())
+            }
+            Some(cb) => {
+                let code =
+                    unsafe { cb(self.user, points_m.as_ptr().cast::<f64>(), points_m.len(), clearance_m.as_mut_ptr()) };
+                if code == 0 { Ok(()) } else { Err(QueryFailed { code }) }
+            }
+        }
+    }
+}
+
+/// A controller for `model` (copied) with `config` (NULL: defaults).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_new(
+    model: *const rg_model,
+    config: *const rg_config,
+    out: *mut *mut rg_controller,
+) -> rg_status {
+    guarded(|| {
+        let m = ref_in!(model, "model");
+        check_null!(out, "out");
+        if m.poisoned {
+            return Err(Fail::msg(rg_status::RG_ERR_POISONED, "model is poisoned"));
+        }
+        let cfg = config_or_default(config)?;
+        let inner = match &m.inner {
+            ModelAny::D6(r, _) => ControllerAny::D6(Box::new(Controller::new(r.clone(), cfg)?)),
+            ModelAny::D7(r, _) => ControllerAny::D7(Box::new(Controller::new(r.clone(), cfg)?)),
+        };
+        let c = Box::new(rg_controller {
+            inner,
+            callback: None,
+            user: core::ptr::null_mut(),
+            error: LastError::new(),
+            poisoned: false,
+        });
+        unsafe { *out = Box::into_raw(c) };
+        Ok(())
+    })
+}
+
+/// Frees a controller (NULL: nothing).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_free(controller: *mut rg_controller) {
+    free_handle(controller)
+}
+
+/// The message of the last failed call on this controller ("" after a success). Valid until
+/// the next call on the handle. Never NULL for a non-NULL handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_last_error(controller: *const rg_controller) -> *const c_char {
+    last_error_of(controller, c"controller is NULL")
+}
+
+macro_rules! with_controller {
+    ($c:expr, $ctl:ident => $body:expr) => {
+        match &mut $c.inner {
+            ControllerAny::D6($ctl) => $body,
+            ControllerAny::D7($ctl) => $body,
+        }
+    };
+}
+
+/// Number of actuated joints of the controller's model.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_dof(controller: *mut rg_controller, dof: *mut usize) -> rg_status {
+    with_handle(controller, |c| {
+        *ref_out!(dof, "dof") = c.dof();
+        Ok(())
+    })
+}
+
+/// Replaces the tunable parameters at run time (α_max, gains, d_min/d_max, …); the stream
+/// parameters and the waypoint spacing must stay those the controller was made with.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_config(
+    controller: *mut rg_controller,
+    config: *const rg_config,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let cfg = ref_in!(config, "config").to_rust()?;
+        with_controller!(c, ctl => ctl.set_config(cfg)?);
+        Ok(())
+    })
+}
+
+/// The current parameters.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_get_config(controller: *mut rg_controller, config: *mut rg_config) -> rg_status {
+    with_handle(controller, |c| {
+        let out = ref_out!(config, "config");
+        *out = with_controller!(c, ctl => rg_config::from_config(ctl.config()));
+        Ok(())
+    })
+}
+
+/// Names the base frame (for example "panda_link0"), so targets can name it.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_base_frame_name(
+    controller: *mut rg_controller,
+    name: *const c_char,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let name = str_in!(name, "name");
+        with_controller!(c, ctl => ctl.set_base_frame_name(name));
+        Ok(())
+    })
+}
+
+/// Registers a frame targets may be expressed in, by its pose in the base frame
+/// (`base_T_frame`). Call at initialisation (it allocates). Writes the frame's id.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_add_frame(
+    controller: *mut rg_controller,
+    name: *const c_char,
+    base_T_frame_position_m: *const f64,
+    base_T_frame_quat_xyzw: *const f64,
+    frame_id: *mut usize,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let name = str_in!(name, "name");
+        let p = array_in!(base_T_frame_position_m, 3, "base_T_frame_position_m");
+        let q = array_in!(base_T_frame_quat_xyzw, 4, "base_T_frame_quat_xyzw");
+        let out = ref_out!(frame_id, "frame_id");
+        let t = Transform::from_position_quaternion(p, q)?;
+        *out = with_controller!(c, ctl => ctl.add_frame(name, t)?);
+        Ok(())
+    })
+}
+
+/// The id of a registered frame by name (`RG_ERR_UNKNOWN_FRAME` if none).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_frame_id(
+    controller: *mut rg_controller,
+    name: *const c_char,
+    frame_id: *mut usize,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let name = str_in!(name, "name");
+        let out = ref_out!(frame_id, "frame_id");
+        let id: Option<FrameId> = with_controller!(c, ctl => ctl.frame_id(name));
+        *out = id.ok_or(Fail::msg(rg_status::RG_ERR_UNKNOWN_FRAME, "no frame of that name is registered"))?;
+        Ok(())
+    })
+}
+
+/// The desired tool pose for the grasp, `frame_T_goal`, perceived at `stamp_s` (controller
+/// clock), in the frame of id `frame_id` (0 is the base frame). A rejected target leaves the
+/// last good one in place.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_target(
+    controller: *mut rg_controller,
+    stamp_s: f64,
+    frame_id: usize,
+    frame_T_goal_position_m: *const f64,
+    frame_T_goal_quat_xyzw: *const f64,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let p = array_in!(frame_T_goal_position_m, 3, "frame_T_goal_position_m");
+        let q = array_in!(frame_T_goal_quat_xyzw, 4, "frame_T_goal_quat_xyzw");
+        with_controller!(c, ctl => ctl.set_target_pose(stamp_s, frame_id, p, q)?);
+        Ok(())
+    })
+}
+
+/// Forgets the target, the path and the grasp latch (before the next object).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_clear_target(controller: *mut rg_controller) -> rg_status {
+    with_handle(controller, |c| {
+        with_controller!(c, ctl => ctl.clear_target());
+        Ok(())
+    })
+}
+
+/// External speed scale in [0, 1] (for example a person near the robot, §4.3).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_speed_scale(controller: *mut rg_controller, scale: f64) -> rg_status {
+    with_handle(controller, |c| {
+        with_controller!(c, ctl => ctl.set_speed_scale(scale)?);
+        Ok(())
+    })
+}
+
+/// Commands a smooth stop until `rg_controller_resume`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_request_stop(controller: *mut rg_controller) -> rg_status {
+    with_handle(controller, |c| {
+        with_controller!(c, ctl => ctl.request_stop());
+        Ok(())
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_resume(controller: *mut rg_controller) -> rg_status {
+    with_handle(controller, |c| {
+        with_controller!(c, ctl => ctl.resume());
+        Ok(())
+    })
+}
+
+/// Sets the clearance query asked about the waypoints of EE⁺ at every update (NULL callback:
+/// no obstacles). `user` is passed back unchanged.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_clearance_callback(
+    controller: *mut rg_controller,
+    callback: rg_clearance_fn,
+    user: *mut c_void,
+) -> rg_status {
+    with_handle(controller, |c| {
+        c.callback = callback;
+        c.user = user;
+        Ok(())
+    })
+}
+
+/// One planner cycle at controller time `t_s` with the measured joint positions
+/// `q_rad[0..n_q]` and, optionally (NULL), velocities `qd_rad_s[0..n_qd]`. Writes `*output`
+/// only on success. Calls the clearance callback once.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_update(
+    controller: *mut rg_controller,
+    t_s: f64,
+    q_rad: *const f64,
+    n_q: usize,
+    qd_rad_s: *const f64,
+    n_qd: usize,
+    output: *mut rg_planner_output,
+) -> rg_status {
+    fn run<const N: usize>(
+        ctl: &mut Controller<N>,
+        query: &mut CallbackQuery,
+        t_s: f64,
+        q: &[f64],
+        qd: Option<&[f64]>,
+    ) -> Result<rg_planner_output, Fail> {
+        let q_rad: [f64; N] = fixed(q, "q_rad")?;
+        let qd_rad_s = match qd {
+            Some(v) => Some(fixed::<N>(v, "qd_rad_s")?),
+            None => None,
+        };
+        let mut out = PlannerOutput::<N>::default();
+        ctl.update(&PlannerInput { t_s, q_rad, qd_rad_s }, query, &mut out)?;
+        Ok(convert_output(&out))
+    }
+    with_handle(controller, |c| {
+        let dof = c.dof();
+        expect_len(n_q, dof, "q_rad")?;
+        if !qd_rad_s.is_null() {
+            expect_len(n_qd, dof, "qd_rad_s")?;
+        }
+        let q = slice_in!(q_rad, n_q, "q_rad");
+        let qd = opt_slice_in!(qd_rad_s, n_qd, "qd_rad_s");
+        let out = ref_out!(output, "output");
+        let mut query = CallbackQuery { callback: c.callback, user: c.user };
+        let result = with_controller!(c, ctl => run(ctl, &mut query, t_s, q, qd)?);
+        *out = result;
+        Ok(())
+    })
+}
+
+fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {
+    let mut qd = [0.0; RG_MAX_DOF];
+    qd[..N].copy_from_slice(&o.qd_setpoint_rad_s);
+    rg_planner_output {
+        dof: N,
+        qd_setpoint_rad_s: qd,
+        phase: o.phase,
+        stop_reason: o.stop_reason,
+        grasp_event: o.grasp_event,
+        alpha_m_s: o.alpha_m_s,
+        velocity_scale: o.velocity_scale,
+        distance_to_target_m: o.distance_to_target_m,
+        orientation_error_rad: o.orientation_error_rad,
+        blocked: o.blocked,
+        blocked_waypoint_m: o.blocked_waypoint_m,
+        distance_to_blocked_m: o.distance_to_blocked_m,
+        min_clearance_m: o.min_clearance_m,
+        manipulability: o.manipulability,
+        damping: o.damping,
+        flags: o.flags,
+        base_T_tool_position_m: o.base_T_tool.translation_m.into(),
+        base_T_tool_quat_xyzw: o.base_T_tool.quaternion_xyzw(),
+        target_velocity_m_s: o.target_velocity_m_s,
+    }
+}
+
+/// Copies EE⁺ (from the current waypoint to the goal) as xyz triples into
+/// `points_xyz_m[0..3·capacity]` and writes the number of points to `*n_points`. If
+/// `capacity` is too small, nothing is copied, `*n_points` is the number needed and the
+/// status is `RG_ERR_BUFFER_TOO_SMALL`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_path_plus(
+    controller: *mut rg_controller,
+    points_xyz_m: *mut f64,
+    capacity: usize,
+    n_points: *mut usize,
+) -> rg_status {
+    copy_path(controller, points_xyz_m, capacity, n_points, true)
+}
+
+/// Copies EE⁻ (executed waypoints, oldest first, bounded history), as `rg_controller_path_plus`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_path_minus(
+    controller: *mut rg_controller,
+    points_xyz_m: *mut f64,
+    capacity: usize,
+    n_points: *mut usize,
+) -> rg_status {
+    copy_path(controller, points_xyz_m, capacity, n_points, false)
+}
+
+fn copy_path(
+    controller: *mut rg_controller,
+    points: *mut f64,
+    capacity: usize,
+    n: *mut usize,
+    plus: bool,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let count = ref_out!(n, "n_points");
+        let needed = with_controller!(c, ctl => if plus { ctl.path_plus().len() } else { ctl.path_minus().count() });
+        if needed > capacity {
+            *count = needed;
+            return Err(Fail::msg(rg_status::RG_ERR_BUFFER_TOO_SMALL, "capacity is smaller than the path"));
+        }
+        let mut k = 0;
+        if needed == 0 {
+            // Nothing to copy: a size query with (NULL, 0) is fine.
+            *count = 0;
+            return Ok(());
+        }
+        let buf = slice_out!(points, 3 * capacity, "points_xyz_m");
+        with_controller!(c, ctl => {
+            let mut put = |p: &nalgebra::Vector3<f64>| {
+                buf[3 * k..3 * k + 3].copy_from_slice(p.as_slice());
+                k += 1;
+            };
+            if plus { ctl.path_plus().iter().for_each(&mut put) } else { ctl.path_minus().for_each(&mut put) }
+        });
+        *count = k;
+        Ok(())
+    })
+}

@@ -1,0 +1,181 @@
+//! The 1 kHz stream handle (`rg_interpolator`), owned by the real-time loop: setpoints in,
+//! samples out, allocation-free.
+
+use core::ffi::c_char;
+
+use super::{
+    Fail, LastError, ModelAny, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle, last_error_of,
+    rg_config, rg_model, rg_status, rg_stream_state, with_handle,
+};
+use crate::error::Error;
+use crate::interpolation::Interpolator;
+
+enum InterpAny {
+    D6(Interpolator<6>),
+    D7(Interpolator<7>),
+}
+
+/// The 1 kHz micro-interpolator; owned by the real-time loop.
+pub struct rg_interpolator {
+    inner: InterpAny,
+    error: LastError,
+    poisoned: bool,
+}
+
+impl rg_interpolator {
+    fn dof(&self) -> usize {
+        match self.inner {
+            InterpAny::D6(_) => 6,
+            InterpAny::D7(_) => 7,
+        }
+    }
+}
+
+impl_handle!(rg_interpolator);
+
+macro_rules! with_interp {
+    ($i:expr, $it:ident => $body:expr) => {
+        match &mut $i.inner {
+            InterpAny::D6($it) => $body,
+            InterpAny::D7($it) => $body,
+        }
+    };
+}
+
+/// A stream at rest at `q_rad[0..n]` for `model`'s limits, with the stream parameters of
+/// `config` (NULL: defaults).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_new(
+    model: *const rg_model,
+    config: *const rg_config,
+    q_rad: *const f64,
+    n: usize,
+    out: *mut *mut rg_interpolator,
+) -> rg_status {
+    guarded(|| {
+        let m = ref_in!(model, "model");
+        if m.poisoned {
+            return Err(Fail::msg(rg_status::RG_ERR_POISONED, "model is poisoned"));
+        }
+        expect_len(n, m.dof(), "q_rad")?;
+        let q = slice_in!(q_rad, n, "q_rad");
+        check_null!(out, "out");
+        let cfg = config_or_default(config)?;
+        let inner = match &m.inner {
+            ModelAny::D6(r, _) => InterpAny::D6(Interpolator::new(cfg.stream, &r.limits, &fixed::<6>(q, "q_rad")?)?),
+            ModelAny::D7(r, _) => InterpAny::D7(Interpolator::new(cfg.stream, &r.limits, &fixed::<7>(q, "q_rad")?)?),
+        };
+        let it = Box::new(rg_interpolator { inner, error: LastError::new(), poisoned: false });
+        unsafe { *out = Box::into_raw(it) };
+        Ok(())
+    })
+}
+
+/// Frees an interpolator (NULL: nothing).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_free(interpolator: *mut rg_interpolator) {
+    free_handle(interpolator)
+}
+
+/// The message of the last failed call on this interpolator.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_last_error(interpolator: *const rg_interpolator) -> *const c_char {
+    last_error_of(interpolator, c"interpolator is NULL")
+}
+
+/// A new setpoint `qd_rad_s[0..n]` from the planner, taking effect from the next sample;
+/// `q_measured_rad` (NULL allowed, else `n_q` = DoF) resynchronises the position estimate
+/// used to brake before position limits. Allocation-free.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_set_setpoint(
+    interpolator: *mut rg_interpolator,
+    qd_rad_s: *const f64,
+    n: usize,
+    q_measured_rad: *const f64,
+    n_q: usize,
+) -> rg_status {
+    fn run<const N: usize>(it: &mut Interpolator<N>, qd: &[f64], q: Option<&[f64]>) -> Result<(), Fail> {
+        let qd: [f64; N] = fixed(qd, "qd_rad_s")?;
+        let q = match q {
+            Some(v) => Some(fixed::<N>(v, "q_measured_rad")?),
+            None => None,
+        };
+        it.set_setpoint(&qd, q.as_ref())?;
+        Ok(())
+    }
+    with_handle(interpolator, |i| {
+        expect_len(n, i.dof(), "qd_rad_s")?;
+        if !q_measured_rad.is_null() {
+            expect_len(n_q, i.dof(), "q_measured_rad")?;
+        }
+        let qd = slice_in!(qd_rad_s, n, "qd_rad_s");
+        let q = opt_slice_in!(q_measured_rad, n_q, "q_measured_rad");
+        with_interp!(i, it => run(it, qd, q))
+    })
+}
+
+/// Emits the next 1 kHz sample into `qd_rad_s[0..n]` and, if non-NULL, the stream state.
+/// Real-time safe: no allocation, lock, log or callback.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_sample(
+    interpolator: *mut rg_interpolator,
+    qd_rad_s: *mut f64,
+    n: usize,
+    state: *mut rg_stream_state,
+) -> rg_status {
+    fn run<const N: usize>(it: &mut Interpolator<N>, out: &mut [f64]) -> Result<rg_stream_state, Fail> {
+        if out.len() != N {
+            return Err(Error::WrongLength { what: "qd_rad_s", expected: N, got: out.len() }.into());
+        }
+        let mut y = [0.0; N];
+        let s = it.sample(&mut y);
+        out.copy_from_slice(&y);
+        Ok(s)
+    }
+    with_handle(interpolator, |i| {
+        expect_len(n, i.dof(), "qd_rad_s")?;
+        let out = slice_out!(qd_rad_s, n, "qd_rad_s");
+        let s = with_interp!(i, it => run(it, out)?);
+        if let Some(st) = unsafe { state.as_mut() } {
+            *st = s;
+        }
+        Ok(())
+    })
+}
+
+/// Number of joints of the stream.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_dof(interpolator: *mut rg_interpolator, dof: *mut usize) -> rg_status {
+    with_handle(interpolator, |i| {
+        *ref_out!(dof, "dof") = i.dof();
+        Ok(())
+    })
+}
+
+/// Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_request_stop(interpolator: *mut rg_interpolator) -> rg_status {
+    with_handle(interpolator, |i| {
+        with_interp!(i, it => it.request_stop());
+        Ok(())
+    })
+}
+
+/// The joint position implied by the emitted stream (`q_rad[0..n]`).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_position_estimate(
+    interpolator: *mut rg_interpolator,
+    q_rad: *mut f64,
+    n: usize,
+) -> rg_status {
+    with_handle(interpolator, |i| {
+        expect_len(n, i.dof(), "q_rad")?;
+        let out = slice_out!(q_rad, n, "q_rad");
+        let est: &[f64] = with_interp!(i, it => it.position_estimate().as_slice());
+        if est.len() != n {
+            return Err(Error::WrongLength { what: "q_rad", expected: est.len(), got: n }.into());
+        }
+        out.copy_from_slice(est);
+        Ok(())
+    })
+}
