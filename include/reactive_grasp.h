@@ -612,7 +612,8 @@ rg_status rg_controller_update(struct rg_controller *controller,
 // Copies EE⁺ (from the current waypoint to the goal) as xyz triples into
 // `points_xyz_m[0..3·capacity]` and writes the number of points to `*n_points`. If
 // `capacity` is too small, nothing is copied, `*n_points` is the number needed and the
-// status is `RG_ERR_BUFFER_TOO_SMALL`.
+// status is `RG_ERR_BUFFER_TOO_SMALL`; a capacity no buffer can have (3·capacity doubles
+// beyond the address space) is `RG_ERR_OUT_OF_RANGE`.
 rg_status rg_controller_path_plus(struct rg_controller *controller,
                                   double *points_xyz_m,
                                   size_t capacity,
@@ -696,7 +697,7 @@ rg_status rg_rotation_to_quaternion(const double *rotation_row_major, double *qu
 rg_status rg_model_new_panda(struct rg_model **out);
 
 // A model from `n` joint descriptions ordered base → tip (fixed joints allowed and folded
-// in). The number of actuated joints must be 6 or 7.
+// in), at most 256. The number of actuated joints must be 6 or 7.
 rg_status rg_model_new_from_joints(const struct rg_joint_desc *joints,
                                    size_t n,
                                    struct rg_model **out);

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "rg_test_support.hpp"
 
 using namespace rgt;
@@ -36,6 +38,26 @@ template <class T>
 bool is_sentinel(const T &v) {
     const T s = sentinel<T>();
     return std::memcmp(static_cast<const void *>(&v), static_cast<const void *>(&s), sizeof v) == 0;
+}
+
+/// Runs `f` with file descriptor 2 redirected to a temporary file and returns what was
+/// written to it (the library must never write to stderr: no panic message, no backtrace).
+template <class F>
+std::string stderr_during(F &&f) {
+    std::fflush(stderr);
+    FILE *tmp = std::tmpfile();
+    if (tmp == nullptr) return "tmpfile() failed";
+    const int saved = ::dup(2);
+    ::dup2(::fileno(tmp), 2);
+    f();
+    std::fflush(stderr);
+    ::dup2(saved, 2);
+    ::close(saved);
+    std::string text;
+    std::rewind(tmp);
+    for (int ch; (ch = std::fgetc(tmp)) != EOF;) text.push_back(static_cast<char>(ch));
+    std::fclose(tmp);
+    return text;
 }
 
 /// A pointer value no call may write into an out-handle on failure.
@@ -92,6 +114,15 @@ protected:
         EXPECT_EQ(rg_controller_path_plus(ctl.get(), buf.data(), 1024, &n), RG_OK) << last_error();
         if (n == 0) return {kNaN, kNaN, kNaN};
         return {buf[3 * (n - 1)], buf[3 * (n - 1) + 1], buf[3 * (n - 1) + 2]};
+    }
+    /// 30 planner cycles toward a target 0.5 m away, integrating `q`: EE⁺ and EE⁻ hold points.
+    void move_toward_a_far_target(Q &q) {
+        const Vec3 far{0.5, 0.3, 0.3};
+        ASSERT_EQ(rg_controller_set_target(ctl.get(), 0.0, 0, far.data(), kDown.data()), RG_OK);
+        for (int k = 0; k < 30; ++k) {
+            const auto out = update(k / 60.0, q);
+            for (int i = 0; i < 7; ++i) q[i] += out.qd_setpoint_rad_s[i] / 60.0;
+        }
     }
     ModelPtr model;
     ControllerPtr ctl;
@@ -863,13 +894,8 @@ TEST_F(ControllerMisuse, UpdateRefusesBadArgumentsAndLeavesTheOutputUntouched) {
 // Path copies.
 
 TEST_F(ControllerMisuse, PathCopyReportsTheNeededSizeWhenTheBufferIsTooSmall) {
-    const Vec3 far{0.5, 0.3, 0.3};
-    ASSERT_EQ(rg_controller_set_target(ctl.get(), 0.0, 0, far.data(), kDown.data()), RG_OK);
     Q q = kQReady;
-    for (int k = 0; k < 30; ++k) {
-        const auto out = update(k / 60.0, q);
-        for (int i = 0; i < 7; ++i) q[i] += out.qd_setpoint_rad_s[i] / 60.0;
-    }
+    ASSERT_NO_FATAL_FAILURE(move_toward_a_far_target(q));
     for (bool plus : {true, false}) {
         auto copy = plus ? rg_controller_path_plus : rg_controller_path_minus;
         SCOPED_TRACE(plus ? "path_plus" : "path_minus");
@@ -906,6 +932,45 @@ TEST_F(ControllerMisuse, PathCopyReportsTheNeededSizeWhenTheBufferIsTooSmall) {
         }
         for (size_t k = 3 * needed; k < large.size(); ++k) EXPECT_TRUE(std::isnan(large[k]));
     }
+}
+
+// Issue 11 item 2: sizes whose byte count overflows are errors, never a wrapped computation, a
+// panic (which would poison the controller) or output on stderr.
+TEST_F(ControllerMisuse, OverflowingSizesAreErrorsAndWriteNothingToStderr) {
+    Q q = kQReady;
+    ASSERT_NO_FATAL_FAILURE(move_toward_a_far_target(q));
+    const size_t kMax = std::numeric_limits<size_t>::max();
+    std::vector<double> buf(3 * 1024, kNaN);
+    const std::string err = stderr_during([&] {
+        for (bool plus : {true, false}) {
+            auto copy = plus ? rg_controller_path_plus : rg_controller_path_minus;
+            SCOPED_TRACE(plus ? "path_plus" : "path_minus");
+            for (size_t capacity : {kMax / 3 + 1, kMax, kMax / 24 + 1}) {
+                size_t n = 777;
+                EXPECT_EQ(copy(ctl.get(), buf.data(), capacity, &n), RG_ERR_OUT_OF_RANGE) << capacity;
+                EXPECT_EQ(n, 777u) << "a failed call wrote *n_points";
+                EXPECT_TRUE(last_error().find("capacity") != std::string::npos ||
+                            last_error().find("points_xyz_m") != std::string::npos)
+                    << last_error();
+            }
+            size_t n = 0;
+            EXPECT_EQ(copy(ctl.get(), buf.data(), 1024, &n), RG_OK) << "the controller was poisoned";
+            EXPECT_GT(n, 0u);
+        }
+        rg_planner_output out = sentinel<rg_planner_output>();
+        EXPECT_EQ(rg_controller_update(ctl.get(), 1.0, q.data(), kMax, q.data(), kMax, &out), RG_ERR_WRONG_LENGTH);
+        EXPECT_TRUE(is_sentinel(out));
+        std::vector<rg_joint_desc> joints(10);
+        for (size_t n : {kMax, kMax / sizeof(rg_joint_desc) + 1, size_t{257}}) {
+            rg_model *m = handle_sentinel<rg_model>();
+            EXPECT_EQ(rg_model_new_from_joints(joints.data(), n, &m), RG_ERR_OUT_OF_RANGE) << n;
+            EXPECT_EQ(m, handle_sentinel<rg_model>());
+        }
+        double pos[3], quat[4], jac[42];
+        EXPECT_EQ(rg_model_forward_kinematics(model.get(), q.data(), 7, pos, quat, nullptr, jac, kMax),
+                  RG_ERR_WRONG_LENGTH);
+    });
+    EXPECT_EQ(err, "") << "the library wrote to stderr";
 }
 
 TEST_F(ControllerMisuse, PathCopyOfAnEmptyPathWithNoBuffer) {

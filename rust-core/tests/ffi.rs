@@ -111,9 +111,9 @@ fn kinematics_through_the_abi_equal_the_rust_api_and_reject_bad_lengths() {
     }
 }
 
-#[test]
-fn joint_arrays_build_models_and_bad_enums_are_refused() {
-    let descs: Vec<rg_joint_desc> = panda_joints()
+/// The built-in Panda's joints as C joint descriptions.
+fn panda_descs() -> Vec<rg_joint_desc> {
+    panda_joints()
         .iter()
         .map(|j| rg_joint_desc {
             kind: j.kind as i32,
@@ -126,7 +126,12 @@ fn joint_arrays_build_models_and_bad_enums_are_refused() {
             qdd_max: j.qdd_max,
             qddd_max: j.qddd_max,
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn joint_arrays_build_models_and_bad_enums_are_refused() {
+    let descs = panda_descs();
     unsafe {
         let mut m = null_mut();
         assert_eq!(rg_model_new_from_joints(descs.as_ptr(), descs.len(), &mut m), rg_status::RG_OK);
@@ -355,4 +360,103 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
     c.d_min_m = 0.3;
     assert_eq!(unsafe { rg_config_validate(&c) }, rg_status::RG_ERR_INVALID_CONFIG);
     assert!(unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap().contains("d_min_m must be < d_max_m"));
+}
+
+/// The cases of issue 11 item 2: a caller's size that would overflow a size computation. Each
+/// is a clear error (never a wrapped length, a panic or a poisoned handle), and the handle
+/// works afterwards.
+fn overflowing_sizes_cases() {
+    unsafe {
+        let m = panda_model();
+        let mut c = null_mut();
+        assert_eq!(rg_controller_new(m, null(), &mut c), rg_status::RG_OK);
+        let (goal, down) = ([0.45, 0.1, 0.25], [1.0, 0.0, 0.0, 0.0]);
+        let mut out = std::mem::zeroed::<rg_planner_output>();
+        // Move for a while so that both EE⁺ and EE⁻ hold points.
+        let mut q = PANDA_Q_READY_RAD;
+        for k in 0..60 {
+            let t = k as f64 / 60.0;
+            assert_eq!(rg_controller_set_target(c, t, 0, goal.as_ptr(), down.as_ptr()), rg_status::RG_OK);
+            assert_eq!(rg_controller_update(c, t, q.as_ptr(), 7, null(), 0, &mut out), rg_status::RG_OK);
+            for i in 0..7 {
+                q[i] += out.qd_setpoint_rad_s[i] / 60.0;
+            }
+        }
+        let mut buf = vec![0.0; 3 * 1024];
+        for copy in [rg_controller_path_plus, rg_controller_path_minus] {
+            let mut needed = 0;
+            assert_eq!(copy(c, null_mut(), 0, &mut needed), rg_status::RG_ERR_BUFFER_TOO_SMALL);
+            assert!(needed > 0);
+            for capacity in [usize::MAX / 3 + 1, usize::MAX, usize::MAX / 24 + 1] {
+                let mut n = 12345;
+                assert_eq!(copy(c, buf.as_mut_ptr(), capacity, &mut n), rg_status::RG_ERR_OUT_OF_RANGE, "{capacity}");
+                assert_eq!(n, 12345, "a failed call wrote *n_points");
+                assert!(
+                    last_error(c).contains("capacity") || last_error(c).contains("points_xyz_m"),
+                    "{}",
+                    last_error(c)
+                );
+            }
+            let mut n = 0;
+            assert_eq!(copy(c, buf.as_mut_ptr(), 1024, &mut n), rg_status::RG_OK, "the controller is not poisoned");
+            assert_eq!(n, needed);
+        }
+        // Lengths checked against the DoF before any slice is formed.
+        assert_eq!(
+            rg_controller_update(c, 1.0, q.as_ptr(), usize::MAX, q.as_ptr(), usize::MAX, &mut out),
+            rg_status::RG_ERR_WRONG_LENGTH
+        );
+        let (mut p, mut quat, mut jac) = ([0.0; 3], [0.0; 4], [0.0; 42]);
+        let s = rg_model_forward_kinematics(
+            m,
+            q.as_ptr(),
+            7,
+            p.as_mut_ptr(),
+            quat.as_mut_ptr(),
+            null_mut(),
+            jac.as_mut_ptr(),
+            usize::MAX,
+        );
+        assert_eq!(s, rg_status::RG_ERR_WRONG_LENGTH);
+        assert_eq!(rg_panda_q_ready(q.as_mut_ptr(), usize::MAX), rg_status::RG_ERR_WRONG_LENGTH);
+        // A joint array no memory can hold, or more descriptions than any chain needs.
+        let descs = panda_descs();
+        let n_bytes_overflow = usize::MAX / size_of::<rg_joint_desc>() + 1;
+        for n in [usize::MAX, n_bytes_overflow, 257] {
+            let mut model = null_mut();
+            assert_eq!(rg_model_new_from_joints(descs.as_ptr(), n, &mut model), rg_status::RG_ERR_OUT_OF_RANGE, "{n}");
+            assert!(model.is_null());
+        }
+        let mut model = null_mut();
+        assert_eq!(rg_model_new_from_joints(descs.as_ptr(), descs.len(), &mut model), rg_status::RG_OK);
+        rg_model_free(model);
+        rg_controller_free(c);
+        rg_model_free(m);
+    }
+}
+
+/// Runs [`overflowing_sizes_cases`] in a child process (this test binary, filtered to this
+/// test) and checks that the library wrote nothing to stderr: no panic message, no backtrace.
+#[test]
+fn overflowing_sizes_are_errors_and_write_nothing_to_stderr() {
+    const CHILD: &str = "RG_TEST_OVERFLOW_CHILD";
+    if std::env::var_os(CHILD).is_some() {
+        overflowing_sizes_cases();
+        return;
+    }
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "overflowing_sizes_are_errors_and_write_nothing_to_stderr",
+            "--test-threads=1",
+            "--nocapture",
+        ])
+        .env(CHILD, "1")
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "the cases failed in the child:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("1 passed"), "the child did not run the cases:\n{stdout}");
+    assert!(out.stderr.is_empty(), "the library wrote to stderr:\n{}", String::from_utf8_lossy(&out.stderr));
 }

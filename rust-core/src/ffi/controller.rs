@@ -6,6 +6,7 @@ use super::{
     last_error_of, rg_clearance_fn, rg_config, rg_model, rg_planner_output, rg_status, with_handle,
 };
 use crate::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
+use crate::error::Error;
 use crate::regulation::{ClearanceQuery, QueryFailed};
 use crate::spatial::Transform;
 use core::ffi::{c_char, c_void};
@@ -335,7 +336,8 @@ fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {
 /// Copies EE⁺ (from the current waypoint to the goal) as xyz triples into
 /// `points_xyz_m[0..3·capacity]` and writes the number of points to `*n_points`. If
 /// `capacity` is too small, nothing is copied, `*n_points` is the number needed and the
-/// status is `RG_ERR_BUFFER_TOO_SMALL`.
+/// status is `RG_ERR_BUFFER_TOO_SMALL`; a capacity no buffer can have (3·capacity doubles
+/// beyond the address space) is `RG_ERR_OUT_OF_RANGE`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_path_plus(
     controller: *mut rg_controller,
@@ -377,7 +379,13 @@ fn copy_path(
             *count = 0;
             return Ok(());
         }
-        let buf = slice_out!(points, 3 * capacity, "points_xyz_m");
+        // The caller's capacity meets a multiplication here: checked, never wrapped (a wrapped
+        // length would be a slice shorter than the path, i.e. a panic inside the guard).
+        let len = capacity.checked_mul(3).ok_or(Error::OutOfRange {
+            what: "capacity (points of 3 doubles: 3 × capacity overflows size_t)",
+            value: capacity as f64,
+        })?;
+        let buf = slice_out!(points, len, "points_xyz_m");
         with_controller!(c, ctl => {
             let mut put = |p: &nalgebra::Vector3<f64>| {
                 buf[3 * k..3 * k + 3].copy_from_slice(p.as_slice());

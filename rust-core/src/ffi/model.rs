@@ -40,6 +40,9 @@ fn box_model(inner: ModelAny, out: *mut *mut rg_model) {
     unsafe { *out = Box::into_raw(m) };
 }
 
+/// Most joint descriptions `rg_model_new_from_joints` takes.
+const MAX_JOINT_DESCS: usize = 256;
+
 /// The built-in Franka Panda of `panda.urdf` (base `panda_link0`, tool `panda_hand_tcp`)
 /// with the limits of the Franka Control Interface.
 #[unsafe(no_mangle)]
@@ -52,7 +55,7 @@ pub unsafe extern "C" fn rg_model_new_panda(out: *mut *mut rg_model) -> rg_statu
 }
 
 /// A model from `n` joint descriptions ordered base → tip (fixed joints allowed and folded
-/// in). The number of actuated joints must be 6 or 7.
+/// in), at most 256. The number of actuated joints must be 6 or 7.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_new_from_joints(
     joints: *const rg_joint_desc,
@@ -60,6 +63,11 @@ pub unsafe extern "C" fn rg_model_new_from_joints(
     out: *mut *mut rg_model,
 ) -> rg_status {
     guarded(|| {
+        // Bounded work and memory per call: a chain of 6 or 7 actuated joints with fixed ones
+        // between them never needs more (and `n` is never multiplied unchecked).
+        if n > MAX_JOINT_DESCS {
+            return Err(Error::OutOfRange { what: "n (at most 256 joint descriptions)", value: n as f64 }.into());
+        }
         let js = slice_in!(joints, n, "joints");
         check_null!(out, "out");
         let mut descs = Vec::with_capacity(n);

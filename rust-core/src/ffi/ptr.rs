@@ -43,7 +43,11 @@ macro_rules! ref_out {
 macro_rules! slice_in {
     ($ptr:expr, $len:expr, $what:literal) => {{
         check_null!($ptr, $what);
-        $crate::ffi::check_byte_size($ptr, $len, concat!($what, " length (elements × their size)"))?;
+        $crate::ffi::check_byte_size(
+            $ptr,
+            $len,
+            concat!($what, " length (its size in bytes exceeds the address space)"),
+        )?;
         unsafe { core::slice::from_raw_parts($ptr, $len) }
     }};
 }
@@ -52,7 +56,11 @@ macro_rules! slice_in {
 macro_rules! slice_out {
     ($ptr:expr, $len:expr, $what:literal) => {{
         check_null!($ptr, $what);
-        $crate::ffi::check_byte_size($ptr, $len, concat!($what, " length (elements × their size)"))?;
+        $crate::ffi::check_byte_size(
+            $ptr,
+            $len,
+            concat!($what, " length (its size in bytes exceeds the address space)"),
+        )?;
         unsafe { core::slice::from_raw_parts_mut($ptr, $len) }
     }};
 }
