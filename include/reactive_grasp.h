@@ -336,16 +336,22 @@ typedef struct rg_config {
 // Bits of `rg_planner_output.flags`.
 #define RG_FLAG_JOINT_VELOCITY_SATURATED 1
 
+// The setpoint change was limited to what one transition can do.
 #define RG_FLAG_STEP_LIMITED 2
 
+// A joint is braking before its position limit.
 #define RG_FLAG_POSITION_BRAKING 4
 
+// The target is beyond reach: the motion saturates toward it.
 #define RG_FLAG_OUT_OF_REACH 8
 
+// The pseudo-inverse is damped (near a singularity).
 #define RG_FLAG_NEAR_SINGULARITY 16
 
+// The local fit was degenerate; the straight line direction was used.
 #define RG_FLAG_FIT_FALLBACK 32
 
+// The Cartesian speed cap was active.
 #define RG_FLAG_CARTESIAN_SPEED_CAPPED 64
 
 // Status of every call. Values are stable: never renumbered, only appended.
@@ -354,6 +360,7 @@ enum rg_status
   : int32_t
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
+    // Success.
     RG_OK = 0,
     // A required pointer was NULL.
     RG_ERR_NULL_POINTER = 1,
@@ -430,7 +437,7 @@ typedef struct rg_param_info {
     size_t offset;
 } rg_param_info;
 
-// Clearance query: write the distance [m] from `points_xyz_m[3k..3k+3]` to the nearest
+// Clearance query: write the distance (m) from `points_xyz_m[3k..3k+3]` to the nearest
 // obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
 // controller treat the path as blocked at the tool (the arm stops smoothly). Must not throw.
 typedef int32_t (*rg_clearance_fn)(void *user,
@@ -440,10 +447,13 @@ typedef int32_t (*rg_clearance_fn)(void *user,
 
 // One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
 typedef struct rg_planner_output {
+    // Number of valid entries of the joint arrays.
     size_t dof;
     // The setpoint for the interpolator, already inside the limits' per-step budget.
     double qd_setpoint_rad_s[RG_MAX_DOF];
+    // Where the controller is.
     rg_phase phase;
+    // Why the command is (ramping) to zero.
     rg_stop_reason stop_reason;
     // True in the one cycle in which the grasp tolerances were first met: close the gripper.
     bool grasp_event;
@@ -451,27 +461,39 @@ typedef struct rg_planner_output {
     double alpha_m_s;
     // Eq. (25) regulation × external speed scale.
     double velocity_scale;
+    // Distance from the tool to the goal.
     double distance_to_target_m;
+    // Angle between the tool and goal orientations.
     double orientation_error_rad;
     // First blocked waypoint of EE⁺ (valid when `blocked`).
     bool blocked;
+    // The first blocked waypoint (base frame).
     double blocked_waypoint_m[3];
+    // Arc length from the tool to the first blocked waypoint.
     double distance_to_blocked_m;
+    // Smallest clearance reported for the queried points.
     double min_clearance_m;
+    // `√det(J Jᵀ)` at the input joint state.
     double manipulability;
+    // Damping of the pseudo-inverse.
     double damping;
     // Bits `RG_FLAG_*`.
     uint32_t flags;
     // `base_T_tool` at the input joint state.
     double base_T_tool_position_m[3];
+    // `base_T_tool` orientation (x, y, z, w).
     double base_T_tool_quat_xyzw[4];
+    // Estimated target velocity (base frame).
     double target_velocity_m_s[3];
 } rg_planner_output;
 
 // The operator's interaction area (§4.3): an upright cylinder in the base frame.
 typedef struct rg_interaction_cylinder {
+    // Centre of the bottom disc (base frame).
     double base_center_m[3];
+    // Radius of the cylinder.
     double radius_m;
+    // Height of the cylinder.
     double height_m;
 } rg_interaction_cylinder;
 
@@ -479,26 +501,39 @@ typedef struct rg_interaction_cylinder {
 // acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
 // chain; `kind` is an `rg_joint_kind` value.
 typedef struct rg_joint_desc {
+    // An `rg_joint_kind` value.
     int32_t kind;
-    // `parent_T_joint`: translation [m] and URDF roll-pitch-yaw [rad].
+    // `parent_T_joint` translation (m).
     double origin_xyz_m[3];
+    // `parent_T_joint` rotation: URDF roll-pitch-yaw (rad).
     double origin_rpy_rad[3];
     // Motion axis in the joint frame (any non-zero length).
     double axis[3];
+    // Lower position limit (ignored for fixed and continuous joints).
     double q_min;
+    // Upper position limit.
     double q_max;
+    // Velocity limit.
     double qd_max;
+    // Acceleration limit.
     double qdd_max;
+    // Jerk limit.
     double qddd_max;
 } rg_joint_desc;
 
 // Per-joint limits of a model (entries past `dof` are 0).
 typedef struct rg_joint_limits {
+    // Number of actuated joints.
     size_t dof;
+    // Lower position limits (rad).
     double q_min_rad[RG_MAX_DOF];
+    // Upper position limits (rad).
     double q_max_rad[RG_MAX_DOF];
+    // Velocity limits (rad/s).
     double qd_max_rad_s[RG_MAX_DOF];
+    // Acceleration limits (rad/s²).
     double qdd_max_rad_s2[RG_MAX_DOF];
+    // Jerk limits (rad/s³).
     double qddd_max_rad_s3[RG_MAX_DOF];
 } rg_joint_limits;
 
@@ -590,6 +625,7 @@ rg_status rg_controller_set_speed_scale(struct rg_controller *controller, double
 // Commands a smooth stop until `rg_controller_resume`.
 rg_status rg_controller_request_stop(struct rg_controller *controller);
 
+// Ends a stop requested by `rg_controller_request_stop`.
 rg_status rg_controller_resume(struct rg_controller *controller);
 
 // Sets the clearance query asked about the waypoints of EE⁺ at every update (NULL callback:

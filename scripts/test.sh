@@ -18,6 +18,8 @@ stage "clippy (warnings are errors)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 stage "Rust tests: cargo test --workspace"
 cargo test --workspace --locked
+stage "Rust API docs: cargo doc (warnings are errors)"
+RUSTDOCFLAGS=-Dwarnings cargo doc --workspace --no-deps --locked
 
 # The paper's experiments (docs/RESULTS.md): the whole suite in release mode. Its invariants
 # (zero limit violations, clearance >= d_min, ours >= the paper and >= the baselines) are

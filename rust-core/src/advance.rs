@@ -20,9 +20,13 @@ use nalgebra::Vector3;
 /// Flat parameters of the PI.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdvanceGains {
+    /// Cap of the advancing speed α.
     pub alpha_max_m_s: f64,
+    /// Proportional gain of the PI.
     pub kp_per_s: f64,
+    /// Integral gain of the PI.
     pub ki_per_s2: f64,
+    /// The PI integrates only within this remaining distance.
     pub integral_zone_m: f64,
     /// Below this distance the advance blends into the direct servo.
     pub terminal_m: f64,
@@ -38,15 +42,18 @@ pub struct Advance {
     /// Weight in [0, 1] of the line law (1) against the terminal servo (0); the trace
     /// term is weighted by it too.
     pub line_weight: f64,
+    /// α is at its cap.
     pub saturated: bool,
 }
 
+/// The PI of §5 that sets the advancing speed α from the remaining distance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AdvancePi {
     integral_m_s: Vector3<f64>,
 }
 
 impl AdvancePi {
+    /// Forgets the integral.
     pub fn reset(&mut self) {
         self.integral_m_s = Vector3::zeros();
     }

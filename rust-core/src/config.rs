@@ -1,6 +1,6 @@
 //! The one table of the controller's parameters.
 //!
-//! Each parameter is written once below, in [`config_table!`]: name, type, default, unit,
+//! Each parameter is written once below, in `config_table!`: name, type, default, unit,
 //! valid range and one line of documentation. From that table come the Rust
 //! [`InterpolatorConfig`] and [`ControllerConfig`], the C struct [`rg_config`], the
 //! conversions between them, the range validation and [`PARAMS`], the table the C ABI

@@ -7,6 +7,8 @@
 //! PI (§5); clearance of EE⁺ and Eq. (25) (§3.7); Eq. (20) through the damped
 //! pseudo-inverse with the joint-limit task in the null space (§3.5); limit shaping of
 //! the setpoint; the grasp event. After construction nothing here allocates.
+// coordinator: remove after merging branch standalone
+#![allow(missing_docs)]
 
 use nalgebra::{SVector, Vector3};
 

@@ -9,24 +9,63 @@ use crate::config::{ParamInfo, ParamKind, ParamName, write_number};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Error {
     /// A number that must be finite was NaN or infinite.
-    NonFinite { what: &'static str, index: usize },
+    NonFinite {
+        /// The input.
+        what: &'static str,
+        /// The element.
+        index: usize,
+    },
     /// A slice had the wrong length.
-    WrongLength { what: &'static str, expected: usize, got: usize },
+    WrongLength {
+        /// The input.
+        what: &'static str,
+        /// The length it must have.
+        expected: usize,
+        /// The length it had.
+        got: usize,
+    },
     /// A quaternion whose norm is not 1 (tolerance 1e-3).
-    NonUnitQuaternion { norm: f64 },
+    NonUnitQuaternion {
+        /// Its norm.
+        norm: f64,
+    },
     /// A frame id that was never registered with the controller.
-    UnknownFrame { id: usize },
+    UnknownFrame {
+        /// The id.
+        id: usize,
+    },
     /// A configuration value outside its documented range.
-    InvalidConfig { what: &'static str },
+    InvalidConfig {
+        /// What is wrong, naming the parameters.
+        what: &'static str,
+    },
     /// A robot description that cannot be turned into a serial chain.
-    InvalidModel { what: &'static str, joint: usize },
+    InvalidModel {
+        /// What is wrong.
+        what: &'static str,
+        /// The joint (index in the description).
+        joint: usize,
+    },
     /// A value outside its documented range (e.g. a speed scale outside [0, 1]).
-    OutOfRange { what: &'static str, value: f64 },
+    OutOfRange {
+        /// The input.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A configuration parameter of the wrong kind or outside its range (see
     /// [`crate::config::PARAMS`]).
-    InvalidParameter { param: &'static ParamInfo, value: f64 },
+    InvalidParameter {
+        /// The parameter's row of the table.
+        param: &'static ParamInfo,
+        /// The refused value.
+        value: f64,
+    },
     /// A parameter name that is not in the configuration table.
-    UnknownParameter { name: ParamName },
+    UnknownParameter {
+        /// The name given.
+        name: ParamName,
+    },
 }
 
 impl fmt::Display for Error {

@@ -47,9 +47,11 @@ pub struct TargetEstimate {
     pub base_T_goal: Transform,
     /// The last perceived position (unfiltered), for the velocity estimate.
     pub raw_position_m: Vector3<f64>,
+    /// Perception time of the pose (controller clock).
     pub stamp_s: f64,
 }
 
+/// The filtered and predicted target: pose low-pass, velocity estimate, prediction.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TargetEstimator {
     estimate: Option<TargetEstimate>,
@@ -84,6 +86,7 @@ impl TargetEstimator {
         Ok(())
     }
 
+    /// The current estimate, if a target was given.
     pub fn estimate(&self) -> Option<&TargetEstimate> {
         self.estimate.as_ref()
     }
@@ -109,6 +112,7 @@ impl TargetEstimator {
         self.estimate.map(|e| e.base_T_goal.translation_m + self.velocity_m_s * h)
     }
 
+    /// Forgets the target.
     pub fn clear(&mut self) {
         *self = Self::default();
     }

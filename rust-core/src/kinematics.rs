@@ -30,6 +30,7 @@ impl<const N: usize> Default for KinematicsData<N> {
 }
 
 impl<const N: usize> KinematicsData<N> {
+    /// An empty workspace (filled by `forward_kinematics`).
     pub fn new() -> Self {
         Self::default()
     }

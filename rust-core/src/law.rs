@@ -37,8 +37,11 @@ pub fn eq22_vdot(trace: &TraceEval, xi_per_s: f64, kr_per_s: f64, e_r: &Vector3<
 /// Damped least squares `J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹` and the damping used.
 #[derive(Debug, Clone, Copy)]
 pub struct DampedPseudoInverse<const N: usize> {
+    /// `J⁺`, N × 6.
     pub pinv: SMatrix<f64, N, 6>,
+    /// λ, the damping used.
     pub damping: f64,
+    /// `√det(J Jᵀ)`.
     pub manipulability: f64,
 }
 
@@ -100,10 +103,13 @@ pub fn resolve<const N: usize>(
 /// Result of [`resolve_within_bounds`].
 #[derive(Debug, Clone, Copy)]
 pub struct Resolution<const N: usize> {
+    /// The joint velocity.
     pub qd_rad_s: SVector<f64, N>,
     /// Joints held at a bound (bit i = joint i).
     pub saturated_mask: u32,
+    /// λ, the damping used.
     pub damping: f64,
+    /// `√det(J Jᵀ)`.
     pub manipulability: f64,
 }
 

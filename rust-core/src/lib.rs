@@ -2,6 +2,7 @@
 //! "Reactive grasp controller for dynamic grasping of moving objects", Robotics and
 //! Autonomous Systems (2026), §3.
 #![allow(non_snake_case)]
+#![warn(missing_docs)]
 
 pub mod error;
 pub mod kinematics;

@@ -9,6 +9,8 @@
 //! The planner shapes its setpoints with that per-step budget (uniformly, so the
 //! Cartesian direction of the motion is kept), and brakes before position limits; the
 //! interpolator then enforces the exact discrete limits on every sample it emits.
+// coordinator: remove after merging branch standalone
+#![allow(missing_docs)]
 
 use crate::model::JointLimits;
 

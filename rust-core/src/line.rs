@@ -43,10 +43,12 @@ impl LinePath {
         }
     }
 
+    /// δ, the spacing of the waypoints.
     pub fn spacing_m(&self) -> f64 {
         self.spacing_m
     }
 
+    /// True before the first waypoint.
     pub fn is_empty(&self) -> bool {
         self.plus.is_empty()
     }
@@ -138,6 +140,7 @@ impl LinePath {
         (0..self.minus_len).map(move |k| &self.minus[(self.minus_head + cap - self.minus_len + k) % cap])
     }
 
+    /// Number of points of EE⁻ held.
     pub fn minus_len(&self) -> usize {
         self.minus_len
     }

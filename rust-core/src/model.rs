@@ -32,6 +32,7 @@ impl JointKind {
 /// does not carry (they come from configuration, e.g. `franka_limits.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointDesc {
+    /// Revolute, prismatic, fixed or continuous.
     pub kind: JointKind,
     /// `parent_T_joint` translation.
     pub origin_xyz_m: [f64; 3],
@@ -39,14 +40,20 @@ pub struct JointDesc {
     pub origin_rpy_rad: [f64; 3],
     /// Motion axis in the joint frame (need not be normalised; must be non-zero).
     pub axis: [f64; 3],
+    /// Lower position limit (rad or m; ignored for fixed and continuous joints).
     pub q_min: f64,
+    /// Upper position limit.
     pub q_max: f64,
+    /// Velocity limit (rad/s or m/s).
     pub qd_max: f64,
+    /// Acceleration limit (rad/s² or m/s²).
     pub qdd_max: f64,
+    /// Jerk limit (rad/s³ or m/s³).
     pub qddd_max: f64,
 }
 
 impl JointDesc {
+    /// A fixed joint (no motion, no limits) at this origin.
     pub fn fixed(origin_xyz_m: [f64; 3], origin_rpy_rad: [f64; 3]) -> Self {
         Self {
             kind: JointKind::Fixed,
@@ -65,10 +72,15 @@ impl JointDesc {
 /// Per-joint limits of the actuated joints, in the robot's own units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits<const N: usize> {
+    /// Lower position limits.
     pub q_min_rad: [f64; N],
+    /// Upper position limits.
     pub q_max_rad: [f64; N],
+    /// Velocity limits.
     pub qd_max_rad_s: [f64; N],
+    /// Acceleration limits.
     pub qdd_max_rad_s2: [f64; N],
+    /// Jerk limits.
     pub qddd_max_rad_s3: [f64; N],
 }
 
@@ -89,6 +101,7 @@ pub struct RobotModel<const N: usize> {
     pub(crate) last_T_flange: Transform,
     /// From the flange to the tool frame (configurable tool offset).
     pub(crate) flange_T_tool: Transform,
+    /// Limits of the actuated joints.
     pub limits: JointLimits<N>,
 }
 
@@ -166,6 +179,7 @@ impl<const N: usize> RobotModel<N> {
         self
     }
 
+    /// The tool offset from the flange.
     pub fn flange_T_tool(&self) -> &Transform {
         &self.flange_T_tool
     }

@@ -38,6 +38,7 @@ pub fn exp_so3(v: &Vector3<f64>) -> Matrix3<f64> {
     crate::spatial::axis_angle_matrix(&axis, angle.sin(), angle.cos())
 }
 
+/// The cross-product matrix `[v]×` (`skew(v) · w = v × w`).
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }

@@ -61,6 +61,7 @@ pub struct Regulation {
     pub distance_to_blocked_m: f64,
     /// Smallest clearance among the queried points.
     pub min_clearance_m: f64,
+    /// The clearance query failed (the path counts as blocked at the tool).
     pub query_failed: bool,
 }
 
@@ -110,7 +111,9 @@ pub fn regulate(points: &[[f64; 3]], clearance_m: &[f64], d_min_m: f64, d_max_m:
 pub struct InteractionCylinder {
     /// Centre of the bottom disc, base frame.
     pub base_center_m: [f64; 3],
+    /// Radius of the cylinder.
     pub radius_m: f64,
+    /// Height of the cylinder.
     pub height_m: f64,
 }
 

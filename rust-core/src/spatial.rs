@@ -8,7 +8,9 @@ use crate::error::{Error, check_finite};
 /// `a_T_b`: maps coordinates in frame `b` to frame `a`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {
+    /// `a_R_b`.
     pub rotation: Matrix3<f64>,
+    /// Origin of `b` in `a`.
     pub translation_m: Vector3<f64>,
 }
 
@@ -19,10 +21,12 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// The identity (`a = b`).
     pub fn identity() -> Self {
         Self { rotation: Matrix3::identity(), translation_m: Vector3::zeros() }
     }
 
+    /// From a rotation (orthonormal) and a translation.
     pub fn new(rotation: Matrix3<f64>, translation_m: Vector3<f64>) -> Self {
         Self { rotation, translation_m }
     }
@@ -70,6 +74,7 @@ impl Transform {
         [sign * q[0], sign * q[1], sign * q[2], sign * q[3]]
     }
 
+    /// `a_T_c = a_T_b · b_T_c` (`self` is `a_T_b`, `other` is `b_T_c`).
     #[inline]
     pub fn compose(&self, other: &Transform) -> Transform {
         Transform {
@@ -78,12 +83,14 @@ impl Transform {
         }
     }
 
+    /// `b_T_a` for `self` = `a_T_b`.
     #[inline]
     pub fn inverse(&self) -> Transform {
         let rt = self.rotation.transpose();
         Transform { rotation: rt, translation_m: -(rt * self.translation_m) }
     }
 
+    /// A point given in `b`, in `a`.
     #[inline]
     pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rotation * p + self.translation_m

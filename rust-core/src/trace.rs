@@ -31,7 +31,7 @@ pub struct TraceFit {
     /// Degree actually used (reduced when the window has fewer than D+1 points).
     pub degree: usize,
     /// Condition number of the power matrix of the chosen axis (Eq. 4, centred; see
-    /// [`power_matrix_condition`]).
+    /// `power_matrix_condition`).
     pub condition_number: f64,
     center: f64,
     scale: f64,

@@ -11,7 +11,7 @@
 //! error, with the same gains, integral zone, anti-windup and preset from the velocity
 //! estimate), the same orientation gain and integral, the same damped pseudo-inverse,
 //! the same maximum end-effector speed (α_max), the same uniform scaling into the joint
-//! velocity limits, the same limit shaping of the setpoint ([`shape_setpoint`], which
+//! velocity limits, the same limit shaping of the setpoint ([`shape_setpoint`](reactive_grasp::limits::shape_setpoint), which
 //! also brakes before position limits) and the same grasp trigger. What they lack is
 //! what defines ours: the straight line re-shaped as the target moves, the trace term
 //! that keeps the tool on it, the regulation on obstacles (§4.4: "the other baselines

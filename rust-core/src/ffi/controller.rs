@@ -239,6 +239,7 @@ pub unsafe extern "C" fn rg_controller_request_stop(controller: *mut rg_controll
     })
 }
 
+/// Ends a stop requested by `rg_controller_request_stop`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_resume(controller: *mut rg_controller) -> rg_status {
     with_handle(controller, |c| {

@@ -68,6 +68,7 @@ pub const RG_ERROR_CAPACITY: usize = 256;
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum rg_status {
+    /// Success.
     RG_OK = 0,
     /// A required pointer was NULL.
     RG_ERR_NULL_POINTER = 1,
@@ -114,11 +115,17 @@ pub type rg_stream_state = StreamState;
 
 /// Bits of `rg_planner_output.flags`.
 pub const RG_FLAG_JOINT_VELOCITY_SATURATED: u32 = 1;
+/// The setpoint change was limited to what one transition can do.
 pub const RG_FLAG_STEP_LIMITED: u32 = 2;
+/// A joint is braking before its position limit.
 pub const RG_FLAG_POSITION_BRAKING: u32 = 4;
+/// The target is beyond reach: the motion saturates toward it.
 pub const RG_FLAG_OUT_OF_REACH: u32 = 8;
+/// The pseudo-inverse is damped (near a singularity).
 pub const RG_FLAG_NEAR_SINGULARITY: u32 = 16;
+/// The local fit was degenerate; the straight line direction was used.
 pub const RG_FLAG_FIT_FALLBACK: u32 = 32;
+/// The Cartesian speed cap was active.
 pub const RG_FLAG_CARTESIAN_SPEED_CAPPED: u32 = 64;
 
 /// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
@@ -127,16 +134,23 @@ pub const RG_FLAG_CARTESIAN_SPEED_CAPPED: u32 = 64;
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct rg_joint_desc {
+    /// An `rg_joint_kind` value.
     pub kind: i32,
-    /// `parent_T_joint`: translation [m] and URDF roll-pitch-yaw [rad].
+    /// `parent_T_joint` translation (m).
     pub origin_xyz_m: [f64; 3],
+    /// `parent_T_joint` rotation: URDF roll-pitch-yaw (rad).
     pub origin_rpy_rad: [f64; 3],
     /// Motion axis in the joint frame (any non-zero length).
     pub axis: [f64; 3],
+    /// Lower position limit (ignored for fixed and continuous joints).
     pub q_min: f64,
+    /// Upper position limit.
     pub q_max: f64,
+    /// Velocity limit.
     pub qd_max: f64,
+    /// Acceleration limit.
     pub qdd_max: f64,
+    /// Jerk limit.
     pub qddd_max: f64,
 }
 
@@ -144,11 +158,17 @@ pub struct rg_joint_desc {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
 pub struct rg_joint_limits {
+    /// Number of actuated joints.
     pub dof: usize,
+    /// Lower position limits (rad).
     pub q_min_rad: [f64; RG_MAX_DOF],
+    /// Upper position limits (rad).
     pub q_max_rad: [f64; RG_MAX_DOF],
+    /// Velocity limits (rad/s).
     pub qd_max_rad_s: [f64; RG_MAX_DOF],
+    /// Acceleration limits (rad/s²).
     pub qdd_max_rad_s2: [f64; RG_MAX_DOF],
+    /// Jerk limits (rad/s³).
     pub qddd_max_rad_s3: [f64; RG_MAX_DOF],
 }
 
@@ -156,10 +176,13 @@ pub struct rg_joint_limits {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct rg_planner_output {
+    /// Number of valid entries of the joint arrays.
     pub dof: usize,
     /// The setpoint for the interpolator, already inside the limits' per-step budget.
     pub qd_setpoint_rad_s: [f64; RG_MAX_DOF],
+    /// Where the controller is.
     pub phase: rg_phase,
+    /// Why the command is (ramping) to zero.
     pub stop_reason: rg_stop_reason,
     /// True in the one cycle in which the grasp tolerances were first met: close the gripper.
     pub grasp_event: bool,
@@ -167,20 +190,29 @@ pub struct rg_planner_output {
     pub alpha_m_s: f64,
     /// Eq. (25) regulation × external speed scale.
     pub velocity_scale: f64,
+    /// Distance from the tool to the goal.
     pub distance_to_target_m: f64,
+    /// Angle between the tool and goal orientations.
     pub orientation_error_rad: f64,
     /// First blocked waypoint of EE⁺ (valid when `blocked`).
     pub blocked: bool,
+    /// The first blocked waypoint (base frame).
     pub blocked_waypoint_m: [f64; 3],
+    /// Arc length from the tool to the first blocked waypoint.
     pub distance_to_blocked_m: f64,
+    /// Smallest clearance reported for the queried points.
     pub min_clearance_m: f64,
+    /// `√det(J Jᵀ)` at the input joint state.
     pub manipulability: f64,
+    /// Damping of the pseudo-inverse.
     pub damping: f64,
     /// Bits `RG_FLAG_*`.
     pub flags: u32,
     /// `base_T_tool` at the input joint state.
     pub base_T_tool_position_m: [f64; 3],
+    /// `base_T_tool` orientation (x, y, z, w).
     pub base_T_tool_quat_xyzw: [f64; 4],
+    /// Estimated target velocity (base frame).
     pub target_velocity_m_s: [f64; 3],
 }
 
@@ -188,12 +220,15 @@ pub struct rg_planner_output {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct rg_interaction_cylinder {
+    /// Centre of the bottom disc (base frame).
     pub base_center_m: [f64; 3],
+    /// Radius of the cylinder.
     pub radius_m: f64,
+    /// Height of the cylinder.
     pub height_m: f64,
 }
 
-/// Clearance query: write the distance [m] from `points_xyz_m[3k..3k+3]` to the nearest
+/// Clearance query: write the distance (m) from `points_xyz_m[3k..3k+3]` to the nearest
 /// obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
 /// controller treat the path as blocked at the tool (the arm stops smoothly). Must not throw.
 pub type rg_clearance_fn =
