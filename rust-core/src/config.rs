@@ -427,11 +427,6 @@ config_table! {
     }
 }
 
-/// The stream parameters: the first rows of [`PARAMS`].
-fn stream_params() -> impl Iterator<Item = &'static Param> + Clone {
-    PARAMS.iter().filter(|p| matches!(p.access, Access::Stream(..)))
-}
-
 /// Checks `values` row by row: first that every real is finite (a NaN anywhere is reported as
 /// such before any range), then each range.
 fn check_rows(mut rows: impl Iterator<Item = (&'static Param, f64)> + Clone) -> Result<(), Error> {
@@ -445,9 +440,9 @@ impl InterpolatorConfig {
     /// Every stream parameter in its range, and `sample_period_s <= setpoint_period_s <=
     /// stale_after_s`.
     pub fn validate(&self) -> Result<(), Error> {
-        check_rows(stream_params().map(|p| match p.access {
-            Access::Stream(get, _) => (p, get(self)),
-            Access::Planner(..) => unreachable!("stream_params yields stream rows"),
+        check_rows(PARAMS.iter().filter_map(|p| match p.access {
+            Access::Stream(get, _) => Some((p, get(self))),
+            Access::Planner(..) => None,
         }))?;
         if self.setpoint_period_s < self.sample_period_s {
             return Err(Error::InvalidConfig { what: "setpoint_period_s must be >= sample_period_s" });
@@ -488,6 +483,11 @@ impl ControllerConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stream parameters: the first rows of [`PARAMS`].
+    fn stream_params() -> impl Iterator<Item = &'static Param> {
+        PARAMS.iter().filter(|p| matches!(p.access, Access::Stream(..)))
+    }
 
     #[test]
     fn table_is_in_field_order_with_unique_names_and_valid_defaults() {
