@@ -29,10 +29,14 @@
   <depend>dynamic_reconfigure</depend>
   <depend>octomap</depend>
   <depend>dynamic_edt_3d</depend>
-  <!-- ros_control: packaged for Noetic, not for Debian (the plugin is built only where found). -->
-  <depend condition="$ROS_DISTRO == noetic">pluginlib</depend>
-  <depend condition="$ROS_DISTRO == noetic">controller_interface</depend>
-  <depend condition="$ROS_DISTRO == noetic">hardware_interface</depend>
+  <!-- ros_control: declared unconditionally, so that catkin orders them before this package in
+       every ROS 1 workspace that builds them (ROS_DISTRO is unset on Debian at build time, where a
+       condition on it dropped them). A workspace without them still builds: the build tools only
+       order the packages they have, and CMakeLists.txt builds the plugin only where all three are
+       found. -->
+  <depend>pluginlib</depend>
+  <depend>controller_interface</depend>
+  <depend>hardware_interface</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -41,6 +41,19 @@ if [ ! -f "$urdf" ]; then
 fi
 urdf="$(cd "$(dirname "$urdf")" && pwd)/$(basename "$urdf")"
 
+stage "package.xml: ros_control is a dependency whatever ROS_DISTRO says (catkin orders by it)"
+env -u ROS_DISTRO /usr/bin/python3 - "$repo/ros1_wrapper" <<'EOF'
+import os, sys
+from catkin_pkg.package import parse_package
+p = parse_package(sys.argv[1])
+p.evaluate_conditions(os.environ)
+for kind in ("build_depends", "exec_depends"):
+    have = {d.name for d in getattr(p, kind) if d.evaluated_condition}
+    missing = {"pluginlib", "controller_interface", "hardware_interface"} - have
+    if missing:
+        sys.exit(f"package.xml: {sorted(missing)} dropped from {kind} without ROS_DISTRO")
+EOF
+
 stage "workspace $ws"
 mkdir -p "$ws/src" "$ROS_LOG_DIR"
 ln -sfn "$repo/ros1_wrapper" "$ws/src/reactive_grasp_ros"

@@ -14,6 +14,7 @@ stage() { printf '== %s (at %ds)\n' "$1" "$SECONDS"; }
 
 stage "formatting"
 cargo fmt --all -- --check
+bash scripts/check_format.sh
 stage "clippy (warnings are errors)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 stage "Rust tests: cargo test --workspace"

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <thread>
 
 #include "reactive_grasp.hpp"
@@ -50,35 +51,57 @@ TEST(TripleBuffer, ReaderSeesTheNewestValueOnce) {
   EXPECT_EQ(b.read_buffer(), 3);
 }
 
+// The writer publishes n values as fast as it can; the reader checks every value it gets. The
+// two are synchronised only at round boundaries: after each round of kRound values the writer
+// waits until the reader has seen a value of that round, then goes straight on with the next
+// round while the reader keeps reading. So the reader reads while the writer writes in every
+// round (never only after the writer is done, which made the old version fail when the writer
+// finished before the reader first looked), it observes at least one value per round, and it
+// reads until it has the last value: every check below runs on every execution.
 TEST(TripleBuffer, TwoThreadsNeverSeeATornOrOlderValue) {
   TripleBuffer<Block> b(Block{});
-  std::atomic<bool> done{false};
-  const std::uint64_t n = 200000;
+  constexpr std::uint64_t n = 200000, kRound = 1000;
+  std::atomic<std::uint64_t> seen{0};     // the newest seq the reader has observed
+  std::atomic<std::uint64_t> written{0};  // the newest seq the writer has published
   std::thread writer([&] {
     for (std::uint64_t s = 1; s <= n; ++s) {
       Block& w = b.write_buffer();
       w.seq = s;
       for (auto& c : w.copies) c = s;
       b.publish();
+      written.store(s, std::memory_order_release);
+      if (s % kRound == 0) {
+        while (seen.load(std::memory_order_acquire) <= s - kRound) std::this_thread::yield();
+      }
     }
-    done = true;
   });
-  std::uint64_t last = 0, reads = 0;
+  std::uint64_t last = 0, reads = 0, reads_behind_writer = 0, rounds_seen = 0;
   bool torn = false, backwards = false;
-  while (!done.load() || b.update()) {
-    if (!b.update()) continue;
+  while (last < n) {
+    if (!b.update()) {
+      std::this_thread::yield();
+      continue;
+    }
     const Block& r = b.read_buffer();
     for (auto c : r.copies) torn |= (c != r.seq);
     backwards |= (r.seq <= last);
+    if ((r.seq - 1) / kRound != (last == 0 ? ~std::uint64_t{0} : (last - 1) / kRound)) ++rounds_seen;
     last = r.seq;
     ++reads;
+    // The writer has already published past this value: read while it was writing.
+    if (written.load(std::memory_order_acquire) > r.seq) ++reads_behind_writer;
+    seen.store(last, std::memory_order_release);
   }
   writer.join();
-  b.update();
   EXPECT_FALSE(torn);
   EXPECT_FALSE(backwards);
+  EXPECT_EQ(last, n);
+  EXPECT_FALSE(b.update()) << "nothing newer than the last value";
   EXPECT_EQ(b.read_buffer().seq, n);
-  EXPECT_GT(reads, 0u);
+  EXPECT_EQ(rounds_seen, n / kRound) << "a value of every round was read";
+  EXPECT_GE(reads, n / kRound);
+  RecordProperty("reads", std::to_string(reads));
+  RecordProperty("reads_while_the_writer_wrote", std::to_string(reads_behind_writer));
 }
 
 TEST(RealtimeStream, AtRestTheOutputIsZero) {
