@@ -74,13 +74,21 @@ include_directories(SYSTEM ${OCTOMAP_INCLUDE_DIRS})
 set(rg_warnings -Wall -Wextra)
 
 # ---------------------------------------------------------------------------------------
-# The package's library: URDF chain walker, JointState mapping, the 1 kHz stream with its
-# lock-free hand-over, the OctoMap clearance.
+# The package's library: everything the node and the plugin share, so that they cannot drift.
+# URDF chain walker, JointState mapping, the 1 kHz stream with its lock-free hand-over, the
+# OctoMap clearance; the parameters (the core's table through the ABI, the wrapper's own table),
+# message conversions and tf, the start/stop/abort state machine and planner cycle, ~status.
 add_library(reactive_grasp_ros_core
   src/urdf_chain.cpp
   src/joint_state_mapper.cpp
   src/realtime_stream.cpp
-  src/octomap_clearance.cpp)
+  src/octomap_clearance.cpp
+  src/parameters.cpp
+  src/clearance_setup.cpp
+  src/conversions.cpp
+  src/status.cpp
+  src/grasp_session.cpp
+  src/session_services.cpp)
 target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
 target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
                       ${OCTOMAP_LIBRARIES} Threads::Threads)
@@ -90,7 +98,13 @@ if(dynamicEDT3D_FOUND OR DYNAMICEDT3D_LIBRARIES)
   target_link_libraries(reactive_grasp_ros_core PUBLIC ${DYNAMICEDT3D_LIBRARIES})
   message(STATUS "reactive_grasp_ros: DynamicEDT3D found (EdtClearance)")
 endif()
-add_dependencies(reactive_grasp_ros_core ${catkin_EXPORTED_TARGETS})
+add_dependencies(reactive_grasp_ros_core ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+
+# The files generated from the parameter tables (config/controller.yaml, cfg/core_params.py):
+# `rg_param_table --write <package dir>` rewrites them; test_parameters checks them.
+add_executable(rg_param_table src/rg_param_table.cpp)
+target_compile_options(rg_param_table PRIVATE ${rg_warnings})
+target_link_libraries(rg_param_table reactive_grasp_ros_core)
 
 add_executable(reactive_grasp_node src/reactive_grasp_node.cpp)
 target_compile_options(reactive_grasp_node PRIVATE ${rg_warnings})
@@ -135,7 +149,7 @@ endif()
 install(TARGETS reactive_grasp_ros_core
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS reactive_grasp_node sim_robot_node conveyor_target_node static_frame_publisher
+install(TARGETS reactive_grasp_node sim_robot_node conveyor_target_node static_frame_publisher rg_param_table
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES "${REACTIVE_GRASP_STAGING_DIR}/${REACTIVE_GRASP_SHARED_REALNAME}"
               "${REACTIVE_GRASP_STAGING_DIR}/${REACTIVE_GRASP_SONAME}"
@@ -170,14 +184,15 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_urdf_chain reactive_grasp_ros_core)
   target_compile_definitions(test_urdf_chain PRIVATE "RG_PANDA_URDF=\"${RG_PANDA_URDF}\"")
 
-  catkin_add_gtest(test_octomap_clearance test/test_octomap_clearance.cpp)
-  target_link_libraries(test_octomap_clearance reactive_grasp_ros_core)
-
-  catkin_add_gtest(test_joint_state_mapper test/test_joint_state_mapper.cpp)
-  target_link_libraries(test_joint_state_mapper reactive_grasp_ros_core)
-
-  catkin_add_gtest(test_realtime_stream test/test_realtime_stream.cpp)
-  target_link_libraries(test_realtime_stream reactive_grasp_ros_core)
+  # The map, the joint-state mapping, the 1 kHz stream, and the units the node and the plugin
+  # share (parameters, conversions, the session with its state machine and status).
+  foreach(t test_octomap_clearance test_joint_state_mapper test_realtime_stream test_parameters test_conversions
+            test_grasp_session)
+    catkin_add_gtest(${t} test/${t}.cpp)
+    target_link_libraries(${t} reactive_grasp_ros_core)
+  endforeach()
+  target_compile_definitions(test_parameters PRIVATE "RG_PACKAGE_DIR=\"${rg_package_dir}\"")
+  add_dependencies(test_grasp_session ${PROJECT_NAME}_gencfg)  # ReactiveGraspConfig.h
 
   find_package(rostest REQUIRED)
   # One test binary (add_rostest_gtest cannot pass launch arguments), one .test file per

@@ -162,7 +162,8 @@ void BM_EdtUpdateNewObstacle(benchmark::State& state) {
       const double z = 1.0 - 2.0 * (i + 0.5) / 600;
       const double rho = std::sqrt(1.0 - z * z);
       cloud.push_back(static_cast<float>(c[0] + 0.05 * rho * std::cos(golden * i)),
-                      static_cast<float>(c[1] + 0.05 * rho * std::sin(golden * i)), static_cast<float>(c[2] + 0.05 * z));
+                      static_cast<float>(c[1] + 0.05 * rho * std::sin(golden * i)),
+                      static_cast<float>(c[2] + 0.05 * z));
     }
     s.tree.insertPointCloud(cloud, octomap::point3d(kSensor[0], kSensor[1], kSensor[2]), 3.0, false, true);
     state.ResumeTiming();
@@ -186,7 +187,8 @@ void BM_EdtUpdateObstacleCleared(benchmark::State& state) {
     return pts;
   }();
   octomap::Pointcloud cloud;
-  for (std::size_t k = 0; k < floor_only.size(); k += 3) cloud.push_back(floor_only[k], floor_only[k + 1], floor_only[k + 2]);
+  for (std::size_t k = 0; k < floor_only.size(); k += 3)
+    cloud.push_back(floor_only[k], floor_only[k + 1], floor_only[k + 2]);
   for (auto _ : state) {
     state.PauseTiming();
     s.tree.insertPointCloud(cloud, octomap::point3d(kSensor[0], kSensor[1], kSensor[2]), 3.0, false, true);

@@ -1,62 +1,89 @@
-# Parameters of reactive_grasp_node (loaded into its private namespace by the launch files).
-# Every rg_config field may be given by its name (see README.md); those not given keep the core's
-# defaults (rg_config_init). dynamic_reconfigure (cfg/ReactiveGrasp.cfg) changes alpha_max_m_s,
-# the gains, the speed caps and d_min_m / d_max_m at run time.
+# Parameters of reactive_grasp_node and of the ros_control plugin JointVelocityController, with
+# their defaults: loading this file changes nothing; copy it to change values (a parameter
+# not given keeps its default).
+#
+# GENERATED from the two parameter tables (the core's rg_config table, rg_config_param_info;
+# the wrapper's, src/parameters.cpp): do not edit. Regenerate with
+#   devel/lib/reactive_grasp_ros/rg_param_table --write <repo>/ros1_wrapper
+# (test_parameters fails when this file differs from what the tables give.)
+# Each comment: documentation; valid range and unit.
 
-# Chain (robot_description is read from the global parameter of that name).
-base_link: panda_link0
-tip_link: panda_hand_tcp
-
-# Acceleration and jerk limits per actuated joint (a URDF carries only position and velocity
-# limits). Defaults: franka_limits.md (Franka Control Interface).
-joint_limits:
-  panda_joint1: {max_acceleration: 15.0, max_jerk: 7500.0}
-  panda_joint2: {max_acceleration: 7.5, max_jerk: 3750.0}
-  panda_joint3: {max_acceleration: 10.0, max_jerk: 5000.0}
-  panda_joint4: {max_acceleration: 12.5, max_jerk: 6250.0}
-  panda_joint5: {max_acceleration: 15.0, max_jerk: 7500.0}
-  panda_joint6: {max_acceleration: 20.0, max_jerk: 10000.0}
-  panda_joint7: {max_acceleration: 20.0, max_jerk: 10000.0}
-
-# Topics and timing.
-joint_state_topic: /joint_states
-joint_state_timeout: 0.1          # [s] older joint state -> output ramps to zero
-command_topic: /joint_group_velocity_controller/command
-publish_stream_diagnostics: true  # ~stream: every sample with its index
-planner_rate: 60.0                # [Hz] = 1 / rg_config.setpoint_period_s
-tf_timeout: 0.05                  # [s] waiting for a target's / cloud's transform
-autostart: true                   # track as soon as a target comes (else call ~start)
-realtime_priority: 0              # > 0: SCHED_FIFO priority of the 1 kHz thread
-max_catch_up: 10                  # samples emitted back to back after a late wake-up
-marker_rate: 10.0                 # [Hz] EE-, EE+, blocked waypoint
-map_marker_rate: 2.0              # [Hz] occupied voxels
-
-# Core (rg_config) parameters; the rest keep their defaults.
-alpha_max_m_s: 0.3
-d_min_m: 0.05
-d_max_m: 0.25
-target_timeout_s: 0.5
-
-# Obstacle map (OctoMap, base frame).
+# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area) ---
+robot_description_param: "robot_description"  # global parameter holding the URDF
+base_link: "panda_link0"  # first link of the chain: the base frame of targets, clouds and ~status
+tip_link: "panda_hand_tcp"  # last link of the chain: the tool frame
+joint_state_topic: "/joint_states"  # sensor_msgs/JointState input (node only)
+joint_state_timeout: 0.1  # an older joint state holds the output at zero; (0, inf) s
+command_topic: "/joint_group_velocity_controller/command"  # std_msgs/Float64MultiArray joint velocities at 1 kHz (node only)
+publish_stream_diagnostics: true  # publish ~stream (every sample with its index) (node only)
+tf_timeout: 0.05  # wait for a target's, cloud's or hand's transform at its stamp; [0, 10] s
+tf_tolerance: 0.5  # else use the newest transform if it is at most this far from the stamp; [0, inf) s
+autostart: true  # track as soon as a target comes (false: hold still until ~start)
+realtime_priority: 0  # > 0: SCHED_FIFO priority of the 1 kHz thread; [0, 99] (node only)
+max_catch_up: 10  # samples emitted back to back after a late wake-up, then resynchronise; [1, 1000] (node only)
+marker_rate: 10  # ~markers: EE-, EE+, blocked waypoint, interaction cylinder; (0, 1000] Hz (node only)
+map_marker_rate: 2  # ~markers: occupied voxels (0: never); [0, 1000] Hz (node only)
 map:
-  enabled: true
-  resolution: 0.02        # [m]
-  max_range: 3.0          # [m] sensor rays are clipped (and clear free space) at this range
-  clearance_margin: 0.05  # [m] the neighbourhood search radius is d_max_m + this
-  file: ""                # a .bt / .ot file to start from
-  backend: octree         # octree: bounded neighbourhood search over occupied leaves;
-                          # edt: DynamicEDT3D distance transform of the box below (faster
-                          # queries, distances capped at the start-up d_max_m + clearance_margin)
-  edt_min: [-0.5, -1.0, -0.3]
-  edt_max: [1.2, 1.0, 1.3]
-
-# Interaction area (§4.3): the speed scales down near an upright cylinder (static, or following
-# the operator's hand on ~operator_hand).
+  enabled: true  # answer the clearance query from the OctoMap
+  resolution: 0.02  # voxel size; (0.001, 1) m
+  max_range: 3  # sensor rays are clipped (and clear free space) at this range; (0, inf) m
+  clearance_margin: 0.05  # the neighbourhood search radius is d_max_m + this; [0, inf) m
+  file: ""  # a .bt / .ot map to start from ("": empty)
+  backend: "octree"  # octree: bounded search over occupied leaves; edt: DynamicEDT3D of the box below; one of octree|edt
+  edt_min: [-0.5, -1, -0.3]  # lower corner of the distance transform's box, base frame; m
+  edt_max: [1.2, 1, 1.3]  # upper corner of the distance transform's box, base frame; m
 interaction:
-  enabled: false
-  center: [0.5, 0.5, 0.0]   # base centre [m], base frame
-  radius: 0.3
-  height: 2.0
-  slow_distance: 0.5        # scale 1 beyond this distance from the cylinder
-  min_scale: 0.0            # scale at its boundary
-  hand_timeout: 1.0         # [s] without a hand message the static cylinder (if enabled) applies
+  enabled: false  # a static interaction cylinder (else only one following ~operator_hand) (node only)
+  center: [0.5, 0.5, 0]  # centre of the cylinder's base, base frame; m (node only)
+  radius: 0.3  # cylinder radius; [0, inf) m (node only)
+  height: 2  # cylinder height; [0, inf) m (node only)
+  slow_distance: 0.5  # speed scale 1 beyond this distance from the cylinder; (0, inf) m (node only)
+  min_scale: 0  # speed scale at the cylinder's surface; [0, 1] (node only)
+  hand_timeout: 1  # without a hand message for this long the static cylinder (if enabled) applies; [0, inf) s (node only)
+# Acceleration and jerk limits per actuated joint (a URDF carries only position and velocity
+# limits): franka_limits.md (Franka Control Interface). Joints of another robot are added here.
+joint_limits:
+  panda_joint1: {max_acceleration: 15, max_jerk: 7500}
+  panda_joint2: {max_acceleration: 7.5, max_jerk: 3750}
+  panda_joint3: {max_acceleration: 10, max_jerk: 5000}
+  panda_joint4: {max_acceleration: 12.5, max_jerk: 6250}
+  panda_joint5: {max_acceleration: 15, max_jerk: 7500}
+  panda_joint6: {max_acceleration: 20, max_jerk: 10000}
+  panda_joint7: {max_acceleration: 20, max_jerk: 10000}
+
+# --- the core's configuration (rg_config, one parameter per field) ---
+sample_period_s: 0.001  # Output period of the stream (1 ms for the Franka FCI); (0, inf) s
+setpoint_period_s: 0.016666666666666666  # Nominal period T_p of the planner's setpoints, at least sample_period_s; the planner runs at this period; (0, inf) s
+rise_fraction: 0.8  # Rise time T_c of a setpoint transition as a fraction of T_p (the paper uses 80 %); (0, 1]
+limit_margin: 0.9  # Fraction of the velocity, acceleration and jerk limits that the stream may use; (0, 1]
+position_margin_rad: 0.02  # Distance kept from each joint position limit; [0, inf) rad
+stale_after_s: 0.05  # Without a new setpoint for this long (at least setpoint_period_s), the stream ramps down to zero; (0, inf) s
+waypoint_spacing_m: 0.01  # δ, spacing of the waypoints of EE⁺ (§3.2); (0, inf) m
+window_half_size: 5  # L, waypoints on each side of w_ee in the local fit (§3.3); [1, 16] (integer)
+polynomial_degree: 3  # D, degree of the local polynomials (§3.3); [1, 4] (integer)
+reanchor_distance_m: 0.05  # Restart the line from the tool when it is this far from its waypoint (pushed away); (0, inf) m
+trace_gain_per_s: 4  # ξ of Eq. (10), the position weight of K in Eq. (20); [0, inf) 1/s
+orientation_gain_per_s: 3  # K_R of Eq. (14), the orientation weight of K in Eq. (20); [0, inf) 1/s
+orientation_ki_per_s2: 2.25  # Integral gain on the orientation error within alpha_integral_zone_m of the goal (tracks a turning target without the lag of Eq. 14); [0, inf) 1/s^2
+alpha_max_m_s: 0.3  # Cap of the advancing speed α (§5); (0, inf) m/s
+alpha_kp_per_s: 4  # Proportional gain of the PI that sets α from the remaining distance (§5); [0, inf) 1/s
+alpha_ki_per_s2: 4  # Integral gain of the PI that sets α (§5); [0, inf) 1/s^2
+alpha_integral_zone_m: 0.06  # The PI of α integrates only within this remaining distance; [0, inf) m
+terminal_distance_m: 0.015  # Within this distance of the goal the line law blends into a direct servo; [0, inf) m
+linear_speed_max_m_s: 0.6  # Cap of the linear speed of the Cartesian twist; (0, inf) m/s
+angular_speed_max_rad_s: 1.5  # Cap of the angular speed of the Cartesian twist; (0, inf) rad/s
+d_min_m: 0.05  # Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m); [0, inf) m
+d_max_m: 0.25  # Eq. (25): full speed from this distance to the first blocked waypoint on; (0, inf) m
+manipulability_threshold: 0.01  # Damping of the pseudo-inverse grows below this manipulability sqrt(det(J J^T)); [0, inf)
+damping_max: 0.05  # Largest damping of the pseudo-inverse (at zero manipulability); (0, inf)
+nullspace_gain_per_s: 1  # Gain of the joint-limit task in the null space; [0, inf) 1/s
+posture_gain_per_s: 0.5  # Gain of the posture task in the null space (pulls the redundant degree of freedom toward the rest posture); [0, inf) 1/s
+grasp_position_tolerance_m: 0.01  # Grasp event: largest distance of the tool from the goal; (0, inf) m
+grasp_orientation_tolerance_rad: 0.1  # Grasp event: largest orientation error of the tool; (0, inf) rad
+grasp_velocity_tolerance_m_s: 0.05  # Grasp event: largest speed of the tool relative to the target; (0, inf) m/s
+target_timeout_s: 0.5  # A target older than this brings the arm to a smooth stop; (0, inf) s
+virtual_orientation: false  # Virtual orientation along EE⁺ (§4, tasks 2-3)
+virtual_orientation_blend_m: 0.3  # Distance at which the virtual orientation has fully handed over to the grasp one; (0, inf) m
+target_velocity_filter_s: 0.1  # Time constant of the target-velocity estimate used by the grasp event; (0, inf) s
+target_filter_s: 0.03  # Time constant of the low-pass on the perceived target pose (0: none); [0, inf) s
+target_prediction_max_s: 0.3  # Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour); [0, inf) s

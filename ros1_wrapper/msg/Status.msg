@@ -1,4 +1,7 @@
-# State of the reactive grasp node, published on ~status at the planner rate (60 Hz).
+# State of the reactive grasp node (and of the ros_control plugin), published on ~status at the
+# planner rate (60 Hz). Filled by reactive_grasp_ros::StatusBuilder (include/reactive_grasp_ros/status.h)
+# from the core's rg_planner_output; every constant below is checked against reactive_grasp.h at
+# compile time (static_assert in src/status.cpp).
 std_msgs/Header header
 
 # Controller phase (rg_phase).
@@ -9,16 +12,16 @@ uint8 PHASE_STOPPING=3
 uint8 phase
 string phase_name
 
-# Why the output is (ramping) to zero: the core's rg_stop_reason, or one of the node's own.
+# Why the output is (ramping) to zero: the core's rg_stop_reason. When the wrapper itself stops
+# the output (no usable joint state, ~stop, ~abort, a failed rg_controller_update) the reason is
+# STOP_REQUESTED, the text says which, and joint_state_ok / started / aborted / planner_ok below
+# tell the cases apart.
 uint8 STOP_NONE=0
 uint8 STOP_NO_TARGET=1
 uint8 STOP_TARGET_STALE=2
 uint8 STOP_OBSTACLE_ON_PATH=3
 uint8 STOP_CLEARANCE_QUERY_FAILED=4
 uint8 STOP_REQUESTED=5
-uint8 STOP_JOINT_STATE=100      # missing, malformed, non-finite or stale joint state
-uint8 STOP_PLANNER_ERROR=101    # rg_controller_update failed (the stream ramps down by itself)
-uint8 STOP_NOT_STARTED=102      # waiting for the first joint state, or stopped by ~stop / ~abort
 uint8 stop_reason
 string stop_reason_text         # human-readable reason ("" when moving)
 
@@ -32,7 +35,10 @@ geometry_msgs/Point blocked_waypoint   # first blocked waypoint, base frame (val
 float64 distance_to_blocked     # along EE+ [m]
 float64 min_clearance           # smallest clearance of EE+ [m]
 float64 manipulability
+float64 damping                 # damped least squares factor used this cycle
 geometry_msgs/Point tool_position      # base_T_tool at the measured joint state
+geometry_msgs/Quaternion tool_orientation
+geometry_msgs/Vector3 target_velocity  # the core's estimate of the target's velocity [m/s], base frame
 
 # rg_planner_output.flags bits (RG_FLAG_*).
 uint32 FLAG_JOINT_VELOCITY_SATURATED=1
@@ -44,9 +50,14 @@ uint32 FLAG_FIT_FALLBACK=32
 uint32 FLAG_CARTESIAN_SPEED_CAPPED=64
 uint32 flags
 
-bool joint_state_ok
+bool joint_state_ok             # the last joint state is complete, finite and fresh
+bool started                    # false after ~stop / ~abort until ~start (and before it, if autostart is false)
+bool aborted                    # ~abort: no setpoint reaches the stream until ~start
+bool planner_ok                 # the last rg_controller_update succeeded
 bool target_ok                  # the last target message was accepted
 string last_target_error        # why the last rejected target was rejected
+uint64 targets_accepted
+uint64 targets_rejected
 bool grasped                    # a grasp event happened for the current target
 
 # The 1 kHz stream (rg_stream_state).

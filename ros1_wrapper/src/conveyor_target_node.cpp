@@ -44,9 +44,9 @@ int main(int argc, char** argv) {
   // base_T_frame; poses are published as frame_T_object = inverse(base_T_frame) * base_T_object.
   tf2::Quaternion q_frame;
   q_frame.setRPY(frame_rpy[0], frame_rpy[1], frame_rpy[2]);
-  const tf2::Transform base_T_frame = frame_id == base_frame
-                                          ? tf2::Transform::getIdentity()
-                                          : tf2::Transform(q_frame, tf2::Vector3(frame_xyz[0], frame_xyz[1], frame_xyz[2]));
+  const tf2::Transform base_T_frame =
+      frame_id == base_frame ? tf2::Transform::getIdentity()
+                             : tf2::Transform(q_frame, tf2::Vector3(frame_xyz[0], frame_xyz[1], frame_xyz[2]));
   tf2_ros::StaticTransformBroadcaster static_broadcaster;
   if (frame_id != base_frame) {
     geometry_msgs::TransformStamped t;

@@ -27,15 +27,15 @@ JointStateMapper::Outcome JointStateMapper::map(const sensor_msgs::JointState& m
   const std::size_t n = msg.name.size();
   if (msg.position.size() != n) {
     o.result = Result::kSizeMismatch;
-    o.message = "joint state has " + std::to_string(n) + " names but " + std::to_string(msg.position.size()) +
-                " positions";
+    o.message =
+        "joint state has " + std::to_string(n) + " names but " + std::to_string(msg.position.size()) + " positions";
     return o;
   }
   const bool with_velocity = !msg.velocity.empty();
   if (with_velocity && msg.velocity.size() != n) {
     o.result = Result::kSizeMismatch;
-    o.message = "joint state has " + std::to_string(n) + " names but " + std::to_string(msg.velocity.size()) +
-                " velocities";
+    o.message =
+        "joint state has " + std::to_string(n) + " names but " + std::to_string(msg.velocity.size()) + " velocities";
     return o;
   }
   std::size_t index[kMaxJoints];

@@ -262,7 +262,8 @@ EdtClearance::EdtClearance(octomap::OcTree* tree, double max_dist_m, const doubl
     : impl_(std::make_unique<Impl>(
           tree, max_dist_m,
           octomap::point3d(static_cast<float>(min_m[0]), static_cast<float>(min_m[1]), static_cast<float>(min_m[2])),
-          octomap::point3d(static_cast<float>(max_m[0]), static_cast<float>(max_m[1]), static_cast<float>(max_m[2])))) {}
+          octomap::point3d(static_cast<float>(max_m[0]), static_cast<float>(max_m[1]), static_cast<float>(max_m[2])))) {
+}
 
 EdtClearance::~EdtClearance() = default;
 
@@ -274,7 +275,7 @@ int EdtClearance::query(const double* points_xyz_m, std::size_t n, double* clear
                              static_cast<float>(points_xyz_m[3 * k + 2]));
     const float d = impl_->edt.getDistance(p);
     clearance_m[k] = (d == DynamicEDTOctomap::distanceValue_Error || d < 0.0f) ? impl_->max_dist
-                                                                              : std::min<double>(d, impl_->max_dist);
+                                                                               : std::min<double>(d, impl_->max_dist);
   }
   return 0;
 }

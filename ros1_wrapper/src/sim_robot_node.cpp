@@ -61,8 +61,7 @@ int main(int argc, char** argv) {
       "joint_names", robot.names,
       {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"});
   // franka_ros' "ready" pose.
-  pnh.param<std::vector<double>>("initial_positions", robot.q,
-                                 {0.0, -M_PI_4, 0.0, -3.0 * M_PI_4, 0.0, M_PI_2, M_PI_4});
+  pnh.param<std::vector<double>>("initial_positions", robot.q, {0.0, -M_PI_4, 0.0, -3.0 * M_PI_4, 0.0, M_PI_2, M_PI_4});
   if (robot.q.size() != robot.names.size()) {
     ROS_FATAL("sim_robot: ~initial_positions must have one entry per ~joint_names entry");
     return 1;
@@ -117,8 +116,8 @@ int main(int argc, char** argv) {
     std::vector<geometry_msgs::TransformStamped> fixed;
     for (const auto& kv : urdf.joints_) {
       if (kv.second->type == urdf::Joint::FIXED) {
-        fixed.push_back(to_msg(origin_of(*kv.second), kv.second->parent_link_name, kv.second->child_link_name,
-                               ros::Time::now()));
+        fixed.push_back(
+            to_msg(origin_of(*kv.second), kv.second->parent_link_name, kv.second->child_link_name, ros::Time::now()));
       }
     }
     static_broadcaster.sendTransform(fixed);
@@ -139,8 +138,8 @@ int main(int argc, char** argv) {
     robot.cmd = msg->data;
     last_command = ros::Time::now();
   };
-  ros::Subscriber sub = nh.subscribe<std_msgs::Float64MultiArray>(command_topic, 100, on_command,
-                                                                   ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  ros::Subscriber sub = nh.subscribe<std_msgs::Float64MultiArray>(command_topic, 100, on_command, ros::VoidConstPtr(),
+                                                                  ros::TransportHints().tcpNoDelay());
   bool paused = false;
   ros::ServiceServer pause_srv = pnh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
       "pause_joint_states", [&](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
@@ -181,8 +180,8 @@ int main(int argc, char** argv) {
     int steps = 1 + static_cast<int>(std::min<long long>(behind / period_ns, 49));
     if (behind / period_ns > 49) next = now;
     ros::getGlobalCallbackQueue()->callAvailable();
-    const bool command_fresh =
-        command_timeout <= 0.0 || (!last_command.isZero() && (ros::Time::now() - last_command).toSec() < command_timeout);
+    const bool command_fresh = command_timeout <= 0.0 ||
+                               (!last_command.isZero() && (ros::Time::now() - last_command).toSec() < command_timeout);
     for (int s = 0; s < steps; ++s) {
       if (s > 0) {
         next.tv_nsec += period_ns;

@@ -42,8 +42,8 @@ TEST(JointStateMapper, InOrder) {
 TEST(JointStateMapper, AnyOrderAndExtraJointsIgnored) {
   sensor_msgs::JointState js;
   // Reversed, with gripper fingers and another robot's joint mixed in.
-  js.name = {"panda_finger_joint1", "panda_joint7", "panda_joint6", "other_arm_joint1", "panda_joint5",
-             "panda_joint4", "panda_joint3", "panda_joint2", "panda_finger_joint2", "panda_joint1"};
+  js.name = {"panda_finger_joint1", "panda_joint7", "panda_joint6", "other_arm_joint1",    "panda_joint5",
+             "panda_joint4",        "panda_joint3", "panda_joint2", "panda_finger_joint2", "panda_joint1"};
   js.position = {0.04, 0.7, 0.6, 9.0, 0.5, 0.4, 0.3, 0.2, 0.04, 0.1};
   JointStateMapper m(kNames);
   double q[7], qd[7] = {42, 42, 42, 42, 42, 42, 42};

@@ -98,8 +98,8 @@ class Observer {
   std::uint64_t samples = 0, first_index = 0, last_index = 0;
   double first_sample_s = 0.0, last_sample_s = 0.0;
   std::array<double, 7> qd{};
-  double max_abs_qd = 0.0;          // of the last sample
-  double zero_since_s = -1.0;       // wall time since which every sample was exactly zero (-1: not zero)
+  double max_abs_qd = 0.0;     // of the last sample
+  double zero_since_s = -1.0;  // wall time since which every sample was exactly zero (-1: not zero)
   std::uint64_t commands = 0;
   std::size_t bad_command_size = 0;
   // Status.
@@ -191,12 +191,13 @@ void expect_stream_healthy(Observer& o, std::uint64_t min_samples = 2000) {
   EXPECT_LT(static_cast<double>(o.check_.gaps()), 0.02 * static_cast<double>(o.samples) + 5.0);
   EXPECT_GT(o.commands, o.samples / 2);
   EXPECT_EQ(o.bad_command_size, 0u);
-  std::printf("stream: %llu samples (indices %llu..%llu), %.1f Hz, %llu gaps; max |v|/limit %.3f, |a|/limit %.3f, "
-              "|j|/limit %.3f; %llu command messages\n",
-              static_cast<unsigned long long>(o.samples), static_cast<unsigned long long>(o.first_index),
-              static_cast<unsigned long long>(o.last_index), rate, static_cast<unsigned long long>(o.check_.gaps()),
-              o.check_.max_velocity_ratio(), o.check_.max_acceleration_ratio(), o.check_.max_jerk_ratio(),
-              static_cast<unsigned long long>(o.commands));
+  std::printf(
+      "stream: %llu samples (indices %llu..%llu), %.1f Hz, %llu gaps; max |v|/limit %.3f, |a|/limit %.3f, "
+      "|j|/limit %.3f; %llu command messages\n",
+      static_cast<unsigned long long>(o.samples), static_cast<unsigned long long>(o.first_index),
+      static_cast<unsigned long long>(o.last_index), rate, static_cast<unsigned long long>(o.check_.gaps()),
+      o.check_.max_velocity_ratio(), o.check_.max_acceleration_ratio(), o.check_.max_jerk_ratio(),
+      static_cast<unsigned long long>(o.commands));
   ::testing::Test::RecordProperty("max_acceleration_ratio", std::to_string(o.check_.max_acceleration_ratio()));
   ::testing::Test::RecordProperty("max_jerk_ratio", std::to_string(o.check_.max_jerk_ratio()));
 }
@@ -264,8 +265,8 @@ std::vector<tf2::Vector3> scene(const tf2::Vector3& sensor, const Sphere* sphere
     for (int i = 0; i < n; ++i) {
       const double z = 1.0 - 2.0 * (i + 0.5) / n;
       const double rho = std::sqrt(1.0 - z * z);
-      const tf2::Vector3 p = sphere->center + sphere->radius * tf2::Vector3(rho * std::cos(golden * i),
-                                                                             rho * std::sin(golden * i), z);
+      const tf2::Vector3 p =
+          sphere->center + sphere->radius * tf2::Vector3(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
       if ((p - sphere->center).dot(sensor - p) > 0.0) pts.push_back(p);  // the cap facing the sensor
     }
   }
@@ -430,9 +431,12 @@ TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
     ball.radius = 0.05;
   }
   const double floor_z = -0.2;
-  const tf2::Vector3 shadow = sensor + (ball.center - sensor) * ((sensor.z() - floor_z) / (sensor.z() - ball.center.z()));
-  const sensor_msgs::PointCloud2 with_ball = to_cloud(scene(sensor, &ball, shadow, floor_z), camera_T_base, "camera_link");
-  const sensor_msgs::PointCloud2 without_ball = to_cloud(scene(sensor, nullptr, shadow, floor_z), camera_T_base, "camera_link");
+  const tf2::Vector3 shadow =
+      sensor + (ball.center - sensor) * ((sensor.z() - floor_z) / (sensor.z() - ball.center.z()));
+  const sensor_msgs::PointCloud2 with_ball =
+      to_cloud(scene(sensor, &ball, shadow, floor_z), camera_T_base, "camera_link");
+  const sensor_msgs::PointCloud2 without_ball =
+      to_cloud(scene(sensor, nullptr, shadow, floor_z), camera_T_base, "camera_link");
 
   // The "camera" streams at 5 Hz.
   std::atomic<bool> ball_present{true}, publishing{true};
@@ -477,7 +481,8 @@ TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
   // The ball is taken away: the camera sees the floor through where it was, ray casting clears
   // its voxels, the motion resumes and the target is grasped.
   ball_present = false;
-  const bool resumed = o.wait_for([&] { return o.max_abs_qd > 0.01 && o.status.stop_reason == Status::STOP_NONE; }, 8.0);
+  const bool resumed =
+      o.wait_for([&] { return o.max_abs_qd > 0.01 && o.status.stop_reason == Status::STOP_NONE; }, 8.0);
   EXPECT_TRUE(resumed) << "motion did not resume; last status: " << o.status.stop_reason_text;
   const bool grasped = o.wait_for([&] { return o.grasp_s > 0.0; }, 15.0);
   EXPECT_TRUE(grasped) << "no grasp after the obstacle was removed; status timeline:" << timeline(o);
@@ -509,7 +514,9 @@ TEST(SimLoop, LosingJointStatesRampsTheOutputToZero) {
   std::printf("joint states paused: output at zero after %.3f s\n", took);
   RecordProperty("zero_after_s", std::to_string(took));
   EXPECT_LT(took, 1.0);
-  EXPECT_TRUE(o.wait_for([&] { return o.status.stop_reason == Status::STOP_JOINT_STATE; }, 1.0));
+  // The wrapper holds the output (the core's STOP_REQUESTED), and says the joint state is why.
+  EXPECT_TRUE(
+      o.wait_for([&] { return o.status.stop_reason == Status::STOP_REQUESTED && !o.status.joint_state_ok; }, 1.0));
   {
     std::lock_guard<std::mutex> lock(o.mutex_);
     EXPECT_FALSE(o.status.joint_state_ok);
@@ -543,7 +550,8 @@ TEST(SimLoop, LosingJointStatesRampsTheOutputToZero) {
   {
     std::lock_guard<std::mutex> lock(o.mutex_);
     EXPECT_EQ(o.max_abs_qd, 0.0);
-    EXPECT_EQ(o.status.stop_reason, Status::STOP_JOINT_STATE);
+    EXPECT_EQ(o.status.stop_reason, Status::STOP_REQUESTED);
+    EXPECT_FALSE(o.status.joint_state_ok);
     EXPECT_NE(o.status.stop_reason_text.find("'panda_joint3' is not finite"), std::string::npos)
         << o.status.stop_reason_text;
   }
@@ -663,7 +671,7 @@ TEST(SimLoop, OperatorHandSlowsTheArmAndReconfigureChangesTheCore) {
   ASSERT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.01; }, 5.0));
   ASSERT_TRUE(ros::service::call("/reactive_grasp/stop", trigger));
   EXPECT_TRUE(o.wait_for([&] { return o.zero_since_s > 0.0; }, 3.0)) << "~stop did not bring the output to zero";
-  EXPECT_TRUE(o.wait_for([&] { return o.status.stop_reason == Status::STOP_NOT_STARTED; }, 1.0))
+  EXPECT_TRUE(o.wait_for([&] { return o.status.stop_reason == Status::STOP_REQUESTED && !o.status.started; }, 1.0))
       << o.status.stop_reason_text;
   ASSERT_TRUE(ros::service::call("/reactive_grasp/start", trigger));
   EXPECT_TRUE(o.wait_for([&] { return o.max_abs_qd > 0.01; }, 3.0)) << "~start did not resume";
@@ -759,6 +767,15 @@ TEST(StartupErrors, AnInvalidCoreConfigurationExitsNonZeroWithTheReason) {
   const RunResult r = run_node("__name:=rg_bad_config _d_min_m:=0.5 _d_max_m:=0.2");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("d_min_m"), std::string::npos) << r.output;
+}
+
+TEST(StartupErrors, AnInvalidParameterIsReportedByItsName) {
+  RunResult r = run_node("__name:=rg_bad_alpha _alpha_max_m_s:=-1.0");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("~alpha_max_m_s = -1"), std::string::npos) << r.output;
+  r = run_node("__name:=rg_bad_timeout _joint_state_timeout:=-1.0");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("~joint_state_timeout = -1 is out of range (0, inf) s"), std::string::npos) << r.output;
 }
 
 int main(int argc, char** argv) {

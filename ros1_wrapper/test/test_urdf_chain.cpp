@@ -5,23 +5,16 @@
 // unparsable description) name the problem.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/urdf_chain.h"
+#include "test_files.h"
 
 using namespace reactive_grasp_ros;
+using reactive_grasp_ros::test::read_file;
 
 namespace {
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 template <class F>
 std::string error_of(F&& f) {

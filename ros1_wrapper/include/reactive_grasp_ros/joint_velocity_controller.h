@@ -7,7 +7,10 @@
 // the planner rate: rg_controller_update on the latest measured state, setpoints handed to the
 // stream through its triple buffer, the status and grasp event published from there. Targets
 // (geometry_msgs/PoseStamped, any tf2 frame) and point clouds (the OctoMap clearance) come in
-// through the controller's node handle, as for reactive_grasp_node.
+// through the controller's node handle. Parameters, conversions, the tf fallback, the
+// start/stop/abort state machine with its services, the planner cycle and ~status are the
+// package library's (parameters.h, conversions.h, grasp_session.h, status.h), shared with
+// reactive_grasp_node: the two cannot drift.
 //
 // Switching: starting() activates a stream at rest that the planner thread prepared beforehand
 // (two RealtimeStream objects alternate, so the real-time thread never allocates); stopping()
@@ -35,14 +38,16 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "reactive_grasp.hpp"
+#include "reactive_grasp_ros/conversions.h"
+#include "reactive_grasp_ros/grasp_session.h"
 #include "reactive_grasp_ros/octomap_clearance.h"
+#include "reactive_grasp_ros/parameters.h"
 #include "reactive_grasp_ros/realtime_stream.h"
 #include "reactive_grasp_ros/triple_buffer.h"
 
 namespace reactive_grasp_ros {
 
-class JointVelocityController
-    : public controller_interface::Controller<hardware_interface::VelocityJointInterface> {
+class JointVelocityController : public controller_interface::Controller<hardware_interface::VelocityJointInterface> {
  public:
   JointVelocityController();
   ~JointVelocityController() override;
@@ -72,7 +77,7 @@ class JointVelocityController
 
   std::vector<hardware_interface::JointHandle> joints_;
   std::size_t dof_ = 0;
-  std::string base_link_;
+  Parameters params_;
   std::unique_ptr<reactive_grasp::Model> model_;
   rg_config config_{};
 
@@ -84,17 +89,15 @@ class JointVelocityController
   std::array<double, RG_MAX_DOF> command_{};
 
   // Non-real-time side.
-  std::mutex controller_mutex_;
-  std::unique_ptr<reactive_grasp::Controller> controller_;
+  std::unique_ptr<GraspSession> session_;
   std::unique_ptr<ClearanceMap> map_;
   double clearance_radius_m_ = 0.3;
-  double max_range_m_ = 3.0;
-  double measured_timeout_s_ = 0.05;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<FrameResolver> frames_;
   ros::Subscriber target_sub_, cloud_sub_;
   ros::Publisher status_pub_, grasp_pub_;
-  ros::Time t0_;
+  std::vector<ros::ServiceServer> services_;  // ~start, ~stop, ~abort, ~clear_target
   std::atomic<bool> running_{false};
   std::thread planner_thread_;
 };

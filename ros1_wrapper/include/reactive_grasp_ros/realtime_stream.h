@@ -38,14 +38,15 @@ class RealtimeStream {
   };
 
   struct Sample {
-    bool ok = false;                        ///< false: the interpolator refused (output set to 0)
-    std::uint64_t index = 0;                ///< this sample's number (0 for the first)
+    bool ok = false;          ///< false: the interpolator refused (output set to 0)
+    std::uint64_t index = 0;  ///< this sample's number (0 for the first)
     rg_stream_state state = RG_STREAM_STOPPED;
-    bool applied_command = false;           ///< a planner command took effect before this sample
+    bool applied_command = false;  ///< a planner command took effect before this sample
   };
 
   /// A stream at rest at `q0_rad` (dof entries). Throws reactive_grasp::Error.
-  RealtimeStream(const reactive_grasp::Model& model, const rg_config& config, reactive_grasp::Span<const double> q0_rad);
+  RealtimeStream(const reactive_grasp::Model& model, const rg_config& config,
+                 reactive_grasp::Span<const double> q0_rad);
 
   std::size_t dof() const noexcept { return dof_; }
 
@@ -61,7 +62,9 @@ class RealtimeStream {
   /// Samples emitted so far (readable from any thread).
   std::uint64_t samples() const noexcept { return samples_.load(std::memory_order_relaxed); }
   /// The state after the last sample (readable from any thread).
-  rg_stream_state state() const noexcept { return static_cast<rg_stream_state>(state_.load(std::memory_order_relaxed)); }
+  rg_stream_state state() const noexcept {
+    return static_cast<rg_stream_state>(state_.load(std::memory_order_relaxed));
+  }
   /// Interpolator errors so far (a setpoint it refused, ...).
   std::uint64_t errors() const noexcept { return errors_.load(std::memory_order_relaxed); }
 
@@ -69,7 +72,7 @@ class RealtimeStream {
   reactive_grasp::Interpolator interpolator_;
   std::size_t dof_;
   TripleBuffer<Command> commands_;
-  std::uint64_t next_seq_ = 1;   // planner-owned
+  std::uint64_t next_seq_ = 1;     // planner-owned
   std::uint64_t applied_seq_ = 0;  // real-time-owned
   std::uint64_t index_ = 0;        // real-time-owned
   std::atomic<std::uint64_t> samples_{0};
