@@ -1,0 +1,238 @@
+"""ctypes declarations of include/reactive_grasp.h (the C ABI, version RG_ABI_VERSION).
+
+The struct declarations below mirror the header field by field; python/tests/test_abi_layout.py parses the
+header and fails on any drift (names, order, types, array lengths, sizeof). Functions are declared with
+their exact argument and result types so ctypes converts and checks every call.
+"""
+
+import ctypes
+import os
+from ctypes import POINTER, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint32, c_void_p
+from pathlib import Path
+
+RG_ABI_VERSION = 1
+RG_MAX_DOF = 7
+RG_ERROR_CAPACITY = 256
+
+RG_FLAG_JOINT_VELOCITY_SATURATED = 1
+RG_FLAG_STEP_LIMITED = 2
+RG_FLAG_POSITION_BRAKING = 4
+RG_FLAG_OUT_OF_REACH = 8
+RG_FLAG_NEAR_SINGULARITY = 16
+RG_FLAG_FIT_FALLBACK = 32
+RG_FLAG_CARTESIAN_SPEED_CAPPED = 64
+
+# Enums are int32 in every struct and call (the header's pre-C23 typedefs).
+rg_status = c_int32
+rg_phase = c_int32
+rg_stop_reason = c_int32
+rg_stream_state = c_int32
+
+
+class rg_config(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("sample_period_s", c_double),
+        ("setpoint_period_s", c_double),
+        ("rise_fraction", c_double),
+        ("limit_margin", c_double),
+        ("position_margin_rad", c_double),
+        ("stale_after_s", c_double),
+        ("waypoint_spacing_m", c_double),
+        ("window_half_size", c_size_t),
+        ("polynomial_degree", c_size_t),
+        ("reanchor_distance_m", c_double),
+        ("trace_gain_per_s", c_double),
+        ("orientation_gain_per_s", c_double),
+        ("orientation_ki_per_s2", c_double),
+        ("alpha_max_m_s", c_double),
+        ("alpha_kp_per_s", c_double),
+        ("alpha_ki_per_s2", c_double),
+        ("alpha_integral_zone_m", c_double),
+        ("terminal_distance_m", c_double),
+        ("linear_speed_max_m_s", c_double),
+        ("angular_speed_max_rad_s", c_double),
+        ("d_min_m", c_double),
+        ("d_max_m", c_double),
+        ("manipulability_threshold", c_double),
+        ("damping_max", c_double),
+        ("nullspace_gain_per_s", c_double),
+        ("posture_gain_per_s", c_double),
+        ("grasp_position_tolerance_m", c_double),
+        ("grasp_orientation_tolerance_rad", c_double),
+        ("grasp_velocity_tolerance_m_s", c_double),
+        ("target_timeout_s", c_double),
+        ("virtual_orientation", c_bool),
+        ("virtual_orientation_blend_m", c_double),
+        ("target_velocity_filter_s", c_double),
+        ("target_filter_s", c_double),
+        ("target_prediction_max_s", c_double),
+    ]
+
+
+class rg_joint_desc(ctypes.Structure):
+    _fields_ = [
+        ("kind", c_int32),
+        ("origin_xyz_m", c_double * 3),
+        ("origin_rpy_rad", c_double * 3),
+        ("axis", c_double * 3),
+        ("q_min", c_double),
+        ("q_max", c_double),
+        ("qd_max", c_double),
+        ("qdd_max", c_double),
+        ("qddd_max", c_double),
+    ]
+
+
+class rg_joint_limits(ctypes.Structure):
+    _fields_ = [
+        ("dof", c_size_t),
+        ("q_min_rad", c_double * RG_MAX_DOF),
+        ("q_max_rad", c_double * RG_MAX_DOF),
+        ("qd_max_rad_s", c_double * RG_MAX_DOF),
+        ("qdd_max_rad_s2", c_double * RG_MAX_DOF),
+        ("qddd_max_rad_s3", c_double * RG_MAX_DOF),
+    ]
+
+
+class rg_planner_output(ctypes.Structure):
+    _fields_ = [
+        ("dof", c_size_t),
+        ("qd_setpoint_rad_s", c_double * RG_MAX_DOF),
+        ("phase", rg_phase),
+        ("stop_reason", rg_stop_reason),
+        ("grasp_event", c_bool),
+        ("alpha_m_s", c_double),
+        ("velocity_scale", c_double),
+        ("distance_to_target_m", c_double),
+        ("orientation_error_rad", c_double),
+        ("blocked", c_bool),
+        ("blocked_waypoint_m", c_double * 3),
+        ("distance_to_blocked_m", c_double),
+        ("min_clearance_m", c_double),
+        ("manipulability", c_double),
+        ("damping", c_double),
+        ("flags", c_uint32),
+        ("base_T_tool_position_m", c_double * 3),
+        ("base_T_tool_quat_xyzw", c_double * 4),
+        ("target_velocity_m_s", c_double * 3),
+    ]
+
+
+class rg_interaction_cylinder(ctypes.Structure):
+    _fields_ = [
+        ("base_center_m", c_double * 3),
+        ("radius_m", c_double),
+        ("height_m", c_double),
+    ]
+
+
+# Every struct the header declares with fields (opaque handles are void pointers here).
+STRUCTS = {
+    cls.__name__: cls
+    for cls in (rg_config, rg_joint_desc, rg_joint_limits, rg_planner_output, rg_interaction_cylinder)
+}
+
+rg_clearance_fn = ctypes.CFUNCTYPE(c_int32, c_void_p, POINTER(c_double), c_size_t, POINTER(c_double))
+
+_dp = POINTER(c_double)
+_handle = c_void_p
+
+# name: (result type, argument types)
+FUNCTIONS = {
+    "rg_last_error": (c_char_p, []),
+    "rg_abi_version": (c_uint32, []),
+    "rg_status_str": (c_char_p, [c_int32]),
+    "rg_panda_q_ready": (rg_status, [_dp, c_size_t]),
+    "rg_config_init": (rg_status, [POINTER(rg_config)]),
+    "rg_model_new_panda": (rg_status, [POINTER(_handle)]),
+    "rg_model_new_from_joints": (rg_status, [POINTER(rg_joint_desc), c_size_t, POINTER(_handle)]),
+    "rg_model_free": (None, [_handle]),
+    "rg_model_dof": (rg_status, [_handle, POINTER(c_size_t)]),
+    "rg_model_limits": (rg_status, [_handle, POINTER(rg_joint_limits)]),
+    "rg_model_set_tool": (rg_status, [_handle, _dp, _dp]),
+    "rg_model_forward_kinematics": (rg_status, [_handle, _dp, c_size_t, _dp, _dp, _dp, _dp, c_size_t]),
+    "rg_controller_new": (rg_status, [_handle, POINTER(rg_config), POINTER(_handle)]),
+    "rg_controller_free": (None, [_handle]),
+    "rg_controller_last_error": (c_char_p, [_handle]),
+    "rg_model_last_error": (c_char_p, [_handle]),
+    "rg_controller_dof": (rg_status, [_handle, POINTER(c_size_t)]),
+    "rg_controller_set_config": (rg_status, [_handle, POINTER(rg_config)]),
+    "rg_controller_get_config": (rg_status, [_handle, POINTER(rg_config)]),
+    "rg_controller_set_base_frame_name": (rg_status, [_handle, c_char_p]),
+    "rg_controller_add_frame": (rg_status, [_handle, c_char_p, _dp, _dp, POINTER(c_size_t)]),
+    "rg_controller_frame_id": (rg_status, [_handle, c_char_p, POINTER(c_size_t)]),
+    "rg_controller_set_target": (rg_status, [_handle, c_double, c_size_t, _dp, _dp]),
+    "rg_controller_clear_target": (rg_status, [_handle]),
+    "rg_controller_set_speed_scale": (rg_status, [_handle, c_double]),
+    "rg_controller_request_stop": (rg_status, [_handle]),
+    "rg_controller_resume": (rg_status, [_handle]),
+    "rg_controller_set_clearance_callback": (rg_status, [_handle, rg_clearance_fn, c_void_p]),
+    "rg_controller_update": (
+        rg_status,
+        [_handle, c_double, _dp, c_size_t, _dp, c_size_t, POINTER(rg_planner_output)],
+    ),
+    "rg_controller_path_plus": (rg_status, [_handle, _dp, c_size_t, POINTER(c_size_t)]),
+    "rg_controller_path_minus": (rg_status, [_handle, _dp, c_size_t, POINTER(c_size_t)]),
+    "rg_interpolator_new": (rg_status, [_handle, POINTER(rg_config), _dp, c_size_t, POINTER(_handle)]),
+    "rg_interpolator_free": (None, [_handle]),
+    "rg_interpolator_last_error": (c_char_p, [_handle]),
+    "rg_interpolator_set_setpoint": (rg_status, [_handle, _dp, c_size_t, _dp, c_size_t]),
+    "rg_interpolator_sample": (rg_status, [_handle, _dp, c_size_t, POINTER(rg_stream_state)]),
+    "rg_interpolator_dof": (rg_status, [_handle, POINTER(c_size_t)]),
+    "rg_interpolator_request_stop": (rg_status, [_handle]),
+    "rg_interpolator_position_estimate": (rg_status, [_handle, _dp, c_size_t]),
+    "rg_interaction_cylinder_speed_scale": (
+        rg_status,
+        [POINTER(rg_interaction_cylinder), _dp, c_double, c_double, _dp],
+    ),
+    "rg_rotation_to_quaternion": (rg_status, [_dp, _dp]),
+}
+
+LIBRARY_ENV = "REACTIVE_GRASP_LIBRARY"
+_LIB_NAMES = ("libreactive_grasp.so", "libreactive_grasp.dylib", "reactive_grasp.dll")
+
+
+def candidate_paths():
+    """Where the library is looked for, in order (see README.md, "Which library is loaded")."""
+    env = os.environ.get(LIBRARY_ENV)
+    if env:
+        yield Path(env)
+    here = Path(__file__).resolve().parent
+    for name in _LIB_NAMES:
+        yield here / name
+    seen = set()
+    for start in (here, Path.cwd().resolve()):
+        for d in (start, *start.parents):
+            if d in seen:
+                continue
+            seen.add(d)
+            if (d / "Cargo.toml").is_file():
+                for name in _LIB_NAMES:
+                    yield d / "target" / "release" / name
+
+
+def find_library():
+    env = os.environ.get(LIBRARY_ENV)
+    if env and not Path(env).is_file():
+        raise OSError(f"{LIBRARY_ENV}={env} is not a file")
+    for p in candidate_paths():
+        if p.is_file():
+            return p
+    raise OSError(
+        "libreactive_grasp not found: build it with `cargo build --release -p reactive_grasp` "
+        f"or set {LIBRARY_ENV} to its path"
+    )
+
+
+def load(path=None):
+    """Loads the library and declares every function of FUNCTIONS on it."""
+    lib = ctypes.CDLL(str(path or find_library()))
+    for name, (restype, argtypes) in FUNCTIONS.items():
+        fn = getattr(lib, name)
+        fn.restype = restype
+        fn.argtypes = argtypes
+    version = lib.rg_abi_version()
+    if version != RG_ABI_VERSION:
+        raise OSError(f"library ABI version {version}, this binding speaks {RG_ABI_VERSION}")
+    return lib

@@ -1,0 +1,16 @@
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+HEADER = REPO / "include" / "reactive_grasp.h"
+
+
+@pytest.fixture(scope="session")
+def pinocchio_reference():
+    """The Pinocchio FK/Jacobian reference: RG_PINOCCHIO_REFERENCE if set, else the copy in data/."""
+    path = Path(os.environ.get("RG_PINOCCHIO_REFERENCE", Path(__file__).parent / "data" / "panda_kinematics_pinocchio.json"))
+    with open(path) as f:
+        return json.load(f)
