@@ -1,0 +1,108 @@
+"""Invariants of the physics harness: its kinematics are the library's, the collision reflex trips on a
+collision, a hand-placed grasp lifts, a seed is deterministic, the stream stays inside the Franka limits."""
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+import reactive_grasp as rg
+from physics import franka, scene, trial
+
+
+def test_harness_kinematics_equal_rg_model_forward_kinematics():
+    m, d, bodies = trial.build(trial.TrialParams())
+    arm = franka.Panda(m, d, bodies, trial.DT_S)
+    model = rg.Model.panda()
+    lim = model.limits()
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        q = rng.uniform(lim.q_min_rad, lim.q_max_rad)
+        arm.reset(q)
+        mujoco.mj_kinematics(m, d)
+        p, r = arm.tool_pose()
+        fk = model.forward_kinematics(q)
+        np.testing.assert_allclose(p, fk.position_m, atol=1e-12)
+        np.testing.assert_allclose(r, fk.base_T_tool[:3, :3], atol=1e-12)
+
+
+def test_mass_matrix_diagonal_index_is_the_dense_one():
+    m, d, bodies = trial.build(trial.TrialParams())
+    arm = franka.Panda(m, d, bodies, trial.DT_S)
+    arm.reset(rg.Model.q_ready() + 0.2)
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    np.testing.assert_allclose(d.M[arm._diag], np.diag(full)[arm.vadr])
+
+
+def test_the_impedance_controller_holds_the_arm_under_gravity_within_the_torque_limits():
+    m, d, bodies = trial.build(trial.TrialParams())
+    arm = franka.Panda(m, d, bodies, trial.DT_S)
+    q0 = rg.Model.q_ready() + np.array([0.3, 0.4, -0.2, 0.3, 0.2, -0.3, 0.1])
+    arm.reset(q0)
+    taus = []
+    for _ in range(1000):
+        mujoco.mj_step1(m, d)
+        arm.command_velocity(np.zeros(7))
+        arm.hand_control()
+        mujoco.mj_step2(m, d)
+        taus.append(arm.tau.copy())
+    taus = np.array(taus)
+    assert np.abs(arm.q() - q0).max() < 2e-3
+    assert np.all(np.abs(taus) <= franka.TAU_MAX_NM + 1e-12)
+    assert np.all(np.abs(np.diff(taus, axis=0)) <= franka.TAU_RATE_MAX_NM_S * trial.DT_S + 1e-12)
+    # Gravity is really carried: joint 2 needs tens of N m in this pose.
+    assert np.abs(taus[-1][1]) > 5.0
+
+
+def test_a_deliberate_collision_triggers_the_reflex():
+    # A fixed box between the tool and the (resting) cube: the controller has no clearance callback and
+    # drives the hand into it.
+    p = trial.TrialParams(speed_m_min=0.0, obstacle=((0.45, -0.2, 0.25), (0.08, 0.08, 0.02)))
+    r = trial.run(p)
+    assert not r.success and r.cause == "reflex", (r.cause, r.detail)
+    assert "obstacle" in r.detail and r.limit_violations == 0
+
+
+def ik(model, p_des, r_des, q):
+    """Damped least squares on the library's kinematics (test helper)."""
+    for _ in range(200):
+        fk = model.forward_kinematics(q)
+        r = fk.base_T_tool[:3, :3]
+        e = np.concatenate([p_des - fk.position_m, 0.5 * sum(np.cross(r[:, i], r_des[:, i]) for i in range(3))])
+        if np.linalg.norm(e) < 1e-10:
+            break
+        j = fk.jacobian
+        q = q + j.T @ np.linalg.solve(j @ j.T + 1e-6 * np.eye(6), e)
+    return q
+
+
+@pytest.mark.parametrize("size,mass", [(0.05, 0.5), (0.025, 0.1)])
+def test_a_hand_placed_grasp_lifts(size, mass):
+    model = rg.Model.panda()
+    center = np.array([scene.BELT_X_M, -0.1, scene.BELT_TOP_Z_M + max(0.5 * size, 0.0145)])
+    r_des = np.diag([1.0, -1.0, -1.0])  # tool z down, yaw 0
+    q = ik(model, center, r_des, rg.Model.q_ready())
+    np.testing.assert_allclose(model.forward_kinematics(q).position_m, center, atol=1e-8)
+    p = trial.TrialParams(
+        speed_m_min=0.0, cube_size_m=size, mass_kg=mass, start_offset_m=0.35, start_q_rad=tuple(q), seed=3
+    )
+    r = trial.run(p)
+    assert r.success, (r.cause, r.detail)
+    assert r.grasp_event_s < 0.5  # already at the grasp pose
+    assert abs(r.closure_width_m - size) < 2e-3
+    assert not r.pre_closure_contact and r.limit_violations == 0
+
+
+def test_a_seed_is_deterministic():
+    p = trial.TrialParams(speed_m_min=5.0, seed=11, mass_kg=0.3, lateral_offset_m=0.02)
+    a, b = trial.run(p), trial.run(p)
+    da, db = dataclasses.asdict(a), dataclasses.asdict(b)
+    da.pop("wall_s"), db.pop("wall_s")
+    assert da == db
+    other = dataclasses.asdict(trial.run(dataclasses.replace(p, seed=12)))
+    other.pop("wall_s")
+    assert other != da
+    assert a.limit_violations == 0

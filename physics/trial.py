@@ -1,0 +1,329 @@
+"""One physics trial of the conveyor task: perception -> reactive_grasp planner (its setpoint period) ->
+interpolator (1 kHz) -> the Franka joint velocity interface -> MuJoCo (1 ms steps), with the hand, the
+collision reflex, the lift and the outcome with its cause.
+
+The harness's own part of the pick (the controller ends at the grasp pose, it has no lift phase):
+1. Approach: perceived object poses (rate, latency, noise, dropouts as rgc) go to rg_controller_set_target
+   as the grasp pose: the cube's centre, tool z down, the cube's yaw folded to the nearest of its four
+   symmetric grasps (rgc's cube_grasp_yaw); raised where needed so the fingertips, 9.5 mm below the tool
+   frame, stay 5 mm above the belt (2 mm for the 2.5 cm cube, 0 for the 5 cm one).
+2. On the library's grasp event the hand closes (grasp force 40 N); perception keeps feeding the target.
+3. Closure ends when the fingers stall (below 2 mm/s for 30 ms) or close fully. Both fingers on the object:
+   holding; one: one-sided; none: empty.
+4. Holding: rg_controller_clear_target, then a fixed target 10 cm above the tool's position at the end of
+   closure, the tool's orientation then, re-stamped at the perception rate (not perceived: the harness's
+   own goal).
+5. Success: the object's bottom at least 5 cm above the belt's surface, continuously for 1 s, and both
+   fingers still on it, with no reflex. The lift has 4 s to get there.
+"""
+
+import math
+import time
+from collections import deque
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+
+import reactive_grasp as rg
+
+from . import scene
+from .franka import Panda
+
+DT_S = 0.001
+CLOSE_STALL_SPEED_M_S = 0.002
+CLOSE_STALL_S = 0.03
+CLOSE_MIN_S = 0.05
+LIFT_HEIGHT_M = 0.10
+LIFT_SUCCESS_M = 0.05
+HOLD_S = 1.0
+LIFT_TIMEOUT_S = 4.0
+MAX_TRIAL_S = 60.0
+# franka_description: the rubber tips end 0.0584 + 0.04525 + 0.00925 m below the hand, the tool frame is at
+# 0.1034 m.
+FINGERTIP_BELOW_TCP_M = 0.0584 + 0.04525 + 0.00925 - 0.1034
+FINGERTIP_CLEARANCE_M = 0.005
+
+CAUSES = ("reflex", "knocked", "empty", "one-sided", "slipped", "lift-timeout", "deadline", "limit")
+
+
+@dataclass
+class TrialParams:
+    speed_m_min: float = 5.0
+    perception_hz: float = 30.0
+    latency_s: float = 1.0 / 30.0
+    position_noise_m: float = 0.001
+    orientation_noise_rad: float = 0.01
+    seed: int = 1
+    cube_size_m: float = 0.05
+    mass_kg: float = 0.2
+    lateral_offset_m: float = 0.0
+    start_offset_m: float = 0.0
+    object_yaw_rad: float = 0.0
+    # Perception delivers nothing in [start, end) s.
+    dropout: tuple = None
+    grasp_force_n: float = 40.0
+    reflex: bool = True
+    # Tests: start with the tool already at this grasp pose (base frame) and the hand open.
+    start_q_rad: tuple = None
+    obstacle: tuple = None
+
+
+@dataclass
+class TrialResult:
+    success: bool
+    cause: str
+    detail: str
+    time_s: float
+    grasp_event_s: float
+    lift_start_s: float
+    closure_width_m: float
+    pre_closure_contact: bool
+    peak_force_approach_n: float
+    peak_force_closure_n: float
+    peak_force_lift_n: float
+    peak_force_raw_n: float
+    peak_tau_fraction: float
+    limit_violations: int
+    rejected_targets: int
+    wall_s: float
+    params: dict = field(default_factory=dict)
+
+
+def top_grasp_quat_xyzw(yaw):
+    """Rz(yaw) Rx(pi) as (x, y, z, w): tool z down, as the Panda's ready pose."""
+    return np.array([math.cos(0.5 * yaw), math.sin(0.5 * yaw), 0.0, 0.0])
+
+
+def cube_grasp_yaw(yaw):
+    q = 0.5 * math.pi
+    return yaw - q * round(yaw / q)
+
+
+def yaw_of(rot):
+    return math.atan2(rot[1, 0], rot[0, 0])
+
+
+def exp_so3(w):
+    th = np.linalg.norm(w)
+    if th < 1e-12:
+        return np.eye(3)
+    k = w / th
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(th) * kx + (1 - math.cos(th)) * kx @ kx
+
+
+class StreamMonitor:
+    """The commanded stream against the Franka limits, as the robot checks it (finite differences over
+    1 ms of consecutive commands, the integrated position against the joint range)."""
+
+    def __init__(self, limits, dt):
+        self.lim, self.dt = limits, dt
+        self.prev = np.zeros(7)
+        self.prev_acc = np.zeros(7)
+        self.violations = 0
+        self.first = None
+
+    def push(self, qd, q_d):
+        lim, tol = self.lim, 1e-6
+        acc = (qd - self.prev) / self.dt
+        jerk = (acc - self.prev_acc) / self.dt
+        bad = []
+        if np.any(np.abs(qd) > lim.qd_max_rad_s * (1 + tol)):
+            bad.append("velocity")
+        if np.any(np.abs(acc) > lim.qdd_max_rad_s2 * (1 + tol)):
+            bad.append("acceleration")
+        if np.any(np.abs(jerk) > lim.qddd_max_rad_s3 * (1 + tol)):
+            bad.append("jerk")
+        if np.any(q_d < lim.q_min_rad - tol) or np.any(q_d > lim.q_max_rad + tol):
+            bad.append("position")
+        if bad:
+            self.violations += 1
+            self.first = self.first or ", ".join(bad)
+        self.prev, self.prev_acc = qd, acc
+
+
+def build(params):
+    """The MuJoCo model and data of a trial's scene."""
+    opts = scene.SceneOptions(
+        cube_size_m=params.cube_size_m,
+        cube_mass_kg=params.mass_kg,
+        object_x_m=scene.BELT_X_M + params.lateral_offset_m,
+        object_y_m=scene.BELT_START_Y_M + params.start_offset_m,
+        object_yaw_rad=params.object_yaw_rad,
+        obstacle=params.obstacle,
+    )
+    xml, bodies = scene.scene_xml(opts)
+    m = mujoco.MjModel.from_xml_string(xml)
+    return m, mujoco.MjData(m), bodies
+
+
+def run(params, model=None):
+    """Runs one trial; a pure function of `params` (and the library)."""
+    wall0 = time.perf_counter()
+    model = model or rg.Model.panda()
+    limits = model.limits()
+    m, d, bodies = build(params)
+    arm = Panda(m, d, bodies, DT_S)
+    q0 = np.array(params.start_q_rad) if params.start_q_rad is not None else rg.Model.q_ready()
+    arm.reset(q0)
+    belt_q = m.joint("belt_slide").qposadr[0]
+    belt_v = m.joint("belt_slide").dofadr[0]
+    obj = m.body("object").id
+    obj_v = m.joint("object_free").dofadr[0]
+    v_belt = params.speed_m_min / 60.0
+    d.qvel[obj_v + 1] = v_belt
+    mujoco.mj_forward(m, d)
+
+    cfg = rg.Config()
+    ctl = rg.Controller(model, cfg)
+    interp = rg.Interpolator(model, q0, cfg)
+    period = cfg.setpoint_period_s
+    rng = np.random.default_rng(params.seed)
+    monitor = StreamMonitor(limits, DT_S)
+
+    queue = deque()
+    next_meas = 0.0
+    next_plan = 0.0
+    phase = "approach"
+    grasp_s = lift_s = lifted_since = None
+    close_stall_since = None
+    closure_width = float("nan")
+    lift_goal = None
+    pre_contact = None
+    peaks = {"approach": 0.0, "closure": 0.0, "lift": 0.0}
+    raw_peak = 0.0
+    rejected = 0
+    cause, detail = None, ""
+    support_z = scene.BELT_TOP_Z_M
+    half = 0.5 * params.cube_size_m
+    grasp_dz = max(0.0, FINGERTIP_BELOW_TCP_M + FINGERTIP_CLEARANCE_M - half)
+    t = 0.0
+    k = 0
+    while True:
+        t = k * DT_S
+        if t > MAX_TRIAL_S:
+            cause, detail = "deadline", "trial time cap"
+            break
+        d.qpos[belt_q] = v_belt * t
+        d.qvel[belt_v] = v_belt
+        mujoco.mj_step1(m, d)
+        p_obj = d.xpos[obj]
+        r_obj = d.xmat[obj].reshape(3, 3)
+
+        if phase == "approach" and p_obj[1] >= scene.PHOTOCELL_Y_M:
+            cause, detail = "deadline", f"object at the photocell at {t:.2f} s"
+            break
+
+        # Perception at its rate, delivered after the latency, unless dropped.
+        while next_meas <= t + 1e-12:
+            pos = p_obj + rng.normal(0.0, params.position_noise_m, 3)
+            rot = exp_so3(rng.normal(0.0, params.orientation_noise_rad, 3)) @ r_obj
+            dropped = params.dropout is not None and params.dropout[0] <= next_meas < params.dropout[1]
+            if not dropped:
+                queue.append((next_meas + params.latency_s, next_meas, pos, rot))
+            next_meas += 1.0 / params.perception_hz
+            if phase == "lift":
+                ctl.set_target(t, lift_goal[0], lift_goal[1])
+        while queue and queue[0][0] <= t + 1e-12:
+            _, stamp, pos, rot = queue.popleft()
+            if phase in ("approach", "closure"):
+                try:
+                    ctl.set_target(stamp, pos + [0.0, 0.0, grasp_dz], top_grasp_quat_xyzw(cube_grasp_yaw(yaw_of(rot))))
+                except rg.Error:
+                    rejected += 1
+
+        # The planner at its period reads q, qd from the physics.
+        if t + 1e-12 >= next_plan:
+            next_plan += period
+            q, qd = arm.q(), arm.qd()
+            out = ctl.update(t, q, qd)
+            interp.set_setpoint(out.qd_setpoint_rad_s, q)
+            if out.grasp_event and phase == "approach":
+                phase, grasp_s = "closure", t
+                arm.hand_grasp(params.grasp_force_n)
+
+        qd_cmd = interp.sample()
+        arm.command_velocity(qd_cmd)
+        monitor.push(qd_cmd, arm.q_d)
+        arm.hand_control()
+        mujoco.mj_step2(m, d)
+        k += 1
+
+        contacts = arm.contacts()
+        on_object = {arm.finger_bodies.get(b, "hand") for b, g, _, _ in contacts if m.geom_bodyid[g] == obj}
+        arm.update_estimate(contacts)
+        stage = "lift" if phase == "hold" else phase
+        peaks[stage] = max(peaks[stage], arm.external_force_n())
+        if contacts:
+            raw_peak = max(raw_peak, float(np.linalg.norm(sum(f for _, _, f, _ in contacts))))
+        if phase == "approach" and on_object and pre_contact is None:
+            pre_contact = f"{'/'.join(sorted(on_object))} touched the object at {t:.3f} s"
+        tripped = arm.reflex() if params.reflex else None
+        if tripped:
+            touching = sorted({f"{m.body(b).name}-{m.geom(g).name}" for b, g, _, _ in contacts})
+            cause, detail = "reflex", f"{phase}: {tripped}; contacts {', '.join(touching) or 'none now'}"
+            break
+        if monitor.violations:
+            cause, detail = "limit", f"{phase}: {monitor.first}"
+            break
+
+        if phase == "closure":
+            moving = arm.finger_speed_m_s() > CLOSE_STALL_SPEED_M_S or t - grasp_s < CLOSE_MIN_S
+            close_stall_since = None if moving else (close_stall_since if close_stall_since is not None else t)
+            closed = arm.finger_width_m() < 1e-3
+            if closed or (close_stall_since is not None and t - close_stall_since >= CLOSE_STALL_S):
+                closure_width = arm.finger_width_m()
+                fingers = on_object & {"left", "right"}
+                if len(fingers) == 0:
+                    cause, detail = "empty", f"width {closure_width * 1e3:.1f} mm"
+                    break
+                if len(fingers) == 1:
+                    cause, detail = "one-sided", f"only the {fingers.pop()} finger on the object"
+                    break
+                phase, lift_s = "lift", t
+                ctl.clear_target()
+                p_tool, r_tool = arm.tool_pose()
+                lift_goal = (p_tool + np.array([0.0, 0.0, LIFT_HEIGHT_M]), rg.quaternion_from_rotation(r_tool))
+                ctl.set_target(t, lift_goal[0], lift_goal[1])
+        elif phase in ("lift", "hold"):
+            held = {"left", "right"} <= on_object
+            height = p_obj[2] - half - support_z
+            if not held and np.linalg.norm(p_obj - arm.tool_pose()[0]) > 0.03:
+                cause, detail = "slipped", f"{phase}: object {height * 1e3:.0f} mm above the belt, out of the hand"
+                break
+            if height >= LIFT_SUCCESS_M and held:
+                lifted_since = lifted_since if lifted_since is not None else t
+                phase = "hold"
+                if t - lifted_since >= HOLD_S:
+                    break
+            else:
+                lifted_since = None
+                phase = "lift"
+                if t - lift_s > LIFT_TIMEOUT_S:
+                    cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above the belt after {LIFT_TIMEOUT_S} s"
+                    break
+
+    success = cause is None
+    if not success and pre_contact is not None and cause not in ("reflex", "limit"):
+        detail = f"{cause} after: {pre_contact}; {detail}"
+        cause = "knocked"
+    return TrialResult(
+        success=success,
+        cause="" if success else cause,
+        detail=detail if not success else (pre_contact or ""),
+        time_s=t,
+        grasp_event_s=grasp_s if grasp_s is not None else float("nan"),
+        lift_start_s=lift_s if lift_s is not None else float("nan"),
+        closure_width_m=closure_width,
+        pre_closure_contact=pre_contact is not None,
+        peak_force_approach_n=peaks["approach"],
+        peak_force_closure_n=peaks["closure"],
+        peak_force_lift_n=peaks["lift"],
+        peak_force_raw_n=raw_peak,
+        peak_tau_fraction=arm.peak_tau_fraction,
+        limit_violations=monitor.violations,
+        rejected_targets=rejected,
+        wall_s=time.perf_counter() - wall0,
+        params=asdict(params),
+    )
