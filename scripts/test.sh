@@ -79,4 +79,7 @@ if [ -f scripts/ros_test.sh ] && [ -d ros1_wrapper ]; then
   bash scripts/ros_test.sh
 fi
 
+stage "Python binding and MuJoCo physics harness: pytest and the CI subset (scripts/physics_test.sh)"
+bash scripts/physics_test.sh
+
 stage "all tests passed"

@@ -1,0 +1,233 @@
+"""The physics suite: `python -m physics.bench {conveyor-sweep,table3,ci,all} --out DIR`.
+
+Every trial is a pure function of its parameters (seeded draws below), so a command and a seed give the
+same CSV on one machine. Trials run in parallel (multiprocessing, --workers, default 2), progress on
+stderr. Writes DIR/<suite>_trials.csv (every trial) and DIR/<suite>.md (the table with the failure causes).
+"""
+
+import argparse
+import csv
+import dataclasses
+import math
+import multiprocessing
+import os
+import sys
+import time
+
+import numpy as np
+
+from . import trial
+
+SWEEP_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0, 11.0, 14.0, 16.0]
+SWEEP_SMALL_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0]
+TABLE3_SPEEDS_M_MIN = [3.0, 5.0, 8.0]
+TABLE3_RATES_HZ = [30.0, 15.0, 10.0, 5.0]
+# The paper's Table 3 (real Panda, ours), success %.
+TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100, 100, 0, 0]}
+
+SUITE_IDS = {"conveyor-sweep": 1, "table3": 3, "ci": 9}
+
+
+def trial_seed(base, suite, group, index):
+    """Seed of trial `index` of condition `group`: shared by the conditions that should see the same
+    objects (the rates of one speed in Table 3)."""
+    return (base * 1_000_003 + SUITE_IDS[suite] * 100_000 + group * 1_000 + index) % (2**63)
+
+
+def draw_object(seed, offsets):
+    """Mass in [0.1, 0.5] kg, and with `offsets` the placement across (±0.1 m) and along (±0.1 m) the belt."""
+    rng = np.random.default_rng([seed, 0x0B1EC7])
+    mass = float(rng.uniform(0.1, 0.5))
+    lateral, start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1))) if offsets else (0.0, 0.0)
+    return mass, lateral, start
+
+
+def conveyor_params(seed, speed, rate, cube, offsets):
+    mass, lateral, start = draw_object(seed, offsets)
+    return trial.TrialParams(
+        speed_m_min=speed,
+        perception_hz=rate,
+        latency_s=1.0 / rate,
+        seed=seed,
+        cube_size_m=cube,
+        mass_kg=mass,
+        lateral_offset_m=lateral,
+        start_offset_m=start,
+    )
+
+
+def plan(suite, trials, seed):
+    """[(cell label dict, TrialParams)] of a suite."""
+    out = []
+    if suite in ("conveyor-sweep", "ci"):
+        rows = [(0.05, v) for v in SWEEP_SPEEDS_M_MIN] + [(0.025, v) for v in SWEEP_SMALL_SPEEDS_M_MIN]
+        if suite == "ci":
+            rows = [(0.05, 5.0), (0.05, 11.0), (0.025, 4.0)]
+        for g, (cube, v) in enumerate(rows):
+            for i in range(trials):
+                p = conveyor_params(trial_seed(seed, suite, g, i), v, 30.0, cube, offsets=True)
+                out.append(({"cube_m": cube, "speed_m_min": v, "rate_hz": 30.0}, p))
+    elif suite == "table3":
+        for si, v in enumerate(TABLE3_SPEEDS_M_MIN):
+            for rate in TABLE3_RATES_HZ:
+                for i in range(trials):
+                    # The same objects at every rate of a speed, nominal placement (as rgc's Table 3).
+                    p = conveyor_params(trial_seed(seed, suite, si, i), v, rate, 0.05, offsets=False)
+                    out.append(({"cube_m": 0.05, "speed_m_min": v, "rate_hz": rate}, p))
+    else:
+        raise ValueError(suite)
+    return out
+
+
+def _run(p):
+    return dataclasses.asdict(trial.run(p))
+
+
+def run_all(items, workers):
+    params = [p for _, p in items]
+    results = [None] * len(params)
+    t0 = time.perf_counter()
+    ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
+    with ctx.Pool(workers) as pool:
+        for n, (i, r) in enumerate(pool.imap_unordered(_indexed, list(enumerate(params))), 1):
+            results[i] = r
+            el = time.perf_counter() - t0
+            sys.stderr.write(f"\r[{n}/{len(params)}] {el:.0f} s elapsed, ~{el / n * (len(params) - n):.0f} s left ")
+            sys.stderr.flush()
+    sys.stderr.write("\n")
+    return results, time.perf_counter() - t0
+
+
+def _indexed(arg):
+    i, p = arg
+    return i, _run(p)
+
+
+CSV_PARAMS = ["speed_m_min", "perception_hz", "latency_s", "seed", "cube_size_m", "mass_kg",
+              "lateral_offset_m", "start_offset_m", "object_yaw_rad"]
+CSV_RESULTS = ["success", "cause", "detail", "time_s", "grasp_event_s", "lift_start_s", "closure_width_m",
+               "pre_closure_contact", "peak_force_approach_n", "peak_force_closure_n", "peak_force_lift_n",
+               "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets"]
+
+
+def write_csv(path, items, results):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["cell_cube_m", "cell_speed_m_min", "cell_rate_hz"] + CSV_PARAMS + CSV_RESULTS)
+        for (cell, _), r in zip(items, results):
+            row = [cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]]
+            row += [r["params"][k] for k in CSV_PARAMS] + [_fmt_csv(r[k]) for k in CSV_RESULTS]
+            w.writerow(row)
+
+
+def _fmt_csv(v):
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.6g}"
+    return v
+
+
+def cells(items, results):
+    groups = {}
+    for (cell, _), r in zip(items, results):
+        groups.setdefault((cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]), []).append(r)
+    return groups
+
+
+def _causes(rs):
+    counts = {c: sum(1 for r in rs if r["cause"] == c) for c in trial.CAUSES}
+    return ", ".join(f"{c} {n}" for c, n in counts.items() if n) or "-"
+
+
+def _stats(rs):
+    n = len(rs)
+    ok = [r for r in rs if r["success"]]
+    f_all = [max(r["peak_force_approach_n"], r["peak_force_closure_n"], r["peak_force_lift_n"]) for r in rs]
+    under20 = sum(1 for f in f_all if f < 20.0)
+    t_grasp = np.mean([r["grasp_event_s"] for r in ok]) if ok else float("nan")
+    return {
+        "n": n,
+        "pct": 100.0 * len(ok) / n,
+        "causes": _causes(rs),
+        "pre": sum(1 for r in rs if r["pre_closure_contact"]),
+        "closure_median": float(np.median([r["peak_force_closure_n"] for r in rs if r["grasp_event_s"] == r["grasp_event_s"]] or [float("nan")])),
+        "under20": 100.0 * under20 / n,
+        "tau": max(r["peak_tau_fraction"] for r in rs),
+        "viol": sum(r["limit_violations"] for r in rs),
+        "t_grasp": t_grasp,
+        "wall": float(np.mean([r["wall_s"] for r in rs])),
+    }
+
+
+def _num(v, digits=1):
+    return "-" if v != v else f"{v:.{digits}f}"
+
+
+def markdown(suite, items, results, command):
+    g = cells(items, results)
+    lines = []
+    head = (
+        "| Cube | Speed | Rate | Trials | Lifted % | Failure causes | Finger contact before closing | "
+        "Median peak force in closure [N] | Peak force < 20 N [% trials] | Peak torque / limit | "
+        "Stream limit violations | Mean grasp event [s] |"
+    )
+    sep = "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|"
+    if suite == "table3":
+        lines.append("## Physics Table 3: perception rate (lifted %, conveyor, 5 cm cube, ours)\n")
+        lines.append(f"`{command}` (latency = 1/rate; the paper's real-Panda values in brackets)\n")
+        lines.append("| Speed | 30 Hz | 15 Hz | 10 Hz | 5 Hz |")
+        lines.append("|---|---:|---:|---:|---:|")
+        for v in TABLE3_SPEEDS_M_MIN:
+            row = [f"{v:g} m/min"]
+            for ri, rate in enumerate(TABLE3_RATES_HZ):
+                s = _stats(g[(0.05, v, rate)])
+                row.append(f"{s['pct']:.0f} ({TABLE3_PAPER_PCT[v][ri]})")
+            lines.append("| " + " | ".join(row) + " |")
+        lines.append("\nPer cell:\n")
+    else:
+        lines.append(f"## Physics conveyor sweep ({'CI subset' if suite == 'ci' else '30 Hz perception, latency 1/30 s'})\n")
+        lines.append(f"`{command}`\n")
+    lines.append(head)
+    lines.append(sep)
+    for (cube, v, rate), rs in sorted(g.items(), key=lambda kv: (-kv[0][0], kv[0][1], -kv[0][2])):
+        s = _stats(rs)
+        lines.append(
+            f"| {cube * 100:g} cm | {v:g} m/min | {rate:g} Hz | {s['n']} | {s['pct']:.0f} | {s['causes']} | {s['pre']} | "
+            f"{_num(s['closure_median'])} | {s['under20']:.0f} | {s['tau']:.2f} | {s['viol']} | {_num(s['t_grasp'], 2)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("suite", choices=["conveyor-sweep", "table3", "ci", "all"])
+    ap.add_argument("--out", default="docs/results/physics")
+    ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, 20 Table 3, 2 ci)")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    os.makedirs(a.out, exist_ok=True)
+    suites = ["conveyor-sweep", "table3"] if a.suite == "all" else [a.suite]
+    defaults = {"conveyor-sweep": 30, "table3": 20, "ci": 2}
+    for suite in suites:
+        n = a.trials or defaults[suite]
+        command = f"python -m physics.bench {suite} --seed {a.seed} --trials {n}"
+        items = plan(suite, n, a.seed)
+        sys.stderr.write(f"== {suite}: {len(items)} trials\n")
+        results, elapsed = run_all(items, a.workers)
+        name = suite.replace("-", "_")
+        write_csv(os.path.join(a.out, f"{name}_trials.csv"), items, results)
+        md = markdown(suite, items, results, command)
+        wall = [r["wall_s"] for r in results]
+        # Timing goes to stderr only: the committed tables stay byte-identical from run to run.
+        sys.stderr.write(
+            f"{suite}: {len(results)} trials in {elapsed:.0f} s with {a.workers} workers; per trial "
+            f"{np.mean(wall):.2f} s mean, {np.max(wall):.2f} s max (one core)\n"
+        )
+        with open(os.path.join(a.out, f"{name}.md"), "w") as f:
+            f.write(md)
+        sys.stdout.write(md + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

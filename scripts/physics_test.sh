@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The Python binding's and the physics harness's tests, then a short fixed-seed subset of the physics suite
+# (python -m physics.bench ci: 6 trials, seconds). Creates build/physics-venv itself (scripts/physics_env.sh)
+# and builds the library if needed. Called at the end of scripts/test.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --locked -p reactive_grasp
+export REACTIVE_GRASP_LIBRARY="$PWD/target/release/libreactive_grasp.so"
+python="$(bash scripts/physics_env.sh)"
+echo "== pytest python/tests physics/tests"
+"$python" -m pytest -q python/tests physics/tests
+echo "== physics CI subset: python -m physics.bench ci"
+rm -rf build/physics-ci
+"$python" -m physics.bench ci --seed 1 --out build/physics-ci >/dev/null
+# The subset's invariant (the harness's outcomes are results, not asserted): no stream limit violation.
+"$python" - <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open("build/physics-ci/ci_trials.csv")))
+bad = [r for r in rows if int(r["limit_violations"]) != 0]
+print(f"physics CI subset: {len(rows)} trials, {sum(r['success'] == 'True' for r in rows)} lifted, "
+      f"{len(bad)} with stream limit violations")
+sys.exit(1 if bad or len(rows) != 6 else 0)
+PY
