@@ -126,6 +126,28 @@ def _fmt_csv(v):
     return v
 
 
+def load_csv(path):
+    """(items, results) back from a suite's CSV (the Markdown table is always made from it)."""
+    items, results = [], []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            items.append(({"cube_m": float(row["cell_cube_m"]), "speed_m_min": float(row["cell_speed_m_min"]),
+                           "rate_hz": float(row["cell_rate_hz"])}, None))
+            r = {}
+            for k in CSV_RESULTS:
+                v = row[k]
+                if k in ("success", "pre_closure_contact"):
+                    r[k] = v == "True"
+                elif k in ("cause", "detail"):
+                    r[k] = v
+                elif k in ("limit_violations", "rejected_targets"):
+                    r[k] = int(v)
+                else:
+                    r[k] = float(v) if v != "" else math.nan
+            results.append(r)
+    return items, results
+
+
 def cells(items, results):
     groups = {}
     for (cell, _), r in zip(items, results):
@@ -135,7 +157,22 @@ def cells(items, results):
 
 def _causes(rs):
     counts = {c: sum(1 for r in rs if r["cause"] == c) for c in trial.CAUSES}
-    return ", ".join(f"{c} {n}" for c, n in counts.items() if n) or "-"
+    parts = []
+    for c, n in counts.items():
+        if not n:
+            continue
+        if c == "reflex":
+            # The phase the reflex tripped in (the detail starts with it): approach = a finger met the
+            # object, closure/lift = the object pressed into the belt or against the hand.
+            phases = {}
+            for r in rs:
+                if r["cause"] == c:
+                    ph = r["detail"].split(":", 1)[0].replace("hold", "lift")
+                    phases[ph] = phases.get(ph, 0) + 1
+            parts.append(f"reflex {n} (" + ", ".join(f"{k} {v}" for k, v in sorted(phases.items())) + ")")
+        else:
+            parts.append(f"{c} {n}")
+    return ", ".join(parts) or "-"
 
 
 def _stats(rs):
@@ -149,12 +186,13 @@ def _stats(rs):
         "pct": 100.0 * len(ok) / n,
         "causes": _causes(rs),
         "pre": sum(1 for r in rs if r["pre_closure_contact"]),
-        "closure_median": float(np.median([r["peak_force_closure_n"] for r in rs if r["grasp_event_s"] == r["grasp_event_s"]] or [float("nan")])),
+        "closure_median": float(
+            np.median([r["peak_force_closure_n"] for r in rs if not math.isnan(r["grasp_event_s"])] or [math.nan])
+        ),
         "under20": 100.0 * under20 / n,
         "tau": max(r["peak_tau_fraction"] for r in rs),
         "viol": sum(r["limit_violations"] for r in rs),
         "t_grasp": t_grasp,
-        "wall": float(np.mean([r["wall_s"] for r in rs])),
     }
 
 
@@ -200,6 +238,7 @@ def markdown(suite, items, results, command):
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
     ap.add_argument("suite", choices=["conveyor-sweep", "table3", "ci", "all"])
+    ap.add_argument("--report-only", action="store_true", help="remake the Markdown from the suite's CSV in --out")
     ap.add_argument("--out", default="docs/results/physics")
     ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, 20 Table 3, 2 ci)")
     ap.add_argument("--seed", type=int, default=1)
@@ -211,18 +250,21 @@ def main(argv=None):
     for suite in suites:
         n = a.trials or defaults[suite]
         command = f"python -m physics.bench {suite} --seed {a.seed} --trials {n}"
-        items = plan(suite, n, a.seed)
-        sys.stderr.write(f"== {suite}: {len(items)} trials\n")
-        results, elapsed = run_all(items, a.workers)
         name = suite.replace("-", "_")
-        write_csv(os.path.join(a.out, f"{name}_trials.csv"), items, results)
+        csv_path = os.path.join(a.out, f"{name}_trials.csv")
+        if not a.report_only:
+            items = plan(suite, n, a.seed)
+            sys.stderr.write(f"== {suite}: {len(items)} trials\n")
+            results, elapsed = run_all(items, a.workers)
+            write_csv(csv_path, items, results)
+            wall = [r["wall_s"] for r in results]
+            # Timing goes to stderr only: the committed tables stay byte-identical from run to run.
+            sys.stderr.write(
+                f"{suite}: {len(results)} trials in {elapsed:.0f} s with {a.workers} workers; per trial "
+                f"{np.mean(wall):.2f} s mean, {np.max(wall):.2f} s max (one core)\n"
+            )
+        items, results = load_csv(csv_path)
         md = markdown(suite, items, results, command)
-        wall = [r["wall_s"] for r in results]
-        # Timing goes to stderr only: the committed tables stay byte-identical from run to run.
-        sys.stderr.write(
-            f"{suite}: {len(results)} trials in {elapsed:.0f} s with {a.workers} workers; per trial "
-            f"{np.mean(wall):.2f} s mean, {np.max(wall):.2f} s max (one core)\n"
-        )
         with open(os.path.join(a.out, f"{name}.md"), "w") as f:
             f.write(md)
         sys.stdout.write(md + "\n")
