@@ -106,3 +106,15 @@ def test_a_seed_is_deterministic():
     other.pop("wall_s")
     assert other != da
     assert a.limit_violations == 0
+
+
+def test_the_belt_carries_the_object_to_the_photocell_and_a_blind_controller_misses_it():
+    # Perception drops out for the whole trial: the controller never gets a target and the arm stays put;
+    # the belt's friction carries the cube at the belt's speed, so it reaches the photocell when a rigid
+    # transport would (0.9 m at 0.2 m/s), and the trial fails by the deadline.
+    p = trial.TrialParams(speed_m_min=12.0, dropout=(0.0, 1e9), seed=5)
+    r = trial.run(p)
+    assert r.cause == "deadline" and "photocell" in r.detail
+    travel_s = (scene.PHOTOCELL_Y_M - scene.BELT_START_Y_M) / (12.0 / 60.0)
+    assert abs(r.time_s - travel_s) < 0.01 * travel_s
+    assert np.isnan(r.grasp_event_s) and not r.pre_closure_contact and r.peak_force_raw_n == 0.0
