@@ -25,7 +25,11 @@ TABLE3_RATES_HZ = [30.0, 15.0, 10.0, 5.0]
 # The paper's Table 3 (real Panda, ours), success %.
 TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100, 100, 0, 0]}
 
-SUITE_IDS = {"conveyor-sweep": 1, "table3": 3, "ci": 9}
+SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "ci": 9}
+# Table 1's task-1 rows: (condition, trials, the paper's success %, time [s], effort [rad]).
+TABLE1_ROWS = [("nominal", 15, 93.33, 4.65, 1.57), ("perturbations", 30, 90.00, 5.31, 2.01),
+               ("velocities", 15, 93.33, 3.42, 2.25)]
+TABLE1_YAWS_DEG = [-45.0, 30.0, 60.0, 90.0, 135.0]
 
 
 def trial_seed(base, suite, group, index):
@@ -56,6 +60,40 @@ def conveyor_params(seed, speed, rate, cube, offsets):
     )
 
 
+def table1_params(seed, condition, index):
+    """Task 1 as rgc's Table 1 (sim/src/bench.rs perturb / vary_speed), rgc's perception (60 Hz, 20 ms):
+    nominal; perturbations (a third pause and restart the belt 1-3 times, a third start within 0.3 m of the
+    nominal place, a third turn the cube by the paper's yaws); velocities (other constant speeds, or two
+    on-the-fly changes, the cube placed across and along the belt)."""
+    mass, _, _ = draw_object(seed, False)
+    p = trial.TrialParams(speed_m_min=5.0, perception_hz=60.0, latency_s=0.02, seed=seed, mass_kg=mass)
+    rng = np.random.default_rng([seed, 0x7AB1E1])
+    if condition == "perturbations":
+        kind = index % 3
+        if kind == 0:
+            pauses, t = [], float(rng.uniform(0.3, 1.0))
+            for _ in range(1 + int(rng.integers(0, 3))):
+                dur = float(rng.uniform(0.5, 2.0))
+                pauses.append((t, dur))
+                t += dur + float(rng.uniform(0.3, 1.0))
+            p = dataclasses.replace(p, pauses=tuple(pauses))
+        elif kind == 1:
+            p = dataclasses.replace(p, start_offset_m=float(rng.uniform(-0.3, 0.3)))
+        else:
+            p = dataclasses.replace(p, object_yaw_rad=math.radians(TABLE1_YAWS_DEG[(index // 3) % 5]))
+    elif condition == "velocities":
+        p = dataclasses.replace(p, lateral_offset_m=float(rng.uniform(-0.1, 0.1)),
+                                start_offset_m=float(rng.uniform(-0.1, 0.1)))
+        if index % 3 == 1:
+            v0, t1, v1 = rng.uniform(2, 6), rng.uniform(0.8, 1.5), rng.uniform(2, 10)
+            t2, v2 = t1 + rng.uniform(0.8, 1.5), rng.uniform(2, 10)
+            prof = ((0.0, v0), (t1, v0), (t1 + 0.5, v1), (t2, v1), (t2 + 0.5, v2))
+            p = dataclasses.replace(p, speed_m_min=float(v0), speed_profile=tuple((float(a), float(b)) for a, b in prof))
+        else:
+            p = dataclasses.replace(p, speed_m_min=[2.0, 3.0, 8.0, 10.0, 12.0][(index // 3) % 5])
+    return p
+
+
 def plan(suite, trials, seed):
     """[(cell label dict, TrialParams)] of a suite."""
     out = []
@@ -66,14 +104,19 @@ def plan(suite, trials, seed):
         for g, (cube, v) in enumerate(rows):
             for i in range(trials):
                 p = conveyor_params(trial_seed(seed, suite, g, i), v, 30.0, cube, offsets=True)
-                out.append(({"cube_m": cube, "speed_m_min": v, "rate_hz": 30.0}, p))
+                out.append(({"condition": "", "cube_m": cube, "speed_m_min": v, "rate_hz": 30.0}, p))
+    elif suite == "table1":
+        for g, (condition, default_n, *_paper) in enumerate(TABLE1_ROWS):
+            for i in range(trials or default_n):
+                p = table1_params(trial_seed(seed, suite, g, i), condition, i)
+                out.append(({"condition": condition, "cube_m": 0.05, "speed_m_min": p.speed_m_min, "rate_hz": 60.0}, p))
     elif suite == "table3":
         for si, v in enumerate(TABLE3_SPEEDS_M_MIN):
             for rate in TABLE3_RATES_HZ:
                 for i in range(trials):
                     # The same objects at every rate of a speed, nominal placement (as rgc's Table 3).
                     p = conveyor_params(trial_seed(seed, suite, si, i), v, rate, 0.05, offsets=False)
-                    out.append(({"cube_m": 0.05, "speed_m_min": v, "rate_hz": rate}, p))
+                    out.append(({"condition": "", "cube_m": 0.05, "speed_m_min": v, "rate_hz": rate}, p))
     else:
         raise ValueError(suite)
     return out
@@ -104,20 +147,27 @@ def _indexed(arg):
 
 
 CSV_PARAMS = ["speed_m_min", "perception_hz", "latency_s", "seed", "cube_size_m", "mass_kg",
-              "lateral_offset_m", "start_offset_m", "object_yaw_rad"]
+              "lateral_offset_m", "start_offset_m", "object_yaw_rad", "pauses", "speed_profile"]
 CSV_RESULTS = ["success", "cause", "detail", "time_s", "grasp_event_s", "lift_start_s", "closure_width_m",
                "pre_closure_contact", "peak_force_approach_n", "peak_force_closure_n", "peak_force_lift_n",
-               "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets"]
+               "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets", "effort_rad"]
 
 
 def write_csv(path, items, results):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["cell_cube_m", "cell_speed_m_min", "cell_rate_hz"] + CSV_PARAMS + CSV_RESULTS)
+        w.writerow(["cell_condition", "cell_cube_m", "cell_speed_m_min", "cell_rate_hz"] + CSV_PARAMS + CSV_RESULTS)
         for (cell, _), r in zip(items, results):
-            row = [cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]]
-            row += [r["params"][k] for k in CSV_PARAMS] + [_fmt_csv(r[k]) for k in CSV_RESULTS]
+            row = [cell["condition"], cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]]
+            row += [_fmt_param(r["params"][k]) for k in CSV_PARAMS] + [_fmt_csv(r[k]) for k in CSV_RESULTS]
             w.writerow(row)
+
+
+def _fmt_param(v):
+    """Pauses and speed profiles as "a:b" pairs separated by spaces (start:duration s, t_s:m/min)."""
+    if isinstance(v, (tuple, list)):
+        return " ".join(f"{a:.3f}:{b:.3f}" for a, b in v)
+    return v
 
 
 def _fmt_csv(v):
@@ -131,7 +181,7 @@ def load_csv(path):
     items, results = [], []
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
-            items.append(({"cube_m": float(row["cell_cube_m"]), "speed_m_min": float(row["cell_speed_m_min"]),
+            items.append(({"condition": row["cell_condition"], "cube_m": float(row["cell_cube_m"]), "speed_m_min": float(row["cell_speed_m_min"]),
                            "rate_hz": float(row["cell_rate_hz"])}, None))
             r = {}
             for k in CSV_RESULTS:
@@ -151,7 +201,8 @@ def load_csv(path):
 def cells(items, results):
     groups = {}
     for (cell, _), r in zip(items, results):
-        groups.setdefault((cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]), []).append(r)
+        key = cell["condition"] or (cell["cube_m"], cell["speed_m_min"], cell["rate_hz"])
+        groups.setdefault(key, []).append(r)
     return groups
 
 
@@ -209,6 +260,22 @@ def markdown(suite, items, results, command):
         "Stream limit violations | Mean grasp event [s] |"
     )
     sep = "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|"
+    if suite == "table1":
+        lines.append("## Physics Table 1, task 1 (conveyor, 5 cm cube, 60 Hz perception, 20 ms latency, ours)\n")
+        lines.append(f"`{command}` (the paper's real-Panda values in brackets; time and effort until the grasp event, "
+                     "over the lifted trials)\n")
+        lines.append("| Condition | Trials | Lifted % | Time [s] | Effort [rad] | Failure causes | "
+                     "Finger on the object before closing | Stream limit violations |")
+        lines.append("|---|---:|---:|---:|---:|---|---:|---:|")
+        for condition, _n, pct, t_paper, e_paper in TABLE1_ROWS:
+            rs = g[condition]
+            st = _stats(rs)
+            effort = np.mean([r["effort_rad"] for r in rs if r["success"]]) if st["pct"] > 0 else math.nan
+            lines.append(
+                f"| {condition} | {st['n']} | {st['pct']:.0f} ({pct:g}) | {_num(st['t_grasp'], 2)} ({t_paper:g}) | "
+                f"{_num(effort, 2)} ({e_paper:g}) | {st['causes']} | {st['pre']} | {st['viol']} |"
+            )
+        return "\n".join(lines) + "\n"
     if suite == "table3":
         lines.append("## Physics Table 3: perception rate (lifted %, conveyor, 5 cm cube, ours)\n")
         lines.append(f"`{command}` (latency = 1/rate; the paper's real-Panda values in brackets)\n")
@@ -237,19 +304,20 @@ def markdown(suite, items, results, command):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
-    ap.add_argument("suite", choices=["conveyor-sweep", "table3", "ci", "all"])
+    ap.add_argument("suite", choices=["conveyor-sweep", "table1", "table3", "ci", "all"])
     ap.add_argument("--report-only", action="store_true", help="remake the Markdown from the suite's CSV in --out")
     ap.add_argument("--out", default="docs/results/physics")
-    ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, 20 Table 3, 2 ci)")
+    ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, the paper's for Table 1, 20 Table 3, 2 ci)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
-    suites = ["conveyor-sweep", "table3"] if a.suite == "all" else [a.suite]
-    defaults = {"conveyor-sweep": 30, "table3": 20, "ci": 2}
+    suites = ["conveyor-sweep", "table1", "table3"] if a.suite == "all" else [a.suite]
+    # Table 1: the paper's trial counts per row unless --trials.
+    defaults = {"conveyor-sweep": 30, "table1": None, "table3": 20, "ci": 2}
     for suite in suites:
         n = a.trials or defaults[suite]
-        command = f"python -m physics.bench {suite} --seed {a.seed} --trials {n}"
+        command = f"python -m physics.bench {suite} --seed {a.seed}" + (f" --trials {n}" if n else "")
         name = suite.replace("-", "_")
         csv_path = os.path.join(a.out, f"{name}_trials.csv")
         if not a.report_only:

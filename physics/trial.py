@@ -62,6 +62,10 @@ class TrialParams:
     object_yaw_rad: float = 0.0
     # Perception delivers nothing in [start, end) s.
     dropout: tuple = None
+    # Belt pauses ((start, duration) s) and an on-the-fly speed profile (breakpoints (t_s, m/min) of a
+    # piecewise-linear profile held after the last; empty: the constant speed), as rgc's conveyor.
+    pauses: tuple = ()
+    speed_profile: tuple = ()
     grasp_force_n: float = 40.0
     reflex: bool = True
     # Tests: start with the tool already at this grasp pose (base frame) and the hand open.
@@ -86,6 +90,8 @@ class TrialResult:
     peak_tau_fraction: float
     limit_violations: int
     rejected_targets: int
+    # Arc length of the measured joint trajectory until the grasp event, sum of |dq|_2 (Table 1's effort).
+    effort_rad: float
     wall_s: float
     params: dict = field(default_factory=dict)
 
@@ -143,6 +149,21 @@ class StreamMonitor:
         self.prev, self.prev_acc = qd, acc
 
 
+def belt_speed_m_s(params, t):
+    """The belt's surface speed at `t` (profile, then pauses)."""
+    if any(start <= t < start + dur for start, dur in params.pauses):
+        return 0.0
+    prof = params.speed_profile
+    if not prof:
+        return params.speed_m_min / 60.0
+    if t <= prof[0][0]:
+        return prof[0][1] / 60.0
+    for (t0, v0), (t1, v1) in zip(prof, prof[1:]):
+        if t < t1:
+            return (v0 + (v1 - v0) * (t - t0) / (t1 - t0)) / 60.0
+    return prof[-1][1] / 60.0
+
+
 def build(params):
     """The MuJoCo model and data of a trial's scene."""
     opts = scene.SceneOptions(
@@ -171,8 +192,10 @@ def run(params, model=None):
     belt_v = m.joint("belt_slide").dofadr[0]
     obj = m.body("object").id
     obj_v = m.joint("object_free").dofadr[0]
-    v_belt = params.speed_m_min / 60.0
-    d.qvel[obj_v + 1] = v_belt
+    d.qvel[obj_v + 1] = belt_speed_m_s(params, 0.0)
+    belt_travel = 0.0
+    effort = 0.0
+    effort_at_grasp = float("nan")
     mujoco.mj_forward(m, d)
 
     cfg = rg.Config()
@@ -205,7 +228,13 @@ def run(params, model=None):
         if t > MAX_TRIAL_S:
             cause, detail = "deadline", "trial time cap"
             break
-        d.qpos[belt_q] = v_belt * t
+        # The belt is driven kinematically; the object rides on it by friction.
+        v_belt = belt_speed_m_s(params, t)
+        if params.pauses or params.speed_profile:
+            d.qpos[belt_q] = belt_travel
+            belt_travel += v_belt * DT_S
+        else:
+            d.qpos[belt_q] = v_belt * t
         d.qvel[belt_v] = v_belt
         mujoco.mj_step1(m, d)
         p_obj = d.xpos[obj]
@@ -240,9 +269,10 @@ def run(params, model=None):
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)
             if out.grasp_event and phase == "approach":
-                phase, grasp_s = "closure", t
+                phase, grasp_s, effort_at_grasp = "closure", t, effort
                 arm.hand_grasp(params.grasp_force_n)
 
+        effort += float(np.linalg.norm(d.qvel[arm.vadr])) * DT_S
         qd_cmd = interp.sample()
         arm.command_velocity(qd_cmd)
         monitor.push(qd_cmd, arm.q_d)
@@ -324,6 +354,7 @@ def run(params, model=None):
         peak_tau_fraction=arm.peak_tau_fraction,
         limit_violations=monitor.violations,
         rejected_targets=rejected,
+        effort_rad=effort_at_grasp,
         wall_s=time.perf_counter() - wall0,
         params=asdict(params),
     )

@@ -1,0 +1,61 @@
+"""The physics suite's plans and its report: what each table runs, independent of the outcomes."""
+
+import dataclasses
+import math
+
+import pytest
+
+from physics import bench, trial
+
+
+def test_belt_speed_follows_pauses_and_the_profile():
+    p = trial.TrialParams(speed_m_min=6.0, pauses=((1.0, 0.5),))
+    assert trial.belt_speed_m_s(p, 0.9) == pytest.approx(0.1)
+    assert trial.belt_speed_m_s(p, 1.2) == 0.0
+    assert trial.belt_speed_m_s(p, 1.5) == pytest.approx(0.1)
+    q = trial.TrialParams(speed_profile=((0.0, 3.0), (1.0, 3.0), (1.5, 9.0)))
+    assert trial.belt_speed_m_s(q, 0.5) == pytest.approx(0.05)
+    assert trial.belt_speed_m_s(q, 1.25) == pytest.approx(0.1)
+    assert trial.belt_speed_m_s(q, 9.0) == pytest.approx(0.15)
+
+
+def test_plans_have_their_counts_and_shared_objects():
+    sweep = bench.plan("conveyor-sweep", 30, 1)
+    assert len(sweep) == 30 * (len(bench.SWEEP_SPEEDS_M_MIN) + len(bench.SWEEP_SMALL_SPEEDS_M_MIN))
+    assert all(0.1 <= p.mass_kg <= 0.5 and abs(p.lateral_offset_m) <= 0.1 for _, p in sweep)
+    t3 = bench.plan("table3", 20, 1)
+    assert len(t3) == 3 * 4 * 20
+    # The rates of one speed see the same objects (seed, mass), with latency = one period.
+    first = [p for c, p in t3 if c["speed_m_min"] == 5.0 and p.seed == t3[80][1].seed]
+    assert len(first) == 4 and len({p.mass_kg for p in first}) == 1
+    assert all(math.isclose(p.latency_s, 1.0 / p.perception_hz) for _, p in t3)
+    t1 = bench.plan("table1", None, 1)
+    assert [sum(c["condition"] == r[0] for c, _ in t1) for r in bench.TABLE1_ROWS] == [15, 30, 15]
+    pert = [p for c, p in t1 if c["condition"] == "perturbations"]
+    assert sum(bool(p.pauses) for p in pert) == 10 and sum(p.start_offset_m != 0 for p in pert) == 10
+    assert sorted({round(math.degrees(p.object_yaw_rad)) for p in pert if p.object_yaw_rad}) == [-45, 30, 60, 90, 135]
+    vel = [p for c, p in t1 if c["condition"] == "velocities"]
+    assert sum(bool(p.speed_profile) for p in vel) == 5
+    seeds = [p.seed for _, p in sweep + t1 + t3]
+    assert len(set(p.seed for _, p in sweep)) == len(sweep) and len(set(p.seed for _, p in t1)) == len(t1)
+    assert len(seeds) == len(sweep) + len(t1) + len(t3)
+
+
+def test_the_report_counts_every_cause(tmp_path):
+    items = bench.plan("ci", 1, 1)
+    results = []
+    for (cell, p), cause in zip(items, ["", "reflex", "deadline"]):
+        r = trial.TrialResult(
+            success=not cause, cause=cause, detail="approach: force 30 N" if cause == "reflex" else "",
+            time_s=3.0, grasp_event_s=2.0 if not cause else math.nan, lift_start_s=math.nan,
+            closure_width_m=math.nan, pre_closure_contact=cause == "reflex", peak_force_approach_n=30.0,
+            peak_force_closure_n=5.0, peak_force_lift_n=2.0, peak_force_raw_n=40.0, peak_tau_fraction=0.5,
+            limit_violations=0, rejected_targets=0, effort_rad=1.0, wall_s=0.1, params=dataclasses.asdict(p),
+        )
+        results.append(dataclasses.asdict(r))
+    path = tmp_path / "ci_trials.csv"
+    bench.write_csv(path, items, results)
+    items2, results2 = bench.load_csv(path)
+    md = bench.markdown("ci", items2, results2, "cmd")
+    assert "reflex 1 (approach 1)" in md and "deadline 1" in md
+    assert md.count("| 100 |") == 1 and md.count("| 0 |") >= 2
