@@ -46,6 +46,15 @@ BELT_THICKNESS_M = 0.02
 BELT_START_Y_M = -0.45
 PHOTOCELL_Y_M = 0.45
 
+# Tabletop (rgc's task 2): the 0.4 x 0.6 m working area x in [0.3, 0.7], y in [-0.3, 0.3] on a table whose
+# top puts the 5 cm cube's centre at rgc's z = 0.03 m.
+TABLE_TOP_Z_M = 0.005
+TABLE_X_M = (0.25, 0.8)
+TABLE_Y_M = (-0.4, 0.4)
+# The person's pushing finger (a kinematic box) and the handover's holding hand (kinematic, invisible: a weld).
+PUSHER_HALF_M = (0.01, 0.01, 0.02)
+PARKED_M = (-1.0, -1.0, 1.0)
+
 # Contact softness of the fingers and the object: stiffer than MuJoCo's default (a 0.02 s time constant lets
 # a 40 N grasp sink the fingers 3-4 mm into a rigid cube); 2 ms is the stiffest a 1 ms step resolves.
 HARD_SOLREF = "0.002 1"
@@ -120,7 +129,11 @@ class SceneOptions:
     object_x_m: float = BELT_X_M
     object_y_m: float = BELT_START_Y_M
     object_yaw_rad: float = 0.0
-    conveyor: bool = True
+    # "conveyor", "tabletop" or "handover".
+    task: str = "conveyor"
+    # Handover: the object's centre height and orientation (w, x, y, z) (else it rests on its support).
+    object_z_m: float = None
+    object_quat_wxyz: tuple = None
     # A box fixed in the world (centre, half sizes), e.g. to provoke a collision in a test.
     obstacle: tuple = None
 
@@ -234,7 +247,7 @@ def scene_xml(options=None, urdf_path=None):
     world = ET.SubElement(mj, "worldbody")
     world.append(arm)
     world_geom = dict(contype=str(WORLD_CONTYPE), conaffinity=str(WORLD_CONAFFINITY))
-    if o.conveyor:
+    if o.task == "conveyor":
         belt = ET.SubElement(world, "body", name="belt", pos=f"{BELT_X_M} 0 {BELT_TOP_Z_M - 0.5 * BELT_THICKNESS_M}")
         ET.SubElement(belt, "joint", name="belt_slide", type="slide", axis="0 1 0", damping="0")
         ET.SubElement(
@@ -247,14 +260,29 @@ def scene_xml(options=None, urdf_path=None):
             friction=f"{BELT_FRICTION} 0.005 0.0001",
             **world_geom,
         )
+    elif o.task == "tabletop":
+        ET.SubElement(
+            world,
+            "geom",
+            name="table_surface",
+            type="box",
+            pos=_fmt([0.5 * sum(TABLE_X_M), 0.5 * sum(TABLE_Y_M), TABLE_TOP_Z_M - 0.01]),
+            size=_fmt([0.5 * (TABLE_X_M[1] - TABLE_X_M[0]), 0.5 * (TABLE_Y_M[1] - TABLE_Y_M[0]), 0.01]),
+            friction=f"{BELT_FRICTION} 0.005 0.0001",
+            **world_geom,
+        )
+        pusher = ET.SubElement(world, "body", name="pusher", mocap="true", pos=_fmt(PARKED_M))
+        ET.SubElement(pusher, "geom", name="pusher_finger", type="box", size=_fmt(PUSHER_HALF_M), **world_geom)
+    elif o.task == "handover":
+        ET.SubElement(world, "body", name="human_hand", mocap="true", pos=_fmt([o.object_x_m, o.object_y_m, o.object_z_m]),
+                      quat=_fmt(o.object_quat_wxyz))
+    else:
+        raise ValueError(f"unknown task {o.task}")
     h = 0.5 * o.cube_size_m
-    obj = ET.SubElement(
-        world,
-        "body",
-        name="object",
-        pos=_fmt([o.object_x_m, o.object_y_m, BELT_TOP_Z_M + h]),
-        quat=_fmt(rpy_to_quat_wxyz([0, 0, o.object_yaw_rad])),
-    )
+    support = TABLE_TOP_Z_M if o.task == "tabletop" else BELT_TOP_Z_M
+    z = o.object_z_m if o.object_z_m is not None else support + h
+    quat = o.object_quat_wxyz if o.object_quat_wxyz is not None else rpy_to_quat_wxyz([0, 0, o.object_yaw_rad])
+    obj = ET.SubElement(world, "body", name="object", pos=_fmt([o.object_x_m, o.object_y_m, z]), quat=_fmt(quat))
     ET.SubElement(obj, "freejoint", name="object_free")
     ET.SubElement(
         obj,
@@ -280,6 +308,9 @@ def scene_xml(options=None, urdf_path=None):
     # The fingers are coupled (one drive and a rack in the Franka Hand).
     eq = ET.SubElement(mj, "equality")
     ET.SubElement(eq, "joint", joint1=FINGER_JOINTS[0], joint2=FINGER_JOINTS[1], polycoef="0 1 0 0 0")
+    if o.task == "handover":
+        # The person holds the object until the gripper does (trial.py deactivates this weld).
+        ET.SubElement(eq, "weld", name="human_grip", body1="human_hand", body2="object")
     return ET.tostring(mj, encoding="unicode"), robot_bodies
 
 

@@ -13,7 +13,8 @@ The harness's own part of the pick (the controller ends at the grasp pose, it ha
 4. Holding: rg_controller_clear_target, then a fixed target 10 cm above the tool's position at the end of
    closure, the tool's orientation then, re-stamped at the perception rate (not perceived: the harness's
    own goal).
-5. Success: the object's bottom at least 5 cm above the belt's surface, continuously for 1 s, and both
+5. Success: the object's bottom at least 5 cm above its support (the belt, the table; in the handover, where
+   the person let go), continuously for 1 s, and both
    fingers still on it, with no reflex. The lift has 4 s to get there.
 """
 
@@ -29,6 +30,7 @@ import reactive_grasp as rg
 
 from . import scene
 from .franka import Panda
+from .world import TASKS
 
 DT_S = 0.001
 CLOSE_STALL_SPEED_M_S = 0.002
@@ -66,6 +68,16 @@ class TrialParams:
     # piecewise-linear profile held after the last; empty: the constant speed), as rgc's conveyor.
     pauses: tuple = ()
     speed_profile: tuple = ()
+    # "conveyor", "tabletop" or "handover" (physics/world.py).
+    task: str = "conveyor"
+    # Tabletop: pushes (t_s, duration_s, dx_m, dy_m). Tabletop and handover: the object's start (x, y, z);
+    # handover: the object's orientation (w, x, y, z, the grasp's) and the drift of the person's hand.
+    pushes: tuple = ()
+    object_xyz_m: tuple = None
+    object_quat_wxyz: tuple = None
+    drift_amplitude_m: tuple = (0.0, 0.0, 0.0)
+    drift_frequency_hz: tuple = (0.0, 0.0, 0.0)
+    drift_phase_rad: tuple = (0.0, 0.0, 0.0)
     grasp_force_n: float = 40.0
     reflex: bool = True
     # Tests: start with the tool already at this grasp pose (base frame) and the hand open.
@@ -94,20 +106,6 @@ class TrialResult:
     effort_rad: float
     wall_s: float
     params: dict = field(default_factory=dict)
-
-
-def top_grasp_quat_xyzw(yaw):
-    """Rz(yaw) Rx(pi) as (x, y, z, w): tool z down, as the Panda's ready pose."""
-    return np.array([math.cos(0.5 * yaw), math.sin(0.5 * yaw), 0.0, 0.0])
-
-
-def cube_grasp_yaw(yaw):
-    q = 0.5 * math.pi
-    return yaw - q * round(yaw / q)
-
-
-def yaw_of(rot):
-    return math.atan2(rot[1, 0], rot[0, 0])
 
 
 def exp_so3(w):
@@ -149,28 +147,21 @@ class StreamMonitor:
         self.prev, self.prev_acc = qd, acc
 
 
-def belt_speed_m_s(params, t):
-    """The belt's surface speed at `t` (profile, then pauses)."""
-    if any(start <= t < start + dur for start, dur in params.pauses):
-        return 0.0
-    prof = params.speed_profile
-    if not prof:
-        return params.speed_m_min / 60.0
-    if t <= prof[0][0]:
-        return prof[0][1] / 60.0
-    for (t0, v0), (t1, v1) in zip(prof, prof[1:]):
-        if t < t1:
-            return (v0 + (v1 - v0) * (t - t0) / (t1 - t0)) / 60.0
-    return prof[-1][1] / 60.0
-
-
 def build(params):
     """The MuJoCo model and data of a trial's scene."""
+    if params.object_xyz_m is None:
+        x, y, z = scene.BELT_X_M + params.lateral_offset_m, scene.BELT_START_Y_M + params.start_offset_m, None
+    else:
+        x, y, z = params.object_xyz_m
+        z = z if params.task == "handover" else None
     opts = scene.SceneOptions(
+        task=params.task,
         cube_size_m=params.cube_size_m,
         cube_mass_kg=params.mass_kg,
-        object_x_m=scene.BELT_X_M + params.lateral_offset_m,
-        object_y_m=scene.BELT_START_Y_M + params.start_offset_m,
+        object_x_m=x,
+        object_y_m=y,
+        object_z_m=z,
+        object_quat_wxyz=params.object_quat_wxyz,
         object_yaw_rad=params.object_yaw_rad,
         obstacle=params.obstacle,
     )
@@ -188,17 +179,16 @@ def run(params, model=None):
     arm = Panda(m, d, bodies, DT_S)
     q0 = np.array(params.start_q_rad) if params.start_q_rad is not None else rg.Model.q_ready()
     arm.reset(q0)
-    belt_q = m.joint("belt_slide").qposadr[0]
-    belt_v = m.joint("belt_slide").dofadr[0]
+    world = TASKS[params.task](m, d, params)
     obj = m.body("object").id
     obj_v = m.joint("object_free").dofadr[0]
-    d.qvel[obj_v + 1] = belt_speed_m_s(params, 0.0)
-    belt_travel = 0.0
+    d.qvel[obj_v : obj_v + 3] = world.initial_object_velocity()
     effort = 0.0
     effort_at_grasp = float("nan")
     mujoco.mj_forward(m, d)
 
     cfg = rg.Config()
+    world.configure(cfg)
     ctl = rg.Controller(model, cfg)
     interp = rg.Interpolator(model, q0, cfg)
     period = cfg.setpoint_period_s
@@ -218,9 +208,10 @@ def run(params, model=None):
     raw_peak = 0.0
     rejected = 0
     cause, detail = None, ""
-    support_z = scene.BELT_TOP_Z_M
+    support_z = world.support_z_m
     half = 0.5 * params.cube_size_m
-    grasp_dz = max(0.0, FINGERTIP_BELOW_TCP_M + FINGERTIP_CLEARANCE_M - half)
+    on_support = params.task != "handover"
+    grasp_dz = max(0.0, FINGERTIP_BELOW_TCP_M + FINGERTIP_CLEARANCE_M - half) if on_support else 0.0
     t = 0.0
     k = 0
     while True:
@@ -228,20 +219,14 @@ def run(params, model=None):
         if t > MAX_TRIAL_S:
             cause, detail = "deadline", "trial time cap"
             break
-        # The belt is driven kinematically; the object rides on it by friction.
-        v_belt = belt_speed_m_s(params, t)
-        if params.pauses or params.speed_profile:
-            d.qpos[belt_q] = belt_travel
-            belt_travel += v_belt * DT_S
-        else:
-            d.qpos[belt_q] = v_belt * t
-        d.qvel[belt_v] = v_belt
+        world.before_step(t)
         mujoco.mj_step1(m, d)
         p_obj = d.xpos[obj]
         r_obj = d.xmat[obj].reshape(3, 3)
 
-        if phase == "approach" and p_obj[1] >= scene.PHOTOCELL_Y_M:
-            cause, detail = "deadline", f"object at the photocell at {t:.2f} s"
+        missed = world.missed(t, p_obj) if phase == "approach" else None
+        if missed:
+            cause, detail = "deadline", missed
             break
 
         # Perception at its rate, delivered after the latency, unless dropped.
@@ -258,7 +243,7 @@ def run(params, model=None):
             _, stamp, pos, rot = queue.popleft()
             if phase in ("approach", "closure"):
                 try:
-                    ctl.set_target(stamp, pos + [0.0, 0.0, grasp_dz], top_grasp_quat_xyzw(cube_grasp_yaw(yaw_of(rot))))
+                    ctl.set_target(stamp, pos + [0.0, 0.0, grasp_dz], world.grasp_quat_xyzw(rot))
                 except rg.Error:
                     rejected += 1
 
@@ -266,6 +251,9 @@ def run(params, model=None):
         if t + 1e-12 >= next_plan:
             next_plan += period
             q, qd = arm.q(), arm.qd()
+            scale = world.speed_scale(arm.tool_pose()[0])
+            if scale is not None:
+                ctl.set_speed_scale(scale)
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)
             if out.grasp_event and phase == "approach":
@@ -312,15 +300,16 @@ def run(params, model=None):
                     cause, detail = "one-sided", f"only the {fingers.pop()} finger on the object"
                     break
                 phase, lift_s = "lift", t
+                support_z = world.on_hold()
                 ctl.clear_target()
                 p_tool, r_tool = arm.tool_pose()
                 lift_goal = (p_tool + np.array([0.0, 0.0, LIFT_HEIGHT_M]), rg.quaternion_from_rotation(r_tool))
                 ctl.set_target(t, lift_goal[0], lift_goal[1])
         elif phase in ("lift", "hold"):
             held = {"left", "right"} <= on_object
-            height = p_obj[2] - half - support_z
+            height = world.height_above_support_m(p_obj, support_z)
             if not held and np.linalg.norm(p_obj - arm.tool_pose()[0]) > 0.03:
-                cause, detail = "slipped", f"{phase}: object {height * 1e3:.0f} mm above the belt, out of the hand"
+                cause, detail = "slipped", f"{phase}: object {height * 1e3:.0f} mm above its support, out of the hand"
                 break
             if height >= LIFT_SUCCESS_M and held:
                 lifted_since = lifted_since if lifted_since is not None else t
@@ -331,7 +320,7 @@ def run(params, model=None):
                 lifted_since = None
                 phase = "lift"
                 if t - lift_s > LIFT_TIMEOUT_S:
-                    cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above the belt after {LIFT_TIMEOUT_S} s"
+                    cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above its support after {LIFT_TIMEOUT_S} s"
                     break
 
     success = cause is None

@@ -5,18 +5,18 @@ import math
 
 import pytest
 
-from physics import bench, trial
+from physics import bench, trial, world
 
 
 def test_belt_speed_follows_pauses_and_the_profile():
     p = trial.TrialParams(speed_m_min=6.0, pauses=((1.0, 0.5),))
-    assert trial.belt_speed_m_s(p, 0.9) == pytest.approx(0.1)
-    assert trial.belt_speed_m_s(p, 1.2) == 0.0
-    assert trial.belt_speed_m_s(p, 1.5) == pytest.approx(0.1)
+    assert world.belt_speed_m_s(p, 0.9) == pytest.approx(0.1)
+    assert world.belt_speed_m_s(p, 1.2) == 0.0
+    assert world.belt_speed_m_s(p, 1.5) == pytest.approx(0.1)
     q = trial.TrialParams(speed_profile=((0.0, 3.0), (1.0, 3.0), (1.5, 9.0)))
-    assert trial.belt_speed_m_s(q, 0.5) == pytest.approx(0.05)
-    assert trial.belt_speed_m_s(q, 1.25) == pytest.approx(0.1)
-    assert trial.belt_speed_m_s(q, 9.0) == pytest.approx(0.15)
+    assert world.belt_speed_m_s(q, 0.5) == pytest.approx(0.05)
+    assert world.belt_speed_m_s(q, 1.25) == pytest.approx(0.1)
+    assert world.belt_speed_m_s(q, 9.0) == pytest.approx(0.15)
 
 
 def test_plans_have_their_counts_and_shared_objects():

@@ -27,6 +27,7 @@ __all__ = [
     "StopReason",
     "StreamState",
     "library",
+    "interaction_cylinder_speed_scale",
     "quaternion_from_rotation",
 ]
 
@@ -476,3 +477,21 @@ def quaternion_from_rotation(rotation):
     q = np.zeros(4)
     _check(library().rg_rotation_to_quaternion(_ptr(r), _ptr(q)), "rg_rotation_to_quaternion", _global_error)
     return q
+
+
+def interaction_cylinder_speed_scale(base_center_m, radius_m, height_m, p_m, slow_distance_m, min_scale):
+    """Speed scale in [min_scale, 1] for a tool at `p_m` near the operator's area (an upright cylinder in the
+    base frame, §4.3): 1 beyond `slow_distance_m` from it, falling linearly to `min_scale` at its boundary."""
+    c = _abi.rg_interaction_cylinder()
+    c.base_center_m[:] = [float(v) for v in _vec(base_center_m, "base_center_m")[:3]]
+    c.radius_m, c.height_m = float(radius_m), float(height_m)
+    p = _vec(p_m, "p_m")
+    if p.size != 3:
+        raise ValueError("p_m needs 3 values")
+    out = c_double()
+    _check(
+        library().rg_interaction_cylinder_speed_scale(byref(c), _ptr(p), float(slow_distance_m), float(min_scale), byref(out)),
+        "rg_interaction_cylinder_speed_scale",
+        _global_error,
+    )
+    return out.value

@@ -130,3 +130,14 @@ def test_interpolator_errors_and_stop():
     np.testing.assert_array_equal(qd, np.zeros(7))
     assert interp.state == rg.StreamState.STOPPED
     np.testing.assert_allclose(interp.position_estimate().shape, (7,))
+
+
+def test_interaction_cylinder_speed_scale_is_linear_between_the_boundary_and_the_slow_distance():
+    area = ([0.5, 0.0, 0.0], 0.1, 0.9)
+    assert rg.interaction_cylinder_speed_scale(*area, [1.5, 0.0, 0.4], 0.3, 0.5) == 1.0
+    assert rg.interaction_cylinder_speed_scale(*area, [0.6, 0.0, 0.4], 0.3, 0.5) == pytest.approx(0.5)
+    # Halfway through the 0.3 m band: halfway between 0.5 and 1.
+    assert rg.interaction_cylinder_speed_scale(*area, [0.75, 0.0, 0.4], 0.3, 0.5) == pytest.approx(0.75)
+    with pytest.raises(rg.Error) as e:
+        rg.interaction_cylinder_speed_scale(*area, [0.75, 0.0, 0.4], 0.3, 2.0)
+    assert e.value.message
