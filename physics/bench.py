@@ -27,8 +27,9 @@ TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100,
 
 SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "ci": 9}
 # Table 1's task-1 rows: (condition, trials, the paper's success %, time [s], effort [rad]).
-TABLE1_ROWS = [("nominal", 15, 93.33, 4.65, 1.57), ("perturbations", 30, 90.00, 5.31, 2.01),
-               ("velocities", 15, 93.33, 3.42, 2.25)]
+TABLE1_ROWS = [("task1 nominal", 15, 93.33, 4.65, 1.57), ("task1 perturbations", 30, 90.00, 5.31, 2.01),
+               ("task1 velocities", 15, 93.33, 3.42, 2.25), ("task2 nominal", 30, 93.33, 8.35, 1.30),
+               ("task3 nominal", 35, 94.28, 12.24, 0.13)]
 TABLE1_YAWS_DEG = [-45.0, 30.0, 60.0, 90.0, 135.0]
 
 
@@ -68,6 +69,11 @@ def table1_params(seed, condition, index):
     mass, _, _ = draw_object(seed, False)
     p = trial.TrialParams(speed_m_min=5.0, perception_hz=60.0, latency_s=0.02, seed=seed, mass_kg=mass)
     rng = np.random.default_rng([seed, 0x7AB1E1])
+    task, condition = condition.split()
+    if task == "task2":
+        return tabletop_params(p, rng)
+    if task == "task3":
+        return handover_params(p, rng)
     if condition == "perturbations":
         kind = index % 3
         if kind == 0:
@@ -92,6 +98,54 @@ def table1_params(seed, condition, index):
         else:
             p = dataclasses.replace(p, speed_m_min=[2.0, 3.0, 8.0, 10.0, 12.0][(index // 3) % 5])
     return p
+
+
+def tabletop_params(p, rng):
+    """rgc's tabletop (sim/src/scenario.rs): the cube in x 0.35-0.6, y +-0.2 m, yaw +-0.6 rad, pushed 2-3 times
+    by 3-7 cm in a random direction (kept in the 0.4 x 0.6 m area) over 0.1-0.25 s, the first at 0.4-0.8 s,
+    the others every 0.4-0.7 s."""
+    start = np.array([rng.uniform(0.35, 0.6), rng.uniform(-0.2, 0.2)])
+    yaw = float(rng.uniform(-0.6, 0.6))
+    pushes, pos, t = [], start.copy(), float(rng.uniform(0.4, 0.8))
+    for _ in range(2 + int(rng.integers(0, 2))):
+        for attempt in range(20):
+            ang, length = rng.uniform(-math.pi, math.pi), rng.uniform(0.03, 0.07)
+            disp = length * np.array([math.cos(ang), math.sin(ang)])
+            if 0.3 <= pos[0] + disp[0] <= 0.7 and -0.3 <= pos[1] + disp[1] <= 0.3:
+                break
+            if attempt == 19:
+                mid = np.array([0.5, 0.0])
+                disp = (mid - pos) / np.linalg.norm(mid - pos) * length
+        pos = pos + disp
+        pushes.append((t, float(rng.uniform(0.1, 0.25)), float(disp[0]), float(disp[1])))
+        t += float(rng.uniform(0.4, 0.7))
+    return dataclasses.replace(p, task="tabletop", speed_m_min=0.0, object_xyz_m=(float(start[0]), float(start[1]), 0.0),
+                               object_yaw_rad=yaw, pushes=tuple(pushes))
+
+
+def handover_params(p, rng):
+    """rgc's handover: the object at x 0.5-0.62, y +-0.25, z 0.3-0.45 m, grasped along +x tilted 45 deg down and
+    turned by +-0.3 rad, the hand drifting 1-3 / 2-5 / 2-4 cm at 0.05-0.2 Hz per axis."""
+    start = (float(rng.uniform(0.5, 0.62)), float(rng.uniform(-0.25, 0.25)), float(rng.uniform(0.3, 0.45)))
+    yaw = float(rng.uniform(-0.3, 0.3))
+    amp = (float(rng.uniform(0.01, 0.03)), float(rng.uniform(0.02, 0.05)), float(rng.uniform(0.02, 0.04)))
+    freq = tuple(float(rng.uniform(0.05, 0.2)) for _ in range(3))
+    phase = tuple(float(rng.uniform(0.0, 6.3)) for _ in range(3))
+    # Rz(yaw) Ry(-pi/4) Rx(pi) as a quaternion (w, x, y, z): the grasp's orientation is the object's.
+    qz = np.array([math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)])
+    qy = np.array([math.cos(-math.pi / 8), 0.0, math.sin(-math.pi / 8), 0.0])
+    qx = np.array([0.0, 1.0, 0.0, 0.0])
+    quat = _qmul(_qmul(qz, qy), qx)
+    return dataclasses.replace(p, task="handover", speed_m_min=0.0, object_xyz_m=start,
+                               object_quat_wxyz=tuple(float(v) for v in quat), drift_amplitude_m=amp,
+                               drift_frequency_hz=freq, drift_phase_rad=phase)
+
+
+def _qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
 def plan(suite, trials, seed):
@@ -261,7 +315,7 @@ def markdown(suite, items, results, command):
     )
     sep = "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|"
     if suite == "table1":
-        lines.append("## Physics Table 1, task 1 (conveyor, 5 cm cube, 60 Hz perception, 20 ms latency, ours)\n")
+        lines.append("## Physics Table 1 (5 cm cube, 60 Hz perception, 20 ms latency, ours)\n")
         lines.append(f"`{command}` (the paper's real-Panda values in brackets; time and effort until the grasp event, "
                      "over the lifted trials)\n")
         lines.append("| Condition | Trials | Lifted % | Time [s] | Effort [rad] | Failure causes | "

@@ -30,11 +30,11 @@ def test_plans_have_their_counts_and_shared_objects():
     assert len(first) == 4 and len({p.mass_kg for p in first}) == 1
     assert all(math.isclose(p.latency_s, 1.0 / p.perception_hz) for _, p in t3)
     t1 = bench.plan("table1", None, 1)
-    assert [sum(c["condition"] == r[0] for c, _ in t1) for r in bench.TABLE1_ROWS] == [15, 30, 15]
-    pert = [p for c, p in t1 if c["condition"] == "perturbations"]
+    assert [sum(c["condition"] == r[0] for c, _ in t1) for r in bench.TABLE1_ROWS] == [15, 30, 15, 30, 35]
+    pert = [p for c, p in t1 if c["condition"] == "task1 perturbations"]
     assert sum(bool(p.pauses) for p in pert) == 10 and sum(p.start_offset_m != 0 for p in pert) == 10
     assert sorted({round(math.degrees(p.object_yaw_rad)) for p in pert if p.object_yaw_rad}) == [-45, 30, 60, 90, 135]
-    vel = [p for c, p in t1 if c["condition"] == "velocities"]
+    vel = [p for c, p in t1 if c["condition"] == "task1 velocities"]
     assert sum(bool(p.speed_profile) for p in vel) == 5
     seeds = [p.seed for _, p in sweep + t1 + t3]
     assert len(set(p.seed for _, p in sweep)) == len(sweep) and len(set(p.seed for _, p in t1)) == len(t1)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import reactive_grasp as rg
-from physics import franka, scene, trial
+from physics import franka, scene, trial, world
 
 
 def test_harness_kinematics_equal_rg_model_forward_kinematics():
@@ -118,3 +118,43 @@ def test_the_belt_carries_the_object_to_the_photocell_and_a_blind_controller_mis
     travel_s = (scene.PHOTOCELL_Y_M - scene.BELT_START_Y_M) / (12.0 / 60.0)
     assert abs(r.time_s - travel_s) < 0.01 * travel_s
     assert np.isnan(r.grasp_event_s) and not r.pre_closure_contact and r.peak_force_raw_n == 0.0
+
+
+def test_the_person_s_finger_pushes_the_tabletop_cube_by_the_push():
+    # Perception off: the arm stays put while the cube is pushed twice; it ends displaced by the pushes' sum
+    # (within the slide after each push), and the trial fails by the task's deadline.
+    pushes = ((0.3, 0.2, 0.05, 0.0), (1.0, 0.2, 0.0, -0.04))
+    p = trial.TrialParams(task="tabletop", object_xyz_m=(0.5, 0.0, 0.0), pushes=pushes, dropout=(0.0, 1e9), seed=2)
+    m, d, bodies = trial.build(p)
+    arm = franka.Panda(m, d, bodies, trial.DT_S)
+    arm.reset(rg.Model.q_ready())  # held still by the impedance controller
+    w = world.Tabletop(m, d, p)
+    obj = m.body("object").id
+    start = d.xpos[obj].copy()
+    for k in range(2000):
+        w.before_step(k * trial.DT_S)
+        mujoco.mj_step1(m, d)
+        arm.command_velocity(np.zeros(7))
+        arm.hand_control()
+        mujoco.mj_step2(m, d)
+    moved = d.xpos[obj] - start
+    np.testing.assert_allclose(moved[:2], [0.05, -0.04], atol=0.01)
+    assert abs(moved[2]) < 1e-3  # still on the table
+    r = trial.run(p)
+    assert r.cause == "deadline" and "15 s" in r.detail
+
+
+def test_a_hand_placed_handover_grasp_is_let_go_and_lifts():
+    model = rg.Model.panda()
+    c = np.array([0.5, 0.05, 0.35])
+    # Tool z along +x tilted 45 deg down: Ry(-pi/4) Rx(pi).
+    s = np.sqrt(0.5)
+    r_des = np.array([[s, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, s]]) @ np.diag([1.0, -1.0, -1.0])
+    q = ik(model, c, r_des, rg.Model.q_ready())
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, r_des.reshape(-1))
+    p = trial.TrialParams(task="handover", object_xyz_m=tuple(c), object_quat_wxyz=tuple(quat), mass_kg=0.3,
+                          start_q_rad=tuple(q), seed=4)
+    r = trial.run(p)
+    assert r.success, (r.cause, r.detail)
+    assert abs(r.closure_width_m - 0.05) < 2e-3 and not r.pre_closure_contact
