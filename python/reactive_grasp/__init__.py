@@ -21,6 +21,8 @@ __all__ = [
     "ForwardKinematics",
     "Interpolator",
     "Model",
+    "ParamInfo",
+    "ParamKind",
     "Phase",
     "PlannerOutput",
     "Status",
@@ -59,6 +61,7 @@ class Status(enum.IntEnum):
     ERR_INCOMPATIBLE_STRUCT = 13
     ERR_POISONED = 14
     ERR_PANIC = 15
+    ERR_UNKNOWN_PARAMETER = 16
 
 
 class Phase(enum.IntEnum):
@@ -75,6 +78,12 @@ class StopReason(enum.IntEnum):
     OBSTACLE_ON_PATH = 3
     CLEARANCE_QUERY_FAILED = 4
     REQUESTED = 5
+
+
+class ParamKind(enum.IntEnum):
+    REAL = 0
+    INTEGER = 1
+    BOOL = 2
 
 
 class StreamState(enum.IntEnum):
@@ -141,6 +150,36 @@ def _optional(values, name):
     return a, _ptr(a), a.size
 
 
+@dataclass(frozen=True)
+class ParamInfo:
+    """One row of the configuration table (rg_param_info): the rg_config field's name, unit, doc, kind,
+    default and valid range (an exclusive bound must be passed strictly)."""
+
+    name: str
+    unit: str
+    doc: str
+    kind: ParamKind
+    default_value: float
+    min_value: float
+    max_value: float
+    min_exclusive: bool
+    max_exclusive: bool
+
+    @classmethod
+    def from_c(cls, c):
+        return cls(
+            name=c.name.decode(),
+            unit=c.unit.decode(),
+            doc=c.doc.decode(),
+            kind=_enum_or_int(ParamKind, c.kind),
+            default_value=c.default_value,
+            min_value=c.min_value,
+            max_value=c.max_value,
+            min_exclusive=bool(c.min_exclusive),
+            max_exclusive=bool(c.max_exclusive),
+        )
+
+
 class Config:
     """The parameters of the planner and of the 1 kHz stream (rg_config), initialised by rg_config_init
     to the paper's setup. Fields are attributes with the C names (units in the names)."""
@@ -166,6 +205,45 @@ class Config:
 
     def as_dict(self):
         return {k: getattr(self._c, k) for k in Config.FIELDS}
+
+    # --- the configuration table (rg_config_param_*) ---
+    @staticmethod
+    def params():
+        """Every parameter's ParamInfo, in the table's (the fields') order."""
+        lib = library()
+        out = []
+        for i in range(lib.rg_config_param_count()):
+            info = _abi.rg_param_info()
+            _check(lib.rg_config_param_info(i, byref(info)), "rg_config_param_info", _global_error)
+            out.append(ParamInfo.from_c(info))
+        return out
+
+    @staticmethod
+    def param(name):
+        """The ParamInfo of `name` (Error with RG_ERR_UNKNOWN_PARAMETER for a name not in the table)."""
+        lib = library()
+        index = c_size_t()
+        _check(lib.rg_config_param_index(name.encode(), byref(index)), "rg_config_param_index", _global_error)
+        info = _abi.rg_param_info()
+        _check(lib.rg_config_param_info(index.value, byref(info)), "rg_config_param_info", _global_error)
+        return ParamInfo.from_c(info)
+
+    def get(self, name):
+        """The value of parameter `name` as a float (an integer or a bool as 0.0 / 1.0)."""
+        v = c_double()
+        _check(library().rg_config_get_param(byref(self._c), name.encode(), byref(v)), "rg_config_get_param", _global_error)
+        return v.value
+
+    def set(self, name, value):
+        """Sets parameter `name` after the library checks its kind and range; on error (raised, naming the
+        parameter) the configuration is unchanged."""
+        _check(
+            library().rg_config_set_param(byref(self._c), name.encode(), float(value)), "rg_config_set_param", _global_error
+        )
+
+    def validate(self):
+        """Every range and the checks between parameters (d_min_m < d_max_m, the periods)."""
+        _check(library().rg_config_validate(byref(self._c)), "rg_config_validate", _global_error)
 
     def copy(self):
         c = Config()

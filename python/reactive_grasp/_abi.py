@@ -27,6 +27,11 @@ rg_status = c_int32
 rg_phase = c_int32
 rg_stop_reason = c_int32
 rg_stream_state = c_int32
+rg_param_kind = c_int32
+
+RG_PARAM_REAL = 0
+RG_PARAM_INTEGER = 1
+RG_PARAM_BOOL = 2
 
 
 class rg_config(ctypes.Structure):
@@ -127,10 +132,25 @@ class rg_interaction_cylinder(ctypes.Structure):
     ]
 
 
+class rg_param_info(ctypes.Structure):
+    _fields_ = [
+        ("name", c_char_p),
+        ("unit", c_char_p),
+        ("doc", c_char_p),
+        ("kind", c_int32),
+        ("default_value", c_double),
+        ("min_value", c_double),
+        ("max_value", c_double),
+        ("min_exclusive", c_bool),
+        ("max_exclusive", c_bool),
+        ("offset", c_size_t),
+    ]
+
+
 # Every struct the header declares with fields (opaque handles are void pointers here).
 STRUCTS = {
     cls.__name__: cls
-    for cls in (rg_config, rg_joint_desc, rg_joint_limits, rg_planner_output, rg_interaction_cylinder)
+    for cls in (rg_config, rg_joint_desc, rg_joint_limits, rg_planner_output, rg_interaction_cylinder, rg_param_info)
 }
 
 rg_clearance_fn = ctypes.CFUNCTYPE(c_int32, c_void_p, POINTER(c_double), c_size_t, POINTER(c_double))
@@ -145,6 +165,12 @@ FUNCTIONS = {
     "rg_status_str": (c_char_p, [c_int32]),
     "rg_panda_q_ready": (rg_status, [_dp, c_size_t]),
     "rg_config_init": (rg_status, [POINTER(rg_config)]),
+    "rg_config_param_count": (c_size_t, []),
+    "rg_config_param_info": (rg_status, [c_size_t, POINTER(rg_param_info)]),
+    "rg_config_param_index": (rg_status, [c_char_p, POINTER(c_size_t)]),
+    "rg_config_get_param": (rg_status, [POINTER(rg_config), c_char_p, POINTER(c_double)]),
+    "rg_config_set_param": (rg_status, [POINTER(rg_config), c_char_p, c_double]),
+    "rg_config_validate": (rg_status, [POINTER(rg_config)]),
     "rg_model_new_panda": (rg_status, [POINTER(_handle)]),
     "rg_model_new_from_joints": (rg_status, [POINTER(rg_joint_desc), c_size_t, POINTER(_handle)]),
     "rg_model_free": (None, [_handle]),

@@ -20,6 +20,8 @@ C_TYPES = {
     "rg_stop_reason": ctypes.c_int32,
     "rg_status": ctypes.c_int32,
     "rg_stream_state": ctypes.c_int32,
+    "rg_param_kind": ctypes.c_int32,
+    "const char *": ctypes.c_char_p,
 }
 
 
@@ -41,7 +43,7 @@ def header_structs():
             decl = " ".join(decl.split())
             if not decl:
                 continue
-            f = re.fullmatch(r"(\w+) (\w+)(?:\[(\w+)\])?", decl)
+            f = re.fullmatch(r"(const char \*|\w+) ?(\w+)(?:\[(\w+)\])?", decl)
             assert f, f"unparsed field declaration {decl!r} in {m.group(1)}"
             fields.append(f.groups())
         structs[m.group(1)] = fields
@@ -92,3 +94,26 @@ def test_every_exported_function_is_declared_with_its_arity():
     assert set(decls) == set(_abi.FUNCTIONS)
     for name, n in decls.items():
         assert len(_abi.FUNCTIONS[name][1]) == n, name
+
+
+ENUMS = {
+    "rg_status": (rg.Status, "RG_"),
+    "rg_phase": (rg.Phase, "RG_PHASE_"),
+    "rg_stop_reason": (rg.StopReason, "RG_STOP_"),
+    "rg_stream_state": (rg.StreamState, "RG_STREAM_"),
+    "rg_param_kind": (rg.ParamKind, "RG_PARAM_"),
+}
+
+
+def header_enums():
+    enums = {}
+    for m in re.finditer(r"enum (\w+)\s*(?:#if.*?#endif[^\n]*\n)?\s*\{(.*?)\};", header_text(), re.S):
+        enums[m.group(1)] = {k: int(v) for k, v in re.findall(r"(\w+)\s*=\s*(\d+)", m.group(2))}
+    return enums
+
+
+def test_every_enum_matches_value_by_value():
+    enums = header_enums()
+    assert set(ENUMS) <= set(enums) and len(enums["rg_status"]) >= 16
+    for name, (cls, prefix) in ENUMS.items():
+        assert {prefix + m.name: m.value for m in cls} == enums[name], name

@@ -1,0 +1,69 @@
+"""The configuration table (rg_config_param_*) from Python: every field once, in order, with the defaults
+rg_config_init writes; setting by name checks kind and range and names the parameter on error."""
+
+import math
+
+import pytest
+
+import reactive_grasp as rg
+
+
+def test_the_table_lists_every_field_in_order_with_its_default():
+    params = rg.Config.params()
+    assert [p.name for p in params] == list(rg.Config.FIELDS)
+    cfg = rg.Config()
+    for p in params:
+        assert p.default_value == float(getattr(cfg, p.name)), p.name
+        assert p.min_value <= p.default_value <= p.max_value, p.name
+        assert p.doc and isinstance(p.kind, rg.ParamKind)
+    assert rg.Config.param("alpha_max_m_s").unit == "m/s"
+    assert rg.Config.param("virtual_orientation").kind == rg.ParamKind.BOOL
+    assert rg.Config.param("window_half_size").kind == rg.ParamKind.INTEGER
+
+
+def test_set_by_name_changes_the_field_and_get_reads_it():
+    cfg = rg.Config()
+    cfg.set("alpha_max_m_s", 0.2)
+    assert cfg.alpha_max_m_s == 0.2 and cfg.get("alpha_max_m_s") == 0.2
+    cfg.set("virtual_orientation", 1.0)
+    assert cfg.virtual_orientation is True and cfg.get("virtual_orientation") == 1.0
+    cfg.set("window_half_size", 7)
+    assert cfg.window_half_size == 7
+    cfg.validate()
+    rg.Controller(rg.Model.panda(), cfg)
+
+
+@pytest.mark.parametrize(
+    "name,value",
+    [("alpha_max_m_s", -1.0), ("alpha_max_m_s", math.nan), ("window_half_size", 2.5), ("virtual_orientation", 0.5)],
+)
+def test_a_bad_value_raises_naming_the_parameter_and_leaves_the_config(name, value):
+    cfg = rg.Config()
+    before = cfg.as_dict()
+    with pytest.raises(rg.Error) as e:
+        cfg.set(name, value)
+    assert name in e.value.message and e.value.function == "rg_config_set_param"
+    assert cfg.as_dict() == before
+
+
+def test_an_exclusive_bound_is_rejected_exactly_at_the_bound():
+    for p in rg.Config.params():
+        if p.min_exclusive and math.isfinite(p.min_value) and p.kind == rg.ParamKind.REAL:
+            with pytest.raises(rg.Error):
+                rg.Config().set(p.name, p.min_value)
+            break
+    else:
+        pytest.fail("no parameter with an exclusive lower bound")
+
+
+def test_unknown_names_and_cross_checks_raise():
+    with pytest.raises(rg.Error) as e:
+        rg.Config().set("no_such_parameter", 1.0)
+    assert e.value.status == rg.Status.ERR_UNKNOWN_PARAMETER and "no_such_parameter" in e.value.message
+    with pytest.raises(rg.Error) as e:
+        rg.Config.param("no_such_parameter")
+    assert e.value.status == rg.Status.ERR_UNKNOWN_PARAMETER
+    cfg = rg.Config(d_min_m=0.3, d_max_m=0.2)
+    with pytest.raises(rg.Error) as e:
+        cfg.validate()
+    assert "d_min_m" in e.value.message or "d_max_m" in e.value.message
