@@ -16,6 +16,8 @@ import time
 
 import numpy as np
 
+import reactive_grasp as rg
+
 from . import trial
 
 SWEEP_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0, 11.0, 14.0, 16.0]
@@ -359,6 +361,8 @@ def markdown(suite, items, results, command):
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
     ap.add_argument("suite", choices=["conveyor-sweep", "table1", "table3", "ci", "all"])
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a controller parameter by its rg_config name (repeatable), e.g. alpha_max_m_s=0.25")
     ap.add_argument("--report-only", action="store_true", help="remake the Markdown from the suite's CSV in --out")
     ap.add_argument("--out", default="docs/results/physics")
     ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, the paper's for Table 1, 20 Table 3, 2 ci)")
@@ -366,16 +370,26 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
+    overrides = []
+    for item in a.set:
+        name, _, value = item.partition("=")
+        try:
+            rg.Config().set(name, float(value))  # fails here, naming the parameter, rather than in every trial
+        except (rg.Error, ValueError) as e:
+            ap.error(f"--set {item}: {e}")
+        overrides.append((name, float(value)))
+    overrides = tuple(overrides)
     suites = ["conveyor-sweep", "table1", "table3"] if a.suite == "all" else [a.suite]
     # Table 1: the paper's trial counts per row unless --trials.
     defaults = {"conveyor-sweep": 30, "table1": None, "table3": 20, "ci": 2}
     for suite in suites:
         n = a.trials or defaults[suite]
         command = f"python -m physics.bench {suite} --seed {a.seed}" + (f" --trials {n}" if n else "")
+        command += "".join(f" --set {name}={value:g}" for name, value in overrides)
         name = suite.replace("-", "_")
         csv_path = os.path.join(a.out, f"{name}_trials.csv")
         if not a.report_only:
-            items = plan(suite, n, a.seed)
+            items = [(c, dataclasses.replace(p, config=overrides)) for c, p in plan(suite, n, a.seed)]
             sys.stderr.write(f"== {suite}: {len(items)} trials\n")
             results, elapsed = run_all(items, a.workers)
             write_csv(csv_path, items, results)

@@ -80,6 +80,8 @@ class TrialParams:
     drift_phase_rad: tuple = (0.0, 0.0, 0.0)
     grasp_force_n: float = 40.0
     reflex: bool = True
+    # Controller parameters set by name through the ABI's table after the task's own, ((name, value), ...).
+    config: tuple = ()
     # Tests: start with the tool already at this grasp pose (base frame) and the hand open.
     start_q_rad: tuple = None
     obstacle: tuple = None
@@ -189,6 +191,8 @@ def run(params, model=None):
 
     cfg = rg.Config()
     world.configure(cfg)
+    for name, value in params.config:
+        cfg.set(name, value)
     ctl = rg.Controller(model, cfg)
     interp = rg.Interpolator(model, q0, cfg)
     period = cfg.setpoint_period_s

@@ -158,3 +158,12 @@ def test_a_hand_placed_handover_grasp_is_let_go_and_lifts():
     r = trial.run(p)
     assert r.success, (r.cause, r.detail)
     assert abs(r.closure_width_m - 0.05) < 2e-3 and not r.pre_closure_contact
+
+
+def test_configuration_by_name_reaches_the_controller_and_is_checked():
+    with pytest.raises(rg.Error) as e:
+        trial.run(trial.TrialParams(config=(("alpha_max_m_s", -1.0),)))
+    assert "alpha_max_m_s" in e.value.message
+    # A stale-after shorter than the setpoint period is a cross-field error the controller refuses.
+    with pytest.raises(rg.Error):
+        trial.run(trial.TrialParams(config=(("stale_after_s", 0.005),)))
