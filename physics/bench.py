@@ -1,0 +1,411 @@
+"""The physics suite: `python -m physics.bench {conveyor-sweep,table3,ci,all} --out DIR`.
+
+Every trial is a pure function of its parameters (seeded draws below), so a command and a seed give the
+same CSV on one machine. Trials run in parallel (multiprocessing, --workers, default 2), progress on
+stderr. Writes DIR/<suite>_trials.csv (every trial) and DIR/<suite>.md (the table with the failure causes).
+"""
+
+import argparse
+import csv
+import dataclasses
+import math
+import multiprocessing
+import os
+import sys
+import time
+
+import numpy as np
+
+import reactive_grasp as rg
+
+from . import trial
+
+SWEEP_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0, 11.0, 14.0, 16.0]
+SWEEP_SMALL_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0]
+TABLE3_SPEEDS_M_MIN = [3.0, 5.0, 8.0]
+TABLE3_RATES_HZ = [30.0, 15.0, 10.0, 5.0]
+# The paper's Table 3 (real Panda, ours), success %.
+TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100, 100, 0, 0]}
+
+SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "ci": 9}
+# Table 1's task-1 rows: (condition, trials, the paper's success %, time [s], effort [rad]).
+TABLE1_ROWS = [("task1 nominal", 15, 93.33, 4.65, 1.57), ("task1 perturbations", 30, 90.00, 5.31, 2.01),
+               ("task1 velocities", 15, 93.33, 3.42, 2.25), ("task2 nominal", 30, 93.33, 8.35, 1.30),
+               ("task3 nominal", 35, 94.28, 12.24, 0.13)]
+TABLE1_YAWS_DEG = [-45.0, 30.0, 60.0, 90.0, 135.0]
+
+
+def trial_seed(base, suite, group, index):
+    """Seed of trial `index` of condition `group`: shared by the conditions that should see the same
+    objects (the rates of one speed in Table 3)."""
+    return (base * 1_000_003 + SUITE_IDS[suite] * 100_000 + group * 1_000 + index) % (2**63)
+
+
+def draw_object(seed, offsets):
+    """Mass in [0.1, 0.5] kg, and with `offsets` the placement across (±0.1 m) and along (±0.1 m) the belt."""
+    rng = np.random.default_rng([seed, 0x0B1EC7])
+    mass = float(rng.uniform(0.1, 0.5))
+    lateral, start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1))) if offsets else (0.0, 0.0)
+    return mass, lateral, start
+
+
+def conveyor_params(seed, speed, rate, cube, offsets):
+    mass, lateral, start = draw_object(seed, offsets)
+    return trial.TrialParams(
+        speed_m_min=speed,
+        perception_hz=rate,
+        latency_s=1.0 / rate,
+        seed=seed,
+        cube_size_m=cube,
+        mass_kg=mass,
+        lateral_offset_m=lateral,
+        start_offset_m=start,
+    )
+
+
+def table1_params(seed, condition, index):
+    """Task 1 as rgc's Table 1 (sim/src/bench.rs perturb / vary_speed), rgc's perception (60 Hz, 20 ms):
+    nominal; perturbations (a third pause and restart the belt 1-3 times, a third start within 0.3 m of the
+    nominal place, a third turn the cube by the paper's yaws); velocities (other constant speeds, or two
+    on-the-fly changes, the cube placed across and along the belt)."""
+    mass, _, _ = draw_object(seed, False)
+    p = trial.TrialParams(speed_m_min=5.0, perception_hz=60.0, latency_s=0.02, seed=seed, mass_kg=mass)
+    rng = np.random.default_rng([seed, 0x7AB1E1])
+    task, condition = condition.split()
+    if task == "task2":
+        return tabletop_params(p, rng)
+    if task == "task3":
+        return handover_params(p, rng)
+    if condition == "perturbations":
+        kind = index % 3
+        if kind == 0:
+            pauses, t = [], float(rng.uniform(0.3, 1.0))
+            for _ in range(1 + int(rng.integers(0, 3))):
+                dur = float(rng.uniform(0.5, 2.0))
+                pauses.append((t, dur))
+                t += dur + float(rng.uniform(0.3, 1.0))
+            p = dataclasses.replace(p, pauses=tuple(pauses))
+        elif kind == 1:
+            p = dataclasses.replace(p, start_offset_m=float(rng.uniform(-0.3, 0.3)))
+        else:
+            p = dataclasses.replace(p, object_yaw_rad=math.radians(TABLE1_YAWS_DEG[(index // 3) % 5]))
+    elif condition == "velocities":
+        p = dataclasses.replace(p, lateral_offset_m=float(rng.uniform(-0.1, 0.1)),
+                                start_offset_m=float(rng.uniform(-0.1, 0.1)))
+        if index % 3 == 1:
+            v0, t1, v1 = rng.uniform(2, 6), rng.uniform(0.8, 1.5), rng.uniform(2, 10)
+            t2, v2 = t1 + rng.uniform(0.8, 1.5), rng.uniform(2, 10)
+            prof = ((0.0, v0), (t1, v0), (t1 + 0.5, v1), (t2, v1), (t2 + 0.5, v2))
+            p = dataclasses.replace(p, speed_m_min=float(v0), speed_profile=tuple((float(a), float(b)) for a, b in prof))
+        else:
+            p = dataclasses.replace(p, speed_m_min=[2.0, 3.0, 8.0, 10.0, 12.0][(index // 3) % 5])
+    return p
+
+
+def tabletop_params(p, rng):
+    """rgc's tabletop (sim/src/scenario.rs): the cube in x 0.35-0.6, y +-0.2 m, yaw +-0.6 rad, pushed 2-3 times
+    by 3-7 cm in a random direction (kept in the 0.4 x 0.6 m area) over 0.1-0.25 s, the first at 0.4-0.8 s,
+    the others every 0.4-0.7 s."""
+    start = np.array([rng.uniform(0.35, 0.6), rng.uniform(-0.2, 0.2)])
+    yaw = float(rng.uniform(-0.6, 0.6))
+    pushes, pos, t = [], start.copy(), float(rng.uniform(0.4, 0.8))
+    for _ in range(2 + int(rng.integers(0, 2))):
+        for attempt in range(20):
+            ang, length = rng.uniform(-math.pi, math.pi), rng.uniform(0.03, 0.07)
+            disp = length * np.array([math.cos(ang), math.sin(ang)])
+            if 0.3 <= pos[0] + disp[0] <= 0.7 and -0.3 <= pos[1] + disp[1] <= 0.3:
+                break
+            if attempt == 19:
+                mid = np.array([0.5, 0.0])
+                disp = (mid - pos) / np.linalg.norm(mid - pos) * length
+        pos = pos + disp
+        pushes.append((t, float(rng.uniform(0.1, 0.25)), float(disp[0]), float(disp[1])))
+        t += float(rng.uniform(0.4, 0.7))
+    return dataclasses.replace(p, task="tabletop", speed_m_min=0.0, object_xyz_m=(float(start[0]), float(start[1]), 0.0),
+                               object_yaw_rad=yaw, pushes=tuple(pushes))
+
+
+def handover_params(p, rng):
+    """rgc's handover: the object at x 0.5-0.62, y +-0.25, z 0.3-0.45 m, grasped along +x tilted 45 deg down and
+    turned by +-0.3 rad, the hand drifting 1-3 / 2-5 / 2-4 cm at 0.05-0.2 Hz per axis."""
+    start = (float(rng.uniform(0.5, 0.62)), float(rng.uniform(-0.25, 0.25)), float(rng.uniform(0.3, 0.45)))
+    yaw = float(rng.uniform(-0.3, 0.3))
+    amp = (float(rng.uniform(0.01, 0.03)), float(rng.uniform(0.02, 0.05)), float(rng.uniform(0.02, 0.04)))
+    freq = tuple(float(rng.uniform(0.05, 0.2)) for _ in range(3))
+    phase = tuple(float(rng.uniform(0.0, 6.3)) for _ in range(3))
+    # Rz(yaw) Ry(-pi/4) Rx(pi) as a quaternion (w, x, y, z): the grasp's orientation is the object's.
+    qz = np.array([math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)])
+    qy = np.array([math.cos(-math.pi / 8), 0.0, math.sin(-math.pi / 8), 0.0])
+    qx = np.array([0.0, 1.0, 0.0, 0.0])
+    quat = _qmul(_qmul(qz, qy), qx)
+    return dataclasses.replace(p, task="handover", speed_m_min=0.0, object_xyz_m=start,
+                               object_quat_wxyz=tuple(float(v) for v in quat), drift_amplitude_m=amp,
+                               drift_frequency_hz=freq, drift_phase_rad=phase)
+
+
+def _qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def plan(suite, trials, seed):
+    """[(cell label dict, TrialParams)] of a suite."""
+    out = []
+    if suite in ("conveyor-sweep", "ci"):
+        rows = [(0.05, v) for v in SWEEP_SPEEDS_M_MIN] + [(0.025, v) for v in SWEEP_SMALL_SPEEDS_M_MIN]
+        if suite == "ci":
+            rows = [(0.05, 5.0), (0.05, 11.0), (0.025, 4.0)]
+        for g, (cube, v) in enumerate(rows):
+            for i in range(trials):
+                p = conveyor_params(trial_seed(seed, suite, g, i), v, 30.0, cube, offsets=True)
+                out.append(({"condition": "", "cube_m": cube, "speed_m_min": v, "rate_hz": 30.0}, p))
+    elif suite == "table1":
+        for g, (condition, default_n, *_paper) in enumerate(TABLE1_ROWS):
+            for i in range(trials or default_n):
+                p = table1_params(trial_seed(seed, suite, g, i), condition, i)
+                out.append(({"condition": condition, "cube_m": 0.05, "speed_m_min": p.speed_m_min, "rate_hz": 60.0}, p))
+    elif suite == "table3":
+        for si, v in enumerate(TABLE3_SPEEDS_M_MIN):
+            for rate in TABLE3_RATES_HZ:
+                for i in range(trials):
+                    # The same objects at every rate of a speed, nominal placement (as rgc's Table 3).
+                    p = conveyor_params(trial_seed(seed, suite, si, i), v, rate, 0.05, offsets=False)
+                    out.append(({"condition": "", "cube_m": 0.05, "speed_m_min": v, "rate_hz": rate}, p))
+    else:
+        raise ValueError(suite)
+    return out
+
+
+def _run(p):
+    return dataclasses.asdict(trial.run(p))
+
+
+def run_all(items, workers):
+    params = [p for _, p in items]
+    results = [None] * len(params)
+    t0 = time.perf_counter()
+    ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
+    with ctx.Pool(workers) as pool:
+        for n, (i, r) in enumerate(pool.imap_unordered(_indexed, list(enumerate(params))), 1):
+            results[i] = r
+            el = time.perf_counter() - t0
+            sys.stderr.write(f"\r[{n}/{len(params)}] {el:.0f} s elapsed, ~{el / n * (len(params) - n):.0f} s left ")
+            sys.stderr.flush()
+    sys.stderr.write("\n")
+    return results, time.perf_counter() - t0
+
+
+def _indexed(arg):
+    i, p = arg
+    return i, _run(p)
+
+
+CSV_PARAMS = ["speed_m_min", "perception_hz", "latency_s", "seed", "cube_size_m", "mass_kg",
+              "lateral_offset_m", "start_offset_m", "object_yaw_rad", "pauses", "speed_profile"]
+CSV_RESULTS = ["success", "cause", "detail", "time_s", "grasp_event_s", "lift_start_s", "closure_width_m",
+               "pre_closure_contact", "peak_force_approach_n", "peak_force_closure_n", "peak_force_lift_n",
+               "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets", "effort_rad"]
+
+
+def write_csv(path, items, results):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["cell_condition", "cell_cube_m", "cell_speed_m_min", "cell_rate_hz"] + CSV_PARAMS + CSV_RESULTS)
+        for (cell, _), r in zip(items, results):
+            row = [cell["condition"], cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]]
+            row += [_fmt_param(r["params"][k]) for k in CSV_PARAMS] + [_fmt_csv(r[k]) for k in CSV_RESULTS]
+            w.writerow(row)
+
+
+def _fmt_param(v):
+    """Pauses and speed profiles as "a:b" pairs separated by spaces (start:duration s, t_s:m/min)."""
+    if isinstance(v, (tuple, list)):
+        return " ".join(f"{a:.3f}:{b:.3f}" for a, b in v)
+    return v
+
+
+def _fmt_csv(v):
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.6g}"
+    return v
+
+
+def load_csv(path):
+    """(items, results) back from a suite's CSV (the Markdown table is always made from it)."""
+    items, results = [], []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            items.append(({"condition": row["cell_condition"], "cube_m": float(row["cell_cube_m"]), "speed_m_min": float(row["cell_speed_m_min"]),
+                           "rate_hz": float(row["cell_rate_hz"])}, None))
+            r = {}
+            for k in CSV_RESULTS:
+                v = row[k]
+                if k in ("success", "pre_closure_contact"):
+                    r[k] = v == "True"
+                elif k in ("cause", "detail"):
+                    r[k] = v
+                elif k in ("limit_violations", "rejected_targets"):
+                    r[k] = int(v)
+                else:
+                    r[k] = float(v) if v != "" else math.nan
+            results.append(r)
+    return items, results
+
+
+def cells(items, results):
+    groups = {}
+    for (cell, _), r in zip(items, results):
+        key = cell["condition"] or (cell["cube_m"], cell["speed_m_min"], cell["rate_hz"])
+        groups.setdefault(key, []).append(r)
+    return groups
+
+
+def _causes(rs):
+    counts = {c: sum(1 for r in rs if r["cause"] == c) for c in trial.CAUSES}
+    parts = []
+    for c, n in counts.items():
+        if not n:
+            continue
+        if c == "reflex":
+            # The phase the reflex tripped in (the detail starts with it): approach = a finger met the
+            # object, closure/lift = the object pressed into the belt or against the hand.
+            phases = {}
+            for r in rs:
+                if r["cause"] == c:
+                    ph = r["detail"].split(":", 1)[0].replace("hold", "lift")
+                    phases[ph] = phases.get(ph, 0) + 1
+            parts.append(f"reflex {n} (" + ", ".join(f"{k} {v}" for k, v in sorted(phases.items())) + ")")
+        else:
+            parts.append(f"{c} {n}")
+    return ", ".join(parts) or "-"
+
+
+def _stats(rs):
+    n = len(rs)
+    ok = [r for r in rs if r["success"]]
+    f_all = [max(r["peak_force_approach_n"], r["peak_force_closure_n"], r["peak_force_lift_n"]) for r in rs]
+    under20 = sum(1 for f in f_all if f < 20.0)
+    t_grasp = np.mean([r["grasp_event_s"] for r in ok]) if ok else float("nan")
+    return {
+        "n": n,
+        "pct": 100.0 * len(ok) / n,
+        "causes": _causes(rs),
+        "pre": sum(1 for r in rs if r["pre_closure_contact"]),
+        "closure_median": float(
+            np.median([r["peak_force_closure_n"] for r in rs if not math.isnan(r["grasp_event_s"])] or [math.nan])
+        ),
+        "under20": 100.0 * under20 / n,
+        "tau": max(r["peak_tau_fraction"] for r in rs),
+        "viol": sum(r["limit_violations"] for r in rs),
+        "t_grasp": t_grasp,
+    }
+
+
+def _num(v, digits=1):
+    return "-" if v != v else f"{v:.{digits}f}"
+
+
+def markdown(suite, items, results, command):
+    g = cells(items, results)
+    lines = []
+    head = (
+        "| Cube | Speed | Rate | Trials | Lifted % | Failure causes | Finger contact before closing | "
+        "Median peak force in closure [N] | Peak force < 20 N [% trials] | Peak torque / limit | "
+        "Stream limit violations | Mean grasp event [s] |"
+    )
+    sep = "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|"
+    if suite == "table1":
+        lines.append("## Physics Table 1 (5 cm cube, 60 Hz perception, 20 ms latency, ours)\n")
+        lines.append(f"`{command}` (the paper's real-Panda values in brackets; time and effort until the grasp event, "
+                     "over the lifted trials)\n")
+        lines.append("| Condition | Trials | Lifted % | Time [s] | Effort [rad] | Failure causes | "
+                     "Finger on the object before closing | Stream limit violations |")
+        lines.append("|---|---:|---:|---:|---:|---|---:|---:|")
+        for condition, _n, pct, t_paper, e_paper in TABLE1_ROWS:
+            rs = g[condition]
+            st = _stats(rs)
+            effort = np.mean([r["effort_rad"] for r in rs if r["success"]]) if st["pct"] > 0 else math.nan
+            lines.append(
+                f"| {condition} | {st['n']} | {st['pct']:.0f} ({pct:g}) | {_num(st['t_grasp'], 2)} ({t_paper:g}) | "
+                f"{_num(effort, 2)} ({e_paper:g}) | {st['causes']} | {st['pre']} | {st['viol']} |"
+            )
+        return "\n".join(lines) + "\n"
+    if suite == "table3":
+        lines.append("## Physics Table 3: perception rate (lifted %, conveyor, 5 cm cube, ours)\n")
+        lines.append(f"`{command}` (latency = 1/rate; the paper's real-Panda values in brackets)\n")
+        lines.append("| Speed | 30 Hz | 15 Hz | 10 Hz | 5 Hz |")
+        lines.append("|---|---:|---:|---:|---:|")
+        for v in TABLE3_SPEEDS_M_MIN:
+            row = [f"{v:g} m/min"]
+            for ri, rate in enumerate(TABLE3_RATES_HZ):
+                s = _stats(g[(0.05, v, rate)])
+                row.append(f"{s['pct']:.0f} ({TABLE3_PAPER_PCT[v][ri]})")
+            lines.append("| " + " | ".join(row) + " |")
+        lines.append("\nPer cell:\n")
+    else:
+        lines.append(f"## Physics conveyor sweep ({'CI subset' if suite == 'ci' else '30 Hz perception, latency 1/30 s'})\n")
+        lines.append(f"`{command}`\n")
+    lines.append(head)
+    lines.append(sep)
+    for (cube, v, rate), rs in sorted(g.items(), key=lambda kv: (-kv[0][0], kv[0][1], -kv[0][2])):
+        s = _stats(rs)
+        lines.append(
+            f"| {cube * 100:g} cm | {v:g} m/min | {rate:g} Hz | {s['n']} | {s['pct']:.0f} | {s['causes']} | {s['pre']} | "
+            f"{_num(s['closure_median'])} | {s['under20']:.0f} | {s['tau']:.2f} | {s['viol']} | {_num(s['t_grasp'], 2)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("suite", choices=["conveyor-sweep", "table1", "table3", "ci", "all"])
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a controller parameter by its rg_config name (repeatable), e.g. alpha_max_m_s=0.25")
+    ap.add_argument("--report-only", action="store_true", help="remake the Markdown from the suite's CSV in --out")
+    ap.add_argument("--out", default="docs/results/physics")
+    ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, the paper's for Table 1, 20 Table 3, 2 ci)")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    os.makedirs(a.out, exist_ok=True)
+    overrides = []
+    for item in a.set:
+        name, _, value = item.partition("=")
+        try:
+            rg.Config().set(name, float(value))  # fails here, naming the parameter, rather than in every trial
+        except (rg.Error, ValueError) as e:
+            ap.error(f"--set {item}: {e}")
+        overrides.append((name, float(value)))
+    overrides = tuple(overrides)
+    suites = ["conveyor-sweep", "table1", "table3"] if a.suite == "all" else [a.suite]
+    # Table 1: the paper's trial counts per row unless --trials.
+    defaults = {"conveyor-sweep": 30, "table1": None, "table3": 20, "ci": 2}
+    for suite in suites:
+        n = a.trials or defaults[suite]
+        command = f"python -m physics.bench {suite} --seed {a.seed}" + (f" --trials {n}" if n else "")
+        command += "".join(f" --set {name}={value:g}" for name, value in overrides)
+        name = suite.replace("-", "_")
+        csv_path = os.path.join(a.out, f"{name}_trials.csv")
+        if not a.report_only:
+            items = [(c, dataclasses.replace(p, config=overrides)) for c, p in plan(suite, n, a.seed)]
+            sys.stderr.write(f"== {suite}: {len(items)} trials\n")
+            results, elapsed = run_all(items, a.workers)
+            write_csv(csv_path, items, results)
+            wall = [r["wall_s"] for r in results]
+            # Timing goes to stderr only: the committed tables stay byte-identical from run to run.
+            sys.stderr.write(
+                f"{suite}: {len(results)} trials in {elapsed:.0f} s with {a.workers} workers; per trial "
+                f"{np.mean(wall):.2f} s mean, {np.max(wall):.2f} s max (one core)\n"
+            )
+        items, results = load_csv(csv_path)
+        md = markdown(suite, items, results, command)
+        with open(os.path.join(a.out, f"{name}.md"), "w") as f:
+            f.write(md)
+        sys.stdout.write(md + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
