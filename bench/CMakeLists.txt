@@ -16,5 +16,4 @@ target_compile_options(rg_bench_fk PRIVATE -O2 -Wall -Wextra)
 target_include_directories(rg_bench_fk PRIVATE ${KDL_PARSER_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(rg_bench_fk PRIVATE reactive_grasp::reactive_grasp benchmark::benchmark ${KDL_PARSER_LIBRARY}
                                           ${orocos_kdl_LIBRARIES} Eigen3::Eigen)
-get_filename_component(RG_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/reference" ABSOLUTE)
-target_compile_definitions(rg_bench_fk PRIVATE RG_PANDA_URDF="${RG_REFERENCE_DIR}/panda.urdf")
+target_compile_definitions(rg_bench_fk PRIVATE RG_PANDA_URDF="${PROJECT_SOURCE_DIR}/ros1_wrapper/urdf/panda.urdf")

@@ -53,7 +53,7 @@ struct Chain {
 };
 
 /// Acceleration and jerk limits of the Franka Panda's panda_joint1..7, as the robot enforces
-/// them (Franka Control Interface specification; ../shared/reference/franka_limits.md).
+/// them (Franka Control Interface specification; reference/franka_limits.md in the repository).
 inline ExtraLimitsMap franka_extra_limits() {
     static const double qdd[7] = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
     static const double qddd[7] = {7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0};

@@ -144,7 +144,7 @@ install(FILES "${REACTIVE_GRASP_STAGING_DIR}/${REACTIVE_GRASP_SHARED_REALNAME}"
 install(DIRECTORY include/reactive_grasp_ros DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(FILES "${REACTIVE_GRASP_INCLUDE_DIR}/reactive_grasp.h" "${REACTIVE_GRASP_INCLUDE_DIR}/reactive_grasp.hpp"
         DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch config rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES controller_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---------------------------------------------------------------------------------------
@@ -159,11 +159,8 @@ endif()
 # ---------------------------------------------------------------------------------------
 # Tests.
 if(CATKIN_ENABLE_TESTING)
-  set(RG_PANDA_URDF "${RG_REPO_ROOT}/../shared/reference/panda.urdf" CACHE FILEPATH
-      "panda.urdf used by the tests (shared/reference/panda.urdf beside the repository)")
-  if(NOT EXISTS "${RG_PANDA_URDF}" AND EXISTS "/work/shared/reference/panda.urdf")
-    set(RG_PANDA_URDF "/work/shared/reference/panda.urdf" CACHE FILEPATH "panda.urdf used by the tests" FORCE)
-  endif()
+  set(RG_PANDA_URDF "${CMAKE_CURRENT_SOURCE_DIR}/urdf/panda.urdf" CACHE FILEPATH
+      "panda.urdf used by the tests (the package's own urdf/panda.urdf)")
   message(STATUS "reactive_grasp_ros: tests use ${RG_PANDA_URDF}")
 
   catkin_add_gtest(test_urdf_chain test/test_urdf_chain.cpp)

@@ -14,7 +14,7 @@
 # even when tests fail). The last line is "ros: N passed, N failed" (test cases, counted once).
 #
 # Environment: RG_ROS_WS (workspace dir, reused between runs: incremental), RG_JOBS (default 2),
-# RG_PANDA_URDF (default <repo>/../shared/reference/panda.urdf).
+# RG_PANDA_URDF (default <repo>/ros1_wrapper/urdf/panda.urdf, the package's own).
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 ws="${RG_ROS_WS:-$repo/build-ros}"
@@ -34,7 +34,7 @@ for tool in catkin_make catkin_test_results rostest cargo; do
   command -v "$tool" >/dev/null || { echo "ros_test.sh: '$tool' not found (see the apt-get line at the top)" >&2; exit 2; }
 done
 
-urdf="${RG_PANDA_URDF:-$repo/../shared/reference/panda.urdf}"
+urdf="${RG_PANDA_URDF:-$repo/ros1_wrapper/urdf/panda.urdf}"
 if [ ! -f "$urdf" ]; then
   echo "ros_test.sh: panda.urdf not found at $urdf (set RG_PANDA_URDF)" >&2
   exit 2

@@ -1,16 +1,25 @@
 #!/usr/bin/env bash
-# The project's test command (README.md, "Test it"); .ci/run runs exactly this after installing
-# the Debian packages it needs. Rust: fmt, clippy, cargo test. Then the committed C header must
+# The project's test command (README.md, "Test it"); .ci/run runs exactly this. It first installs
+# the Debian packages it needs (scripts/install_deps.sh). Rust: fmt, clippy, cargo test. Then the committed C header must
 # equal the one cargo's build.rs regenerated, and the C/C++ side (CMake) is configured, built
 # and tested twice: build/ (Release) and build-sanitize/ (-DRG_SANITIZE=ON: ASan + UBSan on the
 # C/C++ code; the Rust library is not instrumented).
 #
-# Environment: RG_JOBS (default 2) parallel jobs for cmake --build and ctest.
+# Environment: RG_JOBS (default 2) parallel jobs for cmake --build and ctest; RG_ROS_CONTROL_SRC
+# (optional) the ros_control release sources (.ci/run passes CI's vendored copy).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${RG_JOBS:-2}"
 SECONDS=0
 stage() { printf '== %s (at %ds)\n' "$1" "$SECONDS"; }
+
+stage "Debian packages (scripts/install_deps.sh)"
+bash scripts/install_deps.sh
+if [ -n "${RG_ROS_CONTROL_SRC:-}" ] && [ -d "$RG_ROS_CONTROL_SRC" ]; then
+  echo "ros_control sources: $RG_ROS_CONTROL_SRC"
+else
+  echo "RG_ROS_CONTROL_SRC not set: nothing that needs the ros_control sources will run (the ROS tests build against the package's stand-ins)"
+fi
 
 stage "formatting"
 cargo fmt --all -- --check

@@ -17,13 +17,14 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(urdfdom REQUIRED)
 include(GoogleTest)
 
-# Read-only reference data, next to the repository: ../shared/reference.
-get_filename_component(_rg_default_reference_dir "${CMAKE_CURRENT_SOURCE_DIR}/../../shared/reference" ABSOLUTE)
-set(RG_REFERENCE_DIR "${_rg_default_reference_dir}" CACHE PATH
-    "Folder holding panda.urdf, panda_kinematics_pinocchio.json and franka_limits.md")
-foreach(_f panda.urdf panda_kinematics_pinocchio.json franka_limits.md)
-  if(NOT EXISTS "${RG_REFERENCE_DIR}/${_f}")
-    message(FATAL_ERROR "tests/: ${RG_REFERENCE_DIR}/${_f} not found (set RG_REFERENCE_DIR)")
+# Reference data vendored in the repository (reference/README.md says where each file comes
+# from): the Pinocchio kinematics cases and the Franka limit table in reference/, the Panda URDF
+# in the ROS package (ros1_wrapper/urdf/, one copy for both).
+set(RG_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../reference")
+set(RG_PANDA_URDF "${CMAKE_CURRENT_SOURCE_DIR}/../ros1_wrapper/urdf/panda.urdf")
+foreach(_f "${RG_REFERENCE_DIR}/panda_kinematics_pinocchio.json" "${RG_REFERENCE_DIR}/franka_limits.md" "${RG_PANDA_URDF}")
+  if(NOT EXISTS "${_f}")
+    message(FATAL_ERROR "tests/: ${_f} not found (it is part of the repository)")
   endif()
 endforeach()
 
@@ -100,6 +101,7 @@ function(rg_gtest name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     RG_REFERENCE_DIR="${RG_REFERENCE_DIR}"
+    RG_PANDA_URDF="${RG_PANDA_URDF}"
     RG_RGC_EXECUTABLE="${RG_RGC_EXECUTABLE}"
     RG_HEADER_PATH="${RG_HEADER}"
     RG_C99_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/c99_header.c")

@@ -1,5 +1,5 @@
 // Small helpers shared by the gtest suites: owning handles for the raw C ABI, the Panda's
-// ready pose and the limits of ../shared/reference/franka_limits.md, rotation helpers.
+// ready pose and the limits of reference/franka_limits.md, rotation helpers.
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // Kinematics through the C ABI against Pinocchio: every case of
-// ../shared/reference/panda_kinematics_pinocchio.json, for panda_hand_tcp (the built-in Panda's
+// reference/panda_kinematics_pinocchio.json, for panda_hand_tcp (the built-in Panda's
 // tool) and panda_link8 (the flange: by the tool offset, and by a model walked from the URDF
 // down to panda_link8), position, rotation and the 6×7 base-frame Jacobian within 1e-9.
 #include <gtest/gtest.h>
@@ -129,7 +129,7 @@ TEST(Kinematics, PandaLink8ByTheInverseTcpOffsetMatchesPinocchioInEveryCase) {
 }
 
 TEST(Kinematics, ModelWalkedFromTheUrdfToPandaLink8MatchesPinocchioInEveryCase) {
-    const auto chain = urdf_chain::walk_file(std::string(RG_REFERENCE_DIR) + "/panda.urdf", "panda_link0",
+    const auto chain = urdf_chain::walk_file(std::string(RG_PANDA_URDF), "panda_link0",
                                              "panda_link8", franka_extra_limits());
     ASSERT_EQ(chain.joints.size(), 8u);  // 7 revolute + panda_joint8 (fixed)
     rg_model *raw = nullptr;
@@ -155,7 +155,7 @@ TEST(Kinematics, SetToolReplacesTheOffsetRatherThanComposingIt) {
 }
 
 TEST(Kinematics, SixDofModelEqualsTheSevenDofOneWithJoint7AtZero) {
-    auto chain = urdf_chain::walk_file(std::string(RG_REFERENCE_DIR) + "/panda.urdf", "panda_link0",
+    auto chain = urdf_chain::walk_file(std::string(RG_PANDA_URDF), "panda_link0",
                                        "panda_hand_tcp", franka_extra_limits());
     auto six = chain.joints;
     for (size_t k = 0; k < chain.joint_names.size(); ++k)

@@ -1,4 +1,4 @@
-// The Panda of ../shared/reference/panda.urdf, walked with urdfdom (include/reactive_grasp_urdf.hpp)
+// The Panda of ros1_wrapper/urdf/panda.urdf (vendored, see reference/README.md), walked with urdfdom (include/reactive_grasp_urdf.hpp)
 // into rg_joint_desc and built with rg_model_new_from_joints, equals the built-in Panda
 // (rg_model_new_panda): FK and Jacobian at 100 random configurations within the limits
 // (1e-12), and the same limits. Unsupported joints and broken chains give clear errors.
@@ -17,7 +17,7 @@ namespace urdf_chain = reactive_grasp::urdf_chain;
 
 namespace {
 
-const std::string kUrdf = std::string(RG_REFERENCE_DIR) + "/panda.urdf";
+const std::string kUrdf = RG_PANDA_URDF;
 
 /// Acceleration and jerk limits from franka_limits.md (the URDF does not carry them).
 std::map<std::string, urdf_chain::ExtraLimits> franka_extra_limits() {

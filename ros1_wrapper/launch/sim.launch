@@ -3,7 +3,7 @@
      lag, /joint_states, TF), a conveyor target at 5 m/min, a camera frame for point clouds, the
      reactive grasp node and, optionally, RViz. -->
 <launch>
-  <arg name="urdf" default="/work/shared/reference/panda.urdf"/>
+  <arg name="urdf" default="$(find reactive_grasp_ros)/urdf/panda.urdf"/>
   <arg name="config" default="$(find reactive_grasp_ros)/config/controller.yaml"/>
   <arg name="rviz" default="false"/>
   <arg name="conveyor" default="true"/>

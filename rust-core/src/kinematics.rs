@@ -83,10 +83,8 @@ mod tests {
     use crate::model::{JointDesc, JointKind, panda, panda_flange};
 
     fn reference() -> serde_json::Value {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/panda_kinematics_pinocchio.json");
-        let text =
-            std::fs::read_to_string(path).expect("../shared/reference/panda_kinematics_pinocchio.json is readable");
-        serde_json::from_str(&text).unwrap()
+        // Vendored in the repository; reference/README.md says how it was generated.
+        serde_json::from_str(include_str!("../../reference/panda_kinematics_pinocchio.json")).unwrap()
     }
 
     fn as_f64s(v: &serde_json::Value) -> Vec<f64> {

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages the tests need (scripts/test.sh runs this first; so does CI,
+# through .ci/run -> scripts/test.sh). Installs only what is missing: on a machine that has
+# everything it does nothing and needs no privileges. Otherwise it runs apt-get as root (or
+# through sudo); without either it lists the missing packages and fails.
+set -euo pipefail
+
+# fonts-dejavu-core: the PNG plot test (plotters renders text with a TTF at run time).
+# The rest: the C/C++ side (CMake build, gtest suites, URDF/KDL comparisons, benchmarks) and ROS 1.
+packages=(
+  fonts-dejavu-core
+  cmake g++ pkg-config git
+  libgtest-dev libeigen3-dev liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev nlohmann-json3-dev
+  libbenchmark-dev
+  # The ROS 1 wrapper (scripts/ros_test.sh): Debian 12's own ROS 1 packages (no /opt/ros).
+  catkin ros-core-dev ros-base-dev rosbash python3-roslaunch python3-rostest librostest-dev libroscpp-dev
+  libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libstd-srvs-dev
+  libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros liburdf-dev liboctomap-dev libdynamicedt3d-dev
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev
+)
+if ! command -v dpkg-query >/dev/null; then
+  echo "install_deps.sh: not a Debian system (no dpkg-query): install the equivalents of ${packages[*]} yourself" >&2
+  exit 0
+fi
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install_deps.sh: all ${#packages[@]} Debian packages are installed"
+  exit 0
+fi
+if [ "$(id -u)" -eq 0 ]; then
+  sudo=()
+elif command -v sudo >/dev/null; then
+  sudo=(sudo)
+else
+  echo "install_deps.sh: missing ${missing[*]}; run as root (or install sudo)" >&2
+  exit 1
+fi
+echo "== apt-get install ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
