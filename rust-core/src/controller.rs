@@ -10,7 +10,7 @@
 
 use nalgebra::{SVector, Vector3};
 
-use crate::advance::{AdvanceGains, AdvancePi};
+use crate::advance::{Advance, AdvanceGains, AdvancePi};
 use crate::error::{Error, check_finite};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::interpolation::InterpolatorConfig;
@@ -251,14 +251,18 @@ pub enum Phase {
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum StopReason {
+    /// Not stopping: tracking the target.
     #[default]
     None = 0,
+    /// No target has been set (or it was cleared).
     NoTarget = 1,
+    /// The newest target is older than `target_timeout_s`.
     TargetStale = 2,
     /// An obstacle within `d_min` of the path stopped the advance (Eq. 25).
     ObstacleOnPath = 3,
     /// The clearance query failed: treated as blocked at the tool.
     ClearanceQueryFailed = 4,
+    /// [`Controller::request_stop`] until [`Controller::resume`].
     StopRequested = 5,
 }
 
@@ -285,6 +289,7 @@ pub mod flags {
 pub struct PlannerInput<const N: usize> {
     /// Controller clock, the same clock as the targets' stamps.
     pub t_s: f64,
+    /// Measured joint positions.
     pub q_rad: [f64; N],
     /// Measured joint velocity, if available (used for the grasp velocity match).
     pub qd_rad_s: Option<[f64; N]>,
@@ -295,7 +300,9 @@ pub struct PlannerInput<const N: usize> {
 pub struct PlannerOutput<const N: usize> {
     /// The setpoint for the interpolator, already inside the limits' per-step budget.
     pub qd_setpoint_rad_s: [f64; N],
+    /// Where the controller is after this cycle.
     pub phase: Phase,
+    /// Why the command is (ramping) to zero, [`StopReason::None`] while tracking.
     pub stop_reason: StopReason,
     /// True in the one cycle in which the grasp tolerances were first met.
     pub grasp_event: bool,
@@ -303,18 +310,25 @@ pub struct PlannerOutput<const N: usize> {
     pub alpha_m_s: f64,
     /// Collision regulation scale (Eq. 25) × external speed scale.
     pub velocity_scale: f64,
+    /// Distance from the tool to the (predicted) goal position.
     pub distance_to_target_m: f64,
+    /// Angle of the rotation from the tool's orientation to the grasp orientation.
     pub orientation_error_rad: f64,
-    /// First blocked waypoint of EE⁺ (valid when `blocked`).
+    /// True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
     pub blocked: bool,
+    /// First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
     pub blocked_waypoint_m: [f64; 3],
+    /// Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
     pub distance_to_blocked_m: f64,
     /// Smallest clearance reported for the queried points.
     pub min_clearance_m: f64,
+    /// Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
     pub manipulability: f64,
+    /// Damping of the pseudo-inverse (0 away from singularities).
     pub damping: f64,
     /// Bits of [`flags`].
     pub flags: u32,
+    /// Forward kinematics of the measured configuration.
     pub base_T_tool: Transform,
     /// Estimated target velocity (base frame).
     pub target_velocity_m_s: [f64; 3],
@@ -394,6 +408,15 @@ pub fn shape_setpoint_flags<const N: usize>(
     f
 }
 
+/// What the advance step (§3.5 / §5) hands to the orientation and twist steps.
+#[derive(Debug, Clone, Copy)]
+struct AdvanceStep {
+    /// Predicted goal − tool position (base frame).
+    to_goal: Vector3<f64>,
+    distance_m: f64,
+    adv: Advance,
+}
+
 /// The reactive grasp planner for an `N`-joint arm.
 #[derive(Debug, Clone)]
 pub struct Controller<const N: usize> {
@@ -420,6 +443,8 @@ pub struct Controller<const N: usize> {
 }
 
 impl<const N: usize> Controller<N> {
+    /// A controller for `model` (at least 6 joints) with `config` (validated).
+    /// Allocates here (frames); nothing afterwards but [`Self::add_frame`].
     pub fn new(model: RobotModel<N>, config: ControllerConfig) -> Result<Self, Error> {
         config.validate()?;
         if N < 6 {
@@ -452,10 +477,12 @@ impl<const N: usize> Controller<N> {
         })
     }
 
+    /// The robot model the controller was made with.
     pub fn model(&self) -> &RobotModel<N> {
         &self.model
     }
 
+    /// The current configuration.
     pub fn config(&self) -> &ControllerConfig {
         &self.config
     }
@@ -491,6 +518,7 @@ impl<const N: usize> Controller<N> {
         self.frames[BASE_FRAME].0 = name.to_string();
     }
 
+    /// The id of the frame registered under `name`, if any.
     pub fn frame_id(&self, name: &str) -> Option<FrameId> {
         self.frames.iter().position(|(n, _)| n == name)
     }
@@ -546,6 +574,7 @@ impl<const N: usize> Controller<N> {
         self.stop_requested = true;
     }
 
+    /// Ends a [`Self::request_stop`]: tracking resumes (from the stream's current setpoint).
     pub fn resume(&mut self) {
         self.stop_requested = false;
     }
@@ -631,7 +660,8 @@ impl<const N: usize> Controller<N> {
         Ok(())
     }
 
-    /// The tracking law. Returns why the motion is slowed to zero, if it is.
+    /// The tracking law, one step per section of the paper. Returns why the motion is
+    /// slowed to zero, if it is.
     fn track(
         &mut self,
         target: &TargetEstimate,
@@ -641,38 +671,57 @@ impl<const N: usize> Controller<N> {
         qd_desired: &mut [f64; N],
         o: &mut PlannerOutput<N>,
     ) -> StopReason {
-        let cfg = self.config;
-        let p = self.kin.base_T_tool.translation_m;
-        let r_ee = self.kin.base_T_tool.rotation;
         let goal = target.base_T_goal.translation_m
-            + self.estimate.velocity_m_s() * self.estimate.prediction_horizon_s(&cfg.estimator_params(), input.t_s);
+            + self.estimate.velocity_m_s()
+                * self.estimate.prediction_horizon_s(&self.config.estimator_params(), input.t_s);
+        let eval = self.path_step_3_2(&goal, &mut o.flags);
+        let Some(r) = self.clearance_step_3_7(clearance, o) else {
+            return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
+        };
+        let advance = self.advance_step_3_5(&goal, &eval, r, dt, o);
+        let omega = self.orientation_step_3_4(target, &advance, r, dt, o);
+        let twist = self.twist_eq20(&eval, &advance, &omega, r, o);
+        self.joint_velocity_step_3_5(&twist, input, qd_desired, o);
+        self.grasp_step(input, advance.distance_m, o);
+        if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+    }
 
-        // §3.2: EE⁻ / EE⁺.
+    /// §3.2 (EE⁻ / EE⁺ toward the predicted `goal`) and §3.3 (the local fit around w_ee):
+    /// C̄, C̄_p and S at the tool.
+    fn path_step_3_2(&mut self, goal: &Vector3<f64>, flags_out: &mut u32) -> TraceEval {
+        let p = self.kin.base_T_tool.translation_m;
         if self.line.is_empty() {
-            self.line.restart(&p, &goal);
+            self.line.restart(&p, goal);
         }
         self.line.advance(&p);
         let previous_direction = *self.line.direction();
-        if (self.line.plus()[0] - p).norm() > cfg.reanchor_distance_m {
-            self.line.restart(&p, &goal);
+        if (self.line.plus()[0] - p).norm() > self.config.reanchor_distance_m {
+            self.line.restart(&p, goal);
         }
-        self.line.regenerate(&goal);
+        self.line.regenerate(goal);
         // A target that jumped sideways or behind the tool turns EE⁺ sharply: start a new
         // straight line from the tool (as the human model does) instead of fitting a corner.
         if self.line.direction().dot(&previous_direction) < CORNER_COS {
-            self.line.restart(&p, &goal);
+            self.line.restart(&p, goal);
         }
 
         // §3.3: local fit around w_ee. If the fitted curve no longer heads toward the
         // goal (the target moved sideways faster than the path could bend), the path
         // restarts as a fresh straight line from the tool.
-        let mut eval = self.local_trace(&p, &mut o.flags);
+        let mut eval = self.local_trace(&p, flags_out);
         if eval.s.dot(self.line.direction()) < CORNER_COS && self.line.minus_len() > 0 {
-            self.line.restart(&p, &goal);
-            eval = self.local_trace(&p, &mut o.flags);
+            self.line.restart(&p, goal);
+            eval = self.local_trace(&p, flags_out);
         }
+        eval
+    }
 
-        // §3.7: clearance of the tool and of EE⁺ up to d_max ahead.
+    /// §3.7: clearance of the tool and of EE⁺ up to d_max ahead, and the scale `r` of
+    /// Eq. (25) (0 while the latched obstacle stop holds). `None` when the query failed
+    /// (treated as blocked at the tool). Sets `o.velocity_scale` (r × the external scale).
+    fn clearance_step_3_7(&mut self, clearance: &mut dyn ClearanceQuery, o: &mut PlannerOutput<N>) -> Option<f64> {
+        let cfg = &self.config;
+        let p = self.kin.base_T_tool.translation_m;
         let mut m = 0;
         let mut arc = 0.0;
         let mut prev = p;
@@ -694,7 +743,7 @@ impl<const N: usize> Controller<N> {
                 o.blocked_waypoint_m = p.into();
                 o.distance_to_blocked_m = 0.0;
                 o.min_clearance_m = 0.0;
-                return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
+                return None;
             }
         };
         o.min_clearance_m = reg.min_clearance_m;
@@ -711,13 +760,29 @@ impl<const N: usize> Controller<N> {
             self.obstacle_stop = false;
         }
         let r = if self.obstacle_stop { 0.0 } else { reg.scale };
-        let fade = if self.obstacle_stop { 0.0 } else { 1.0 };
         // The external scale (§4.3) caps every Cartesian speed, the PI's α included.
-        let s = self.speed_scale;
-        o.velocity_scale = r * s;
+        o.velocity_scale = r * self.speed_scale;
+        Some(r)
+    }
 
-        // α from the PI on the remaining distance.
-        let to_goal = goal - p;
+    /// Every term is faded out while the latched obstacle stop holds.
+    fn fade(&self) -> f64 {
+        if self.obstacle_stop { 0.0 } else { 1.0 }
+    }
+
+    /// §3.5 / §5: the advancing speed α from the PI on the remaining distance (the
+    /// integral preset with the target's velocity on entering the integral zone).
+    fn advance_step_3_5(
+        &mut self,
+        goal: &Vector3<f64>,
+        eval: &TraceEval,
+        r: f64,
+        dt: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> AdvanceStep {
+        let cfg = &self.config;
+        let s = self.speed_scale;
+        let to_goal = goal - self.kin.base_T_tool.translation_m;
         let distance = to_goal.norm();
         o.distance_to_target_m = distance;
         let mut gains = cfg.advance_gains();
@@ -728,31 +793,56 @@ impl<const N: usize> Controller<N> {
         }
         self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
         let adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
-        o.alpha_m_s = adv.alpha_m_s * r * fade;
+        o.alpha_m_s = adv.alpha_m_s * r * self.fade();
         if (goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {
             o.flags |= flags::OUT_OF_REACH;
         }
+        AdvanceStep { to_goal, distance_m: distance, adv }
+    }
 
-        // §3.4: orientation, optionally the virtual one along EE⁺.
+    /// §3.4: the orientation correction ω toward the grasp orientation, optionally the
+    /// virtual one along EE⁺ (§4), and its integral inside the integral zone. Sets
+    /// `o.orientation_error_rad` (to the grasp orientation itself).
+    fn orientation_step_3_4(
+        &mut self,
+        target: &TargetEstimate,
+        advance: &AdvanceStep,
+        r: f64,
+        dt: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> Vector3<f64> {
+        let cfg = &self.config;
+        let r_ee = self.kin.base_T_tool.rotation;
         let r_grasp = target.base_T_goal.rotation;
         let r_des = if cfg.virtual_orientation {
-            virtual_orientation(&r_grasp, &to_goal, distance, cfg.virtual_orientation_blend_m)
+            virtual_orientation(&r_grasp, &advance.to_goal, advance.distance_m, cfg.virtual_orientation_blend_m)
         } else {
             r_grasp
         };
         let omega = angular_correction_base(&r_ee, &r_des);
-        if r > 0.999 && s > 0.0 && distance < cfg.alpha_integral_zone_m {
+        if r > 0.999 && self.speed_scale > 0.0 && advance.distance_m < cfg.alpha_integral_zone_m {
             cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
         }
-        let e_grasp = log_so3(&(r_grasp.transpose() * r_ee)).norm();
-        o.orientation_error_rad = e_grasp;
+        o.orientation_error_rad = log_so3(&(r_grasp.transpose() * r_ee)).norm();
+        omega
+    }
 
-        // §3.5, Eq. (20), with the Cartesian caps (scaled by the external scale).
-        // Eq. (20) with α S replaced by the PI's advance (α S on the line, the terminal
-        // servo at the goal) and the trace term weighted out where the line ends.
-        let trace = TraceEval { c: eval.c * adv.line_weight, ..eval };
-        let mut twist = eq20_twist(&trace, 0.0, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, &omega);
-        let v_adv = adv.velocity_m_s * r;
+    /// §3.5, Eq. (20), with the Cartesian caps (scaled by the external scale): α S
+    /// replaced by the PI's advance (α S on the line, the terminal servo at the goal) and
+    /// the trace term weighted out where the line ends.
+    fn twist_eq20(
+        &self,
+        eval: &TraceEval,
+        advance: &AdvanceStep,
+        omega: &Vector3<f64>,
+        r: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> SVector<f64, 6> {
+        let cfg = &self.config;
+        let s = self.speed_scale;
+        let trace = TraceEval { c: eval.c * advance.adv.line_weight, ..*eval };
+        let mut twist = eq20_twist(&trace, 0.0, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, omega);
+        let v_adv = advance.adv.velocity_m_s * r;
         let w_int = self.orientation_integral_rad_s * r;
         for k in 0..3 {
             twist[k] += v_adv[k];
@@ -769,23 +859,40 @@ impl<const N: usize> Controller<N> {
             twist.fixed_rows_mut::<3>(3).scale_mut(w_cap / w);
             o.flags |= flags::CARTESIAN_SPEED_CAPPED;
         }
-        twist *= fade;
-        let j = self.kin.jacobian;
+        twist * self.fade()
+    }
+
+    /// §3.5: the twist through the damped pseudo-inverse, the joint-limit and posture
+    /// tasks in the null space, joints braking before a position limit held at their bound
+    /// (SNS), then uniform scaling into the velocity limits (keeps the direction of motion).
+    fn joint_velocity_step_3_5(
+        &mut self,
+        twist: &SVector<f64, 6>,
+        input: &PlannerInput<N>,
+        qd_desired: &mut [f64; N],
+        o: &mut PlannerOutput<N>,
+    ) {
+        let cfg = &self.config;
         let rest = self.rest_posture_rad.unwrap_or(input.q_rad);
         let posture = SVector::<f64, N>::from(rest) - SVector::<f64, N>::from(input.q_rad);
         let secondary: SVector<f64, N> = (joint_limit_gradient(&input.q_rad, &self.model.limits)
             * cfg.nullspace_gain_per_s
             + posture * cfg.posture_gain_per_s)
-            * (fade * s);
-        // Joints braking before a position limit are held at their bound and the twist
-        // re-solved with the others (SNS).
+            * (self.fade() * self.speed_scale);
         let mut lo = [0.0; N];
         let mut hi = [0.0; N];
         for i in 0..N {
             (lo[i], hi[i]) = self.budget.braking_interval(i, input.q_rad[i], cfg.stream.setpoint_period_s);
         }
-        let res =
-            resolve_within_bounds(&j, &twist, &secondary, &lo, &hi, cfg.manipulability_threshold, cfg.damping_max);
+        let res = resolve_within_bounds(
+            &self.kin.jacobian,
+            twist,
+            &secondary,
+            &lo,
+            &hi,
+            cfg.manipulability_threshold,
+            cfg.damping_max,
+        );
         let qd = res.qd_rad_s;
         o.manipulability = res.manipulability;
         o.damping = res.damping;
@@ -795,7 +902,6 @@ impl<const N: usize> Controller<N> {
         if res.saturated_mask != 0 {
             o.flags |= flags::POSITION_BRAKING;
         }
-        // Uniform scaling into the velocity limits keeps the direction of motion.
         let s = self.budget.velocity_limit_scale(qd.as_slice());
         if s < 1.0 {
             o.flags |= flags::JOINT_VELOCITY_SATURATED;
@@ -803,16 +909,18 @@ impl<const N: usize> Controller<N> {
         for i in 0..N {
             qd_desired[i] = qd[i] * s;
         }
+    }
 
-        // Grasp event: within tolerances and moving with the target.
+    /// The grasp event: within the tolerances of position, orientation and relative
+    /// velocity (the tool moving with the target), latched until [`Self::clear_target`].
+    fn grasp_step(&mut self, input: &PlannerInput<N>, distance_m: f64, o: &mut PlannerOutput<N>) {
         let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
-        let v_ee = (j * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
+        let v_ee = (self.kin.jacobian * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
         let v_rel = (v_ee - self.estimate.velocity_m_s()).norm();
-        if !self.grasp_latched && cfg.grasp_tolerances_met(distance, e_grasp, v_rel) {
+        if !self.grasp_latched && self.config.grasp_tolerances_met(distance_m, o.orientation_error_rad, v_rel) {
             self.grasp_latched = true;
             o.grasp_event = true;
         }
-        if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
     }
 
     /// C̄, C̄_p and S at `p` from the fit around the current waypoint, S oriented toward

@@ -50,6 +50,7 @@ impl Default for InterpolatorConfig {
 }
 
 impl InterpolatorConfig {
+    /// Checks every field (see each field's documented range).
     pub fn validate(&self) -> Result<(), Error> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !ok(self.sample_period_s) || !ok(self.setpoint_period_s) || self.setpoint_period_s < self.sample_period_s {
@@ -70,6 +71,7 @@ impl InterpolatorConfig {
         Ok(())
     }
 
+    /// The sigmoid's rise time `T_c = rise_fraction × T_p`, at least one sample.
     pub fn rise_time_s(&self) -> f64 {
         (self.rise_fraction * self.setpoint_period_s).max(self.sample_period_s)
     }
@@ -225,10 +227,12 @@ impl<const N: usize> Interpolator<N> {
         })
     }
 
+    /// The configuration the stream runs with.
     pub fn config(&self) -> &InterpolatorConfig {
         &self.config
     }
 
+    /// The margined limits and per-setpoint step the stream shapes against.
     pub fn budget(&self) -> &StepBudget<N> {
         &self.budget
     }
@@ -243,10 +247,12 @@ impl<const N: usize> Interpolator<N> {
         &self.q_est_rad
     }
 
+    /// What the last [`Self::set_setpoint`] (or stop) changed to stay inside the limits.
     pub fn last_report(&self) -> InterpolatorReport {
         self.report
     }
 
+    /// Tracking, ramping down (stale setpoints or a stop request) or stopped.
     pub fn state(&self) -> StreamState {
         if !self.stop_requested && self.ticks_since_setpoint <= self.stale_ticks {
             StreamState::Tracking

@@ -21,10 +21,15 @@ pub const SIGMOID_PEAK_CURVATURE: f64 = 5.773_502_691_896_258;
 /// they allow.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepBudget<const N: usize> {
+    /// Lower position limit raised by `position_margin_rad`.
     pub q_min_rad: [f64; N],
+    /// Upper position limit lowered by `position_margin_rad`.
     pub q_max_rad: [f64; N],
+    /// Velocity limit × margin.
     pub qd_max_rad_s: [f64; N],
+    /// Acceleration limit × margin.
     pub qdd_max_rad_s2: [f64; N],
+    /// Jerk limit × margin.
     pub qddd_max_rad_s3: [f64; N],
     /// Largest velocity change of one transition from rest over `rise_time_s`.
     pub step_rad_s: [f64; N],
