@@ -18,10 +18,10 @@ use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
 use crate::line::LinePath;
-use crate::model::RobotModel;
+use crate::model::{JointLimits, RobotModel};
 use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
 use crate::regulation::{ClearanceQuery, regulate};
-use crate::spatial::Transform;
+use crate::spatial::{Transform, check_position};
 use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW, MAX_WINDOW, TraceEval, TraceFit};
 
 /// Largest number of points of EE⁺ asked in one clearance query.
@@ -365,18 +365,21 @@ pub const BASE_FRAME: FrameId = 0;
 
 /// Checks a planner cycle's input and advances the planner clock `last_t_s`. Returns the
 /// time since the previous cycle, at most five periods (a stalled caller does not integrate
-/// one long step), one period at the first cycle.
+/// one long step), one period at the first cycle. The joint state must be one the arm can
+/// have ([`JointLimits::check_positions`], [`JointLimits::check_velocities`]); on error
+/// `last_t_s` is unchanged.
 pub fn begin_cycle<const N: usize>(
     input: &PlannerInput<N>,
+    limits: &JointLimits<N>,
     last_t_s: &mut Option<f64>,
     period_s: f64,
 ) -> Result<f64, Error> {
     if !input.t_s.is_finite() {
         return Err(Error::NonFinite { what: "t_s", index: 0 });
     }
-    check_finite("q_rad", &input.q_rad)?;
+    limits.check_positions("q_rad", &input.q_rad)?;
     if let Some(qd) = &input.qd_rad_s {
-        check_finite("qd_rad_s", qd)?;
+        limits.check_velocities("qd_rad_s", qd)?;
     }
     let dt = match *last_t_s {
         Some(last) if input.t_s < last => {
@@ -387,6 +390,24 @@ pub fn begin_cycle<const N: usize>(
     };
     *last_t_s = Some(input.t_s);
     Ok(dt)
+}
+
+/// Checks that a cycle's output holds only finite numbers, apart from the `+∞` that
+/// `distance_to_target_m`, `distance_to_blocked_m` and `min_clearance_m` use for "none".
+pub fn check_output_finite<const N: usize>(o: &PlannerOutput<N>) -> Result<(), Error> {
+    const WHAT: &str = "planner output";
+    let none_or_finite = |v: f64| v.is_finite() || v == f64::INFINITY;
+    check_finite(WHAT, &o.qd_setpoint_rad_s)?;
+    check_finite(WHAT, &[o.alpha_m_s, o.velocity_scale, o.orientation_error_rad, o.manipulability, o.damping])?;
+    check_finite(WHAT, &o.blocked_waypoint_m)?;
+    check_finite(WHAT, &o.target_velocity_m_s)?;
+    check_finite(WHAT, o.base_T_tool.translation_m.as_slice())?;
+    check_finite(WHAT, o.base_T_tool.rotation.as_slice())?;
+    match [o.distance_to_target_m, o.distance_to_blocked_m, o.min_clearance_m].iter().position(|v| !none_or_finite(*v))
+    {
+        Some(index) => Err(Error::NonFinite { what: WHAT, index }),
+        None => Ok(()),
+    }
 }
 
 /// [`shape_setpoint`] and the [`flags`] that report what it changed.
@@ -447,6 +468,7 @@ impl<const N: usize> Controller<N> {
     /// Allocates here (frames); nothing afterwards but [`Self::add_frame`].
     pub fn new(model: RobotModel<N>, config: ControllerConfig) -> Result<Self, Error> {
         config.validate()?;
+        check_position("flange_T_tool translation_m", model.flange_T_tool().translation_m.as_slice())?;
         if N < 6 {
             return Err(Error::InvalidModel {
                 what: "the controller needs at least 6 joints (3 position + 3 orientation)",
@@ -504,7 +526,7 @@ impl<const N: usize> Controller<N> {
     /// frame), e.g. a calibrated camera. Name the base frame itself by `base_name` at
     /// init with [`Self::set_base_frame_name`]. Call at initialisation: this allocates.
     pub fn add_frame(&mut self, name: &str, base_T_frame: Transform) -> Result<FrameId, Error> {
-        check_finite("base_T_frame.translation_m", base_T_frame.translation_m.as_slice())?;
+        check_position("base_T_frame.translation_m", base_T_frame.translation_m.as_slice())?;
         check_finite("base_T_frame.rotation", base_T_frame.rotation.as_slice())?;
         if self.frame_id(name).is_some() {
             return Err(Error::InvalidConfig { what: "frame name already registered" });
@@ -550,11 +572,16 @@ impl<const N: usize> Controller<N> {
     /// Forgets the target, the path and the grasp latch (e.g. before the next object).
     pub fn clear_target(&mut self) {
         self.estimate.clear();
+        self.restart_tracking();
+        self.grasp_latched = false;
+    }
+
+    /// Restarts the path and the integrals (the target and its estimate stay).
+    fn restart_tracking(&mut self) {
         self.line.clear();
         self.pi.reset();
         self.orientation_integral_rad_s = Vector3::zeros();
         self.in_integral_zone = false;
-        self.grasp_latched = false;
     }
 
     /// External speed scale in [0, 1] (e.g. a person near the robot, §4.3).
@@ -591,7 +618,7 @@ impl<const N: usize> Controller<N> {
 
     /// The posture the null-space task pulls toward (default: the first cycle's).
     pub fn set_rest_posture(&mut self, q_rad: &[f64; N]) -> Result<(), Error> {
-        check_finite("q_rad", q_rad)?;
+        self.model.limits.check_positions("q_rad", q_rad)?;
         self.rest_posture_rad = Some(*q_rad);
         Ok(())
     }
@@ -603,21 +630,28 @@ impl<const N: usize> Controller<N> {
 
     /// Re-synchronises with a stream that was stopped or reset outside the planner.
     pub fn set_previous_setpoint(&mut self, qd_rad_s: &[f64; N]) -> Result<(), Error> {
-        check_finite("qd_rad_s", qd_rad_s)?;
+        self.model.limits.check_velocities("qd_rad_s", qd_rad_s)?;
         self.qd_previous = *qd_rad_s;
         Ok(())
     }
 
     /// One planner cycle. On error `out` is left untouched and no state changes: the
     /// caller keeps the interpolator on its last setpoint (it ramps down by itself if
-    /// errors persist).
+    /// errors persist). Every input is validated before anything changes; `Ok` implies
+    /// every number of `out` is finite, except the documented `+∞` of
+    /// `distance_to_target_m` (no target), `distance_to_blocked_m` (not blocked) and
+    /// `min_clearance_m` (nothing near). Should the law still produce a non-finite value,
+    /// the cycle is refused with [`Error::NonFinite`] (`what` = "planner output") and the
+    /// path and integrals restart at the next cycle.
     pub fn update(
         &mut self,
         input: &PlannerInput<N>,
         clearance: &mut dyn ClearanceQuery,
         out: &mut PlannerOutput<N>,
     ) -> Result<(), Error> {
-        let dt = begin_cycle(input, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
+        let last_t_s = self.last_t_s;
+        let grasp_latched = self.grasp_latched;
+        let dt = begin_cycle(input, &self.model.limits, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
         if self.rest_posture_rad.is_none() {
             self.rest_posture_rad = Some(input.q_rad);
         }
@@ -644,8 +678,15 @@ impl<const N: usize> Controller<N> {
 
         let mut shaped = [0.0; N];
         o.flags |= shape_setpoint_flags(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
-        self.qd_previous = shaped;
         o.qd_setpoint_rad_s = shaped;
+        if let Err(e) = check_output_finite(&o) {
+            // Not reachable with validated inputs; if it were, nothing of this cycle stays.
+            self.last_t_s = last_t_s;
+            self.grasp_latched = grasp_latched;
+            self.restart_tracking();
+            return Err(e);
+        }
+        self.qd_previous = shaped;
         o.phase = if reason != StopReason::None && reason != StopReason::ObstacleOnPath {
             Phase::Stopping
         } else if self.grasp_latched {
@@ -736,16 +777,17 @@ impl<const N: usize> Controller<N> {
             self.query_points[m] = (*w).into();
             m += 1;
         }
-        let reg = match clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]) {
-            Ok(()) => regulate(&self.query_points[..m], &self.query_clearance[..m], cfg.d_min_m, cfg.d_max_m),
-            Err(_) => {
-                o.blocked = true;
-                o.blocked_waypoint_m = p.into();
-                o.distance_to_blocked_m = 0.0;
-                o.min_clearance_m = 0.0;
-                return None;
-            }
-        };
+        let answered = clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]).is_ok()
+            // A NaN clearance says nothing about the path: treated as a failed query.
+            && !self.query_clearance[..m].iter().any(|c| c.is_nan());
+        if !answered {
+            o.blocked = true;
+            o.blocked_waypoint_m = p.into();
+            o.distance_to_blocked_m = 0.0;
+            o.min_clearance_m = 0.0;
+            return None;
+        }
+        let reg = regulate(&self.query_points[..m], &self.query_clearance[..m], cfg.d_min_m, cfg.d_max_m);
         o.min_clearance_m = reg.min_clearance_m;
         if let Some(k) = reg.blocked_index {
             o.blocked = true;

@@ -12,15 +12,16 @@ use nalgebra::Vector3;
 
 use crate::error::{Error, check_finite};
 use crate::orientation::slerp;
-use crate::spatial::Transform;
+use crate::spatial::{Transform, check_position};
 
-/// Checks a perceived pose before it is used: a finite stamp, a finite position and a
-/// rotation matrix (orthonormal, det +1).
+/// Checks a perceived pose before it is used: a finite stamp, a finite position within
+/// [`crate::spatial::MAX_POSITION_M`] of its frame's origin and a rotation matrix
+/// (orthonormal, det +1).
 pub fn check_target_pose(stamp_s: f64, pose: &Transform) -> Result<(), Error> {
     if !stamp_s.is_finite() {
         return Err(Error::NonFinite { what: "stamp_s", index: 0 });
     }
-    check_finite("target position_m", pose.translation_m.as_slice())?;
+    check_position("target position_m", pose.translation_m.as_slice())?;
     check_finite("target rotation", pose.rotation.as_slice())?;
     let r = &pose.rotation;
     if (r.transpose() * r - nalgebra::Matrix3::identity()).norm() > 1e-6 || r.determinant() < 0.0 {

@@ -208,7 +208,7 @@ impl<const N: usize> Interpolator<N> {
     /// A stream at rest at `q_rad`.
     pub fn new(config: InterpolatorConfig, limits: &JointLimits<N>, q_rad: &[f64; N]) -> Result<Self, Error> {
         config.validate()?;
-        check_finite("q_rad", q_rad)?;
+        limits.check_positions("q_rad", q_rad)?;
         let rise_ticks = (config.rise_time_s() / config.sample_period_s).round().max(1.0) as u32;
         let stale_ticks = (config.stale_after_s / config.sample_period_s).round() as u32;
         Ok(Self {
@@ -273,7 +273,7 @@ impl<const N: usize> Interpolator<N> {
     ) -> Result<InterpolatorReport, Error> {
         check_finite("qd_rad_s", qd_rad_s)?;
         if let Some(q) = q_measured_rad {
-            check_finite("q_measured_rad", q)?;
+            self.limits.check_positions("q_measured_rad", q)?;
             self.q_est_rad = *q;
         }
         self.stop_requested = false;
@@ -297,7 +297,6 @@ impl<const N: usize> Interpolator<N> {
 
     /// Restarts at rest at `q_rad` (only when the robot is known to be at rest).
     pub fn reset(&mut self, q_rad: &[f64; N]) -> Result<(), Error> {
-        check_finite("q_rad", q_rad)?;
         *self = Self::new(self.config, &self.limits, q_rad)?;
         Ok(())
     }

@@ -6,7 +6,17 @@
 use nalgebra::Vector3;
 
 use crate::error::{Error, check_finite};
-use crate::spatial::Transform;
+use crate::spatial::{MAX_POSITION_M, Transform, check_position};
+
+/// How far a measured joint position may lie outside the model's range `[q_min, q_max]`
+/// (rad, or m for a prismatic joint) before it is rejected: a robot that brakes at its limit
+/// can be measured slightly beyond it; more than this is a wrong joint order, unit or sensor.
+pub const Q_RANGE_TOLERANCE: f64 = 0.1;
+/// Largest |q| accepted for a joint without position limits (continuous), in rad (~160 turns).
+pub const MAX_UNLIMITED_Q_RAD: f64 = 1000.0;
+/// A measured joint velocity may exceed the joint's velocity limit by at most this factor
+/// (beyond it the value is not a velocity the arm can have).
+pub const MEASURED_VELOCITY_FACTOR: f64 = 2.0;
 
 /// Joint type. Values are part of the C ABI: never renumber.
 #[repr(i32)]
@@ -78,6 +88,38 @@ pub struct JointLimits<const N: usize> {
     pub qddd_max_rad_s3: [f64; N],
 }
 
+impl<const N: usize> JointLimits<N> {
+    /// Checks joint positions an input claims the arm has: finite, and within each joint's
+    /// range widened by [`Q_RANGE_TOLERANCE`] (within ±[`MAX_UNLIMITED_Q_RAD`] for a joint
+    /// without limits).
+    pub fn check_positions(&self, what: &'static str, q: &[f64; N]) -> Result<(), Error> {
+        check_finite(what, q)?;
+        for i in 0..N {
+            let (lo, hi) = if self.q_min_rad[i].is_finite() && self.q_max_rad[i].is_finite() {
+                (self.q_min_rad[i] - Q_RANGE_TOLERANCE, self.q_max_rad[i] + Q_RANGE_TOLERANCE)
+            } else {
+                (-MAX_UNLIMITED_Q_RAD, MAX_UNLIMITED_Q_RAD)
+            };
+            if !(lo..=hi).contains(&q[i]) {
+                return Err(Error::OutOfRange { what, value: q[i] });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks joint velocities an input claims the arm has: finite, and within
+    /// [`MEASURED_VELOCITY_FACTOR`] × each joint's velocity limit.
+    pub fn check_velocities(&self, what: &'static str, qd: &[f64; N]) -> Result<(), Error> {
+        check_finite(what, qd)?;
+        for i in 0..N {
+            if qd[i].abs() > MEASURED_VELOCITY_FACTOR * self.qd_max_rad_s[i] {
+                return Err(Error::OutOfRange { what, value: qd[i] });
+            }
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ChainJoint {
     /// Transform from the previous actuated joint's moving frame to this joint's frame
@@ -123,6 +165,10 @@ impl<const N: usize> RobotModel<N> {
         for (i, j) in joints.iter().enumerate() {
             check_finite("joint origin_xyz_m", &j.origin_xyz_m)
                 .map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
+            check_position("joint origin_xyz_m", &j.origin_xyz_m).map_err(|_| Error::InvalidModel {
+                what: "origin farther than MAX_POSITION_M (10 m) from the parent frame",
+                joint: i,
+            })?;
             check_finite("joint origin_rpy_rad", &j.origin_rpy_rad)
                 .map_err(|_| Error::InvalidModel { what: "non-finite origin", joint: i })?;
             let origin = pending.compose(&Transform::from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad));
@@ -140,6 +186,13 @@ impl<const N: usize> RobotModel<N> {
                 if !(j.q_min.is_finite() && j.q_max.is_finite() && j.q_min < j.q_max) {
                     return Err(Error::InvalidModel {
                         what: "position limits must be finite with q_min < q_max",
+                        joint: i,
+                    });
+                }
+                if j.kind == JointKind::Prismatic && (j.q_min.abs() > MAX_POSITION_M || j.q_max.abs() > MAX_POSITION_M)
+                {
+                    return Err(Error::InvalidModel {
+                        what: "prismatic position limits beyond MAX_POSITION_M (10 m)",
                         joint: i,
                     });
                 }
@@ -166,7 +219,9 @@ impl<const N: usize> RobotModel<N> {
         Ok(Self { joints: chain, last_T_flange: pending, flange_T_tool: Transform::identity(), limits })
     }
 
-    /// Replaces the flange → tool offset (e.g. a different gripper or grasp depth).
+    /// Replaces the flange → tool offset (e.g. a different gripper or grasp depth). Its
+    /// translation must be within [`MAX_POSITION_M`] ([`Transform::from_position_quaternion`]
+    /// checks that; [`crate::controller::Controller::new`] checks the model again).
     pub fn with_tool(mut self, flange_T_tool: Transform) -> Self {
         self.flange_T_tool = flange_T_tool;
         self

@@ -5,6 +5,22 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::error::{Error, check_finite};
 
+/// Farthest a position may be from the origin of its frame: targets, frames, tool offsets,
+/// joint origins and prismatic ranges. A Panda reaches 0.855 m; a coordinate beyond a few
+/// metres is a unit or sensor error, and the bound keeps every product of the kinematics
+/// and of the planner finite (a finite 1e300 would overflow to ∞ and then NaN).
+pub const MAX_POSITION_M: f64 = 10.0;
+
+/// Checks that `position_m` is finite and at most [`MAX_POSITION_M`] from the origin.
+pub fn check_position(what: &'static str, position_m: &[f64]) -> Result<(), Error> {
+    check_finite(what, position_m)?;
+    let norm = position_m.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm > MAX_POSITION_M {
+        return Err(Error::OutOfRange { what, value: norm });
+    }
+    Ok(())
+}
+
 /// `a_T_b`: maps coordinates in frame `b` to frame `a`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {
@@ -32,10 +48,11 @@ impl Transform {
         Self { rotation: rpy_to_matrix(rpy_rad), translation_m: Vector3::from(xyz_m) }
     }
 
-    /// Position + quaternion `(x, y, z, w)`. The quaternion must be unit within 1e-3;
-    /// it is renormalised so that downstream maths sees an exact rotation.
+    /// Position + quaternion `(x, y, z, w)`. The position must be within [`MAX_POSITION_M`]
+    /// of the origin; the quaternion must be unit within 1e-3 and is renormalised so that
+    /// downstream maths sees an exact rotation.
     pub fn from_position_quaternion(position_m: [f64; 3], quat_xyzw: [f64; 4]) -> Result<Self, Error> {
-        check_finite("position_m", &position_m)?;
+        check_position("position_m", &position_m)?;
         check_finite("quaternion_xyzw", &quat_xyzw)?;
         let q = Quaternion::new(quat_xyzw[3], quat_xyzw[0], quat_xyzw[1], quat_xyzw[2]);
         let norm = q.norm();

@@ -169,7 +169,7 @@ impl Planner for Baseline {
         out: &mut PlannerOutput<7>,
     ) -> Result<(), Error> {
         let cfg = self.config;
-        let dt = begin_cycle(input, &mut self.last_t_s, cfg.stream.setpoint_period_s)?;
+        let dt = begin_cycle(input, &self.model.limits, &mut self.last_t_s, cfg.stream.setpoint_period_s)?;
         forward_kinematics(&self.model, &input.q_rad, &mut self.kin);
         let mut o = PlannerOutput::<7> { base_T_tool: self.kin.base_T_tool, ..Default::default() };
         o.target_velocity_m_s = (*self.estimate.velocity_m_s()).into();
