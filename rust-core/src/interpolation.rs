@@ -200,6 +200,8 @@ pub struct Interpolator<const N: usize> {
     ticks_since_setpoint: u32,
     stop_requested: bool,
     report: InterpolatorReport,
+    /// Joints under the position guard's full-limit brake (see [`Interpolator::sample`]).
+    braking: [bool; N],
 }
 
 const STRETCH_FACTORS: [u32; 5] = [1, 2, 3, 5, 8];
@@ -224,6 +226,7 @@ impl<const N: usize> Interpolator<N> {
             ticks_since_setpoint: 0,
             stop_requested: true,
             report: InterpolatorReport::default(),
+            braking: [false; N],
         })
     }
 
@@ -301,19 +304,38 @@ impl<const N: usize> Interpolator<N> {
         Ok(())
     }
 
-    /// Emits the next 1 kHz sample into `qd_rad_s`. Real-time safe.
+    /// Emits the next 1 kHz sample into `qd_rad_s`. Real-time safe, O(1) per joint.
+    ///
+    /// Position guard: the segments brake before a position limit at the planner's step
+    /// budget, which a measured position that jumps closer to a limit can outrun. Each
+    /// sample therefore checks that a full-limit, jerk-limited brake could still stop the
+    /// joint inside its range after this sample ([`stopping_distance`]); if not, the joint
+    /// brakes at its (margined) acceleration and jerk limits from its current state to
+    /// rest ([`brake_step`]) and holds zero until the next setpoint.
     pub fn sample(&mut self, qd_rad_s: &mut [f64; N]) -> StreamState {
         self.ticks_since_setpoint = self.ticks_since_setpoint.saturating_add(1);
         let stale = self.stop_requested || self.ticks_since_setpoint > self.stale_ticks;
         let dt = self.config.sample_period_s;
         for i in 0..N {
-            if stale && self.segments[i].done() && self.y_curr[i] != 0.0 {
+            if !self.braking[i] && stale && self.segments[i].done() && self.y_curr[i] != 0.0 {
                 // Chain ramp-down transitions back to back until the output is zero.
                 self.start_segment(i, 0.0);
             }
-            let seg = &mut self.segments[i];
-            seg.k = seg.k.saturating_add(1);
-            let y = seg.value_at(seg.k);
+            let mut y = if self.braking[i] {
+                self.brake(i)
+            } else {
+                let seg = &mut self.segments[i];
+                seg.k = seg.k.saturating_add(1);
+                seg.value_at(seg.k)
+            };
+            if !self.braking[i] && !self.can_stop_in_range(i, y) {
+                self.braking[i] = true;
+                y = self.brake(i);
+            }
+            if self.braking[i] && y == 0.0 {
+                self.braking[i] = false;
+                self.segments[i] = Segment::hold(0.0);
+            }
             self.y_prev[i] = self.y_curr[i];
             self.y_curr[i] = y;
             self.q_est_rad[i] += y * dt;
@@ -322,10 +344,42 @@ impl<const N: usize> Interpolator<N> {
         self.state()
     }
 
+    /// Whether joint `i`, emitting `y` next, could still stop inside its (margined)
+    /// position range braking at the full margined limits.
+    fn can_stop_in_range(&self, i: usize, y: f64) -> bool {
+        let dt = self.config.sample_period_s;
+        let b = &self.budget;
+        let a = (y - self.y_curr[i]) / dt;
+        let q = self.q_est_rad[i] + y * dt;
+        let s = if y != 0.0 { y.signum() } else { a.signum() };
+        // Two samples of travel cover the discrete brake's lag behind the continuous one.
+        let reach = stopping_distance(s * y, s * a, b.qdd_max_rad_s2[i], b.qddd_max_rad_s3[i]) + 2.0 * dt * y.abs();
+        if s > 0.0 {
+            q + reach <= b.q_max_rad[i]
+        } else if s < 0.0 {
+            q - reach >= b.q_min_rad[i]
+        } else {
+            true
+        }
+    }
+
+    /// The next sample of joint `i`'s full-limit brake.
+    fn brake(&self, i: usize) -> f64 {
+        let b = &self.budget;
+        let dt = self.config.sample_period_s;
+        let y = self.y_curr[i];
+        brake_step(y, (y - self.y_prev[i]) / dt, b.qdd_max_rad_s2[i], b.qddd_max_rad_s3[i], dt)
+    }
+
     /// Starts joint `i`'s transition toward `target` from the current output, with the
     /// target clamped to the interval that keeps every emitted difference inside the
-    /// limits. Allocation-free; O(stretch × ticks).
+    /// limits. Allocation-free; O(stretch × ticks). A joint under the position guard's
+    /// brake finishes braking first (its new setpoint is taken at the next one).
     fn start_segment(&mut self, i: usize, target: f64) {
+        if self.braking[i] {
+            self.report.clamped_joints += 1;
+            return;
+        }
         let dt = self.config.sample_period_s;
         let seg_now = self.segments[i];
         let (v0, a0, j0) = seg_now.state(seg_now.ticks as f64 * dt);
@@ -409,6 +463,67 @@ impl<const N: usize> Interpolator<N> {
         let (lo2, hi2) = (lo.max(blo.min(hi)), hi.min(bhi.max(lo)));
         (lo2, hi2)
     }
+}
+
+/// Distance a joint moving at `v_rad_s >= 0` with acceleration `a_rad_s2` (positive:
+/// speeding up) travels before it stops, braking at acceleration `amax` and jerk `jmax`
+/// (continuous time): the acceleration is first brought to zero (if positive), then the
+/// velocity to zero with a jerk-limited profile, symmetric in time, whose mean velocity
+/// is half its initial one. A negative `a_rad_s2` only shortens the distance: it is
+/// counted as zero (an upper bound).
+pub fn stopping_distance(v_rad_s: f64, a_rad_s2: f64, amax: f64, jmax: f64) -> f64 {
+    let (mut d, mut v0) = (0.0, v_rad_s.max(0.0));
+    if a_rad_s2 > 0.0 {
+        let t0 = a_rad_s2 / jmax;
+        d += v0 * t0 + 0.5 * a_rad_s2 * t0 * t0 - jmax * t0 * t0 * t0 / 6.0;
+        v0 += 0.5 * a_rad_s2 * a_rad_s2 / jmax;
+    }
+    let t_stop = if v0 >= amax * amax / jmax { amax / jmax + v0 / amax } else { 2.0 * (v0 / jmax).sqrt() };
+    d + 0.5 * v0 * t_stop
+}
+
+/// One sample of a time-optimal discrete brake to rest: from output `y` with acceleration
+/// `a` (first difference / dt), the next output, with every first and second difference
+/// inside `amax`, `jmax`. The acceleration falls as fast as the jerk allows, to at most
+/// `amax`, and rises again just in time for the velocity to reach zero with it (it may not
+/// cross zero); exactly zero is emitted as soon as that step is itself inside the limits.
+pub fn brake_step(y: f64, a: f64, amax: f64, jmax: f64, dt: f64) -> f64 {
+    let s = if y != 0.0 { y.signum() } else { a.signum() };
+    if s == 0.0 {
+        return 0.0;
+    }
+    // Mirrored so that the motion is positive: u > 0 (or u = 0 with b > 0).
+    let (u, b) = (s * y, s * a);
+    let jd = jmax * dt;
+    let (lo, hi) = ((b - jd).max(-amax), (b + jd).min(amax));
+    let b_stop = -u / dt;
+    if b_stop >= lo && b_stop <= hi && b_stop.abs() <= jd {
+        return 0.0;
+    }
+    // Velocity still lost after an acceleration `c < 0` while it rises back to zero one jerk
+    // step per sample.
+    let ramp = |c: f64| {
+        if c >= 0.0 {
+            return 0.0;
+        }
+        let m = (-c / jd).ceil() - 1.0;
+        dt * (m * -c - jd * m * (m + 1.0) / 2.0)
+    };
+    let slack = |c: f64| u + c * dt - ramp(c);
+    let c = if slack(lo) >= 0.0 {
+        lo
+    } else if slack(hi) < 0.0 {
+        hi
+    } else {
+        // `slack` increases with c below zero: bisect for the smallest admissible c.
+        let (mut l, mut h) = (lo, hi);
+        for _ in 0..60 {
+            let mid = 0.5 * (l + h);
+            if slack(mid) >= 0.0 { h = mid } else { l = mid }
+        }
+        h
+    };
+    s * (u + c * dt)
 }
 
 #[cfg(test)]
@@ -523,6 +638,103 @@ mod tests {
         let q = it.position_estimate();
         for i in 0..7 {
             assert!(q[i] >= limits.q_min_rad[i] && q[i] <= limits.q_max_rad[i], "joint {i} at {}", q[i]);
+        }
+    }
+
+    /// The discrete brake from any state inside the limits: every difference inside the
+    /// limits, exactly zero at the end, and no farther than the continuous stopping
+    /// distance plus the guard's two samples of travel.
+    #[test]
+    fn brake_step_stops_inside_the_limits_within_the_stopping_distance() {
+        let (amax, jmax, dt) = (18.0, 9000.0, 1e-3);
+        for vi in -26..=26 {
+            for ai in -10..=10 {
+                let v = vi as f64 * 0.1;
+                let a = ai as f64 * 0.1 * amax;
+                let (mut y_prev, mut y) = (v - a * dt, v);
+                let mut stream = vec![[y_prev; 7], [y; 7]];
+                let (mut travel, mut n) = (0.0, 0);
+                while y != 0.0 {
+                    let next = brake_step(y, (y - y_prev) / dt, amax, jmax, dt);
+                    (y_prev, y) = (y, next);
+                    travel += y * dt;
+                    stream.push([y; 7]);
+                    n += 1;
+                    assert!(n < 1000, "v={v} a={a}: no stop");
+                }
+                let mut limits = panda().limits;
+                limits.qd_max_rad_s = [3.0; 7];
+                limits.qdd_max_rad_s2 = [amax * (1.0 + 1e-9); 7];
+                limits.qddd_max_rad_s3 = [jmax * (1.0 + 1e-9); 7];
+                // The first difference comes from the test's own history: skip it.
+                check_stream(&stream[1..], &limits, dt).unwrap_or_else(|e| panic!("v={v} a={a}: {e}"));
+                let s = if v != 0.0 { v.signum() } else { a.signum() };
+                let bound = stopping_distance(s * v, s * a, amax, jmax) + 2.0 * dt * v.abs();
+                assert!(s * travel <= bound + 1e-12, "v={v} a={a}: {travel} > {bound}");
+            }
+        }
+    }
+
+    /// Issue 11's case: joint 6 at −2.0 rad/s, then one setpoint whose measured position
+    /// is 0.15 rad above the lower limit. A full brake needs about 0.11 rad: the stream's
+    /// position stays inside the (margined) range.
+    #[test]
+    fn a_measured_position_near_a_limit_is_braked_at_the_full_limits() {
+        let limits = panda().limits;
+        let cfg = InterpolatorConfig::default();
+        let mut q = PANDA_Q_READY_RAD;
+        q[5] = 3.0;
+        let mut it = Interpolator::new(cfg, &limits, &q).unwrap();
+        let mut target = [0.0; 7];
+        target[5] = -2.0;
+        let mut out = [0.0; 7];
+        let mut stream = vec![[0.0; 7]; 2];
+        for _ in 0..40 {
+            it.set_setpoint(&target, None).unwrap();
+            for _ in 0..17 {
+                it.sample(&mut out);
+                stream.push(out);
+            }
+        }
+        assert!((out[5] + 2.0).abs() < 1e-9, "joint 6 at {}", out[5]);
+        let mut measured = *it.position_estimate();
+        measured[5] = limits.q_min_rad[5] + 0.15;
+        let mut lowest = f64::INFINITY;
+        for n in 0..60 {
+            it.set_setpoint(&target, if n == 0 { Some(&measured) } else { None }).unwrap();
+            for _ in 0..17 {
+                it.sample(&mut out);
+                stream.push(out);
+                lowest = lowest.min(it.position_estimate()[5]);
+            }
+        }
+        check_stream(&stream, &limits, 1e-3).unwrap();
+        assert!(lowest >= it.budget().q_min_rad[5] - 1e-12, "{lowest} below {}", it.budget().q_min_rad[5]);
+        // At rest (up to what the braking interval at the margined limit still allows).
+        assert!(out[5].abs() < 1e-6, "joint 6 still at {}", out[5]);
+    }
+
+    /// With no position margin, a stream at rest exactly at a limit, asked to go further,
+    /// stays at the limit.
+    #[test]
+    fn a_stream_at_a_limit_without_margin_stays_inside() {
+        let limits = panda().limits;
+        let cfg = InterpolatorConfig { position_margin_rad: 0.0, ..Default::default() };
+        for upper in [false, true] {
+            let mut q = PANDA_Q_READY_RAD;
+            q[0] = if upper { limits.q_max_rad[0] } else { limits.q_min_rad[0] };
+            let mut it = Interpolator::new(cfg, &limits, &q).unwrap();
+            let mut target = [0.0; 7];
+            target[0] = if upper { 2.0 } else { -2.0 };
+            let mut out = [0.0; 7];
+            for n in 0..120 {
+                it.set_setpoint(&target, if n % 7 == 0 { Some(&q) } else { None }).unwrap();
+                for _ in 0..17 {
+                    it.sample(&mut out);
+                    let p = it.position_estimate()[0];
+                    assert!(p >= limits.q_min_rad[0] && p <= limits.q_max_rad[0], "upper={upper}: {p}");
+                }
+            }
         }
     }
 
