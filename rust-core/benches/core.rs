@@ -85,6 +85,44 @@ fn interpolator_sample(c: &mut Criterion) {
     });
 }
 
+/// The most expensive shaping the configuration allows: setpoint_period_s at
+/// MAX_SAMPLES_PER_SETPOINT (200) sample periods with rise_fraction 1 (a 200-sample
+/// transition), every joint reversing from near its velocity limit mid-transition (the
+/// shaping clamps and may stretch the segment). The cost grows with the ratio; validate()
+/// refuses larger ones.
+fn interpolator_worst_allowed(c: &mut Criterion) {
+    let model = panda();
+    let cfg = InterpolatorConfig {
+        setpoint_period_s: 200.0e-3,
+        sample_period_s: 1e-3,
+        rise_fraction: 1.0,
+        stale_after_s: 0.6,
+        ..Default::default()
+    };
+    let mut it = Interpolator::new(cfg, &model.limits, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.0]).unwrap();
+    let mut y = [0.0; 7];
+    for _ in 0..3 {
+        it.set_setpoint(&[100.0; 7], None).unwrap();
+        for _ in 0..200 {
+            it.sample(&mut y);
+        }
+    }
+    it.set_setpoint(&[-100.0; 7], None).unwrap();
+    for _ in 0..37 {
+        it.sample(&mut y);
+    }
+    c.bench_function("interpolator_set_setpoint_worst_allowed", |b| {
+        b.iter_batched_ref(
+            || it.clone(),
+            |it| black_box(it.set_setpoint(&[100.0; 7], None).unwrap()),
+            BatchSize::SmallInput,
+        )
+    });
+    c.bench_function("interpolator_request_stop_worst_allowed", |b| {
+        b.iter_batched_ref(|| it.clone(), |it| it.request_stop(), BatchSize::SmallInput)
+    });
+}
+
 /// The cost of the C ABI over the Rust call: the same work through the exported functions
 /// (panic guard, pointer and length checks, copies into caller buffers) and directly.
 fn abi_overhead(c: &mut Criterion) {
@@ -148,5 +186,5 @@ fn abi_overhead(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, kinematics, planner_step, interpolator_sample, abi_overhead);
+criterion_group!(benches, kinematics, planner_step, interpolator_sample, interpolator_worst_allowed, abi_overhead);
 criterion_main!(benches);

@@ -18,12 +18,20 @@ use crate::error::{Error, check_finite};
 use crate::limits::StepBudget;
 use crate::model::JointLimits;
 
+/// Largest `setpoint_period_s / sample_period_s` accepted: a 5 Hz planner on a 1 kHz
+/// stream. Shaping a transition costs time proportional to its length in samples (every
+/// sample's finite differences are checked), so this bounds the cost of
+/// [`Interpolator::set_setpoint`] and [`Interpolator::request_stop`] (and of the ramp-down
+/// a [`Interpolator::sample`] may start); the worst case is measured in docs/PERFORMANCE.md.
+pub const MAX_SAMPLES_PER_SETPOINT: f64 = 200.0;
+
 /// Flat parameters of the interpolator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InterpolatorConfig {
     /// Output period (1 ms for the Franka FCI).
     pub sample_period_s: f64,
-    /// Nominal period of the planner's setpoints `T_p`.
+    /// Nominal period of the planner's setpoints `T_p`, from 1 to
+    /// [`MAX_SAMPLES_PER_SETPOINT`] sample periods.
     pub setpoint_period_s: f64,
     /// Rise time `T_c` as a fraction of `T_p` (the paper uses 80 %).
     pub rise_fraction: f64,
@@ -55,6 +63,11 @@ impl InterpolatorConfig {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !ok(self.sample_period_s) || !ok(self.setpoint_period_s) || self.setpoint_period_s < self.sample_period_s {
             return Err(Error::InvalidConfig { what: "periods must be > 0 with setpoint_period_s >= sample_period_s" });
+        }
+        if self.setpoint_period_s > MAX_SAMPLES_PER_SETPOINT * self.sample_period_s {
+            return Err(Error::InvalidConfig {
+                what: "setpoint_period_s must be at most MAX_SAMPLES_PER_SETPOINT (200) sample periods",
+            });
         }
         if !(self.rise_fraction > 0.0 && self.rise_fraction <= 1.0) {
             return Err(Error::InvalidConfig { what: "rise_fraction must be in (0, 1]" });
@@ -202,6 +215,9 @@ pub struct Interpolator<const N: usize> {
     report: InterpolatorReport,
     /// Joints under the position guard's full-limit brake (see [`Interpolator::sample`]).
     braking: [bool; N],
+    /// Farther than this from both limits, a joint cannot need the guard's brake (the
+    /// stopping distance at the velocity and acceleration limits, plus the slack).
+    guard_band_rad: [f64; N],
 }
 
 const STRETCH_FACTORS: [u32; 5] = [1, 2, 3, 5, 8];
@@ -213,10 +229,15 @@ impl<const N: usize> Interpolator<N> {
         limits.check_positions("q_rad", q_rad)?;
         let rise_ticks = (config.rise_time_s() / config.sample_period_s).round().max(1.0) as u32;
         let stale_ticks = (config.stale_after_s / config.sample_period_s).round() as u32;
+        let budget = config.budget(limits);
+        let guard_band_rad = core::array::from_fn(|i| {
+            let (v, a) = (budget.qd_max_rad_s[i], budget.qdd_max_rad_s2[i]);
+            stopping_distance(v, a, a, budget.qddd_max_rad_s3[i]) + 3.0 * config.sample_period_s * v
+        });
         Ok(Self {
             config,
             limits: *limits,
-            budget: config.budget(limits),
+            budget,
             rise_ticks,
             stale_ticks,
             segments: [Segment::hold(0.0); N],
@@ -227,6 +248,7 @@ impl<const N: usize> Interpolator<N> {
             stop_requested: true,
             report: InterpolatorReport::default(),
             braking: [false; N],
+            guard_band_rad,
         })
     }
 
@@ -349,8 +371,11 @@ impl<const N: usize> Interpolator<N> {
     fn can_stop_in_range(&self, i: usize, y: f64) -> bool {
         let dt = self.config.sample_period_s;
         let b = &self.budget;
-        let a = (y - self.y_curr[i]) / dt;
         let q = self.q_est_rad[i] + y * dt;
+        if q - b.q_min_rad[i] > self.guard_band_rad[i] && b.q_max_rad[i] - q > self.guard_band_rad[i] {
+            return true;
+        }
+        let a = (y - self.y_curr[i]) / dt;
         let s = if y != 0.0 { y.signum() } else { a.signum() };
         // Two samples of travel cover the discrete brake's lag behind the continuous one.
         let reach = stopping_distance(s * y, s * a, b.qdd_max_rad_s2[i], b.qddd_max_rad_s3[i]) + 2.0 * dt * y.abs();
@@ -749,5 +774,21 @@ mod tests {
         it.sample(&mut out);
         assert!(out.iter().all(|v| *v == 0.0));
         assert!(InterpolatorConfig { rise_fraction: 1.5, ..Default::default() }.validate().is_err());
+    }
+
+    /// Periods whose shaping would take time proportional to a huge ratio are refused (the
+    /// issue's cases: 1e4 s at 1 ms and 1 ns samples); the bound itself is accepted.
+    #[test]
+    fn setpoint_period_is_at_most_max_samples_per_setpoint() {
+        let cfg = |setpoint_period_s: f64, sample_period_s: f64| InterpolatorConfig {
+            setpoint_period_s,
+            sample_period_s,
+            stale_after_s: 3.0 * setpoint_period_s,
+            ..Default::default()
+        };
+        assert!(cfg(1e4, 1e-3).validate().is_err());
+        assert!(cfg(1.0 / 60.0, 1e-9).validate().is_err());
+        assert!(cfg(0.2, 1e-3).validate().is_ok());
+        assert!(cfg(0.2 * (1.0 + 1e-12), 1e-3).validate().is_err());
     }
 }
