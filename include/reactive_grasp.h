@@ -11,24 +11,6 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// How far a measured joint position may lie outside the model's range `[q_min, q_max]`
-// (rad, or m for a prismatic joint) before it is rejected: a robot that brakes at its limit
-// can be measured slightly beyond it; more than this is a wrong joint order, unit or sensor.
-#define Q_RANGE_TOLERANCE 0.1
-
-// Largest |q| accepted for a joint without position limits (continuous), in rad (~160 turns).
-#define MAX_UNLIMITED_Q_RAD 1000.0
-
-// A measured joint velocity may exceed the joint's velocity limit by at most this factor
-// (beyond it the value is not a velocity the arm can have).
-#define MEASURED_VELOCITY_FACTOR 2.0
-
-// Farthest a position may be from the origin of its frame: targets, frames, tool offsets,
-// joint origins and prismatic ranges. A Panda reaches 0.855 m; a coordinate beyond a few
-// metres is a unit or sensor error, and the bound keeps every product of the kinematics
-// and of the planner finite (a finite 1e300 would overflow to ∞ and then NaN).
-#define MAX_POSITION_M 10.0
-
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
 #define RG_ABI_VERSION 1
 
@@ -52,13 +34,6 @@
 #define RG_FLAG_FIT_FALLBACK 32
 
 #define RG_FLAG_CARTESIAN_SPEED_CAPPED 64
-
-// Largest `setpoint_period_s / sample_period_s` accepted: a 5 Hz planner on a 1 kHz
-// stream. Shaping a transition costs time proportional to its length in samples (every
-// sample's finite differences are checked), so this bounds the cost of
-// [`Interpolator::set_setpoint`] and [`Interpolator::request_stop`] (and of the ramp-down
-// a [`Interpolator::sample`] may start); the worst case is measured in docs/PERFORMANCE.md.
-#define MAX_SAMPLES_PER_SETPOINT 200.0
 
 // Status of every call. Values are stable: never renumbered, only appended.
 enum rg_status
