@@ -1131,7 +1131,7 @@ TEST(Lifetimes, ManyHandlesCreatedAndFreedInALoop) {
         rg_model *m2 = nullptr;
         ASSERT_EQ(rg_model_new_from_joints(j.data(), j.size(), &m2), RG_OK);
         size_t id = 0;
-        const Vec3 p{0.1 * k, 0, 0};
+        const Vec3 p{0.01 * k, 0, 0};  // within MAX_POSITION_M (10 m) of the base
         ASSERT_EQ(rg_controller_add_frame(c, ("frame_" + std::to_string(k)).c_str(), p.data(), kIdentity.data(), &id),
                   RG_OK);
         // Leave an error in each handle's buffer before freeing it.
