@@ -437,8 +437,8 @@ fn check_rows(mut rows: impl Iterator<Item = (&'static Param, f64)> + Clone) -> 
 }
 
 impl InterpolatorConfig {
-    /// Every stream parameter in its range, and `sample_period_s <= setpoint_period_s <=
-    /// stale_after_s`.
+    /// Every stream parameter in its range, `sample_period_s <= setpoint_period_s <=
+    /// stale_after_s`, and at most [`crate::interpolation::MAX_SAMPLES_PER_SETPOINT`] samples per setpoint.
     pub fn validate(&self) -> Result<(), Error> {
         check_rows(PARAMS.iter().filter_map(|p| match p.access {
             Access::Stream(get, _) => Some((p, get(self))),
@@ -446,6 +446,11 @@ impl InterpolatorConfig {
         }))?;
         if self.setpoint_period_s < self.sample_period_s {
             return Err(Error::InvalidConfig { what: "setpoint_period_s must be >= sample_period_s" });
+        }
+        if self.setpoint_period_s > crate::interpolation::MAX_SAMPLES_PER_SETPOINT * self.sample_period_s {
+            return Err(Error::InvalidConfig {
+                what: "setpoint_period_s must be at most MAX_SAMPLES_PER_SETPOINT (200) sample periods",
+            });
         }
         if self.stale_after_s < self.setpoint_period_s {
             return Err(Error::InvalidConfig { what: "stale_after_s must be >= setpoint_period_s" });

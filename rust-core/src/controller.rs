@@ -7,12 +7,10 @@
 //! PI (§5); clearance of EE⁺ and Eq. (25) (§3.7); Eq. (20) through the damped
 //! pseudo-inverse with the joint-limit task in the null space (§3.5); limit shaping of
 //! the setpoint; the grasp event. After construction nothing here allocates.
-// coordinator: remove after merging branch standalone
-#![allow(missing_docs)]
 
 use nalgebra::{SVector, Vector3};
 
-use crate::advance::{AdvanceGains, AdvancePi};
+use crate::advance::{Advance, AdvanceGains, AdvancePi};
 pub use crate::config::ControllerConfig;
 use crate::error::{Error, check_finite};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
@@ -20,10 +18,10 @@ use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
 use crate::line::LinePath;
-use crate::model::RobotModel;
+use crate::model::{JointLimits, RobotModel};
 use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
 use crate::regulation::{ClearanceQuery, regulate};
-use crate::spatial::Transform;
+use crate::spatial::{Transform, check_position};
 use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
 
 /// Largest number of points of EE⁺ asked in one clearance query.
@@ -153,6 +151,7 @@ pub mod flags {
 pub struct PlannerInput<const N: usize> {
     /// Controller clock, the same clock as the targets' stamps.
     pub t_s: f64,
+    /// Measured joint positions.
     pub q_rad: [f64; N],
     /// Measured joint velocity, if available (used for the grasp velocity match).
     pub qd_rad_s: Option<[f64; N]>,
@@ -163,7 +162,9 @@ pub struct PlannerInput<const N: usize> {
 pub struct PlannerOutput<const N: usize> {
     /// The setpoint for the interpolator, already inside the limits' per-step budget.
     pub qd_setpoint_rad_s: [f64; N],
+    /// Where the controller is after this cycle.
     pub phase: Phase,
+    /// Why the command is (ramping) to zero, [`StopReason::None`] while tracking.
     pub stop_reason: StopReason,
     /// True in the one cycle in which the grasp tolerances were first met.
     pub grasp_event: bool,
@@ -171,18 +172,25 @@ pub struct PlannerOutput<const N: usize> {
     pub alpha_m_s: f64,
     /// Collision regulation scale (Eq. 25) × external speed scale.
     pub velocity_scale: f64,
+    /// Distance from the tool to the (predicted) goal position.
     pub distance_to_target_m: f64,
+    /// Angle of the rotation from the tool's orientation to the grasp orientation.
     pub orientation_error_rad: f64,
-    /// First blocked waypoint of EE⁺ (valid when `blocked`).
+    /// True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
     pub blocked: bool,
+    /// First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
     pub blocked_waypoint_m: [f64; 3],
+    /// Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
     pub distance_to_blocked_m: f64,
     /// Smallest clearance reported for the queried points.
     pub min_clearance_m: f64,
+    /// Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
     pub manipulability: f64,
+    /// Damping of the pseudo-inverse (0 away from singularities).
     pub damping: f64,
     /// Bits of [`flags`].
     pub flags: u32,
+    /// Forward kinematics of the measured configuration.
     pub base_T_tool: Transform,
     /// Estimated target velocity (base frame).
     pub target_velocity_m_s: [f64; 3],
@@ -219,18 +227,21 @@ pub const BASE_FRAME: FrameId = 0;
 
 /// Checks a planner cycle's input and advances the planner clock `last_t_s`. Returns the
 /// time since the previous cycle, at most five periods (a stalled caller does not integrate
-/// one long step), one period at the first cycle.
+/// one long step), one period at the first cycle. The joint state must be one the arm can
+/// have ([`JointLimits::check_positions`], [`JointLimits::check_velocities`]); on error
+/// `last_t_s` is unchanged.
 pub fn begin_cycle<const N: usize>(
     input: &PlannerInput<N>,
+    limits: &JointLimits<N>,
     last_t_s: &mut Option<f64>,
     period_s: f64,
 ) -> Result<f64, Error> {
     if !input.t_s.is_finite() {
         return Err(Error::NonFinite { what: "t_s", index: 0 });
     }
-    check_finite("q_rad", &input.q_rad)?;
+    limits.check_positions("q_rad", &input.q_rad)?;
     if let Some(qd) = &input.qd_rad_s {
-        check_finite("qd_rad_s", qd)?;
+        limits.check_velocities("qd_rad_s", qd)?;
     }
     let dt = match *last_t_s {
         Some(last) if input.t_s < last => {
@@ -241,6 +252,24 @@ pub fn begin_cycle<const N: usize>(
     };
     *last_t_s = Some(input.t_s);
     Ok(dt)
+}
+
+/// Checks that a cycle's output holds only finite numbers, apart from the `+∞` that
+/// `distance_to_target_m`, `distance_to_blocked_m` and `min_clearance_m` use for "none".
+pub fn check_output_finite<const N: usize>(o: &PlannerOutput<N>) -> Result<(), Error> {
+    const WHAT: &str = "planner output";
+    let none_or_finite = |v: f64| v.is_finite() || v == f64::INFINITY;
+    check_finite(WHAT, &o.qd_setpoint_rad_s)?;
+    check_finite(WHAT, &[o.alpha_m_s, o.velocity_scale, o.orientation_error_rad, o.manipulability, o.damping])?;
+    check_finite(WHAT, &o.blocked_waypoint_m)?;
+    check_finite(WHAT, &o.target_velocity_m_s)?;
+    check_finite(WHAT, o.base_T_tool.translation_m.as_slice())?;
+    check_finite(WHAT, o.base_T_tool.rotation.as_slice())?;
+    match [o.distance_to_target_m, o.distance_to_blocked_m, o.min_clearance_m].iter().position(|v| !none_or_finite(*v))
+    {
+        Some(index) => Err(Error::NonFinite { what: WHAT, index }),
+        None => Ok(()),
+    }
 }
 
 /// [`shape_setpoint`] and the [`flags`] that report what it changed.
@@ -260,6 +289,15 @@ pub fn shape_setpoint_flags<const N: usize>(
         f |= flags::POSITION_BRAKING;
     }
     f
+}
+
+/// What the advance step (§3.5 / §5) hands to the orientation and twist steps.
+#[derive(Debug, Clone, Copy)]
+struct AdvanceStep {
+    /// Predicted goal − tool position (base frame).
+    to_goal: Vector3<f64>,
+    distance_m: f64,
+    adv: Advance,
 }
 
 /// The reactive grasp planner for an `N`-joint arm.
@@ -288,8 +326,11 @@ pub struct Controller<const N: usize> {
 }
 
 impl<const N: usize> Controller<N> {
+    /// A controller for `model` (at least 6 joints) with `config` (validated).
+    /// Allocates here (frames); nothing afterwards but [`Self::add_frame`].
     pub fn new(model: RobotModel<N>, config: ControllerConfig) -> Result<Self, Error> {
         config.validate()?;
+        check_position("flange_T_tool translation_m", model.flange_T_tool().translation_m.as_slice())?;
         if N < 6 {
             return Err(Error::InvalidModel {
                 what: "the controller needs at least 6 joints (3 position + 3 orientation)",
@@ -320,10 +361,12 @@ impl<const N: usize> Controller<N> {
         })
     }
 
+    /// The robot model the controller was made with.
     pub fn model(&self) -> &RobotModel<N> {
         &self.model
     }
 
+    /// The current configuration.
     pub fn config(&self) -> &ControllerConfig {
         &self.config
     }
@@ -345,7 +388,7 @@ impl<const N: usize> Controller<N> {
     /// frame), e.g. a calibrated camera. Name the base frame itself by `base_name` at
     /// init with [`Self::set_base_frame_name`]. Call at initialisation: this allocates.
     pub fn add_frame(&mut self, name: &str, base_T_frame: Transform) -> Result<FrameId, Error> {
-        check_finite("base_T_frame.translation_m", base_T_frame.translation_m.as_slice())?;
+        check_position("base_T_frame.translation_m", base_T_frame.translation_m.as_slice())?;
         check_finite("base_T_frame.rotation", base_T_frame.rotation.as_slice())?;
         if self.frame_id(name).is_some() {
             return Err(Error::InvalidConfig { what: "frame name already registered" });
@@ -359,6 +402,7 @@ impl<const N: usize> Controller<N> {
         self.frames[BASE_FRAME].0 = name.to_string();
     }
 
+    /// The id of the frame registered under `name`, if any.
     pub fn frame_id(&self, name: &str) -> Option<FrameId> {
         self.frames.iter().position(|(n, _)| n == name)
     }
@@ -390,11 +434,16 @@ impl<const N: usize> Controller<N> {
     /// Forgets the target, the path and the grasp latch (e.g. before the next object).
     pub fn clear_target(&mut self) {
         self.estimate.clear();
+        self.restart_tracking();
+        self.grasp_latched = false;
+    }
+
+    /// Restarts the path and the integrals (the target and its estimate stay).
+    fn restart_tracking(&mut self) {
         self.line.clear();
         self.pi.reset();
         self.orientation_integral_rad_s = Vector3::zeros();
         self.in_integral_zone = false;
-        self.grasp_latched = false;
     }
 
     /// External speed scale in [0, 1] (e.g. a person near the robot, §4.3).
@@ -414,6 +463,7 @@ impl<const N: usize> Controller<N> {
         self.stop_requested = true;
     }
 
+    /// Ends a [`Self::request_stop`]: tracking resumes (from the stream's current setpoint).
     pub fn resume(&mut self) {
         self.stop_requested = false;
     }
@@ -430,7 +480,7 @@ impl<const N: usize> Controller<N> {
 
     /// The posture the null-space task pulls toward (default: the first cycle's).
     pub fn set_rest_posture(&mut self, q_rad: &[f64; N]) -> Result<(), Error> {
-        check_finite("q_rad", q_rad)?;
+        self.model.limits.check_positions("q_rad", q_rad)?;
         self.rest_posture_rad = Some(*q_rad);
         Ok(())
     }
@@ -442,21 +492,28 @@ impl<const N: usize> Controller<N> {
 
     /// Re-synchronises with a stream that was stopped or reset outside the planner.
     pub fn set_previous_setpoint(&mut self, qd_rad_s: &[f64; N]) -> Result<(), Error> {
-        check_finite("qd_rad_s", qd_rad_s)?;
+        self.model.limits.check_velocities("qd_rad_s", qd_rad_s)?;
         self.qd_previous = *qd_rad_s;
         Ok(())
     }
 
     /// One planner cycle. On error `out` is left untouched and no state changes: the
     /// caller keeps the interpolator on its last setpoint (it ramps down by itself if
-    /// errors persist).
+    /// errors persist). Every input is validated before anything changes; `Ok` implies
+    /// every number of `out` is finite, except the documented `+∞` of
+    /// `distance_to_target_m` (no target), `distance_to_blocked_m` (not blocked) and
+    /// `min_clearance_m` (nothing near). Should the law still produce a non-finite value,
+    /// the cycle is refused with [`Error::NonFinite`] (`what` = "planner output") and the
+    /// path and integrals restart at the next cycle.
     pub fn update(
         &mut self,
         input: &PlannerInput<N>,
         clearance: &mut dyn ClearanceQuery,
         out: &mut PlannerOutput<N>,
     ) -> Result<(), Error> {
-        let dt = begin_cycle(input, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
+        let last_t_s = self.last_t_s;
+        let grasp_latched = self.grasp_latched;
+        let dt = begin_cycle(input, &self.model.limits, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
         if self.rest_posture_rad.is_none() {
             self.rest_posture_rad = Some(input.q_rad);
         }
@@ -483,8 +540,15 @@ impl<const N: usize> Controller<N> {
 
         let mut shaped = [0.0; N];
         o.flags |= shape_setpoint_flags(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
-        self.qd_previous = shaped;
         o.qd_setpoint_rad_s = shaped;
+        if let Err(e) = check_output_finite(&o) {
+            // Not reachable with validated inputs; if it were, nothing of this cycle stays.
+            self.last_t_s = last_t_s;
+            self.grasp_latched = grasp_latched;
+            self.restart_tracking();
+            return Err(e);
+        }
+        self.qd_previous = shaped;
         o.phase = if reason != StopReason::None && reason != StopReason::ObstacleOnPath {
             Phase::Stopping
         } else if self.grasp_latched {
@@ -499,7 +563,8 @@ impl<const N: usize> Controller<N> {
         Ok(())
     }
 
-    /// The tracking law. Returns why the motion is slowed to zero, if it is.
+    /// The tracking law, one step per section of the paper. Returns why the motion is
+    /// slowed to zero, if it is.
     fn track(
         &mut self,
         target: &TargetEstimate,
@@ -509,38 +574,57 @@ impl<const N: usize> Controller<N> {
         qd_desired: &mut [f64; N],
         o: &mut PlannerOutput<N>,
     ) -> StopReason {
-        let cfg = self.config;
-        let p = self.kin.base_T_tool.translation_m;
-        let r_ee = self.kin.base_T_tool.rotation;
         let goal = target.base_T_goal.translation_m
-            + self.estimate.velocity_m_s() * self.estimate.prediction_horizon_s(&cfg.estimator_params(), input.t_s);
+            + self.estimate.velocity_m_s()
+                * self.estimate.prediction_horizon_s(&self.config.estimator_params(), input.t_s);
+        let eval = self.path_step_3_2(&goal, &mut o.flags);
+        let Some(r) = self.clearance_step_3_7(clearance, o) else {
+            return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
+        };
+        let advance = self.advance_step_3_5(&goal, &eval, r, dt, o);
+        let omega = self.orientation_step_3_4(target, &advance, r, dt, o);
+        let twist = self.twist_eq20(&eval, &advance, &omega, r, o);
+        self.joint_velocity_step_3_5(&twist, input, qd_desired, o);
+        self.grasp_step(input, advance.distance_m, o);
+        if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+    }
 
-        // §3.2: EE⁻ / EE⁺.
+    /// §3.2 (EE⁻ / EE⁺ toward the predicted `goal`) and §3.3 (the local fit around w_ee):
+    /// C̄, C̄_p and S at the tool.
+    fn path_step_3_2(&mut self, goal: &Vector3<f64>, flags_out: &mut u32) -> TraceEval {
+        let p = self.kin.base_T_tool.translation_m;
         if self.line.is_empty() {
-            self.line.restart(&p, &goal);
+            self.line.restart(&p, goal);
         }
         self.line.advance(&p);
         let previous_direction = *self.line.direction();
-        if (self.line.plus()[0] - p).norm() > cfg.reanchor_distance_m {
-            self.line.restart(&p, &goal);
+        if (self.line.plus()[0] - p).norm() > self.config.reanchor_distance_m {
+            self.line.restart(&p, goal);
         }
-        self.line.regenerate(&goal);
+        self.line.regenerate(goal);
         // A target that jumped sideways or behind the tool turns EE⁺ sharply: start a new
         // straight line from the tool (as the human model does) instead of fitting a corner.
         if self.line.direction().dot(&previous_direction) < CORNER_COS {
-            self.line.restart(&p, &goal);
+            self.line.restart(&p, goal);
         }
 
         // §3.3: local fit around w_ee. If the fitted curve no longer heads toward the
         // goal (the target moved sideways faster than the path could bend), the path
         // restarts as a fresh straight line from the tool.
-        let mut eval = self.local_trace(&p, &mut o.flags);
+        let mut eval = self.local_trace(&p, flags_out);
         if eval.s.dot(self.line.direction()) < CORNER_COS && self.line.minus_len() > 0 {
-            self.line.restart(&p, &goal);
-            eval = self.local_trace(&p, &mut o.flags);
+            self.line.restart(&p, goal);
+            eval = self.local_trace(&p, flags_out);
         }
+        eval
+    }
 
-        // §3.7: clearance of the tool and of EE⁺ up to d_max ahead.
+    /// §3.7: clearance of the tool and of EE⁺ up to d_max ahead, and the scale `r` of
+    /// Eq. (25) (0 while the latched obstacle stop holds). `None` when the query failed
+    /// (treated as blocked at the tool). Sets `o.velocity_scale` (r × the external scale).
+    fn clearance_step_3_7(&mut self, clearance: &mut dyn ClearanceQuery, o: &mut PlannerOutput<N>) -> Option<f64> {
+        let cfg = &self.config;
+        let p = self.kin.base_T_tool.translation_m;
         let mut m = 0;
         let mut arc = 0.0;
         let mut prev = p;
@@ -555,16 +639,17 @@ impl<const N: usize> Controller<N> {
             self.query_points[m] = (*w).into();
             m += 1;
         }
-        let reg = match clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]) {
-            Ok(()) => regulate(&self.query_points[..m], &self.query_clearance[..m], cfg.d_min_m, cfg.d_max_m),
-            Err(_) => {
-                o.blocked = true;
-                o.blocked_waypoint_m = p.into();
-                o.distance_to_blocked_m = 0.0;
-                o.min_clearance_m = 0.0;
-                return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
-            }
-        };
+        let answered = clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]).is_ok()
+            // A NaN clearance says nothing about the path: treated as a failed query.
+            && !self.query_clearance[..m].iter().any(|c| c.is_nan());
+        if !answered {
+            o.blocked = true;
+            o.blocked_waypoint_m = p.into();
+            o.distance_to_blocked_m = 0.0;
+            o.min_clearance_m = 0.0;
+            return None;
+        }
+        let reg = regulate(&self.query_points[..m], &self.query_clearance[..m], cfg.d_min_m, cfg.d_max_m);
         o.min_clearance_m = reg.min_clearance_m;
         if let Some(k) = reg.blocked_index {
             o.blocked = true;
@@ -579,13 +664,29 @@ impl<const N: usize> Controller<N> {
             self.obstacle_stop = false;
         }
         let r = if self.obstacle_stop { 0.0 } else { reg.scale };
-        let fade = if self.obstacle_stop { 0.0 } else { 1.0 };
         // The external scale (§4.3) caps every Cartesian speed, the PI's α included.
-        let s = self.speed_scale;
-        o.velocity_scale = r * s;
+        o.velocity_scale = r * self.speed_scale;
+        Some(r)
+    }
 
-        // α from the PI on the remaining distance.
-        let to_goal = goal - p;
+    /// Every term is faded out while the latched obstacle stop holds.
+    fn fade(&self) -> f64 {
+        if self.obstacle_stop { 0.0 } else { 1.0 }
+    }
+
+    /// §3.5 / §5: the advancing speed α from the PI on the remaining distance (the
+    /// integral preset with the target's velocity on entering the integral zone).
+    fn advance_step_3_5(
+        &mut self,
+        goal: &Vector3<f64>,
+        eval: &TraceEval,
+        r: f64,
+        dt: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> AdvanceStep {
+        let cfg = &self.config;
+        let s = self.speed_scale;
+        let to_goal = goal - self.kin.base_T_tool.translation_m;
         let distance = to_goal.norm();
         o.distance_to_target_m = distance;
         let mut gains = cfg.advance_gains();
@@ -596,31 +697,56 @@ impl<const N: usize> Controller<N> {
         }
         self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
         let adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
-        o.alpha_m_s = adv.alpha_m_s * r * fade;
+        o.alpha_m_s = adv.alpha_m_s * r * self.fade();
         if (goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {
             o.flags |= flags::OUT_OF_REACH;
         }
+        AdvanceStep { to_goal, distance_m: distance, adv }
+    }
 
-        // §3.4: orientation, optionally the virtual one along EE⁺.
+    /// §3.4: the orientation correction ω toward the grasp orientation, optionally the
+    /// virtual one along EE⁺ (§4), and its integral inside the integral zone. Sets
+    /// `o.orientation_error_rad` (to the grasp orientation itself).
+    fn orientation_step_3_4(
+        &mut self,
+        target: &TargetEstimate,
+        advance: &AdvanceStep,
+        r: f64,
+        dt: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> Vector3<f64> {
+        let cfg = &self.config;
+        let r_ee = self.kin.base_T_tool.rotation;
         let r_grasp = target.base_T_goal.rotation;
         let r_des = if cfg.virtual_orientation {
-            virtual_orientation(&r_grasp, &to_goal, distance, cfg.virtual_orientation_blend_m)
+            virtual_orientation(&r_grasp, &advance.to_goal, advance.distance_m, cfg.virtual_orientation_blend_m)
         } else {
             r_grasp
         };
         let omega = angular_correction_base(&r_ee, &r_des);
-        if r > 0.999 && s > 0.0 && distance < cfg.alpha_integral_zone_m {
+        if r > 0.999 && self.speed_scale > 0.0 && advance.distance_m < cfg.alpha_integral_zone_m {
             cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
         }
-        let e_grasp = log_so3(&(r_grasp.transpose() * r_ee)).norm();
-        o.orientation_error_rad = e_grasp;
+        o.orientation_error_rad = log_so3(&(r_grasp.transpose() * r_ee)).norm();
+        omega
+    }
 
-        // §3.5, Eq. (20), with the Cartesian caps (scaled by the external scale).
-        // Eq. (20) with α S replaced by the PI's advance (α S on the line, the terminal
-        // servo at the goal) and the trace term weighted out where the line ends.
-        let trace = TraceEval { c: eval.c * adv.line_weight, ..eval };
-        let mut twist = eq20_twist(&trace, 0.0, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, &omega);
-        let v_adv = adv.velocity_m_s * r;
+    /// §3.5, Eq. (20), with the Cartesian caps (scaled by the external scale): α S
+    /// replaced by the PI's advance (α S on the line, the terminal servo at the goal) and
+    /// the trace term weighted out where the line ends.
+    fn twist_eq20(
+        &self,
+        eval: &TraceEval,
+        advance: &AdvanceStep,
+        omega: &Vector3<f64>,
+        r: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> SVector<f64, 6> {
+        let cfg = &self.config;
+        let s = self.speed_scale;
+        let trace = TraceEval { c: eval.c * advance.adv.line_weight, ..*eval };
+        let mut twist = eq20_twist(&trace, 0.0, cfg.trace_gain_per_s, cfg.orientation_gain_per_s, omega);
+        let v_adv = advance.adv.velocity_m_s * r;
         let w_int = self.orientation_integral_rad_s * r;
         for k in 0..3 {
             twist[k] += v_adv[k];
@@ -637,23 +763,40 @@ impl<const N: usize> Controller<N> {
             twist.fixed_rows_mut::<3>(3).scale_mut(w_cap / w);
             o.flags |= flags::CARTESIAN_SPEED_CAPPED;
         }
-        twist *= fade;
-        let j = self.kin.jacobian;
+        twist * self.fade()
+    }
+
+    /// §3.5: the twist through the damped pseudo-inverse, the joint-limit and posture
+    /// tasks in the null space, joints braking before a position limit held at their bound
+    /// (SNS), then uniform scaling into the velocity limits (keeps the direction of motion).
+    fn joint_velocity_step_3_5(
+        &mut self,
+        twist: &SVector<f64, 6>,
+        input: &PlannerInput<N>,
+        qd_desired: &mut [f64; N],
+        o: &mut PlannerOutput<N>,
+    ) {
+        let cfg = &self.config;
         let rest = self.rest_posture_rad.unwrap_or(input.q_rad);
         let posture = SVector::<f64, N>::from(rest) - SVector::<f64, N>::from(input.q_rad);
         let secondary: SVector<f64, N> = (joint_limit_gradient(&input.q_rad, &self.model.limits)
             * cfg.nullspace_gain_per_s
             + posture * cfg.posture_gain_per_s)
-            * (fade * s);
-        // Joints braking before a position limit are held at their bound and the twist
-        // re-solved with the others (SNS).
+            * (self.fade() * self.speed_scale);
         let mut lo = [0.0; N];
         let mut hi = [0.0; N];
         for i in 0..N {
             (lo[i], hi[i]) = self.budget.braking_interval(i, input.q_rad[i], cfg.stream.setpoint_period_s);
         }
-        let res =
-            resolve_within_bounds(&j, &twist, &secondary, &lo, &hi, cfg.manipulability_threshold, cfg.damping_max);
+        let res = resolve_within_bounds(
+            &self.kin.jacobian,
+            twist,
+            &secondary,
+            &lo,
+            &hi,
+            cfg.manipulability_threshold,
+            cfg.damping_max,
+        );
         let qd = res.qd_rad_s;
         o.manipulability = res.manipulability;
         o.damping = res.damping;
@@ -663,7 +806,6 @@ impl<const N: usize> Controller<N> {
         if res.saturated_mask != 0 {
             o.flags |= flags::POSITION_BRAKING;
         }
-        // Uniform scaling into the velocity limits keeps the direction of motion.
         let s = self.budget.velocity_limit_scale(qd.as_slice());
         if s < 1.0 {
             o.flags |= flags::JOINT_VELOCITY_SATURATED;
@@ -671,16 +813,18 @@ impl<const N: usize> Controller<N> {
         for i in 0..N {
             qd_desired[i] = qd[i] * s;
         }
+    }
 
-        // Grasp event: within tolerances and moving with the target.
+    /// The grasp event: within the tolerances of position, orientation and relative
+    /// velocity (the tool moving with the target), latched until [`Self::clear_target`].
+    fn grasp_step(&mut self, input: &PlannerInput<N>, distance_m: f64, o: &mut PlannerOutput<N>) {
         let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
-        let v_ee = (j * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
+        let v_ee = (self.kin.jacobian * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
         let v_rel = (v_ee - self.estimate.velocity_m_s()).norm();
-        if !self.grasp_latched && cfg.grasp_tolerances_met(distance, e_grasp, v_rel) {
+        if !self.grasp_latched && self.config.grasp_tolerances_met(distance_m, o.orientation_error_rad, v_rel) {
             self.grasp_latched = true;
             o.grasp_event = true;
         }
-        if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
     }
 
     /// C̄, C̄_p and S at `p` from the fit around the current waypoint, S oriented toward
