@@ -128,6 +128,46 @@ fn grasp_event_waits_for_the_relative_speed() {
     assert!(grasp_event_at_the_goal(0.0, dir * (0.4 * tol)).grasp_event);
 }
 
+/// A target sweeping through the tool's position at `v_target` for 1 s, perceived at
+/// 60 Hz; the tool stands at that position moving at `v_tool`. Whether the grasp event
+/// fired on the way.
+fn grasp_event_for_a_passing_target(v_target_m_s: Vector3<f64>, v_tool_m_s: Vector3<f64>) -> bool {
+    let q = PANDA_Q_READY_RAD;
+    let tool = kinematics(&q).base_T_tool;
+    let qd = Some(joint_velocity_for(&q, &v_tool_m_s));
+    let mut c = controller(ControllerConfig::default());
+    let mut out = PlannerOutput::default();
+    let cycles = 60;
+    let mut fired = false;
+    for k in 0..=cycles {
+        let t = k as f64 * DT_S;
+        let position = tool.translation_m + v_target_m_s * (t - cycles as f64 * DT_S);
+        aim(&mut c, t, &position, &tool.rotation);
+        c.update(&input(t, q, qd), &mut NoObstacles, &mut out).unwrap();
+        fired |= out.grasp_event;
+    }
+    // The goal did reach the tool's position, with its velocity known.
+    let tol = ControllerConfig::default().grasp_position_tolerance_m;
+    assert!(out.distance_to_target_m < 0.5 * tol, "the goal is {} m from the tool", out.distance_to_target_m);
+    assert!((Vector3::from(out.target_velocity_m_s) - v_target_m_s).norm() < 1e-3);
+    fired
+}
+
+// Kills: the same mutations as `grasp_event_waits_for_the_relative_speed`, and a relative
+// speed computed from the tool's velocity alone.
+/// The speed that matters is relative: a target passing a tool at rest at 4× the velocity
+/// tolerance does not fire the event; the same target with the tool moving with it does.
+#[test]
+fn grasp_event_waits_for_a_fast_target_and_fires_moving_with_it() {
+    let tol = ControllerConfig::default().grasp_velocity_tolerance_m_s;
+    let v = Vector3::new(0.0, 1.0, 0.0) * (4.0 * tol);
+    assert!(
+        !grasp_event_for_a_passing_target(v, Vector3::zeros()),
+        "fired with the target passing at 4× the tolerance"
+    );
+    assert!(grasp_event_for_a_passing_target(v, v));
+}
+
 // Kills: advance.rs / controller.rs, the integral preset on entering the integral zone
 // (`self.pi.preset(self.estimate.velocity_m_s(), ..)` in `Controller::track`) deleted.
 /// A target receding at constant velocity along the line: on the first cycle inside the
