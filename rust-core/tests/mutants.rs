@@ -36,6 +36,12 @@ fn input(t_s: f64, q: [f64; 7], qd: Option<[f64; 7]>) -> PlannerInput<7> {
     PlannerInput { t_s, q_rad: q, qd_rad_s: qd }
 }
 
+/// The defaults, with the speeds these tests' closed forms assume pinned: the advance
+/// saturates at α_max below the Cartesian cap, so `J q̇` is never capped.
+fn config() -> ControllerConfig {
+    ControllerConfig { alpha_max_m_s: 0.3, linear_speed_max_m_s: 0.6, ..ControllerConfig::default() }
+}
+
 fn controller(config: ControllerConfig) -> Controller<7> {
     Controller::new(panda(), config).unwrap()
 }
@@ -92,7 +98,7 @@ fn grasp_event_at_the_goal(angle_rad: f64, v_tool_m_s: Vector3<f64>) -> PlannerO
     let tool = kinematics(&q).base_T_tool;
     let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
     let r_goal = tool.rotation * Rotation3::from_axis_angle(&axis, angle_rad).into_inner();
-    let mut c = controller(ControllerConfig::default());
+    let mut c = controller(config());
     aim(&mut c, 0.0, &tool.translation_m, &r_goal);
     let mut out = PlannerOutput::default();
     c.update(&input(0.0, q, Some(joint_velocity_for(&q, &v_tool_m_s))), &mut NoObstacles, &mut out).unwrap();
@@ -102,27 +108,27 @@ fn grasp_event_at_the_goal(angle_rad: f64, v_tool_m_s: Vector3<f64>) -> PlannerO
     out
 }
 
-// Kills: controller.rs `ControllerConfig::grasp_tolerances_met`, the orientation check
+// Kills (line numbers at 954cd1f): controller.rs:208 `ControllerConfig::grasp_tolerances_met`, the orientation check
 // `&& orientation_error_rad <= self.grasp_orientation_tolerance_rad` deleted.
 /// At the goal's position and at rest, a target rotated beyond the orientation tolerance
 /// does not fire the grasp event; rotated within it, it does.
 #[test]
 fn grasp_event_waits_for_the_orientation() {
-    let tol = ControllerConfig::default().grasp_orientation_tolerance_rad;
+    let tol = config().grasp_orientation_tolerance_rad;
     let out = grasp_event_at_the_goal(3.0 * tol, Vector3::zeros());
     assert!(!out.grasp_event, "fired {} rad away from the grasp orientation", out.orientation_error_rad);
     assert!(grasp_event_at_the_goal(0.5 * tol, Vector3::zeros()).grasp_event);
 }
 
-// Kills: controller.rs `ControllerConfig::grasp_tolerances_met`, the velocity check
-// `&& relative_speed_m_s <= self.grasp_velocity_tolerance_m_s` deleted (or the controller
+// Kills: controller.rs:209 `ControllerConfig::grasp_tolerances_met`, the velocity check
+// `&& relative_speed_m_s <= self.grasp_velocity_tolerance_m_s` deleted (or controller.rs:811
 // passing 0 for the relative speed).
 /// At the grasp pose, a tool moving relative to the (static) target faster than the
 /// velocity tolerance does not fire the grasp event; slower than it, it does. The tool's
 /// speed is set through the measured joint velocities, from an SVD pseudo-inverse.
 #[test]
 fn grasp_event_waits_for_the_relative_speed() {
-    let tol = ControllerConfig::default().grasp_velocity_tolerance_m_s;
+    let tol = config().grasp_velocity_tolerance_m_s;
     let dir = Vector3::new(0.6, -0.64, 0.48);
     assert!(!grasp_event_at_the_goal(0.0, dir * (4.0 * tol)).grasp_event, "fired moving at 4× the tolerance");
     assert!(grasp_event_at_the_goal(0.0, dir * (0.4 * tol)).grasp_event);
@@ -135,7 +141,7 @@ fn grasp_event_for_a_passing_target(v_target_m_s: Vector3<f64>, v_tool_m_s: Vect
     let q = PANDA_Q_READY_RAD;
     let tool = kinematics(&q).base_T_tool;
     let qd = Some(joint_velocity_for(&q, &v_tool_m_s));
-    let mut c = controller(ControllerConfig::default());
+    let mut c = controller(config());
     let mut out = PlannerOutput::default();
     let cycles = 60;
     let mut fired = false;
@@ -147,19 +153,19 @@ fn grasp_event_for_a_passing_target(v_target_m_s: Vector3<f64>, v_tool_m_s: Vect
         fired |= out.grasp_event;
     }
     // The goal did reach the tool's position, with its velocity known.
-    let tol = ControllerConfig::default().grasp_position_tolerance_m;
+    let tol = config().grasp_position_tolerance_m;
     assert!(out.distance_to_target_m < 0.5 * tol, "the goal is {} m from the tool", out.distance_to_target_m);
     assert!((Vector3::from(out.target_velocity_m_s) - v_target_m_s).norm() < 1e-3);
     fired
 }
 
 // Kills: the same mutations as `grasp_event_waits_for_the_relative_speed`, and a relative
-// speed computed from the tool's velocity alone.
+// speed computed from the tool's velocity alone (controller.rs:810 `v_ee.norm()`).
 /// The speed that matters is relative: a target passing a tool at rest at 4× the velocity
 /// tolerance does not fire the event; the same target with the tool moving with it does.
 #[test]
 fn grasp_event_waits_for_a_fast_target_and_fires_moving_with_it() {
-    let tol = ControllerConfig::default().grasp_velocity_tolerance_m_s;
+    let tol = config().grasp_velocity_tolerance_m_s;
     let v = Vector3::new(0.0, 1.0, 0.0) * (4.0 * tol);
     assert!(
         !grasp_event_for_a_passing_target(v, Vector3::zeros()),
@@ -168,14 +174,15 @@ fn grasp_event_waits_for_a_fast_target_and_fires_moving_with_it() {
     assert!(grasp_event_for_a_passing_target(v, v));
 }
 
-// Kills: advance.rs / controller.rs, the integral preset on entering the integral zone
-// (`self.pi.preset(self.estimate.velocity_m_s(), ..)` in `Controller::track`) deleted.
+// Kills: the integral preset on entering the integral zone dropped — controller.rs:727
+// `self.pi.preset(self.estimate.velocity_m_s(), ..)` deleted, or advance.rs:58
+// `AdvancePi::preset` setting zero.
 /// A target receding at constant velocity along the line: on the first cycle inside the
 /// integral zone the PI's integral is the target's velocity, so the advance is the closed
 /// form `α = k_p d + v·S` (S the line's direction, here the target's), not `k_p d`.
 #[test]
 fn advance_integral_starts_at_the_target_velocity() {
-    let cfg = ControllerConfig::default();
+    let cfg = config();
     let mut c = controller(cfg);
     let mut q = PANDA_Q_READY_RAD;
     let tool = kinematics(&q).base_T_tool;
@@ -224,7 +231,7 @@ fn tangent_of_cubic_fit(points: &[Vector3<f64>], x: f64) -> Vector3<f64> {
     Vector3::new(1.0, slope(1), slope(2)).normalize()
 }
 
-// Kills: controller.rs `Controller::track`, the advance along the straight tool-to-goal
+// Kills: controller.rs:730 `Controller::track`, the advance along the straight tool-to-goal
 // direction instead of the fitted S (`self.pi.update(&gains, &to_goal, &eval.s, ..)` with
 // `&to_goal.normalize()` for `&eval.s`).
 /// The tool runs along a straight line for a while; then the target moves so that EE⁺
@@ -233,7 +240,7 @@ fn tangent_of_cubic_fit(points: &[Vector3<f64>], x: f64) -> Vector3<f64> {
 /// exported local window of EE⁻ ∪ EE⁺ (§3.3) — not along goal − tool.
 #[test]
 fn advance_follows_the_fitted_tangent_on_a_bent_path() {
-    let cfg = ControllerConfig { target_filter_s: 0.0, target_prediction_max_s: 0.0, ..Default::default() };
+    let cfg = ControllerConfig { target_filter_s: 0.0, target_prediction_max_s: 0.0, ..config() };
     let half = cfg.window_half_size;
     let mut c = controller(cfg);
     let mut q = PANDA_Q_READY_RAD;
@@ -269,7 +276,7 @@ fn advance_follows_the_fitted_tangent_on_a_bent_path() {
     assert!(off < 0.5f64.to_radians(), "advance {:.2}° off the fitted tangent", off.to_degrees());
 }
 
-// Kills: controller.rs `Controller::track`, Eq. (25) ignored (`let r = if self.obstacle_stop
+// Kills: controller.rs:713 `Controller::track`, Eq. (25) ignored (`let r = if self.obstacle_stop
 // { 0.0 } else { reg.scale };` with `1.0` for `reg.scale`).
 /// A wall across a straight EE⁺ through the waypoint at arc d (clearance = distance to the
 /// wall, 1-Lipschitz) blocks the path there; with d_min below the waypoint spacing, the
@@ -278,7 +285,7 @@ fn advance_follows_the_fitted_tangent_on_a_bent_path() {
 /// `1 − (d_max − d)/(d_max − d_min)`, along the line.
 #[test]
 fn commanded_speed_follows_eq25_in_the_distance_to_the_blocked_waypoint() {
-    let cfg = ControllerConfig { d_min_m: 0.005, ..Default::default() };
+    let cfg = ControllerConfig { d_min_m: 0.005, ..config() };
     assert!(cfg.d_min_m < cfg.waypoint_spacing_m);
     let q = PANDA_Q_READY_RAD;
     let tool = kinematics(&q).base_T_tool;
@@ -308,8 +315,8 @@ fn commanded_speed_follows_eq25_in_the_distance_to_the_blocked_waypoint() {
     }
 }
 
-// Kills: controller.rs `Controller::track`, the trace term zeroed (`TraceEval { c: eval.c *
-// adv.line_weight, .. }` with `eval.c * 0.0`), or law.rs `eq20_twist` without its
+// Kills: controller.rs:753 `Controller::track`, the trace term zeroed (`TraceEval { c: eval.c *
+// adv.line_weight, .. }` with `eval.c * 0.0`), or law.rs:25 `eq20_twist` without its
 // `−ξ C̄_pᵀ C̄` term.
 /// Eq. (10): with the tool displaced 1.2 cm off a straight EE⁺ along the base x axis (so
 /// that C̄ is the offset itself and C̄_p is [0 I]), the commanded velocity has, across the
@@ -317,7 +324,7 @@ fn commanded_speed_follows_eq25_in_the_distance_to_the_blocked_waypoint() {
 /// line, the saturated advance α_max.
 #[test]
 fn trace_term_pulls_back_to_the_line_at_xi_times_the_distance() {
-    let cfg = ControllerConfig::default();
+    let cfg = config();
     let q0 = PANDA_Q_READY_RAD;
     let tool = kinematics(&q0).base_T_tool;
     let p0 = tool.translation_m;
