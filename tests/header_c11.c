@@ -3,7 +3,6 @@
  * compile-time checks of the layout the Rust side assumes.
  */
 #include "reactive_grasp.h"
-#include "reactive_grasp.h"
 
 #include <stdio.h>
 
@@ -20,10 +19,10 @@ _Static_assert((RG_FLAG_JOINT_VELOCITY_SATURATED | RG_FLAG_STEP_LIMITED | RG_FLA
                "flags are distinct bits");
 
 int main(void) {
-    rg_config cfg;
-    if (rg_abi_version() != RG_ABI_VERSION || rg_config_init(&cfg) != RG_OK || cfg.struct_size != sizeof cfg) {
-        fprintf(stderr, "header_c11: ABI version or rg_config size mismatch\n");
-        return 1;
-    }
-    return 0;
+  rg_config cfg;
+  if (rg_abi_version() != RG_ABI_VERSION || rg_config_init(&cfg) != RG_OK || cfg.struct_size != sizeof cfg) {
+    fprintf(stderr, "header_c11: ABI version or rg_config size mismatch\n");
+    return 1;
+  }
+  return 0;
 }

@@ -1,7 +1,6 @@
 // The header alone in strict C++17 (-std=c++17 -Wall -Wextra -Werror -pedantic): the enums
 // are scoped to int32_t there, the declarations have C linkage.
 #include "reactive_grasp.h"
-#include "reactive_grasp.h"
 
 #include <cstdio>
 #include <type_traits>
@@ -17,17 +16,17 @@ static_assert(std::is_standard_layout_v<rg_joint_desc> && std::is_standard_layou
 static_assert(std::is_same_v<decltype(&rg_model_new_panda), rg_status (*)(rg_model **)>);
 
 static int32_t no_obstacle(void *, const double *, size_t n, double *c) {
-    for (size_t k = 0; k < n; ++k) c[k] = 1.0;
-    return 0;
+  for (size_t k = 0; k < n; ++k) c[k] = 1.0;
+  return 0;
 }
 
 int main() {
-    rg_clearance_fn fn = no_obstacle;
-    rg_config cfg{};
-    if (rg_abi_version() != RG_ABI_VERSION || rg_config_init(&cfg) != RG_OK || cfg.struct_size != sizeof cfg ||
-        fn == nullptr) {
-        std::fprintf(stderr, "header_cxx17: ABI version or rg_config size mismatch\n");
-        return 1;
-    }
-    return 0;
+  rg_clearance_fn fn = no_obstacle;
+  rg_config cfg{};
+  if (rg_abi_version() != RG_ABI_VERSION || rg_config_init(&cfg) != RG_OK || cfg.struct_size != sizeof cfg ||
+      fn == nullptr) {
+    std::fprintf(stderr, "header_cxx17: ABI version or rg_config size mismatch\n");
+    return 1;
+  }
+  return 0;
 }

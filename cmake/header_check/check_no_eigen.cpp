@@ -12,6 +12,6 @@ static_assert(std::is_trivially_copyable<reactive_grasp::Status>::value, "Status
 
 int rg_header_check_no_eigen();
 int rg_header_check_no_eigen() {
-    auto model = reactive_grasp::Model::try_panda();
-    return model.ok() ? static_cast<int>(model->dof()) : -1;
+  auto model = reactive_grasp::Model::try_panda();
+  return model.ok() ? static_cast<int>(model->dof()) : -1;
 }
