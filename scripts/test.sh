@@ -33,7 +33,7 @@ stage "Rust API docs: cargo doc (warnings are errors)"
 RUSTDOCFLAGS=-Dwarnings cargo doc --workspace --no-deps --locked
 
 # The paper's experiments (docs/RESULTS.md): the whole suite in release mode. Its invariants
-# (zero limit violations, clearance >= d_min, ours >= the paper and >= the baselines) are
+# (zero limit violations, clearance >= d_min; rankings are results, never asserted) are
 # asserted by sim/tests/bench.rs above; here the committed tables are regenerated and compared.
 # A difference is reported, not fatal: the trials are deterministic on one machine, but libm
 # may round differently on another CPU. Regenerate with the commands in docs/RESULTS.md.
