@@ -43,19 +43,26 @@ find_package(octomap REQUIRED)
 find_package(dynamicEDT3D QUIET)
 find_package(Threads REQUIRED)
 
-# ros_control (Noetic: ros-noetic-controller-interface, -hardware-interface, pluginlib). Not
-# packaged in Debian: there the plugin is skipped, its logic (RealtimeStream) is still built and
-# tested.
+# ros_control (Noetic: ros-noetic-controller-interface, -hardware-interface, pluginlib; Debian 12:
+# the vendored release sources built as an underlay by scripts/ros_control_underlay.sh). Without
+# it the plugin is skipped; its logic (GraspSession, RealtimeStream, ...) is still built and tested.
+# RG_REQUIRE_ROS_CONTROL=ON (what scripts/ros_test.sh passes when it found ros_control) makes a
+# missing piece an error instead of a silent skip.
+option(RG_REQUIRE_ROS_CONTROL "fail when ros_control is not found" OFF)
 find_package(controller_interface QUIET)
 find_package(hardware_interface QUIET)
+find_package(controller_manager QUIET)
 find_package(pluginlib QUIET)
-if(controller_interface_FOUND AND hardware_interface_FOUND AND pluginlib_FOUND)
+if(controller_interface_FOUND AND hardware_interface_FOUND AND controller_manager_FOUND AND pluginlib_FOUND)
   set(RG_BUILD_ROS_CONTROL_PLUGIN ON)
   message(STATUS "reactive_grasp_ros: ros_control found: building the JointVelocityController plugin")
+elseif(RG_REQUIRE_ROS_CONTROL)
+  message(FATAL_ERROR "reactive_grasp_ros: RG_REQUIRE_ROS_CONTROL is set but controller_interface/"
+                      "hardware_interface/controller_manager/pluginlib are not all found")
 else()
   set(RG_BUILD_ROS_CONTROL_PLUGIN OFF)
-  message(STATUS "reactive_grasp_ros: controller_interface/hardware_interface/pluginlib not all found: "
-                 "the ros_control plugin is not built")
+  message(STATUS "reactive_grasp_ros: controller_interface/hardware_interface/controller_manager/pluginlib "
+                 "not all found: the ros_control plugin is not built")
 endif()
 
 add_message_files(FILES Status.msg StreamSample.msg)
@@ -129,18 +136,11 @@ if(RG_BUILD_ROS_CONTROL_PLUGIN)
   target_compile_options(reactive_grasp_ros_plugins PRIVATE ${rg_warnings})
   target_include_directories(reactive_grasp_ros_plugins SYSTEM PRIVATE ${controller_interface_INCLUDE_DIRS}
                              ${hardware_interface_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
+  add_dependencies(reactive_grasp_ros_plugins ${PROJECT_NAME}_generate_messages_cpp)
   target_link_libraries(reactive_grasp_ros_plugins reactive_grasp_ros_core ${controller_interface_LIBRARIES}
                         ${hardware_interface_LIBRARIES} ${pluginlib_LIBRARIES} ${catkin_LIBRARIES})
   install(TARGETS reactive_grasp_ros_plugins
           LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-elseif(pluginlib_FOUND)
-  # No ros_control here: type-check the plugin's code against stand-ins with ros_control's
-  # declarations (test/ros_control_stubs/README.md). An object library: compiled, never linked.
-  add_library(rg_plugin_compile_check OBJECT src/joint_velocity_controller.cpp)
-  target_include_directories(rg_plugin_compile_check BEFORE PRIVATE test/ros_control_stubs)
-  target_compile_options(rg_plugin_compile_check PRIVATE ${rg_warnings})
-  target_link_libraries(rg_plugin_compile_check PRIVATE reactive_grasp_ros_core pluginlib::pluginlib)
-  add_dependencies(rg_plugin_compile_check ${PROJECT_NAME}_generate_messages_cpp)
 endif()
 
 # ---------------------------------------------------------------------------------------

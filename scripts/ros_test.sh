@@ -14,7 +14,10 @@
 # even when tests fail). The last line is "ros: N passed, N failed" (test cases, counted once).
 #
 # Environment: RG_ROS_WS (workspace dir, reused between runs: incremental), RG_JOBS (default 2),
-# RG_PANDA_URDF (default <repo>/../shared/reference/panda.urdf).
+# RG_PANDA_URDF (default <repo>/../shared/reference/panda.urdf), RG_ROS_CONTROL_SRC (ros_control's
+# release sources with their build.sh: built once into <repo>/build/ros_control_ws and sourced as an
+# underlay, see scripts/ros_control_underlay.sh; unset: an installed ros_control, or the plugin is
+# skipped with the reason printed). Its first argument, if given, overrides RG_ROS_CONTROL_SRC.
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 ws="${RG_ROS_WS:-$repo/build-ros}"
@@ -33,6 +36,10 @@ fi
 for tool in catkin_make catkin_test_results rostest cargo; do
   command -v "$tool" >/dev/null || { echo "ros_test.sh: '$tool' not found (see the apt-get line at the top)" >&2; exit 2; }
 done
+
+stage "ros_control (underlay)"
+# shellcheck source=scripts/ros_control_underlay.sh
+source "$repo/scripts/ros_control_underlay.sh" "${1:-${RG_ROS_CONTROL_SRC:-}}"
 
 urdf="${RG_PANDA_URDF:-$repo/../shared/reference/panda.urdf}"
 if [ ! -f "$urdf" ]; then
@@ -59,7 +66,7 @@ mkdir -p "$ws/src" "$ROS_LOG_DIR"
 ln -sfn "$repo/ros1_wrapper" "$ws/src/reactive_grasp_ros"
 cd "$ws"
 cmake_flags=(-DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3
-             -DCMAKE_BUILD_TYPE=Release "-DRG_PANDA_URDF=$urdf")
+             -DCMAKE_BUILD_TYPE=Release "-DRG_PANDA_URDF=$urdf" "-DRG_REQUIRE_ROS_CONTROL=$RG_ROS_CONTROL")
 
 stage "catkin_make (the Rust core through cmake/ReactiveGraspCargo.cmake, the package)"
 catkin_make "${cmake_flags[@]}" -j"$jobs"
