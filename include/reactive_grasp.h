@@ -672,6 +672,16 @@ rg_status rg_interpolator_dof(struct rg_interpolator *interpolator, size_t *dof)
 // Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
 rg_status rg_interpolator_request_stop(struct rg_interpolator *interpolator);
 
+// Restarts the stream at `q_rad[0..n_q]` with the joints moving at `qd_rad_s[0..n_qd]` (a
+// controller taking over a moving robot): it continues from that velocity and ramps down
+// inside the limits until the next setpoint. A velocity beyond a joint's limit is
+// `RG_ERR_OUT_OF_RANGE`; on error nothing changes. Allocation-free.
+rg_status rg_interpolator_restart(struct rg_interpolator *interpolator,
+                                  const double *q_rad,
+                                  size_t n_q,
+                                  const double *qd_rad_s,
+                                  size_t n_qd);
+
 // The joint position implied by the emitted stream (`q_rad[0..n]`).
 rg_status rg_interpolator_position_estimate(struct rg_interpolator *interpolator,
                                             double *q_rad,

@@ -821,6 +821,11 @@ public:
     }
     /// Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
     Status request_stop() noexcept { return status(rg_interpolator_request_stop(get())); }
+    /// Restarts at `q_rad` with the joints moving at `qd_rad_s` (a controller taking over a moving
+    /// robot): continues from that velocity, ramping down until the next setpoint. Allocation-free.
+    Status restart(Span<const double> q_rad, Span<const double> qd_rad_s) noexcept {
+        return status(rg_interpolator_restart(get(), q_rad.data(), q_rad.size(), qd_rad_s.data(), qd_rad_s.size()));
+    }
     /// The joint position implied by the emitted stream, into `q_rad` (dof entries).
     Status position_estimate(Span<double> q_rad) noexcept {
         return status(rg_interpolator_position_estimate(get(), q_rad.data(), q_rad.size()));

@@ -1009,6 +1009,38 @@ TEST_F(InterpolatorMisuse, PositionEstimateAndStopWithBadArguments) {
     EXPECT_EQ(rg_interpolator_request_stop(it.get()), RG_OK);
 }
 
+TEST_F(InterpolatorMisuse, RestartWithBadArguments) {
+    const std::array<double, 7> q{0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785};
+    std::array<double, 7> qd{0.1, -0.1, 0.1, -0.1, 0.1, -0.1, 0.1};
+    EXPECT_EQ(rg_interpolator_restart(nullptr, q.data(), 7, qd.data(), 7), RG_ERR_NULL_POINTER);
+    EXPECT_EQ(rg_interpolator_restart(it.get(), nullptr, 7, qd.data(), 7), RG_ERR_NULL_POINTER);
+    expect_error_then_cleared();
+    EXPECT_EQ(rg_interpolator_restart(it.get(), q.data(), 7, nullptr, 7), RG_ERR_NULL_POINTER);
+    expect_error_then_cleared();
+    for (size_t n : {0u, 6u, 8u}) {
+        EXPECT_EQ(rg_interpolator_restart(it.get(), q.data(), n, qd.data(), 7), RG_ERR_WRONG_LENGTH) << n;
+        expect_error_then_cleared();
+        EXPECT_EQ(rg_interpolator_restart(it.get(), q.data(), 7, qd.data(), n), RG_ERR_WRONG_LENGTH) << n;
+        expect_error_then_cleared();
+    }
+    qd[4] = kNaN;
+    EXPECT_EQ(rg_interpolator_restart(it.get(), q.data(), 7, qd.data(), 7), RG_ERR_NON_FINITE);
+    expect_error_then_cleared();
+    qd[4] = 100.0;  // beyond joint 5's velocity limit
+    EXPECT_EQ(rg_interpolator_restart(it.get(), q.data(), 7, qd.data(), 7), RG_ERR_OUT_OF_RANGE);
+    expect_error_then_cleared();
+    // Refusals left the stream at rest; a valid restart continues from the given velocity.
+    std::array<double, 7> out{};
+    rg_stream_state state = RG_STREAM_TRACKING;
+    ASSERT_EQ(rg_interpolator_sample(it.get(), out.data(), 7, &state), RG_OK);
+    EXPECT_EQ(state, RG_STREAM_STOPPED);
+    qd[4] = 0.1;
+    ASSERT_EQ(rg_interpolator_restart(it.get(), q.data(), 7, qd.data(), 7), RG_OK);
+    ASSERT_EQ(rg_interpolator_sample(it.get(), out.data(), 7, &state), RG_OK);
+    EXPECT_EQ(state, RG_STREAM_RAMPING_DOWN);
+    for (int i = 0; i < 7; ++i) EXPECT_NEAR(out[i], qd[i], 0.01) << i;  // one jerk-limited step away, not 0
+}
+
 // ---------------------------------------------------------------------------------------
 // Free helpers.
 

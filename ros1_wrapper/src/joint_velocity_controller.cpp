@@ -93,15 +93,31 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
 }
 
 void JointVelocityController::starting(const ros::Time&) {
-  // Real-time thread: take a stream at rest (prepared by the planner thread), no allocation.
+  // Real-time thread: take a stream prepared by the planner thread (no allocation) and restart it
+  // at the measured joint state, so the first command continues from the velocity the joints have
+  // (a velocity interface keeps the last command of the controller stopped before) instead of
+  // dropping to zero in one cycle. No ready stream (a switch right after the previous one): the
+  // current one is restarted.
+  std::array<double, RG_MAX_DOF> q{}, qd{};
+  for (std::size_t i = 0; i < dof_; ++i) {
+    q[i] = joints_[i].getPosition();
+    qd[i] = joints_[i].getVelocity();
+  }
+  int next = active_.load();
   for (int i = 0; i < 2; ++i) {
-    if (i != active_.load() && slots_[i].fresh.load()) {
+    if (i != next && slots_[i].fresh.load()) {
       slots_[i].fresh.store(false);
-      active_.store(i);
-      return;
+      next = i;
+      break;
     }
   }
-  // None ready (a switch right after the previous one): keep the current stream.
+  if (next < 0) return;  // init() always prepares both; unreachable
+  if (!slots_[next].stream->restart(q.data(), qd.data())) {
+    // A measured state the stream refuses (non-finite, or beyond a velocity limit): start as
+    // before, at rest; update() then commands the core's ramp from zero.
+    restart_refused_.store(true);
+  }
+  active_.store(next);
 }
 
 void JointVelocityController::update(const ros::Time& time, const ros::Duration&) {
@@ -122,7 +138,12 @@ void JointVelocityController::update(const ros::Time& time, const ros::Duration&
   for (std::size_t i = 0; i < dof_; ++i) joints_[i].setCommand(command_[i]);
 }
 
-void JointVelocityController::stopping(const ros::Time&) {}
+void JointVelocityController::stopping(const ros::Time&) {
+  // ros_control calls stopping() once and update() never again, so no ramp can be commanded from
+  // here: the hardware keeps the last command (VelocityJointInterface) or applies its own stop
+  // (franka_hw: see README "Switching"). Stop smoothly first with ~stop and switch once ~status
+  // reports the stream stopped; the next starting() continues from whatever velocity is measured.
+}
 
 void JointVelocityController::prepare_spare_stream(const double* q) {
   // Planner thread: re-create the slot that is neither active nor fresh (used and released).
@@ -181,6 +202,11 @@ void JointVelocityController::planner_loop() {
     status.header.frame_id = params_.wrapper.base_link;
     const GraspSession::Cycle c =
         session_->cycle(session_->controller_time(ros::Time::now()), joint, 1.0, *slots_[a].stream, 0, status, out);
+    if (restart_refused_.exchange(false)) {
+      ROS_WARN(
+          "JointVelocityController: started from rest: the measured joint state was not finite or beyond a "
+          "velocity limit");
+    }
     if (!status.planner_ok) {
       ROS_ERROR_THROTTLE(1.0, "JointVelocityController: %s", status.stop_reason_text.c_str());
     }

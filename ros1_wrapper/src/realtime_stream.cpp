@@ -26,6 +26,13 @@ void RealtimeStream::send_stop() noexcept {
   commands_.publish();
 }
 
+bool RealtimeStream::restart(const double* q_rad, const double* qd_rad_s) noexcept {
+  if (!interpolator_.restart({q_rad, dof_}, {qd_rad_s, dof_}).ok()) return false;
+  if (commands_.update()) applied_seq_ = commands_.read_buffer().seq;  // a command from before: stale
+  state_.store(RG_STREAM_RAMPING_DOWN, std::memory_order_relaxed);
+  return true;
+}
+
 RealtimeStream::Sample RealtimeStream::tick(double* qd_rad_s) noexcept {
   Sample s;
   s.ok = true;

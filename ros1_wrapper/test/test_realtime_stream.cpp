@@ -179,6 +179,58 @@ TEST(RealtimeStream, ANonFiniteSetpointStopsTheStream) {
   EXPECT_TRUE(check.ok()) << check.failures().front();
 }
 
+// A controller switch as ros_control does it: stream A tracks, the controller is stopped and the
+// hardware holds A's last command (a velocity interface does), then a new stream B takes over at
+// the measured state. The command the joints get, held samples included, is checked as one
+// stream: restarted at the measured velocity it stays inside the Franka limits; a stream started
+// at rest instead (what starting() did before) jumps to zero in one sample and fails the check.
+TEST(RealtimeStream, RestartAtTheMeasuredVelocityKeepsASwitchInsideTheFrankaLimits) {
+  Fixture f;
+  for (const bool restart : {true, false}) {
+    SCOPED_TRACE(restart ? "restarted at the measured state" : "started at rest");
+    RealtimeStream a(f.model, f.config, f.q0), b(f.model, f.config, f.q0);
+    StreamLimitCheck check(f.limits, f.config.sample_period_s);
+    std::uint64_t index = 0;
+    double qd[7];
+    const double target[7] = {0.3, -0.3, 0.3, 0.4, -0.5, 0.5, 0.55};
+    for (int cycle = 0; cycle < 20; ++cycle) {
+      a.send_setpoint(target, nullptr);
+      for (int k = 0; k < 17; ++k) {
+        a.tick(qd);
+        check.add(index++, qd, 7);
+      }
+    }
+    for (int k = 0; k < 50; ++k) check.add(index++, qd, 7);  // stopped: the hardware holds the command
+    const double zero[7] = {0, 0, 0, 0, 0, 0, 0};
+    b.send_setpoint(zero, nullptr);  // sent before the switch: must not take effect
+    if (restart) ASSERT_TRUE(b.restart(f.q0.data(), qd));
+    for (int cycle = 0; cycle < 20; ++cycle) {
+      for (int k = 0; k < 17; ++k) {
+        b.tick(qd);
+        check.add(index++, qd, 7);
+      }
+      b.send_setpoint(target, nullptr);
+    }
+    b.send_stop();
+    for (int k = 0; k < 1000; ++k) {
+      b.tick(qd);
+      check.add(index++, qd, 7);
+    }
+    for (double v : qd) EXPECT_EQ(v, 0.0);
+    EXPECT_EQ(check.ok(), restart) << (check.ok() ? "" : check.failures().front());
+  }
+  // Refused restarts leave the stream as it was.
+  RealtimeStream s(f.model, f.config, f.q0);
+  const double too_fast[7] = {0, 0, 0, 0, 0, 0, 10.0};
+  const double nan[7] = {0, 0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0};
+  EXPECT_FALSE(s.restart(f.q0.data(), too_fast));
+  EXPECT_FALSE(s.restart(nan, too_fast));
+  double qd[7];
+  s.tick(qd);
+  for (double v : qd) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(s.state(), RG_STREAM_STOPPED);
+}
+
 TEST(RealtimeStream, APlannerThreadAndAStreamThreadTogether) {
   Fixture f;
   RealtimeStream s(f.model, f.config, f.q0);

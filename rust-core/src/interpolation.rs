@@ -247,6 +247,34 @@ impl<const N: usize> Interpolator<N> {
         Ok(())
     }
 
+    /// Restarts at `q_rad` with the joints moving at `qd_rad_s`: a controller taking over a
+    /// robot that still moves (ros_control's `starting()` after another controller, or after a
+    /// hardware that kept the last command). The stream continues from that velocity at zero
+    /// acceleration, so its first sample differs from `qd_rad_s` by at most one step of the
+    /// acceleration budget, and ramps down inside the limits until the next setpoint. A velocity
+    /// beyond the joint's limit is refused (`OutOfRange`). Allocation-free. On error nothing
+    /// changes.
+    pub fn restart(&mut self, q_rad: &[f64; N], qd_rad_s: &[f64; N]) -> Result<(), Error> {
+        check_finite("q_rad", q_rad)?;
+        check_finite("qd_rad_s", qd_rad_s)?;
+        for (v, lim) in qd_rad_s.iter().zip(self.limits.qd_max_rad_s.iter()) {
+            if v.abs() > *lim {
+                return Err(Error::OutOfRange { what: "qd_rad_s", value: *v });
+            }
+        }
+        *self = Self {
+            segments: qd_rad_s.map(Segment::hold),
+            y_prev: *qd_rad_s,
+            y_curr: *qd_rad_s,
+            q_est_rad: *q_rad,
+            ticks_since_setpoint: 0,
+            stop_requested: true,
+            report: InterpolatorReport::default(),
+            ..*self
+        };
+        Ok(())
+    }
+
     /// Emits the next 1 kHz sample into `qd_rad_s`. Real-time safe.
     pub fn sample(&mut self, qd_rad_s: &mut [f64; N]) -> StreamState {
         self.ticks_since_setpoint = self.ticks_since_setpoint.saturating_add(1);
@@ -483,5 +511,46 @@ mod tests {
         it.sample(&mut out);
         assert!(out.iter().all(|v| *v == 0.0));
         assert!(InterpolatorConfig { rise_fraction: 1.5, ..Default::default() }.validate().is_err());
+    }
+    #[test]
+    fn restart_continues_from_a_moving_robot_inside_the_limits() {
+        // A robot still moving at 90 % of each joint's velocity limit (a held command): the
+        // stream restarted there, ramping down, then a setpoint of the opposite sign, then a
+        // stop. The finite differences from the held velocity on are inside the limits.
+        let limits = panda().limits;
+        let mut it =
+            Interpolator::new(InterpolatorConfig::default(), &limits, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0]).unwrap();
+        let held: [f64; 7] = core::array::from_fn(|i| if i % 2 == 0 { 0.9 } else { -0.9 } * limits.qd_max_rad_s[i]);
+        let q = [0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0];
+        it.restart(&q, &held).unwrap();
+        assert_eq!(it.output(), &held);
+        let mut stream = vec![held; 3];
+        let mut out = [0.0; 7];
+        for _ in 0..40 {
+            it.sample(&mut out);
+            stream.push(out);
+        }
+        // Still moving: it ramps, it does not jump to zero.
+        assert!(out[0] > 0.5 * held[0], "joint 0 at {} after 40 ms", out[0]);
+        it.set_setpoint(&held.map(|v| -0.5 * v), None).unwrap();
+        for _ in 0..200 {
+            it.sample(&mut out);
+            stream.push(out);
+        }
+        it.request_stop();
+        let mut state = StreamState::Tracking;
+        for _ in 0..3000 {
+            state = it.sample(&mut out);
+            stream.push(out);
+        }
+        assert_eq!(state, StreamState::Stopped);
+        check_stream(&stream, &limits, 1e-3).unwrap();
+        // Refusals change nothing.
+        let before = *it.output();
+        assert!(matches!(it.restart(&q, &[10.0; 7]), Err(Error::OutOfRange { what: "qd_rad_s", .. })));
+        let mut nan = q;
+        nan[2] = f64::NAN;
+        assert!(matches!(it.restart(&nan, &[0.0; 7]), Err(Error::NonFinite { what: "q_rad", index: 2 })));
+        assert_eq!(it.output(), &before);
     }
 }

@@ -12,9 +12,12 @@
 // package library's (parameters.h, conversions.h, grasp_session.h, status.h), shared with
 // reactive_grasp_node: the two cannot drift.
 //
-// Switching: starting() activates a stream at rest that the planner thread prepared beforehand
-// (two RealtimeStream objects alternate, so the real-time thread never allocates); stopping()
-// leaves the hardware to its own stop behaviour (franka_hw holds the robot).
+// Switching: starting() activates a stream that the planner thread prepared beforehand (two
+// RealtimeStream objects alternate, so the real-time thread never allocates) and restarts it at the
+// measured joint positions and velocities (rg_interpolator_restart), so a joint that still moves is
+// taken over at its velocity. stopping() cannot ramp (ros_control calls it once, then no update()):
+// the hardware keeps the last command or stops by itself; stop with ~stop before switching
+// (README "Switching").
 //
 // Built only where controller_interface, hardware_interface and pluginlib are found (Noetic with
 // ros_control / franka_ros); the logic it relies on (RealtimeStream, TripleBuffer, ClearanceMap,
@@ -84,6 +87,7 @@ class JointVelocityController : public controller_interface::Controller<hardware
   // Real-time side.
   std::array<StreamSlot, 2> slots_;
   std::atomic<int> active_{-1};
+  std::atomic<bool> restart_refused_{false};  ///< starting() could not continue from the measured state
   TripleBuffer<Measured> measured_;
   std::uint64_t tick_ = 0;
   std::array<double, RG_MAX_DOF> command_{};

@@ -59,6 +59,12 @@ class RealtimeStream {
   /// `qd_rad_s[0..dof())`. On an interpolator error the output is zero and `ok` is false.
   Sample tick(double* qd_rad_s) noexcept;
 
+  /// Restarts the stream at the measured `q_rad` and `qd_rad_s` (dof entries): it continues from
+  /// that velocity and ramps down until the next planner command; commands sent before are
+  /// dropped. For a controller taking over a moving joint (ros_control's starting()). False (and
+  /// nothing changed) for a non-finite state or a velocity beyond a joint's limit.
+  bool restart(const double* q_rad, const double* qd_rad_s) noexcept;
+
   /// Samples emitted so far (readable from any thread).
   std::uint64_t samples() const noexcept { return samples_.load(std::memory_order_relaxed); }
   /// The state after the last sample (readable from any thread).

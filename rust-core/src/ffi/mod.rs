@@ -1333,6 +1333,31 @@ pub unsafe extern "C" fn rg_interpolator_request_stop(interpolator: *mut rg_inte
     })
 }
 
+/// Restarts the stream at `q_rad[0..n_q]` with the joints moving at `qd_rad_s[0..n_qd]` (a
+/// controller taking over a moving robot): it continues from that velocity and ramps down
+/// inside the limits until the next setpoint. A velocity beyond a joint's limit is
+/// `RG_ERR_OUT_OF_RANGE`; on error nothing changes. Allocation-free.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_restart(
+    interpolator: *mut rg_interpolator,
+    q_rad: *const f64,
+    n_q: usize,
+    qd_rad_s: *const f64,
+    n_qd: usize,
+) -> rg_status {
+    fn run<const N: usize>(it: &mut Interpolator<N>, q: &[f64], qd: &[f64]) -> Result<(), Fail> {
+        it.restart(&fixed::<N>(q, "q_rad")?, &fixed::<N>(qd, "qd_rad_s")?)?;
+        Ok(())
+    }
+    with_handle(interpolator, |i| {
+        expect_len(n_q, i.dof(), "q_rad")?;
+        expect_len(n_qd, i.dof(), "qd_rad_s")?;
+        let q = slice_in!(q_rad, n_q, "q_rad");
+        let qd = slice_in!(qd_rad_s, n_qd, "qd_rad_s");
+        with_interp!(i, it => run(it, q, qd))
+    })
+}
+
 /// The joint position implied by the emitted stream (`q_rad[0..n]`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_interpolator_position_estimate(
