@@ -141,6 +141,14 @@ if(RG_BUILD_ROS_CONTROL_PLUGIN)
                         ${hardware_interface_LIBRARIES} ${pluginlib_LIBRARIES} ${catkin_LIBRARIES})
   install(TARGETS reactive_grasp_ros_plugins
           LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  # The simulated Panda as a RobotHW with a controller_manager at 1 kHz (launch/sim_ros_control.launch).
+  add_executable(sim_hw_node src/sim_hw_node.cpp)
+  target_compile_options(sim_hw_node PRIVATE ${rg_warnings})
+  target_include_directories(sim_hw_node SYSTEM PRIVATE ${controller_manager_INCLUDE_DIRS}
+                             ${hardware_interface_INCLUDE_DIRS})
+  target_link_libraries(sim_hw_node reactive_grasp_ros_core ${controller_manager_LIBRARIES}
+                        ${hardware_interface_LIBRARIES} ${catkin_LIBRARIES})
+  install(TARGETS sim_hw_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 
 # ---------------------------------------------------------------------------------------
@@ -211,5 +219,18 @@ if(CATKIN_ENABLE_TESTING)
                      sim_joint_state_loss sim_interaction startup_errors)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()
+    if(RG_BUILD_ROS_CONTROL_PLUGIN)
+      # The plugin in a real controller_manager (sim_hw_node): load, start, grasp, switch, unload.
+      add_executable(test_ros_control EXCLUDE_FROM_ALL test/test_ros_control.cpp)
+      target_include_directories(test_ros_control SYSTEM PRIVATE ${GTEST_INCLUDE_DIRS}
+                                 ${controller_manager_INCLUDE_DIRS})
+      target_link_libraries(test_ros_control reactive_grasp_ros_core ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+      add_dependencies(test_ros_control sim_hw_node reactive_grasp_ros_plugins conveyor_target_node
+                       ${PROJECT_NAME}_generate_messages_cpp)
+      if(TARGET tests)
+        add_dependencies(tests test_ros_control)
+      endif()
+      add_rostest(test/sim_ros_control.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
+    endif()
   endif()
 endif()

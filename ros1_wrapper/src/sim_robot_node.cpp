@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,13 +27,9 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <urdf/model.h>
 
-namespace {
+#include "reactive_grasp_ros/sim_joint_model.h"
 
-struct Robot {
-  std::vector<std::string> names;
-  std::vector<double> q, qd, cmd;
-  std::vector<double> q_min, q_max;
-};
+namespace {
 
 tf2::Transform origin_of(const urdf::Joint& j) {
   const urdf::Pose& o = j.parent_to_joint_origin_transform;
@@ -56,24 +53,21 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "sim_robot");
   ros::NodeHandle nh, pnh("~");
 
-  Robot robot;
-  pnh.param<std::vector<std::string>>(
-      "joint_names", robot.names,
-      {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"});
-  // franka_ros' "ready" pose.
-  pnh.param<std::vector<double>>("initial_positions", robot.q, {0.0, -M_PI_4, 0.0, -3.0 * M_PI_4, 0.0, M_PI_2, M_PI_4});
-  if (robot.q.size() != robot.names.size()) {
-    ROS_FATAL("sim_robot: ~initial_positions must have one entry per ~joint_names entry");
+  std::unique_ptr<reactive_grasp_ros::SimJointModel> model;
+  try {
+    model = std::make_unique<reactive_grasp_ros::SimJointModel>(reactive_grasp_ros::SimJointModel::from_params(pnh));
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_robot: %s", e.what());
     return 1;
   }
+  reactive_grasp_ros::SimJointModel& robot = *model;
   std::vector<std::string> extra_names;
   std::vector<double> extra_positions;
   pnh.param<std::vector<std::string>>("extra_joint_names", extra_names, {"panda_finger_joint1", "panda_finger_joint2"});
   pnh.param<std::vector<double>>("extra_joint_positions", extra_positions, {0.04, 0.04});
   extra_positions.resize(extra_names.size(), 0.0);
   const std::size_t n = robot.names.size();
-  robot.qd.assign(n, 0.0);
-  robot.cmd.assign(n, 0.0);
+  const std::vector<double> zero(n, 0.0);
 
   double rate = 1000.0, publish_rate = 250.0, lag_s = 0.005, command_timeout = 0.1, tf_rate = 30.0;
   pnh.param("rate", rate, rate);
@@ -84,26 +78,18 @@ int main(int argc, char** argv) {
   std::string command_topic;
   pnh.param<std::string>("command_topic", command_topic, "/joint_group_velocity_controller/command");
   const double dt = 1.0 / rate;
-  const double lag = lag_s > 0.0 ? 1.0 - std::exp(-dt / lag_s) : 1.0;
+  const double lag = reactive_grasp_ros::SimJointModel::lag_factor(dt, lag_s);
 
   // URDF: position limits (the sim clamps q like the robot's own limits would stop it) and TF.
   urdf::Model urdf;
   const bool have_urdf = urdf.initParam("robot_description");
   if (!have_urdf) ROS_WARN("sim_robot: no usable robot_description: no TF, no position limits");
-  robot.q_min.assign(n, -1e9);
-  robot.q_max.assign(n, 1e9);
   std::vector<urdf::JointConstSharedPtr> moving_joints;
   if (have_urdf) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto j = urdf.getJoint(robot.names[i]);
-      if (!j) {
-        ROS_FATAL("sim_robot: joint '%s' is not in robot_description", robot.names[i].c_str());
-        return 1;
-      }
-      if (j->limits && j->type != urdf::Joint::CONTINUOUS) {
-        robot.q_min[i] = j->limits->lower;
-        robot.q_max[i] = j->limits->upper;
-      }
+    std::string missing;
+    if (!robot.set_limits(urdf, &missing)) {
+      ROS_FATAL("sim_robot: joint '%s' is not in robot_description", missing.c_str());
+      return 1;
     }
     for (const auto& kv : urdf.joints_) {
       if (kv.second->type != urdf::Joint::FIXED) moving_joints.push_back(kv.second);
@@ -191,16 +177,8 @@ int main(int argc, char** argv) {
         }
       }
       ++tick;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double c = command_fresh ? robot.cmd[i] : 0.0;
-        robot.qd[i] += (c - robot.qd[i]) * lag;
-        robot.q[i] += robot.qd[i] * dt;
-        if (robot.q[i] < robot.q_min[i] || robot.q[i] > robot.q_max[i]) {
-          robot.q[i] = std::min(std::max(robot.q[i], robot.q_min[i]), robot.q_max[i]);
-          robot.qd[i] = 0.0;
-          ROS_ERROR_THROTTLE(1.0, "sim_robot: joint %s hit its position limit", robot.names[i].c_str());
-        }
-      }
+      const int hit = robot.step(dt, lag, command_fresh ? nullptr : zero.data());
+      if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_robot: joint %s hit its position limit", robot.names[hit].c_str());
     }
     if (tick % publish_every < steps && !paused) {
       js.header.stamp = ros::Time::now();

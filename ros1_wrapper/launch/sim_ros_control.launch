@@ -1,0 +1,33 @@
+<?xml version="1.0"?>
+<!-- The plugin path without a robot: the simulated Panda as a ros_control RobotHW (sim_hw_node:
+     joint states + VelocityJointInterface, the first-order model of sim_robot_node, a
+     controller_manager at 1 kHz) and the conveyor target on /reactive_grasp_controller/target.
+     With spawn:=true the controller is loaded and started at once; otherwise use
+     controller_manager's services (the rostest does). -->
+<launch>
+  <arg name="urdf" doc="path of the Panda URDF (panda.urdf)"/>
+  <arg name="controller_config" default="$(find reactive_grasp_ros)/config/ros_control_sim.yaml"/>
+  <arg name="spawn" default="true"/>
+  <arg name="speed_m_min" default="5.0"/>
+  <arg name="start_delay" default="1.0"/>
+  <arg name="lag" default="0.005"/>
+
+  <param name="robot_description" textfile="$(arg urdf)"/>
+  <rosparam command="load" file="$(arg controller_config)"/>
+
+  <node name="sim_hw" pkg="reactive_grasp_ros" type="sim_hw_node" output="screen" required="true">
+    <param name="lag" value="$(arg lag)"/>
+  </node>
+
+  <node name="conveyor_target" pkg="reactive_grasp_ros" type="conveyor_target_node" output="screen">
+    <param name="speed_m_min" value="$(arg speed_m_min)"/>
+    <param name="start_delay" value="$(arg start_delay)"/>
+    <param name="frame_id" value="conveyor"/>
+    <rosparam param="frame_xyz">[0.55, 0.0, 0.0]</rosparam>
+    <rosparam param="frame_rpy">[0.0, 0.0, 0.0]</rosparam>
+    <remap from="~target" to="/reactive_grasp_controller/target"/>
+  </node>
+
+  <node if="$(arg spawn)" name="spawner" pkg="controller_manager" type="spawner" output="screen"
+        args="reactive_grasp_controller"/>
+</launch>

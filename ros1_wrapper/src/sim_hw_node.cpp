@@ -1,0 +1,155 @@
+// sim_hw_node: the simulated Panda as a ros_control hardware_interface::RobotHW, so the plugin
+// path (reactive_grasp_ros/JointVelocityController in a real controller_manager) runs without a
+// robot. JointStateInterface + VelocityJointInterface for ~joint_names; the joints are the same
+// first-order model as sim_robot_node (sim_joint_model.h). A controller_manager runs in a loop at
+// ~rate (1 kHz) on absolute deadlines (clock_nanosleep): read, controller_manager::update, write.
+// Like a velocity interface on a robot, a command is held when no controller writes it.
+//
+// Every command the joints get, one per cycle, goes through StreamLimitCheck against the Franka
+// limits (finite differences over the cycle period, across controller switches and held commands):
+// ~command_check (std_srvs/Trigger) answers whether it held so far, with the peak ratios; ~reset
+// with std_srvs/Trigger ~reset_command_check. /joint_states is published at ~publish_rate.
+#include <time.h>
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <controller_manager/controller_manager.h>
+#include <hardware_interface/joint_command_interface.h>
+#include <hardware_interface/joint_state_interface.h>
+#include <hardware_interface/robot_hw.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_srvs/Trigger.h>
+#include <urdf/model.h>
+
+#include "reactive_grasp.hpp"
+#include "reactive_grasp_ros/limit_check.h"
+#include "reactive_grasp_ros/sim_joint_model.h"
+
+namespace {
+
+using reactive_grasp_ros::SimJointModel;
+
+class SimHW : public hardware_interface::RobotHW {
+ public:
+  explicit SimHW(SimJointModel& model) : model_(model) {
+    for (std::size_t i = 0; i < model_.names.size(); ++i) {
+      hardware_interface::JointStateHandle state(model_.names[i], &model_.q[i], &model_.qd[i], &effort_);
+      state_interface_.registerHandle(state);
+      velocity_interface_.registerHandle(hardware_interface::JointHandle(state, &model_.cmd[i]));
+    }
+    registerInterface(&state_interface_);
+    registerInterface(&velocity_interface_);
+  }
+
+ private:
+  SimJointModel& model_;
+  double effort_ = 0.0;
+  hardware_interface::JointStateInterface state_interface_;
+  hardware_interface::VelocityJointInterface velocity_interface_;
+};
+
+void add_ns(timespec& t, long ns) {
+  t.tv_nsec += ns;
+  while (t.tv_nsec >= 1000000000L) {
+    t.tv_nsec -= 1000000000L;
+    ++t.tv_sec;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_hw");
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<SimJointModel> owned;
+  try {
+    owned = std::make_unique<SimJointModel>(SimJointModel::from_params(pnh));
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_hw: %s", e.what());
+    return 1;
+  }
+  SimJointModel& model = *owned;
+  const std::vector<std::string>& names = model.names;
+  double rate = 1000.0, lag_s = 0.005, publish_rate = 100.0;
+  pnh.param("rate", rate, rate);
+  pnh.param("lag", lag_s, lag_s);
+  pnh.param("publish_rate", publish_rate, publish_rate);
+  urdf::Model urdf;
+  std::string missing;
+  if (!urdf.initParam("robot_description") || !model.set_limits(urdf, &missing)) {
+    ROS_FATAL("sim_hw: no usable robot_description%s%s", missing.empty() ? "" : ": no joint ", missing.c_str());
+    return 1;
+  }
+  const double dt = 1.0 / rate;
+  const double lag = SimJointModel::lag_factor(dt, lag_s);
+  // The Franka limits (the library's Panda) for the command check.
+  const rg_joint_limits limits = reactive_grasp::Model::panda().limits();
+  std::mutex check_mutex;
+  reactive_grasp_ros::StreamLimitCheck check(limits, dt);
+
+  SimHW hw(model);
+  controller_manager::ControllerManager cm(&hw, nh);
+  ros::ServiceServer check_srv = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "command_check", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        std::lock_guard<std::mutex> lock(check_mutex);
+        res.success = check.ok() && check.samples() > 0;
+        res.message = std::to_string(check.samples()) + " commands, gaps " + std::to_string(check.gaps()) +
+                      ", peak ratios v " + std::to_string(check.max_velocity_ratio()) + " a " +
+                      std::to_string(check.max_acceleration_ratio()) + " j " + std::to_string(check.max_jerk_ratio()) +
+                      (check.ok() ? "" : "; first failure: " + check.failures().front());
+        return true;
+      });
+  ros::ServiceServer reset_srv = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "reset_command_check", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        std::lock_guard<std::mutex> lock(check_mutex);
+        check = reactive_grasp_ros::StreamLimitCheck(limits, dt);
+        res.success = true;
+        return true;
+      });
+  ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+  sensor_msgs::JointState js;
+  js.name = names;
+  ros::AsyncSpinner spinner(2);  // controller_manager's services (load, switch) block on the loop below
+  spinner.start();
+
+  const long period_ns = std::lround(dt * 1e9);
+  const long publish_every = std::max(1L, std::lround(rate / publish_rate));
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  std::uint64_t tick = 0, overruns = 0;
+  ROS_INFO("sim_hw: %zu joints, controller_manager at %.0f Hz, lag %.4f s", names.size(), rate, lag_s);
+  while (ros::ok()) {
+    add_ns(next, period_ns);
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    const long long behind =
+        (static_cast<long long>(now.tv_sec) - next.tv_sec) * 1000000000LL + (now.tv_nsec - next.tv_nsec);
+    if (behind > 50LL * period_ns) {  // far behind (a stalled machine): resynchronise, count it
+      next = now;
+      ++overruns;
+      ROS_WARN_THROTTLE(1.0, "sim_hw: %llu overruns", static_cast<unsigned long long>(overruns));
+    }
+    // Simulated time advances by one period per cycle, as on a robot's fixed-rate loop.
+    cm.update(ros::Time::now(), ros::Duration(dt));
+    {
+      std::lock_guard<std::mutex> lock(check_mutex);
+      check.add(tick, model.cmd.data(), model.cmd.size());
+    }
+    const int hit = model.step(dt, lag);
+    if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_hw: joint %s hit its position limit", names[hit].c_str());
+    if (tick % publish_every == 0) {
+      js.header.stamp = ros::Time::now();
+      js.position = model.q;
+      js.velocity = model.qd;
+      js_pub.publish(js);
+    }
+    ++tick;
+  }
+  spinner.stop();
+  return 0;
+}

@@ -1,0 +1,177 @@
+// rostest sim_ros_control: reactive_grasp_ros/JointVelocityController in a real controller_manager
+// (sim_hw_node, 1 kHz) through controller_manager's own services. The sim checks every command it
+// gets, one per cycle, against the Franka limits by finite differences, held commands and
+// switches included (~command_check): the verdict is independent of the plugin's own stream.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <controller_manager_msgs/LoadController.h>
+#include <controller_manager_msgs/SwitchController.h>
+#include <controller_manager_msgs/UnloadController.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Empty.h>
+#include <std_srvs/Trigger.h>
+
+#include "reactive_grasp_ros/Status.h"
+
+namespace {
+
+const char* const kController = "reactive_grasp_controller";
+
+template <class Srv>
+bool call(const std::string& name, Srv& srv) {
+  if (!ros::service::waitForService(name, ros::Duration(20.0))) return false;
+  return ros::service::call(name, srv);
+}
+
+bool trigger(const std::string& name) {
+  std_srvs::Trigger t;
+  return call(name, t) && t.response.success;
+}
+
+bool load(const std::string& name) {
+  controller_manager_msgs::LoadController l;
+  l.request.name = name;
+  return call("/controller_manager/load_controller", l) && l.response.ok;
+}
+
+bool unload(const std::string& name) {
+  controller_manager_msgs::UnloadController u;
+  u.request.name = name;
+  return call("/controller_manager/unload_controller", u) && u.response.ok;
+}
+
+bool switch_to(bool start) {
+  controller_manager_msgs::SwitchController s;
+  (start ? s.request.start_controllers : s.request.stop_controllers).push_back(kController);
+  s.request.strictness = controller_manager_msgs::SwitchController::Request::STRICT;
+  return call("/controller_manager/switch_controller", s) && s.response.ok;
+}
+
+struct Watch {
+  std::atomic<int> grasps{0};
+  std::mutex m;
+  reactive_grasp_ros::Status status;
+  std::vector<std::string> errors;
+  double max_speed_rad_s = 1.0;  ///< of the last /joint_states
+  ros::Subscriber grasp_sub, status_sub, log_sub, js_sub;
+
+  void subscribe(ros::NodeHandle& nh) {
+    grasp_sub = nh.subscribe<std_msgs::Empty>(std::string("/") + kController + "/grasp", 10,
+                                              [this](const std_msgs::Empty::ConstPtr&) { ++grasps; });
+    status_sub = nh.subscribe<reactive_grasp_ros::Status>(std::string("/") + kController + "/status", 10,
+                                                          [this](const reactive_grasp_ros::Status::ConstPtr& s) {
+                                                            std::lock_guard<std::mutex> l(m);
+                                                            status = *s;
+                                                          });
+    log_sub = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [this](const rosgraph_msgs::Log::ConstPtr& msg) {
+      if (msg->level >= rosgraph_msgs::Log::ERROR) {
+        std::lock_guard<std::mutex> l(m);
+        errors.push_back(msg->msg);
+      }
+    });
+  }
+  void subscribe_joint_states(ros::NodeHandle& nh) {
+    js_sub =
+        nh.subscribe<sensor_msgs::JointState>("/joint_states", 10, [this](const sensor_msgs::JointState::ConstPtr& js) {
+          double m = 0.0;
+          for (double v : js->velocity) m = std::max(m, std::fabs(v));
+          std::lock_guard<std::mutex> l(this->m);
+          max_speed_rad_s = m;
+        });
+  }
+  double speed() {
+    std::lock_guard<std::mutex> l(m);
+    return max_speed_rad_s;
+  }
+  reactive_grasp_ros::Status last() {
+    std::lock_guard<std::mutex> l(m);
+    return status;
+  }
+  template <class F>
+  bool wait_for(F done, double timeout_s) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      if (done()) return true;
+      ros::WallDuration(0.01).sleep();
+    }
+    return done();
+  }
+};
+
+std::string command_check(bool* ok) {
+  std_srvs::Trigger t;
+  *ok = call("/sim_hw/command_check", t) && t.response.success;
+  return t.response.message;
+}
+
+}  // namespace
+
+TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
+  ros::NodeHandle nh;
+  Watch w;
+  w.subscribe(nh);
+  w.subscribe_joint_states(nh);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  // A bad parameter refuses the load, and the reason names it (read from /rosout; the load is
+  // retried until this subscriber is connected to sim_hw's /rosout, every attempt must fail).
+  bool named = false;
+  for (int attempt = 0; attempt < 20 && !named; ++attempt) {
+    EXPECT_FALSE(load("bad_controller"));
+    named = w.wait_for(
+        [&] {
+          std::lock_guard<std::mutex> l(w.m);
+          for (const std::string& e : w.errors)
+            if (e.find("alpha_max_m_s") != std::string::npos) return true;
+          return false;
+        },
+        0.5);
+  }
+  EXPECT_TRUE(named) << "no error naming alpha_max_m_s";
+
+  ASSERT_TRUE(load(kController));
+  ASSERT_TRUE(switch_to(true));
+  ASSERT_TRUE(w.wait_for([&] { return w.grasps.load() >= 1; }, 30.0)) << "no grasp event";
+
+  // Switch off while the arm follows the moving object: the sim holds the last command. Then on
+  // again: starting() continues from the measured velocity.
+  ASSERT_TRUE(w.wait_for([&] { return w.last().stream_state == reactive_grasp_ros::Status::STREAM_TRACKING; }, 5.0));
+  ASSERT_TRUE(switch_to(false));
+  ros::WallDuration(0.2).sleep();
+  ASSERT_TRUE(switch_to(true));
+  ros::WallDuration(0.5).sleep();
+
+  // The next object: ~clear_target re-arms the latch, the conveyor starts again.
+  ASSERT_TRUE(trigger(std::string("/") + kController + "/clear_target"));
+  ASSERT_TRUE(trigger("/conveyor_target/restart"));
+  EXPECT_TRUE(w.wait_for([&] { return w.grasps.load() >= 2; }, 30.0)) << "no grasp event for the second object";
+
+  // A smooth stop, then off and unloaded.
+  ASSERT_TRUE(trigger(std::string("/") + kController + "/stop"));
+  EXPECT_TRUE(w.wait_for([&] { return !w.last().started && w.speed() < 1e-4; }, 5.0))
+      << "still moving at " << w.speed() << " rad/s after ~stop";
+  ASSERT_TRUE(switch_to(false));
+  ASSERT_TRUE(unload(kController));
+
+  bool ok = false;
+  const std::string report = command_check(&ok);
+  EXPECT_TRUE(ok) << report;
+  RecordProperty("command_check", report);
+  std::printf("sim_hw command check: %s\n", report.c_str());
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_ros_control");
+  return RUN_ALL_TESTS();
+}
