@@ -231,6 +231,8 @@ if(CATKIN_ENABLE_TESTING)
         add_dependencies(tests test_ros_control)
       endif()
       add_rostest(test/sim_ros_control.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
+      add_rostest(test/sim_topic_path.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control
+                  reactive_grasp_node)
     endif()
   endif()
 endif()
