@@ -6,7 +6,7 @@
      controller_manager's services (the rostest does). -->
 <launch>
   <arg name="urdf" doc="path of the Panda URDF (panda.urdf)"/>
-  <arg name="controller_config" default="$(find reactive_grasp_ros)/config/ros_control_sim.yaml"/>
+  <arg name="controller_config" default="$(find reactive_grasp_ros)/config/franka_control.yaml"/>
   <arg name="spawn" default="true"/>
   <arg name="speed_m_min" default="5.0"/>
   <arg name="start_delay" default="1.0"/>
