@@ -9,8 +9,13 @@
 // limits (finite differences over the cycle period, across controller switches and held commands):
 // ~command_check (std_srvs/Trigger) answers whether it held so far, with the peak ratios; ~reset
 // with std_srvs/Trigger ~reset_command_check. /joint_states is published at ~publish_rate.
+// ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update() (the
+// running controllers' update() included) over the last 2048 cycles: median and p99, measured,
+// never asserted.
 #include <time.h>
 
+#include <algorithm>
+#include <array>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -110,6 +115,24 @@ int main(int argc, char** argv) {
         res.success = true;
         return true;
       });
+  std::array<double, 2048> update_cost_us{};
+  std::uint64_t cost_samples = 0;
+  ros::ServiceServer cost_srv = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "update_cost", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        std::vector<double> c;
+        {
+          std::lock_guard<std::mutex> lock(check_mutex);
+          c.assign(update_cost_us.begin(),
+                   update_cost_us.begin() + std::min<std::uint64_t>(cost_samples, update_cost_us.size()));
+        }
+        res.success = !c.empty();
+        if (c.empty()) return true;
+        std::sort(c.begin(), c.end());
+        res.message = "controller_manager::update() over the last " + std::to_string(c.size()) + " cycles: median " +
+                      std::to_string(c[c.size() / 2]) + " us, p99 " + std::to_string(c[(c.size() * 99) / 100]) +
+                      " us, max " + std::to_string(c.back()) + " us";
+        return true;
+      });
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   sensor_msgs::JointState js;
   js.name = names;
@@ -135,10 +158,15 @@ int main(int argc, char** argv) {
       ROS_WARN_THROTTLE(1.0, "sim_hw: %llu overruns", static_cast<unsigned long long>(overruns));
     }
     // Simulated time advances by one period per cycle, as on a robot's fixed-rate loop.
+    timespec t0{}, t1{};
+    clock_gettime(CLOCK_MONOTONIC, &t0);
     cm.update(ros::Time::now(), ros::Duration(dt));
+    clock_gettime(CLOCK_MONOTONIC, &t1);
     {
       std::lock_guard<std::mutex> lock(check_mutex);
       check.add(tick, model.cmd.data(), model.cmd.size());
+      update_cost_us[cost_samples++ % update_cost_us.size()] =
+          (static_cast<double>(t1.tv_sec - t0.tv_sec) * 1e9 + static_cast<double>(t1.tv_nsec - t0.tv_nsec)) * 1e-3;
     }
     const int hit = model.step(dt, lag);
     if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_hw: joint %s hit its position limit", names[hit].c_str());

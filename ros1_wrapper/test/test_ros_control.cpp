@@ -156,6 +156,13 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
   ASSERT_TRUE(trigger("/conveyor_target/restart"));
   EXPECT_TRUE(w.wait_for([&] { return w.grasps.load() >= 2; }, 30.0)) << "no grasp event for the second object";
 
+  // The cost of controller_manager::update() with the plugin running (recorded, not asserted).
+  std_srvs::Trigger cost;
+  if (call("/sim_hw/update_cost", cost)) {
+    RecordProperty("update_cost", cost.response.message);
+    std::printf("sim_hw: %s\n", cost.response.message.c_str());
+  }
+
   // A smooth stop, then off and unloaded.
   ASSERT_TRUE(trigger(std::string("/") + kController + "/stop"));
   EXPECT_TRUE(w.wait_for([&] { return !w.last().started && w.speed() < 1e-4; }, 5.0))
