@@ -19,6 +19,10 @@ packages=(
   libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libstd-srvs-dev
   libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros liburdf-dev liboctomap-dev libdynamicedt3d-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev
+  # catkin_tools: scripts/ros_test.sh builds and tests with `catkin build` / `catkin test`.
+  catkin-tools
+  # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers.
+  libangles-dev
   # The Python binding and the MuJoCo harness (scripts/physics_env.sh makes a venv from PyPI pins).
   python3-venv
 )
