@@ -264,6 +264,18 @@ int main(void) {
     CHECK(qd[k] == 0.0);
   }
 
+  /* A controller taking over a moving robot: the stream restarts at its velocity and ramps down. */
+  {
+    double qd_moving[7] = {0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    CHECK_OK(rg_interpolator_restart(it, q, 7, qd_moving, 7));
+    CHECK_OK(rg_interpolator_sample(it, qd, 7, &state));
+    CHECK(fabs(qd[0] - 0.1) < 0.01);
+    for (k = 0; k < 1000; ++k) {
+      CHECK_OK(rg_interpolator_sample(it, qd, 7, &state));
+    }
+    CHECK(state == RG_STREAM_STOPPED && qd[0] == 0.0);
+  }
+
   /* Helpers. */
   cyl.base_center_m[0] = 0.5;
   cyl.base_center_m[1] = 0.0;
