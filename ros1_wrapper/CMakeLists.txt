@@ -95,7 +95,8 @@ add_library(reactive_grasp_ros_core
   src/conversions.cpp
   src/status.cpp
   src/grasp_session.cpp
-  src/session_services.cpp)
+  src/session_services.cpp
+  src/interaction.cpp)
 target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
 target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
                       ${OCTOMAP_LIBRARIES} Threads::Threads)
@@ -192,7 +193,7 @@ if(CATKIN_ENABLE_TESTING)
   # The map, the joint-state mapping, the 1 kHz stream, and the units the node and the plugin
   # share (parameters, conversions, the session with its state machine and status).
   foreach(t test_octomap_clearance test_joint_state_mapper test_realtime_stream test_parameters test_conversions
-            test_grasp_session)
+            test_grasp_session test_interaction)
     catkin_add_gtest(${t} test/${t}.cpp)
     target_link_libraries(${t} reactive_grasp_ros_core)
   endforeach()

@@ -33,13 +33,13 @@ map:
   edt_min: [-0.5, -1, -0.3]  # lower corner of the distance transform's box, base frame; m
   edt_max: [1.2, 1, 1.3]  # upper corner of the distance transform's box, base frame; m
 interaction:
-  enabled: false  # a static interaction cylinder (else only one following ~operator_hand) (node only)
-  center: [0.5, 0.5, 0]  # centre of the cylinder's base, base frame; m (node only)
-  radius: 0.3  # cylinder radius; [0, inf) m (node only)
-  height: 2  # cylinder height; [0, inf) m (node only)
-  slow_distance: 0.5  # speed scale 1 beyond this distance from the cylinder; (0, inf) m (node only)
-  min_scale: 0  # speed scale at the cylinder's surface; [0, 1] (node only)
-  hand_timeout: 1  # without a hand message for this long the static cylinder (if enabled) applies; [0, inf) s (node only)
+  enabled: false  # a static interaction cylinder (else only one following ~operator_hand)
+  center: [0.5, 0.5, 0]  # centre of the cylinder's base, base frame; m
+  radius: 0.3  # cylinder radius; [0, inf) m
+  height: 2  # cylinder height; [0, inf) m
+  slow_distance: 0.5  # speed scale 1 beyond this distance from the cylinder; (0, inf) m
+  min_scale: 0  # speed scale at the cylinder's surface; [0, 1]
+  hand_timeout: 1  # without a hand message for this long the static cylinder (if enabled) applies; [0, inf) s
 # Acceleration and jerk limits per actuated joint (a URDF carries only position and velocity
 # limits): franka_limits.md (Franka Control Interface). Joints of another robot are added here.
 joint_limits:

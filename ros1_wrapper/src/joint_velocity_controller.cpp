@@ -65,6 +65,8 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
       });
     }
 
+    interaction_ = std::make_unique<InteractionArea>(p);
+
     // Two streams at rest at the current position: starting() takes one without allocating.
     std::array<double, RG_MAX_DOF> q{};
     for (std::size_t i = 0; i < dof_; ++i) q[i] = joints_[i].getPosition();
@@ -78,6 +80,7 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
     frames_ = std::make_unique<FrameResolver>(*tf_buffer_, p.base_link, p.tf_timeout_s, p.tf_tolerance_s);
     target_sub_ = nh.subscribe("target", 20, &JointVelocityController::on_target, this);
     cloud_sub_ = nh.subscribe("cloud", 2, &JointVelocityController::on_cloud, this);
+    hand_sub_ = nh.subscribe("operator_hand", 10, &JointVelocityController::on_hand, this);
     status_pub_ = nh.advertise<Status>("status", 10);
     grasp_pub_ = nh.advertise<std_msgs::Empty>("grasp", 10);
     services_ = advertise_session_services(nh, *session_);
@@ -171,6 +174,11 @@ void JointVelocityController::on_cloud(const sensor_msgs::PointCloud2::ConstPtr&
                      params_.wrapper.map_max_range_m);
 }
 
+void JointVelocityController::on_hand(const geometry_msgs::PointStamped::ConstPtr& msg) {
+  const std::string error = interaction_->on_hand_message(*msg, *frames_, std::chrono::steady_clock::now());
+  if (!error.empty()) ROS_WARN_THROTTLE(1.0, "JointVelocityController: operator hand dropped: %s", error.c_str());
+}
+
 void JointVelocityController::planner_loop() {
   using Clock = std::chrono::steady_clock;
   const auto period =
@@ -179,6 +187,8 @@ void JointVelocityController::planner_loop() {
   Measured last{};
   auto last_fresh = Clock::now();
   rg::PlannerOutput out;
+  std::array<double, 3> tool{{0.0, 0.0, 0.0}};  // the tool of the last planned cycle (base frame)
+  bool have_tool = false;
   while (running_.load()) {
     next += period;
     std::this_thread::sleep_until(next);
@@ -200,8 +210,19 @@ void JointVelocityController::planner_loop() {
     Status status;
     status.header.stamp = ros::Time::now();
     status.header.frame_id = params_.wrapper.base_link;
+    // The interaction area's scale (§4.3) at the last planned tool position, as the node applies it.
+    double scale = 1.0;
+    if (have_tool) {
+      std::string error;
+      scale = interaction_->speed_scale(tool, Clock::now(), &error);
+      if (!error.empty()) ROS_WARN_THROTTLE(5.0, "JointVelocityController: interaction speed scale: %s", error.c_str());
+    }
     const GraspSession::Cycle c =
-        session_->cycle(session_->controller_time(ros::Time::now()), joint, 1.0, *slots_[a].stream, 0, status, out);
+        session_->cycle(session_->controller_time(ros::Time::now()), joint, scale, *slots_[a].stream, 0, status, out);
+    if (joint.problem.empty() && status.planner_ok) {
+      tool = {{out.base_T_tool_position_m[0], out.base_T_tool_position_m[1], out.base_T_tool_position_m[2]}};
+      have_tool = c.planned;
+    }
     if (restart_refused_.exchange(false)) {
       ROS_WARN(
           "JointVelocityController: started from rest: the measured joint state was not finite or beyond a "

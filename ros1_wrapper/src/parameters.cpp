@@ -218,13 +218,13 @@ const std::vector<WrapperParamInfo>& wrapper_parameter_table() {
     {"map/backend", "", "octree: bounded search over occupied leaves; edt: DynamicEDT3D of the box below", false, &W::map_backend, std::string("octree"), 0, 0, false, false, "octree|edt"},
     {"map/edt_min", "m", "lower corner of the distance transform's box, base frame", false, &W::map_edt_min_m, Vec3{{-0.5, -1.0, -0.3}}, 0, 0, false, false, nullptr},
     {"map/edt_max", "m", "upper corner of the distance transform's box, base frame", false, &W::map_edt_max_m, Vec3{{1.2, 1.0, 1.3}}, 0, 0, false, false, nullptr},
-    {"interaction/enabled", "", "a static interaction cylinder (else only one following ~operator_hand)", true, &W::interaction_enabled, false, 0, 0, false, false, nullptr},
-    {"interaction/center", "m", "centre of the cylinder's base, base frame", true, &W::interaction_center_m, Vec3{{0.5, 0.5, 0.0}}, 0, 0, false, false, nullptr},
-    {"interaction/radius", "m", "cylinder radius", true, &W::interaction_radius_m, 0.3, 0, kInf, false, true, nullptr},
-    {"interaction/height", "m", "cylinder height", true, &W::interaction_height_m, 2.0, 0, kInf, false, true, nullptr},
-    {"interaction/slow_distance", "m", "speed scale 1 beyond this distance from the cylinder", true, &W::interaction_slow_distance_m, 0.5, 0, kInf, true, true, nullptr},
-    {"interaction/min_scale", "", "speed scale at the cylinder's surface", true, &W::interaction_min_scale, 0.0, 0, 1, false, false, nullptr},
-    {"interaction/hand_timeout", "s", "without a hand message for this long the static cylinder (if enabled) applies", true, &W::interaction_hand_timeout_s, 1.0, 0, kInf, false, true, nullptr},
+    {"interaction/enabled", "", "a static interaction cylinder (else only one following ~operator_hand)", false, &W::interaction_enabled, false, 0, 0, false, false, nullptr},
+    {"interaction/center", "m", "centre of the cylinder's base, base frame", false, &W::interaction_center_m, Vec3{{0.5, 0.5, 0.0}}, 0, 0, false, false, nullptr},
+    {"interaction/radius", "m", "cylinder radius", false, &W::interaction_radius_m, 0.3, 0, kInf, false, true, nullptr},
+    {"interaction/height", "m", "cylinder height", false, &W::interaction_height_m, 2.0, 0, kInf, false, true, nullptr},
+    {"interaction/slow_distance", "m", "speed scale 1 beyond this distance from the cylinder", false, &W::interaction_slow_distance_m, 0.5, 0, kInf, true, true, nullptr},
+    {"interaction/min_scale", "", "speed scale at the cylinder's surface", false, &W::interaction_min_scale, 0.0, 0, 1, false, false, nullptr},
+    {"interaction/hand_timeout", "s", "without a hand message for this long the static cylinder (if enabled) applies", false, &W::interaction_hand_timeout_s, 1.0, 0, kInf, false, true, nullptr},
   };
   // clang-format on
   return table;

@@ -2,8 +2,9 @@
 // about motion is the core's (rg_controller_update, rg_interpolator_*); what the node and the
 // ros_control plugin share lives in the package's library: parameters (parameters.h), message
 // conversions and tf (conversions.h), the start/stop/abort state machine and the planner cycle
-// (grasp_session.h), ~status (status.h), the obstacle map (clearance_setup.h). The node adds its
-// threads, topics, services, dynamic_reconfigure, the interaction area and the markers.
+// (grasp_session.h), ~status (status.h), the obstacle map (clearance_setup.h), the interaction
+// area (interaction.h). The node adds its threads, topics, services, dynamic_reconfigure and the
+// markers.
 //
 // Threads:
 //   - ROS callbacks (AsyncSpinner): joint states, targets (tf2), point clouds (OctoMap), the
@@ -50,6 +51,7 @@
 #include "reactive_grasp_ros/clearance_setup.h"
 #include "reactive_grasp_ros/conversions.h"
 #include "reactive_grasp_ros/grasp_session.h"
+#include "reactive_grasp_ros/interaction.h"
 #include "reactive_grasp_ros/joint_state_mapper.h"
 #include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/parameters.h"
@@ -152,10 +154,7 @@ class ReactiveGraspNode {
     }
 
     // Interaction area (§4.3).
-    for (int i = 0; i < 3; ++i) cylinder_.base_center_m[i] = p.interaction_center_m[i];
-    cylinder_.radius_m = p.interaction_radius_m;
-    cylinder_.height_m = p.interaction_height_m;
-    static_cylinder_ = cylinder_;
+    interaction_ = std::make_unique<InteractionArea>(p);
 
     // ROS interfaces.
     command_pub_ = nh_.advertise<std_msgs::Float64MultiArray>(p.command_topic, 10);
@@ -285,46 +284,18 @@ class ReactiveGraspNode {
   }
 
   void on_hand(const geometry_msgs::PointStamped::ConstPtr& msg) {
-    std::array<double, 3> hand{};
-    std::string error;
-    if (!point_in_base(*msg, *frames_, &hand, &error)) {
-      ROS_WARN_THROTTLE(1.0, "reactive_grasp: operator hand dropped: %s", error.c_str());
-      return;
-    }
-    std::lock_guard<std::mutex> lock(hand_mutex_);
-    // The area follows the hand: an upright cylinder under it, on the static cylinder's floor.
-    cylinder_.base_center_m[0] = hand[0];
-    cylinder_.base_center_m[1] = hand[1];
-    cylinder_.base_center_m[2] = static_cylinder_.base_center_m[2];
-    hand_at_ = SteadyClock::now();
-    hand_seen_ = true;
+    const std::string error = interaction_->on_hand_message(*msg, *frames_, SteadyClock::now());
+    if (!error.empty()) ROS_WARN_THROTTLE(1.0, "reactive_grasp: operator hand dropped: %s", error.c_str());
   }
 
   // ---------------------------------------------------------------------------------------
   // The planner thread.
 
-  double interaction_scale(const double* tool_m) {
-    const WrapperParams& p = params_.wrapper;
-    rg_interaction_cylinder cyl{};
-    {
-      std::lock_guard<std::mutex> lock(hand_mutex_);
-      const bool hand_fresh = hand_seen_ && std::chrono::duration<double>(SteadyClock::now() - hand_at_).count() <
-                                                p.interaction_hand_timeout_s;
-      if (hand_fresh) {
-        cyl = cylinder_;
-      } else if (p.interaction_enabled) {
-        cyl = static_cylinder_;
-      } else {
-        return 1.0;
-      }
-    }
-    const auto scale = rg::try_interaction_speed_scale(cyl, {{tool_m[0], tool_m[1], tool_m[2]}},
-                                                       p.interaction_slow_distance_m, p.interaction_min_scale);
-    if (!scale) {
-      ROS_WARN_THROTTLE(5.0, "reactive_grasp: interaction speed scale failed: %s", scale.message());
-      return p.interaction_min_scale;
-    }
-    return *scale;
+  double interaction_scale(const std::array<double, 3>& tool_m) {
+    std::string error;
+    const double scale = interaction_->speed_scale(tool_m, SteadyClock::now(), &error);
+    if (!error.empty()) ROS_WARN_THROTTLE(5.0, "reactive_grasp: interaction speed scale failed: %s", error.c_str());
+    return scale;
   }
 
   void planner_loop() {
@@ -363,7 +334,7 @@ class ReactiveGraspNode {
       Status status;
       status.header.stamp = ros::Time::now();
       status.header.frame_id = base_link_;
-      const double scale = have_tool ? interaction_scale(tool.data()) : 1.0;
+      const double scale = have_tool ? interaction_scale(tool) : 1.0;
       const GraspSession::Cycle c = session_->cycle(session_->controller_time(ros::Time::now()), joint, scale, *stream_,
                                                     overruns_.load(std::memory_order_relaxed), status, out);
       status_pub_.publish(status);
@@ -429,18 +400,13 @@ class ReactiveGraspNode {
     blocked.color.r = 1.0f;
     blocked.color.a = 1.0f;
     array.markers.push_back(blocked);
-    rg_interaction_cylinder cyl{};
-    bool show_cylinder = false;
-    {
-      std::lock_guard<std::mutex> lock(hand_mutex_);
-      show_cylinder = params_.wrapper.interaction_enabled || hand_seen_;
-      cyl = hand_seen_ ? cylinder_ : static_cylinder_;
-    }
+    const InteractionArea::Shown shown = interaction_->shown();
+    const rg_interaction_cylinder& cyl = shown.cylinder;
     visualization_msgs::Marker c;
     c.header = blocked.header;
     c.ns = "interaction_cylinder";
     c.type = visualization_msgs::Marker::CYLINDER;
-    c.action = show_cylinder ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
+    c.action = shown.visible ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
     c.pose.position.x = cyl.base_center_m[0];
     c.pose.position.y = cyl.base_center_m[1];
     c.pose.position.z = cyl.base_center_m[2] + 0.5 * cyl.height_m;
@@ -552,10 +518,7 @@ class ReactiveGraspNode {
 
   std::unique_ptr<ClearanceMap> map_;
 
-  std::mutex hand_mutex_;
-  rg_interaction_cylinder cylinder_{}, static_cylinder_{};
-  bool hand_seen_ = false;
-  SteadyClock::time_point hand_at_{};
+  std::unique_ptr<InteractionArea> interaction_;
 
   std::unique_ptr<RealtimeStream> stream_;
   std::atomic<bool> running_{false};

@@ -9,11 +9,13 @@
 #include <cmath>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <controller_manager_msgs/LoadController.h>
 #include <controller_manager_msgs/SwitchController.h>
 #include <controller_manager_msgs/UnloadController.h>
+#include <geometry_msgs/PointStamped.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
@@ -150,6 +152,34 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
   ros::WallDuration(0.2).sleep();
   ASSERT_TRUE(switch_to(true));
   ros::WallDuration(0.5).sleep();
+
+  // The interaction area (§4.3), as the node's sim_interaction: the operator's hand 0.55 m beside
+  // the tool (base frame) is 0.25 m from the 0.3 m cylinder around it, half of slow_distance (0.5
+  // m, min_scale 0): the plugin's planner scales by about 0.5; 1 again once the hand is gone for
+  // hand_timeout (1 s, interaction/enabled false).
+  ros::Publisher hand_pub =
+      nh.advertise<geometry_msgs::PointStamped>(std::string("/") + kController + "/operator_hand", 10);
+  std::atomic<bool> hand{true};
+  std::thread hand_thread([&] {
+    while (hand.load() && ros::ok()) {
+      geometry_msgs::PointStamped h;
+      h.header.frame_id = "panda_link0";
+      h.header.stamp = ros::Time::now();
+      const reactive_grasp_ros::Status s = w.last();
+      h.point.x = s.tool_position.x;
+      h.point.y = s.tool_position.y + 0.55;
+      h.point.z = 1.0;
+      hand_pub.publish(h);
+      ros::WallDuration(0.05).sleep();
+    }
+  });
+  const bool slowed = w.wait_for([&] { return w.last().speed_scale > 0.2 && w.last().speed_scale < 0.8; }, 5.0);
+  const double scale = w.last().speed_scale;
+  hand = false;
+  hand_thread.join();
+  EXPECT_TRUE(slowed) << "speed scale with the hand near: " << scale;
+  std::printf("plugin: operator hand 0.25 m from the tool's cylinder: speed scale %.3f\n", scale);
+  EXPECT_TRUE(w.wait_for([&] { return w.last().speed_scale == 1.0; }, 3.0)) << w.last().speed_scale;
 
   // The next object: ~clear_target re-arms the latch, the conveyor starts again.
   ASSERT_TRUE(trigger(std::string("/") + kController + "/clear_target"));

@@ -6,11 +6,12 @@
 // interpolator): no lock, no allocation, no ROS call. The planner runs in a non-real-time thread at
 // the planner rate: rg_controller_update on the latest measured state, setpoints handed to the
 // stream through its triple buffer, the status and grasp event published from there. Targets
-// (geometry_msgs/PoseStamped, any tf2 frame) and point clouds (the OctoMap clearance) come in
-// through the controller's node handle. Parameters, conversions, the tf fallback, the
-// start/stop/abort state machine with its services, the planner cycle and ~status are the
-// package library's (parameters.h, conversions.h, grasp_session.h, status.h), shared with
-// reactive_grasp_node: the two cannot drift.
+// (geometry_msgs/PoseStamped, any tf2 frame), point clouds (the OctoMap clearance) and the
+// operator's hand (geometry_msgs/PointStamped, the interaction area of §4.3) come in through the
+// controller's node handle. Parameters, conversions, the tf fallback, the start/stop/abort state
+// machine with its services, the planner cycle, ~status and the interaction area's speed scale
+// are the package library's (parameters.h, conversions.h, grasp_session.h, status.h,
+// interaction.h), shared with reactive_grasp_node: the two cannot drift.
 //
 // Switching: starting() activates a stream that the planner thread prepared beforehand (two
 // RealtimeStream objects alternate, so the real-time thread never allocates) and restarts it at the
@@ -33,6 +34,7 @@
 #include <vector>
 
 #include <controller_interface/controller.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <hardware_interface/joint_command_interface.h>
 #include <ros/ros.h>
@@ -43,6 +45,7 @@
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/conversions.h"
 #include "reactive_grasp_ros/grasp_session.h"
+#include "reactive_grasp_ros/interaction.h"
 #include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/parameters.h"
 #include "reactive_grasp_ros/realtime_stream.h"
@@ -77,6 +80,7 @@ class JointVelocityController : public controller_interface::Controller<hardware
   void prepare_spare_stream(const double* q);
   void on_target(const geometry_msgs::PoseStamped::ConstPtr& msg);
   void on_cloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void on_hand(const geometry_msgs::PointStamped::ConstPtr& msg);
 
   std::vector<hardware_interface::JointHandle> joints_;
   std::size_t dof_ = 0;
@@ -96,10 +100,11 @@ class JointVelocityController : public controller_interface::Controller<hardware
   std::unique_ptr<GraspSession> session_;
   std::unique_ptr<ClearanceMap> map_;
   double clearance_radius_m_ = 0.3;
+  std::unique_ptr<InteractionArea> interaction_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<FrameResolver> frames_;
-  ros::Subscriber target_sub_, cloud_sub_;
+  ros::Subscriber target_sub_, cloud_sub_, hand_sub_;
   ros::Publisher status_pub_, grasp_pub_;
   std::vector<ros::ServiceServer> services_;  // ~start, ~stop, ~abort, ~clear_target
   std::atomic<bool> running_{false};
