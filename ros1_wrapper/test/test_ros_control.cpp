@@ -178,6 +178,7 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
   hand = false;
   hand_thread.join();
   EXPECT_TRUE(slowed) << "speed scale with the hand near: " << scale;
+  RecordProperty("interaction_speed_scale", std::to_string(scale));
   std::printf("plugin: operator hand 0.25 m from the tool's cylinder: speed scale %.3f\n", scale);
   EXPECT_TRUE(w.wait_for([&] { return w.last().speed_scale == 1.0; }, 3.0)) << w.last().speed_scale;
 
