@@ -541,6 +541,13 @@ class Interpolator(_Handle):
     def request_stop(self):
         self._call("rg_interpolator_request_stop")
 
+    def restart(self, q_rad, qd_rad_s):
+        """Restarts at `q_rad` with the joints moving at `qd_rad_s` (taking over a moving robot): the
+        stream continues from that velocity and ramps down inside the limits until the next setpoint."""
+        q = _vec(q_rad, "q_rad")
+        qd = _vec(qd_rad_s, "qd_rad_s")
+        self._call("rg_interpolator_restart", _ptr(q), q.size, _ptr(qd), qd.size)
+
     def position_estimate(self):
         q = np.zeros(self._n)
         self._call("rg_interpolator_position_estimate", _ptr(q), self._n)

@@ -132,6 +132,25 @@ def test_interpolator_errors_and_stop():
     np.testing.assert_allclose(interp.position_estimate().shape, (7,))
 
 
+def test_interpolator_restart_continues_from_the_measured_velocity_and_ramps_down_within_limits():
+    model = rg.Model.panda()
+    q0 = model.q_ready()
+    qd0 = np.array([0.5, 0.0, 0.0, -0.3, 0.0, 0.0, 0.2])
+    interp = rg.Interpolator(model, q0)
+    interp.restart(q0, qd0)
+    stream = [qd0] + [interp.sample() for _ in range(3000)]
+    np.testing.assert_array_equal(stream[-1], np.zeros(7))
+    assert interp.state == rg.StreamState.STOPPED
+    # The finite differences from the measured velocity on (as the robot checks them, 1 ms) stay
+    # inside the limits of reference/franka_limits.md (acceleration 15/7.5/10/12.5/15/20/20 rad/s^2).
+    acc = np.diff(np.array(stream), axis=0) / 1e-3
+    qdd_max = np.array([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])
+    assert np.all(np.abs(acc) <= qdd_max + 1e-9)
+    with pytest.raises(rg.Error) as e:
+        interp.restart(q0, np.full(7, 10.0))  # beyond every joint's velocity limit
+    assert e.value.status == rg.Status.ERR_OUT_OF_RANGE and e.value.message
+
+
 def test_interaction_cylinder_speed_scale_is_linear_between_the_boundary_and_the_slow_distance():
     area = ([0.5, 0.0, 0.0], 0.1, 0.9)
     assert rg.interaction_cylinder_speed_scale(*area, [1.5, 0.0, 0.4], 0.3, 0.5) == 1.0
