@@ -281,6 +281,11 @@ class [[nodiscard]] Result {
 // Plain data: configuration, planner output, kinematics.
 
 using ParamKind = rg_param_kind;
+/// The control law (`Config::law`): RG_LAW_OURS (default), RG_LAW_PIJ, RG_LAW_VS (§5.1 baselines).
+using ControlLaw = rg_control_law;
+/// Eq. (25)'s distance (`Config::obstacle_distance`): RG_OBSTACLE_DISTANCE_WAYPOINT (the paper's, default) or
+/// _FREE_ARC.
+using ObstacleDistance = rg_obstacle_distance;
 /// One row of the configuration table; its strings are static and owned by the library.
 using ParamInfo = rg_param_info;
 

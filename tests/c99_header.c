@@ -114,6 +114,16 @@ static void check_config_table(void) {
   CHECK(strstr(rg_last_error(), "alpha_max_m_s") != NULL);
   CHECK(cfg.alpha_max_m_s == 0.25);
   CHECK_OK(rg_config_validate(&cfg));
+  /* An enum parameter: by name or by field; a value that is none of the enum's is refused. */
+  CHECK(cfg.law == RG_LAW_OURS && cfg.obstacle_distance == RG_OBSTACLE_DISTANCE_WAYPOINT);
+  CHECK_OK(rg_config_set_param(&cfg, "law", (double)RG_LAW_VS));
+  CHECK(cfg.law == RG_LAW_VS);
+  CHECK(rg_config_set_param(&cfg, "law", 3.0) == RG_ERR_INVALID_CONFIG);
+  cfg.obstacle_distance = RG_OBSTACLE_DISTANCE_FREE_ARC;
+  CHECK_OK(rg_config_validate(&cfg));
+  cfg.law = (rg_control_law)7;
+  CHECK(rg_config_validate(&cfg) == RG_ERR_INVALID_CONFIG);
+  CHECK(strstr(rg_last_error(), "law = 7") != NULL);
 }
 
 int main(void) {

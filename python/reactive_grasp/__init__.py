@@ -23,6 +23,8 @@ __all__ = [
     "Model",
     "ParamInfo",
     "ParamKind",
+    "ControlLaw",
+    "ObstacleDistance",
     "Phase",
     "PlannerOutput",
     "Status",
@@ -84,6 +86,26 @@ class ParamKind(enum.IntEnum):
     REAL = 0
     INTEGER = 1
     BOOL = 2
+    ENUM = 3
+
+
+class ControlLaw(enum.IntEnum):
+    """The parameter `law` (rg_control_law): ours (§3, the default) or a §5.1 baseline."""
+
+    OURS = 0
+    PIJ = 1
+    VS = 2
+
+
+class ObstacleDistance(enum.IntEnum):
+    """The parameter `obstacle_distance` (rg_obstacle_distance): Eq. (25)'s d."""
+
+    WAYPOINT = 0
+    FREE_ARC = 1
+
+
+# The enum parameters and their Python enums (Config.set accepts a member or its name).
+_ENUM_PARAMS = {"law": ControlLaw, "obstacle_distance": ObstacleDistance}
 
 
 class StreamState(enum.IntEnum):
@@ -236,7 +258,13 @@ class Config:
 
     def set(self, name, value):
         """Sets parameter `name` after the library checks its kind and range; on error (raised, naming the
-        parameter) the configuration is unchanged."""
+        parameter) the configuration is unchanged. An enum parameter also takes its member's name,
+        e.g. `cfg.set("law", "pij")`."""
+        if isinstance(value, str) and name in _ENUM_PARAMS:
+            try:
+                value = _ENUM_PARAMS[name][value.upper()]
+            except KeyError:
+                raise ValueError(f"{name} has no value {value!r}") from None
         _check(
             library().rg_config_set_param(byref(self._c), name.encode(), float(value)), "rg_config_set_param", _global_error
         )

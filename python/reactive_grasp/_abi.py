@@ -28,10 +28,13 @@ rg_phase = c_int32
 rg_stop_reason = c_int32
 rg_stream_state = c_int32
 rg_param_kind = c_int32
+rg_control_law = c_int32
+rg_obstacle_distance = c_int32
 
 RG_PARAM_REAL = 0
 RG_PARAM_INTEGER = 1
 RG_PARAM_BOOL = 2
+RG_PARAM_ENUM = 3
 
 
 class rg_config(ctypes.Structure):
@@ -72,6 +75,8 @@ class rg_config(ctypes.Structure):
         ("target_velocity_filter_s", c_double),
         ("target_filter_s", c_double),
         ("target_prediction_max_s", c_double),
+        ("law", rg_control_law),
+        ("obstacle_distance", rg_obstacle_distance),
     ]
 
 

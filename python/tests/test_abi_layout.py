@@ -21,6 +21,8 @@ C_TYPES = {
     "rg_status": ctypes.c_int32,
     "rg_stream_state": ctypes.c_int32,
     "rg_param_kind": ctypes.c_int32,
+    "rg_control_law": ctypes.c_int32,
+    "rg_obstacle_distance": ctypes.c_int32,
     "const char *": ctypes.c_char_p,
 }
 

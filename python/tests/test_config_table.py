@@ -67,3 +67,25 @@ def test_unknown_names_and_cross_checks_raise():
     with pytest.raises(rg.Error) as e:
         cfg.validate()
     assert "d_min_m" in e.value.message or "d_max_m" in e.value.message
+
+
+def test_enum_parameters_take_a_member_or_its_name_and_refuse_other_values():
+    cfg = rg.Config()
+    assert cfg.law == rg.ControlLaw.OURS and cfg.obstacle_distance == rg.ObstacleDistance.WAYPOINT
+    assert rg.Config.param("law").kind == rg.ParamKind.ENUM
+    cfg.set("law", rg.ControlLaw.VS)
+    assert cfg.law == rg.ControlLaw.VS and cfg.get("law") == 2.0
+    cfg.set("law", "pij")
+    assert cfg.law == rg.ControlLaw.PIJ
+    cfg.set("obstacle_distance", "free_arc")
+    assert cfg.obstacle_distance == rg.ObstacleDistance.FREE_ARC
+    with pytest.raises(ValueError):
+        cfg.set("law", "fastest")
+    with pytest.raises(rg.Error) as e:
+        cfg.set("law", 3)
+    assert e.value.message.startswith("law = 3 is out of range [0, 2]")
+    cfg.law = 7  # a raw field write is checked where the config is used
+    with pytest.raises(rg.Error):
+        cfg.validate()
+    cfg.law = rg.ControlLaw.PIJ
+    rg.Controller(rg.Model.panda(), cfg)

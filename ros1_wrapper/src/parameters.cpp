@@ -353,7 +353,7 @@ std::string generate_controller_yaml() {
       y << "; " << range_text(r.min_value, r.max_value, r.min_exclusive, r.max_exclusive);
       if (!r.unit.empty()) y << " " << r.unit;
     }
-    if (r.kind == RG_PARAM_INTEGER) y << " (integer)";
+    if (r.kind == RG_PARAM_INTEGER || r.kind == RG_PARAM_ENUM) y << " (integer)";
     y << "\n";
   }
   return y.str();
@@ -375,7 +375,10 @@ std::string generate_core_params_py() {
     return q + "\"";
   };
   for (const CoreRow& r : core_rows()) {
-    const char* kind = r.kind == RG_PARAM_BOOL ? "bool" : r.kind == RG_PARAM_INTEGER ? "integer" : "real";
+    // An enum (rg_control_law, ...) is its integer values, which the range spans.
+    const char* kind = r.kind == RG_PARAM_BOOL                                 ? "bool"
+                       : r.kind == RG_PARAM_INTEGER || r.kind == RG_PARAM_ENUM ? "integer"
+                                                                               : "real";
     y << "    (" << quote(r.name) << ", \"" << kind << "\", " << quote(r.unit) << ", " << quote(r.doc) << ", "
       << shortest(r.default_value) << ", " << bound(r.min_value) << ", " << bound(r.max_value) << ", "
       << (r.min_exclusive ? "True" : "False") << ", " << (r.max_exclusive ? "True" : "False") << "),\n";

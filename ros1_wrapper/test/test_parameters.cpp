@@ -46,7 +46,8 @@ double get(const rg_config& c, const char* name) {
 /// A valid value of the row other than its default (inside the range, integral for integers).
 double other_valid_value(const rg_param_info& r) {
   if (r.kind == RG_PARAM_BOOL) return r.default_value != 0.0 ? 0.0 : 1.0;
-  const double step = r.kind == RG_PARAM_INTEGER ? 1.0 : std::max(1e-3, 0.01 * std::fabs(r.default_value));
+  const double step =
+      r.kind == RG_PARAM_INTEGER || r.kind == RG_PARAM_ENUM ? 1.0 : std::max(1e-3, 0.01 * std::fabs(r.default_value));
   const double up = r.default_value + step, down = r.default_value - step;
   const bool up_ok = r.max_exclusive ? up < r.max_value : up <= r.max_value;
   return up_ok ? up : down;
@@ -80,7 +81,7 @@ TEST(Parameters, EveryCoreParameterIsReadByItsName) {
     XmlRpc::XmlRpcValue x;
     if (r.kind == RG_PARAM_BOOL) {
       x = XmlRpc::XmlRpcValue(v != 0.0);
-    } else if (r.kind == RG_PARAM_INTEGER) {
+    } else if (r.kind == RG_PARAM_INTEGER || r.kind == RG_PARAM_ENUM) {
       x = XmlRpc::XmlRpcValue(static_cast<int>(v));
     } else {
       x = XmlRpc::XmlRpcValue(v);
@@ -101,9 +102,9 @@ TEST(Parameters, OutOfRangeCoreValuesAreRefusedByName) {
     const rg_param_info r = info(i);
     if (r.kind == RG_PARAM_BOOL || !std::isfinite(r.min_value)) continue;
     const double below = r.min_exclusive ? r.min_value : r.min_value - 1.0;
-    const std::string e =
-        error_of(ns_with(r.name, r.kind == RG_PARAM_INTEGER ? XmlRpc::XmlRpcValue(static_cast<int>(below))
-                                                            : XmlRpc::XmlRpcValue(below)));
+    const std::string e = error_of(ns_with(r.name, r.kind == RG_PARAM_INTEGER || r.kind == RG_PARAM_ENUM
+                                                       ? XmlRpc::XmlRpcValue(static_cast<int>(below))
+                                                       : XmlRpc::XmlRpcValue(below)));
     EXPECT_EQ(e.rfind(std::string("~") + r.name, 0), 0u) << r.name << ": '" << e << "'";
     ++checked;
   }

@@ -25,6 +25,37 @@ crate::ffi::abi_enum! {
         Integer = 1 as RG_PARAM_INTEGER,
         /// `bool` field; passed as 0.0 / 1.0.
         Bool = 2 as RG_PARAM_BOOL,
+        /// An ABI enum field (`int32_t` before C23); passed as a double holding one of the enum's
+        /// values, which are the integers of the parameter's range.
+        Enum = 3 as RG_PARAM_ENUM,
+    }
+}
+
+crate::ffi::abi_enum! {
+    /// The control law that plans the setpoints (parameter `law`; explicit values, never
+    /// renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
+    /// gains, damped pseudo-inverse, speed caps, limit shaping and grasp trigger
+    /// (rust-core/src/baseline.rs); they have no line, no trace term, no obstacle regulation, no
+    /// null-space tasks and no pick phases.
+    pub enum ControlLaw as rg_control_law {
+        /// The reactive grasp controller (§3, the default).
+        Ours = 0 as RG_LAW_OURS,
+        /// Pseudo-inverse Jacobian control `q̇ = J⁺ [v; ω]`, v from the same PI (§5.1 baseline).
+        Pij = 1 as RG_LAW_PIJ,
+        /// Position-based visual servoing: the twist in the camera (tool) frame capped per axis (§5.1 baseline).
+        Vs = 2 as RG_LAW_VS,
+    }
+}
+
+crate::ffi::abi_enum! {
+    /// Which distance `d` Eq. (25) regulates on (parameter `obstacle_distance`; explicit values,
+    /// never renumbered).
+    pub enum ObstacleDistance as rg_obstacle_distance {
+        /// The paper's: the arc along EE⁺ from the end-effector to the first blocked waypoint w_o.
+        Waypoint = 0 as RG_OBSTACLE_DISTANCE_WAYPOINT,
+        /// The free arc: up to the waypoint before w_o plus that waypoint's clearance above d_min
+        /// (with a 1-Lipschitz clearance, how far the path is certainly free), over d_max − d_min.
+        FreeArc = 1 as RG_OBSTACLE_DISTANCE_FREE_ARC,
     }
 }
 
@@ -33,14 +64,69 @@ crate::ffi::abi_enum! {
 pub trait ParamValue: Copy {
     /// The kind of this type's parameters.
     const KIND: ParamKind;
+    /// The C type of the field in `rg_config`.
+    const C_TYPE: &'static str;
+    /// The type of the field in [`rg_config`] (an enum is its `i32`: C may write any value there).
+    type Raw: Copy + core::fmt::Debug;
     /// The value as the table passes it.
     fn to_f64(self) -> f64;
     /// The value from a `double` already accepted by [`ParamInfo::check`].
     fn from_f64(v: f64) -> Self;
+    /// The field of [`rg_config`].
+    fn to_raw(self) -> Self::Raw;
+    /// A field of [`rg_config`] as the table passes it (for the range check before [`Self::from_raw`]).
+    fn raw_to_f64(raw: Self::Raw) -> f64;
+    /// The value of a field of [`rg_config`] already accepted by [`ParamInfo::check`].
+    fn from_raw(raw: Self::Raw) -> Self;
+}
+
+/// [`ParamValue`] of a type that is its own `rg_config` field.
+macro_rules! plain_raw {
+    ($c:literal) => {
+        const C_TYPE: &'static str = $c;
+        type Raw = Self;
+        fn to_raw(self) -> Self {
+            self
+        }
+        fn raw_to_f64(raw: Self) -> f64 {
+            ParamValue::to_f64(raw)
+        }
+        fn from_raw(raw: Self) -> Self {
+            raw
+        }
+    };
+}
+
+/// [`ParamValue`] of an ABI enum: an `i32` in `rg_config`, range-checked before conversion.
+macro_rules! enum_param_value {
+    ($($t:ty),*) => {$(
+        impl ParamValue for $t {
+            const KIND: ParamKind = ParamKind::Enum;
+            const C_TYPE: &'static str = <$t>::ABI.c_name;
+            type Raw = i32;
+            fn to_f64(self) -> f64 {
+                i32::from(self) as f64
+            }
+            fn from_f64(v: f64) -> Self {
+                Self::from_raw(v as i32)
+            }
+            fn to_raw(self) -> i32 {
+                self.into()
+            }
+            fn raw_to_f64(raw: i32) -> f64 {
+                raw as f64
+            }
+            fn from_raw(raw: i32) -> Self {
+                // Checked against the range (the enum's values) before: the fallback is not reached.
+                Self::try_from(raw).unwrap_or(Self::ABI_FIRST)
+            }
+        }
+    )*};
 }
 
 impl ParamValue for f64 {
     const KIND: ParamKind = ParamKind::Real;
+    plain_raw!("double");
     fn to_f64(self) -> f64 {
         self
     }
@@ -51,6 +137,7 @@ impl ParamValue for f64 {
 
 impl ParamValue for usize {
     const KIND: ParamKind = ParamKind::Integer;
+    plain_raw!("size_t");
     fn to_f64(self) -> f64 {
         self as f64
     }
@@ -59,8 +146,19 @@ impl ParamValue for usize {
     }
 }
 
+impl ControlLaw {
+    const ABI_FIRST: Self = ControlLaw::Ours;
+}
+
+impl ObstacleDistance {
+    const ABI_FIRST: Self = ObstacleDistance::Waypoint;
+}
+
+enum_param_value!(ControlLaw, ObstacleDistance);
+
 impl ParamValue for bool {
     const KIND: ParamKind = ParamKind::Bool;
+    plain_raw!("bool");
     fn to_f64(self) -> f64 {
         if self { 1.0 } else { 0.0 }
     }
@@ -77,6 +175,8 @@ pub struct ParamInfo {
     doc: &'static CStr,
     /// Kind of the value.
     pub kind: ParamKind,
+    /// The C type of the field (`double`, `size_t`, `bool` or the enum's name).
+    pub c_type: &'static str,
     /// Lower bound of the valid range.
     pub min_value: f64,
     /// Upper bound of the valid range (may be infinite).
@@ -120,6 +220,7 @@ impl ParamInfo {
         let above = if self.min_exclusive { value > self.min_value } else { value >= self.min_value };
         let below = if self.max_exclusive { value < self.max_value } else { value <= self.max_value };
         let integral = self.kind == ParamKind::Real || value.fract() == 0.0;
+        // An enum's range is its values (checked by the table test), so a value inside it is one.
         above && below && integral
     }
 
@@ -194,6 +295,7 @@ pub struct Param {
     /// Name, unit, documentation, kind, range.
     pub info: ParamInfo,
     access: Access,
+    raw: fn(&rg_config) -> f64,
 }
 
 impl Param {
@@ -213,6 +315,12 @@ impl Param {
             Access::Planner(_, set) => set(c, value),
         }
         Ok(())
+    }
+
+    /// The parameter's field in the C struct, as the table passes it (an enum field may hold
+    /// any `int32_t`: this is what is range-checked before [`rg_config::to_config_unchecked`]).
+    pub fn get_raw(&self, c: &rg_config) -> f64 {
+        (self.raw)(c)
     }
 
     /// The default value.
@@ -257,6 +365,7 @@ macro_rules! param_row {
                 unit: c_text(concat!($unit, "\0")),
                 doc: c_text(concat!($doc, "\0")),
                 kind: <$ty as ParamValue>::KIND,
+                c_type: <$ty as ParamValue>::C_TYPE,
                 min_value: $lo,
                 max_value: $hi,
                 min_exclusive: bound_exclusive!($lok),
@@ -264,6 +373,7 @@ macro_rules! param_row {
                 offset: core::mem::offset_of!(rg_config, $name),
             },
             access: Access::$group(|c| ParamValue::to_f64(c.$name), |c, v| c.$name = ParamValue::from_f64(v)),
+            raw: |c| <$ty as ParamValue>::raw_to_f64(c.$name),
         }
     };
 }
@@ -317,8 +427,8 @@ macro_rules! config_table {
         pub struct rg_config {
             /// `sizeof(rg_config)` as the caller compiled it: checked against this library's.
             pub struct_size: usize,
-            $( #[doc = $sdoc] pub $sname: $sty, )*
-            $( #[doc = $pdoc] pub $pname: $pty, )*
+            $( #[doc = $sdoc] pub $sname: <$sty as ParamValue>::Raw, )*
+            $( #[doc = $pdoc] pub $pname: <$pty as ParamValue>::Raw, )*
         }
 
         impl rg_config {
@@ -326,17 +436,18 @@ macro_rules! config_table {
             pub fn from_config(c: &ControllerConfig) -> Self {
                 rg_config {
                     struct_size: core::mem::size_of::<rg_config>(),
-                    $( $sname: c.stream.$sname, )*
-                    $( $pname: c.$pname, )*
+                    $( $sname: ParamValue::to_raw(c.stream.$sname), )*
+                    $( $pname: ParamValue::to_raw(c.$pname), )*
                 }
             }
 
             /// The same values as a [`ControllerConfig`], not validated (see
-            /// [`ControllerConfig::validate`]).
+            /// [`ControllerConfig::validate`]; an enum field outside its values becomes the
+            /// enum's first value: check with [`rg_config::check_enums`] first).
             pub fn to_config_unchecked(&self) -> ControllerConfig {
                 ControllerConfig {
-                    stream: InterpolatorConfig { $( $sname: self.$sname, )* },
-                    $( $pname: self.$pname, )*
+                    stream: InterpolatorConfig { $( $sname: ParamValue::from_raw(self.$sname), )* },
+                    $( $pname: ParamValue::from_raw(self.$pname), )*
                 }
             }
         }
@@ -380,7 +491,7 @@ config_table! {
         orientation_gain_per_s: f64 = 3.0, "1/s", (ge 0.0, lt INF);
         /// Integral gain on the orientation error within alpha_integral_zone_m of the goal (tracks a turning target without the lag of Eq. 14).
         orientation_ki_per_s2: f64 = 2.25, "1/s^2", (ge 0.0, lt INF);
-        /// Cap of the advancing speed α (§5).
+        /// Cap of ours' advancing speed α along the line (§5).
         alpha_max_m_s: f64 = 0.3, "m/s", (gt 0.0, lt INF);
         /// Proportional gain of the PI that sets α from the remaining distance (§5).
         alpha_kp_per_s: f64 = 4.0, "1/s", (ge 0.0, lt INF);
@@ -390,9 +501,9 @@ config_table! {
         alpha_integral_zone_m: f64 = 0.06, "m", (ge 0.0, lt INF);
         /// Within this distance of the goal the line law blends into a direct servo.
         terminal_distance_m: f64 = 0.015, "m", (ge 0.0, lt INF);
-        /// Cap of the linear speed of the Cartesian twist.
-        linear_speed_max_m_s: f64 = 0.6, "m/s", (gt 0.0, lt INF);
-        /// Cap of the angular speed of the Cartesian twist.
+        /// Cap of the end-effector's linear speed, the same for every law (§5.1: "the same maximum controlled velocity"); the baselines' PI is capped at it too.
+        linear_speed_max_m_s: f64 = 0.3, "m/s", (gt 0.0, lt INF);
+        /// Cap of the end-effector's angular speed, the same for every law.
         angular_speed_max_rad_s: f64 = 1.5, "rad/s", (gt 0.0, lt INF);
         /// Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m).
         d_min_m: f64 = 0.05, "m", (ge 0.0, lt INF);
@@ -424,6 +535,10 @@ config_table! {
         target_filter_s: f64 = 0.03, "s", (ge 0.0, lt INF);
         /// Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
         target_prediction_max_s: f64 = 0.3, "s", (ge 0.0, lt INF);
+        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps and grasp trigger; no line, no obstacle regulation, no null-space tasks, no pick phases).
+        law: ControlLaw = ControlLaw::Ours, "", (ge 0.0, le 2.0);
+        /// Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
+        obstacle_distance: ObstacleDistance = ObstacleDistance::Waypoint, "", (ge 0.0, le 1.0);
     }
 }
 
@@ -434,6 +549,13 @@ fn check_rows(mut rows: impl Iterator<Item = (&'static Param, f64)> + Clone) -> 
         return p.info.check(v);
     }
     rows.try_for_each(|(p, v)| p.info.check(v))
+}
+
+impl rg_config {
+    /// Every enum field holds one of its enum's values (C may write any `int32_t` there).
+    pub fn check_enums(&self) -> Result<(), Error> {
+        PARAMS.iter().filter(|p| p.info.kind == ParamKind::Enum).try_for_each(|p| p.info.check(p.get_raw(self)))
+    }
 }
 
 impl InterpolatorConfig {
@@ -503,6 +625,7 @@ mod tests {
                 ParamKind::Real => 8,
                 ParamKind::Integer => core::mem::size_of::<usize>(),
                 ParamKind::Bool => 1,
+                ParamKind::Enum => 4,
             };
             assert!(p.info.offset >= last_end, "{} overlaps the previous field", p.info.name());
             last_end = p.info.offset + size;
@@ -511,7 +634,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 35);
+        assert_eq!(PARAMS.len(), 37);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }
@@ -522,7 +645,7 @@ mod tests {
         for (k, p) in PARAMS.iter().enumerate() {
             let v = match p.info.kind {
                 ParamKind::Bool => 1.0,
-                ParamKind::Integer => p.info.max_value,
+                ParamKind::Integer | ParamKind::Enum => p.info.max_value,
                 ParamKind::Real if p.info.max_value.is_finite() => p.info.max_value,
                 ParamKind::Real => 1.0 + k as f64,
             };
@@ -545,6 +668,34 @@ mod tests {
         // A NaN anywhere is reported before a range error earlier in the table.
         let c = ControllerConfig { alpha_max_m_s: -1.0, target_filter_s: f64::NAN, ..Default::default() };
         assert_eq!(c.validate().unwrap_err().to_string(), "target_filter_s = NaN is out of range [0, inf) s");
+    }
+
+    /// An enum parameter's range is exactly its enum's values, so that the range check is the
+    /// check that a value is one of them; a C struct holding another value is refused.
+    #[test]
+    fn enum_parameters_range_over_their_values() {
+        let values = |e: &crate::ffi::AbiEnumInfo| e.variants.iter().map(|v| v.value as f64).collect::<Vec<_>>();
+        for (name, e) in [("law", &ControlLaw::ABI), ("obstacle_distance", &ObstacleDistance::ABI)] {
+            let (_, p) = find_param(name).unwrap();
+            assert_eq!(p.info.kind, ParamKind::Enum);
+            assert_eq!(p.info.c_type, e.c_name);
+            let v = values(e);
+            let range: Vec<f64> = (p.info.min_value as i32..=p.info.max_value as i32).map(f64::from).collect();
+            assert_eq!(v, range, "{name}");
+            assert!(!p.info.min_exclusive && !p.info.max_exclusive);
+            let mut c = ControllerConfig::default();
+            for x in v {
+                c.set_param(name, x).unwrap();
+                assert_eq!(c.param(name), Some(x));
+                let mut raw = rg_config::from_config(&c);
+                raw.check_enums().unwrap();
+                assert_eq!(raw.to_config_unchecked(), c);
+                raw.law = 7;
+                assert!(raw.check_enums().unwrap_err().to_string().starts_with("law = 7 is out of range [0, 2]"));
+            }
+        }
+        assert_eq!(ControllerConfig::default().law, ControlLaw::Ours);
+        assert_eq!(ControllerConfig::default().obstacle_distance, ObstacleDistance::Waypoint);
     }
 
     #[test]

@@ -11,7 +11,7 @@
 use nalgebra::{SVector, Vector3};
 
 use crate::advance::{Advance, AdvanceGains, AdvancePi};
-pub use crate::config::ControllerConfig;
+pub use crate::config::{ControlLaw, ControllerConfig};
 use crate::error::{Error, check_finite};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::kinematics::{KinematicsData, forward_kinematics};
@@ -23,6 +23,9 @@ use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::{Transform, check_position};
 use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
+
+#[path = "baseline.rs"]
+mod baseline;
 
 /// Largest number of points of EE⁺ asked in one clearance query.
 pub const MAX_QUERY_POINTS: usize = 256;
@@ -527,7 +530,10 @@ impl<const N: usize> Controller<N> {
             _ if self.stop_requested => StopReason::StopRequested,
             None => StopReason::NoTarget,
             Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s => StopReason::TargetStale,
-            Some(t) => self.track(&t, input, dt, clearance, &mut qd_desired, &mut o),
+            Some(t) => match self.config.law {
+                ControlLaw::Ours => self.track(&t, input, dt, clearance, &mut qd_desired, &mut o),
+                law => self.track_baseline(law, &t, input, dt, &mut qd_desired, &mut o),
+            },
         };
         if matches!(reason, StopReason::StopRequested | StopReason::TargetStale) {
             // Not tracking: still report how far the (last) target is.
@@ -649,7 +655,13 @@ impl<const N: usize> Controller<N> {
             o.min_clearance_m = 0.0;
             return None;
         }
-        let reg = regulate(&self.query_points[..m], &self.query_clearance[..m], cfg.d_min_m, cfg.d_max_m);
+        let reg = regulate(
+            &self.query_points[..m],
+            &self.query_clearance[..m],
+            cfg.d_min_m,
+            cfg.d_max_m,
+            cfg.obstacle_distance,
+        );
         o.min_clearance_m = reg.min_clearance_m;
         if let Some(k) = reg.blocked_index {
             o.blocked = true;
@@ -806,9 +818,14 @@ impl<const N: usize> Controller<N> {
         if res.saturated_mask != 0 {
             o.flags |= flags::POSITION_BRAKING;
         }
+        self.scale_into_velocity_limits(&qd, qd_desired, &mut o.flags);
+    }
+
+    /// `qd` scaled uniformly into the joint velocity limits (keeps the direction of motion).
+    fn scale_into_velocity_limits(&self, qd: &SVector<f64, N>, qd_desired: &mut [f64; N], flags_out: &mut u32) {
         let s = self.budget.velocity_limit_scale(qd.as_slice());
         if s < 1.0 {
-            o.flags |= flags::JOINT_VELOCITY_SATURATED;
+            *flags_out |= flags::JOINT_VELOCITY_SATURATED;
         }
         for i in 0..N {
             qd_desired[i] = qd[i] * s;

@@ -89,7 +89,7 @@ impl fmt::Display for Error {
                 write_number(f, value)?;
                 match param.kind {
                     ParamKind::Bool if value != 0.0 && value != 1.0 => f.write_str(" is not a bool (0 or 1)"),
-                    ParamKind::Integer if value.is_finite() && value.fract() != 0.0 => {
+                    ParamKind::Integer | ParamKind::Enum if value.is_finite() && value.fract() != 0.0 => {
                         f.write_str(" is not an integer in ")?;
                         param.write_range(f)
                     }

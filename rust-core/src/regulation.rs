@@ -7,8 +7,16 @@
 //! linearly from 1 at `d_max` to 0 at `d_min` from the first blocked waypoint (Eq. 25),
 //! and the motion resumes by itself as soon as the path clears. A query that fails
 //! counts as blocked where the tool is: the robot stops.
+//!
+//! Which distance `d` Eq. (25) takes is the parameter `obstacle_distance`
+//! ([`ObstacleDistance`]): the paper's, the arc from the end-effector to the first blocked
+//! waypoint `w_o` (default), or the free arc up to the obstacle's `d_min` surface. With an
+//! obstacle across the path the paper's reading stops the tool about `d_min` earlier (at `d_min`
+//! from `w_o`, which is itself within `d_min` of the obstacle).
 
 use nalgebra::Vector3;
+
+pub use crate::config::ObstacleDistance;
 
 /// Why a clearance query could not be answered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,11 +74,20 @@ pub struct Regulation {
 }
 
 /// Regulates from the clearances of `points` (point 0 is the tool, then the waypoints
-/// of EE⁺ in order). With clearance being 1-Lipschitz, the path is free up to
-/// `s_{o−1} + (c_{o−1} − d_min)` before the first blocked waypoint `o`; the scale is the
-/// remaining free arc over `d_max − d_min`. With the obstacle on the path this is
-/// exactly Eq. (25) in the distance to `w_o`; with a grazing obstacle it stops no later.
-pub fn regulate(points: &[[f64; 3]], clearance_m: &[f64], d_min_m: f64, d_max_m: f64) -> Regulation {
+/// of EE⁺ in order); `o` is the first blocked waypoint.
+///
+/// - [`ObstacleDistance::Waypoint`] (the paper's): Eq. (25) in the arc `s_o` from the tool
+///   to `w_o`.
+/// - [`ObstacleDistance::FreeArc`]: with clearance being 1-Lipschitz, the path is free up
+///   to `s_{o−1} + (c_{o−1} − d_min)`; the scale is that free arc over `d_max − d_min`, i.e.
+///   Eq. (25) in the distance to where the path meets the `d_min` surface.
+pub fn regulate(
+    points: &[[f64; 3]],
+    clearance_m: &[f64],
+    d_min_m: f64,
+    d_max_m: f64,
+    distance: ObstacleDistance,
+) -> Regulation {
     let mut arc = 0.0;
     let mut min_clearance = f64::INFINITY;
     for k in 0..points.len().min(clearance_m.len()) {
@@ -82,14 +99,17 @@ pub fn regulate(points: &[[f64; 3]], clearance_m: &[f64], d_min_m: f64, d_max_m:
         min_clearance = min_clearance.min(c);
         if c.is_nan() || c < d_min_m {
             // NaN counts as blocked too.
-            let free_arc = if k == 0 {
-                0.0
-            } else {
-                let prev_arc = arc - (Vector3::from(points[k]) - Vector3::from(points[k - 1])).norm();
-                prev_arc + (clearance_m[k - 1] - d_min_m).max(0.0)
+            let scale = match distance {
+                _ if k == 0 => 0.0,
+                ObstacleDistance::Waypoint => eq25_scale(arc, d_min_m, d_max_m),
+                ObstacleDistance::FreeArc => {
+                    let prev_arc = arc - (Vector3::from(points[k]) - Vector3::from(points[k - 1])).norm();
+                    let free_arc = prev_arc + (clearance_m[k - 1] - d_min_m).max(0.0);
+                    (free_arc / (d_max_m - d_min_m)).clamp(0.0, 1.0)
+                }
             };
             return Regulation {
-                scale: (free_arc / (d_max_m - d_min_m)).clamp(0.0, 1.0),
+                scale,
                 blocked_index: Some(k),
                 distance_to_blocked_m: arc,
                 min_clearance_m: min_clearance,
@@ -152,15 +172,21 @@ mod tests {
         // Obstacle surface at x = 0.405 on the path: clearance |x − 0.405|.
         let clear: Vec<f64> = pts.iter().map(|p| (p[0] - 0.405).abs()).collect();
         let (d_min, d_max) = (0.05, 0.25);
-        let r = regulate(&pts, &clear, d_min, d_max);
-        // First blocked waypoint: x = 0.36 (clearance 0.045 < 0.05).
-        assert_eq!(r.blocked_index, Some(36));
-        // The free arc ends at 0.355 m: scale 0.355/0.20 → 1; with the tool closer, Eq. (25).
-        assert_eq!(r.scale, 1.0);
+        for distance in [ObstacleDistance::Waypoint, ObstacleDistance::FreeArc] {
+            let r = regulate(&pts, &clear, d_min, d_max, distance);
+            // First blocked waypoint: x = 0.36 (clearance 0.045 < 0.05), beyond d_max either way.
+            assert_eq!(r.blocked_index, Some(36));
+            assert!((r.distance_to_blocked_m - 0.36).abs() < 1e-12);
+            assert_eq!(r.scale, 1.0);
+        }
         let shifted: Vec<[f64; 3]> = pts.iter().map(|p| [p[0] + 0.25, 0.0, 0.0]).collect();
         let clear2: Vec<f64> = shifted.iter().map(|p| (p[0] - 0.405).abs()).collect();
-        let r2 = regulate(&shifted, &clear2, d_min, d_max);
-        // Tool at 0.25, obstacle at 0.405: d(p_ee, obstacle) = 0.155 → Eq. (25) = 0.525.
+        // Tool at 0.25, w_o at 0.36: the paper's d = 0.11 → Eq. (25) = 0.3.
+        let r2 = regulate(&shifted, &clear2, d_min, d_max, ObstacleDistance::Waypoint);
+        assert!((r2.scale - eq25_scale(0.11, d_min, d_max)).abs() < 1e-12, "{}", r2.scale);
+        assert!((r2.scale - 0.3).abs() < 1e-12);
+        // The free arc: the path meets the d_min surface at 0.355, d(p_ee, obstacle) = 0.155 → 0.525.
+        let r2 = regulate(&shifted, &clear2, d_min, d_max, ObstacleDistance::FreeArc);
         assert!((r2.scale - eq25_scale(0.155, d_min, d_max)).abs() < 1e-12, "{}", r2.scale);
         assert!((r2.scale - 0.525).abs() < 1e-12);
     }
@@ -168,13 +194,15 @@ mod tests {
     #[test]
     fn nan_or_blocked_tool_stops_and_clear_path_is_full_speed() {
         let pts = line(10, 0.01);
-        let mut clear = vec![1.0; 10];
-        assert_eq!(regulate(&pts, &clear, 0.05, 0.25).scale, 1.0);
-        clear[0] = 0.01;
-        assert_eq!(regulate(&pts, &clear, 0.05, 0.25).scale, 0.0);
-        clear[0] = 1.0;
-        clear[1] = f64::NAN;
-        assert_eq!(regulate(&pts, &clear, 0.05, 0.25).blocked_index, Some(1));
+        for d in [ObstacleDistance::Waypoint, ObstacleDistance::FreeArc] {
+            let mut clear = vec![1.0; 10];
+            assert_eq!(regulate(&pts, &clear, 0.05, 0.25, d).scale, 1.0);
+            clear[0] = 0.01;
+            assert_eq!(regulate(&pts, &clear, 0.05, 0.25, d).scale, 0.0);
+            clear[0] = 1.0;
+            clear[1] = f64::NAN;
+            assert_eq!(regulate(&pts, &clear, 0.05, 0.25, d).blocked_index, Some(1));
+        }
     }
 
     #[test]

@@ -299,7 +299,7 @@ fn helpers_validate_their_input() {
 fn config_table_rows_address_their_fields_and_errors_name_them() {
     use reactive_grasp::config::ParamKind;
     let n = rg_config_param_count();
-    assert_eq!(n, 35);
+    assert_eq!(n, 37);
     let bytes = |c: &rg_config| unsafe {
         std::slice::from_raw_parts((c as *const rg_config).cast::<u8>(), size_of::<rg_config>()).to_vec()
     };
@@ -309,6 +309,7 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
         ParamKind::Real => 8,
         ParamKind::Integer => size_of::<usize>(),
         ParamKind::Bool => 1,
+        ParamKind::Enum => 4,
     };
     let infos: Vec<rg_param_info> = (0..n)
         .map(|k| {
@@ -335,6 +336,7 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
             ParamKind::Real => info.default_value + 0.5,
             ParamKind::Integer => info.min_value,
             ParamKind::Bool => 1.0 - info.default_value,
+            ParamKind::Enum => info.max_value,
         };
         let mut c = init;
         assert_eq!(unsafe { rg_config_set_param(&mut c, name.as_ptr(), value) }, rg_status::RG_OK, "{name:?}");

@@ -3,7 +3,6 @@
 #![allow(non_snake_case)]
 
 pub mod bar_plot;
-pub mod baselines;
 pub mod bench;
 pub mod method;
 pub mod metrics;

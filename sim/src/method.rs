@@ -1,15 +1,12 @@
 //! The control laws the simulator compares (§5.1): ours and the two closed-loop
-//! baselines, behind one planner interface so that the rest of the loop (perception,
-//! the 1 kHz micro-interpolation, the robot, the metrics) is the same for all.
+//! baselines, the core's `law` parameter ([`ControlLaw`], rust-core/src/baseline.rs), so that
+//! the rest of the loop (perception, the 1 kHz micro-interpolation, the robot, the metrics) is
+//! the same for all.
 
 use reactive_grasp::Error;
-use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput};
+use reactive_grasp::controller::{ControlLaw, Controller, ControllerConfig};
 use reactive_grasp::model::RobotModel;
-use reactive_grasp::regulation::ClearanceQuery;
-use reactive_grasp::spatial::Transform;
 use serde::Serialize;
-
-use crate::baselines::{Baseline, BaselineLaw};
 
 /// Which control law plans the setpoints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, clap::ValueEnum)]
@@ -44,46 +41,18 @@ impl Method {
         }
     }
 
-    /// A planner of this method for `model`, parameterised by `config` (the baselines take
-    /// its speed caps, PI gains, damping, target estimate and grasp tolerances).
-    pub fn planner(self, model: RobotModel<7>, config: ControllerConfig) -> Result<Box<dyn Planner>, Error> {
-        Ok(match self {
-            Method::Ours => Box::new(Controller::new(model, config)?),
-            Method::Pij => Box::new(Baseline::new(BaselineLaw::Pij, model, config)?),
-            Method::Vs => Box::new(Baseline::new(BaselineLaw::Vs, model, config)?),
-        })
-    }
-}
-
-/// One planner cycle per setpoint period, as [`Controller`]'s.
-pub trait Planner: Send {
-    /// A perceived grasp pose in the base frame; rejected (the last good one kept) when invalid.
-    fn set_target(&mut self, stamp_s: f64, base_T_goal: &Transform) -> Result<(), Error>;
-    /// External speed scale in [0, 1] (§4.3).
-    fn set_speed_scale(&mut self, scale: f64) -> Result<(), Error>;
-    fn update(
-        &mut self,
-        input: &PlannerInput<7>,
-        clearance: &mut dyn ClearanceQuery,
-        out: &mut PlannerOutput<7>,
-    ) -> Result<(), Error>;
-}
-
-impl Planner for Controller<7> {
-    fn set_target(&mut self, stamp_s: f64, base_T_goal: &Transform) -> Result<(), Error> {
-        Controller::set_target(self, stamp_s, BASE_FRAME, base_T_goal)
+    /// The core's `law` parameter of this method.
+    pub fn law(self) -> ControlLaw {
+        match self {
+            Method::Ours => ControlLaw::Ours,
+            Method::Pij => ControlLaw::Pij,
+            Method::Vs => ControlLaw::Vs,
+        }
     }
 
-    fn set_speed_scale(&mut self, scale: f64) -> Result<(), Error> {
-        Controller::set_speed_scale(self, scale)
-    }
-
-    fn update(
-        &mut self,
-        input: &PlannerInput<7>,
-        clearance: &mut dyn ClearanceQuery,
-        out: &mut PlannerOutput<7>,
-    ) -> Result<(), Error> {
-        Controller::update(self, input, clearance, out)
+    /// The core's controller for `model` with `config` and this method's law (the baselines
+    /// share its target estimate, PI, speed caps, damping and grasp tolerances).
+    pub fn planner(self, model: RobotModel<7>, config: ControllerConfig) -> Result<Controller<7>, Error> {
+        Controller::new(model, ControllerConfig { law: self.law(), ..config })
     }
 }

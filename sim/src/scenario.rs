@@ -116,6 +116,13 @@ fn top_grasp(yaw: f64) -> Matrix3<f64> {
     .into_inner()
 }
 
+/// A grasp yaw drawn uniformly over a cube's distinct grasps (±45°), independently of the
+/// path's direction: with the grasp aligned with the path, VS's per-axis speed caps would sit
+/// exactly on the path's axis in every trial.
+fn grasp_yaw_draw(rng: &mut Rng) -> f64 {
+    rng.range(-std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_4)
+}
+
 /// A cube's grasp yaw: the symmetric equivalent of `yaw` closest to 0 (period 90°).
 pub fn cube_grasp_yaw(yaw: f64) -> f64 {
     let q = std::f64::consts::FRAC_PI_2;
@@ -196,7 +203,9 @@ impl TargetMotion {
                     -0.5 * CONVEYOR_LENGTH_M + params.start_offset_m,
                     CONVEYOR_Z_M,
                 );
-                m.base_yaw = cube_grasp_yaw(params.object_yaw_rad);
+                // Placed on the belt at a yaw drawn independently of the belt's direction (a grasp
+                // aligned with the path would favour VS's per-axis caps); the parameter turns it further.
+                m.base_yaw = cube_grasp_yaw(params.object_yaw_rad + grasp_yaw_draw(&mut rng));
             }
             ScenarioKind::Tabletop => {
                 // A cube in the 0.4 × 0.6 m working area (x ∈ [0.3, 0.7], y ∈ [−0.3, 0.3]),
@@ -249,7 +258,6 @@ impl TargetMotion {
                 });
             }
             ScenarioKind::Curve => {
-                m.base_yaw = 0.0;
                 if params.path_variation {
                     m.curve_center_m =
                         Vector3::new(rng.range(0.38, 0.46), rng.range(-0.05, 0.05), rng.range(0.05, 0.2));
@@ -257,6 +265,7 @@ impl TargetMotion {
                     m.curve_sense = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
                     m.curve_start_rad = -m.curve_sense * std::f64::consts::FRAC_PI_2 + rng.range(-0.3, 0.3);
                 }
+                m.base_yaw = grasp_yaw_draw(&mut rng);
             }
             ScenarioKind::Linear => {
                 let (center, angle, sense) = if params.path_variation {
@@ -268,7 +277,7 @@ impl TargetMotion {
                 // The path crosses the workspace in front of the robot, at `angle` from +y.
                 m.line_direction = Vector3::new(-angle.sin(), angle.cos(), 0.0) * sense;
                 m.line_start_m = center - m.line_direction * (0.5 * LINEAR_PATH_LENGTH_M);
-                m.base_yaw = cube_grasp_yaw(angle);
+                m.base_yaw = grasp_yaw_draw(&mut rng);
             }
         }
         m

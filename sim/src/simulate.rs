@@ -4,7 +4,7 @@
 use std::collections::VecDeque;
 
 use nalgebra::Vector3;
-use reactive_grasp::controller::{ControllerConfig, PlannerInput, PlannerOutput, StopReason};
+use reactive_grasp::controller::{BASE_FRAME, ControllerConfig, PlannerInput, PlannerOutput, StopReason};
 use reactive_grasp::interpolation::Interpolator;
 use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
 use reactive_grasp::model::{JointLimits, PANDA_Q_READY_RAD, RobotModel, panda};
@@ -104,13 +104,11 @@ pub fn default_config_for(kind: ScenarioKind) -> ControllerConfig {
     let mut c = ControllerConfig::default();
     match kind {
         ScenarioKind::Conveyor | ScenarioKind::Curve | ScenarioKind::Linear => {}
-        ScenarioKind::Tabletop => {
+        // The task's speed is every law's end-effector speed cap too (§5.1's fairness).
+        ScenarioKind::Tabletop | ScenarioKind::Handover => {
             c.virtual_orientation = true;
             c.alpha_max_m_s = 0.25;
-        }
-        ScenarioKind::Handover => {
-            c.virtual_orientation = true;
-            c.alpha_max_m_s = 0.25;
+            c.linear_speed_max_m_s = 0.25;
         }
     }
     c
@@ -237,7 +235,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         while perception.front().is_some_and(|m| m.0 <= t + 1e-12) {
             let (_, stamp, pose) = perception.pop_front().expect("checked non-empty");
             // A corrupted measurement is rejected; the controller keeps the last good one.
-            if controller.set_target(stamp, &pose).is_err() {
+            if controller.set_target(stamp, BASE_FRAME, &pose).is_err() {
                 rejected_targets += 1;
             }
         }

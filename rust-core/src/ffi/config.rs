@@ -71,6 +71,7 @@ impl rg_config {
     /// The validated Rust configuration.
     pub(super) fn to_rust(self) -> Result<ControllerConfig, Fail> {
         self.check_struct_size()?;
+        self.check_enums()?;
         let c = self.to_config_unchecked();
         c.validate()?;
         Ok(c)
@@ -144,7 +145,7 @@ pub unsafe extern "C" fn rg_config_get_param(
         c.check_struct_size()?;
         let (_, p) = param_named(name)?;
         let out = ref_out!(value, "value");
-        *out = p.get(&c.to_config_unchecked());
+        *out = p.get_raw(c);
         Ok(())
     })
 }
@@ -159,6 +160,7 @@ pub unsafe extern "C" fn rg_config_set_param(config: *mut rg_config, name: *cons
         let c = ref_out!(config, "config");
         c.check_struct_size()?;
         let (_, p) = param_named(name)?;
+        c.check_enums()?;
         let mut rust = c.to_config_unchecked();
         p.set(&mut rust, value)?;
         *c = rg_config::from_config(&rust);

@@ -54,8 +54,15 @@ pub use model::*;
 use ptr::{check_byte_size, expect_len, fixed};
 
 /// The enums of the ABI that macros generate, in header order (for `tools/rg-header`).
-pub const ABI_ENUMS: &[&AbiEnumInfo] =
-    &[&Phase::ABI, &StopReason::ABI, &StreamState::ABI, &JointKind::ABI, &crate::config::ParamKind::ABI];
+pub const ABI_ENUMS: &[&AbiEnumInfo] = &[
+    &Phase::ABI,
+    &StopReason::ABI,
+    &StreamState::ABI,
+    &JointKind::ABI,
+    &crate::config::ParamKind::ABI,
+    &crate::config::ControlLaw::ABI,
+    &crate::config::ObstacleDistance::ABI,
+];
 
 /// Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
 pub const RG_ABI_VERSION: u32 = 1;
@@ -275,7 +282,9 @@ mod tests {
         check::<StopReason>(&StopReason::ABI);
         check::<StreamState>(&StreamState::ABI);
         check::<JointKind>(&JointKind::ABI);
+        check::<crate::config::ControlLaw>(&crate::config::ControlLaw::ABI);
+        check::<crate::config::ObstacleDistance>(&crate::config::ObstacleDistance::ABI);
         check::<crate::config::ParamKind>(&crate::config::ParamKind::ABI);
-        assert_eq!(ABI_ENUMS.len(), 5);
+        assert_eq!(ABI_ENUMS.len(), 7);
     }
 }

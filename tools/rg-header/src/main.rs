@@ -42,17 +42,18 @@ fn c_enum(out: &mut String, e: &AbiEnumInfo) {
     out.push_str("#endif // __STDC_VERSION__ >= 202311L\n#endif // __cplusplus\n\n");
 }
 
-fn c_type(kind: ParamKind) -> &'static str {
-    match kind {
-        ParamKind::Real => "double",
-        ParamKind::Integer => "size_t",
-        ParamKind::Bool => "bool",
-    }
-}
-
 fn kind_name(kind: ParamKind) -> &'static str {
     let value = i32::from(kind);
     ParamKind::ABI.variants.iter().find(|v| v.value == value).map_or("?", |v| v.c_name)
+}
+
+/// The C name of value `v` of the ABI enum `c_type`.
+fn enum_value_name(c_type: &str, v: f64) -> &'static str {
+    ABI_ENUMS
+        .iter()
+        .find(|e| e.c_name == c_type)
+        .and_then(|e| e.variants.iter().find(|x| f64::from(x.value) == v))
+        .map_or("?", |x| x.c_name)
 }
 
 /// `rg_config` and the X-macro over its fields, from the table.
@@ -63,7 +64,7 @@ fn c_config(out: &mut String) {
     );
     for (k, p) in PARAMS.iter().enumerate() {
         let end = if k + 1 == PARAMS.len() { "\n\n" } else { " \\\n" };
-        let _ = write!(out, "    X({}, {}, {}){end}", p.info.name(), c_type(p.info.kind), kind_name(p.info.kind));
+        let _ = write!(out, "    X({}, {}, {}){end}", p.info.name(), p.info.c_type, kind_name(p.info.kind));
     }
     out.push_str(
         "// Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops\n\
@@ -86,6 +87,7 @@ fn c_config(out: &mut String) {
         out.push_str("default ");
         match i.kind {
             ParamKind::Bool => out.push_str(if p.default_value() != 0.0 { "true" } else { "false" }),
+            ParamKind::Enum => out.push_str(enum_value_name(i.c_type, p.default_value())),
             _ => {
                 let _ = write_number(out, p.default_value());
             }
@@ -94,7 +96,7 @@ fn c_config(out: &mut String) {
             out.push_str(", range ");
             let _ = i.write_range(out);
         }
-        let _ = writeln!(out, ".\n    {} {};", c_type(i.kind), i.name());
+        let _ = writeln!(out, ".\n    {} {};", i.c_type, i.name());
     }
     out.push_str("} rg_config;");
 }

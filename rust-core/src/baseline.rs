@@ -1,0 +1,239 @@
+//! The closed-loop baselines of §5.1, selected by the parameter `law`
+//! ([`ControlLaw::Pij`], [`ControlLaw::Vs`]), as strong as their idea allows:
+//!
+//! - **PIJ**, pseudo-inverse Jacobian control: `q̇ = J⁺ [v; ω]`.
+//! - **VS**, position-based visual servoing: the same twist expressed in the camera frame
+//!   (the eye-in-hand camera is mounted parallel to the gripper, so the tool frame), capped
+//!   *per axis*, mapped through `J⁺`.
+//!
+//! As in the paper, both get what ours gets, so that only the control law differs: they run
+//! inside [`Controller`] on its state (the same target estimate with low-pass, velocity and
+//! prediction; the same advance PI, as a direct servo on the position error, with its gains,
+//! integral zone, anti-windup and preset from the velocity estimate; the same orientation gain
+//! and integral; the same damped pseudo-inverse; the same uniform scaling into the joint
+//! velocity limits; the same limit shaping of the setpoint, which also brakes before position
+//! limits; the same grasp trigger, speed scale and stop request) and under the same maximum
+//! end-effector speed, `linear_speed_max_m_s` (§5.1: "tuned to guarantee the same maximum
+//! controlled velocity of the end effector"; the PI's own cap is that speed too, since for
+//! them the PI's output is the whole motion). What they lack is what defines ours: the line
+//! re-shaped as the target moves, the trace term that keeps the tool on it, the regulation on
+//! obstacles (Eq. 25; §4.4: "the other baselines cannot handle dynamic environments": the
+//! clearance is never queried), the joint-limit and posture tasks in the null space, and any
+//! pick phases.
+//!
+//! "Same maximum end-effector speed" for VS means per-axis caps of `linear_speed_max_m_s / √3`
+//! (and `angular_speed_max_rad_s / √3`): the largest speed a per-axis capped velocity can reach
+//! is then the common cap. This is VS's known weakness (§5.1: "typically capped and require
+//! careful tuning of the maximum speed along each axis … overly conservative when handling
+//! fast motions").
+//!
+//! A child module of [`crate::controller`] (it reads the controller's private state); its own
+//! file so that the baselines stay apart from the tracking law of §3.
+
+use nalgebra::{SVector, Vector6};
+
+use super::{Controller, PlannerInput, PlannerOutput, StopReason, flags};
+use crate::config::ControlLaw;
+use crate::estimate::TargetEstimate;
+use crate::law::damped_pseudo_inverse;
+use crate::orientation::{angular_correction_base, log_so3};
+
+impl<const N: usize> Controller<N> {
+    /// One cycle of a baseline law: the twist, `J⁺` (damped), uniform scaling into the joint
+    /// velocity limits, the grasp trigger. Never stops by itself ([`StopReason::None`]).
+    pub(super) fn track_baseline(
+        &mut self,
+        law: ControlLaw,
+        target: &TargetEstimate,
+        input: &PlannerInput<N>,
+        dt: f64,
+        qd_desired: &mut [f64; N],
+        o: &mut PlannerOutput<N>,
+    ) -> StopReason {
+        let cfg = self.config;
+        o.velocity_scale = self.speed_scale;
+        let twist = self.baseline_twist(law, target, input.t_s, dt, o);
+        let dpi = damped_pseudo_inverse(&self.kin.jacobian, cfg.manipulability_threshold, cfg.damping_max);
+        let qd: SVector<f64, N> = dpi.pinv * twist;
+        o.manipulability = dpi.manipulability;
+        o.damping = dpi.damping;
+        if dpi.damping > 0.0 {
+            o.flags |= flags::NEAR_SINGULARITY;
+        }
+        self.scale_into_velocity_limits(&qd, qd_desired, &mut o.flags);
+        self.grasp_step(input, o.distance_to_target_m, o);
+        StopReason::None
+    }
+
+    /// The Cartesian twist `[v; ω]` a baseline asks for, in the base frame.
+    fn baseline_twist(
+        &mut self,
+        law: ControlLaw,
+        target: &TargetEstimate,
+        t_s: f64,
+        dt: f64,
+        o: &mut PlannerOutput<N>,
+    ) -> Vector6<f64> {
+        let cfg = self.config;
+        let s = self.speed_scale;
+        let p = self.kin.base_T_tool.translation_m;
+        let r_ee = self.kin.base_T_tool.rotation;
+        let goal = self.estimate.predicted_position_m(&cfg.estimator_params(), t_s).unwrap_or(p);
+        let e = goal - p;
+        let distance = e.norm();
+        o.distance_to_target_m = distance;
+
+        // The same PI as ours, as a direct servo everywhere (no line to advance along):
+        // v = k_p e + k_i ∫ e, capped at the common speed, integral preset on entering its zone.
+        let (v_cap, w_cap) = (cfg.linear_speed_max_m_s * s, cfg.angular_speed_max_rad_s * s);
+        let mut gains = cfg.advance_gains();
+        gains.alpha_max_m_s = v_cap;
+        gains.terminal_m = f64::MAX;
+        if distance < cfg.alpha_integral_zone_m && !self.in_integral_zone {
+            self.pi.preset(self.estimate.velocity_m_s(), gains.alpha_max_m_s);
+        }
+        self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
+        let dir = if distance > 1e-12 { e / distance } else { nalgebra::Vector3::x() };
+        let v = self.pi.update(&gains, &e, &dir, dt, s > 0.0).velocity_m_s;
+        o.alpha_m_s = v.norm();
+
+        let r_goal = target.base_T_goal.rotation;
+        let omega = angular_correction_base(&r_ee, &r_goal);
+        if s > 0.0 && distance < cfg.alpha_integral_zone_m {
+            cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
+        }
+        o.orientation_error_rad = log_so3(&(r_goal.transpose() * r_ee)).norm();
+        let mut w = omega * cfg.orientation_gain_per_s + self.orientation_integral_rad_s;
+
+        match law {
+            ControlLaw::Vs => {
+                // Camera (tool) frame, each axis capped so that the norm stays within the caps.
+                let (v_axis, w_axis) = (v_cap / 3f64.sqrt(), w_cap / 3f64.sqrt());
+                let mut v_c = r_ee.transpose() * v;
+                let mut w_c = r_ee.transpose() * w;
+                for k in 0..3 {
+                    if v_c[k].abs() > v_axis || w_c[k].abs() > w_axis {
+                        o.flags |= flags::CARTESIAN_SPEED_CAPPED;
+                    }
+                    v_c[k] = v_c[k].clamp(-v_axis, v_axis);
+                    w_c[k] = w_c[k].clamp(-w_axis, w_axis);
+                }
+                let (v, w) = (r_ee * v_c, r_ee * w_c);
+                Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+            }
+            // PIJ (and, unreachable here, ours): v is within the cap by the PI; ω capped in norm.
+            _ => {
+                let n = w.norm();
+                if n > w_cap {
+                    w *= w_cap / n;
+                    o.flags |= flags::CARTESIAN_SPEED_CAPPED;
+                }
+                Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use crate::config::{ControlLaw, ControllerConfig};
+    use crate::controller::{BASE_FRAME, Controller, PlannerInput, PlannerOutput};
+    use crate::error::Error;
+    use crate::kinematics::tool_pose;
+    use crate::model::{PANDA_Q_READY_RAD, panda};
+    use crate::regulation::{ClearanceQuery, QueryFailed};
+    use crate::spatial::Transform;
+
+    /// Answers every point as blocked, and counts the queries: the baselines must not ask.
+    struct Walls(usize);
+    impl ClearanceQuery for Walls {
+        fn clearance(&mut self, _: &[[f64; 3]], c: &mut [f64]) -> Result<(), QueryFailed> {
+            self.0 += 1;
+            c.fill(0.0);
+            Ok(())
+        }
+    }
+
+    /// Kinematic closed loop at the planner rate (q += q̇ dt) toward a static goal at `offset_m`
+    /// from the ready pose, returning the tool positions.
+    fn static_run(law: ControlLaw, offset_m: Vector3<f64>) -> (Vec<Vector3<f64>>, Vector3<f64>) {
+        let model = panda();
+        let cfg = ControllerConfig { law, ..Default::default() };
+        let mut b = Controller::new(model.clone(), cfg).unwrap();
+        let start = tool_pose(&model, &PANDA_Q_READY_RAD);
+        let goal = Transform::new(start.rotation, start.translation_m + offset_m);
+        let mut q = PANDA_Q_READY_RAD;
+        let dt = cfg.stream.setpoint_period_s;
+        let mut out = PlannerOutput::<7>::default();
+        let mut path = Vec::new();
+        let mut walls = Walls(0);
+        for k in 0..600 {
+            let t = k as f64 * dt;
+            b.set_target(t, BASE_FRAME, &goal).unwrap();
+            b.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut walls, &mut out).unwrap();
+            for i in 0..7 {
+                q[i] += out.qd_setpoint_rad_s[i] * dt;
+            }
+            path.push(tool_pose(&model, &q).translation_m);
+        }
+        assert_eq!(walls.0, 0, "a baseline queried the clearance");
+        (path, goal.translation_m)
+    }
+
+    /// PIJ on a static goal with the orientation already right: J⁺ reproduces the twist
+    /// exactly (no damping at the ready pose), so the tool moves on the straight segment to
+    /// the goal, through walls it never asks about, and its speed never exceeds the common cap.
+    #[test]
+    fn pij_goes_straight_to_a_static_goal_at_most_the_speed_cap() {
+        let offset = Vector3::new(0.12, -0.15, -0.1);
+        let (path, goal) = static_run(ControlLaw::Pij, offset);
+        let start = path[0] - (path[1] - path[0]);
+        let dir = offset.normalize();
+        let cfg = ControllerConfig::default();
+        let dt = cfg.stream.setpoint_period_s;
+        for w in path.windows(2) {
+            let off_line = (w[1] - start) - dir * (w[1] - start).dot(&dir);
+            assert!(off_line.norm() < 2e-3, "off the straight line by {}", off_line.norm());
+            // Euler steps through the curved FK map: speeds agree with the twist to second order.
+            assert!((w[1] - w[0]).norm() / dt <= cfg.linear_speed_max_m_s * 1.005);
+        }
+        assert!((path.last().unwrap() - goal).norm() < 1e-4);
+    }
+
+    /// VS caps each camera-frame axis at the cap over √3: a goal straight along one axis is
+    /// approached at ≈ cap/√3, never faster, where PIJ reaches the cap.
+    #[test]
+    fn vs_caps_each_axis_at_the_speed_cap_over_sqrt3() {
+        let cfg = ControllerConfig::default();
+        let dt = cfg.stream.setpoint_period_s;
+        let offset = Vector3::new(0.0, 0.3, 0.0);
+        let (vs, goal) = static_run(ControlLaw::Vs, offset);
+        let (pij, _) = static_run(ControlLaw::Pij, offset);
+        let peak = |p: &[Vector3<f64>]| p.windows(2).map(|w| (w[1] - w[0]).norm() / dt).fold(0.0, f64::max);
+        let cap = cfg.linear_speed_max_m_s / 3f64.sqrt();
+        assert!(peak(&vs) <= cap * 1.005 && peak(&vs) > 0.95 * cap, "VS peak {}", peak(&vs));
+        assert!(peak(&pij) > 0.99 * cfg.linear_speed_max_m_s);
+        assert!((vs.last().unwrap() - goal).norm() < 1e-4);
+    }
+
+    /// The baselines share the controller's input checks: a bad input changes nothing.
+    #[test]
+    fn invalid_inputs_are_rejected_by_the_baselines_too() {
+        let model = panda();
+        let cfg = ControllerConfig { law: ControlLaw::Vs, ..Default::default() };
+        let mut b = Controller::new(model.clone(), cfg).unwrap();
+        let good = tool_pose(&model, &PANDA_Q_READY_RAD);
+        b.set_target(0.0, BASE_FRAME, &good).unwrap();
+        let mut q = PANDA_Q_READY_RAD;
+        let mut out = PlannerOutput::<7>::default();
+        q[2] = f64::NAN;
+        let mut walls = Walls(0);
+        assert!(b.update(&PlannerInput { t_s: 0.0, q_rad: q, qd_rad_s: None }, &mut walls, &mut out).is_err());
+        let qd = [0.0, 0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0];
+        let input = PlannerInput { t_s: 0.0, q_rad: PANDA_Q_READY_RAD, qd_rad_s: Some(qd) };
+        assert!(matches!(b.update(&input, &mut walls, &mut out), Err(Error::NonFinite { what: "qd_rad_s", index: 3 })));
+        assert_eq!(out, PlannerOutput::<7>::default());
+    }
+}
