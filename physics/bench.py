@@ -1,8 +1,11 @@
-"""The physics suite: `python -m physics.bench {conveyor-sweep,table3,ci,all} --out DIR`.
+"""The physics suite: `python -m physics.bench {conveyor-sweep,table2,table1,table3,obstacle,ci,all} --out DIR`.
 
-Every trial is a pure function of its parameters (seeded draws below), so a command and a seed give the
-same CSV on one machine. Trials run in parallel (multiprocessing, --workers, default 2), progress on
-stderr. Writes DIR/<suite>_trials.csv (every trial) and DIR/<suite>.md (the table with the failure causes).
+Every suite runs each trial with the three control laws (the core's `law` parameter: ours, PIJ, VS; the
+same seeds, so the same objects, for each); ours is the paper's law as the library ships it, the harness
+doing closure and lift for all three. Every trial is a pure function of its parameters (seeded draws
+below), so a command and a seed give the same CSV on one machine. Trials run in parallel
+(multiprocessing, --workers, default 2), progress on stderr. Writes DIR/<suite>_trials.csv (every trial),
+DIR/<suite>.md (the table with the failure causes) and DIR/<suite>.svg (lifted % per cell and method).
 """
 
 import argparse
@@ -18,7 +21,7 @@ import numpy as np
 
 import reactive_grasp as rg
 
-from . import trial
+from . import plot, scene, trial
 
 SWEEP_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0, 11.0, 14.0, 16.0]
 SWEEP_SMALL_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0]
@@ -27,7 +30,18 @@ TABLE3_RATES_HZ = [30.0, 15.0, 10.0, 5.0]
 # The paper's Table 3 (real Panda, ours), success %.
 TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100, 100, 0, 0]}
 
-SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "ci": 9}
+SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "table2": 4, "obstacle": 5, "ci": 9}
+# The control laws compared (rg_control_law values) and the labels of the paper's tables.
+METHODS = (("ours", 0, "OURS"), ("pij", 1, "PIJ"), ("vs", 2, "VS"))
+LAWS = {name: law for name, law, _ in METHODS}
+LABELS = {name: label for name, _, label in METHODS}
+# Table 2 (§5.1): the target on linear paths at these speeds, perfect sensing ("all three methods can
+# access the target's position directly"): 200 Hz, no latency, no noise. The paper's values are over all
+# its rows (linear 2/5/8/11 m/min and a curve at 5): success %, time [s].
+TABLE2_SPEEDS_M_MIN = [2.0, 5.0, 8.0, 11.0]
+TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (45.455, 9.321), "vs": (45.455, 8.800)}
+# Trials per cell (per method) of the full suite, chosen so that `all` (3 methods) fits 15 min on 2 cores.
+DEFAULT_TRIALS = {"conveyor-sweep": 12, "table2": 12, "table1": 10, "table3": 8, "obstacle": 12, "ci": 1}
 # Table 1's task-1 rows: (condition, trials, the paper's success %, time [s], effort [rad]).
 TABLE1_ROWS = [("task1 nominal", 15, 93.33, 4.65, 1.57), ("task1 perturbations", 30, 90.00, 5.31, 2.01),
                ("task1 velocities", 15, 93.33, 3.42, 2.25), ("task2 nominal", 30, 93.33, 8.35, 1.30),
@@ -42,16 +56,20 @@ def trial_seed(base, suite, group, index):
 
 
 def draw_object(seed, offsets):
-    """Mass in [0.1, 0.5] kg, and with `offsets` the placement across (±0.1 m) and along (±0.1 m) the belt."""
+    """Mass in [0.1, 0.5] kg, with `offsets` the placement across (±0.1 m) and along (±0.1 m) the belt, and the
+    cube's yaw on the belt, uniform over its distinct grasps (±45 deg), independent of the belt's direction
+    (a grasp aligned with the path would put VS's per-axis caps on the path's axis in every trial)."""
     rng = np.random.default_rng([seed, 0x0B1EC7])
     mass = float(rng.uniform(0.1, 0.5))
     lateral, start = (float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1))) if offsets else (0.0, 0.0)
-    return mass, lateral, start
+    yaw = float(np.random.default_rng([seed, 0x7A3]).uniform(-0.25 * math.pi, 0.25 * math.pi))
+    return mass, lateral, start, yaw
 
 
 def conveyor_params(seed, speed, rate, cube, offsets):
-    mass, lateral, start = draw_object(seed, offsets)
+    mass, lateral, start, yaw = draw_object(seed, offsets)
     return trial.TrialParams(
+        object_yaw_rad=yaw,
         speed_m_min=speed,
         perception_hz=rate,
         latency_s=1.0 / rate,
@@ -68,8 +86,9 @@ def table1_params(seed, condition, index):
     nominal; perturbations (a third pause and restart the belt 1-3 times, a third start within 0.3 m of the
     nominal place, a third turn the cube by the paper's yaws); velocities (other constant speeds, or two
     on-the-fly changes, the cube placed across and along the belt)."""
-    mass, _, _ = draw_object(seed, False)
-    p = trial.TrialParams(speed_m_min=5.0, perception_hz=60.0, latency_s=0.02, seed=seed, mass_kg=mass)
+    mass, _, _, yaw = draw_object(seed, False)
+    p = trial.TrialParams(speed_m_min=5.0, perception_hz=60.0, latency_s=0.02, seed=seed, mass_kg=mass,
+                          object_yaw_rad=yaw)
     rng = np.random.default_rng([seed, 0x7AB1E1])
     task, condition = condition.split()
     if task == "task2":
@@ -88,7 +107,7 @@ def table1_params(seed, condition, index):
         elif kind == 1:
             p = dataclasses.replace(p, start_offset_m=float(rng.uniform(-0.3, 0.3)))
         else:
-            p = dataclasses.replace(p, object_yaw_rad=math.radians(TABLE1_YAWS_DEG[(index // 3) % 5]))
+            p = dataclasses.replace(p, object_yaw_rad=yaw + math.radians(TABLE1_YAWS_DEG[(index // 3) % 5]))
     elif condition == "velocities":
         p = dataclasses.replace(p, lateral_offset_m=float(rng.uniform(-0.1, 0.1)),
                                 start_offset_m=float(rng.uniform(-0.1, 0.1)))
@@ -150,8 +169,30 @@ def _qmul(a, b):
                      w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
-def plan(suite, trials, seed):
-    """[(cell label dict, TrialParams)] of a suite."""
+def obstacle_params(seed, speed):
+    """The conveyor at `speed`, 30 Hz, and a 6 cm box crossing the tool's straight path to the object: it stands
+    from 0.3 s to 2.5 s midway between the tool's start and where the cube is 1.5 s in, perceived by the
+    controller's clearance query (ours regulates on it, Eq. 25; the baselines never ask)."""
+    p = conveyor_params(seed, speed, 30.0, 0.05, offsets=True)
+    tool = rg.Model.panda().forward_kinematics(rg.Model.q_ready()).base_T_tool[:3, 3]
+    cube = np.array([scene.BELT_X_M + p.lateral_offset_m, scene.BELT_START_Y_M + p.start_offset_m + 1.5 * speed / 60.0,
+                     scene.BELT_TOP_Z_M + 0.025])
+    center = tuple(float(v) for v in 0.5 * (tool + cube))
+    return dataclasses.replace(p, obstacle=(center, (0.03, 0.03, 0.03)), obstacle_window_s=(0.3, 2.5),
+                               obstacle_perceived=True)
+
+
+def plan(suite, trials, seed, methods=tuple(LAWS)):
+    """[(cell label dict, TrialParams)] of a suite: each base trial once per method (the same seed and object),
+    the method's law set first in the trial's configuration."""
+    out = []
+    for cell, p in _plan_base(suite, trials, seed):
+        for name in methods:
+            out.append(({**cell, "method": name}, dataclasses.replace(p, config=(("law", LAWS[name]),) + p.config)))
+    return out
+
+
+def _plan_base(suite, trials, seed):
     out = []
     if suite in ("conveyor-sweep", "ci"):
         rows = [(0.05, v) for v in SWEEP_SPEEDS_M_MIN] + [(0.025, v) for v in SWEEP_SMALL_SPEEDS_M_MIN]
@@ -161,9 +202,20 @@ def plan(suite, trials, seed):
             for i in range(trials):
                 p = conveyor_params(trial_seed(seed, suite, g, i), v, 30.0, cube, offsets=True)
                 out.append(({"condition": "", "cube_m": cube, "speed_m_min": v, "rate_hz": 30.0}, p))
+    elif suite == "table2":
+        for g, v in enumerate(TABLE2_SPEEDS_M_MIN):
+            for i in range(trials):
+                p = conveyor_params(trial_seed(seed, suite, g, i), v, 200.0, 0.05, offsets=False)
+                p = dataclasses.replace(p, latency_s=0.0, position_noise_m=0.0, orientation_noise_rad=0.0)
+                out.append(({"condition": f"linear {v:g} m/min", "cube_m": 0.05, "speed_m_min": v, "rate_hz": 200.0}, p))
+    elif suite == "obstacle":
+        for g, v in enumerate([5.0]):
+            for i in range(trials):
+                p = obstacle_params(trial_seed(seed, suite, g, i), v)
+                out.append(({"condition": f"obstacle {v:g} m/min", "cube_m": 0.05, "speed_m_min": v, "rate_hz": 30.0}, p))
     elif suite == "table1":
-        for g, (condition, default_n, *_paper) in enumerate(TABLE1_ROWS):
-            for i in range(trials or default_n):
+        for g, (condition, _n, *_paper) in enumerate(TABLE1_ROWS):
+            for i in range(trials):
                 p = table1_params(trial_seed(seed, suite, g, i), condition, i)
                 out.append(({"condition": condition, "cube_m": 0.05, "speed_m_min": p.speed_m_min, "rate_hz": 60.0}, p))
     elif suite == "table3":
@@ -206,15 +258,17 @@ CSV_PARAMS = ["speed_m_min", "perception_hz", "latency_s", "seed", "cube_size_m"
               "lateral_offset_m", "start_offset_m", "object_yaw_rad", "pauses", "speed_profile"]
 CSV_RESULTS = ["success", "cause", "detail", "time_s", "grasp_event_s", "lift_start_s", "closure_width_m",
                "pre_closure_contact", "peak_force_approach_n", "peak_force_closure_n", "peak_force_lift_n",
-               "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets", "effort_rad"]
+               "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets", "effort_rad",
+               "reach_s"]
 
 
 def write_csv(path, items, results):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["cell_condition", "cell_cube_m", "cell_speed_m_min", "cell_rate_hz"] + CSV_PARAMS + CSV_RESULTS)
+        w.writerow(["cell_method", "cell_condition", "cell_cube_m", "cell_speed_m_min", "cell_rate_hz"] + CSV_PARAMS
+                   + CSV_RESULTS)
         for (cell, _), r in zip(items, results):
-            row = [cell["condition"], cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]]
+            row = [cell["method"], cell["condition"], cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]]
             row += [_fmt_param(r["params"][k]) for k in CSV_PARAMS] + [_fmt_csv(r[k]) for k in CSV_RESULTS]
             w.writerow(row)
 
@@ -237,7 +291,7 @@ def load_csv(path):
     items, results = [], []
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
-            items.append(({"condition": row["cell_condition"], "cube_m": float(row["cell_cube_m"]), "speed_m_min": float(row["cell_speed_m_min"]),
+            items.append(({"method": row["cell_method"], "condition": row["cell_condition"], "cube_m": float(row["cell_cube_m"]), "speed_m_min": float(row["cell_speed_m_min"]),
                            "rate_hz": float(row["cell_rate_hz"])}, None))
             r = {}
             for k in CSV_RESULTS:
@@ -255,9 +309,10 @@ def load_csv(path):
 
 
 def cells(items, results):
+    """{(method, condition or (cube, speed, rate)): [results]}."""
     groups = {}
     for (cell, _), r in zip(items, results):
-        key = cell["condition"] or (cell["cube_m"], cell["speed_m_min"], cell["rate_hz"])
+        key = (cell["method"], cell["condition"] or (cell["cube_m"], cell["speed_m_min"], cell["rate_hz"]))
         groups.setdefault(key, []).append(r)
     return groups
 
@@ -300,6 +355,9 @@ def _stats(rs):
         "tau": max(r["peak_tau_fraction"] for r in rs),
         "viol": sum(r["limit_violations"] for r in rs),
         "t_grasp": t_grasp,
+        "reach_pct": 100.0 * sum(1 for r in rs if not math.isnan(r["reach_s"])) / n,
+        "t_reach": float(np.mean([r["reach_s"] for r in rs if not math.isnan(r["reach_s"])] or [math.nan])),
+        "peak_force": max(f_all),
     }
 
 
@@ -307,65 +365,126 @@ def _num(v, digits=1):
     return "-" if v != v else f"{v:.{digits}f}"
 
 
+def _pct(s):
+    return f"{s['pct']:.0f}"
+
+
+def _reach_pct(s):
+    return f"{s['reach_pct']:.0f}"
+
+
+def _methods(g):
+    return [name for name in LAWS if any(k[0] == name for k in g)]
+
+
+def _per_method(g, key, fmt):
+    """"ours / PIJ / VS" of one cell, `fmt(stats)` each."""
+    return " / ".join(fmt(_stats(g[(m, key)])) for m in _methods(g))
+
+
+def _cell_table(g, lines):
+    lines.append(
+        "| Method | Cell | Trials | Lifted % | Failure causes | Finger contact before closing | "
+        "Median peak force in closure [N] | Peak contact force [N] | Peak force < 20 N [% trials] | "
+        "Peak torque / limit | Stream limit violations | Mean grasp event [s] |"
+    )
+    lines.append("|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+
+    def order(kv):
+        (m, key), _ = kv
+        k = (0, key, 0, 0) if isinstance(key, str) else (1, -key[0], key[1], -key[2])
+        return (k, list(LAWS).index(m))
+
+    for (m, key), rs in sorted(g.items(), key=order):
+        s = _stats(rs)
+        label = key if isinstance(key, str) else f"{key[0] * 100:g} cm, {key[1]:g} m/min, {key[2]:g} Hz"
+        lines.append(
+            f"| {LABELS[m]} | {label} | {s['n']} | {s['pct']:.0f} | {s['causes']} | {s['pre']} | "
+            f"{_num(s['closure_median'])} | {_num(s['peak_force'])} | {s['under20']:.0f} | {s['tau']:.2f} | {s['viol']} | "
+            f"{_num(s['t_grasp'], 2)} |"
+        )
+
+
 def markdown(suite, items, results, command):
     g = cells(items, results)
+    methods = _methods(g)
+    names = " / ".join(LABELS[m] for m in methods)
     lines = []
-    head = (
-        "| Cube | Speed | Rate | Trials | Lifted % | Failure causes | Finger contact before closing | "
-        "Median peak force in closure [N] | Peak force < 20 N [% trials] | Peak torque / limit | "
-        "Stream limit violations | Mean grasp event [s] |"
-    )
-    sep = "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|"
     if suite == "table1":
-        lines.append("## Physics Table 1 (5 cm cube, 60 Hz perception, 20 ms latency, ours)\n")
-        lines.append(f"`{command}` (the paper's real-Panda values in brackets; time and effort until the grasp event, "
-                     "over the lifted trials)\n")
-        lines.append("| Condition | Trials | Lifted % | Time [s] | Effort [rad] | Failure causes | "
-                     "Finger on the object before closing | Stream limit violations |")
-        lines.append("|---|---:|---:|---:|---:|---|---:|---:|")
+        lines.append(f"## Physics Table 1, task rows (60 Hz perception, 20 ms latency; {names})\n")
+        lines.append(f"`{command}` (the paper's real-Panda values, ours, in brackets; time and effort until the grasp "
+                     "event, over the lifted trials)\n")
+        lines.append(f"| Condition | Trials | Lifted % ({names}) | Time [s] | Effort [rad] |")
+        lines.append("|---|---:|---:|---:|---:|")
         for condition, _n, pct, t_paper, e_paper in TABLE1_ROWS:
-            rs = g[condition]
-            st = _stats(rs)
-            effort = np.mean([r["effort_rad"] for r in rs if r["success"]]) if st["pct"] > 0 else math.nan
+            n = _stats(g[(methods[0], condition)])["n"]
+
+            def effort(m):
+                ok = [r["effort_rad"] for r in g[(m, condition)] if r["success"]]
+                return _num(float(np.mean(ok)) if ok else math.nan, 2)
+
             lines.append(
-                f"| {condition} | {st['n']} | {st['pct']:.0f} ({pct:g}) | {_num(st['t_grasp'], 2)} ({t_paper:g}) | "
-                f"{_num(effort, 2)} ({e_paper:g}) | {st['causes']} | {st['pre']} | {st['viol']} |"
+                f"| {condition} | {n} | {_per_method(g, condition, _pct)} ({pct:g}) | "
+                f"{_per_method(g, condition, lambda s: _num(s['t_grasp'], 2))} ({t_paper:g}) | "
+                f"{' / '.join(effort(m) for m in methods)} ({e_paper:g}) |"
             )
-        return "\n".join(lines) + "\n"
-    if suite == "table3":
-        lines.append("## Physics Table 3: perception rate (lifted %, conveyor, 5 cm cube, ours)\n")
-        lines.append(f"`{command}` (latency = 1/rate; the paper's real-Panda values in brackets)\n")
+        lines.append("\nPer cell:\n")
+    elif suite == "table2":
+        lines.append(f"## Physics Table 2: the target on a linear path (the belt), perfect sensing ({names})\n")
+        lines.append(f"`{command}` (200 Hz, no latency, no noise. Reached: the tool within 2.5 cm and 0.3 rad of "
+                     "the true grasp pose before the photocell, the paper's criterion; lifted: the harness's "
+                     "closure and lift succeed. The paper's Gazebo values, over its linear and curved rows, in "
+                     "brackets)\n")
+        lines.append(f"| Path | Trials | Reached % ({names}) | Lifted % | Time to reach [s] |")
+        lines.append("|---|---:|---:|---:|---:|")
+        conds = [f"linear {v:g} m/min" for v in TABLE2_SPEEDS_M_MIN]
+        for c in conds:
+            n = _stats(g[(methods[0], c)])["n"]
+            lines.append(
+                f"| {c} | {n} | {_per_method(g, c, _reach_pct)} | "
+                f"{_per_method(g, c, _pct)} | {_per_method(g, c, lambda s: _num(s['t_reach'], 2))} |"
+            )
+        alls = {m: _stats([r for c in conds for r in g[(m, c)]]) for m in methods}
+        lines.append(
+            f"| all | {alls[methods[0]]['n']} | "
+            + " / ".join(f"{alls[m]['reach_pct']:.0f} ({TABLE2_PAPER[m][0]:.0f})" for m in methods) + " | "
+            + " / ".join(f"{alls[m]['pct']:.0f}" for m in methods) + " | "
+            + " / ".join(f"{_num(alls[m]['t_reach'], 2)} ({TABLE2_PAPER[m][1]:g})" for m in methods) + " |"
+        )
+        lines.append("\nPer cell:\n")
+    elif suite == "table3":
+        lines.append(f"## Physics Table 3: perception rate (lifted %, conveyor, 5 cm cube; {names})\n")
+        lines.append(f"`{command}` (latency = 1/rate; the paper's real-Panda values, ours, in brackets)\n")
         lines.append("| Speed | 30 Hz | 15 Hz | 10 Hz | 5 Hz |")
         lines.append("|---|---:|---:|---:|---:|")
         for v in TABLE3_SPEEDS_M_MIN:
             row = [f"{v:g} m/min"]
             for ri, rate in enumerate(TABLE3_RATES_HZ):
-                s = _stats(g[(0.05, v, rate)])
-                row.append(f"{s['pct']:.0f} ({TABLE3_PAPER_PCT[v][ri]})")
+                row.append(f"{_per_method(g, (0.05, v, rate), _pct)} ({TABLE3_PAPER_PCT[v][ri]})")
             lines.append("| " + " | ".join(row) + " |")
         lines.append("\nPer cell:\n")
+    elif suite == "obstacle":
+        lines.append(f"## Physics obstacle rows: a box crossing the path (conveyor, 30 Hz; {names})\n")
+        lines.append(f"`{command}` (a 6 cm box midway on the tool's straight path from 0.3 s to 2.5 s, seen by the "
+                     "controller's clearance query; a contact with it trips the reflex)\n")
     else:
-        lines.append(f"## Physics conveyor sweep ({'CI subset' if suite == 'ci' else '30 Hz perception, latency 1/30 s'})\n")
+        lines.append(f"## Physics conveyor sweep ({'CI subset' if suite == 'ci' else '30 Hz perception, latency 1/30 s'}; "
+                     f"{names})\n")
         lines.append(f"`{command}`\n")
-    lines.append(head)
-    lines.append(sep)
-    for (cube, v, rate), rs in sorted(g.items(), key=lambda kv: (-kv[0][0], kv[0][1], -kv[0][2])):
-        s = _stats(rs)
-        lines.append(
-            f"| {cube * 100:g} cm | {v:g} m/min | {rate:g} Hz | {s['n']} | {s['pct']:.0f} | {s['causes']} | {s['pre']} | "
-            f"{_num(s['closure_median'])} | {s['under20']:.0f} | {s['tau']:.2f} | {s['viol']} | {_num(s['t_grasp'], 2)} |"
-        )
+    _cell_table(g, lines)
     return "\n".join(lines) + "\n"
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
-    ap.add_argument("suite", choices=["conveyor-sweep", "table1", "table3", "ci", "all"])
+    ap.add_argument("suite", choices=["conveyor-sweep", "table2", "table1", "table3", "obstacle", "ci", "all"])
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a controller parameter by its rg_config name (repeatable), e.g. alpha_max_m_s=0.25")
     ap.add_argument("--report-only", action="store_true", help="remake the Markdown from the suite's CSV in --out")
     ap.add_argument("--out", default="docs/results/physics")
-    ap.add_argument("--trials", type=int, default=None, help="trials per cell (default: 30 sweep, the paper's for Table 1, 20 Table 3, 2 ci)")
+    ap.add_argument("--trials", type=int, default=None,
+                    help=f"trials per cell and method (default: {DEFAULT_TRIALS})")
+    ap.add_argument("--methods", default=",".join(LAWS), help="comma-separated subset of ours,pij,vs")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
@@ -379,17 +498,21 @@ def main(argv=None):
             ap.error(f"--set {item}: {e}")
         overrides.append((name, float(value)))
     overrides = tuple(overrides)
-    suites = ["conveyor-sweep", "table1", "table3"] if a.suite == "all" else [a.suite]
-    # Table 1: the paper's trial counts per row unless --trials.
-    defaults = {"conveyor-sweep": 30, "table1": None, "table3": 20, "ci": 2}
+    methods = tuple(m for m in a.methods.split(",") if m)
+    if not methods or any(m not in LAWS for m in methods):
+        ap.error(f"--methods {a.methods}: a subset of {','.join(LAWS)}")
+    suites = ["conveyor-sweep", "table2", "table1", "table3", "obstacle"] if a.suite == "all" else [a.suite]
+    t_all = time.perf_counter()
     for suite in suites:
-        n = a.trials or defaults[suite]
-        command = f"python -m physics.bench {suite} --seed {a.seed}" + (f" --trials {n}" if n else "")
+        n = a.trials or DEFAULT_TRIALS[suite]
+        command = f"python -m physics.bench {suite} --seed {a.seed} --trials {n}"
+        if methods != tuple(LAWS):
+            command += f" --methods {','.join(methods)}"
         command += "".join(f" --set {name}={value:g}" for name, value in overrides)
         name = suite.replace("-", "_")
         csv_path = os.path.join(a.out, f"{name}_trials.csv")
         if not a.report_only:
-            items = [(c, dataclasses.replace(p, config=overrides)) for c, p in plan(suite, n, a.seed)]
+            items = [(c, dataclasses.replace(p, config=p.config + overrides)) for c, p in plan(suite, n, a.seed, methods)]
             sys.stderr.write(f"== {suite}: {len(items)} trials\n")
             results, elapsed = run_all(items, a.workers)
             write_csv(csv_path, items, results)
@@ -403,7 +526,10 @@ def main(argv=None):
         md = markdown(suite, items, results, command)
         with open(os.path.join(a.out, f"{name}.md"), "w") as f:
             f.write(md)
+        with open(os.path.join(a.out, f"{name}.svg"), "w") as f:
+            f.write(plot.lifted_bars(suite, cells(items, results), LABELS))
         sys.stdout.write(md + "\n")
+    sys.stderr.write(f"physics.bench {a.suite}: {time.perf_counter() - t_all:.0f} s in all\n")
     return 0
 
 

@@ -298,8 +298,10 @@ def scene_xml(options=None, urdf_path=None):
         **world_geom,
     )
     if o.obstacle is not None:
+        # A kinematic (mocap) box: trial.py moves it in and out for an obstacle crossing the path.
         center, half = o.obstacle
-        ET.SubElement(world, "geom", name="obstacle", type="box", pos=_fmt(center), size=_fmt(half), **world_geom)
+        ob = ET.SubElement(world, "body", name="obstacle_body", mocap="true", pos=_fmt(center))
+        ET.SubElement(ob, "geom", name="obstacle", type="box", size=_fmt(half), **world_geom)
     act = ET.SubElement(mj, "actuator")
     for name, tau in zip(ARM_JOINTS, [87, 87, 87, 87, 12, 12, 12]):
         ET.SubElement(act, "motor", name=f"{name}_motor", joint=name, ctrlrange=f"{-tau} {tau}")

@@ -13,6 +13,10 @@ The harness's own part of the pick (the controller ends at the grasp pose, it ha
 4. Holding: rg_controller_clear_target, then a fixed target 10 cm above the tool's position at the end of
    closure, the tool's orientation then, re-stamped at the perception rate (not perceived: the harness's
    own goal).
+Reach (the paper's Table 2 criterion, §5.1: "reach the target pose with the end effector with a maximum
+error norm of 2.5 cm and 0.3 radians", the gripper not considered): at every planner cycle before the grasp
+event the measured tool pose against the true grasp pose of the object (the physics' pose, not the
+perceived one); `reach_s` is the first cycle within both.
 5. Success: the object's bottom at least 5 cm above its support (the belt, the table; in the handover, where
    the person let go), continuously for 1 s, and both
    fingers still on it, with no reflex. The lift has 4 s to get there.
@@ -45,6 +49,9 @@ MAX_TRIAL_S = 60.0
 # 0.1034 m.
 FINGERTIP_BELOW_TCP_M = 0.0584 + 0.04525 + 0.00925 - 0.1034
 FINGERTIP_CLEARANCE_M = 0.005
+
+REACH_POSITION_M = 0.025
+REACH_ORIENTATION_RAD = 0.3
 
 CAUSES = ("reflex", "knocked", "empty", "one-sided", "slipped", "lift-timeout", "deadline", "limit")
 
@@ -84,7 +91,12 @@ class TrialParams:
     config: tuple = ()
     # Tests: start with the tool already at this grasp pose (base frame) and the hand open.
     start_q_rad: tuple = None
+    # A box (centre, half sizes) in the scene; with `obstacle_window_s` (t_in, t_out) it stands there only
+    # then (parked elsewhere before and after: an obstacle crossing the path); with `obstacle_perceived` the
+    # controller's clearance query sees it while it stands (the distance to the box).
     obstacle: tuple = None
+    obstacle_window_s: tuple = None
+    obstacle_perceived: bool = False
 
 
 @dataclass
@@ -106,6 +118,10 @@ class TrialResult:
     rejected_targets: int
     # Arc length of the measured joint trajectory until the grasp event, sum of |dq|_2 (Table 1's effort).
     effort_rad: float
+    # The first planner cycle with the tool within 2.5 cm and 0.3 rad of the true grasp pose (NaN: never).
+    reach_s: float
+    # The control law (rg_control_law) the trial ran.
+    law: int
     wall_s: float
     params: dict = field(default_factory=dict)
 
@@ -147,6 +163,22 @@ class StreamMonitor:
             self.violations += 1
             self.first = self.first or ", ".join(bad)
         self.prev, self.prev_acc = qd, acc
+
+
+def rotation_from_quat_xyzw(q):
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def rotation_angle_rad(r):
+    return math.acos(max(-1.0, min(1.0, 0.5 * (np.trace(r) - 1.0))))
+
+
+def box_distance_m(points, center, half):
+    """Distance from each point to an axis-aligned box (0 inside)."""
+    return np.linalg.norm(np.maximum(np.abs(np.asarray(points) - center) - half, 0.0), axis=1)
 
 
 def build(params):
@@ -194,6 +226,17 @@ def run(params, model=None):
     for name, value in params.config:
         cfg.set(name, value)
     ctl = rg.Controller(model, cfg)
+    obstacle_in = params.obstacle is not None and params.obstacle_window_s is None
+    if params.obstacle is not None:
+        ob_mocap = m.body_mocapid[m.body("obstacle_body").id]
+        ob_center, ob_half = np.array(params.obstacle[0]), np.array(params.obstacle[1])
+        if params.obstacle_perceived:
+            far = np.full(1, np.inf)
+
+            def clearance(points):
+                return box_distance_m(points, ob_center, ob_half) if obstacle_in else np.broadcast_to(far, len(points))
+
+            ctl.set_clearance_callback(clearance)
     interp = rg.Interpolator(model, q0, cfg)
     period = cfg.setpoint_period_s
     rng = np.random.default_rng(params.seed)
@@ -211,6 +254,7 @@ def run(params, model=None):
     peaks = {"approach": 0.0, "closure": 0.0, "lift": 0.0}
     raw_peak = 0.0
     rejected = 0
+    reach_s = None
     cause, detail = None, ""
     support_z = world.support_z_m
     half = 0.5 * params.cube_size_m
@@ -224,6 +268,9 @@ def run(params, model=None):
             cause, detail = "deadline", "trial time cap"
             break
         world.before_step(t)
+        if params.obstacle_window_s is not None:
+            obstacle_in = params.obstacle_window_s[0] <= t < params.obstacle_window_s[1]
+            d.mocap_pos[ob_mocap] = ob_center if obstacle_in else scene.PARKED_M
         mujoco.mj_step1(m, d)
         p_obj = d.xpos[obj]
         r_obj = d.xmat[obj].reshape(3, 3)
@@ -255,6 +302,12 @@ def run(params, model=None):
         if t + 1e-12 >= next_plan:
             next_plan += period
             q, qd = arm.q(), arm.qd()
+            if phase == "approach" and reach_s is None:
+                p_tool, r_tool = arm.tool_pose()
+                r_grasp = rotation_from_quat_xyzw(world.grasp_quat_xyzw(r_obj))
+                if (np.linalg.norm(p_tool - (p_obj + [0.0, 0.0, grasp_dz])) <= REACH_POSITION_M
+                        and rotation_angle_rad(r_grasp.T @ r_tool) <= REACH_ORIENTATION_RAD):
+                    reach_s = t
             scale = world.speed_scale(arm.tool_pose()[0])
             if scale is not None:
                 ctl.set_speed_scale(scale)
@@ -348,6 +401,8 @@ def run(params, model=None):
         limit_violations=monitor.violations,
         rejected_targets=rejected,
         effort_rad=effort_at_grasp,
+        reach_s=reach_s if reach_s is not None else float("nan"),
+        law=int(cfg.law),
         wall_s=time.perf_counter() - wall0,
         params=asdict(params),
     )

@@ -134,6 +134,7 @@ class Tabletop(World):
     def configure(self, cfg):
         cfg.virtual_orientation = True
         cfg.alpha_max_m_s = 0.25
+        cfg.linear_speed_max_m_s = 0.25  # the task's speed is every law's end-effector cap (rgc's)
 
     def before_step(self, t):
         d = self.d
@@ -173,6 +174,7 @@ class Handover(World):
     def configure(self, cfg):
         cfg.virtual_orientation = True
         cfg.alpha_max_m_s = 0.25
+        cfg.linear_speed_max_m_s = 0.25  # the task's speed is every law's end-effector cap (rgc's)
 
     def drift_m(self, t):
         a, f, ph = (np.array(v) for v in (self.p.drift_amplitude_m, self.p.drift_frequency_hz, self.p.drift_phase_rad))

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Python binding's and the physics harness's tests, then a short fixed-seed subset of the physics suite
-# (python -m physics.bench ci: 6 trials, seconds). Creates build/physics-venv itself (scripts/physics_env.sh)
+# (python -m physics.bench ci: 9 trials, 3 per law, seconds). Creates build/physics-venv itself (scripts/physics_env.sh)
 # and builds the library if needed. Called at the end of scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,5 +19,5 @@ rows = list(csv.DictReader(open("build/physics-ci/ci_trials.csv")))
 bad = [r for r in rows if int(r["limit_violations"]) != 0]
 print(f"physics CI subset: {len(rows)} trials, {sum(r['success'] == 'True' for r in rows)} lifted, "
       f"{len(bad)} with stream limit violations")
-sys.exit(1 if bad or len(rows) != 6 else 0)
+sys.exit(1 if bad or len(rows) != 9 else 0)
 PY

@@ -20,25 +20,45 @@ def test_belt_speed_follows_pauses_and_the_profile():
 
 
 def test_plans_have_their_counts_and_shared_objects():
-    sweep = bench.plan("conveyor-sweep", 30, 1)
+    ours = ("ours",)
+    sweep = bench.plan("conveyor-sweep", 30, 1, ours)
     assert len(sweep) == 30 * (len(bench.SWEEP_SPEEDS_M_MIN) + len(bench.SWEEP_SMALL_SPEEDS_M_MIN))
     assert all(0.1 <= p.mass_kg <= 0.5 and abs(p.lateral_offset_m) <= 0.1 for _, p in sweep)
-    t3 = bench.plan("table3", 20, 1)
+    # The grasp yaw is drawn over the cube's distinct grasps, independently of the belt's direction.
+    yaws = [p.object_yaw_rad for _, p in sweep]
+    assert all(abs(y) <= math.pi / 4 for y in yaws) and min(yaws) < -0.5 and max(yaws) > 0.5
+    t3 = bench.plan("table3", 20, 1, ours)
     assert len(t3) == 3 * 4 * 20
     # The rates of one speed see the same objects (seed, mass), with latency = one period.
     first = [p for c, p in t3 if c["speed_m_min"] == 5.0 and p.seed == t3[80][1].seed]
     assert len(first) == 4 and len({p.mass_kg for p in first}) == 1
     assert all(math.isclose(p.latency_s, 1.0 / p.perception_hz) for _, p in t3)
-    t1 = bench.plan("table1", None, 1)
-    assert [sum(c["condition"] == r[0] for c, _ in t1) for r in bench.TABLE1_ROWS] == [15, 30, 15, 30, 35]
+    t1 = bench.plan("table1", 30, 1, ours)
+    assert [sum(c["condition"] == r[0] for c, _ in t1) for r in bench.TABLE1_ROWS] == [30] * 5
     pert = [p for c, p in t1 if c["condition"] == "task1 perturbations"]
     assert sum(bool(p.pauses) for p in pert) == 10 and sum(p.start_offset_m != 0 for p in pert) == 10
-    assert sorted({round(math.degrees(p.object_yaw_rad)) for p in pert if p.object_yaw_rad}) == [-45, 30, 60, 90, 135]
+    # The turned third: the paper's yaw on top of the drawn placement yaw (within ±45 deg).
+    for k, p in enumerate(pert[2::3]):
+        assert abs(p.object_yaw_rad - math.radians(bench.TABLE1_YAWS_DEG[k % 5])) <= math.pi / 4
     vel = [p for c, p in t1 if c["condition"] == "task1 velocities"]
-    assert sum(bool(p.speed_profile) for p in vel) == 5
-    seeds = [p.seed for _, p in sweep + t1 + t3]
+    assert sum(bool(p.speed_profile) for p in vel) == 10
+    t2 = bench.plan("table2", 5, 1, ours)
+    assert len(t2) == 5 * len(bench.TABLE2_SPEEDS_M_MIN)
+    assert all(p.latency_s == 0.0 and p.position_noise_m == 0.0 for _, p in t2)
+    ob = bench.plan("obstacle", 3, 1, ours)
+    assert all(p.obstacle_perceived and p.obstacle_window_s == (0.3, 2.5) for _, p in ob)
+    seeds = [p.seed for _, p in sweep + t1 + t3 + t2 + ob]
     assert len(set(p.seed for _, p in sweep)) == len(sweep) and len(set(p.seed for _, p in t1)) == len(t1)
-    assert len(seeds) == len(sweep) + len(t1) + len(t3)
+    assert len(seeds) == len(sweep) + len(t1) + len(t3) + len(t2) + len(ob)
+
+
+def test_every_method_runs_the_same_trials_with_its_law():
+    items = bench.plan("table2", 2, 1)
+    assert [c["method"] for c, _ in items[:3]] == ["ours", "pij", "vs"]
+    for k in range(0, len(items), 3):
+        group = [p for _, p in items[k : k + 3]]
+        assert [p.config[0] for p in group] == [("law", 0), ("law", 1), ("law", 2)]
+        assert all(dataclasses.replace(p, config=()) == dataclasses.replace(group[0], config=()) for p in group)
 
 
 def test_the_report_counts_every_cause(tmp_path):
@@ -50,7 +70,8 @@ def test_the_report_counts_every_cause(tmp_path):
             time_s=3.0, grasp_event_s=2.0 if not cause else math.nan, lift_start_s=math.nan,
             closure_width_m=math.nan, pre_closure_contact=cause == "reflex", peak_force_approach_n=30.0,
             peak_force_closure_n=5.0, peak_force_lift_n=2.0, peak_force_raw_n=40.0, peak_tau_fraction=0.5,
-            limit_violations=0, rejected_targets=0, effort_rad=1.0, wall_s=0.1, params=dataclasses.asdict(p),
+            limit_violations=0, rejected_targets=0, effort_rad=1.0, reach_s=1.5 if not cause else math.nan, law=0,
+            wall_s=0.1, params=dataclasses.asdict(p),
         )
         results.append(dataclasses.asdict(r))
     path = tmp_path / "ci_trials.csv"

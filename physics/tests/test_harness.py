@@ -2,6 +2,7 @@
 collision, a hand-placed grasp lifts, a seed is deterministic, the stream stays inside the Franka limits."""
 
 import dataclasses
+import math
 
 import mujoco
 import numpy as np
@@ -66,6 +67,18 @@ def test_a_deliberate_collision_triggers_the_reflex():
     assert "obstacle" in r.detail and r.limit_violations == 0
 
 
+def test_an_obstacle_window_parks_the_box_and_the_clearance_is_the_box_distance():
+    center, half = np.array([0.5, 0.0, 0.3]), np.array([0.03, 0.02, 0.01])
+    pts = np.array([[0.5, 0.0, 0.3], [0.6, 0.0, 0.3], [0.6, 0.1, 0.4]])
+    np.testing.assert_allclose(trial.box_distance_m(pts, center, half),
+                               [0.0, 0.07, math.sqrt(0.07**2 + 0.08**2 + 0.09**2)])
+    # Outside its window the box is parked: the same collision as above does not happen.
+    p = trial.TrialParams(speed_m_min=0.0, obstacle=((0.45, -0.2, 0.25), (0.08, 0.08, 0.02)),
+                          obstacle_window_s=(100.0, 101.0))
+    r = trial.run(p)
+    assert "obstacle" not in r.detail and r.limit_violations == 0
+
+
 def ik(model, p_des, r_des, q):
     """Damped least squares on the library's kinematics (test helper)."""
     for _ in range(200):
@@ -92,6 +105,7 @@ def test_a_hand_placed_grasp_lifts(size, mass):
     r = trial.run(p)
     assert r.success, (r.cause, r.detail)
     assert r.grasp_event_s < 0.5  # already at the grasp pose
+    assert r.reach_s == 0.0  # the reach criterion (Table 2) holds at the first planner cycle
     assert abs(r.closure_width_m - size) < 2e-3
     assert not r.pre_closure_contact and r.limit_violations == 0
 
