@@ -259,7 +259,7 @@ CSV_PARAMS = ["speed_m_min", "perception_hz", "latency_s", "seed", "cube_size_m"
 CSV_RESULTS = ["success", "cause", "detail", "time_s", "grasp_event_s", "lift_start_s", "closure_width_m",
                "pre_closure_contact", "peak_force_approach_n", "peak_force_closure_n", "peak_force_lift_n",
                "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets", "effort_rad",
-               "reach_s"]
+               "reach_s", "obstacle_clearance_m"]
 
 
 def write_csv(path, items, results):
@@ -295,7 +295,7 @@ def load_csv(path):
                            "rate_hz": float(row["cell_rate_hz"])}, None))
             r = {}
             for k in CSV_RESULTS:
-                v = row[k]
+                v = row.get(k, "")  # a column added later reads as missing (NaN)
                 if k in ("success", "pre_closure_contact"):
                     r[k] = v == "True"
                 elif k in ("cause", "detail"):
@@ -467,6 +467,15 @@ def markdown(suite, items, results, command):
         lines.append(f"## Physics obstacle rows: a box crossing the path (conveyor, 30 Hz; {names})\n")
         lines.append(f"`{command}` (a 6 cm box midway on the tool's straight path from 0.3 s to 2.5 s, seen by the "
                      "controller's clearance query; a contact with it trips the reflex)\n")
+        lines.append("| Method | Trials | Touched the obstacle | Smallest tool-obstacle clearance [m] | Median [m] |")
+        lines.append("|---|---:|---:|---:|---:|")
+        for m in methods:
+            rs = [r for k, v in g.items() if k[0] == m for r in v]
+            c = [r["obstacle_clearance_m"] for r in rs if not math.isnan(r["obstacle_clearance_m"])]
+            touched = sum(1 for r in rs if "obstacle" in r["detail"])
+            lines.append(f"| {LABELS[m]} | {len(rs)} | {touched} | {_num(min(c) if c else math.nan, 3)} | "
+                         f"{_num(float(np.median(c)) if c else math.nan, 3)} |")
+        lines.append("")
     else:
         lines.append(f"## Physics conveyor sweep ({'CI subset' if suite == 'ci' else '30 Hz perception, latency 1/30 s'}; "
                      f"{names})\n")

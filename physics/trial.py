@@ -122,6 +122,8 @@ class TrialResult:
     reach_s: float
     # The control law (rg_control_law) the trial ran.
     law: int
+    # Smallest distance from the tool frame to the obstacle box while it stands, at the planner cycles (NaN: none).
+    obstacle_clearance_m: float
     wall_s: float
     params: dict = field(default_factory=dict)
 
@@ -255,6 +257,7 @@ def run(params, model=None):
     raw_peak = 0.0
     rejected = 0
     reach_s = None
+    obstacle_clearance = math.inf
     cause, detail = None, ""
     support_z = world.support_z_m
     half = 0.5 * params.cube_size_m
@@ -302,6 +305,9 @@ def run(params, model=None):
         if t + 1e-12 >= next_plan:
             next_plan += period
             q, qd = arm.q(), arm.qd()
+            if params.obstacle is not None and obstacle_in:
+                tool_p = arm.tool_pose()[0]
+                obstacle_clearance = min(obstacle_clearance, float(box_distance_m([tool_p], ob_center, ob_half)[0]))
             if phase == "approach" and reach_s is None:
                 p_tool, r_tool = arm.tool_pose()
                 r_grasp = rotation_from_quat_xyzw(world.grasp_quat_xyzw(r_obj))
@@ -403,6 +409,7 @@ def run(params, model=None):
         effort_rad=effort_at_grasp,
         reach_s=reach_s if reach_s is not None else float("nan"),
         law=int(cfg.law),
+        obstacle_clearance_m=obstacle_clearance if math.isfinite(obstacle_clearance) else float("nan"),
         wall_s=time.perf_counter() - wall0,
         params=asdict(params),
     )

@@ -71,6 +71,7 @@ def test_the_report_counts_every_cause(tmp_path):
             closure_width_m=math.nan, pre_closure_contact=cause == "reflex", peak_force_approach_n=30.0,
             peak_force_closure_n=5.0, peak_force_lift_n=2.0, peak_force_raw_n=40.0, peak_tau_fraction=0.5,
             limit_violations=0, rejected_targets=0, effort_rad=1.0, reach_s=1.5 if not cause else math.nan, law=0,
+            obstacle_clearance_m=math.nan,
             wall_s=0.1, params=dataclasses.asdict(p),
         )
         results.append(dataclasses.asdict(r))

@@ -115,7 +115,7 @@ def test_a_seed_is_deterministic():
     a, b = trial.run(p), trial.run(p)
     da, db = dataclasses.asdict(a), dataclasses.asdict(b)
     da.pop("wall_s"), db.pop("wall_s")
-    assert da == db
+    assert repr(da) == repr(db)  # repr: NaN (no obstacle) equals itself
     other = dataclasses.asdict(trial.run(dataclasses.replace(p, seed=12)))
     other.pop("wall_s")
     assert other != da

@@ -315,6 +315,37 @@ fn commanded_speed_follows_eq25_in_the_distance_to_the_blocked_waypoint() {
     }
 }
 
+// Kills: controller.rs `clearance_step_3_7` passing a fixed reading to `regulate` instead of
+// `cfg.obstacle_distance`.
+/// A wall across a straight EE⁺ at arc 0.155 m with d_min = 0.05 m: the first blocked waypoint
+/// w_o is at 0.11 m (clearance 0.045 m < d_min). The paper's reading (the default) scales by
+/// Eq. (25) at d = 0.11 m; the free-arc reading by the free arc 0.105 m over d_max − d_min,
+/// Eq. (25) at the wall's distance 0.155 m.
+#[test]
+fn the_configured_eq25_distance_is_the_one_regulated_on() {
+    use reactive_grasp::regulation::ObstacleDistance;
+    let q = PANDA_Q_READY_RAD;
+    let tool = kinematics(&q).base_T_tool;
+    let p0 = tool.translation_m;
+    let x_wall = p0.x + 0.155;
+    let mut wall = |points: &[[f64; 3]], clearance: &mut [f64]| -> Result<(), QueryFailed> {
+        for (c, p) in clearance.iter_mut().zip(points) {
+            *c = (x_wall - p[0]).max(0.0);
+        }
+        Ok(())
+    };
+    for (distance, d) in [(ObstacleDistance::Waypoint, 0.11), (ObstacleDistance::FreeArc, 0.155)] {
+        let cfg = ControllerConfig { obstacle_distance: distance, ..config() };
+        assert_eq!(cfg.d_min_m, 0.05);
+        let mut c = controller(cfg);
+        aim(&mut c, 0.0, &(p0 + Vector3::x() * 0.35), &tool.rotation);
+        let (_, out, _) = settled(&c, 0.0, &q, &mut wall);
+        assert!(out.blocked && (out.distance_to_blocked_m - 0.11).abs() < 1e-9, "{}", out.distance_to_blocked_m);
+        let scale = eq25_scale(d, cfg.d_min_m, cfg.d_max_m);
+        assert!((out.velocity_scale - scale).abs() < 1e-9, "{distance:?}: scale {} vs {scale}", out.velocity_scale);
+    }
+}
+
 // Kills: controller.rs:753 `Controller::track`, the trace term zeroed (`TraceEval { c: eval.c *
 // adv.line_weight, .. }` with `eval.c * 0.0`), or law.rs:25 `eq20_twist` without its
 // `−ξ C̄_pᵀ C̄` term.
