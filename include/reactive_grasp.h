@@ -68,6 +68,18 @@ enum rg_phase
     RG_PHASE_GRASP_READY = 2,
     // Commanding a smooth stop (the stop reason says why).
     RG_PHASE_STOPPING = 3,
+    // Pick (issue 13): at the pre-grasp and moving with the object, descending along the approach axis.
+    RG_PHASE_DESCENDING = 4,
+    // Pick: the grasp event fired, the gripper is commanded closed; the tool follows the object across the approach axis and holds still along it.
+    RG_PHASE_CLOSING = 5,
+    // Pick: the gripper reports holding; lifting along the lift direction by the lift height.
+    RG_PHASE_LIFTING = 6,
+    // Pick: lifted and holding; zero command (ramped), the object in the hand.
+    RG_PHASE_DONE = 7,
+    // Pick: empty closure or slip; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
+    RG_PHASE_RETREATING = 8,
+    // Pick: attempts exhausted; smooth stop, gripper open.
+    RG_PHASE_FAILED = 9,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -96,6 +108,10 @@ enum rg_stop_reason
     RG_STOP_CLEARANCE_QUERY_FAILED = 4,
     // A stop was requested (until resumed).
     RG_STOP_REQUESTED = 5,
+    // The pick finished: the arm holds the object.
+    RG_STOP_PICK_DONE = 6,
+    // The pick's attempts are exhausted.
+    RG_STOP_PICK_FAILED = 7,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -170,6 +186,28 @@ typedef int32_t rg_param_kind;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// What the caller should do with the gripper, in `rg_planner_output.gripper_command`
+// (a level, repeated every cycle). Values are part of the C ABI: never renumber.
+enum rg_gripper_command
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // No request (pick disabled, or no target).
+    RG_GRIPPER_NONE = 0,
+    // Open to gripper_width_m at gripper_speed_m_s.
+    RG_GRIPPER_OPEN = 1,
+    // Grasp: close at gripper_speed_m_s with gripper_force_n.
+    RG_GRIPPER_CLOSE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_gripper_command rg_gripper_command;
+#else
+typedef int32_t rg_gripper_command;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // The rg_config parameters in table order, for X-macros: X(field name, C type, rg_param_kind).
 #define RG_CONFIG_PARAMS(X) \
     X(sample_period_s, double, RG_PARAM_REAL) \
@@ -206,7 +244,26 @@ typedef int32_t rg_param_kind;
     X(virtual_orientation_blend_m, double, RG_PARAM_REAL) \
     X(target_velocity_filter_s, double, RG_PARAM_REAL) \
     X(target_filter_s, double, RG_PARAM_REAL) \
-    X(target_prediction_max_s, double, RG_PARAM_REAL)
+    X(target_prediction_max_s, double, RG_PARAM_REAL) \
+    X(pick_enabled, bool, RG_PARAM_BOOL) \
+    X(pick_standoff_m, double, RG_PARAM_REAL) \
+    X(pick_lateral_tolerance_m, double, RG_PARAM_REAL) \
+    X(pick_pregrasp_tolerance_m, double, RG_PARAM_REAL) \
+    X(pick_match_velocity_tolerance_m_s, double, RG_PARAM_REAL) \
+    X(pick_abort_lateral_m, double, RG_PARAM_REAL) \
+    X(pick_descent_speed_m_s, double, RG_PARAM_REAL) \
+    X(pick_axial_velocity_tolerance_m_s, double, RG_PARAM_REAL) \
+    X(pick_lift_height_m, double, RG_PARAM_REAL) \
+    X(pick_lift_direction_x, double, RG_PARAM_REAL) \
+    X(pick_lift_direction_y, double, RG_PARAM_REAL) \
+    X(pick_lift_direction_z, double, RG_PARAM_REAL) \
+    X(pick_lift_speed_m_s, double, RG_PARAM_REAL) \
+    X(pick_max_attempts, size_t, RG_PARAM_INTEGER) \
+    X(gripper_width_m, double, RG_PARAM_REAL) \
+    X(gripper_grasp_width_m, double, RG_PARAM_REAL) \
+    X(gripper_speed_m_s, double, RG_PARAM_REAL) \
+    X(gripper_force_n, double, RG_PARAM_REAL) \
+    X(gripper_timeout_s, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -322,10 +379,67 @@ typedef struct rg_config {
     // Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
     // [s], default 0.3, range [0, inf).
     double target_prediction_max_s;
+    // Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only).
+    // default true.
+    bool pick_enabled;
+    // Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z).
+    // [m], default 0.05, range [0, 0.5].
+    double pick_standoff_m;
+    // Pick: the descent starts when the tool is this close to the pre-grasp across the approach axis.
+    // [m], default 0.005, range (0, inf).
+    double pick_lateral_tolerance_m;
+    // Pick: the descent starts when the tool is this close to the pre-grasp (and retreating ends).
+    // [m], default 0.01, range (0, inf).
+    double pick_pregrasp_tolerance_m;
+    // Pick: the descent starts when the tool moves with the object to within this speed.
+    // [m/s], default 0.03, range (0, inf).
+    double pick_match_velocity_tolerance_m_s;
+    // Pick: a descent whose lateral error grows beyond this goes back to the pre-grasp (same attempt).
+    // [m], default 0.015, range (0, inf).
+    double pick_abort_lateral_m;
+    // Pick: cap of the advancing speed while descending and closing.
+    // [m/s], default 0.1, range (0, inf).
+    double pick_descent_speed_m_s;
+    // Pick: the grasp event needs the relative speed along the approach axis under this (besides grasp_velocity_tolerance_m_s).
+    // [m/s], default 0.01, range (0, inf).
+    double pick_axial_velocity_tolerance_m_s;
+    // Pick: lift height once the gripper holds.
+    // [m], default 0.1, range [0, 1].
+    double pick_lift_height_m;
+    // Pick: lift direction, x component (base frame; the direction is normalised, its norm must be at least 0.5).
+    // default 0, range (-inf, inf).
+    double pick_lift_direction_x;
+    // Pick: lift direction, y component (base frame).
+    // default 0, range (-inf, inf).
+    double pick_lift_direction_y;
+    // Pick: lift direction, z component (base frame; default straight up).
+    // default 1, range (-inf, inf).
+    double pick_lift_direction_z;
+    // Pick: cap of the advancing speed while lifting.
+    // [m/s], default 0.1, range (0, inf).
+    double pick_lift_speed_m_s;
+    // Pick: attempts before the pick fails (an empty closure or a slip starts the next one).
+    // default 3, range [1, 100].
+    size_t pick_max_attempts;
+    // Pick: gripper opening commanded while approaching and retreating.
+    // [m], default 0.08, range (0, inf).
+    double gripper_width_m;
+    // Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width).
+    // [m], default 0.05, range [0, inf).
+    double gripper_grasp_width_m;
+    // Pick: finger speed of the gripper commands.
+    // [m/s], default 0.05, range (0, inf).
+    double gripper_speed_m_s;
+    // Pick: grasp force of the close command.
+    // [N], default 20, range (0, inf).
+    double gripper_force_n;
+    // Pick: a closure without a settled gripper report for this long counts as empty.
+    // [s], default 3, range (0, inf).
+    double gripper_timeout_s;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
-#define RG_ABI_VERSION 1
+#define RG_ABI_VERSION 2
 
 // Largest number of actuated joints of a model (the arrays of `rg_planner_output` have this size).
 #define RG_MAX_DOF 7
@@ -437,6 +551,19 @@ typedef struct rg_param_info {
     size_t offset;
 } rg_param_info;
 
+// What the caller reports about the gripper (`rg_controller_set_gripper_state`).
+typedef struct rg_gripper_state {
+    // The controller clock, as the targets' stamps.
+    double stamp_s;
+    // Measured opening between the fingers.
+    double width_m;
+    // The fingers are still moving (closing or opening not finished).
+    bool moving;
+    // The gripper's own judgement: an object is between the fingers under force
+    // (franka_gripper: the grasp action succeeded within epsilon); false = empty or lost.
+    bool holding;
+} rg_gripper_state;
+
 // Clearance query: write the distance (m) from `points_xyz_m[3k..3k+3]` to the nearest
 // obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
 // controller treat the path as blocked at the tool (the arm stops smoothly). Must not throw.
@@ -485,6 +612,17 @@ typedef struct rg_planner_output {
     double base_T_tool_quat_xyzw[4];
     // Estimated target velocity (base frame).
     double target_velocity_m_s[3];
+    // `rg_gripper_command`: the gripper's desired state, repeated every cycle (a level, not
+    // an edge: send it when it changes). `RG_GRIPPER_NONE` with the pick disabled.
+    int32_t gripper_command;
+    // Target opening for OPEN; the expected object width (a hint) for CLOSE.
+    double gripper_width_m;
+    // Finger speed.
+    double gripper_speed_m_s;
+    // Grasp force for CLOSE.
+    double gripper_force_n;
+    // 1-based attempt number of the current pick (0 = no target yet, or the pick disabled).
+    uint32_t attempt;
 } rg_planner_output;
 
 // The operator's interaction area (§4.3): an upright cylinder in the base frame.
@@ -618,6 +756,11 @@ rg_status rg_controller_set_target(struct rg_controller *controller,
 
 // Forgets the target, the path and the grasp latch (before the next object).
 rg_status rg_controller_clear_target(struct rg_controller *controller);
+
+// Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
+// Rejects NULL, a non-finite stamp or width and a negative width; on error nothing changes.
+rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
+                                          const struct rg_gripper_state *state);
 
 // External speed scale in [0, 1] (for example a person near the robot, §4.3).
 rg_status rg_controller_set_speed_scale(struct rg_controller *controller, double scale);

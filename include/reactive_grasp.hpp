@@ -96,6 +96,15 @@ using JointKind = rg_joint_kind;
 using JointDesc = rg_joint_desc;
 using JointLimits = rg_joint_limits;
 using InteractionCylinder = rg_interaction_cylinder;
+/// What the caller reports about the gripper (`Controller::set_gripper_state`).
+using GripperState = rg_gripper_state;
+
+/// What the caller should do with the gripper (`rg_gripper_command`, in `PlannerOutput::gripper()`).
+enum class GripperCommand : std::int32_t {
+  None = RG_GRIPPER_NONE,
+  Open = RG_GRIPPER_OPEN,
+  Close = RG_GRIPPER_CLOSE,
+};
 
 /// The Franka Panda "ready" configuration used by franka_ros as home [rad]; a compile-time copy
 /// of rg_panda_q_ready (cmake/header_check/check_hpp.cpp checks that they are equal).
@@ -351,6 +360,8 @@ struct PlannerOutput : rg_planner_output {
   Span<const double> qd_setpoint() const noexcept { return {qd_setpoint_rad_s, dof}; }
   /// True if bit `flag` (an `RG_FLAG_*`) is set.
   bool has_flag(std::uint32_t flag) const noexcept { return (flags & flag) != 0; }
+  /// The gripper's desired state (`gripper_command`; a level, repeated every cycle).
+  GripperCommand gripper() const noexcept { return static_cast<GripperCommand>(gripper_command); }
   /// `base_T_tool` at the input joint state.
   Pose base_T_tool() const noexcept {
     Pose p;
@@ -648,6 +659,13 @@ class Controller {
   }
   Status try_clear_target() noexcept { return status(rg_controller_clear_target(get())); }
   void clear_target() { check(try_clear_target(), "rg_controller_clear_target"); }
+  /// The gripper's state as measured (the pick phases' feedback: holding or empty).
+  Status try_set_gripper_state(const GripperState& state) noexcept {
+    return status(rg_controller_set_gripper_state(get(), &state));
+  }
+  void set_gripper_state(const GripperState& state) {
+    check(try_set_gripper_state(state), "rg_controller_set_gripper_state");
+  }
   /// External speed scale in [0, 1].
   Status try_set_speed_scale(double scale) noexcept { return status(rg_controller_set_speed_scale(get(), scale)); }
   void set_speed_scale(double scale) { check(try_set_speed_scale(scale), "rg_controller_set_speed_scale"); }

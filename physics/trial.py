@@ -190,6 +190,7 @@ def run(params, model=None):
     mujoco.mj_forward(m, d)
 
     cfg = rg.Config()
+    cfg.pick_enabled = False  # the harness's own closure and lift (the pick phases: issue 13)
     world.configure(cfg)
     for name, value in params.config:
         cfg.set(name, value)

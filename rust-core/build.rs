@@ -2,7 +2,7 @@
 //! by the build: `cargo run -p rg-header -- --write` regenerates it, `--check` compares it.)
 
 /// Must equal `ffi::RG_ABI_VERSION` (checked by a test).
-const ABI_MAJOR: u32 = 1;
+const ABI_MAJOR: u32 = 2;
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");

@@ -226,7 +226,7 @@ int main(void) {
     CHECK_OK(rg_controller_update(ctl, k / 60.0, q, 7, NULL, 0, &out));
     CHECK(out.dof == 7);
     CHECK(out.stop_reason == RG_STOP_NONE);
-    CHECK(out.phase == RG_PHASE_APPROACHING || out.phase == RG_PHASE_GRASP_READY);
+    CHECK(out.phase == RG_PHASE_APPROACHING || out.phase == RG_PHASE_DESCENDING);
     CHECK_OK(rg_interpolator_set_setpoint(it, out.qd_setpoint_rad_s, 7, q, 7));
     for (j = 0; j < 17; ++j) {
       CHECK_OK(rg_interpolator_sample(it, qd, 7, &state));
@@ -251,6 +251,21 @@ int main(void) {
   CHECK_OK(rg_controller_update(ctl, 20 / 60.0, q, 7, NULL, 0, &out));
   CHECK(out.stop_reason == RG_STOP_REQUESTED && out.phase == RG_PHASE_STOPPING);
   CHECK_OK(rg_controller_resume(ctl));
+  /* The pick phases' gripper feedback (a report of an open hand) and its validation. */
+  {
+    rg_gripper_state grip;
+    grip.stamp_s = 20 / 60.0;
+    grip.width_m = 0.08;
+    grip.moving = false;
+    grip.holding = false;
+    CHECK_OK(rg_controller_set_gripper_state(ctl, &grip));
+    grip.width_m = -1.0;
+    CHECK(rg_controller_set_gripper_state(ctl, &grip) == RG_ERR_OUT_OF_RANGE);
+    CHECK(offsetof(rg_gripper_state, width_m) == sizeof(double));
+    CHECK(offsetof(rg_planner_output, gripper_command) > offsetof(rg_planner_output, target_velocity_m_s));
+    CHECK(offsetof(rg_planner_output, attempt) > offsetof(rg_planner_output, gripper_force_n));
+    CHECK(out.gripper_command == RG_GRIPPER_OPEN && out.attempt == 1);
+  }
   CHECK_OK(rg_controller_clear_target(ctl));
   CHECK_OK(rg_controller_update(ctl, 21 / 60.0, q, 7, qd, 7, &out));
   CHECK(out.phase == RG_PHASE_IDLE && out.stop_reason == RG_STOP_NO_TARGET);

@@ -92,7 +92,10 @@ class ControllerMisuse : public ::testing::Test {
   void SetUp() override {
     model = make_panda();
     ASSERT_NE(model, nullptr);
-    ctl = make_controller(model.get());
+    // The paper's goal (EE⁺ ends at the target); the pick phases: test_pick_phases.cpp.
+    rg_config paper = default_config();
+    paper.pick_enabled = false;
+    ctl = make_controller(model.get(), &paper);
     ASSERT_NE(ctl, nullptr);
   }
   std::string last_error() const { return str(rg_controller_last_error(ctl.get())); }
@@ -1182,7 +1185,9 @@ TEST(Lifetimes, ControllerAndInterpolatorOutliveTheirModel) {
   ASSERT_EQ(rg_model_new_panda(&m), RG_OK);
   rg_controller *c = nullptr;
   rg_interpolator *it = nullptr;
-  ASSERT_EQ(rg_controller_new(m, nullptr, &c), RG_OK);
+  rg_config paper = default_config();
+  paper.pick_enabled = false;  // one target at t = 0: the paper's approach to it
+  ASSERT_EQ(rg_controller_new(m, &paper, &c), RG_OK);
   ASSERT_EQ(rg_interpolator_new(m, nullptr, kQReady.data(), 7, &it), RG_OK);
   // Reference tool position from the model before it goes away.
   Vec3 tool0{};

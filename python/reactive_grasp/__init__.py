@@ -18,6 +18,7 @@ __all__ = [
     "Config",
     "Controller",
     "Error",
+    "GripperCommand",
     "ForwardKinematics",
     "Interpolator",
     "Model",
@@ -69,6 +70,12 @@ class Phase(enum.IntEnum):
     APPROACHING = 1
     GRASP_READY = 2
     STOPPING = 3
+    DESCENDING = 4
+    CLOSING = 5
+    LIFTING = 6
+    DONE = 7
+    RETREATING = 8
+    FAILED = 9
 
 
 class StopReason(enum.IntEnum):
@@ -78,6 +85,14 @@ class StopReason(enum.IntEnum):
     OBSTACLE_ON_PATH = 3
     CLEARANCE_QUERY_FAILED = 4
     REQUESTED = 5
+    PICK_DONE = 6
+    PICK_FAILED = 7
+
+
+class GripperCommand(enum.IntEnum):
+    NONE = 0
+    OPEN = 1
+    CLOSE = 2
 
 
 class ParamKind(enum.IntEnum):
@@ -383,6 +398,11 @@ class PlannerOutput:
     base_T_tool_position_m: np.ndarray
     base_T_tool_quat_xyzw: np.ndarray
     target_velocity_m_s: np.ndarray
+    gripper_command: GripperCommand
+    gripper_width_m: float
+    gripper_speed_m_s: float
+    gripper_force_n: float
+    attempt: int
 
     @classmethod
     def from_c(cls, o):
@@ -398,6 +418,7 @@ class PlannerOutput:
         del values["dof"]
         values["phase"] = _enum_or_int(Phase, values["phase"])
         values["stop_reason"] = _enum_or_int(StopReason, values["stop_reason"])
+        values["gripper_command"] = _enum_or_int(GripperCommand, values["gripper_command"])
         return cls(**values)
 
 
@@ -451,6 +472,11 @@ class Controller(_Handle):
 
     def clear_target(self):
         self._call("rg_controller_clear_target")
+
+    def set_gripper_state(self, stamp_s, width_m, moving, holding):
+        """The gripper as measured (the pick phases' feedback): opening, fingers moving, holding an object."""
+        s = _abi.rg_gripper_state(float(stamp_s), float(width_m), bool(moving), bool(holding))
+        self._call("rg_controller_set_gripper_state", byref(s))
 
     def set_speed_scale(self, scale):
         self._call("rg_controller_set_speed_scale", float(scale))

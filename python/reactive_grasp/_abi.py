@@ -10,7 +10,7 @@ import os
 from ctypes import POINTER, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint32, c_void_p
 from pathlib import Path
 
-RG_ABI_VERSION = 1
+RG_ABI_VERSION = 2
 RG_MAX_DOF = 7
 RG_ERROR_CAPACITY = 256
 
@@ -28,6 +28,7 @@ rg_phase = c_int32
 rg_stop_reason = c_int32
 rg_stream_state = c_int32
 rg_param_kind = c_int32
+rg_gripper_command = c_int32
 
 RG_PARAM_REAL = 0
 RG_PARAM_INTEGER = 1
@@ -72,6 +73,25 @@ class rg_config(ctypes.Structure):
         ("target_velocity_filter_s", c_double),
         ("target_filter_s", c_double),
         ("target_prediction_max_s", c_double),
+        ("pick_enabled", c_bool),
+        ("pick_standoff_m", c_double),
+        ("pick_lateral_tolerance_m", c_double),
+        ("pick_pregrasp_tolerance_m", c_double),
+        ("pick_match_velocity_tolerance_m_s", c_double),
+        ("pick_abort_lateral_m", c_double),
+        ("pick_descent_speed_m_s", c_double),
+        ("pick_axial_velocity_tolerance_m_s", c_double),
+        ("pick_lift_height_m", c_double),
+        ("pick_lift_direction_x", c_double),
+        ("pick_lift_direction_y", c_double),
+        ("pick_lift_direction_z", c_double),
+        ("pick_lift_speed_m_s", c_double),
+        ("pick_max_attempts", c_size_t),
+        ("gripper_width_m", c_double),
+        ("gripper_grasp_width_m", c_double),
+        ("gripper_speed_m_s", c_double),
+        ("gripper_force_n", c_double),
+        ("gripper_timeout_s", c_double),
     ]
 
 
@@ -121,6 +141,20 @@ class rg_planner_output(ctypes.Structure):
         ("base_T_tool_position_m", c_double * 3),
         ("base_T_tool_quat_xyzw", c_double * 4),
         ("target_velocity_m_s", c_double * 3),
+        ("gripper_command", c_int32),
+        ("gripper_width_m", c_double),
+        ("gripper_speed_m_s", c_double),
+        ("gripper_force_n", c_double),
+        ("attempt", c_uint32),
+    ]
+
+
+class rg_gripper_state(ctypes.Structure):
+    _fields_ = [
+        ("stamp_s", c_double),
+        ("width_m", c_double),
+        ("moving", c_bool),
+        ("holding", c_bool),
     ]
 
 
@@ -150,7 +184,15 @@ class rg_param_info(ctypes.Structure):
 # Every struct the header declares with fields (opaque handles are void pointers here).
 STRUCTS = {
     cls.__name__: cls
-    for cls in (rg_config, rg_joint_desc, rg_joint_limits, rg_planner_output, rg_interaction_cylinder, rg_param_info)
+    for cls in (
+        rg_config,
+        rg_joint_desc,
+        rg_joint_limits,
+        rg_planner_output,
+        rg_gripper_state,
+        rg_interaction_cylinder,
+        rg_param_info,
+    )
 }
 
 rg_clearance_fn = ctypes.CFUNCTYPE(c_int32, c_void_p, POINTER(c_double), c_size_t, POINTER(c_double))
@@ -190,6 +232,7 @@ FUNCTIONS = {
     "rg_controller_frame_id": (rg_status, [_handle, c_char_p, POINTER(c_size_t)]),
     "rg_controller_set_target": (rg_status, [_handle, c_double, c_size_t, _dp, _dp]),
     "rg_controller_clear_target": (rg_status, [_handle]),
+    "rg_controller_set_gripper_state": (rg_status, [_handle, POINTER(rg_gripper_state)]),
     "rg_controller_set_speed_scale": (rg_status, [_handle, c_double]),
     "rg_controller_request_stop": (rg_status, [_handle]),
     "rg_controller_resume": (rg_status, [_handle]),

@@ -29,7 +29,7 @@ def closed_loop(ctl, interp, model, q, target_p, seconds, t0=0.0):
 def test_a_short_closed_loop_converges_within_the_limits():
     model = rg.Model.panda()
     q0 = model.q_ready()
-    ctl = rg.Controller(model)
+    ctl = rg.Controller(model, rg.Config(pick_enabled=False))  # the paper's grasp event
     interp = rg.Interpolator(model, q0, ctl.config)
     start = model.forward_kinematics(q0).position_m
     goal = start + np.array([0.05, 0.12, -0.15])

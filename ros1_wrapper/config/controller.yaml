@@ -87,3 +87,22 @@ virtual_orientation_blend_m: 0.3  # Distance at which the virtual orientation ha
 target_velocity_filter_s: 0.1  # Time constant of the target-velocity estimate used by the grasp event; (0, inf) s
 target_filter_s: 0.03  # Time constant of the low-pass on the perceived target pose (0: none); [0, inf) s
 target_prediction_max_s: 0.3  # Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour); [0, inf) s
+pick_enabled: true  # Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only)
+pick_standoff_m: 0.05  # Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z); [0, 0.5] m
+pick_lateral_tolerance_m: 0.005  # Pick: the descent starts when the tool is this close to the pre-grasp across the approach axis; (0, inf) m
+pick_pregrasp_tolerance_m: 0.01  # Pick: the descent starts when the tool is this close to the pre-grasp (and retreating ends); (0, inf) m
+pick_match_velocity_tolerance_m_s: 0.03  # Pick: the descent starts when the tool moves with the object to within this speed; (0, inf) m/s
+pick_abort_lateral_m: 0.015  # Pick: a descent whose lateral error grows beyond this goes back to the pre-grasp (same attempt); (0, inf) m
+pick_descent_speed_m_s: 0.1  # Pick: cap of the advancing speed while descending and closing; (0, inf) m/s
+pick_axial_velocity_tolerance_m_s: 0.01  # Pick: the grasp event needs the relative speed along the approach axis under this (besides grasp_velocity_tolerance_m_s); (0, inf) m/s
+pick_lift_height_m: 0.1  # Pick: lift height once the gripper holds; [0, 1] m
+pick_lift_direction_x: 0  # Pick: lift direction, x component (base frame; the direction is normalised, its norm must be at least 0.5); (-inf, inf)
+pick_lift_direction_y: 0  # Pick: lift direction, y component (base frame); (-inf, inf)
+pick_lift_direction_z: 1  # Pick: lift direction, z component (base frame; default straight up); (-inf, inf)
+pick_lift_speed_m_s: 0.1  # Pick: cap of the advancing speed while lifting; (0, inf) m/s
+pick_max_attempts: 3  # Pick: attempts before the pick fails (an empty closure or a slip starts the next one); [1, 100] (integer)
+gripper_width_m: 0.08  # Pick: gripper opening commanded while approaching and retreating; (0, inf) m
+gripper_grasp_width_m: 0.05  # Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width); [0, inf) m
+gripper_speed_m_s: 0.05  # Pick: finger speed of the gripper commands; (0, inf) m/s
+gripper_force_n: 20  # Pick: grasp force of the close command; (0, inf) N
+gripper_timeout_s: 3  # Pick: a closure without a settled gripper report for this long counts as empty; (0, inf) s

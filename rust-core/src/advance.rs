@@ -65,6 +65,12 @@ impl AdvancePi {
         self.integral_m_s = if n > alpha_max_m_s { integral_m_s * (alpha_max_m_s / n) } else { *integral_m_s };
     }
 
+    /// Sets the integral's component along the unit vector `axis` to `value` (the pick's
+    /// closure: nothing integrated along the approach axis pushes into the support).
+    pub fn set_component(&mut self, axis: &Vector3<f64>, value: f64) {
+        self.integral_m_s += axis * (value - self.integral_m_s.dot(axis));
+    }
+
     /// The integral's contribution `k_i ∫ e dt`: at steady state, the target's velocity.
     pub fn integral_m_s(&self) -> &Vector3<f64> {
         &self.integral_m_s

@@ -424,6 +424,44 @@ config_table! {
         target_filter_s: f64 = 0.03, "s", (ge 0.0, lt INF);
         /// Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
         target_prediction_max_s: f64 = 0.3, "s", (ge 0.0, lt INF);
+        /// Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only).
+        pick_enabled: bool = true, "", (ge 0.0, le 1.0);
+        /// Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z).
+        pick_standoff_m: f64 = 0.05, "m", (ge 0.0, le 0.5);
+        /// Pick: the descent starts when the tool is this close to the pre-grasp across the approach axis.
+        pick_lateral_tolerance_m: f64 = 0.005, "m", (gt 0.0, lt INF);
+        /// Pick: the descent starts when the tool is this close to the pre-grasp (and retreating ends).
+        pick_pregrasp_tolerance_m: f64 = 0.01, "m", (gt 0.0, lt INF);
+        /// Pick: the descent starts when the tool moves with the object to within this speed.
+        pick_match_velocity_tolerance_m_s: f64 = 0.03, "m/s", (gt 0.0, lt INF);
+        /// Pick: a descent whose lateral error grows beyond this goes back to the pre-grasp (same attempt).
+        pick_abort_lateral_m: f64 = 0.015, "m", (gt 0.0, lt INF);
+        /// Pick: cap of the advancing speed while descending and closing.
+        pick_descent_speed_m_s: f64 = 0.1, "m/s", (gt 0.0, lt INF);
+        /// Pick: the grasp event needs the relative speed along the approach axis under this (besides grasp_velocity_tolerance_m_s).
+        pick_axial_velocity_tolerance_m_s: f64 = 0.01, "m/s", (gt 0.0, lt INF);
+        /// Pick: lift height once the gripper holds.
+        pick_lift_height_m: f64 = 0.1, "m", (ge 0.0, le 1.0);
+        /// Pick: lift direction, x component (base frame; the direction is normalised, its norm must be at least 0.5).
+        pick_lift_direction_x: f64 = 0.0, "", (gt -INF, lt INF);
+        /// Pick: lift direction, y component (base frame).
+        pick_lift_direction_y: f64 = 0.0, "", (gt -INF, lt INF);
+        /// Pick: lift direction, z component (base frame; default straight up).
+        pick_lift_direction_z: f64 = 1.0, "", (gt -INF, lt INF);
+        /// Pick: cap of the advancing speed while lifting.
+        pick_lift_speed_m_s: f64 = 0.1, "m/s", (gt 0.0, lt INF);
+        /// Pick: attempts before the pick fails (an empty closure or a slip starts the next one).
+        pick_max_attempts: usize = 3, "", (ge 1.0, le 100.0);
+        /// Pick: gripper opening commanded while approaching and retreating.
+        gripper_width_m: f64 = 0.08, "m", (gt 0.0, lt INF);
+        /// Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width).
+        gripper_grasp_width_m: f64 = 0.05, "m", (ge 0.0, lt INF);
+        /// Pick: finger speed of the gripper commands.
+        gripper_speed_m_s: f64 = 0.05, "m/s", (gt 0.0, lt INF);
+        /// Pick: grasp force of the close command.
+        gripper_force_n: f64 = 20.0, "N", (gt 0.0, lt INF);
+        /// Pick: a closure without a settled gripper report for this long counts as empty.
+        gripper_timeout_s: f64 = 3.0, "s", (gt 0.0, lt INF);
     }
 }
 
@@ -466,6 +504,10 @@ impl ControllerConfig {
         self.stream.validate()?;
         if self.d_min_m >= self.d_max_m {
             return Err(Error::InvalidConfig { what: "d_min_m must be < d_max_m" });
+        }
+        let lift = [self.pick_lift_direction_x, self.pick_lift_direction_y, self.pick_lift_direction_z];
+        if lift.iter().map(|v| v * v).sum::<f64>() < 0.25 {
+            return Err(Error::InvalidConfig { what: "pick_lift_direction_x/y/z must have a norm of at least 0.5" });
         }
         Ok(())
     }
@@ -511,7 +553,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 35);
+        assert_eq!(PARAMS.len(), 54);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

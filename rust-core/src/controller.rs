@@ -20,6 +20,7 @@ use crate::limits::{StepBudget, shape_setpoint};
 use crate::line::LinePath;
 use crate::model::{JointLimits, RobotModel};
 use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
+use crate::pick::{GripperRequest, GripperState, Pick, PickInput};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::{Transform, check_position};
 use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
@@ -90,6 +91,18 @@ crate::ffi::abi_enum! {
         GraspReady = 2 as RG_PHASE_GRASP_READY,
         /// Commanding a smooth stop (the stop reason says why).
         Stopping = 3 as RG_PHASE_STOPPING,
+        /// Pick (issue 13): at the pre-grasp and moving with the object, descending along the approach axis.
+        Descending = 4 as RG_PHASE_DESCENDING,
+        /// Pick: the grasp event fired, the gripper is commanded closed; the tool follows the object across the approach axis and holds still along it.
+        Closing = 5 as RG_PHASE_CLOSING,
+        /// Pick: the gripper reports holding; lifting along the lift direction by the lift height.
+        Lifting = 6 as RG_PHASE_LIFTING,
+        /// Pick: lifted and holding; zero command (ramped), the object in the hand.
+        Done = 7 as RG_PHASE_DONE,
+        /// Pick: empty closure or slip; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
+        Retreating = 8 as RG_PHASE_RETREATING,
+        /// Pick: attempts exhausted; smooth stop, gripper open.
+        Failed = 9 as RG_PHASE_FAILED,
     }
 }
 
@@ -117,6 +130,10 @@ crate::ffi::abi_enum! {
         ClearanceQueryFailed = 4 as RG_STOP_CLEARANCE_QUERY_FAILED,
         /// A stop was requested (until resumed).
         StopRequested = 5 as RG_STOP_REQUESTED,
+        /// The pick finished: the arm holds the object.
+        PickDone = 6 as RG_STOP_PICK_DONE,
+        /// The pick's attempts are exhausted.
+        PickFailed = 7 as RG_STOP_PICK_FAILED,
     }
 }
 
@@ -172,7 +189,8 @@ pub struct PlannerOutput<const N: usize> {
     pub alpha_m_s: f64,
     /// Collision regulation scale (Eq. 25) × external speed scale.
     pub velocity_scale: f64,
-    /// Distance from the tool to the (predicted) goal position.
+    /// Distance from the tool to the (predicted) goal position (with the pick phases: to the
+    /// grasp pose, whatever the phase's goal).
     pub distance_to_target_m: f64,
     /// Angle of the rotation from the tool's orientation to the grasp orientation.
     pub orientation_error_rad: f64,
@@ -194,6 +212,10 @@ pub struct PlannerOutput<const N: usize> {
     pub base_T_tool: Transform,
     /// Estimated target velocity (base frame).
     pub target_velocity_m_s: [f64; 3],
+    /// The gripper's desired state (pick phases; `None` with the pick disabled).
+    pub gripper: GripperRequest,
+    /// 1-based attempt of the current pick (0: no target yet, or the pick disabled).
+    pub attempt: u32,
 }
 
 impl<const N: usize> Default for PlannerOutput<N> {
@@ -216,6 +238,8 @@ impl<const N: usize> Default for PlannerOutput<N> {
             flags: 0,
             base_T_tool: Transform::identity(),
             target_velocity_m_s: [0.0; 3],
+            gripper: GripperRequest::default(),
+            attempt: 0,
         }
     }
 }
@@ -315,6 +339,7 @@ pub struct Controller<const N: usize> {
     speed_scale: f64,
     stop_requested: bool,
     grasp_latched: bool,
+    pick: Pick,
     obstacle_stop: bool,
     in_integral_zone: bool,
     qd_previous: [f64; N],
@@ -350,6 +375,7 @@ impl<const N: usize> Controller<N> {
             speed_scale: 1.0,
             stop_requested: false,
             grasp_latched: false,
+            pick: Pick::default(),
             obstacle_stop: false,
             in_integral_zone: false,
             qd_previous: [0.0; N],
@@ -431,11 +457,23 @@ impl<const N: usize> Controller<N> {
         self.set_target(stamp_s, frame, &t)
     }
 
-    /// Forgets the target, the path and the grasp latch (e.g. before the next object).
+    /// Forgets the target, the path, the grasp latch and the pick (e.g. before the next
+    /// object). The only call that resets the target's velocity estimate.
     pub fn clear_target(&mut self) {
         self.estimate.clear();
         self.restart_tracking();
         self.grasp_latched = false;
+        self.pick.reset();
+    }
+
+    /// The caller's report of the gripper (the pick phases' feedback); on error nothing changes.
+    pub fn set_gripper_state(&mut self, state: &GripperState) -> Result<(), Error> {
+        self.pick.set_gripper_state(state)
+    }
+
+    /// The pick phases' state (phase, attempt, last gripper report).
+    pub fn pick(&self) -> &Pick {
+        &self.pick
     }
 
     /// Restarts the path and the integrals (the target and its estimate stay).
@@ -513,6 +551,7 @@ impl<const N: usize> Controller<N> {
     ) -> Result<(), Error> {
         let last_t_s = self.last_t_s;
         let grasp_latched = self.grasp_latched;
+        let pick = self.pick;
         let dt = begin_cycle(input, &self.model.limits, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
         if self.rest_posture_rad.is_none() {
             self.rest_posture_rad = Some(input.q_rad);
@@ -526,7 +565,9 @@ impl<const N: usize> Controller<N> {
         let reason = match self.estimate.estimate().copied() {
             _ if self.stop_requested => StopReason::StopRequested,
             None => StopReason::NoTarget,
-            Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s => StopReason::TargetStale,
+            Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s && self.pick_needs_target() => {
+                StopReason::TargetStale
+            }
             Some(t) => self.track(&t, input, dt, clearance, &mut qd_desired, &mut o),
         };
         if matches!(reason, StopReason::StopRequested | StopReason::TargetStale) {
@@ -545,19 +586,23 @@ impl<const N: usize> Controller<N> {
             // Not reachable with validated inputs; if it were, nothing of this cycle stays.
             self.last_t_s = last_t_s;
             self.grasp_latched = grasp_latched;
+            self.pick = pick;
             self.restart_tracking();
             return Err(e);
         }
         self.qd_previous = shaped;
-        o.phase = if reason != StopReason::None && reason != StopReason::ObstacleOnPath {
-            Phase::Stopping
-        } else if self.grasp_latched {
-            Phase::GraspReady
-        } else {
-            Phase::Approaching
+        o.phase = match reason {
+            StopReason::None | StopReason::ObstacleOnPath if self.config.pick_enabled => self.pick.phase(),
+            StopReason::None | StopReason::ObstacleOnPath if self.grasp_latched => Phase::GraspReady,
+            StopReason::None | StopReason::ObstacleOnPath => Phase::Approaching,
+            StopReason::PickDone | StopReason::PickFailed => self.pick.phase(),
+            _ => Phase::Stopping,
         };
         if self.estimate.estimate().is_none() {
             o.phase = Phase::Idle;
+        } else if self.config.pick_enabled {
+            o.gripper = self.pick.gripper_request(&self.config);
+            o.attempt = self.pick.attempt();
         }
         *out = o;
         Ok(())
@@ -574,19 +619,69 @@ impl<const N: usize> Controller<N> {
         qd_desired: &mut [f64; N],
         o: &mut PlannerOutput<N>,
     ) -> StopReason {
-        let goal = target.base_T_goal.translation_m
+        let mut goal = target.base_T_goal.translation_m
             + self.estimate.velocity_m_s()
                 * self.estimate.prediction_horizon_s(&self.config.estimator_params(), input.t_s);
+        let base_T_grasp = Transform::new(target.base_T_goal.rotation, goal);
+        let mut target = *target;
+        if self.config.pick_enabled {
+            // The pick phases (crate::pick) choose the goal the paper's law tracks.
+            target.base_T_goal = self.pick.goal(&self.config, &base_T_grasp);
+            goal = target.base_T_goal.translation_m;
+        }
         let eval = self.path_step_3_2(&goal, &mut o.flags);
         let Some(r) = self.clearance_step_3_7(clearance, o) else {
             return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
         };
-        let advance = self.advance_step_3_5(&goal, &eval, r, dt, o);
-        let omega = self.orientation_step_3_4(target, &advance, r, dt, o);
+        let mut advance = self.advance_step_3_5(&goal, &eval, r, dt, o);
+        if self.config.pick_enabled {
+            let scale = self.speed_scale;
+            match self.pick.servo_velocity_m_s(&self.config, &advance.to_goal, &self.pi, scale) {
+                // Descent, closure, lift, retreat: a straight servo in the object's moving frame.
+                Some(v) => {
+                    advance.adv =
+                        Advance { velocity_m_s: v, alpha_m_s: v.dot(&eval.s), line_weight: 0.0, saturated: false }
+                }
+                None => advance.adv.velocity_m_s += Pick::feedforward_m_s(&self.pi, &eval.s, advance.adv.line_weight),
+            }
+        }
+        let omega = self.orientation_step_3_4(&target, &advance, r, dt, o);
         let twist = self.twist_eq20(&eval, &advance, &omega, r, o);
         self.joint_velocity_step_3_5(&twist, input, qd_desired, o);
-        self.grasp_step(input, advance.distance_m, o);
+        if !self.config.pick_enabled {
+            self.grasp_step(input, advance.distance_m, o);
+        } else {
+            let pick_input = PickInput {
+                t_s: input.t_s,
+                base_T_tool: self.kin.base_T_tool,
+                tool_velocity_m_s: self.tool_velocity(input),
+                target_velocity_m_s: *self.estimate.velocity_m_s(),
+                base_T_grasp,
+            };
+            let ev = self.pick.step(&self.config, &pick_input, &mut self.pi);
+            // The distance the caller sees is to the grasp pose itself, not to the phase's goal.
+            o.distance_to_target_m = (base_T_grasp.translation_m - self.kin.base_T_tool.translation_m).norm();
+            o.grasp_event = ev.grasp_event;
+            if ev.restart_line {
+                self.line.clear();
+            }
+            if let Some(reason) = self.pick.stop_reason() {
+                return self.command_zero(qd_desired, reason);
+            }
+        }
         if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+    }
+
+    /// Whether the target's age matters (not once the pick holds the object).
+    fn pick_needs_target(&self) -> bool {
+        !self.config.pick_enabled || self.pick.needs_target()
+    }
+
+    /// The tool's linear velocity from the measured joint velocity (the previous setpoint
+    /// when none is measured).
+    fn tool_velocity(&self, input: &PlannerInput<N>) -> Vector3<f64> {
+        let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
+        (self.kin.jacobian * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned()
     }
 
     /// §3.2 (EE⁻ / EE⁺ toward the predicted `goal`) and §3.3 (the local fit around w_ee):
@@ -818,9 +913,7 @@ impl<const N: usize> Controller<N> {
     /// The grasp event: within the tolerances of position, orientation and relative
     /// velocity (the tool moving with the target), latched until [`Self::clear_target`].
     fn grasp_step(&mut self, input: &PlannerInput<N>, distance_m: f64, o: &mut PlannerOutput<N>) {
-        let qd_now = input.qd_rad_s.unwrap_or(self.qd_previous);
-        let v_ee = (self.kin.jacobian * SVector::<f64, N>::from(qd_now)).fixed_rows::<3>(0).into_owned();
-        let v_rel = (v_ee - self.estimate.velocity_m_s()).norm();
+        let v_rel = (self.tool_velocity(input) - self.estimate.velocity_m_s()).norm();
         if !self.grasp_latched && self.config.grasp_tolerances_met(distance_m, o.orientation_error_rad, v_rel) {
             self.grasp_latched = true;
             o.grasp_event = true;

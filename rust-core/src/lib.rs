@@ -20,5 +20,6 @@ pub mod law;
 pub mod limits;
 pub mod line;
 pub mod orientation;
+pub mod pick;
 pub mod regulation;
 pub mod trace;

@@ -16,7 +16,7 @@ use reactive_grasp::spatial::Transform;
 const DOWN: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
 
 fn controller() -> Controller<7> {
-    Controller::new(panda(), ControllerConfig::default()).unwrap()
+    Controller::new(panda(), ControllerConfig { pick_enabled: false, ..Default::default() }).unwrap()
 }
 
 fn input(t: f64, q: [f64; 7]) -> PlannerInput<7> {

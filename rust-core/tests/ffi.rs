@@ -185,6 +185,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
         let m = panda_model();
         let mut cfg = std::mem::zeroed::<rg_config>();
         assert_eq!(rg_config_init(&mut cfg), rg_status::RG_OK);
+        cfg.pick_enabled = false; // the paper's grasp event (the pick phases: tests/controller_pick.rs)
         let mut c = null_mut();
         assert_eq!(rg_controller_new(m, &cfg, &mut c), rg_status::RG_OK);
         let mut it = null_mut();
@@ -299,7 +300,7 @@ fn helpers_validate_their_input() {
 fn config_table_rows_address_their_fields_and_errors_name_them() {
     use reactive_grasp::config::ParamKind;
     let n = rg_config_param_count();
-    assert_eq!(n, 35);
+    assert_eq!(n, 54);
     let bytes = |c: &rg_config| unsafe {
         std::slice::from_raw_parts((c as *const rg_config).cast::<u8>(), size_of::<rg_config>()).to_vec()
     };

@@ -39,7 +39,12 @@ fn input(t_s: f64, q: [f64; 7], qd: Option<[f64; 7]>) -> PlannerInput<7> {
 /// The defaults, with the speeds these tests' closed forms assume pinned: the advance
 /// saturates at α_max below the Cartesian cap, so `J q̇` is never capped.
 fn config() -> ControllerConfig {
-    ControllerConfig { alpha_max_m_s: 0.3, linear_speed_max_m_s: 0.6, ..ControllerConfig::default() }
+    ControllerConfig {
+        alpha_max_m_s: 0.3,
+        linear_speed_max_m_s: 0.6,
+        pick_enabled: false,
+        ..ControllerConfig::default()
+    }
 }
 
 fn controller(config: ControllerConfig) -> Controller<7> {

@@ -101,7 +101,8 @@ impl Default for SimOptions {
 /// The controller parameters used for each task (§4: "a different advancing speed on
 /// trace has been selected for each experiment"; tasks 2–3 use the virtual orientation).
 pub fn default_config_for(kind: ScenarioKind) -> ControllerConfig {
-    let mut c = ControllerConfig::default();
+    // The kinematic world has no hand yet: the paper's grasp event ends the trial.
+    let mut c = ControllerConfig { pick_enabled: false, ..ControllerConfig::default() };
     match kind {
         ScenarioKind::Conveyor | ScenarioKind::Curve | ScenarioKind::Linear => {}
         ScenarioKind::Tabletop => {

@@ -11,7 +11,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
-# The shared library (runs through the SONAME link libreactive_grasp.so.1 of the install).
+# The shared library (runs through the SONAME link libreactive_grasp.so.<ABI> of the install).
 add_executable(rg_consumer main.cpp)
 target_compile_options(rg_consumer PRIVATE -Wall -Wextra -Werror -pedantic)
 target_link_libraries(rg_consumer PRIVATE reactive_grasp::reactive_grasp)

@@ -3,10 +3,11 @@
 
 use super::{
     Fail, LastError, ModelAny, RG_MAX_DOF, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle,
-    last_error_of, rg_clearance_fn, rg_config, rg_model, rg_planner_output, rg_status, with_handle,
+    last_error_of, rg_clearance_fn, rg_config, rg_gripper_state, rg_model, rg_planner_output, rg_status, with_handle,
 };
 use crate::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
 use crate::error::Error;
+use crate::pick::GripperState;
 use crate::regulation::{ClearanceQuery, QueryFailed};
 use crate::spatial::Transform;
 use core::ffi::{c_char, c_void};
@@ -221,6 +222,21 @@ pub unsafe extern "C" fn rg_controller_clear_target(controller: *mut rg_controll
     })
 }
 
+/// Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
+/// Rejects NULL, a non-finite stamp or width and a negative width; on error nothing changes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_gripper_state(
+    controller: *mut rg_controller,
+    state: *const rg_gripper_state,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let s = ref_in!(state, "state");
+        let g = GripperState { stamp_s: s.stamp_s, width_m: s.width_m, moving: s.moving, holding: s.holding };
+        with_controller!(c, ctl => ctl.set_gripper_state(&g)?);
+        Ok(())
+    })
+}
+
 /// External speed scale in [0, 1] (for example a person near the robot, §4.3).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_speed_scale(controller: *mut rg_controller, scale: f64) -> rg_status {
@@ -331,6 +347,11 @@ fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {
         base_T_tool_position_m: o.base_T_tool.translation_m.into(),
         base_T_tool_quat_xyzw: o.base_T_tool.quaternion_xyzw(),
         target_velocity_m_s: o.target_velocity_m_s,
+        gripper_command: o.gripper.command.into(),
+        gripper_width_m: o.gripper.width_m,
+        gripper_speed_m_s: o.gripper.speed_m_s,
+        gripper_force_n: o.gripper.force_n,
+        attempt: o.attempt,
     }
 }
 

@@ -54,11 +54,17 @@ pub use model::*;
 use ptr::{check_byte_size, expect_len, fixed};
 
 /// The enums of the ABI that macros generate, in header order (for `tools/rg-header`).
-pub const ABI_ENUMS: &[&AbiEnumInfo] =
-    &[&Phase::ABI, &StopReason::ABI, &StreamState::ABI, &JointKind::ABI, &crate::config::ParamKind::ABI];
+pub const ABI_ENUMS: &[&AbiEnumInfo] = &[
+    &Phase::ABI,
+    &StopReason::ABI,
+    &StreamState::ABI,
+    &JointKind::ABI,
+    &crate::config::ParamKind::ABI,
+    &crate::pick::GripperCommand::ABI,
+];
 
 /// Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
-pub const RG_ABI_VERSION: u32 = 1;
+pub const RG_ABI_VERSION: u32 = 2;
 /// Largest number of actuated joints of a model (the arrays of `rg_planner_output` have this size).
 pub const RG_MAX_DOF: usize = 7;
 /// Capacity of the per-handle last-error message, NUL included.
@@ -214,6 +220,32 @@ pub struct rg_planner_output {
     pub base_T_tool_quat_xyzw: [f64; 4],
     /// Estimated target velocity (base frame).
     pub target_velocity_m_s: [f64; 3],
+    /// `rg_gripper_command`: the gripper's desired state, repeated every cycle (a level, not
+    /// an edge: send it when it changes). `RG_GRIPPER_NONE` with the pick disabled.
+    pub gripper_command: i32,
+    /// Target opening for OPEN; the expected object width (a hint) for CLOSE.
+    pub gripper_width_m: f64,
+    /// Finger speed.
+    pub gripper_speed_m_s: f64,
+    /// Grasp force for CLOSE.
+    pub gripper_force_n: f64,
+    /// 1-based attempt number of the current pick (0 = no target yet, or the pick disabled).
+    pub attempt: u32,
+}
+
+/// What the caller reports about the gripper (`rg_controller_set_gripper_state`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct rg_gripper_state {
+    /// The controller clock, as the targets' stamps.
+    pub stamp_s: f64,
+    /// Measured opening between the fingers.
+    pub width_m: f64,
+    /// The fingers are still moving (closing or opening not finished).
+    pub moving: bool,
+    /// The gripper's own judgement: an object is between the fingers under force
+    /// (franka_gripper: the grasp action succeeded within epsilon); false = empty or lost.
+    pub holding: bool,
 }
 
 /// The operator's interaction area (§4.3): an upright cylinder in the base frame.
@@ -276,6 +308,6 @@ mod tests {
         check::<StreamState>(&StreamState::ABI);
         check::<JointKind>(&JointKind::ABI);
         check::<crate::config::ParamKind>(&crate::config::ParamKind::ABI);
-        assert_eq!(ABI_ENUMS.len(), 5);
+        assert_eq!(ABI_ENUMS.len(), 6);
     }
 }

@@ -1,0 +1,350 @@
+//! The pick phases (issue 13): what the paper's controller (§3, which ends at the grasp
+//! event) becomes when it has to take the object: approach a pre-grasp, descend along the
+//! approach axis moving with the object, close holding still relative to it, lift, and
+//! retry an empty closure.
+//!
+//! The phases change only the goal that §3.2-§3.5 track and the advance PI's integral
+//! (§5); the line, the trace controller and the regulation (Eq. 25) stay the way to every
+//! goal. The approach axis is the grasp pose's tool z axis `z` (pointing from the tool
+//! into the object), in the object's moving frame (the predicted grasp pose):
+//!
+//! - APPROACHING: goal = pre-grasp `g − standoff·z`. Descent starts once the tool is
+//!   there (lateral error across `z` and distance under their bounds) and moving with the
+//!   object; the PI's integral is preset with the object's velocity at that moment.
+//! - DESCENDING: goal = the grasp pose `g`, the advance capped at `pick_descent_speed_m_s`.
+//!   The grasp event fires within the grasp tolerances with the relative speed along `z`
+//!   under `pick_axial_velocity_tolerance_m_s`.
+//! - CLOSING: goal = `g + h·z`, `h` the tool's offset along `z` when the event fired: the
+//!   tool follows the object across `z` and holds still along it; the PI integral's
+//!   component along `z` is pinned to the object's own velocity along `z` (no integral
+//!   pushing into the support).
+//! - LIFTING: goal = the tool's position when the gripper reported holding + lift
+//!   direction × height (fixed in the base frame: the object is in the hand).
+//! - RETREATING: goal = the pre-grasp again, gripper open; then APPROACHING, a new attempt.
+//!
+//! In every phase the PI integral's component across the line direction `S` is fed
+//! forward (the line law only passes `I·S`, so a near-vertical descent would lose the
+//! belt's speed). Nothing here resets the target estimate; the integrals are carried
+//! across the phases (only the lift, whose goal is fixed in the base frame, starts its
+//! integral from zero).
+
+use nalgebra::Vector3;
+
+use crate::advance::AdvancePi;
+use crate::config::ControllerConfig;
+use crate::controller::{Phase, StopReason};
+use crate::error::Error;
+use crate::orientation::log_so3;
+use crate::spatial::Transform;
+
+crate::ffi::abi_enum! {
+    /// What the caller should do with the gripper, in `rg_planner_output.gripper_command`
+    /// (a level, repeated every cycle). Values are part of the C ABI: never renumber.
+    pub enum GripperCommand as rg_gripper_command {
+        /// No request (pick disabled, or no target).
+        None = 0 as RG_GRIPPER_NONE,
+        /// Open to gripper_width_m at gripper_speed_m_s.
+        Open = 1 as RG_GRIPPER_OPEN,
+        /// Grasp: close at gripper_speed_m_s with gripper_force_n.
+        Close = 2 as RG_GRIPPER_CLOSE,
+    }
+}
+
+/// What the caller reports about the gripper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GripperState {
+    /// Controller clock, as the targets' stamps.
+    pub stamp_s: f64,
+    /// Measured opening between the fingers.
+    pub width_m: f64,
+    /// The fingers are still moving (closing or opening not finished).
+    pub moving: bool,
+    /// The gripper's own judgement: an object is held between the fingers under force.
+    pub holding: bool,
+}
+
+impl GripperState {
+    /// Rejects a non-finite stamp or width and a negative width.
+    pub fn check(&self) -> Result<(), Error> {
+        crate::error::check_finite("gripper state", &[self.stamp_s, self.width_m])?;
+        if self.width_m < 0.0 {
+            return Err(Error::OutOfRange { what: "gripper width_m", value: self.width_m });
+        }
+        Ok(())
+    }
+}
+
+/// The gripper command of a cycle, as `rg_planner_output` carries it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GripperRequest {
+    /// The gripper's desired state.
+    pub command: GripperCommand,
+    /// Opening for Open, the expected object width for Close.
+    pub width_m: f64,
+    /// Finger speed.
+    pub speed_m_s: f64,
+    /// Grasp force for Close.
+    pub force_n: f64,
+}
+
+impl Default for GripperRequest {
+    fn default() -> Self {
+        Self { command: GripperCommand::None, width_m: 0.0, speed_m_s: 0.0, force_n: 0.0 }
+    }
+}
+
+impl ControllerConfig {
+    /// The lift direction of the table (x, y, z rows), normalised; validation keeps its
+    /// norm ≥ 0.5.
+    pub fn pick_lift_direction(&self) -> Vector3<f64> {
+        Vector3::new(self.pick_lift_direction_x, self.pick_lift_direction_y, self.pick_lift_direction_z).normalize()
+    }
+}
+
+/// What the phases need from one planner cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct PickInput {
+    /// Controller clock.
+    pub t_s: f64,
+    /// The measured tool pose.
+    pub base_T_tool: Transform,
+    /// The measured tool velocity (base frame).
+    pub tool_velocity_m_s: Vector3<f64>,
+    /// The object's estimated velocity (base frame).
+    pub target_velocity_m_s: Vector3<f64>,
+    /// The grasp pose predicted to `t_s` (base frame).
+    pub base_T_grasp: Transform,
+}
+
+/// What a cycle's transition asks of the controller.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PickEvents {
+    /// The grasp event fired (DESCENDING → CLOSING).
+    pub grasp_event: bool,
+    /// The goal jumped: start a new line from the tool (the estimate and integrals stay).
+    pub restart_line: bool,
+}
+
+/// The pick state machine over the controller (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pick {
+    phase: Phase,
+    attempt: u32,
+    closing_since_s: f64,
+    hold_offset_m: f64,
+    lift_goal: Transform,
+    gripper: Option<GripperState>,
+}
+
+impl Default for Pick {
+    fn default() -> Self {
+        Self {
+            phase: Phase::Approaching,
+            attempt: 0,
+            closing_since_s: 0.0,
+            hold_offset_m: 0.0,
+            lift_goal: Transform::identity(),
+            gripper: None,
+        }
+    }
+}
+
+/// The approach axis of a grasp pose: its tool z axis.
+fn approach_axis(base_T_grasp: &Transform) -> Vector3<f64> {
+    base_T_grasp.rotation.column(2).into_owned()
+}
+
+/// `v` without its component along the unit vector `axis`.
+fn across(v: &Vector3<f64>, axis: &Vector3<f64>) -> Vector3<f64> {
+    v - axis * v.dot(axis)
+}
+
+impl Pick {
+    /// Forgets the pick (a new object: [`crate::controller::Controller::clear_target`]).
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+
+    /// The current phase (one of Approaching … Failed).
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// 1-based attempt of the current pick (0 before the first cycle with a target).
+    pub fn attempt(&self) -> u32 {
+        self.attempt
+    }
+
+    /// The last gripper state reported.
+    pub fn gripper_state(&self) -> Option<&GripperState> {
+        self.gripper.as_ref()
+    }
+
+    /// Takes the caller's report (checked first; on error nothing changes).
+    pub fn set_gripper_state(&mut self, state: &GripperState) -> Result<(), Error> {
+        state.check()?;
+        self.gripper = Some(*state);
+        Ok(())
+    }
+
+    /// Whether the phase needs a fresh target: not once the object is in the hand.
+    pub fn needs_target(&self) -> bool {
+        !matches!(self.phase, Phase::Lifting | Phase::Done | Phase::Failed)
+    }
+
+    /// The stop reason of a phase that commands zero (Done, Failed).
+    pub fn stop_reason(&self) -> Option<StopReason> {
+        match self.phase {
+            Phase::Done => Some(StopReason::PickDone),
+            Phase::Failed => Some(StopReason::PickFailed),
+            _ => None,
+        }
+    }
+
+    /// The gripper command of the current phase.
+    pub fn gripper_request(&self, cfg: &ControllerConfig) -> GripperRequest {
+        let (command, width_m) = match self.phase {
+            Phase::Closing | Phase::Lifting | Phase::Done => (GripperCommand::Close, cfg.gripper_grasp_width_m),
+            _ => (GripperCommand::Open, cfg.gripper_width_m),
+        };
+        GripperRequest { command, width_m, speed_m_s: cfg.gripper_speed_m_s, force_n: cfg.gripper_force_n }
+    }
+
+    /// The pose the controller tracks in this phase, given the predicted grasp pose.
+    pub fn goal(&self, cfg: &ControllerConfig, base_T_grasp: &Transform) -> Transform {
+        let z = approach_axis(base_T_grasp);
+        let offset = match self.phase {
+            Phase::Approaching | Phase::Retreating => -cfg.pick_standoff_m,
+            Phase::Closing => self.hold_offset_m,
+            Phase::Lifting | Phase::Done | Phase::Failed => return self.lift_goal,
+            _ => 0.0,
+        };
+        Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + z * offset)
+    }
+
+    /// The advance of the phases that move relative to the object (descent, closure, lift,
+    /// retreat): `sat(k_p e) + I`, the proportional part capped at the phase's speed and the
+    /// PI's integral (preset with the object's velocity) fed forward in full, so the tool
+    /// keeps the belt's speed whatever the direction of `e`. `None`: the paper's line law
+    /// (the approach to the pre-grasp).
+    pub fn servo_velocity_m_s(
+        &self,
+        cfg: &ControllerConfig,
+        to_goal_m: &Vector3<f64>,
+        pi: &AdvancePi,
+        speed_scale: f64,
+    ) -> Option<Vector3<f64>> {
+        let cap = match self.phase {
+            Phase::Descending | Phase::Closing => cfg.pick_descent_speed_m_s,
+            Phase::Lifting => cfg.pick_lift_speed_m_s,
+            Phase::Retreating => cfg.alpha_max_m_s,
+            _ => return None,
+        } * speed_scale;
+        let mut v = to_goal_m * cfg.alpha_kp_per_s;
+        let n = v.norm();
+        if n > cap {
+            v *= cap / n;
+        }
+        Some(v + pi.integral_m_s())
+    }
+
+    /// The PI integral's component across the line direction `s`, weighted by the line
+    /// law's weight (the terminal servo already passes the whole integral).
+    pub fn feedforward_m_s(pi: &AdvancePi, s: &Vector3<f64>, line_weight: f64) -> Vector3<f64> {
+        across(pi.integral_m_s(), s) * line_weight
+    }
+
+    /// A fresh report (stamped at or after `since_s`) of a gripper that stopped moving:
+    /// `Some(holding)`.
+    fn settled_since(&self, since_s: f64) -> Option<bool> {
+        self.gripper.filter(|g| g.stamp_s >= since_s && !g.moving).map(|g| g.holding)
+    }
+
+    /// Open (or never reported): the descent may start.
+    fn gripper_open(&self, cfg: &ControllerConfig) -> bool {
+        self.gripper.is_none_or(|g| !g.moving && !g.holding && g.width_m >= 0.9 * cfg.gripper_width_m)
+    }
+
+    fn enter(&mut self, phase: Phase, ev: &mut PickEvents) {
+        self.phase = phase;
+        ev.restart_line = true;
+    }
+
+    /// An empty closure or a slip: retreat for a new attempt, or fail when none is left.
+    fn missed(&mut self, cfg: &ControllerConfig, ev: &mut PickEvents) {
+        let next = if self.attempt as usize >= cfg.pick_max_attempts { Phase::Failed } else { Phase::Retreating };
+        self.enter(next, ev);
+    }
+
+    /// One cycle's transition, after the controller computed this cycle's command.
+    pub fn step(&mut self, cfg: &ControllerConfig, input: &PickInput, pi: &mut AdvancePi) -> PickEvents {
+        let mut ev = PickEvents::default();
+        self.attempt = self.attempt.max(1);
+        let grasp = &input.base_T_grasp;
+        let z = approach_axis(grasp);
+        let p = input.base_T_tool.translation_m;
+        let v_rel = input.tool_velocity_m_s - input.target_velocity_m_s;
+        let orientation_ok = log_so3(&(grasp.rotation.transpose() * input.base_T_tool.rotation)).norm()
+            <= cfg.grasp_orientation_tolerance_rad;
+        let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;
+        let to_grasp = grasp.translation_m - p;
+        match self.phase {
+            Phase::Approaching
+                if across(&to_pregrasp, &z).norm() <= cfg.pick_lateral_tolerance_m
+                    && to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m
+                    && v_rel.norm() <= cfg.pick_match_velocity_tolerance_m_s
+                    && orientation_ok
+                    && self.gripper_open(cfg) =>
+            {
+                // The descent's goal is a standoff away: start it at the object's speed.
+                pi.preset(&input.target_velocity_m_s, cfg.alpha_max_m_s);
+                self.enter(Phase::Descending, &mut ev);
+            }
+            Phase::Descending => {
+                if across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m {
+                    // The object got away (a speed change): back to the hover, same attempt.
+                    self.enter(Phase::Approaching, &mut ev);
+                } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
+                    && orientation_ok
+                    && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
+                {
+                    self.hold_offset_m = -to_grasp.dot(&z);
+                    self.closing_since_s = input.t_s;
+                    ev.grasp_event = true;
+                    self.enter(Phase::Closing, &mut ev);
+                }
+            }
+            Phase::Closing => {
+                // No integral along the approach axis beyond the object's own motion.
+                pi.set_component(&z, input.target_velocity_m_s.dot(&z));
+                match self.settled_since(self.closing_since_s) {
+                    Some(true) => {
+                        let d = cfg.pick_lift_direction();
+                        self.lift_goal = Transform::new(input.base_T_tool.rotation, p + d * cfg.pick_lift_height_m);
+                        // The lift's goal is fixed in the base frame: its integral starts at zero.
+                        pi.reset();
+                        self.enter(Phase::Lifting, &mut ev);
+                    }
+                    Some(false) => self.missed(cfg, &mut ev),
+                    None if input.t_s - self.closing_since_s > cfg.gripper_timeout_s => self.missed(cfg, &mut ev),
+                    None => {}
+                }
+            }
+            Phase::Lifting | Phase::Done => {
+                if self.settled_since(self.closing_since_s) == Some(false) {
+                    self.missed(cfg, &mut ev); // slipped
+                } else if self.phase == Phase::Lifting
+                    && (self.lift_goal.translation_m - p).norm() <= cfg.grasp_position_tolerance_m
+                {
+                    self.enter(Phase::Done, &mut ev);
+                }
+            }
+            Phase::Retreating if to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m && self.gripper_open(cfg) => {
+                self.attempt += 1;
+                self.enter(Phase::Approaching, &mut ev);
+            }
+            _ => {}
+        }
+        ev
+    }
+}

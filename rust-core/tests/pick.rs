@@ -1,0 +1,211 @@
+//! The pick phases (issue 13) in a kinematic closed loop: each transition, the hold during
+//! closure, the lift, the retry, and that no phase resets the target's velocity estimate.
+
+#[path = "support/pick_world.rs"]
+mod pick_world;
+
+use nalgebra::Vector3;
+use pick_world::PickWorld;
+use reactive_grasp::controller::{ControllerConfig, Phase, PlannerOutput, StopReason};
+use reactive_grasp::error::Error;
+use reactive_grasp::pick::{GripperCommand, GripperState};
+
+/// 8 m/min.
+const BELT_M_S: f64 = 8.0 / 60.0;
+/// 2 m/min: the object stays within reach through three attempts.
+const SLOW_BELT_M_S: f64 = 2.0 / 60.0;
+
+/// Every cycle's output until `until` holds or `t_max_s` passes.
+fn run(w: &mut PickWorld, t_max_s: f64, until: impl Fn(&PlannerOutput<7>) -> bool) -> Vec<PlannerOutput<7>> {
+    let mut outs = Vec::new();
+    let mut out = PlannerOutput::default();
+    while w.t_s < t_max_s {
+        w.step(&mut out);
+        outs.push(out);
+        if until(&out) {
+            break;
+        }
+    }
+    outs
+}
+
+/// The phases in the order they occurred (repetitions folded).
+fn sequence(outs: &[PlannerOutput<7>]) -> Vec<Phase> {
+    let mut s: Vec<Phase> = Vec::new();
+    for o in outs {
+        if s.last() != Some(&o.phase) {
+            s.push(o.phase);
+        }
+    }
+    s
+}
+
+#[test]
+fn a_pick_on_the_belt_goes_through_every_phase_and_lifts() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let z0 = w.object_m.z;
+    let outs = run(&mut w, 15.0, |o| o.phase == Phase::Done);
+    use Phase::*;
+    assert_eq!(sequence(&outs), [Approaching, Descending, Closing, Lifting, Done]);
+    let last = outs.last().unwrap();
+    assert_eq!(last.stop_reason, StopReason::PickDone);
+    assert_eq!(last.gripper.command, GripperCommand::Close);
+    assert_eq!(last.attempt, 1);
+    assert_eq!(outs.iter().filter(|o| o.grasp_event).count(), 1);
+    assert!(w.held);
+    // Lifted by the lift height (10 cm, straight up) to within the position tolerance.
+    let cfg = ControllerConfig::default();
+    assert!((w.object_m.z - z0 - cfg.pick_lift_height_m).abs() < cfg.grasp_position_tolerance_m + 1e-3);
+    // The gripper command: open until the grasp event, closed after it.
+    let k = outs.iter().position(|o| o.grasp_event).unwrap();
+    assert!(outs[..k].iter().all(|o| o.gripper.command == GripperCommand::Open));
+    assert!(outs[k..].iter().all(|o| o.gripper.command == GripperCommand::Close));
+    assert_eq!(outs[0].gripper.width_m, cfg.gripper_width_m);
+}
+
+#[test]
+fn the_descent_moves_with_the_object_and_the_event_fires_centred_and_axially_still() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    let mut out = PlannerOutput::default();
+    let mut descending = false;
+    while w.t_s < 10.0 {
+        w.step(&mut out);
+        // The tool's lateral error (across the vertical approach axis) during the descent.
+        let d = w.tool_m() - w.object_m;
+        if out.phase == Phase::Descending {
+            descending = true;
+            assert!(d.xy().norm() < cfg.pick_abort_lateral_m, "lateral error {}", d.xy().norm());
+        }
+        if out.grasp_event {
+            break;
+        }
+    }
+    assert!(descending && out.grasp_event && out.phase == Phase::Closing);
+    let d = w.tool_m() - w.object_m;
+    assert!(d.norm() <= cfg.grasp_position_tolerance_m + BELT_M_S * pick_world::DT_S, "{d}");
+}
+
+#[test]
+fn closure_holds_still_along_the_approach_axis_and_follows_across_it() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    // A slow hand: the closure lasts about a second.
+    let mut cfg = *w.controller.config();
+    cfg.gripper_speed_m_s = 0.02;
+    w.controller.set_config(cfg).unwrap();
+    run(&mut w, 10.0, |o| o.grasp_event);
+    let offset = |w: &PickWorld| w.tool_m() - w.object_m;
+    let at_event = offset(&w);
+    let closing = run(&mut w, 20.0, |o| o.phase != Phase::Closing);
+    assert!(closing.len() > 40, "closure of {} cycles", closing.len());
+    let after = offset(&w);
+    // Along the approach axis (base z): no motion relative to the object during closure.
+    assert!((after.z - at_event.z).abs() < 1e-3, "moved {} m along the approach axis", after.z - at_event.z);
+    // Across it the tool kept up with the belt (15 cm of belt travel during a second's closure).
+    assert!(after.xy().norm() < 5e-3, "lateral offset {}", after.xy().norm());
+}
+
+#[test]
+fn an_empty_closure_retries_and_fails_after_the_last_attempt() {
+    let mut w = PickWorld::new(ControllerConfig::default(), SLOW_BELT_M_S);
+    w.present = false; // every closure closes fully: empty
+    let outs = run(&mut w, 60.0, |o| o.phase == Phase::Failed);
+    use Phase::*;
+    let attempt = [Approaching, Descending, Closing, Retreating];
+    let mut expected: Vec<Phase> = attempt.repeat(3);
+    *expected.last_mut().unwrap() = Failed;
+    assert_eq!(sequence(&outs), expected);
+    let last = outs.last().unwrap();
+    assert_eq!(last.stop_reason, StopReason::PickFailed);
+    assert_eq!(last.gripper.command, GripperCommand::Open);
+    assert_eq!(last.attempt as usize, ControllerConfig::default().pick_max_attempts);
+    // The attempt counts up at each return to the approach.
+    let attempts: Vec<u32> = outs.iter().map(|o| o.attempt).collect();
+    assert!(attempts.windows(2).all(|p| p[1] == p[0] || p[1] == p[0] + 1));
+    assert_eq!(outs.iter().filter(|o| o.grasp_event).count(), 3);
+    // Failed commands a (ramped) stop.
+    let mut out = *last;
+    for _ in 0..120 {
+        w.step(&mut out);
+    }
+    assert!(out.qd_setpoint_rad_s.iter().all(|v| *v == 0.0) && out.phase == Failed);
+}
+
+#[test]
+fn a_retry_after_an_empty_closure_lifts_the_object() {
+    let mut w = PickWorld::new(ControllerConfig::default(), SLOW_BELT_M_S);
+    w.present = false;
+    run(&mut w, 20.0, |o| o.phase == Phase::Retreating);
+    w.present = true;
+    let outs = run(&mut w, 40.0, |o| o.phase == Phase::Done);
+    use Phase::*;
+    assert_eq!(sequence(&outs), [Retreating, Approaching, Descending, Closing, Lifting, Done]);
+    assert_eq!(outs.last().unwrap().attempt, 2);
+}
+
+#[test]
+fn a_slip_during_the_lift_retreats_with_the_gripper_open() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    run(&mut w, 20.0, |o| o.phase == Phase::Lifting);
+    // The object drops back onto the belt.
+    w.held = false;
+    w.present = true;
+    w.object_m.z -= 0.02;
+    let state = GripperState { stamp_s: w.t_s, width_m: 0.0, moving: false, holding: false };
+    w.controller.set_gripper_state(&state).unwrap();
+    let mut out = PlannerOutput::default();
+    let t = w.t_s;
+    w.controller.set_target_pose(t, 0, w.object_m.into(), pick_world::DOWN).unwrap();
+    w.step(&mut out);
+    assert_eq!(out.phase, Phase::Retreating);
+    assert_eq!(out.gripper.command, GripperCommand::Open);
+}
+
+#[test]
+fn no_phase_transition_resets_the_velocity_estimate() {
+    let mut w = PickWorld::new(ControllerConfig::default(), SLOW_BELT_M_S);
+    w.present = false;
+    let outs = run(&mut w, 30.0, |o| o.attempt == 2 && o.phase == Phase::Descending);
+    let belt = Vector3::new(0.0, SLOW_BELT_M_S, 0.0);
+    let mut transitions = 0;
+    for p in outs.windows(2).skip(120) {
+        let (v0, v1) = (Vector3::from(p[0].target_velocity_m_s), Vector3::from(p[1].target_velocity_m_s));
+        // One perception per cycle of a constant-velocity object: the estimate stays on it.
+        assert!((v1 - belt).norm() < 1e-6 && (v1 - v0).norm() < 1e-6);
+        transitions += (p[0].phase != p[1].phase) as usize;
+    }
+    assert!(transitions >= 3, "{transitions} transitions");
+    // Only clear_target resets it (and the pick).
+    w.controller.clear_target();
+    assert_eq!(w.controller.pick().attempt(), 0);
+}
+
+#[test]
+fn with_the_pick_disabled_only_the_paper_phases_occur() {
+    let cfg = ControllerConfig { pick_enabled: false, ..Default::default() };
+    let mut w = PickWorld::new(cfg, BELT_M_S);
+    let outs = run(&mut w, 6.0, |_| false);
+    assert!(outs.iter().all(|o| (o.phase as i32) <= 3));
+    assert!(outs.iter().all(|o| o.gripper.command == GripperCommand::None && o.attempt == 0));
+    assert!(outs.iter().any(|o| o.phase == Phase::GraspReady));
+}
+
+#[test]
+fn bad_gripper_states_are_rejected_and_nothing_changes() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let good = GripperState { stamp_s: 0.0, width_m: 0.08, moving: false, holding: false };
+    w.controller.set_gripper_state(&good).unwrap();
+    for bad in [
+        GripperState { width_m: -0.01, ..good },
+        GripperState { width_m: f64::NAN, ..good },
+        GripperState { stamp_s: f64::INFINITY, ..good },
+    ] {
+        assert!(matches!(
+            w.controller.set_gripper_state(&bad),
+            Err(Error::OutOfRange { .. } | Error::NonFinite { .. })
+        ));
+        assert_eq!(w.controller.pick().gripper_state(), Some(&good));
+    }
+    let bad = ControllerConfig { pick_lift_direction_z: 0.1, ..Default::default() };
+    assert!(bad.validate().is_err());
+}

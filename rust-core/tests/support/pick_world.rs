@@ -1,0 +1,103 @@
+//! A kinematic pick world for the pick phases' tests: an ideal arm (follows the setpoint),
+//! an object on a belt, perceived every planner cycle, and a two-finger hand that closes at
+//! a speed and holds the object when it is centred within the opening, else closes empty.
+
+use nalgebra::Vector3;
+use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput};
+use reactive_grasp::kinematics::tool_pose;
+use reactive_grasp::model::{PANDA_Q_READY_RAD, panda};
+use reactive_grasp::pick::{GripperCommand, GripperState};
+use reactive_grasp::regulation::NoObstacles;
+
+/// Planner period.
+pub const DT_S: f64 = 1.0 / 60.0;
+/// Tool pointing down (tool z = −base z): the approach axis is straight down.
+pub const DOWN: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
+
+/// The world of one pick.
+pub struct PickWorld {
+    pub controller: Controller<7>,
+    pub q: [f64; 7],
+    pub qd: [f64; 7],
+    pub t_s: f64,
+    /// Object (grasp pose) position and belt velocity.
+    pub object_m: Vector3<f64>,
+    pub belt_m_s: Vector3<f64>,
+    /// The object is there (false: every closure is empty).
+    pub present: bool,
+    /// The object is in the hand (moves with the tool).
+    pub held: bool,
+    pub width_m: f64,
+    pub object_width_m: f64,
+}
+
+impl PickWorld {
+    /// The object 20 cm ahead of the ready pose's tool, on a belt moving along +y.
+    pub fn new(config: ControllerConfig, belt_m_s: f64) -> Self {
+        let q = PANDA_Q_READY_RAD;
+        let tool = tool_pose(&panda(), &q).translation_m;
+        Self {
+            controller: Controller::new(panda(), config).unwrap(),
+            q,
+            qd: [0.0; 7],
+            t_s: 0.0,
+            object_m: tool + Vector3::new(0.1, -0.15, -0.2),
+            belt_m_s: Vector3::new(0.0, belt_m_s, 0.0),
+            present: true,
+            held: false,
+            width_m: config.gripper_width_m,
+            object_width_m: 0.05,
+        }
+    }
+
+    /// The tool position at the current joint state.
+    pub fn tool_m(&self) -> Vector3<f64> {
+        tool_pose(self.controller.model(), &self.q).translation_m
+    }
+
+    /// One planner cycle: perceive, plan, move the arm, move the hand, report the hand.
+    pub fn step(&mut self, out: &mut PlannerOutput<7>) {
+        let p = self.object_m;
+        self.controller.set_target_pose(self.t_s, BASE_FRAME, [p.x, p.y, p.z], DOWN).unwrap();
+        let input = PlannerInput { t_s: self.t_s, q_rad: self.q, qd_rad_s: Some(self.qd) };
+        self.controller.update(&input, &mut NoObstacles, out).unwrap();
+        let before = self.tool_m();
+        for i in 0..7 {
+            self.qd[i] = out.qd_setpoint_rad_s[i];
+            self.q[i] += self.qd[i] * DT_S;
+        }
+        let tool_moved = self.tool_m() - before;
+        self.t_s += DT_S;
+        if self.held {
+            self.object_m += tool_moved;
+        } else {
+            self.object_m += self.belt_m_s * DT_S;
+        }
+        self.hand(out.gripper.command, out.gripper.speed_m_s);
+    }
+
+    /// The hand: fingers move at `speed`; closing stops on the object if it lies between the
+    /// fingers (its centre within the free play of the opening), else at zero.
+    fn hand(&mut self, command: GripperCommand, speed_m_s: f64) {
+        let open = self.controller.config().gripper_width_m;
+        let d = self.tool_m() - self.object_m;
+        let between = self.present && d.norm() < 0.5 * (open - self.object_width_m) + 1e-3;
+        let (target, moving) = match command {
+            GripperCommand::Close if between || self.held => (self.object_width_m, true),
+            GripperCommand::Close => (0.0, true),
+            GripperCommand::Open => (open, true),
+            GripperCommand::None => (self.width_m, false),
+        };
+        let step = speed_m_s * DT_S;
+        self.width_m += (target - self.width_m).clamp(-step, step);
+        let arrived = (self.width_m - target).abs() < 1e-12;
+        if command == GripperCommand::Open {
+            self.held = false;
+        } else if command == GripperCommand::Close && arrived && target > 0.0 {
+            self.held = true;
+        }
+        let state =
+            GripperState { stamp_s: self.t_s, width_m: self.width_m, moving: moving && !arrived, holding: self.held };
+        self.controller.set_gripper_state(&state).unwrap();
+    }
+}
