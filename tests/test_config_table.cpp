@@ -33,6 +33,11 @@ double field_at(const rg_config &c, const rg_param_info &info) {
       std::memcpy(&v, base, sizeof v);
       return static_cast<double>(v);
     }
+    case RG_PARAM_ENUM: {
+      int32_t v;
+      std::memcpy(&v, base, sizeof v);
+      return static_cast<double>(v);
+    }
     default: {
       bool v;
       std::memcpy(&v, base, sizeof v);
@@ -44,7 +49,9 @@ double field_at(const rg_config &c, const rg_param_info &info) {
 /// A value inside the range of `info` other than its default.
 double other_valid_value(const rg_param_info &info) {
   if (info.kind == RG_PARAM_BOOL) return info.default_value == 0.0 ? 1.0 : 0.0;
-  if (info.kind == RG_PARAM_INTEGER) return info.default_value == info.max_value ? info.min_value : info.max_value;
+  if (info.kind == RG_PARAM_INTEGER || info.kind == RG_PARAM_ENUM) {
+    return info.default_value == info.max_value ? info.min_value : info.max_value;
+  }
   if (std::isfinite(info.max_value) && !info.max_exclusive) return info.max_value;
   return info.default_value * 1.5 + 0.25;
 }
@@ -78,7 +85,8 @@ TEST(ConfigTable, EveryRowMatchesTheCompiledLayoutAndRgConfigInit) {
     EXPECT_GT(std::strlen(info.doc), 10u) << info.name;
     EXPECT_EQ(field_at(init, info), info.default_value) << info.name;
     EXPECT_LE(info.min_value, info.max_value) << info.name;
-    EXPECT_TRUE(info.kind == RG_PARAM_REAL || info.kind == RG_PARAM_INTEGER || info.kind == RG_PARAM_BOOL);
+    EXPECT_TRUE(info.kind == RG_PARAM_REAL || info.kind == RG_PARAM_INTEGER || info.kind == RG_PARAM_BOOL ||
+                info.kind == RG_PARAM_ENUM);
   }
   EXPECT_EQ(names.size(), rg_config_param_count());
   EXPECT_EQ(names.count("struct_size"), 0u);
@@ -111,6 +119,17 @@ TEST(ConfigTable, EveryParameterSetByNameLandsInItsFieldAndValidates) {
   EXPECT_EQ(c.window_half_size, 7u);
   c.set("virtual_orientation", 1.0);
   EXPECT_TRUE(c.virtual_orientation);
+  EXPECT_TRUE(c.try_validate().ok());
+  // The control law, an enum parameter: by name or by field; another value is refused by name.
+  EXPECT_EQ(rg::Config().law, RG_LAW_OURS);
+  c.set("law", RG_LAW_PIJ);
+  EXPECT_EQ(c.law, RG_LAW_PIJ);
+  EXPECT_NE(std::string(c.try_set("law", 1.5).message()).find("law = 1.5 is not an integer in [0, 2]"),
+            std::string::npos);
+  c.law = static_cast<rg::ControlLaw>(5);
+  EXPECT_NE(std::string(c.try_validate().message()).find("law = 5 is out of range [0, 2]"), std::string::npos);
+  c.law = RG_LAW_VS;
+  c.obstacle_distance = RG_OBSTACLE_DISTANCE_FREE_ARC;
   EXPECT_TRUE(c.try_validate().ok());
   auto row = rg::Config::try_param_info("d_max_m");
   ASSERT_TRUE(row.ok());
