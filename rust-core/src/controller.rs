@@ -6,7 +6,9 @@
 //! (§3.3); orientation error (§3.4, optionally the virtual orientation of §4); α from the
 //! PI (§5); clearance of EE⁺ and Eq. (25) (§3.7); Eq. (20) through the damped
 //! pseudo-inverse with the joint-limit task in the null space (§3.5); limit shaping of
-//! the setpoint; the grasp event. After construction nothing here allocates.
+//! the setpoint; the grasp event. After construction nothing here allocates. With the
+//! parameter `law` set to a §5.1 baseline (PIJ, VS) the tracking steps are replaced by that
+//! baseline's (`baseline.rs`, on the same state); the input checks, limit shaping and phases stay.
 
 use nalgebra::{SVector, Vector3};
 
