@@ -322,7 +322,7 @@ typedef struct rg_config {
     // Within this distance of the goal the line law blends into a direct servo.
     // [m], default 0.015, range [0, inf).
     double terminal_distance_m;
-    // Cap of the end-effector's linear speed, the same for every law (§5.1: "the same maximum controlled velocity"); the baselines' PI is capped at it too.
+    // Cap of the end-effector's linear speed, the same for every law (§5.1: the same maximum controlled velocity); the baselines' PI is capped at it too.
     // [m/s], default 0.3, range (0, inf).
     double linear_speed_max_m_s;
     // Cap of the end-effector's angular speed, the same for every law.

@@ -23,7 +23,7 @@ CORE_PARAMS = [
     ("alpha_ki_per_s2", "real", "1/s^2", "Integral gain of the PI that sets α (§5).", 4, 0, None, False, True),
     ("alpha_integral_zone_m", "real", "m", "The PI of α integrates only within this remaining distance.", 0.06, 0, None, False, True),
     ("terminal_distance_m", "real", "m", "Within this distance of the goal the line law blends into a direct servo.", 0.015, 0, None, False, True),
-    ("linear_speed_max_m_s", "real", "m/s", "Cap of the end-effector's linear speed, the same for every law (§5.1: \"the same maximum controlled velocity\"); the baselines' PI is capped at it too.", 0.3, 0, None, True, True),
+    ("linear_speed_max_m_s", "real", "m/s", "Cap of the end-effector's linear speed, the same for every law (§5.1: the same maximum controlled velocity); the baselines' PI is capped at it too.", 0.3, 0, None, True, True),
     ("angular_speed_max_rad_s", "real", "rad/s", "Cap of the end-effector's angular speed, the same for every law.", 1.5, 0, None, True, True),
     ("d_min_m", "real", "m", "Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m).", 0.05, 0, None, False, True),
     ("d_max_m", "real", "m", "Eq. (25): full speed from this distance to the first blocked waypoint on.", 0.25, 0, None, True, True),

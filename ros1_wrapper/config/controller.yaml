@@ -70,7 +70,7 @@ alpha_kp_per_s: 4  # Proportional gain of the PI that sets α from the remaining
 alpha_ki_per_s2: 4  # Integral gain of the PI that sets α (§5); [0, inf) 1/s^2
 alpha_integral_zone_m: 0.06  # The PI of α integrates only within this remaining distance; [0, inf) m
 terminal_distance_m: 0.015  # Within this distance of the goal the line law blends into a direct servo; [0, inf) m
-linear_speed_max_m_s: 0.3  # Cap of the end-effector's linear speed, the same for every law (§5.1: "the same maximum controlled velocity"); the baselines' PI is capped at it too; (0, inf) m/s
+linear_speed_max_m_s: 0.3  # Cap of the end-effector's linear speed, the same for every law (§5.1: the same maximum controlled velocity); the baselines' PI is capped at it too; (0, inf) m/s
 angular_speed_max_rad_s: 1.5  # Cap of the end-effector's angular speed, the same for every law; (0, inf) rad/s
 d_min_m: 0.05  # Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m); [0, inf) m
 d_max_m: 0.25  # Eq. (25): full speed from this distance to the first blocked waypoint on; (0, inf) m

@@ -501,7 +501,7 @@ config_table! {
         alpha_integral_zone_m: f64 = 0.06, "m", (ge 0.0, lt INF);
         /// Within this distance of the goal the line law blends into a direct servo.
         terminal_distance_m: f64 = 0.015, "m", (ge 0.0, lt INF);
-        /// Cap of the end-effector's linear speed, the same for every law (§5.1: "the same maximum controlled velocity"); the baselines' PI is capped at it too.
+        /// Cap of the end-effector's linear speed, the same for every law (§5.1: the same maximum controlled velocity); the baselines' PI is capped at it too.
         linear_speed_max_m_s: f64 = 0.3, "m/s", (gt 0.0, lt INF);
         /// Cap of the end-effector's angular speed, the same for every law.
         angular_speed_max_rad_s: f64 = 1.5, "rad/s", (gt 0.0, lt INF);
