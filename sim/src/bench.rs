@@ -266,6 +266,7 @@ fn plan_table2(opts: &BenchOptions) -> Plan {
             });
             for index in 0..n {
                 let mut params = ScenarioParams::new(kind);
+                params.draw_grasp_yaw = true;
                 params.seed = trial_seed(opts.seed, TableId::Table2, group, index);
                 params.target_speed_m_min = speed;
                 params.path_variation = true;
@@ -312,6 +313,7 @@ fn plan_table3(opts: &BenchOptions) -> Plan {
                 });
                 for index in 0..n {
                     let mut params = ScenarioParams::new(ScenarioKind::Conveyor);
+                    params.draw_grasp_yaw = true;
                     // The same object and noise at every rate of a speed.
                     params.seed = trial_seed(opts.seed, TableId::Table3, si, index);
                     params.target_speed_m_min = speed;
@@ -372,6 +374,7 @@ fn plan_table1(opts: &BenchOptions) -> Plan {
         });
         for index in 0..opts.trials.unwrap_or(default_n) {
             let mut params = ScenarioParams::new(kind);
+            params.draw_grasp_yaw = true;
             params.seed = trial_seed(opts.seed, TableId::Table1, group, index);
             params.obstacle = condition == "obstacle";
             let detail = match condition {

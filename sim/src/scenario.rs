@@ -79,6 +79,11 @@ pub struct ScenarioParams {
     /// Each joint of the start configuration is offset from the ready pose by a uniform
     /// draw in ±this (from the seed), inside the joint range.
     pub start_posture_jitter_rad: f64,
+    /// Draw the grasp yaw from the seed, uniform over a cube's distinct grasps (±45°) and
+    /// independent of the path's direction (`rgc bench`, §5.1's fairness), on top of
+    /// `object_yaw_rad` on the conveyor. Off (the nominal scene, `rgc run`): the grasp is
+    /// aligned with the path (the line's direction, the belt, the curve's start).
+    pub draw_grasp_yaw: bool,
 }
 
 impl ScenarioParams {
@@ -105,6 +110,7 @@ impl ScenarioParams {
             lateral_offset_m: 0.0,
             path_variation: false,
             start_posture_jitter_rad: 0.0,
+            draw_grasp_yaw: false,
         }
     }
 }
@@ -203,9 +209,11 @@ impl TargetMotion {
                     -0.5 * CONVEYOR_LENGTH_M + params.start_offset_m,
                     CONVEYOR_Z_M,
                 );
-                // Placed on the belt at a yaw drawn independently of the belt's direction (a grasp
-                // aligned with the path would favour VS's per-axis caps); the parameter turns it further.
-                m.base_yaw = cube_grasp_yaw(params.object_yaw_rad + grasp_yaw_draw(&mut rng));
+                // With draw_grasp_yaw, placed on the belt at a yaw drawn independently of the belt's
+                // direction (a grasp aligned with the path would favour VS's per-axis caps); the
+                // parameter turns it further.
+                let placed = if params.draw_grasp_yaw { grasp_yaw_draw(&mut rng) } else { 0.0 };
+                m.base_yaw = cube_grasp_yaw(params.object_yaw_rad + placed);
             }
             ScenarioKind::Tabletop => {
                 // A cube in the 0.4 × 0.6 m working area (x ∈ [0.3, 0.7], y ∈ [−0.3, 0.3]),
@@ -265,7 +273,7 @@ impl TargetMotion {
                     m.curve_sense = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
                     m.curve_start_rad = -m.curve_sense * std::f64::consts::FRAC_PI_2 + rng.range(-0.3, 0.3);
                 }
-                m.base_yaw = grasp_yaw_draw(&mut rng);
+                m.base_yaw = if params.draw_grasp_yaw { grasp_yaw_draw(&mut rng) } else { 0.0 };
             }
             ScenarioKind::Linear => {
                 let (center, angle, sense) = if params.path_variation {
@@ -277,7 +285,7 @@ impl TargetMotion {
                 // The path crosses the workspace in front of the robot, at `angle` from +y.
                 m.line_direction = Vector3::new(-angle.sin(), angle.cos(), 0.0) * sense;
                 m.line_start_m = center - m.line_direction * (0.5 * LINEAR_PATH_LENGTH_M);
-                m.base_yaw = grasp_yaw_draw(&mut rng);
+                m.base_yaw = if params.draw_grasp_yaw { grasp_yaw_draw(&mut rng) } else { cube_grasp_yaw(angle) };
             }
         }
         m
