@@ -324,6 +324,12 @@ typedef struct rg_config {
     double target_prediction_max_s;
 } rg_config;
 
+// Largest magnitude of a controller time (`t_s` of a cycle, a target's `stamp_s`): about 317
+// years, so Unix-epoch seconds fit, while the clock's resolution stays below 2 µs (a double's
+// spacing at 1e10) and every difference of two times is finite. A time beyond it is a unit or
+// clock error (a stamp of 1e300 s was accepted before and left the next cycles "going back").
+#define MAX_TIME_S 1e10
+
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
 #define RG_ABI_VERSION 1
 
@@ -608,8 +614,9 @@ rg_status rg_controller_frame_id(struct rg_controller *controller,
                                  size_t *frame_id);
 
 // The desired tool pose for the grasp, `frame_T_goal`, perceived at `stamp_s` (controller
-// clock), in the frame of id `frame_id` (0 is the base frame). A rejected target leaves the
-// last good one in place.
+// clock, finite and within ±1e10 s), in the frame of id `frame_id` (0 is the base frame), its
+// position within 10 m of that frame's origin. A rejected target leaves the last good one in
+// place.
 rg_status rg_controller_set_target(struct rg_controller *controller,
                                    double stamp_s,
                                    size_t frame_id,
@@ -634,9 +641,10 @@ rg_status rg_controller_set_clearance_callback(struct rg_controller *controller,
                                                rg_clearance_fn callback,
                                                void *user);
 
-// One planner cycle at controller time `t_s` with the measured joint positions
-// `q_rad[0..n_q]` and, optionally (NULL), velocities `qd_rad_s[0..n_qd]`. Writes `*output`
-// only on success. Calls the clearance callback once.
+// One planner cycle at controller time `t_s` (finite, within ±1e10 s, never decreasing) with
+// the measured joint positions `q_rad[0..n_q]` and, optionally (NULL), velocities
+// `qd_rad_s[0..n_qd]`. Writes `*output` only on success; a rejected cycle changes no state.
+// Calls the clearance callback once.
 rg_status rg_controller_update(struct rg_controller *controller,
                                double t_s,
                                const double *q_rad,

@@ -27,6 +27,7 @@ map:
   enabled: true  # answer the clearance query from the OctoMap
   resolution: 0.02  # voxel size; (0.001, 1) m
   max_range: 3  # sensor rays are clipped (and clear free space) at this range; (0, inf) m
+  forget_after: 10  # an occupied cell no point of the last this many clouds fell in is freed, seen through or not (0: only rays through it free it); [0, 100000] clouds
   clearance_margin: 0.05  # the neighbourhood search radius is d_max_m + this; [0, inf) m
   file: ""  # a .bt / .ot map to start from ("": empty)
   backend: "octree"  # octree: bounded search over occupied leaves; edt: DynamicEDT3D of the box below; one of octree|edt

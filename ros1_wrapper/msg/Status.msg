@@ -67,3 +67,13 @@ uint8 STREAM_STOPPED=2
 uint8 stream_state
 uint64 stream_samples           # samples emitted since start
 uint64 stream_overruns          # wake-ups more than max_catch_up samples late
+
+# The node's 1 kHz loop (always 0 in the ros_control plugin, whose loop is controller_manager's).
+uint64 stream_late_wakeups      # wake-ups a sample period or more behind the deadline (the due samples then go back to back)
+uint64 stream_samples_skipped   # samples never emitted: dropped when resynchronising after an overrun
+float64 stream_max_wakeup_latency  # the largest delay of a wake-up behind its deadline so far [s]
+
+# The obstacle map (0 when map/enabled is false).
+uint32 map_occupied_cells       # occupied leaves (a pruned leaf counts once)
+uint64 map_clouds               # point clouds inserted
+uint64 map_cells_forgotten      # occupied cells freed because no point of the last map/forget_after clouds fell in them

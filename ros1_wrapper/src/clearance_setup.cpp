@@ -7,6 +7,7 @@ namespace reactive_grasp_ros {
 std::unique_ptr<ClearanceMap> make_clearance_map(const WrapperParams& p, double d_max_m, const std::string& prefix,
                                                  std::string* log) {
   auto map = std::make_unique<ClearanceMap>(p.map_resolution_m);
+  map->set_forget_after_clouds(static_cast<std::uint32_t>(p.map_forget_after_clouds));
   log->clear();
   if (!p.map_file.empty()) {
     std::string error;

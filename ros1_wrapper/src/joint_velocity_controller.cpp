@@ -9,6 +9,7 @@
 
 #include "reactive_grasp_ros/Status.h"
 #include "reactive_grasp_ros/clearance_setup.h"
+#include "reactive_grasp_ros/status.h"
 #include "reactive_grasp_ros/urdf_chain.h"
 
 namespace rg = reactive_grasp;
@@ -232,6 +233,7 @@ void JointVelocityController::planner_loop() {
       ROS_ERROR_THROTTLE(1.0, "JointVelocityController: %s", status.stop_reason_text.c_str());
     }
     if (c.grasp_event) grasp_pub_.publish(std_msgs::Empty());
+    fill_map(params_.wrapper.map_enabled ? map_.get() : nullptr, status);
     status_pub_.publish(status);
     // Last: it may replace the stream the cycle used (if starting() switched away from it).
     prepare_spare_stream(last.q.data());

@@ -121,6 +121,7 @@ bool ClearanceMap::load(const std::string& path, std::string* error) {
     edt_->edt.reset();
 #endif
   }
+  last_hit_.clear();  // a loaded map is a static one: its cells are never forgotten, only cleared by rays
   tree_ = std::move(loaded);
   rebuild_edt_locked();
   return true;
@@ -145,13 +146,63 @@ void ClearanceMap::insert_cloud(const float* points_xyz_m, std::size_t n, const 
   tree_->insertPointCloud(cloud, origin, max_range_m > 0.0 ? max_range_m : -1.0, /*lazy_eval=*/false,
                           /*discretize=*/true);
   ++insertions_;
+  if (forget_after_clouds_ > 0) forget_unconfirmed_locked(cloud, origin, max_range_m);
 #ifdef REACTIVE_GRASP_ROS_HAVE_EDT
   if (edt_) edt_->edt->update();  // incremental: the cells whose occupancy changed
 #endif
 }
 
+void ClearanceMap::forget_unconfirmed_locked(const octomap::Pointcloud& cloud, const octomap::point3d& origin,
+                                             double max_range_m) {
+  // The cells this cloud's end points fall in (the ones insertPointCloud counted as hits).
+  octomap::OcTreeKey key;
+  for (const octomap::point3d& p : cloud) {
+    if (max_range_m > 0.0 && (p - origin).norm() > max_range_m) continue;
+    if (tree_->coordToKeyChecked(p, key)) last_hit_[key] = insertions_;
+  }
+  // A cell no end point confirmed in the last forget_after_clouds_ clouds goes back to just below
+  // the occupancy threshold (unknown, as the map treats unseen space): freed, and one hit makes it
+  // occupied again. setNodeValue, not deleteNode, so the EDT's change detection sees it.
+  const float below = std::nextafter(tree_->getOccupancyThresLog(), -std::numeric_limits<float>::infinity());
+  for (auto it = last_hit_.begin(); it != last_hit_.end();) {
+    const octomap::OcTreeNode* node = tree_->search(it->first);
+    if (node == nullptr || !tree_->isNodeOccupied(node)) {
+      it = last_hit_.erase(it);  // freed by rays already (or never stored): nothing to forget
+    } else if (insertions_ - it->second >= forget_after_clouds_) {
+      tree_->setNodeValue(it->first, below);
+      ++forgotten_;
+      it = last_hit_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void ClearanceMap::set_forget_after_clouds(std::uint32_t clouds) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  forget_after_clouds_ = clouds;
+  if (clouds == 0) last_hit_.clear();
+}
+
+std::uint64_t ClearanceMap::forgotten_cells() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return forgotten_;
+}
+
+int ClearanceMap::clouds_to_free_a_saturated_cell() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return clouds_to_free(tree_->getClampingThresMaxLog(), tree_->getProbMissLog(), tree_->getOccupancyThresLog());
+}
+
+int clouds_to_free(double clamp_max_log, double miss_log, double occupied_log) {
+  // Occupied while l >= occupied_log; each crossing cloud adds miss_log (< 0) once (OctoMap keeps one
+  // update per cell and cloud): the first k with clamp_max_log + k * miss_log < occupied_log.
+  return static_cast<int>(std::floor((clamp_max_log - occupied_log) / -miss_log)) + 1;
+}
+
 void ClearanceMap::clear() {
   std::lock_guard<std::mutex> lock(mutex_);
+  last_hit_.clear();
   tree_->clear();
   rebuild_edt_locked();
 }

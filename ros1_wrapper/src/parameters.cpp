@@ -213,6 +213,7 @@ const std::vector<WrapperParamInfo>& wrapper_parameter_table() {
     {"map/enabled", "", "answer the clearance query from the OctoMap", false, &W::map_enabled, true, 0, 0, false, false, nullptr},
     {"map/resolution", "m", "voxel size", false, &W::map_resolution_m, 0.02, 0.001, 1, true, true, nullptr},
     {"map/max_range", "m", "sensor rays are clipped (and clear free space) at this range", false, &W::map_max_range_m, 3.0, 0, kInf, true, true, nullptr},
+    {"map/forget_after", "clouds", "an occupied cell no point of the last this many clouds fell in is freed, seen through or not (0: only rays through it free it)", false, &W::map_forget_after_clouds, 10, 0, 100000, false, false, nullptr},
     {"map/clearance_margin", "m", "the neighbourhood search radius is d_max_m + this", false, &W::map_clearance_margin_m, 0.05, 0, kInf, false, true, nullptr},
     {"map/file", "", "a .bt / .ot map to start from (\"\": empty)", false, &W::map_file, std::string(""), 0, 0, false, false, nullptr},
     {"map/backend", "", "octree: bounded search over occupied leaves; edt: DynamicEDT3D of the box below", false, &W::map_backend, std::string("octree"), 0, 0, false, false, "octree|edt"},

@@ -157,7 +157,9 @@ class ReactiveGraspNode {
     interaction_ = std::make_unique<InteractionArea>(p);
 
     // ROS interfaces.
-    command_pub_ = nh_.advertise<std_msgs::Float64MultiArray>(p.command_topic, 10);
+    // 100 samples (0.1 s) as ~stream: with 10, a CPU hog made the publisher drop commands (issue 11)
+    // while ~stream kept all of them. What the receiver keeps is its own queue's business.
+    command_pub_ = nh_.advertise<std_msgs::Float64MultiArray>(p.command_topic, 100);
     stream_pub_ = pnh_.advertise<StreamSample>("stream", 100);
     status_pub_ = pnh_.advertise<Status>("status", 10);
     grasp_pub_ = pnh_.advertise<std_msgs::Empty>("grasp", 10);
@@ -337,6 +339,10 @@ class ReactiveGraspNode {
       const double scale = have_tool ? interaction_scale(tool) : 1.0;
       const GraspSession::Cycle c = session_->cycle(session_->controller_time(ros::Time::now()), joint, scale, *stream_,
                                                     overruns_.load(std::memory_order_relaxed), status, out);
+      status.stream_late_wakeups = late_wakeups_.load(std::memory_order_relaxed);
+      status.stream_samples_skipped = samples_skipped_.load(std::memory_order_relaxed);
+      status.stream_max_wakeup_latency = 1e-9 * static_cast<double>(max_latency_ns_.load(std::memory_order_relaxed));
+      fill_map(params_.wrapper.map_enabled ? map_.get() : nullptr, status);
       status_pub_.publish(status);
       if (!joint.problem.empty()) {
         ROS_WARN_THROTTLE(1.0, "reactive_grasp: output ramping to zero: %s", joint.problem.c_str());
@@ -473,9 +479,15 @@ class ReactiveGraspNode {
       timespec now{};
       clock_gettime(CLOCK_MONOTONIC, &now);
       // Emit the samples that are due (normally one); after a long stall resynchronise.
-      long long due = 1 + diff_ns(now, next) / period_ns;
+      const long long late_ns = diff_ns(now, next);
+      long long due = 1 + late_ns / period_ns;
+      // Counters for ~status (only this thread writes them).
+      if (late_ns > max_latency_ns_.load(std::memory_order_relaxed))
+        max_latency_ns_.store(late_ns, std::memory_order_relaxed);
+      if (due > 1) late_wakeups_.fetch_add(1, std::memory_order_relaxed);
       if (due > p.max_catch_up) {
         overruns_.fetch_add(1, std::memory_order_relaxed);
+        samples_skipped_.fetch_add(static_cast<std::uint64_t>(due - 1), std::memory_order_relaxed);
         due = 1;
         next = now;
       } else {
@@ -524,6 +536,8 @@ class ReactiveGraspNode {
   std::atomic<bool> running_{false};
   std::atomic<bool> planner_running_{false};
   std::atomic<std::uint64_t> overruns_{0};
+  std::atomic<std::uint64_t> late_wakeups_{0}, samples_skipped_{0};
+  std::atomic<long long> max_latency_ns_{0};
   std::thread planner_thread_, stream_thread_;
 
   ros::Publisher command_pub_, stream_pub_, status_pub_, grasp_pub_, marker_pub_;

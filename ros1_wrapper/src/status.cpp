@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "reactive_grasp_ros/conversions.h"
+#include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/realtime_stream.h"
 
 namespace reactive_grasp_ros {
@@ -106,6 +107,12 @@ void fill_stream(const RealtimeStream& stream, std::uint64_t overruns, Status& s
   status.stream_state = static_cast<std::uint8_t>(stream.state());
   status.stream_samples = stream.samples();
   status.stream_overruns = overruns;
+}
+
+void fill_map(const ClearanceMap* map, Status& status) {
+  status.map_occupied_cells = map ? static_cast<std::uint32_t>(map->occupied_leaf_count()) : 0;
+  status.map_clouds = map ? map->insertions() : 0;
+  status.map_cells_forgotten = map ? map->forgotten_cells() : 0;
 }
 
 }  // namespace reactive_grasp_ros

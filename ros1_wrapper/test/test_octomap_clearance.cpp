@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <random>
@@ -85,6 +86,32 @@ std::vector<std::array<double, 3>> directions(int n) {
     d.push_back({rho * std::cos(golden * i), rho * std::sin(golden * i), z});
   }
   return d;
+}
+
+/// Occupied leaves within `margin` of the sphere (kCenter, kRadius).
+std::size_t occupied_near_sphere(const ClearanceMap& map, double margin) {
+  std::size_t n = 0;
+  for (const OccupiedVoxel& v : map.occupied_voxels()) {
+    const double d = std::sqrt(std::pow(v.center[0] - kCenter[0], 2) + std::pow(v.center[1] - kCenter[1], 2) +
+                               std::pow(v.center[2] - kCenter[2], 2));
+    if (d < kRadius + margin) ++n;
+  }
+  return n;
+}
+
+double logit(double p) { return std::log(p / (1.0 - p)); }
+
+/// A wall at x = 0.05 (y in [-0.4, 0.2], z in [0, 1]): the sensor's rays to it never come near the
+/// sphere (x = 0.5 +- 0.08), so clouds of it neither hit nor cross the sphere's cells.
+std::vector<float> wall_points() {
+  std::vector<float> pts;
+  for (double y = -0.4; y <= 0.2; y += 0.01)
+    for (double z = 0.0; z <= 1.0; z += 0.01) {
+      pts.push_back(0.05f);
+      pts.push_back(static_cast<float>(y));
+      pts.push_back(static_cast<float>(z));
+    }
+  return pts;
 }
 
 }  // namespace
@@ -275,6 +302,95 @@ TEST(OctomapClearance, AMapOnTheDistanceTransformFollowsInsertionsAndClearing) {
   map.clear();
   map.query(over_floor, 1, &c, 0.3);
   EXPECT_EQ(c, 0.3) << "cleared map";
+}
+#endif
+
+// Issue 11, item 5: the number of clouds that free a cell is the closed form of OctoMap's
+// probabilities (hit 0.7, miss 0.4, clamping max 0.971, occupancy threshold 0.5: each cloud whose
+// rays cross a cell adds logit(0.4) once; from logit(0.971) to below 0 that is
+// floor(3.5115 / 0.4055) + 1 = 9), computed here from the probabilities, not from the tree.
+TEST(OctomapClearance, CellsCrossedByRaysAreFreedAfterTheClosedFormNumberOfClouds) {
+  const int n = static_cast<int>(std::floor((logit(0.971) - logit(0.5)) / -logit(0.4))) + 1;
+  ASSERT_EQ(n, 9);
+  ClearanceMap map(kRes);
+  EXPECT_EQ(map.clouds_to_free_a_saturated_cell(), n) << "the tree's own values give the same closed form";
+  std::vector<float> with = sphere_points(kCenter, kRadius);
+  const std::vector<float> floor = floor_points(-0.1);
+  with.insert(with.end(), floor.begin(), floor.end());
+  for (int i = 0; i < 10; ++i) map.insert_cloud(with.data(), with.size() / 3, kSensor, 3.0);  // saturated
+  const std::size_t sphere_cells = occupied_near_sphere(map, kRes);
+  ASSERT_GT(sphere_cells, 50u);
+  for (int i = 1; i < n; ++i) {
+    map.insert_cloud(floor.data(), floor.size() / 3, kSensor, 3.0);
+    EXPECT_EQ(occupied_near_sphere(map, kRes), sphere_cells) << "still occupied after " << i << " clouds";
+  }
+  map.insert_cloud(floor.data(), floor.size() / 3, kSensor, 3.0);
+  EXPECT_EQ(occupied_near_sphere(map, kRes), 0u) << "every cell of the ball freed by the " << n << "th cloud";
+  EXPECT_EQ(map.forgotten_cells(), 0u) << "forgetting is off: the rays alone did it";
+}
+
+// The cause of the map that did not forget: a cell no later ray crosses keeps its occupancy for
+// ever (here the sensor looks at a wall elsewhere). With map/forget_after = K it is freed by the
+// K-th cloud that puts no point in it, not before; the wall, hit by every cloud, stays.
+TEST(OctomapClearance, ACellNoRayCrossesIsKeptForeverOrForgottenAfterForgetAfterClouds) {
+  const std::vector<float> ball = sphere_points(kCenter, kRadius);
+  const std::vector<float> wall = wall_points();
+  for (const std::uint32_t k : {0u, 1u, 4u}) {
+    ClearanceMap map(kRes);
+    map.set_forget_after_clouds(k);
+    for (int i = 0; i < 5; ++i) map.insert_cloud(ball.data(), ball.size() / 3, kSensor, 3.0);
+    const std::size_t sphere_cells = occupied_near_sphere(map, kRes);
+    ASSERT_GT(sphere_cells, 50u);
+    const int clouds = k == 0 ? 50 : static_cast<int>(k);
+    for (int i = 1; i <= clouds; ++i) {
+      map.insert_cloud(wall.data(), wall.size() / 3, kSensor, 3.0);
+      const bool forgotten = k > 0 && i == static_cast<int>(k);
+      EXPECT_EQ(occupied_near_sphere(map, kRes), forgotten ? 0u : sphere_cells) << "K = " << k << ", cloud " << i;
+    }
+    EXPECT_EQ(map.forgotten_cells(), k == 0 ? 0u : sphere_cells);
+    const double on_wall[3] = {0.1, -0.1, 0.5};
+    double c = 0.0;
+    map.query(on_wall, 1, &c, 0.3);
+    EXPECT_NEAR(c, 0.05, kRes) << "the wall, seen by every cloud, is never forgotten (K = " << k << ")";
+    // A forgotten cell is just below the threshold: the ball seen once more is back at once.
+    map.insert_cloud(ball.data(), ball.size() / 3, kSensor, 3.0);
+    EXPECT_GE(occupied_near_sphere(map, kRes), sphere_cells * 9 / 10);
+  }
+}
+
+TEST(OctomapClearance, ALoadedMapIsNeverForgotten) {
+  const auto map_ptr = sphere_map();
+  const std::string path = testing::TempDir() + "rg_sphere_static.bt";
+  ASSERT_TRUE(map_ptr->save_binary(path));
+  ClearanceMap loaded(kRes);
+  loaded.set_forget_after_clouds(2);
+  std::string error;
+  ASSERT_TRUE(loaded.load(path, &error)) << error;
+  std::remove(path.c_str());
+  const std::size_t cells = occupied_near_sphere(loaded, kRes);
+  ASSERT_GT(cells, 0u);
+  const std::vector<float> wall = wall_points();
+  for (int i = 0; i < 10; ++i) loaded.insert_cloud(wall.data(), wall.size() / 3, kSensor, 3.0);
+  EXPECT_EQ(occupied_near_sphere(loaded, kRes), cells);
+  EXPECT_EQ(loaded.forgotten_cells(), 0u);
+}
+
+#ifdef REACTIVE_GRASP_ROS_HAVE_EDT
+TEST(OctomapClearance, TheDistanceTransformSeesForgottenCells) {
+  ClearanceMap map(kRes);
+  const double lo[3] = {0.0, -0.6, -0.3}, hi[3] = {1.0, 0.6, 1.1};
+  ASSERT_TRUE(map.use_distance_transform(lo, hi, 0.3));
+  map.set_forget_after_clouds(3);
+  const std::vector<float> ball = sphere_points(kCenter, kRadius);
+  const std::vector<float> wall = wall_points();
+  map.insert_cloud(ball.data(), ball.size() / 3, kSensor, 3.0);
+  const double above[3] = {kCenter[0], kCenter[1], kCenter[2] + kRadius + 0.05};
+  double c = 0.0;
+  map.query(above, 1, &c, 0.3);
+  EXPECT_NEAR(c, 0.05, 1.5 * kRes);
+  for (int i = 0; i < 3; ++i) map.insert_cloud(wall.data(), wall.size() / 3, kSensor, 3.0);
+  map.query(above, 1, &c, 0.3);
+  EXPECT_EQ(c, 0.3) << "the forgotten ball is gone from the distance transform too";
 }
 #endif
 

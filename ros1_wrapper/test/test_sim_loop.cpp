@@ -113,12 +113,20 @@ class Observer {
   // Markers: the largest point count seen per namespace (ADD only), and the blocked waypoint.
   std::map<std::string, std::size_t> marker_points;
   bool blocked_marker = false;
+  // The last occupied-voxel marker (voxel centres; empty after a DELETE) and how many came.
+  std::vector<geometry_msgs::Point> obstacle_voxels;
+  std::uint64_t obstacle_markers = 0;
   sensor_msgs::JointState last_joint_state;
 
  private:
   void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& mk : m->markers) {
+      if (mk.ns == "obstacles") {
+        obstacle_voxels =
+            mk.action == visualization_msgs::Marker::ADD ? mk.points : std::vector<geometry_msgs::Point>{};
+        ++obstacle_markers;
+      }
       if (mk.action != visualization_msgs::Marker::ADD) continue;
       marker_points[mk.ns] = std::max(marker_points[mk.ns], mk.points.size());
       if (mk.ns == "blocked_waypoint") blocked_marker = true;
@@ -479,8 +487,34 @@ TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
       << "no blocked-waypoint / obstacle markers";
 
   // The ball is taken away: the camera sees the floor through where it was, ray casting clears
-  // its voxels, the motion resumes and the target is grasped.
+  // its voxels within the closed form's 9 clouds (map/forget_after, 10, would too; the gtest
+  // OctomapClearance.CellsCrossedByRays... checks the closed form), the motion resumes and the
+  // target is grasped. Counted by the node's own ~status map_clouds, up to the marker that shows
+  // the ball's cells gone (markers at 2 Hz: up to 3 clouds of latency at 5 Hz).
+  const double cell = 0.02;
+  auto ball_cells = [&] {
+    std::size_t n = 0;
+    for (const auto& v : o.obstacle_voxels) n += (vec(v) - ball.center).length() < ball.radius + cell;
+    return n;
+  };
+  std::uint64_t clouds_at_removal = 0, markers_at_removal = 0;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_GT(ball_cells(), 10u) << "the map shows the ball";
+    clouds_at_removal = o.status.map_clouds;
+    markers_at_removal = o.obstacle_markers;
+  }
   ball_present = false;
+  const bool cleared = o.wait_for([&] { return o.obstacle_markers > markers_at_removal && ball_cells() == 0; }, 8.0);
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_TRUE(cleared) << ball_cells() << " cells of the ball left in the map";
+    const auto clouds = o.status.map_clouds - clouds_at_removal;
+    std::printf("obstacle: the ball's cells were gone from the map %llu clouds after it was removed\n",
+                static_cast<unsigned long long>(clouds));
+    RecordProperty("clouds_to_clear", std::to_string(clouds));
+    EXPECT_LE(clouds, 9u + 3u);
+  }
   const bool resumed =
       o.wait_for([&] { return o.max_abs_qd > 0.01 && o.status.stop_reason == Status::STOP_NONE; }, 8.0);
   EXPECT_TRUE(resumed) << "motion did not resume; last status: " << o.status.stop_reason_text;

@@ -12,7 +12,7 @@ use nalgebra::{SVector, Vector3};
 
 use crate::advance::{Advance, AdvanceGains, AdvancePi};
 pub use crate::config::ControllerConfig;
-use crate::error::{Error, check_finite};
+use crate::error::{Error, check_finite, check_time};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
@@ -236,9 +236,7 @@ pub fn begin_cycle<const N: usize>(
     last_t_s: &mut Option<f64>,
     period_s: f64,
 ) -> Result<f64, Error> {
-    if !input.t_s.is_finite() {
-        return Err(Error::NonFinite { what: "t_s", index: 0 });
-    }
+    check_time("t_s", "t_s beyond ±MAX_TIME_S (1e10 s)", input.t_s)?;
     limits.check_positions("q_rad", &input.q_rad)?;
     if let Some(qd) = &input.qd_rad_s {
         limits.check_velocities("qd_rad_s", qd)?;

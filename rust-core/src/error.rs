@@ -110,6 +110,24 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// Largest magnitude of a controller time (`t_s` of a cycle, a target's `stamp_s`): about 317
+/// years, so Unix-epoch seconds fit, while the clock's resolution stays below 2 µs (a double's
+/// spacing at 1e10) and every difference of two times is finite. A time beyond it is a unit or
+/// clock error (a stamp of 1e300 s was accepted before and left the next cycles "going back").
+pub const MAX_TIME_S: f64 = 1e10;
+
+/// Checks that the time `t_s` is finite (else `NonFinite { what }`) and within ±[`MAX_TIME_S`]
+/// (else `OutOfRange { what: beyond }`).
+pub fn check_time(what: &'static str, beyond: &'static str, t_s: f64) -> Result<(), Error> {
+    if !t_s.is_finite() {
+        return Err(Error::NonFinite { what, index: 0 });
+    }
+    if t_s.abs() > MAX_TIME_S {
+        return Err(Error::OutOfRange { what: beyond, value: t_s });
+    }
+    Ok(())
+}
+
 /// Checks that every element of `values` is finite.
 pub fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Error> {
     match values.iter().position(|v| !v.is_finite()) {

@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 
-use crate::error::{Error, check_finite};
+use crate::error::{Error, check_finite, check_time};
 use crate::orientation::slerp;
 use crate::spatial::{Transform, check_position};
 
@@ -18,9 +18,7 @@ use crate::spatial::{Transform, check_position};
 /// [`crate::spatial::MAX_POSITION_M`] of its frame's origin and a rotation matrix
 /// (orthonormal, det +1).
 pub fn check_target_pose(stamp_s: f64, pose: &Transform) -> Result<(), Error> {
-    if !stamp_s.is_finite() {
-        return Err(Error::NonFinite { what: "stamp_s", index: 0 });
-    }
+    check_time("stamp_s", "stamp_s beyond ±MAX_TIME_S (1e10 s)", stamp_s)?;
     check_position("target position_m", pose.translation_m.as_slice())?;
     check_finite("target rotation", pose.rotation.as_slice())?;
     let r = &pose.rotation;

@@ -1,11 +1,12 @@
 //! Finite but absurd inputs (a joint at ±1e308 rad, a target, frame, tool offset or joint
-//! origin at ≥ 1e300 m) are rejected with an error, and a rejected call never corrupts the
+//! origin at ≥ 1e300 m, a cycle time or a target stamp beyond ±1e10 s) are rejected with an error, and a rejected call never corrupts the
 //! next: after each one, a normal cycle is finite and equal, to the last bit, to that of a
 //! controller that never saw the bad input. `Ok` implies finite outputs.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput};
+use reactive_grasp::error::MAX_TIME_S;
 use reactive_grasp::interpolation::Interpolator;
 use reactive_grasp::kinematics::tool_pose;
 use reactive_grasp::model::{
@@ -32,6 +33,10 @@ enum Absurd {
     RestPosture { joint: usize, value: f64 },
     /// A previous setpoint of `value` on joint `joint`.
     PreviousSetpoint { joint: usize, value: f64 },
+    /// A cycle at controller time `value`.
+    Time { value: f64 },
+    /// A good target pose perceived at `value`.
+    TargetStamp { value: f64 },
 }
 
 fn out_of_range_values() -> Vec<f64> {
@@ -52,6 +57,8 @@ fn all_absurd(value: f64) -> Vec<Absurd> {
         v.push(Absurd::TargetPosition { axis, value, in_camera: true });
         v.push(Absurd::Frame { axis, value });
     }
+    v.push(Absurd::Time { value });
+    v.push(Absurd::TargetStamp { value });
     v
 }
 
@@ -90,6 +97,14 @@ fn apply(c: &mut Controller<7>, a: Absurd, t_s: f64, q: &[f64; 7], out: &mut Pla
             let mut qd = [0.0; 7];
             qd[joint] = value;
             c.set_previous_setpoint(&qd).is_err()
+        }
+        Absurd::Time { value } => {
+            c.update(&PlannerInput { t_s: value, q_rad: *q, qd_rad_s: None }, &mut NoObstacles, out).is_err()
+        }
+        Absurd::TargetStamp { value } => {
+            let p = [0.5, 0.1, 0.3];
+            c.set_target(value, BASE_FRAME, &Transform::new(nalgebra::Matrix3::identity(), p.into())).is_err()
+                && c.set_target_pose(value, BASE_FRAME, p, DOWN).is_err()
         }
     };
     assert_eq!(*out, before, "{a:?}: a rejected update wrote its output");
@@ -157,6 +172,8 @@ fn every_absurd_input_is_rejected_and_the_next_cycle_equals_a_fresh_controllers(
     cases.push(Absurd::JointVelocity { joint: 6, value: -1.01 * MEASURED_VELOCITY_FACTOR * limits.qd_max_rad_s[6] });
     cases.push(Absurd::TargetPosition { axis: 2, value: 1.001 * MAX_POSITION_M, in_camera: false });
     cases.push(Absurd::Frame { axis: 0, value: -1.001 * MAX_POSITION_M });
+    cases.push(Absurd::Time { value: 1.001 * MAX_TIME_S });
+    cases.push(Absurd::TargetStamp { value: -1.001 * MAX_TIME_S });
     let mut out = PlannerOutput::default();
     for a in cases {
         assert!(apply(&mut bad, a, k as f64 * PERIOD_S, &q_bad, &mut out), "{a:?} was accepted");

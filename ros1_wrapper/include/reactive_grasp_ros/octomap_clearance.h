@@ -11,6 +11,16 @@
 // (octree bounding-box iteration); when there is none the answer is `radius` ("at least radius").
 // The core only needs distances up to d_max, so radius = d_max + margin.
 //
+// Forgetting (issue 11): OctoMap frees a cell only when a later ray crosses it: each cloud whose
+// rays cross it adds log-odds(prob_miss) once; from the clamp (log-odds(0.971) = 3.51 with
+// OctoMap's defaults, miss -0.41) that takes clouds_to_free() = 9 clouds. A cell no later ray
+// crosses (outside the sensor's view, behind another surface, where the sensor returns nothing, a
+// NaN point, which is dropped) kept its occupancy forever: an obstacle seen once and gone from the
+// view stopped the arm for good. With set_forget_after_clouds(K > 0), an occupied cell that no end
+// point of the last K clouds fell in is freed too, so every obstacle that is gone is forgotten within
+// min(clouds_to_free(), K) clouds if rays cross it, K clouds if not. Cells of a loaded map file are
+// never forgotten (only rays clear them); a map without clouds keeps everything.
+//
 // Unknown space counts as free (the map only knows what the sensor saw). All methods lock an
 // internal mutex: a cloud insertion and a query never overlap. The planner thread is the only
 // caller of `query`; the 1 kHz stream never touches the map.
@@ -24,6 +34,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <octomap/OcTree.h>
@@ -53,6 +64,16 @@ class ClearanceMap {
   /// `max_range_m` (<= 0: unlimited) clear free space up to max_range only.
   void insert_cloud(const float* points_xyz_m, std::size_t n, const double origin_m[3], double max_range_m);
   void clear();
+
+  /// K > 0: after each cloud, an occupied cell no end point of the last K clouds fell in is freed
+  /// (set just below the occupancy threshold: one hit makes it occupied again). 0 (the default):
+  /// only rays free cells.
+  void set_forget_after_clouds(std::uint32_t clouds);
+  /// Cells freed that way so far.
+  std::uint64_t forgotten_cells() const;
+  /// Clouds whose rays cross a cell at the clamping maximum until it is free (the closed form
+  /// clouds_to_free of this tree's hit/miss/clamping values; 9 with OctoMap's defaults).
+  int clouds_to_free_a_saturated_cell() const;
 
   /// Answers `query` from a DynamicEDT3D distance transform of the map instead, inside the box
   /// [min_m, max_m] (points outside it get `max_dist_m`), distances capped at `max_dist_m`. The
@@ -86,14 +107,23 @@ class ClearanceMap {
   void collect(const double lo[3], const double hi[3], std::vector<OccupiedVoxel>& out) const;
 
   void rebuild_edt_locked();
+  void forget_unconfirmed_locked(const octomap::Pointcloud& cloud, const octomap::point3d& origin, double max_range_m);
 
   mutable std::mutex mutex_;
   std::unique_ptr<octomap::OcTree> tree_;
   struct Edt;
   std::unique_ptr<Edt> edt_;
   std::uint64_t insertions_ = 0;
+  std::uint32_t forget_after_clouds_ = 0;
+  std::uint64_t forgotten_ = 0;
+  /// Occupied-candidate cells -> the insertion that last put an end point in them.
+  std::unordered_map<octomap::OcTreeKey, std::uint64_t, octomap::OcTreeKey::KeyHash> last_hit_;
   mutable std::vector<OccupiedVoxel> scratch_;
 };
+
+/// Clouds that free a cell at log-odds `clamp_max_log` when each adds `miss_log` (< 0) and a cell is
+/// occupied while its log-odds is >= `occupied_log`: floor((clamp_max - occupied) / -miss) + 1.
+int clouds_to_free(double clamp_max_log, double miss_log, double occupied_log);
 
 /// Distance from `p` to the nearest finest-resolution voxel centre of `v` (the box of those
 /// centres, 0 inside).

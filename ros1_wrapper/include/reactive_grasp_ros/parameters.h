@@ -43,6 +43,7 @@ struct WrapperParams {
   double marker_rate_hz = 0, map_marker_rate_hz = 0;
   bool map_enabled = false;
   double map_resolution_m = 0, map_max_range_m = 0, map_clearance_margin_m = 0;
+  int map_forget_after_clouds = 0;
   std::string map_file, map_backend;
   Vec3 map_edt_min_m{}, map_edt_max_m{};
   bool interaction_enabled = false;

@@ -11,6 +11,7 @@
 
 namespace reactive_grasp_ros {
 
+class ClearanceMap;
 class RealtimeStream;
 
 /// "idle", "approaching", "grasp_ready", "stopping".
@@ -33,5 +34,8 @@ void fill_held(rg_phase phase, const std::string& why, Status& status);
 
 /// The stream's state, its sample count and the overrun counter of the loop that ticks it.
 void fill_stream(const RealtimeStream& stream, std::uint64_t overruns, Status& status);
+
+/// The map's occupied cells, inserted clouds and forgotten cells (all 0 for nullptr: no map).
+void fill_map(const ClearanceMap* map, Status& status);
 
 }  // namespace reactive_grasp_ros

@@ -194,8 +194,9 @@ pub unsafe extern "C" fn rg_controller_frame_id(
 }
 
 /// The desired tool pose for the grasp, `frame_T_goal`, perceived at `stamp_s` (controller
-/// clock), in the frame of id `frame_id` (0 is the base frame). A rejected target leaves the
-/// last good one in place.
+/// clock, finite and within ±1e10 s), in the frame of id `frame_id` (0 is the base frame), its
+/// position within 10 m of that frame's origin. A rejected target leaves the last good one in
+/// place.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_target(
     controller: *mut rg_controller,
@@ -263,9 +264,10 @@ pub unsafe extern "C" fn rg_controller_set_clearance_callback(
     })
 }
 
-/// One planner cycle at controller time `t_s` with the measured joint positions
-/// `q_rad[0..n_q]` and, optionally (NULL), velocities `qd_rad_s[0..n_qd]`. Writes `*output`
-/// only on success. Calls the clearance callback once.
+/// One planner cycle at controller time `t_s` (finite, within ±1e10 s, never decreasing) with
+/// the measured joint positions `q_rad[0..n_q]` and, optionally (NULL), velocities
+/// `qd_rad_s[0..n_qd]`. Writes `*output` only on success; a rejected cycle changes no state.
+/// Calls the clearance callback once.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_update(
     controller: *mut rg_controller,
