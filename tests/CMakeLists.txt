@@ -115,3 +115,16 @@ rg_gtest(rg_test_kinematics SOURCES test_kinematics.cpp
 rg_gtest(rg_test_urdf_model SOURCES test_urdf_model.cpp LIBRARIES urdfdom::urdfdom_model)
 rg_gtest(rg_test_closed_loop SOURCES test_closed_loop.cpp LIBRARIES nlohmann_json::nlohmann_json)
 add_dependencies(rg_test_closed_loop rg_rgc)
+
+# ---------------------------------------------------------------------------------------
+# 7. The fuzz harness of the C ABI (fuzz_abi.cpp): a fixed seed and a fixed number of hostile
+# calls per thread (3 x 100000 calls: under a second in build/, a few seconds in build-sanitize/
+# under ASan + UBSan).
+# More: build/tests/rg_fuzz_abi --seed N --iterations N --threads N.
+find_package(Threads REQUIRED)
+add_executable(rg_fuzz_abi fuzz_abi.cpp)
+target_link_libraries(rg_fuzz_abi PRIVATE reactive_grasp::reactive_grasp Threads::Threads)
+set_target_properties(rg_fuzz_abi PROPERTIES NO_SYSTEM_FROM_IMPORTED ON CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_compile_options(rg_fuzz_abi PRIVATE ${_rg_strict_cxx})
+add_test(NAME fuzz_abi_hostile_calls_seed_1 COMMAND rg_fuzz_abi --seed 1 --iterations 100000 --threads 3)
+set_tests_properties(fuzz_abi_hostile_calls_seed_1 PROPERTIES TIMEOUT 600)

@@ -16,6 +16,12 @@ use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW};
 
 const INF: f64 = f64::INFINITY;
 
+/// Largest magnitude of any parameter, whatever its range says ("inf" included): a gain, period
+/// or distance of 1e9 in its unit is a unit error, and the bound keeps every product of the
+/// planner finite (a gain of 1e308 was accepted and made every cycle's output NaN; found by
+/// tests/fuzz_abi.cpp).
+pub const MAX_PARAM_MAGNITUDE: f64 = 1e9;
+
 crate::ffi::abi_enum! {
     /// Kind of a parameter's value (explicit values, never renumbered).
     pub enum ParamKind as rg_param_kind {
@@ -115,12 +121,12 @@ impl ParamInfo {
         [self.name, self.unit, self.doc]
     }
 
-    /// Whether `value` is of the right kind and inside the range.
+    /// Whether `value` is of the right kind, inside the range and within ±[`MAX_PARAM_MAGNITUDE`].
     pub fn accepts(&self, value: f64) -> bool {
         let above = if self.min_exclusive { value > self.min_value } else { value >= self.min_value };
         let below = if self.max_exclusive { value < self.max_value } else { value <= self.max_value };
         let integral = self.kind == ParamKind::Real || value.fract() == 0.0;
-        above && below && integral
+        above && below && integral && value.abs() <= MAX_PARAM_MAGNITUDE
     }
 
     /// `Ok` if [`Self::accepts`] `value`, else the error naming this parameter.
@@ -514,6 +520,20 @@ mod tests {
         assert_eq!(PARAMS.len(), 35);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn a_huge_finite_parameter_is_refused_whatever_its_range() {
+        let mut c = ControllerConfig::default();
+        let e = c.set_param("alpha_kp_per_s", f64::MAX).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "alpha_kp_per_s = 1.7976931348623157e308 is beyond 1e9, the largest magnitude of any parameter"
+        );
+        assert_eq!(c, ControllerConfig::default());
+        c.set_param("alpha_kp_per_s", MAX_PARAM_MAGNITUDE).unwrap();
+        let cfg = ControllerConfig { trace_gain_per_s: 1e300, ..Default::default() };
+        assert!(cfg.validate().is_err());
     }
 
     #[test]

@@ -638,8 +638,9 @@ impl<const N: usize> Controller<N> {
             m += 1;
         }
         let answered = clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]).is_ok()
-            // A NaN clearance says nothing about the path: treated as a failed query.
-            && !self.query_clearance[..m].iter().any(|c| c.is_nan());
+            // A NaN or -inf clearance says nothing about the path: treated as a failed query
+            // (-inf made every later cycle fail its finite-output check, found by tests/fuzz_abi.cpp).
+            && !self.query_clearance[..m].iter().any(|c| c.is_nan() || *c == f64::NEG_INFINITY);
         if !answered {
             o.blocked = true;
             o.blocked_waypoint_m = p.into();

@@ -93,6 +93,9 @@ impl fmt::Display for Error {
                         f.write_str(" is not an integer in ")?;
                         param.write_range(f)
                     }
+                    _ if value.is_finite() && value.abs() > crate::config::MAX_PARAM_MAGNITUDE => {
+                        f.write_str(" is beyond 1e9, the largest magnitude of any parameter")
+                    }
                     _ => {
                         f.write_str(" is out of range ")?;
                         param.write_range(f)?;

@@ -277,3 +277,37 @@ fn random_absurd_inputs_never_change_what_follows() {
         })
         .unwrap();
 }
+
+/// Whatever a clearance query answers (NaN, ±∞, ±1e308, denormals, negative), the cycle is Ok
+/// with finite outputs (+∞ "none" aside), a NaN or -∞ is a failed query, and the next normal
+/// cycle works. A -∞ used to fail every cycle on its finite-output check (tests/fuzz_abi.cpp).
+#[test]
+fn any_clearance_answer_gives_a_finite_cycle_and_the_next_one_works() {
+    use reactive_grasp::controller::StopReason;
+    use reactive_grasp::regulation::QueryFailed;
+    let mut c = controller();
+    let mut q = PANDA_Q_READY_RAD;
+    let mut k = 0;
+    for _ in 0..5 {
+        normal_cycle(&mut c, k, &mut q);
+        k += 1;
+    }
+    for v in [f64::NAN, f64::NEG_INFINITY, f64::INFINITY, -1e308, 1e308, 4.9e-324, -1.0, 0.0, 0.05] {
+        let t = k as f64 * PERIOD_S;
+        c.set_target_pose(t, BASE_FRAME, target(k), DOWN).unwrap();
+        let mut out = PlannerOutput::default();
+        let mut answer = |_: &[[f64; 3]], clearance_m: &mut [f64]| -> Result<(), QueryFailed> {
+            clearance_m.fill(v);
+            Ok(())
+        };
+        c.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut answer, &mut out)
+            .unwrap_or_else(|e| panic!("clearance {v}: {e}"));
+        assert_finite(&out, &format!("clearance {v}"));
+        if v.is_nan() || v == f64::NEG_INFINITY {
+            assert_eq!(out.stop_reason, StopReason::ClearanceQueryFailed, "clearance {v}");
+        }
+        k += 1;
+        normal_cycle(&mut c, k, &mut q);
+        k += 1;
+    }
+}

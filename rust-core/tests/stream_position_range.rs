@@ -4,7 +4,8 @@
 //! An independent checker, with the limits read from `reference/franka_limits.md` (not
 //! from the model), checks every sample as the Franka does (velocity; acceleration and
 //! jerk as finite differences over 1 ms) and integrates the commands as an ideal robot
-//! would: the true joint position stays inside the robot's position range.
+//! would: the true joint position stays inside the robot's position range. Restarts (a controller
+//! switch at the robot's velocity, with a measured position that disagrees) are part of it.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -72,6 +73,14 @@ enum Event {
     Silence {
         gap: u32,
     },
+    /// A controller switch: the stream restarts at a measured position `error` away from the
+    /// truth and at the robot's velocity (the last sample), then `gap` samples. Only where the
+    /// robot does not accelerate (the restart continues at zero acceleration, as documented);
+    /// elsewhere it is a silence.
+    Restart {
+        gap: u32,
+        error: [f64; 7],
+    },
 }
 
 fn event() -> impl Strategy<Value = Event> {
@@ -83,15 +92,18 @@ fn event() -> impl Strategy<Value = Event> {
             }),
         1 => (1u32..40).prop_map(|gap| Event::Stop { gap }),
         1 => (30u32..300).prop_map(|gap| Event::Silence { gap }),
+        1 => (1u32..40, prop::array::uniform7(-0.015f64..0.015)).prop_map(|(gap, error)| Event::Restart { gap, error }),
     ]
 }
 
-fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<usize, String> {
+/// Returns the samples checked and the restarts made.
+fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<(usize, usize), String> {
     let limits = franka_limits();
     let model = panda();
     let mut it = Interpolator::new(config, &model.limits, &q0).map_err(|e| e.to_string())?;
     let mut check = Checker { limits, y: [[0.0; 7]; 2], q_true_rad: q0, samples: 0 };
     let mut y = [0.0; 7];
+    let mut restarts = 0usize;
     for e in events {
         let gap = match e {
             Event::Setpoint { gap, qd_fraction, error, toward_limit } => {
@@ -118,13 +130,24 @@ fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<usi
                 *gap
             }
             Event::Silence { gap } => *gap,
+            Event::Restart { gap, error } => {
+                let steady = (0..7).all(|i| (check.y[1][i] - check.y[0][i]).abs() < 1e-12);
+                if steady && check.samples >= 2 {
+                    let measured: [f64; 7] = std::array::from_fn(|i| {
+                        (check.q_true_rad[i] + error[i]).clamp(limits[i][0] - 0.09, limits[i][1] + 0.09)
+                    });
+                    it.restart(&measured, &check.y[1]).map_err(|e| e.to_string())?;
+                    restarts += 1;
+                }
+                *gap
+            }
         };
         for _ in 0..gap {
             it.sample(&mut y);
             check.push(&y)?;
         }
     }
-    Ok(check.samples)
+    Ok((check.samples, restarts))
 }
 
 fn runner(seed: u8, cases: u32) -> TestRunner {
@@ -152,13 +175,17 @@ fn start() -> impl Strategy<Value = [f64; 7]> {
 #[test]
 fn adversarial_stream_stays_inside_every_limit_and_the_position_range() {
     let total = std::cell::Cell::new(0);
+    let restarts = std::cell::Cell::new(0);
     runner(21, 64)
         .run(&(start(), prop::collection::vec(event(), 200..400)), |(q0, events)| {
-            total.set(total.get() + run(q0, &events, InterpolatorConfig::default()).map_err(TestCaseError::fail)?);
+            let (n, r) = run(q0, &events, InterpolatorConfig::default()).map_err(TestCaseError::fail)?;
+            total.set(total.get() + n);
+            restarts.set(restarts.get() + r);
             Ok(())
         })
         .unwrap();
     assert!(total.get() > 500_000, "{} samples checked", total.get());
+    assert!(restarts.get() > 100, "{} restarts", restarts.get());
 }
 
 /// Without a position margin, starting exactly at a limit: still inside, whatever follows
