@@ -170,6 +170,12 @@ install(FILES "${REACTIVE_GRASP_INCLUDE_DIR}/reactive_grasp.h" "${REACTIVE_GRASP
 install(DIRECTORY launch config rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES controller_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
+# Benchmark tool: what a robot sampling the command topic at 1 kHz receives (never a test;
+# launch/bench_topic_path.launch, docs/PERFORMANCE.md).
+add_executable(topic_jitter bench/topic_jitter.cpp)
+target_compile_options(topic_jitter PRIVATE ${rg_warnings})
+target_link_libraries(topic_jitter reactive_grasp_ros_core ${catkin_LIBRARIES})
+
 # ---------------------------------------------------------------------------------------
 # Benchmark: the clearance query, OcTree neighbourhood search vs DynamicEDT3D (not run by the
 # tests; see PERFORMANCE_NOTES.md).
@@ -213,7 +219,7 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET tests)
       add_dependencies(tests test_sim_loop)
     endif()
-    foreach(scenario sim_grasp sim_grasp_60hz sim_grasp_5hz_bad_targets sim_obstacle sim_obstacle_edt
+    foreach(scenario sim_grasp sim_grasp_60hz sim_grasp_5hz_bad_targets sim_obstacle sim_obstacle_edt sim_soak
                      sim_joint_state_loss sim_interaction startup_errors)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()

@@ -4,6 +4,7 @@
 //   SimLoop.SlowTargetsWithBadMessagesInBetweenAreStillGrasped   (sim_grasp_5hz_bad_targets.test)
 //   SimLoop.ObstacleOnThePathStopsTheArmAndItResumesWhenCleared   (sim_obstacle.test)
 //   SimLoop.LosingJointStatesRampsTheOutputToZero   (sim_joint_state_loss.test)
+//   SimLoop.SoakMovingObstaclesBadTargetsPausedJointStates   (sim_soak.test)
 //   SimLoop.OperatorHandSlowsTheArmAndReconfigureChangesTheCore   (sim_interaction.test; and the services)
 //   StartupErrors.*   (startup_errors.test)
 //
@@ -12,15 +13,20 @@
 // samples over 1 ms. Consecutive means consecutive sample indices of ~stream (the node's own
 // sample counter), not arrival times: ROS delivers messages in bursts on a loaded machine, the
 // robot would see them 1 ms apart.
+#include <dirent.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -245,37 +251,40 @@ struct Sphere {
   double radius;
 };
 
-/// Points a downward camera at `sensor` sees: the sphere's visible cap and a floor patch at
-/// `floor_z` around the sphere's shadow, minus the floor points the sphere hides.
-std::vector<tf2::Vector3> scene(const tf2::Vector3& sensor, const Sphere* sphere, const tf2::Vector3& shadow_center,
-                                double floor_z) {
+/// Points a downward camera at `sensor` sees: the spheres' visible caps and a floor patch at
+/// `floor_z` (`half_width` around `patch_center`, 1 cm grid), minus the floor points the spheres
+/// hide.
+std::vector<tf2::Vector3> scene(const tf2::Vector3& sensor, const std::vector<Sphere>& spheres,
+                                const tf2::Vector3& patch_center, double half_width, double floor_z) {
   std::vector<tf2::Vector3> pts;
   auto hidden = [&](const tf2::Vector3& p) {
-    if (sphere == nullptr) return false;
-    const tf2::Vector3 d = (p - sensor).normalized();
-    const tf2::Vector3 oc = sensor - sphere->center;
-    const double b = oc.dot(d);
-    const double c = oc.length2() - sphere->radius * sphere->radius;
-    const double disc = b * b - c;
-    if (disc < 0.0) return false;
-    const double t = -b - std::sqrt(disc);
-    return t > 0.0 && t < (p - sensor).length() - 1e-6;
+    for (const Sphere& sphere : spheres) {
+      const tf2::Vector3 d = (p - sensor).normalized();
+      const tf2::Vector3 oc = sensor - sphere.center;
+      const double b = oc.dot(d);
+      const double c = oc.length2() - sphere.radius * sphere.radius;
+      const double disc = b * b - c;
+      if (disc < 0.0) continue;
+      const double t = -b - std::sqrt(disc);
+      if (t > 0.0 && t < (p - sensor).length() - 1e-6) return true;
+    }
+    return false;
   };
-  for (double dx = -0.25; dx <= 0.25 + 1e-9; dx += 0.01) {
-    for (double dy = -0.25; dy <= 0.25 + 1e-9; dy += 0.01) {
-      const tf2::Vector3 p(shadow_center.x() + dx, shadow_center.y() + dy, floor_z);
+  for (double dx = -half_width; dx <= half_width + 1e-9; dx += 0.01) {
+    for (double dy = -half_width; dy <= half_width + 1e-9; dy += 0.01) {
+      const tf2::Vector3 p(patch_center.x() + dx, patch_center.y() + dy, floor_z);
       if (!hidden(p)) pts.push_back(p);
     }
   }
-  if (sphere != nullptr) {
+  for (const Sphere& sphere : spheres) {
     const int n = 3000;
     const double golden = M_PI * (3.0 - std::sqrt(5.0));
     for (int i = 0; i < n; ++i) {
       const double z = 1.0 - 2.0 * (i + 0.5) / n;
       const double rho = std::sqrt(1.0 - z * z);
       const tf2::Vector3 p =
-          sphere->center + sphere->radius * tf2::Vector3(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
-      if ((p - sphere->center).dot(sensor - p) > 0.0) pts.push_back(p);  // the cap facing the sensor
+          sphere.center + sphere.radius * tf2::Vector3(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
+      if ((p - sphere.center).dot(sensor - p) > 0.0) pts.push_back(p);  // the cap facing the sensor
     }
   }
   return pts;
@@ -303,6 +312,26 @@ sensor_msgs::PointCloud2 to_cloud(const std::vector<tf2::Vector3>& base_points, 
 }
 
 tf2::Vector3 vec(const geometry_msgs::Point& p) { return tf2::Vector3(p.x, p.y, p.z); }
+
+/// What the obstacle scenarios publish clouds with: tf (for the camera frame) and the publisher.
+struct CameraRig {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf{ros::Duration(10.0)};
+  tf2_ros::TransformListener listener{tf};
+  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("/camera/depth/points", 2);
+};
+
+/// base_T_camera of sim.launch's camera frame; "" or why not.
+std::string lookup_camera(tf2_ros::Buffer& tf, tf2::Transform* base_T_camera) {
+  try {
+    const geometry_msgs::TransformStamped m =
+        tf.lookupTransform("panda_link0", "camera_link", ros::Time(0), ros::Duration(10.0));
+    tf2::fromMsg(m.transform, *base_T_camera);
+    return "";
+  } catch (const tf2::TransformException& e) {
+    return std::string("no camera_link frame: ") + e.what();
+  }
+}
 
 }  // namespace
 
@@ -399,19 +428,12 @@ TEST(SimLoop, SlowTargetsWithBadMessagesInBetweenAreStillGrasped) {
 
 TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
   Observer o;
-  ros::NodeHandle nh;
-  tf2_ros::Buffer tf(ros::Duration(10.0));
-  tf2_ros::TransformListener listener(tf);
-  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("/camera/depth/points", 2);
+  CameraRig rig;
+  ros::NodeHandle& nh = rig.nh;
   ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
-  geometry_msgs::TransformStamped base_T_camera_msg;
-  try {
-    base_T_camera_msg = tf.lookupTransform("panda_link0", "camera_link", ros::Time(0), ros::Duration(10.0));
-  } catch (const tf2::TransformException& e) {
-    FAIL() << "no camera_link frame: " << e.what();
-  }
   tf2::Transform base_T_camera;
-  tf2::fromMsg(base_T_camera_msg.transform, base_T_camera);
+  const std::string camera_error = lookup_camera(rig.tf, &base_T_camera);
+  ASSERT_TRUE(camera_error.empty()) << camera_error;
   const tf2::Transform camera_T_base = base_T_camera.inverse();
   const tf2::Vector3 sensor = base_T_camera.getOrigin();
 
@@ -442,9 +464,9 @@ TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
   const tf2::Vector3 shadow =
       sensor + (ball.center - sensor) * ((sensor.z() - floor_z) / (sensor.z() - ball.center.z()));
   const sensor_msgs::PointCloud2 with_ball =
-      to_cloud(scene(sensor, &ball, shadow, floor_z), camera_T_base, "camera_link");
+      to_cloud(scene(sensor, {ball}, shadow, 0.25, floor_z), camera_T_base, "camera_link");
   const sensor_msgs::PointCloud2 without_ball =
-      to_cloud(scene(sensor, nullptr, shadow, floor_z), camera_T_base, "camera_link");
+      to_cloud(scene(sensor, {}, shadow, 0.25, floor_z), camera_T_base, "camera_link");
 
   // The "camera" streams at 5 Hz.
   std::atomic<bool> ball_present{true}, publishing{true};
@@ -452,7 +474,7 @@ TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
     while (publishing.load() && ros::ok()) {
       sensor_msgs::PointCloud2 c = ball_present.load() ? with_ball : without_ball;
       c.header.stamp = ros::Time::now();
-      cloud_pub.publish(c);
+      rig.cloud_pub.publish(c);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
   });
@@ -522,6 +544,192 @@ TEST(SimLoop, ObstacleOnThePathStopsTheArmAndItResumesWhenCleared) {
   EXPECT_TRUE(grasped) << "no grasp after the obstacle was removed; status timeline:" << timeline(o);
   publishing = false;
   camera.join();
+  expect_stream_healthy(o);
+}
+
+/// Resident memory of the process whose command line holds `name` (kB; 0 if none), from /proc.
+long rss_kb_of(const std::string& name) {
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return 0;
+  long rss = 0;
+  for (dirent* e; (e = readdir(proc)) != nullptr && rss == 0;) {
+    if (!std::isdigit(static_cast<unsigned char>(e->d_name[0]))) continue;
+    std::ifstream cmd(std::string("/proc/") + e->d_name + "/cmdline");
+    std::string line;
+    std::getline(cmd, line, '\0');
+    if (line.find(name) == std::string::npos) continue;
+    std::ifstream status(std::string("/proc/") + e->d_name + "/status");
+    for (std::string l; std::getline(status, l);) {
+      if (l.rfind("VmRSS:", 0) == 0) rss = std::atol(l.c_str() + 6);
+    }
+  }
+  closedir(proc);
+  return rss;
+}
+
+// Soak (sim_soak.test, issue 11): rounds of a grasp with everything that goes wrong at once: a
+// ball moving across the path, a second one where no ray of the camera passes (only
+// map/forget_after can clear it), bad targets between the good ones (NaN, a zero quaternion, an
+// unknown frame, 1e6 m), and joint states paused for 1 s. After each round's disturbances end,
+// the map must hold nothing above the floor within 4 s (forget_after's 10 clouds at 5 Hz, plus
+// marker latency), the arm must resume and grasp; the node's resident memory must stay flat.
+TEST(SimLoop, SoakMovingObstaclesBadTargetsPausedJointStates) {
+  Observer o;
+  CameraRig rig;
+  ros::NodeHandle& nh = rig.nh;
+  ros::Publisher target_pub = nh.advertise<geometry_msgs::PoseStamped>("/grasp_target", 20);
+  ros::ServiceClient pause = nh.serviceClient<std_srvs::SetBool>("/sim_robot/pause_joint_states");
+  ros::ServiceClient clear = nh.serviceClient<std_srvs::Trigger>("/reactive_grasp/clear_target");
+  ASSERT_TRUE(pause.waitForExistence(ros::Duration(20.0)));
+  ASSERT_TRUE(clear.waitForExistence(ros::Duration(20.0)));
+  tf2::Transform base_T_camera;
+  const std::string camera_error = lookup_camera(rig.tf, &base_T_camera);
+  ASSERT_TRUE(camera_error.empty()) << camera_error;
+  const tf2::Transform camera_T_base = base_T_camera.inverse();
+  const tf2::Vector3 sensor = base_T_camera.getOrigin();
+  const double floor_z = -0.2;
+  const tf2::Vector3 patch(0.5, -0.05, floor_z);  // the floor the camera sees: +-0.4 m around this
+
+  std::mutex scene_mutex;
+  std::vector<Sphere> balls;  // what the camera sees now
+  tf2::Vector3 goal(0.55, -0.1, 0.05);
+  std::atomic<bool> running{true};
+  std::atomic<std::uint64_t> bad_sent{0};
+  // The camera (5 Hz) and the perception (good targets at 10 Hz, a bad one after every other).
+  std::thread camera([&] {
+    while (running.load() && ros::ok()) {
+      std::vector<Sphere> now;
+      {
+        std::lock_guard<std::mutex> lock(scene_mutex);
+        now = balls;
+      }
+      sensor_msgs::PointCloud2 c = to_cloud(scene(sensor, now, patch, 0.4, floor_z), camera_T_base, "camera_link");
+      rig.cloud_pub.publish(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
+  std::thread perception([&] {
+    for (std::uint64_t k = 0; running.load() && ros::ok(); ++k) {
+      geometry_msgs::PoseStamped m;
+      m.header.stamp = ros::Time::now();
+      m.header.frame_id = "panda_link0";
+      {
+        std::lock_guard<std::mutex> lock(scene_mutex);
+        m.pose.position.x = goal.x();
+        m.pose.position.y = goal.y();
+        m.pose.position.z = goal.z();
+      }
+      m.pose.orientation.x = 1.0;
+      if (k % 2 == 1) {
+        switch ((k / 2) % 4) {
+          case 0: m.pose.position.x = std::nan(""); break;
+          case 1: m.pose.orientation.x = 0.0; break;
+          case 2: m.header.frame_id = "no_such_frame"; break;
+          default: m.pose.position.y = 1e6; break;
+        }
+        ++bad_sent;
+      }
+      target_pub.publish(m);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  auto above_floor = [&] {
+    std::size_t n = 0;
+    for (const auto& v : o.obstacle_voxels) n += v.z > floor_z + 0.05;
+    return n;
+  };
+
+  const tf2::Vector3 goals[2] = {tf2::Vector3(0.55, -0.1, 0.05), tf2::Vector3(0.45, 0.12, 0.1)};
+  const int rounds = 8;
+  long rss_after_warmup_kb = 0, rss_end_kb = 0;
+  double longest_clear_s = 0.0, longest_grasp_s = 0.0;
+  for (int round = 0; round < rounds; ++round) {
+    {
+      std::lock_guard<std::mutex> lock(scene_mutex);
+      goal = goals[round % 2];
+    }
+    std_srvs::Trigger t;
+    ASSERT_TRUE(clear.call(t)) << "round " << round;
+    tf2::Vector3 tool;
+    {
+      std::lock_guard<std::mutex> lock(o.mutex_);
+      o.grasp_s = -1.0;
+      tool = vec(o.status.tool_position);
+    }
+    // 4 s of disturbances: a ball circling on the path halfway to the goal, one out of the
+    // camera's rays, joint states paused from 1.5 s to 2.5 s.
+    const double start = now_s();
+    bool paused = false, resumed_js = false;
+    while (now_s() - start < 4.0) {
+      const double t_s = now_s() - start;
+      {
+        std::lock_guard<std::mutex> lock(scene_mutex);
+        const tf2::Vector3 mid = tool + (goal - tool) * 0.5;
+        balls = {Sphere{mid + 0.06 * tf2::Vector3(std::cos(2.0 * t_s), std::sin(2.0 * t_s), 0.0), 0.04},
+                 Sphere{tf2::Vector3(0.95, 0.45, 0.5 + 0.05 * std::sin(t_s)), 0.05}};
+      }
+      if (!paused && t_s > 1.5) {
+        std_srvs::SetBool b;
+        b.request.data = paused = true;
+        EXPECT_TRUE(pause.call(b));
+      }
+      if (paused && !resumed_js && t_s > 2.5) {
+        std_srvs::SetBool b;
+        b.request.data = false;
+        EXPECT_TRUE(pause.call(b));
+        resumed_js = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    {
+      std::lock_guard<std::mutex> lock(scene_mutex);
+      balls.clear();
+    }
+    const double removed = now_s();
+    std::uint64_t markers_at_removal = 0;
+    {
+      std::lock_guard<std::mutex> lock(o.mutex_);
+      markers_at_removal = o.obstacle_markers;
+    }
+    const bool map_clear =
+        o.wait_for([&] { return o.obstacle_markers > markers_at_removal + 1 && above_floor() == 0; }, 4.0);
+    const double cleared_after = now_s() - removed;
+    const bool grasped = o.wait_for([&] { return o.grasp_s > 0.0; }, 25.0);
+    {
+      std::lock_guard<std::mutex> lock(o.mutex_);
+      EXPECT_TRUE(map_clear) << "round " << round << ": " << above_floor() << " occupied cells above the floor";
+      EXPECT_TRUE(grasped) << "round " << round
+                           << ": no grasp after the disturbances; status: " << o.status.stop_reason_text;
+      longest_clear_s = std::max(longest_clear_s, cleared_after);
+      longest_grasp_s = std::max(longest_grasp_s, o.grasp_s - removed);
+      std::printf("soak round %d: map clear %.2f s after the balls left, grasp %.2f s after; %llu cells forgotten\n",
+                  round, cleared_after, o.grasp_s - removed,
+                  static_cast<unsigned long long>(o.status.map_cells_forgotten));
+    }
+    if (round == 1) rss_after_warmup_kb = rss_kb_of("reactive_grasp_node");
+  }
+  rss_end_kb = rss_kb_of("reactive_grasp_node");
+  running = false;
+  camera.join();
+  perception.join();
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_GT(o.status.map_cells_forgotten, 0u) << "the ball no ray crosses was forgotten, not cleared by rays";
+    EXPECT_GE(o.status.targets_rejected, bad_sent.load() / 2) << "the bad targets were refused";
+    // The node's 1 kHz loop on this machine (recorded, never asserted: it depends on the load).
+    RecordProperty("stream_late_wakeups", std::to_string(o.status.stream_late_wakeups));
+    RecordProperty("stream_overruns", std::to_string(o.status.stream_overruns));
+    RecordProperty("stream_samples_skipped", std::to_string(o.status.stream_samples_skipped));
+    RecordProperty("stream_max_wakeup_latency_s", std::to_string(o.status.stream_max_wakeup_latency));
+    RecordProperty("map_cells_forgotten", std::to_string(o.status.map_cells_forgotten));
+    RecordProperty("longest_map_clear_s", std::to_string(longest_clear_s));
+    RecordProperty("longest_grasp_after_s", std::to_string(longest_grasp_s));
+  }
+  ASSERT_GT(rss_after_warmup_kb, 0) << "no reactive_grasp_node process in /proc";
+  std::printf("soak: node RSS %ld kB after round 2, %ld kB after round %d\n", rss_after_warmup_kb, rss_end_kb, rounds);
+  RecordProperty("rss_after_warmup_kb", std::to_string(rss_after_warmup_kb));
+  RecordProperty("rss_end_kb", std::to_string(rss_end_kb));
+  EXPECT_LT(rss_end_kb - rss_after_warmup_kb, 8 * 1024) << "the node's memory grew";
   expect_stream_healthy(o);
 }
 
