@@ -1,6 +1,8 @@
 <?xml version="1.0"?>
-<!-- The reactive grasp node alone, for a real cell: robot_description, /joint_states and the
-     velocity controller come from the robot's own launch (franka_control). -->
+<!-- The reactive grasp node alone, for a real cell WITHOUT ros_control: robot_description,
+     /joint_states and the velocity controller come from the robot's own launch. Its 1 kHz command
+     topic is not real time (ROS delivery jitter reaches the joints, docs/PERFORMANCE.md): on a
+     Franka use franka.launch (the ros_control plugin), the default for a robot. -->
 <launch>
   <arg name="config" default="$(find reactive_grasp_ros)/config/controller.yaml"/>
   <arg name="command_topic" default="/joint_group_velocity_controller/command"/>
