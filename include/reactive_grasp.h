@@ -324,12 +324,6 @@ typedef struct rg_config {
     double target_prediction_max_s;
 } rg_config;
 
-// Largest magnitude of a controller time (`t_s` of a cycle, a target's `stamp_s`): about 317
-// years, so Unix-epoch seconds fit, while the clock's resolution stays below 2 µs (a double's
-// spacing at 1e10) and every difference of two times is finite. A time beyond it is a unit or
-// clock error (a stamp of 1e300 s was accepted before and left the next cycles "going back").
-#define MAX_TIME_S 1e10
-
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
 #define RG_ABI_VERSION 1
 
