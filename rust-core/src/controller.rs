@@ -14,7 +14,7 @@ use nalgebra::{SVector, Vector3};
 
 use crate::advance::{Advance, AdvanceGains, AdvancePi};
 pub use crate::config::{ControlLaw, ControllerConfig};
-use crate::error::{Error, check_finite};
+use crate::error::{Error, check_finite, check_time};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
@@ -265,9 +265,7 @@ pub fn begin_cycle<const N: usize>(
     last_t_s: &mut Option<f64>,
     period_s: f64,
 ) -> Result<f64, Error> {
-    if !input.t_s.is_finite() {
-        return Err(Error::NonFinite { what: "t_s", index: 0 });
-    }
+    check_time("t_s", "t_s beyond ±MAX_TIME_S (1e10 s)", input.t_s)?;
     limits.check_positions("q_rad", &input.q_rad)?;
     if let Some(qd) = &input.qd_rad_s {
         limits.check_velocities("qd_rad_s", qd)?;
@@ -743,8 +741,9 @@ impl<const N: usize> Controller<N> {
             m += 1;
         }
         let answered = clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]).is_ok()
-            // A NaN clearance says nothing about the path: treated as a failed query.
-            && !self.query_clearance[..m].iter().any(|c| c.is_nan());
+            // A NaN or -inf clearance says nothing about the path: treated as a failed query
+            // (-inf made every later cycle fail its finite-output check, found by tests/fuzz_abi.cpp).
+            && !self.query_clearance[..m].iter().any(|c| c.is_nan() || *c == f64::NEG_INFINITY);
         if !answered {
             o.blocked = true;
             o.blocked_waypoint_m = p.into();
