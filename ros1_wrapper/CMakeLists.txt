@@ -65,7 +65,34 @@ else()
                  "not all found: the ros_control plugin is not built")
 endif()
 
-add_message_files(FILES Status.msg StreamSample.msg)
+# franka_gripper (franka_ros; not packaged in Debian): where its actions are found, the bridge
+# franka_gripper_bridge maps ~gripper_command to its Move/Grasp actions and publishes
+# GripperState; otherwise it is skipped with the reason printed (the node and the simulated hand
+# do not need it). RG_REQUIRE_FRANKA_GRIPPER=ON makes a missing piece an error.
+option(RG_REQUIRE_FRANKA_GRIPPER "fail when franka_gripper's messages or actionlib are not found" OFF)
+find_package(franka_gripper QUIET)
+find_package(actionlib QUIET)
+find_package(actionlib_msgs QUIET)
+if(franka_gripper_FOUND AND actionlib_FOUND AND actionlib_msgs_FOUND)
+  set(RG_BUILD_FRANKA_GRIPPER_BRIDGE ON)
+  message(STATUS "reactive_grasp_ros: franka_gripper found: building franka_gripper_bridge")
+elseif(RG_REQUIRE_FRANKA_GRIPPER)
+  message(FATAL_ERROR "reactive_grasp_ros: RG_REQUIRE_FRANKA_GRIPPER is set but franka_gripper/actionlib/"
+                      "actionlib_msgs are not all found")
+else()
+  set(RG_BUILD_FRANKA_GRIPPER_BRIDGE OFF)
+  set(rg_missing "")
+  foreach(p franka_gripper actionlib actionlib_msgs)
+    if(NOT ${p}_FOUND)
+      list(APPEND rg_missing ${p})
+    endif()
+  endforeach()
+  string(REPLACE ";" ", " rg_missing "${rg_missing}")
+  message(STATUS "reactive_grasp_ros: ${rg_missing} not found (franka_gripper is franka_ros', not in Debian): "
+                 "franka_gripper_bridge is not built")
+endif()
+
+add_message_files(FILES Status.msg StreamSample.msg GripperCommand.msg GripperState.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/ReactiveGrasp.cfg)
 
@@ -96,7 +123,8 @@ add_library(reactive_grasp_ros_core
   src/status.cpp
   src/grasp_session.cpp
   src/session_services.cpp
-  src/interaction.cpp)
+  src/interaction.cpp
+  src/gripper.cpp)
 target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
 target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
                       ${OCTOMAP_LIBRARIES} Threads::Threads)
@@ -124,12 +152,24 @@ add_dependencies(reactive_grasp_node ${PROJECT_NAME}_gencfg ${PROJECT_NAME}_gene
 add_executable(sim_robot_node src/sim_robot_node.cpp)
 target_compile_options(sim_robot_node PRIVATE ${rg_warnings})
 target_link_libraries(sim_robot_node ${catkin_LIBRARIES})
+add_dependencies(sim_robot_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(conveyor_target_node src/conveyor_target_node.cpp)
 target_compile_options(conveyor_target_node PRIVATE ${rg_warnings})
 target_link_libraries(conveyor_target_node ${catkin_LIBRARIES})
 add_executable(static_frame_publisher src/static_frame_publisher.cpp)
 target_compile_options(static_frame_publisher PRIVATE ${rg_warnings})
 target_link_libraries(static_frame_publisher ${catkin_LIBRARIES})
+
+# The franka_gripper bridge (only where franka_gripper's actions are found).
+if(RG_BUILD_FRANKA_GRIPPER_BRIDGE)
+  add_executable(franka_gripper_bridge src/franka_gripper_bridge.cpp)
+  target_compile_options(franka_gripper_bridge PRIVATE ${rg_warnings})
+  target_include_directories(franka_gripper_bridge SYSTEM PRIVATE ${franka_gripper_INCLUDE_DIRS}
+                             ${actionlib_INCLUDE_DIRS} ${actionlib_msgs_INCLUDE_DIRS})
+  target_link_libraries(franka_gripper_bridge reactive_grasp_ros_core ${actionlib_LIBRARIES} ${catkin_LIBRARIES})
+  add_dependencies(franka_gripper_bridge ${PROJECT_NAME}_generate_messages_cpp ${franka_gripper_EXPORTED_TARGETS})
+  install(TARGETS franka_gripper_bridge RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
 
 # ros_control plugin (only where ros_control is installed).
 if(RG_BUILD_ROS_CONTROL_PLUGIN)
@@ -189,11 +229,15 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_urdf_chain test/test_urdf_chain.cpp)
   target_link_libraries(test_urdf_chain reactive_grasp_ros_core)
   target_compile_definitions(test_urdf_chain PRIVATE "RG_PANDA_URDF=\"${RG_PANDA_URDF}\"")
+  # The simulated Franka Hand (sim_hand.h) and the URDF forward kinematics the sim uses with it.
+  catkin_add_gtest(test_sim_hand test/test_sim_hand.cpp)
+  target_link_libraries(test_sim_hand reactive_grasp::reactive_grasp ${catkin_LIBRARIES})
+  target_compile_definitions(test_sim_hand PRIVATE "RG_PANDA_URDF=\"${RG_PANDA_URDF}\"")
 
   # The map, the joint-state mapping, the 1 kHz stream, and the units the node and the plugin
   # share (parameters, conversions, the session with its state machine and status).
   foreach(t test_octomap_clearance test_joint_state_mapper test_realtime_stream test_parameters test_conversions
-            test_grasp_session test_interaction)
+            test_grasp_session test_interaction test_gripper)
     catkin_add_gtest(${t} test/${t}.cpp)
     target_link_libraries(${t} reactive_grasp_ros_core)
   endforeach()
@@ -213,7 +257,7 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET tests)
       add_dependencies(tests test_sim_loop)
     endif()
-    foreach(scenario sim_grasp sim_grasp_60hz sim_grasp_5hz_bad_targets sim_obstacle sim_obstacle_edt
+    foreach(scenario sim_grasp sim_grasp_60hz sim_pick sim_grasp_5hz_bad_targets sim_obstacle sim_obstacle_edt
                      sim_joint_state_loss sim_interaction startup_errors)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()

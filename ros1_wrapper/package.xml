@@ -37,6 +37,10 @@
   <depend>pluginlib</depend>
   <depend>controller_interface</depend>
   <depend>hardware_interface</depend>
+  <!-- franka_gripper (franka_ros) and actionlib: the same, for franka_gripper_bridge, built only
+       where both are found (franka_gripper is not packaged in Debian). -->
+  <depend>actionlib</depend>
+  <depend>franka_gripper</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

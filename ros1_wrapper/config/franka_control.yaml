@@ -8,3 +8,6 @@ reactive_grasp_controller:
   base_link: panda_link0
   tip_link: panda_hand_tcp
   joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
+  # The plugin has no gripper interface (README "Not done"): the paper's behaviour, ending at the
+  # grasp event. The pick phases run through reactive_grasp_node (its ~gripper_command).
+  pick_enabled: false

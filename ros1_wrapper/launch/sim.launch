@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!-- The whole loop without a robot: the simulated Panda (velocity integration with a first-order
-     lag, /joint_states, TF), a conveyor target at 5 m/min, a camera frame for point clouds, the
-     reactive grasp node and, optionally, RViz. -->
+     lag, /joint_states, TF) with its Franka Hand (the node's ~gripper_command closes it; it stalls
+     on the conveyor's 5 cm cube when the tool is within it), a conveyor target at 5 m/min, a
+     camera frame for point clouds, the reactive grasp node and, optionally, RViz. pick_enabled
+     false: the paper's behaviour (no pick phases, the hand stays open). -->
 <launch>
   <arg name="urdf" default="$(find reactive_grasp_ros)/urdf/panda.urdf"/>
   <arg name="config" default="$(find reactive_grasp_ros)/config/controller.yaml"/>
@@ -15,6 +17,7 @@
   <arg name="lag" default="0.005"/>
   <arg name="command_topic" default="/joint_group_velocity_controller/command"/>
   <arg name="map_backend" default="octree"/>
+  <arg name="pick_enabled" default="true"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
 
@@ -48,6 +51,7 @@
     <rosparam command="load" file="$(arg config)"/>
     <param name="command_topic" value="$(arg command_topic)"/>
     <param name="map/backend" value="$(arg map_backend)"/>
+    <param name="pick_enabled" value="$(arg pick_enabled)"/>
     <remap from="~target" to="/grasp_target"/>
     <remap from="~cloud" to="/camera/depth/points"/>
   </node>

@@ -9,6 +9,15 @@ uint8 PHASE_IDLE=0
 uint8 PHASE_APPROACHING=1
 uint8 PHASE_GRASP_READY=2
 uint8 PHASE_STOPPING=3
+# The pick (issue 13; only with the core's pick_enabled): APPROACHING (to the pre-grasp) ->
+# DESCENDING -> CLOSING -> LIFTING -> DONE; an empty closure or a slip: RETREATING, then
+# APPROACHING again (the next attempt); attempts exhausted: FAILED.
+uint8 PHASE_DESCENDING=4
+uint8 PHASE_CLOSING=5
+uint8 PHASE_LIFTING=6
+uint8 PHASE_DONE=7
+uint8 PHASE_RETREATING=8
+uint8 PHASE_FAILED=9
 uint8 phase
 string phase_name
 
@@ -22,6 +31,8 @@ uint8 STOP_TARGET_STALE=2
 uint8 STOP_OBSTACLE_ON_PATH=3
 uint8 STOP_CLEARANCE_QUERY_FAILED=4
 uint8 STOP_REQUESTED=5
+uint8 STOP_PICK_DONE=6          # the pick finished: the arm holds the object
+uint8 STOP_PICK_FAILED=7        # attempts exhausted
 uint8 stop_reason
 string stop_reason_text         # human-readable reason ("" when moving)
 
@@ -67,3 +78,11 @@ uint8 STREAM_STOPPED=2
 uint8 stream_state
 uint64 stream_samples           # samples emitted since start
 uint64 stream_overruns          # wake-ups more than max_catch_up samples late
+
+# The pick's gripper (gripper.h; attempt 0, NONE, -1 while the pick is disabled or nothing came).
+uint32 attempt                  # 1-based attempt of the current pick (0: no target yet)
+uint8 gripper_command           # what the core asks: GripperCommand NONE / OPEN / CLOSE (~gripper_command)
+float64 gripper_width           # [m] the gripper state last reported to the core (-1: none yet)
+bool gripper_moving
+bool gripper_holding            # holding, as reported to the core (the rule or the driver's flag)
+uint64 gripper_states_rejected  # gripper states the node or the core refused (the reason is logged)

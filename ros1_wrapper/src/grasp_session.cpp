@@ -39,6 +39,23 @@ std::string GraspSession::set_target(const TargetInBase& target) {
   return error;
 }
 
+std::string GraspSession::set_gripper_state(const rg_gripper_state& state) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const rg::Status s = controller_.try_set_gripper_state(state);
+  if (!s.ok()) {
+    ++gripper_states_rejected_;
+    return std::string("the core refused the gripper state: ") + s.message();
+  }
+  have_gripper_state_ = true;
+  gripper_state_ = state;
+  return "";
+}
+
+void GraspSession::reject_gripper_state() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++gripper_states_rejected_;
+}
+
 std::string GraspSession::start() {
   std::lock_guard<std::mutex> lock(mutex_);
   (void)controller_.try_resume();
@@ -97,6 +114,10 @@ void GraspSession::fill_session(Status& status) {
   status.last_target_error = last_target_error_;
   status.targets_accepted = targets_accepted_;
   status.targets_rejected = targets_rejected_;
+  status.gripper_width = have_gripper_state_ ? gripper_state_.width_m : -1.0;
+  status.gripper_moving = have_gripper_state_ && gripper_state_.moving;
+  status.gripper_holding = have_gripper_state_ && gripper_state_.holding;
+  status.gripper_states_rejected = gripper_states_rejected_;
 }
 
 GraspSession::Cycle GraspSession::cycle(double t_s, const JointInput& joint, double speed_scale, RealtimeStream& stream,

@@ -225,6 +225,15 @@ const std::vector<WrapperParamInfo>& wrapper_parameter_table() {
     {"interaction/slow_distance", "m", "speed scale 1 beyond this distance from the cylinder", false, &W::interaction_slow_distance_m, 0.5, 0, kInf, true, true, nullptr},
     {"interaction/min_scale", "", "speed scale at the cylinder's surface", false, &W::interaction_min_scale, 0.0, 0, 1, false, false, nullptr},
     {"interaction/hand_timeout", "s", "without a hand message for this long the static cylinder (if enabled) applies", false, &W::interaction_hand_timeout_s, 1.0, 0, kInf, false, true, nullptr},
+    {"gripper/enabled", "", "publish ~gripper_command (reactive_grasp_ros/GripperCommand) and report the gripper's state to the core", true, &W::gripper_enabled, true, 0, 0, false, false, nullptr},
+    {"gripper/state_source", "", "joint_states: the finger joints of joint_state_topic, holding by the rule (README); topic: reactive_grasp_ros/GripperState on ~gripper_state", true, &W::gripper_state_source, std::string("joint_states"), 0, 0, false, false, "joint_states|topic"},
+    {"gripper/finger_joint1", "", "first finger joint (the width is the sum of the two positions)", true, &W::gripper_finger_joint1, std::string("panda_finger_joint1"), 0, 0, false, false, nullptr},
+    {"gripper/finger_joint2", "", "second finger joint", true, &W::gripper_finger_joint2, std::string("panda_finger_joint2"), 0, 0, false, false, nullptr},
+    {"gripper/min_width", "m", "holding needs a stalled width above this (below: the fingers met, empty)", true, &W::gripper_min_width_m, 0.002, 0, 1, false, true, nullptr},
+    {"gripper/open_margin", "m", "... and below the open width (the last OPEN's) minus this", true, &W::gripper_open_margin_m, 0.003, 0, 1, false, true, nullptr},
+    {"gripper/stall_time", "s", "the width within stall_tolerance this long: stalled (not moving)", true, &W::gripper_stall_time_s, 0.1, 0, kInf, true, true, nullptr},
+    {"gripper/stall_tolerance", "m", "width change that counts as moving", true, &W::gripper_stall_tolerance_m, 0.0005, 0, 1, false, true, nullptr},
+    {"gripper/max_width", "m", "the open width before any OPEN command (Franka Hand: 80 mm)", true, &W::gripper_max_width_m, 0.08, 0, 1, true, false, nullptr},
   };
   // clang-format on
   return table;
@@ -302,7 +311,7 @@ Parameters load_parameters(const XmlRpc::XmlRpcValue& ns, const std::string& pre
     for (const auto& kv : const_cast<XmlRpc::XmlRpcValue&>(ns)) {
       if (known.count(kv.first) == 0) p.warnings.push_back(prefix + kv.first + " is not a parameter (ignored)");
     }
-    for (const char* group : {"map", "interaction"}) {
+    for (const char* group : {"map", "interaction", "gripper"}) {
       const XmlRpc::XmlRpcValue* g = find(ns, group);
       if (g == nullptr || g->getType() != XmlRpc::XmlRpcValue::TypeStruct) continue;
       for (const auto& kv : *const_cast<XmlRpc::XmlRpcValue*>(g)) {
@@ -326,7 +335,7 @@ std::string generate_controller_yaml() {
        "#   devel/lib/reactive_grasp_ros/rg_param_table --write <repo>/ros1_wrapper\n"
        "# (test_parameters fails when this file differs from what the tables give.)\n"
        "# Each comment: documentation; valid range and unit.\n\n"
-       "# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area) ---\n";
+       "# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area, gripper) ---\n";
   std::string group;
   for (const WrapperParamInfo& row : wrapper_parameter_table()) {
     const std::string name = row.name;

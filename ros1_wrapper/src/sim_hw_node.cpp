@@ -12,6 +12,9 @@
 // ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update() (the
 // running controllers' update() included) over the last 2048 cycles: median and p99, measured,
 // never asserted.
+//
+// The Franka Hand as in sim_robot_node (sim_hand_driver.h): the gripper commands on a topic drive
+// the finger joints, which /joint_states carries after the arm's.
 #include <time.h>
 
 #include <algorithm>
@@ -32,6 +35,7 @@
 
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/limit_check.h"
+#include "reactive_grasp_ros/sim_hand_driver.h"
 #include "reactive_grasp_ros/sim_joint_model.h"
 
 namespace {
@@ -133,9 +137,18 @@ int main(int argc, char** argv) {
                       " us, max " + std::to_string(c.back()) + " us";
         return true;
       });
+  std::unique_ptr<reactive_grasp_ros::SimHandDriver> hand;
+  try {
+    hand = std::make_unique<reactive_grasp_ros::SimHandDriver>(nh, pnh, &urdf, names);
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_hw: %s", e.what());
+    return 1;
+  }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   sensor_msgs::JointState js;
   js.name = names;
+  const std::size_t fingers = hand->enabled() ? hand->finger_names().size() : 0;
+  if (fingers > 0) js.name.insert(js.name.end(), hand->finger_names().begin(), hand->finger_names().end());
   ros::AsyncSpinner spinner(2);  // controller_manager's services (load, switch) block on the loop below
   spinner.start();
 
@@ -170,10 +183,13 @@ int main(int argc, char** argv) {
     }
     const int hit = model.step(dt, lag);
     if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_hw: joint %s hit its position limit", names[hit].c_str());
+    hand->step(dt, model.q.data(), ros::Time::now());
     if (tick % publish_every == 0) {
       js.header.stamp = ros::Time::now();
       js.position = model.q;
       js.velocity = model.qd;
+      js.position.resize(names.size() + fingers, hand->finger_position_m());
+      js.velocity.resize(names.size() + fingers, hand->finger_velocity_m_s());
       js_pub.publish(js);
     }
     ++tick;

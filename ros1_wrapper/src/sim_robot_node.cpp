@@ -1,13 +1,19 @@
 // sim_robot_node: a Panda without a robot. It integrates the commanded joint velocities
 // (std_msgs/Float64MultiArray, what velocity_controllers/JointGroupVelocityController takes) at
 // 1 kHz through a first-order lag (qd += (cmd - qd)(1 - exp(-dt/lag)), q += qd dt), and publishes
-// sensor_msgs/JointState (arm joints and the two fixed finger joints) and the TF of the URDF's
-// links (what robot_state_publisher would do; it is not packaged in Debian).
+// sensor_msgs/JointState (arm joints and the two finger joints) and the TF of the URDF's links
+// (what robot_state_publisher would do; it is not packaged in Debian).
+//
+// The Franka Hand (sim_hand_driver.h, its parameters there): reactive_grasp_ros/GripperCommand
+// drives the two coupled finger joints; closing stalls on the simulated object (the pose on
+// ~object_topic, the conveyor's target) when the tool is within its extent. With ~hand false the
+// finger joints stay at ~extra_joint_positions.
 //
 // ~pause_joint_states (std_srvs/SetBool): true stops publishing /joint_states (the simulated
 // robot keeps integrating), for tests of a lost joint-state stream.
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -27,15 +33,12 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <urdf/model.h>
 
+#include "reactive_grasp_ros/sim_hand_driver.h"
 #include "reactive_grasp_ros/sim_joint_model.h"
 
 namespace {
 
-tf2::Transform origin_of(const urdf::Joint& j) {
-  const urdf::Pose& o = j.parent_to_joint_origin_transform;
-  return tf2::Transform(tf2::Quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
-                        tf2::Vector3(o.position.x, o.position.y, o.position.z));
-}
+using reactive_grasp_ros::joint_transform;
 
 geometry_msgs::TransformStamped to_msg(const tf2::Transform& t, const std::string& parent, const std::string& child,
                                        const ros::Time& stamp) {
@@ -103,7 +106,7 @@ int main(int argc, char** argv) {
     for (const auto& kv : urdf.joints_) {
       if (kv.second->type == urdf::Joint::FIXED) {
         fixed.push_back(
-            to_msg(origin_of(*kv.second), kv.second->parent_link_name, kv.second->child_link_name, ros::Time::now()));
+            to_msg(joint_transform(*kv.second, 0.0), kv.second->parent_link_name, kv.second->child_link_name, ros::Time::now()));
       }
     }
     static_broadcaster.sendTransform(fixed);
@@ -135,6 +138,25 @@ int main(int argc, char** argv) {
         ROS_INFO("sim_robot: %s", res.message.c_str());
         return true;
       });
+  std::unique_ptr<reactive_grasp_ros::SimHandDriver> hand;
+  try {
+    hand = std::make_unique<reactive_grasp_ros::SimHandDriver>(nh, pnh, have_urdf ? &urdf : nullptr, robot.names);
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_robot: %s", e.what());
+    return 1;
+  }
+  std::vector<std::size_t> finger_slots;  // the hand's joints among the extra joints
+  if (hand->enabled()) {
+    for (const std::string& f : hand->finger_names()) {
+      auto it = std::find(extra_names.begin(), extra_names.end(), f);
+      if (it == extra_names.end()) {
+        extra_names.push_back(f);
+        extra_positions.push_back(0.0);
+        it = extra_names.end() - 1;
+      }
+      finger_slots.push_back(static_cast<std::size_t>(it - extra_names.begin()));
+    }
+  }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
 
   sensor_msgs::JointState js;
@@ -166,8 +188,9 @@ int main(int argc, char** argv) {
     int steps = 1 + static_cast<int>(std::min<long long>(behind / period_ns, 49));
     if (behind / period_ns > 49) next = now;
     ros::getGlobalCallbackQueue()->callAvailable();
+    const ros::Time now_ros = ros::Time::now();
     const bool command_fresh = command_timeout <= 0.0 ||
-                               (!last_command.isZero() && (ros::Time::now() - last_command).toSec() < command_timeout);
+                               (!last_command.isZero() && (now_ros - last_command).toSec() < command_timeout);
     for (int s = 0; s < steps; ++s) {
       if (s > 0) {
         next.tv_nsec += period_ns;
@@ -179,7 +202,9 @@ int main(int argc, char** argv) {
       ++tick;
       const int hit = robot.step(dt, lag, command_fresh ? nullptr : zero.data());
       if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_robot: joint %s hit its position limit", robot.names[hit].c_str());
+      hand->step(dt, robot.q.data(), now_ros);
     }
+    for (std::size_t slot : finger_slots) extra_positions[slot] = hand->finger_position_m();
     if (tick % publish_every < steps && !paused) {
       js.header.stamp = ros::Time::now();
       for (std::size_t i = 0; i < n; ++i) {
@@ -187,6 +212,7 @@ int main(int argc, char** argv) {
         js.velocity[i] = robot.qd[i];
       }
       for (std::size_t k = 0; k < extra_names.size(); ++k) js.position[n + k] = extra_positions[k];
+      for (std::size_t slot : finger_slots) js.velocity[n + slot] = hand->finger_velocity_m_s();
       js_pub.publish(js);
     }
     if (tf_every > 0 && tick % tf_every < steps && have_urdf) {
@@ -197,14 +223,7 @@ int main(int argc, char** argv) {
       const ros::Time stamp = ros::Time::now();
       for (const auto& j : moving_joints) {
         const double q = positions.count(j->name) ? positions[j->name] : 0.0;
-        tf2::Transform motion = tf2::Transform::getIdentity();
-        const tf2::Vector3 axis(j->axis.x, j->axis.y, j->axis.z);
-        if (j->type == urdf::Joint::PRISMATIC) {
-          motion.setOrigin(axis * q);
-        } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
-          motion.setRotation(tf2::Quaternion(axis, q));
-        }
-        tfs.push_back(to_msg(origin_of(*j) * motion, j->parent_link_name, j->child_link_name, stamp));
+        tfs.push_back(to_msg(joint_transform(*j, q), j->parent_link_name, j->child_link_name, stamp));
       }
       tf_broadcaster.sendTransform(tfs);
     }

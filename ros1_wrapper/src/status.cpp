@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "reactive_grasp_ros/conversions.h"
+#include "reactive_grasp_ros/gripper.h"
 #include "reactive_grasp_ros/realtime_stream.h"
 
 namespace reactive_grasp_ros {
@@ -17,12 +18,20 @@ RG_CHECK_MSG_CONSTANT(PHASE_IDLE, RG_PHASE_IDLE);
 RG_CHECK_MSG_CONSTANT(PHASE_APPROACHING, RG_PHASE_APPROACHING);
 RG_CHECK_MSG_CONSTANT(PHASE_GRASP_READY, RG_PHASE_GRASP_READY);
 RG_CHECK_MSG_CONSTANT(PHASE_STOPPING, RG_PHASE_STOPPING);
+RG_CHECK_MSG_CONSTANT(PHASE_DESCENDING, RG_PHASE_DESCENDING);
+RG_CHECK_MSG_CONSTANT(PHASE_CLOSING, RG_PHASE_CLOSING);
+RG_CHECK_MSG_CONSTANT(PHASE_LIFTING, RG_PHASE_LIFTING);
+RG_CHECK_MSG_CONSTANT(PHASE_DONE, RG_PHASE_DONE);
+RG_CHECK_MSG_CONSTANT(PHASE_RETREATING, RG_PHASE_RETREATING);
+RG_CHECK_MSG_CONSTANT(PHASE_FAILED, RG_PHASE_FAILED);
 RG_CHECK_MSG_CONSTANT(STOP_NONE, RG_STOP_NONE);
 RG_CHECK_MSG_CONSTANT(STOP_NO_TARGET, RG_STOP_NO_TARGET);
 RG_CHECK_MSG_CONSTANT(STOP_TARGET_STALE, RG_STOP_TARGET_STALE);
 RG_CHECK_MSG_CONSTANT(STOP_OBSTACLE_ON_PATH, RG_STOP_OBSTACLE_ON_PATH);
 RG_CHECK_MSG_CONSTANT(STOP_CLEARANCE_QUERY_FAILED, RG_STOP_CLEARANCE_QUERY_FAILED);
 RG_CHECK_MSG_CONSTANT(STOP_REQUESTED, RG_STOP_REQUESTED);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_DONE, RG_STOP_PICK_DONE);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_FAILED, RG_STOP_PICK_FAILED);
 RG_CHECK_MSG_CONSTANT(STREAM_TRACKING, RG_STREAM_TRACKING);
 RG_CHECK_MSG_CONSTANT(STREAM_RAMPING_DOWN, RG_STREAM_RAMPING_DOWN);
 RG_CHECK_MSG_CONSTANT(STREAM_STOPPED, RG_STREAM_STOPPED);
@@ -47,6 +56,12 @@ const char* phase_name(rg_phase phase) {
     case RG_PHASE_APPROACHING: return "approaching";
     case RG_PHASE_GRASP_READY: return "grasp_ready";
     case RG_PHASE_STOPPING: return "stopping";
+    case RG_PHASE_DESCENDING: return "descending";
+    case RG_PHASE_CLOSING: return "closing";
+    case RG_PHASE_LIFTING: return "lifting";
+    case RG_PHASE_DONE: return "done";
+    case RG_PHASE_RETREATING: return "retreating";
+    case RG_PHASE_FAILED: return "failed";
   }
   return "unknown";
 }
@@ -65,6 +80,8 @@ std::string stop_reason_text(const rg_planner_output& out) {
     }
     case RG_STOP_CLEARANCE_QUERY_FAILED: return "clearance query failed";
     case RG_STOP_REQUESTED: return "stop requested";
+    case RG_STOP_PICK_DONE: return "pick done: the object is in the hand";
+    case RG_STOP_PICK_FAILED: return "pick failed: attempts exhausted";
   }
   return "unknown stop reason";
 }
@@ -93,6 +110,8 @@ void fill_from_output(const rg_planner_output& out, Status& status) {
   status.target_velocity.x = out.target_velocity_m_s[0];
   status.target_velocity.y = out.target_velocity_m_s[1];
   status.target_velocity.z = out.target_velocity_m_s[2];
+  status.attempt = out.attempt;
+  status.gripper_command = gripper_command_from_output(out).command;
 }
 
 void fill_held(rg_phase phase, const std::string& why, Status& status) {

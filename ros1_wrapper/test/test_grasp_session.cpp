@@ -4,14 +4,19 @@
 // Every sample of every scenario is checked against the Franka limits by finite differences.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/ReactiveGraspConfig.h"
 #include "reactive_grasp_ros/grasp_session.h"
+#include "reactive_grasp_ros/gripper.h"
 #include "reactive_grasp_ros/limit_check.h"
+#include "reactive_grasp_ros/parameters.h"
 #include "reactive_grasp_ros/reconfigure.h"
+#include "reactive_grasp_ros/sim_hand.h"
 #include "reactive_grasp_ros/status.h"
 
 namespace rg = reactive_grasp;
@@ -19,8 +24,17 @@ using namespace reactive_grasp_ros;
 
 namespace {
 
+rg::Config config_with_pick(bool pick) {
+  rg::Config c;
+  c.pick_enabled = pick;
+  return c;
+}
+
 /// A Panda driven by the session: 1 kHz stream ticks integrated into q, a planner cycle every
-/// 1/60 s (16 or 17 ticks).
+/// 1/60 s (16 or 17 ticks). The paper's behaviour unless `pick`; with `hand`, the simulated
+/// Franka Hand (sim_hand.h) executes the output's gripper command, closing on `object` when the
+/// tool is within it, and its width goes to the session through the holding rule (gripper.h), as
+/// the node does with the finger joints.
 struct Loop {
   rg::Model model = rg::Model::panda();
   rg::Config config;
@@ -37,7 +51,17 @@ struct Loop {
   bool feeding = false;  // re-send `target` every cycle at the current time (a 60 Hz perception)
   TargetInBase target;
 
-  explicit Loop(bool autostart = true) : session(make_controller(), ros::Time(100.0), autostart) {}
+  bool hand_on = false;
+  SimHand hand;
+  SimObject object;
+  bool object_present = false;
+  FingerStateTracker tracker{holding_rule(default_parameters().wrapper)};
+  GripperCommand sent;
+  std::vector<std::uint8_t> phases;  // each run of equal phases once
+  std::vector<std::uint32_t> attempts;
+
+  explicit Loop(bool autostart = true, bool pick = false)
+      : config(config_with_pick(pick)), session(make_controller(), ros::Time(100.0), autostart) {}
 
   rg::Controller make_controller() {
     rg::Controller c(model, config);
@@ -78,6 +102,9 @@ struct Loop {
       status = Status();
       last = session.cycle(t_s, joint, 1.0, stream, 0, status, out);
       if (last.grasp_event) ++grasp_events;
+      if (phases.empty() || phases.back() != status.phase) phases.push_back(status.phase);
+      if (attempts.empty() || attempts.back() != status.attempt) attempts.push_back(status.attempt);
+      if (hand_on) command_hand();
       const int ticks = cycles % 3 == 0 ? 16 : 17;
       for (int i = 0; i < ticks; ++i) {
         const RealtimeStream::Sample s = stream.tick(qd.data());
@@ -85,9 +112,50 @@ struct Loop {
         check.add(s.index, qd.data(), 7);
         for (int j = 0; j < 7; ++j) q[j] += qd[j] * config.sample_period_s;
         t_s += config.sample_period_s;
+        if (hand_on) step_hand(i % 4 == 0);  // joint states at 250 Hz
       }
       ++cycles;
     }
+  }
+
+  void command_hand() {
+    const GripperCommand c = gripper_command_from_output(out);
+    if (c.command == GripperCommand::NONE || same_gripper_command(c, sent)) return;
+    sent = c;
+    tracker.on_command(c);
+    ASSERT_TRUE(hand.command(static_cast<SimHand::Command>(c.command), c.width_m, c.speed_m_s));
+  }
+
+  void step_hand(bool report) {
+    double width = -1.0;
+    if (hand.closing() && object_present) {
+      const rg::Kinematics k = model.forward_kinematics(q, false);
+      const tf2::Transform base_T_tool(
+          tf2::Quaternion(k.base_T_tool.quat_xyzw[0], k.base_T_tool.quat_xyzw[1], k.base_T_tool.quat_xyzw[2],
+                          k.base_T_tool.quat_xyzw[3]),
+          tf2::Vector3(k.base_T_tool.position_m[0], k.base_T_tool.position_m[1], k.base_T_tool.position_m[2]));
+      width = object_between_fingers(base_T_tool, object);
+    }
+    hand.step(config.sample_period_s, width);
+    if (report) EXPECT_EQ(session.set_gripper_state(tracker.update(t_s, hand.width_m())), "");
+  }
+
+  /// The hand, and the object as a 5 cm cube at the target (present or not).
+  void with_hand(bool present) {
+    hand_on = true;
+    object_present = present;
+    const rg::Pose& g = target.base_T_goal;
+    object.base_T_object = tf2::Transform(tf2::Quaternion(g.quat_xyzw[0], g.quat_xyzw[1], g.quat_xyzw[2], g.quat_xyzw[3]),
+                                          tf2::Vector3(g.position_m[0], g.position_m[1], g.position_m[2]));
+  }
+
+  /// Runs until `phase` (true) or `seconds` of simulated time pass (false).
+  bool run_until(std::uint8_t phase, double seconds) {
+    for (int k = 0; k < std::lround(seconds * 60.0); ++k) {
+      run(1.0 / 60.0);
+      if (status.phase == phase) return true;
+    }
+    return false;
   }
 
   double speed() const {
@@ -137,6 +205,74 @@ TEST(GraspSession, ReachesATargetGraspsOnceAndFillsTheWholeStatus) {
   EXPECT_FALSE(l.status.grasped);
   EXPECT_EQ(l.status.stop_reason, Status::STOP_NO_TARGET);
   EXPECT_EQ(l.status.stop_reason_text, "no target received yet");
+  EXPECT_TRUE(l.check.ok()) << l.check.failures().front();
+}
+
+TEST(GraspSession, ThePickClosesOnTheObjectLiftsAndIsDone) {
+  Loop l(/*autostart=*/true, /*pick=*/true);
+  l.feed(0.08, -0.06, -0.05);
+  l.with_hand(/*present=*/true);
+  double z_closing = NAN;
+  for (int k = 0; k < 60 * 30 && l.status.phase != Status::PHASE_DONE; ++k) {
+    l.run(1.0 / 60.0);
+    if (l.status.phase == Status::PHASE_CLOSING) z_closing = l.status.tool_position.z;
+  }
+  ASSERT_EQ(l.status.phase, Status::PHASE_DONE) << l.status.phase_name << " " << l.status.stop_reason_text;
+  EXPECT_EQ(l.phases, (std::vector<std::uint8_t>{Status::PHASE_APPROACHING, Status::PHASE_DESCENDING,
+                                                 Status::PHASE_CLOSING, Status::PHASE_LIFTING, Status::PHASE_DONE}));
+  EXPECT_EQ(l.grasp_events, 1);
+  EXPECT_EQ(l.status.phase_name, "done");
+  EXPECT_EQ(l.status.stop_reason, Status::STOP_PICK_DONE);
+  EXPECT_EQ(l.status.stop_reason_text, "pick done: the object is in the hand");
+  EXPECT_EQ(l.status.attempt, 1u);
+  EXPECT_EQ(l.attempts, (std::vector<std::uint32_t>{1}));
+  // The hand closed on the cube and the session reported it (the status shows what the core got).
+  EXPECT_EQ(l.status.gripper_command, GripperCommand::CLOSE);
+  EXPECT_TRUE(l.hand.holding());
+  EXPECT_DOUBLE_EQ(l.hand.width_m(), 0.05);
+  EXPECT_DOUBLE_EQ(l.status.gripper_width, 0.05);
+  EXPECT_TRUE(l.status.gripper_holding);
+  EXPECT_FALSE(l.status.gripper_moving);
+  EXPECT_EQ(l.status.gripper_states_rejected, 0u);
+  // Lifted by the lift height, straight up (the default direction), within the position tolerance.
+  l.run(0.5);
+  std::printf("pick: done after %.2f s (%d cycles), lifted %.4f m\n", l.t_s, l.cycles,
+              l.status.tool_position.z - z_closing);
+  EXPECT_NEAR(l.status.tool_position.z - z_closing, l.config.pick_lift_height_m,
+              l.config.grasp_position_tolerance_m);
+  EXPECT_LT(l.speed(), 1e-3) << "DONE commands zero";
+  EXPECT_TRUE(l.check.ok()) << l.check.failures().front();
+  // A gripper state the core refuses is counted and changes nothing.
+  rg_gripper_state bad{};
+  bad.stamp_s = l.t_s;
+  bad.width_m = -0.01;
+  EXPECT_NE(l.session.set_gripper_state(bad).find("refused"), std::string::npos);
+  l.run(1.0 / 60.0);
+  EXPECT_EQ(l.status.gripper_states_rejected, 1u);
+  EXPECT_DOUBLE_EQ(l.status.gripper_width, 0.05);
+}
+
+TEST(GraspSession, EmptyClosuresRetryThenThePickFails) {
+  Loop l(/*autostart=*/true, /*pick=*/true);
+  l.feed(0.08, -0.06, -0.05);
+  l.with_hand(/*present=*/false);  // nothing between the fingers: each closure meets at 0
+  ASSERT_TRUE(l.run_until(Status::PHASE_FAILED, 90.0)) << l.status.phase_name << " " << l.status.stop_reason_text;
+  const std::uint32_t max_attempts = static_cast<std::uint32_t>(l.config.pick_max_attempts);
+  EXPECT_EQ(l.status.attempt, max_attempts);
+  std::vector<std::uint32_t> expected_attempts;
+  for (std::uint32_t a = 1; a <= max_attempts; ++a) expected_attempts.push_back(a);
+  EXPECT_EQ(l.attempts, expected_attempts);
+  EXPECT_EQ(std::count(l.phases.begin(), l.phases.end(), Status::PHASE_CLOSING), static_cast<long>(max_attempts));
+  EXPECT_EQ(std::count(l.phases.begin(), l.phases.end(), Status::PHASE_RETREATING),
+            static_cast<long>(max_attempts - 1));
+  EXPECT_EQ(std::count(l.phases.begin(), l.phases.end(), Status::PHASE_LIFTING), 0);
+  std::printf("empty closures: failed after %.2f s (%d cycles), %zu phase runs\n", l.t_s, l.cycles, l.phases.size());
+  EXPECT_EQ(l.status.stop_reason, Status::STOP_PICK_FAILED);
+  EXPECT_EQ(l.status.phase_name, "failed");
+  EXPECT_EQ(l.status.gripper_command, GripperCommand::OPEN) << "failed: the gripper is opened";
+  EXPECT_FALSE(l.status.gripper_holding);
+  l.run(0.5);
+  EXPECT_LT(l.speed(), 1e-3);
   EXPECT_TRUE(l.check.ok()) << l.check.failures().front();
 }
 

@@ -1,6 +1,8 @@
 // rostest scenarios on a real master (rostest's), each in its own .test file with sim.launch:
 //
-//   SimLoop.ConveyorTargetIsGraspedBeforeThePhotocell   (sim_grasp.test, 30 Hz; sim_grasp_60hz.test)
+//   SimLoop.ConveyorTargetIsGraspedBeforeThePhotocell   (sim_grasp.test, 30 Hz; sim_grasp_60hz.test;
+//                                                         the paper's behaviour: pick_enabled false)
+//   SimLoop.ThePickClosesTheHandOnTheObjectAndLiftsIt   (sim_pick.test: the pick phases, the simulated hand)
 //   SimLoop.SlowTargetsWithBadMessagesInBetweenAreStillGrasped   (sim_grasp_5hz_bad_targets.test)
 //   SimLoop.ObstacleOnThePathStopsTheArmAndItResumesWhenCleared   (sim_obstacle.test)
 //   SimLoop.LosingJointStatesRampsTheOutputToZero   (sim_joint_state_loss.test)
@@ -47,11 +49,13 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "reactive_grasp.hpp"
+#include "reactive_grasp_ros/GripperCommand.h"
 #include "reactive_grasp_ros/Status.h"
 #include "reactive_grasp_ros/StreamSample.h"
 #include "reactive_grasp_ros/limit_check.h"
 
 namespace rg = reactive_grasp;
+using reactive_grasp_ros::GripperCommand;
 using reactive_grasp_ros::Status;
 using reactive_grasp_ros::StreamLimitCheck;
 using reactive_grasp_ros::StreamSample;
@@ -75,6 +79,7 @@ class Observer {
     target_sub_ = nh.subscribe("/grasp_target", 100, &Observer::on_target, this);
     marker_sub_ = nh.subscribe("/reactive_grasp/markers", 10, &Observer::on_markers, this);
     joint_state_sub_ = nh.subscribe("/joint_states", 10, &Observer::on_joint_state, this);
+    gripper_sub_ = nh.subscribe("/reactive_grasp/gripper_command", 10, &Observer::on_gripper, this);
   }
 
   /// Waits until `pred()` (called under the lock) holds or `timeout_s` passes.
@@ -114,6 +119,7 @@ class Observer {
   std::map<std::string, std::size_t> marker_points;
   bool blocked_marker = false;
   sensor_msgs::JointState last_joint_state;
+  std::vector<GripperCommand> gripper_commands;
 
  private:
   void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
@@ -155,6 +161,10 @@ class Observer {
     ++commands;
     if (m->data.size() != 7) ++bad_command_size;
   }
+  void on_gripper(const GripperCommand::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    gripper_commands.push_back(*m);
+  }
   void on_status(const Status::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     status = *m;
@@ -174,7 +184,8 @@ class Observer {
     last_target = *m;
   }
 
-  ros::Subscriber stream_sub_, command_sub_, status_sub_, grasp_sub_, target_sub_, marker_sub_, joint_state_sub_;
+  ros::Subscriber stream_sub_, command_sub_, status_sub_, grasp_sub_, target_sub_, marker_sub_, joint_state_sub_,
+      gripper_sub_;
 };
 
 /// The checks every scenario ends with: the stream respected the Franka limits, ran at 1 kHz
@@ -330,6 +341,87 @@ TEST(SimLoop, ConveyorTargetIsGraspedBeforeThePhotocell) {
     EXPECT_GE(o.marker_points["ee_minus"], 10u);
   }
   expect_stream_healthy(o);
+}
+
+namespace {
+
+/// The width between the simulated hand's fingers in a joint state (-1: no finger joints).
+double finger_width_of(const sensor_msgs::JointState& js) {
+  double w = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < js.name.size() && i < js.position.size(); ++i) {
+    if (js.name[i] == "panda_finger_joint1" || js.name[i] == "panda_finger_joint2") {
+      w += js.position[i];
+      ++n;
+    }
+  }
+  return n == 2 ? w : -1.0;
+}
+
+}  // namespace
+
+TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
+  // The core's pick (pick_enabled, its default) on the conveyor at 5 m/min with the simulated
+  // Franka Hand (sim_robot_node): the status goes APPROACHING -> DESCENDING -> CLOSING -> LIFTING
+  // -> DONE in the first attempt, the hand is commanded closed and its fingers stall on the 5 cm
+  // cube (not at 0: the tool was within the object when they reached it), the tool holds its
+  // height during the closure, and the lift raises it by pick_lift_height_m (to within the grasp
+  // position tolerance, where the core declares DONE).
+  Observer o;
+  double lift_height_m = 0.0;
+  double position_tolerance_m = 0.0;  // DONE: within the grasp position tolerance of the lift's goal
+  ASSERT_TRUE(ros::param::get("/reactive_grasp/pick_lift_height_m", lift_height_m)) << "the core's lift height";
+  ASSERT_TRUE(ros::param::get("/reactive_grasp/grasp_position_tolerance_m", position_tolerance_m));
+  const double object_width_m = 0.05;  // sim_robot_node's default object: the 5 cm cube
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(o.wait_for([&] { return o.first_target_s > 0.0; }, 20.0)) << "no conveyor target";
+  const bool done = o.wait_for([&] { return o.status.phase == Status::PHASE_DONE; }, kPhotocellDeadline + 10.0);
+  ASSERT_TRUE(done) << "no DONE; status timeline:" << timeline(o);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // DONE ramps the command to zero
+
+  std::lock_guard<std::mutex> lock(o.mutex_);
+  // The phases, each run of equal ones once.
+  std::vector<std::uint8_t> phases;
+  double z_closing_first = NAN, z_closing_last = NAN, z_closing_max_dev = 0.0;
+  for (const auto& ts : o.statuses) {
+    const Status& st = ts.second;
+    if (phases.empty() || phases.back() != st.phase) phases.push_back(st.phase);
+    if (st.phase == Status::PHASE_CLOSING) {
+      if (std::isnan(z_closing_first)) z_closing_first = st.tool_position.z;
+      z_closing_last = st.tool_position.z;
+      z_closing_max_dev = std::max(z_closing_max_dev, std::fabs(st.tool_position.z - z_closing_first));
+    }
+    EXPECT_NE(st.phase, Status::PHASE_RETREATING) << "a retry: the first attempt failed";
+    EXPECT_NE(st.phase, Status::PHASE_FAILED);
+  }
+  const std::vector<std::uint8_t> expected = {Status::PHASE_APPROACHING, Status::PHASE_DESCENDING,
+                                              Status::PHASE_CLOSING, Status::PHASE_LIFTING, Status::PHASE_DONE};
+  std::size_t next = 0;
+  for (std::uint8_t ph : phases) {
+    if (next < expected.size() && ph == expected[next]) ++next;
+  }
+  EXPECT_EQ(next, expected.size()) << "phases out of order; timeline:" << timeline(o);
+  EXPECT_EQ(phases.back(), Status::PHASE_DONE);
+  EXPECT_EQ(o.status.stop_reason, Status::STOP_PICK_DONE) << o.status.stop_reason_text;
+  EXPECT_EQ(o.status.attempt, 1u);
+  EXPECT_TRUE(o.status.gripper_holding);
+  EXPECT_EQ(o.status.gripper_command, GripperCommand::CLOSE);
+  // The hand: commanded closed (after an opening), the fingers stalled on the cube.
+  ASSERT_FALSE(o.gripper_commands.empty()) << "no gripper command";
+  EXPECT_EQ(o.gripper_commands.back().command, GripperCommand::CLOSE);
+  EXPECT_GT(o.gripper_commands.back().force_n, 0.0);
+  EXPECT_GT(o.gripper_commands.back().speed_m_s, 0.0);
+  const double width = finger_width_of(o.last_joint_state);
+  EXPECT_NEAR(width, object_width_m, 1e-9) << "the fingers did not stall on the object";
+  EXPECT_NEAR(o.status.gripper_width, object_width_m, 1e-9);
+  // Closure holds the height (no pushing into the belt); the lift raises the tool.
+  ASSERT_FALSE(std::isnan(z_closing_first)) << "no CLOSING status";
+  EXPECT_LT(z_closing_max_dev, 0.003) << "the tool moved along the approach axis while closing";
+  const double lifted = o.status.tool_position.z - z_closing_last;
+  std::printf("pick: phases %zu runs, closure height change %.4f m, lifted %.4f m (pick_lift_height_m %.3f), width %.4f m\n",
+              phases.size(), z_closing_max_dev, lifted, lift_height_m, width);
+  RecordProperty("lifted_m", std::to_string(lifted));
+  EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m);
 }
 
 TEST(SimLoop, SlowTargetsWithBadMessagesInBetweenAreStillGrasped) {

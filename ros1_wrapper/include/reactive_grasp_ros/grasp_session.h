@@ -1,7 +1,8 @@
 // One grasp controller as the node and the ros_control plugin both run it: the core's controller,
 // the start / stop / abort / clear-target state machine behind the ~start, ~stop, ~abort and
 // ~clear_target services, the target's health, the grasp latch, and the planner cycle (joint
-// state check, rg_controller_update, the setpoint or stop handed to the 1 kHz stream, ~status).
+// state check, rg_controller_update, the setpoint or stop handed to the 1 kHz stream, ~status),
+// and the gripper state reported to the core's pick phases.
 //
 // The callers only move data: messages in (conversions.h), the cycle at the planner rate, the
 // status and the grasp event out. Every method may be called from any thread (one mutex, never
@@ -48,6 +49,12 @@ class GraspSession {
   /// Hands a converted target to the core (at its stamp); a refused one is recorded with the
   /// reason, the last good target stays. Returns "" or the reason.
   std::string set_target(const TargetInBase& target);
+
+  /// Reports the gripper's state to the core (rg_controller_set_gripper_state, stamp in controller
+  /// time); a refused one changes nothing and is counted. Returns "" or the reason.
+  std::string set_gripper_state(const rg_gripper_state& state);
+  /// Counts a gripper state the caller refused before the core saw it (a broken message).
+  void reject_gripper_state();
 
   // The services. Each returns the message for the std_srvs/Trigger response.
   std::string start();         ///< resume (rg_controller_resume)
@@ -97,6 +104,9 @@ class GraspSession {
   bool target_ok_ = false;
   std::string last_target_error_;
   std::uint64_t targets_accepted_ = 0, targets_rejected_ = 0;
+  bool have_gripper_state_ = false;
+  rg_gripper_state gripper_state_{};
+  std::uint64_t gripper_states_rejected_ = 0;
   std::atomic<bool> abort_requested_{false};
   bool stopped_for_joint_state_ = false;  // planner thread only
 };

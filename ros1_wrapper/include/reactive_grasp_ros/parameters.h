@@ -5,7 +5,7 @@
 //     (rg_config_param_count / _info / _set_param / rg_config_validate): names, units, kinds,
 //     defaults and ranges are never restated here; an invalid value is refused by the core with
 //     a message that names the parameter;
-//   - the wrapper's own parameters (chain, topics, timeouts, tf, map, interaction area):
+//   - the wrapper's own parameters (chain, topics, timeouts, tf, map, interaction area, gripper):
 //     wrapper_parameter_table() below, with name, unit, default, range and one line of doc.
 // Both are read from the private namespace as one XmlRpcValue (ros::NodeHandle::getParam of the
 // namespace), so loading is a pure function, unit-tested without a master. config/controller.yaml
@@ -49,6 +49,11 @@ struct WrapperParams {
   Vec3 interaction_center_m{};
   double interaction_radius_m = 0, interaction_height_m = 0, interaction_slow_distance_m = 0;
   double interaction_min_scale = 0, interaction_hand_timeout_s = 0;
+  /// The gripper of the pick phases (gripper.h; the node only).
+  bool gripper_enabled = false;
+  std::string gripper_state_source, gripper_finger_joint1, gripper_finger_joint2;
+  double gripper_min_width_m = 0, gripper_open_margin_m = 0, gripper_stall_time_s = 0, gripper_stall_tolerance_m = 0;
+  double gripper_max_width_m = 0;
   /// joint_limits/<joint>/{max_acceleration, max_jerk}: franka_limits.md, overridable per joint.
   ExtraLimitsMap joint_limits;
 };

@@ -13,7 +13,8 @@ namespace reactive_grasp_ros {
 
 class RealtimeStream;
 
-/// "idle", "approaching", "grasp_ready", "stopping".
+/// "idle", "approaching", "grasp_ready", "stopping", and the pick's "descending", "closing",
+/// "lifting", "done", "retreating", "failed".
 const char* phase_name(rg_phase phase);
 
 /// Why the output of this cycle is (ramping) to zero, in words ("" for RG_STOP_NONE); an
@@ -22,8 +23,8 @@ std::string stop_reason_text(const rg_planner_output& out);
 
 /// Every field of `status` that the core's output carries: phase, stop reason (code and text),
 /// alpha, scales, distances, blocked waypoint, clearance, manipulability, damping, flags, the
-/// tool's pose and the target's velocity estimate. Non-finite distances (no target, nothing
-/// blocked) become -1.
+/// tool's pose, the target's velocity estimate, the pick's attempt and gripper command.
+/// Non-finite distances (no target, nothing blocked) become -1.
 void fill_from_output(const rg_planner_output& out, Status& status);
 
 /// A cycle in which the wrapper holds the output at zero itself (no usable joint state, a failed
