@@ -382,7 +382,7 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
   std::lock_guard<std::mutex> lock(o.mutex_);
   // The phases, each run of equal ones once.
   std::vector<std::uint8_t> phases;
-  double z_closing_first = NAN, z_closing_last = NAN, z_closing_max_dev = 0.0;
+  double z_closing_first = NAN, z_closing_last = NAN, z_closing_max_dev = 0.0, z_done_first = NAN;
   for (const auto& ts : o.statuses) {
     const Status& st = ts.second;
     if (phases.empty() || phases.back() != st.phase) phases.push_back(st.phase);
@@ -391,6 +391,7 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
       z_closing_last = st.tool_position.z;
       z_closing_max_dev = std::max(z_closing_max_dev, std::fabs(st.tool_position.z - z_closing_first));
     }
+    if (st.phase == Status::PHASE_DONE && std::isnan(z_done_first)) z_done_first = st.tool_position.z;
     EXPECT_NE(st.phase, Status::PHASE_RETREATING) << "a retry: the first attempt failed";
     EXPECT_NE(st.phase, Status::PHASE_FAILED);
   }
@@ -418,8 +419,10 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
   ASSERT_FALSE(std::isnan(z_closing_first)) << "no CLOSING status";
   EXPECT_LT(z_closing_max_dev, 0.003) << "the tool moved along the approach axis while closing";
   const double lifted = o.status.tool_position.z - z_closing_last;
-  std::printf("pick: phases %zu runs, closure height change %.4f m, lifted %.4f m (pick_lift_height_m %.3f), width %.4f m\n",
-              phases.size(), z_closing_max_dev, lifted, lift_height_m, width);
+  std::printf(
+      "pick: phases %zu runs, closure height change %.4f m, lifted %.4f m (%.4f m at DONE; pick_lift_height_m %.3f), "
+      "width %.4f m\n",
+      phases.size(), z_closing_max_dev, lifted, z_done_first - z_closing_last, lift_height_m, width);
   RecordProperty("lifted_m", std::to_string(lifted));
   EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m);
 }
