@@ -216,8 +216,41 @@ TEST(SimTopicPath, TheNodeDrivesAJointGroupVelocityController) {
       nh.subscribe<std_msgs::Empty>("/reactive_grasp/grasp", 10, [&](const std_msgs::Empty::ConstPtr&) { ++grasps; });
   ros::AsyncSpinner spinner(1);
   spinner.start();
+  // The node's pick with sim_hw_node's simulated hand: DONE, the fingers stalled on the 5 cm cube.
+  std::mutex m;
+  std::uint8_t phase = 0;
+  double width = -1.0;
+  ros::Subscriber status_sub = nh.subscribe<reactive_grasp_ros::Status>(
+      "/reactive_grasp/status", 10, [&](const reactive_grasp_ros::Status::ConstPtr& s) {
+        std::lock_guard<std::mutex> lock(m);
+        phase = s->phase;
+      });
+  ros::Subscriber js_sub =
+      nh.subscribe<sensor_msgs::JointState>("/joint_states", 10, [&](const sensor_msgs::JointState::ConstPtr& js) {
+        double w = 0.0;
+        int n = 0;
+        for (std::size_t i = 0; i < js->name.size() && i < js->position.size(); ++i) {
+          if (js->name[i] == "panda_finger_joint1" || js->name[i] == "panda_finger_joint2") {
+            w += js->position[i];
+            ++n;
+          }
+        }
+        std::lock_guard<std::mutex> lock(m);
+        width = n == 2 ? w : -1.0;
+      });
   Watch w;
   EXPECT_TRUE(w.wait_for([&] { return grasps.load() >= 1; }, 40.0)) << "no grasp event through the topic path";
+  EXPECT_TRUE(w.wait_for(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return phase == reactive_grasp_ros::Status::PHASE_DONE;
+      },
+      20.0))
+      << "the pick did not finish; phase " << static_cast<int>(phase);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_NEAR(width, 0.05, 1e-9) << "sim_hw_node's hand did not close on the cube";
+  }
   bool ok = false;
   const std::string report = command_check(&ok);
   (void)ok;
