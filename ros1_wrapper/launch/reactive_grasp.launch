@@ -1,15 +1,26 @@
 <?xml version="1.0"?>
 <!-- The reactive grasp node alone, for a real cell: robot_description, /joint_states and the
-     velocity controller come from the robot's own launch (franka_control). -->
+     velocity controller come from the robot's own launch (franka_control). With
+     franka_gripper_bridge:=true (where the package built it: franka_gripper found) the bridge maps
+     ~gripper_command to franka_gripper's Move/Grasp actions and the node takes the gripper's state
+     (holding from the grasp result) from it; otherwise the node reads the finger joints of
+     /joint_states and judges holding by its rule (README "The gripper"). -->
 <launch>
   <arg name="config" default="$(find reactive_grasp_ros)/config/controller.yaml"/>
   <arg name="command_topic" default="/joint_group_velocity_controller/command"/>
   <arg name="target_topic" default="/grasp_target"/>
   <arg name="cloud_topic" default="/camera/depth/points"/>
+  <arg name="franka_gripper_bridge" default="false"/>
   <node name="reactive_grasp" pkg="reactive_grasp_ros" type="reactive_grasp_node" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="command_topic" value="$(arg command_topic)"/>
+    <param if="$(arg franka_gripper_bridge)" name="gripper/state_source" value="topic"/>
     <remap from="~target" to="$(arg target_topic)"/>
     <remap from="~cloud" to="$(arg cloud_topic)"/>
+    <remap from="~gripper_state" to="/franka_gripper_bridge/gripper_state"/>
+  </node>
+  <node if="$(arg franka_gripper_bridge)" name="franka_gripper_bridge" pkg="reactive_grasp_ros"
+        type="franka_gripper_bridge" output="screen">
+    <remap from="~gripper_command" to="/reactive_grasp/gripper_command"/>
   </node>
 </launch>
