@@ -257,8 +257,8 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET tests)
       add_dependencies(tests test_sim_loop)
     endif()
-    foreach(scenario sim_grasp sim_grasp_60hz sim_pick sim_grasp_5hz_bad_targets sim_obstacle sim_obstacle_edt
-                     sim_joint_state_loss sim_interaction startup_errors)
+    foreach(scenario sim_grasp sim_grasp_60hz sim_pick sim_pick_empty sim_grasp_5hz_bad_targets sim_obstacle
+                     sim_obstacle_edt sim_joint_state_loss sim_interaction startup_errors)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()
     if(RG_BUILD_ROS_CONTROL_PLUGIN)

@@ -6,8 +6,10 @@ namespace reactive_grasp_ros {
 
 // GripperCommand.msg restates rg_gripper_command: the build fails here if they differ. (Compared
 // as integers: they are different enums.)
-static_assert(int{GripperCommand::NONE} == int{RG_GRIPPER_NONE}, "GripperCommand.msg NONE differs from reactive_grasp.h");
-static_assert(int{GripperCommand::OPEN} == int{RG_GRIPPER_OPEN}, "GripperCommand.msg OPEN differs from reactive_grasp.h");
+static_assert(int{GripperCommand::NONE} == int{RG_GRIPPER_NONE},
+              "GripperCommand.msg NONE differs from reactive_grasp.h");
+static_assert(int{GripperCommand::OPEN} == int{RG_GRIPPER_OPEN},
+              "GripperCommand.msg OPEN differs from reactive_grasp.h");
 static_assert(int{GripperCommand::CLOSE} == int{RG_GRIPPER_CLOSE},
               "GripperCommand.msg CLOSE differs from reactive_grasp.h");
 
@@ -33,13 +35,13 @@ void FingerStateTracker::on_command(const GripperCommand& command) {
 rg_gripper_state FingerStateTracker::update(double t_s, double width_m) {
   if (awaiting_motion_) {
     // Already where the command leads (open at the opening, closed on nothing): no motion comes.
-    const bool there = close_commanded_ ? width_m <= rule_.min_width_m
-                                        : std::fabs(width_m - open_width_m_) <= rule_.stall_tolerance_m;
+    const bool there =
+        close_commanded_ ? width_m <= rule_.min_width_m : std::fabs(width_m - open_width_m_) <= rule_.stall_tolerance_m;
     if (there) awaiting_motion_ = false;
   }
   if (!have_anchor_ || std::fabs(width_m - anchor_width_m_) > rule_.stall_tolerance_m || t_s < anchor_t_s_) {
     if (have_anchor_) awaiting_motion_ = false;  // the fingers moved: the command is under way
-    have_anchor_ = true;                          // moved (or the first sample): the stall time starts again
+    have_anchor_ = true;                         // moved (or the first sample): the stall time starts again
     anchor_t_s_ = t_s;
     anchor_width_m_ = width_m;
   }
@@ -47,8 +49,8 @@ rg_gripper_state FingerStateTracker::update(double t_s, double width_m) {
   s.stamp_s = t_s;
   s.width_m = width_m;
   s.moving = awaiting_motion_ || t_s - anchor_t_s_ < rule_.stall_time_s;
-  s.holding = close_commanded_ && !s.moving && width_m > rule_.min_width_m &&
-              width_m < open_width_m_ - rule_.open_margin_m;
+  s.holding =
+      close_commanded_ && !s.moving && width_m > rule_.min_width_m && width_m < open_width_m_ - rule_.open_margin_m;
   return s;
 }
 

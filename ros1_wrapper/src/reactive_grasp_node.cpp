@@ -173,11 +173,11 @@ class ReactiveGraspNode {
       if (p.gripper_state_source == "topic") {
         gripper_state_sub_ = pnh_.subscribe("gripper_state", 20, &ReactiveGraspNode::on_gripper_state, this);
       }
-      ROS_INFO("reactive_grasp: gripper commands on %s, its state from %s", gripper_pub_.getTopic().c_str(),
-               p.gripper_state_source == "topic"
-                   ? gripper_state_sub_.getTopic().c_str()
-                   : (p.joint_state_topic + " (" + p.gripper_finger_joint1 + " + " + p.gripper_finger_joint2 + ")")
-                         .c_str());
+      ROS_INFO(
+          "reactive_grasp: gripper commands on %s, its state from %s", gripper_pub_.getTopic().c_str(),
+          p.gripper_state_source == "topic"
+              ? gripper_state_sub_.getTopic().c_str()
+              : (p.joint_state_topic + " (" + p.gripper_finger_joint1 + " + " + p.gripper_finger_joint2 + ")").c_str());
     }
     ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     joint_state_sub_ = nh_.subscribe(p.joint_state_topic, 20, &ReactiveGraspNode::on_joint_state, this, hints);

@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
     std::vector<geometry_msgs::TransformStamped> fixed;
     for (const auto& kv : urdf.joints_) {
       if (kv.second->type == urdf::Joint::FIXED) {
-        fixed.push_back(
-            to_msg(joint_transform(*kv.second, 0.0), kv.second->parent_link_name, kv.second->child_link_name, ros::Time::now()));
+        fixed.push_back(to_msg(joint_transform(*kv.second, 0.0), kv.second->parent_link_name,
+                               kv.second->child_link_name, ros::Time::now()));
       }
     }
     static_broadcaster.sendTransform(fixed);
@@ -189,8 +189,8 @@ int main(int argc, char** argv) {
     if (behind / period_ns > 49) next = now;
     ros::getGlobalCallbackQueue()->callAvailable();
     const ros::Time now_ros = ros::Time::now();
-    const bool command_fresh = command_timeout <= 0.0 ||
-                               (!last_command.isZero() && (now_ros - last_command).toSec() < command_timeout);
+    const bool command_fresh =
+        command_timeout <= 0.0 || (!last_command.isZero() && (now_ros - last_command).toSec() < command_timeout);
     for (int s = 0; s < steps; ++s) {
       if (s > 0) {
         next.tv_nsec += period_ns;

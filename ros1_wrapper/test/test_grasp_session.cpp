@@ -145,8 +145,9 @@ struct Loop {
     hand_on = true;
     object_present = present;
     const rg::Pose& g = target.base_T_goal;
-    object.base_T_object = tf2::Transform(tf2::Quaternion(g.quat_xyzw[0], g.quat_xyzw[1], g.quat_xyzw[2], g.quat_xyzw[3]),
-                                          tf2::Vector3(g.position_m[0], g.position_m[1], g.position_m[2]));
+    object.base_T_object =
+        tf2::Transform(tf2::Quaternion(g.quat_xyzw[0], g.quat_xyzw[1], g.quat_xyzw[2], g.quat_xyzw[3]),
+                       tf2::Vector3(g.position_m[0], g.position_m[1], g.position_m[2]));
   }
 
   /// Runs until `phase` (true) or `seconds` of simulated time pass (false).
@@ -238,8 +239,7 @@ TEST(GraspSession, ThePickClosesOnTheObjectLiftsAndIsDone) {
   l.run(0.5);
   std::printf("pick: done after %.2f s (%d cycles), lifted %.4f m\n", l.t_s, l.cycles,
               l.status.tool_position.z - z_closing);
-  EXPECT_NEAR(l.status.tool_position.z - z_closing, l.config.pick_lift_height_m,
-              l.config.grasp_position_tolerance_m);
+  EXPECT_NEAR(l.status.tool_position.z - z_closing, l.config.pick_lift_height_m, l.config.grasp_position_tolerance_m);
   EXPECT_LT(l.speed(), 1e-3) << "DONE commands zero";
   EXPECT_TRUE(l.check.ok()) << l.check.failures().front();
   // A gripper state the core refuses is counted and changes nothing.

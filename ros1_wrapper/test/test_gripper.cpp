@@ -66,7 +66,8 @@ TEST(FingerStateTracker, HoldingAfterTheFingersStallOnAnObjectUnderClose) {
   EXPECT_TRUE(s.moving);
   EXPECT_FALSE(s.holding);
   // The stall time elapsed at the object's width: holding.
-  for (int k = 0; k < 30; ++k, t += kJointStatePeriod) s = tracker.update(t, 0.05 + 0.0002 * (k % 2));  // within tolerance
+  for (int k = 0; k < 30; ++k, t += kJointStatePeriod)
+    s = tracker.update(t, 0.05 + 0.0002 * (k % 2));  // within tolerance
   EXPECT_FALSE(s.moving);
   EXPECT_TRUE(s.holding);
   EXPECT_NEAR(s.width_m, 0.05, 0.0002 + 1e-12);

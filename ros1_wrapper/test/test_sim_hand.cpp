@@ -131,7 +131,8 @@ TEST(SimHand, UrdfForwardKinematicsIsTheCoresPanda) {
     tf2::Transform t;
     ASSERT_TRUE(reactive_grasp_ros::urdf_forward_kinematics(urdf, "panda_link0", "panda_hand_tcp", named, &t));
     const auto k = panda.forward_kinematics(reactive_grasp::Span<const double>(q.data(), 7), false);
-    for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.getOrigin()[a], k.base_T_tool.position_m[static_cast<std::size_t>(a)], 1e-9);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(t.getOrigin()[a], k.base_T_tool.position_m[static_cast<std::size_t>(a)], 1e-9);
     const tf2::Quaternion r = t.getRotation();
     const tf2::Quaternion c(k.base_T_tool.quat_xyzw[0], k.base_T_tool.quat_xyzw[1], k.base_T_tool.quat_xyzw[2],
                             k.base_T_tool.quat_xyzw[3]);

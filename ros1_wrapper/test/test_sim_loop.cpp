@@ -3,6 +3,7 @@
 //   SimLoop.ConveyorTargetIsGraspedBeforeThePhotocell   (sim_grasp.test, 30 Hz; sim_grasp_60hz.test;
 //                                                         the paper's behaviour: pick_enabled false)
 //   SimLoop.ThePickClosesTheHandOnTheObjectAndLiftsIt   (sim_pick.test: the pick phases, the simulated hand)
+//   SimLoop.EmptyClosuresRetryThenThePickFails   (sim_pick_empty.test: the hand never meets the object)
 //   SimLoop.SlowTargetsWithBadMessagesInBetweenAreStillGrasped   (sim_grasp_5hz_bad_targets.test)
 //   SimLoop.ObstacleOnThePathStopsTheArmAndItResumesWhenCleared   (sim_obstacle.test)
 //   SimLoop.LosingJointStatesRampsTheOutputToZero   (sim_joint_state_loss.test)
@@ -18,6 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -378,53 +380,103 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
   const bool done = o.wait_for([&] { return o.status.phase == Status::PHASE_DONE; }, kPhotocellDeadline + 10.0);
   ASSERT_TRUE(done) << "no DONE; status timeline:" << timeline(o);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // DONE ramps the command to zero
-
-  std::lock_guard<std::mutex> lock(o.mutex_);
-  // The phases, each run of equal ones once.
-  std::vector<std::uint8_t> phases;
-  double z_closing_first = NAN, z_closing_last = NAN, z_closing_max_dev = 0.0, z_done_first = NAN;
-  for (const auto& ts : o.statuses) {
-    const Status& st = ts.second;
-    if (phases.empty() || phases.back() != st.phase) phases.push_back(st.phase);
-    if (st.phase == Status::PHASE_CLOSING) {
-      if (std::isnan(z_closing_first)) z_closing_first = st.tool_position.z;
-      z_closing_last = st.tool_position.z;
-      z_closing_max_dev = std::max(z_closing_max_dev, std::fabs(st.tool_position.z - z_closing_first));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    // The phases, each run of equal ones once.
+    std::vector<std::uint8_t> phases;
+    double z_closing_first = NAN, z_closing_last = NAN, z_closing_max_dev = 0.0, z_done_first = NAN;
+    for (const auto& ts : o.statuses) {
+      const Status& st = ts.second;
+      if (phases.empty() || phases.back() != st.phase) phases.push_back(st.phase);
+      if (st.phase == Status::PHASE_CLOSING) {
+        if (std::isnan(z_closing_first)) z_closing_first = st.tool_position.z;
+        z_closing_last = st.tool_position.z;
+        z_closing_max_dev = std::max(z_closing_max_dev, std::fabs(st.tool_position.z - z_closing_first));
+      }
+      if (st.phase == Status::PHASE_DONE && std::isnan(z_done_first)) z_done_first = st.tool_position.z;
+      EXPECT_NE(st.phase, Status::PHASE_RETREATING) << "a retry: the first attempt failed";
+      EXPECT_NE(st.phase, Status::PHASE_FAILED);
     }
-    if (st.phase == Status::PHASE_DONE && std::isnan(z_done_first)) z_done_first = st.tool_position.z;
-    EXPECT_NE(st.phase, Status::PHASE_RETREATING) << "a retry: the first attempt failed";
-    EXPECT_NE(st.phase, Status::PHASE_FAILED);
+    const std::vector<std::uint8_t> expected = {Status::PHASE_APPROACHING, Status::PHASE_DESCENDING,
+                                                Status::PHASE_CLOSING, Status::PHASE_LIFTING, Status::PHASE_DONE};
+    std::size_t next = 0;
+    for (std::uint8_t ph : phases) {
+      if (next < expected.size() && ph == expected[next]) ++next;
+    }
+    EXPECT_EQ(next, expected.size()) << "phases out of order; timeline:" << timeline(o);
+    EXPECT_EQ(phases.back(), Status::PHASE_DONE);
+    EXPECT_EQ(o.status.stop_reason, Status::STOP_PICK_DONE) << o.status.stop_reason_text;
+    EXPECT_EQ(o.status.attempt, 1u);
+    EXPECT_TRUE(o.status.gripper_holding);
+    EXPECT_EQ(o.status.gripper_command, GripperCommand::CLOSE);
+    // The hand: commanded closed (after an opening), the fingers stalled on the cube.
+    ASSERT_FALSE(o.gripper_commands.empty()) << "no gripper command";
+    EXPECT_EQ(o.gripper_commands.back().command, GripperCommand::CLOSE);
+    EXPECT_GT(o.gripper_commands.back().force_n, 0.0);
+    EXPECT_GT(o.gripper_commands.back().speed_m_s, 0.0);
+    const double width = finger_width_of(o.last_joint_state);
+    EXPECT_NEAR(width, object_width_m, 1e-9) << "the fingers did not stall on the object";
+    EXPECT_NEAR(o.status.gripper_width, object_width_m, 1e-9);
+    // Closure holds the height (no pushing into the belt); the lift raises the tool.
+    ASSERT_FALSE(std::isnan(z_closing_first)) << "no CLOSING status";
+    EXPECT_LT(z_closing_max_dev, 0.003) << "the tool moved along the approach axis while closing";
+    const double lifted = o.status.tool_position.z - z_closing_last;
+    std::printf(
+        "pick: phases %zu runs, closure height change %.4f m, lifted %.4f m (%.4f m at DONE; pick_lift_height_m %.3f), "
+        "width %.4f m\n",
+        phases.size(), z_closing_max_dev, lifted, z_done_first - z_closing_last, lift_height_m, width);
+    RecordProperty("lifted_m", std::to_string(lifted));
+    EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m);
   }
-  const std::vector<std::uint8_t> expected = {Status::PHASE_APPROACHING, Status::PHASE_DESCENDING,
-                                              Status::PHASE_CLOSING, Status::PHASE_LIFTING, Status::PHASE_DONE};
-  std::size_t next = 0;
-  for (std::uint8_t ph : phases) {
-    if (next < expected.size() && ph == expected[next]) ++next;
+  expect_stream_healthy(o);
+}
+
+TEST(SimLoop, EmptyClosuresRetryThenThePickFails) {
+  // The simulated hand gets no object (sim_pick_empty.test gives it none): every closure meets at
+  // 0. The node judges each one empty from the finger joints, the core retreats and tries again,
+  // and after pick_max_attempts it fails with the gripper open.
+  Observer o;
+  int max_attempts = 0;
+  ASSERT_TRUE(ros::param::get("/reactive_grasp/pick_max_attempts", max_attempts));
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(o.wait_for([&] { return o.first_target_s > 0.0; }, 20.0)) << "no conveyor target";
+  const bool failed = o.wait_for([&] { return o.status.phase == Status::PHASE_FAILED; }, 60.0);
+  ASSERT_TRUE(failed) << "no FAILED; status timeline:" << timeline(o);
+  // The hand opens (FAILED commands OPEN): wait until it is open.
+  EXPECT_TRUE(o.wait_for([&] { return finger_width_of(o.last_joint_state) > 0.079; }, 5.0));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    std::vector<std::uint8_t> phases;
+    std::vector<std::uint32_t> attempts;
+    for (const auto& ts : o.statuses) {
+      const Status& st = ts.second;
+      if (phases.empty() || phases.back() != st.phase) phases.push_back(st.phase);
+      if (st.attempt > 0 && (attempts.empty() || attempts.back() != st.attempt)) attempts.push_back(st.attempt);
+      EXPECT_FALSE(st.gripper_holding) << "holding reported with nothing between the fingers";
+      EXPECT_NE(st.phase, Status::PHASE_LIFTING);
+    }
+    std::vector<std::uint32_t> expected_attempts;
+    for (int a = 1; a <= max_attempts; ++a) expected_attempts.push_back(static_cast<std::uint32_t>(a));
+    EXPECT_EQ(attempts, expected_attempts) << "timeline:" << timeline(o);
+    EXPECT_EQ(std::count(phases.begin(), phases.end(), Status::PHASE_CLOSING), max_attempts);
+    EXPECT_EQ(std::count(phases.begin(), phases.end(), Status::PHASE_RETREATING), max_attempts - 1);
+    EXPECT_EQ(phases.back(), Status::PHASE_FAILED);
+    EXPECT_EQ(o.status.stop_reason, Status::STOP_PICK_FAILED) << o.status.stop_reason_text;
+    // The gripper commands: open, then for each attempt close and open again.
+    std::vector<std::uint8_t> commands;
+    for (const GripperCommand& c : o.gripper_commands) {
+      if (commands.empty() || commands.back() != c.command) commands.push_back(c.command);
+    }
+    std::vector<std::uint8_t> expected_commands{GripperCommand::OPEN};
+    for (int a = 0; a < max_attempts; ++a) {
+      expected_commands.push_back(GripperCommand::CLOSE);
+      expected_commands.push_back(GripperCommand::OPEN);
+    }
+    EXPECT_EQ(commands, expected_commands);
+    std::printf("empty closures: %zu phase runs, %zu attempts, %zu gripper commands\n", phases.size(), attempts.size(),
+                o.gripper_commands.size());
   }
-  EXPECT_EQ(next, expected.size()) << "phases out of order; timeline:" << timeline(o);
-  EXPECT_EQ(phases.back(), Status::PHASE_DONE);
-  EXPECT_EQ(o.status.stop_reason, Status::STOP_PICK_DONE) << o.status.stop_reason_text;
-  EXPECT_EQ(o.status.attempt, 1u);
-  EXPECT_TRUE(o.status.gripper_holding);
-  EXPECT_EQ(o.status.gripper_command, GripperCommand::CLOSE);
-  // The hand: commanded closed (after an opening), the fingers stalled on the cube.
-  ASSERT_FALSE(o.gripper_commands.empty()) << "no gripper command";
-  EXPECT_EQ(o.gripper_commands.back().command, GripperCommand::CLOSE);
-  EXPECT_GT(o.gripper_commands.back().force_n, 0.0);
-  EXPECT_GT(o.gripper_commands.back().speed_m_s, 0.0);
-  const double width = finger_width_of(o.last_joint_state);
-  EXPECT_NEAR(width, object_width_m, 1e-9) << "the fingers did not stall on the object";
-  EXPECT_NEAR(o.status.gripper_width, object_width_m, 1e-9);
-  // Closure holds the height (no pushing into the belt); the lift raises the tool.
-  ASSERT_FALSE(std::isnan(z_closing_first)) << "no CLOSING status";
-  EXPECT_LT(z_closing_max_dev, 0.003) << "the tool moved along the approach axis while closing";
-  const double lifted = o.status.tool_position.z - z_closing_last;
-  std::printf(
-      "pick: phases %zu runs, closure height change %.4f m, lifted %.4f m (%.4f m at DONE; pick_lift_height_m %.3f), "
-      "width %.4f m\n",
-      phases.size(), z_closing_max_dev, lifted, z_done_first - z_closing_last, lift_height_m, width);
-  RecordProperty("lifted_m", std::to_string(lifted));
-  EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m);
+  expect_stream_healthy(o);
 }
 
 TEST(SimLoop, SlowTargetsWithBadMessagesInBetweenAreStillGrasped) {

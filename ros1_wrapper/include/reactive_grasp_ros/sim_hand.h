@@ -29,8 +29,8 @@ class SimHand {
  public:
   enum class Command : std::uint8_t { kNone = 0, kOpen = 1, kClose = 2 };  // GripperCommand.msg's values
 
-  static constexpr double kMaxWidthM = 0.08;     ///< Franka Hand stroke
-  static constexpr double kMaxSpeedMS = 0.1;     ///< width speed
+  static constexpr double kMaxWidthM = 0.08;       ///< Franka Hand stroke
+  static constexpr double kMaxSpeedMS = 0.1;       ///< width speed
   static constexpr double kDefaultSpeedMS = 0.05;  ///< when a command gives none (0 or not finite)
 
   explicit SimHand(double width_m = kMaxWidthM) : width_m_(clamp_width(width_m)), target_m_(width_m_) {}
