@@ -13,8 +13,9 @@
 // epsilon of the width, under force), no OPEN since, and the measured width is above ~min_width
 // and not below the grasp width minus epsilon_inner (a slip); moving = a goal is pending or active
 // (a command not finished yet never reads as its outcome).
-// A command arriving while a goal is active preempts it (franka_gripper cancels the old goal).
-#include <atomic>
+// A command arriving while the other action's goal is active cancels that goal first.
+#include <cmath>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -56,19 +57,22 @@ class FrankaGripperBridge {
       ROS_WARN_THROTTLE(1.0, "franka_gripper_bridge: a command with non-finite values ignored");
       return;
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (msg->command == GripperCommand::OPEN) {
+    // The flags under the lock; the goals outside it (actionlib may call back on its own thread).
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
       grasped_ = false;
-      grasping_ = false;
+      grasping_ = msg->command == GripperCommand::CLOSE;
+      if (grasping_) grasp_width_m_ = msg->width_m;
+    }
+    if (msg->command == GripperCommand::OPEN) {
+      if (busy(grasp_->getState())) grasp_->cancelGoal();  // the gripper does one thing at a time
       franka_gripper::MoveGoal goal;
       goal.width = msg->width_m;
       goal.speed = msg->speed_m_s;
       move_->sendGoal(goal);
       ROS_INFO("franka_gripper_bridge: move to %.3f m at %.3f m/s", goal.width, goal.speed);
     } else if (msg->command == GripperCommand::CLOSE) {
-      grasped_ = false;
-      grasping_ = true;
-      grasp_width_m_ = msg->width_m;
+      if (busy(move_->getState())) move_->cancelGoal();
       franka_gripper::GraspGoal goal;
       goal.width = msg->width_m;
       goal.epsilon.inner = epsilon_inner_m_;
@@ -107,9 +111,9 @@ class FrankaGripperBridge {
     GripperState out;
     out.header.stamp = msg->header.stamp;
     out.width_m = width;
+    out.moving = busy(move_->getState()) || busy(grasp_->getState());  // outside mutex_ (actionlib's own lock)
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      out.moving = busy(move_->getState()) || busy(grasp_->getState());
       out.holding = grasped_ && width > min_width_m_ && width >= grasp_width_m_ - epsilon_inner_m_;
     }
     state_pub_.publish(out);

@@ -58,9 +58,16 @@ bool finger_width(const sensor_msgs::JointState& msg, const std::string& joint1,
                   double* width_m, std::string* error) {
   error->clear();
   int found = 0;
+  bool seen1 = false, seen2 = false;
   double sum = 0.0;
   for (std::size_t i = 0; i < msg.name.size(); ++i) {
     if (msg.name[i] != joint1 && msg.name[i] != joint2) continue;
+    bool& seen = msg.name[i] == joint1 ? seen1 : seen2;
+    if (seen) {
+      *error = "finger joint '" + msg.name[i] + "' appears twice";
+      return false;
+    }
+    seen = true;
     if (i >= msg.position.size()) {
       *error = "finger joint '" + msg.name[i] + "' has no position";
       return false;

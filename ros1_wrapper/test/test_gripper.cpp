@@ -185,6 +185,10 @@ TEST(FingerWidth, IsTheSumOfTheFingerJoints) {
   one.name[1] = "other";
   EXPECT_FALSE(finger_width(one, "panda_finger_joint1", "panda_finger_joint2", &w, &error));
   EXPECT_NE(error.find("one finger joint"), std::string::npos) << error;
+  sensor_msgs::JointState twice = js;
+  twice.name[1] = "panda_finger_joint1";
+  EXPECT_FALSE(finger_width(twice, "panda_finger_joint1", "panda_finger_joint2", &w, &error));
+  EXPECT_NE(error.find("appears twice"), std::string::npos) << error;
   sensor_msgs::JointState nan = js;
   nan.position[2] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(finger_width(nan, "panda_finger_joint1", "panda_finger_joint2", &w, &error));

@@ -66,7 +66,8 @@ class FingerStateTracker {
 /// The width between the fingers in `msg`: the sum of the positions of `joint1` and `joint2`
 /// (panda_finger_joint1/2: each finger's travel from the centre). Returns false when `msg` has
 /// neither (an arm-only joint state: not an error, `*error` stays empty), and false with `*error`
-/// when only one is there, a position is missing or not finite, or the width is negative.
+/// when only one is there, one is there twice, a position is missing or not finite, or the width
+/// is negative.
 bool finger_width(const sensor_msgs::JointState& msg, const std::string& joint1, const std::string& joint2,
                   double* width_m, std::string* error);
 
