@@ -258,6 +258,7 @@ typedef int32_t rg_gripper_command;
     X(pick_lift_direction_y, double, RG_PARAM_REAL) \
     X(pick_lift_direction_z, double, RG_PARAM_REAL) \
     X(pick_lift_speed_m_s, double, RG_PARAM_REAL) \
+    X(pick_lift_carry_s, double, RG_PARAM_REAL) \
     X(pick_max_attempts, size_t, RG_PARAM_INTEGER) \
     X(gripper_width_m, double, RG_PARAM_REAL) \
     X(gripper_grasp_width_m, double, RG_PARAM_REAL) \
@@ -418,6 +419,9 @@ typedef struct rg_config {
     // Pick: cap of the advancing speed while lifting.
     // [m/s], default 0.1, range (0, inf).
     double pick_lift_speed_m_s;
+    // Pick: the lift carries on with the object's velocity (across the lift direction) ramped down to zero over this time, so the object leaves its support moving with it.
+    // [s], default 0.3, range [0, inf).
+    double pick_lift_carry_s;
     // Pick: attempts before the pick fails (an empty closure or a slip starts the next one).
     // default 3, range [1, 100].
     size_t pick_max_attempts;

@@ -13,6 +13,12 @@ The harness's own part of the pick (the controller ends at the grasp pose, it ha
 4. Holding: rg_controller_clear_target, then a fixed target 10 cm above the tool's position at the end of
    closure, the tool's orientation then, re-stamped at the perception rate (not perceived: the harness's
    own goal).
+With the library's pick phases (`pick_enabled`, the default; issue 13) steps 2-4 are the library's: the
+hand follows `gripper_command` (CLOSE: grasp with `gripper_force_n`; OPEN: open), and every planner cycle
+the harness reports the hand with rg_controller_set_gripper_state: moving until the fingers stall (as in
+3) or close fully, holding = stalled with both fingers on the object (lost once no finger has touched it
+for 0.1 s), empty = closed fully. An empty closure or a slip is the library's to retry; the trial fails
+when the library reports FAILED (with the last miss as the cause) or by the deadline.
 5. Success: the object's bottom at least 5 cm above its support (the belt, the table; in the handover, where
    the person let go), continuously for 1 s, and both
    fingers still on it, with no reflex. The lift has 4 s to get there.
@@ -108,6 +114,73 @@ class TrialResult:
     effort_rad: float
     wall_s: float
     params: dict = field(default_factory=dict)
+    # The pick phases: attempts the library made (1 with the harness's own closure).
+    attempts: int = 1
+
+
+# The harness's stages (peak forces, causes) of the library's pick phases.
+PICK_STAGE = {
+    rg.Phase.APPROACHING: "approach",
+    rg.Phase.DESCENDING: "approach",
+    rg.Phase.RETREATING: "approach",
+    rg.Phase.CLOSING: "closure",
+    rg.Phase.LIFTING: "lift",
+    rg.Phase.DONE: "lift",
+}
+# Holding is lost once no finger has touched the object for this long.
+HOLD_LOST_S = 0.1
+
+
+class PickHand:
+    """The hand as the library's pick phases drive it: follows gripper_command and judges its own state
+    (moving / holding) as a Franka Hand reports it."""
+
+    def __init__(self):
+        self.cmd = rg.GripperCommand.NONE
+        self.since = 0.0
+        self.stall_since = None
+        self.moving = False
+        self.holding = False
+        self.last_touch = -1.0
+        self.width_m = float("nan")
+        self.miss_cause = ""
+        self.miss_detail = ""
+
+    def command(self, arm, out, t):
+        if out.gripper_command == self.cmd:
+            return
+        self.cmd, self.since, self.stall_since = out.gripper_command, t, None
+        self.moving, self.holding = True, False
+        if self.cmd == rg.GripperCommand.CLOSE:
+            arm.hand_grasp(out.gripper_force_n)
+        elif self.cmd == rg.GripperCommand.OPEN:
+            arm.hand_open()
+
+    def observe(self, arm, on_object, t):
+        width = arm.finger_width_m()
+        if on_object & {"left", "right"}:
+            self.last_touch = t
+        if not self.moving:
+            if self.holding and (t - self.last_touch > HOLD_LOST_S or width < 1e-3):
+                self.holding = False  # slipped out of the hand
+            return
+        still = arm.finger_speed_m_s() <= CLOSE_STALL_SPEED_M_S and t - self.since >= CLOSE_MIN_S
+        self.stall_since = (self.stall_since if self.stall_since is not None else t) if still else None
+        settled = self.stall_since is not None and t - self.stall_since >= CLOSE_STALL_S
+        if self.cmd == rg.GripperCommand.CLOSE and (settled or width < 1e-3):
+            self.moving, self.width_m = False, width
+            self.holding = width >= 1e-3 and {"left", "right"} <= on_object
+        elif self.cmd == rg.GripperCommand.OPEN and settled:
+            self.moving = False
+
+    def record_miss(self, stage, on_object):
+        fingers = on_object & {"left", "right"}
+        if stage == "closure" and self.width_m < 1e-3:
+            self.miss_cause, self.miss_detail = "empty", f"width {self.width_m * 1e3:.1f} mm"
+        elif stage == "closure":
+            self.miss_cause, self.miss_detail = "one-sided", f"fingers on the object: {sorted(fingers) or 'none'}"
+        else:
+            self.miss_cause, self.miss_detail = "slipped", "the object left the hand during the lift"
 
 
 def exp_so3(w):
@@ -190,10 +263,10 @@ def run(params, model=None):
     mujoco.mj_forward(m, d)
 
     cfg = rg.Config()
-    cfg.pick_enabled = False  # the harness's own closure and lift (the pick phases: issue 13)
     world.configure(cfg)
     for name, value in params.config:
         cfg.set(name, value)
+    pick = bool(cfg.pick_enabled)
     ctl = rg.Controller(model, cfg)
     interp = rg.Interpolator(model, q0, cfg)
     period = cfg.setpoint_period_s
@@ -217,6 +290,9 @@ def run(params, model=None):
     half = 0.5 * params.cube_size_m
     on_support = params.task != "handover"
     grasp_dz = max(0.0, FINGERTIP_BELOW_TCP_M + FINGERTIP_CLEARANCE_M - half) if on_support else 0.0
+    hand = PickHand() if pick else None
+    out = None
+    lift_phase_s = 0.0
     t = 0.0
     k = 0
     while True:
@@ -242,11 +318,11 @@ def run(params, model=None):
             if not dropped:
                 queue.append((next_meas + params.latency_s, next_meas, pos, rot))
             next_meas += 1.0 / params.perception_hz
-            if phase == "lift":
+            if phase == "lift" and not pick:
                 ctl.set_target(t, lift_goal[0], lift_goal[1])
         while queue and queue[0][0] <= t + 1e-12:
             _, stamp, pos, rot = queue.popleft()
-            if phase in ("approach", "closure"):
+            if pick or phase in ("approach", "closure"):
                 try:
                     ctl.set_target(stamp, pos + [0.0, 0.0, grasp_dz], world.grasp_quat_xyzw(rot))
                 except rg.Error:
@@ -259,9 +335,27 @@ def run(params, model=None):
             scale = world.speed_scale(arm.tool_pose()[0])
             if scale is not None:
                 ctl.set_speed_scale(scale)
+            if pick:
+                ctl.set_gripper_state(t, arm.finger_width_m(), hand.moving, hand.holding)
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)
-            if out.grasp_event and phase == "approach":
+            if pick:
+                previous = "lift" if phase == "hold" else phase
+                phase = PICK_STAGE.get(out.phase, previous)
+                phase = "hold" if phase == "lift" and previous == "lift" and lifted_since is not None else phase
+                hand.command(arm, out, t)
+                if out.grasp_event and grasp_s is None:
+                    grasp_s, effort_at_grasp = t, effort
+                if phase == "lift" and previous != "lift":
+                    lift_s = t if lift_s is None else lift_s
+                    lift_phase_s = t
+                    support_z = world.on_hold() if previous == "closure" else support_z
+                if previous != phase and phase == "approach" and out.phase == rg.Phase.RETREATING:
+                    hand.record_miss(previous, on_object)
+                if out.phase == rg.Phase.FAILED:
+                    cause, detail = hand.miss_cause or "empty", f"{out.attempt} attempts: {hand.miss_detail}"
+                    break
+            elif out.grasp_event and phase == "approach":
                 phase, grasp_s, effort_at_grasp = "closure", t, effort
                 arm.hand_grasp(params.grasp_force_n)
 
@@ -280,7 +374,9 @@ def run(params, model=None):
         peaks[stage] = max(peaks[stage], arm.external_force_n())
         if contacts:
             raw_peak = max(raw_peak, float(np.linalg.norm(sum(f for _, _, f, _ in contacts))))
-        if phase == "approach" and on_object and pre_contact is None:
+        if pick:
+            hand.observe(arm, on_object, t)
+        if phase == "approach" and on_object and pre_contact is None and grasp_s is None:
             pre_contact = f"{'/'.join(sorted(on_object))} touched the object at {t:.3f} s"
         tripped = arm.reflex() if params.reflex else None
         if tripped:
@@ -291,7 +387,22 @@ def run(params, model=None):
             cause, detail = "limit", f"{phase}: {monitor.first}"
             break
 
-        if phase == "closure":
+        if pick:
+            if phase in ("lift", "hold"):
+                held = {"left", "right"} <= on_object
+                height = world.height_above_support_m(p_obj, support_z)
+                if height >= LIFT_SUCCESS_M and held:
+                    lifted_since = lifted_since if lifted_since is not None else t
+                    phase = "hold"
+                    if t - lifted_since >= HOLD_S:
+                        break
+                else:
+                    lifted_since = None
+                    phase = "lift"
+                    if t - lift_phase_s > LIFT_TIMEOUT_S:
+                        cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above its support after {LIFT_TIMEOUT_S} s"
+                        break
+        elif phase == "closure":
             moving = arm.finger_speed_m_s() > CLOSE_STALL_SPEED_M_S or t - grasp_s < CLOSE_MIN_S
             close_stall_since = None if moving else (close_stall_since if close_stall_since is not None else t)
             closed = arm.finger_width_m() < 1e-3
@@ -328,6 +439,8 @@ def run(params, model=None):
                     cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above its support after {LIFT_TIMEOUT_S} s"
                     break
 
+    if pick:
+        closure_width = hand.width_m
     success = cause is None
     if not success and pre_contact is not None and cause not in ("reflex", "limit"):
         detail = f"{cause} after: {pre_contact}; {detail}"
@@ -351,4 +464,5 @@ def run(params, model=None):
         effort_rad=effort_at_grasp,
         wall_s=time.perf_counter() - wall0,
         params=asdict(params),
+        attempts=int(out.attempt) if pick and out is not None else 1,
     )

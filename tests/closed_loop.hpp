@@ -136,7 +136,9 @@ inline TrialResult run_conveyor(const ConveyorParams &params, bool record = true
     }
   };
   ModelPtr model = make_panda();
-  const rg_config cfg = default_config();
+  // rgc's kinematic conveyor has no hand: the paper's grasp event ends the trial.
+  rg_config cfg = default_config();
+  cfg.pick_enabled = false;
   ControllerPtr ctl = make_controller(model.get(), &cfg);
   InterpolatorPtr interp = make_interpolator(model.get(), kQReady, &cfg);
   if (!model || !ctl || !interp) {

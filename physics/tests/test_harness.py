@@ -79,19 +79,34 @@ def ik(model, p_des, r_des, q):
     return q
 
 
-@pytest.mark.parametrize("size,mass", [(0.05, 0.5), (0.025, 0.1)])
-def test_a_hand_placed_grasp_lifts(size, mass):
+def hand_placed(size, mass, config):
     model = rg.Model.panda()
     center = np.array([scene.BELT_X_M, -0.1, scene.BELT_TOP_Z_M + max(0.5 * size, 0.0145)])
     r_des = np.diag([1.0, -1.0, -1.0])  # tool z down, yaw 0
     q = ik(model, center, r_des, rg.Model.q_ready())
     np.testing.assert_allclose(model.forward_kinematics(q).position_m, center, atol=1e-8)
-    p = trial.TrialParams(
-        speed_m_min=0.0, cube_size_m=size, mass_kg=mass, start_offset_m=0.35, start_q_rad=tuple(q), seed=3
+    return trial.TrialParams(
+        speed_m_min=0.0, cube_size_m=size, mass_kg=mass, start_offset_m=0.35, start_q_rad=tuple(q), seed=3,
+        config=config,
     )
-    r = trial.run(p)
+
+
+@pytest.mark.parametrize("size,mass", [(0.05, 0.5), (0.025, 0.1)])
+def test_a_hand_placed_grasp_lifts(size, mass):
+    # The harness's own closure and lift (the paper's controller, pick phases off).
+    r = trial.run(hand_placed(size, mass, (("pick_enabled", 0.0),)))
     assert r.success, (r.cause, r.detail)
     assert r.grasp_event_s < 0.5  # already at the grasp pose
+    assert abs(r.closure_width_m - size) < 2e-3
+    assert not r.pre_closure_contact and r.limit_violations == 0
+
+
+@pytest.mark.parametrize("size,mass", [(0.05, 0.5), (0.025, 0.1)])
+def test_the_pick_phases_lift_a_hand_placed_cube(size, mass):
+    # The library's pick: up to the pre-grasp (the standoff above), down, close on the hand's report, lift.
+    r = trial.run(hand_placed(size, mass, ()))
+    assert r.success, (r.cause, r.detail)
+    assert r.attempts == 1 and r.grasp_event_s < r.lift_start_s < r.time_s
     assert abs(r.closure_width_m - size) < 2e-3
     assert not r.pre_closure_contact and r.limit_violations == 0
 

@@ -86,6 +86,7 @@ class rg_config(ctypes.Structure):
         ("pick_lift_direction_y", c_double),
         ("pick_lift_direction_z", c_double),
         ("pick_lift_speed_m_s", c_double),
+        ("pick_lift_carry_s", c_double),
         ("pick_max_attempts", c_size_t),
         ("gripper_width_m", c_double),
         ("gripper_grasp_width_m", c_double),

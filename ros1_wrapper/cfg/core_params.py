@@ -53,6 +53,7 @@ CORE_PARAMS = [
     ("pick_lift_direction_y", "real", "", "Pick: lift direction, y component (base frame).", 0, None, None, True, True),
     ("pick_lift_direction_z", "real", "", "Pick: lift direction, z component (base frame; default straight up).", 1, None, None, True, True),
     ("pick_lift_speed_m_s", "real", "m/s", "Pick: cap of the advancing speed while lifting.", 0.1, 0, None, True, True),
+    ("pick_lift_carry_s", "real", "s", "Pick: the lift carries on with the object's velocity (across the lift direction) ramped down to zero over this time, so the object leaves its support moving with it.", 0.3, 0, None, False, True),
     ("pick_max_attempts", "integer", "", "Pick: attempts before the pick fails (an empty closure or a slip starts the next one).", 3, 1, 100, False, False),
     ("gripper_width_m", "real", "m", "Pick: gripper opening commanded while approaching and retreating.", 0.08, 0, None, True, True),
     ("gripper_grasp_width_m", "real", "m", "Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width).", 0.05, 0, None, False, True),

@@ -100,6 +100,7 @@ pick_lift_direction_x: 0  # Pick: lift direction, x component (base frame; the d
 pick_lift_direction_y: 0  # Pick: lift direction, y component (base frame); (-inf, inf)
 pick_lift_direction_z: 1  # Pick: lift direction, z component (base frame; default straight up); (-inf, inf)
 pick_lift_speed_m_s: 0.1  # Pick: cap of the advancing speed while lifting; (0, inf) m/s
+pick_lift_carry_s: 0.3  # Pick: the lift carries on with the object's velocity (across the lift direction) ramped down to zero over this time, so the object leaves its support moving with it; [0, inf) s
 pick_max_attempts: 3  # Pick: attempts before the pick fails (an empty closure or a slip starts the next one); [1, 100] (integer)
 gripper_width_m: 0.08  # Pick: gripper opening commanded while approaching and retreating; (0, inf) m
 gripper_grasp_width_m: 0.05  # Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width); [0, inf) m

@@ -450,6 +450,8 @@ config_table! {
         pick_lift_direction_z: f64 = 1.0, "", (gt -INF, lt INF);
         /// Pick: cap of the advancing speed while lifting.
         pick_lift_speed_m_s: f64 = 0.1, "m/s", (gt 0.0, lt INF);
+        /// Pick: the lift carries on with the object's velocity (across the lift direction) ramped down to zero over this time, so the object leaves its support moving with it.
+        pick_lift_carry_s: f64 = 0.3, "s", (ge 0.0, lt INF);
         /// Pick: attempts before the pick fails (an empty closure or a slip starts the next one).
         pick_max_attempts: usize = 3, "", (ge 1.0, le 100.0);
         /// Pick: gripper opening commanded while approaching and retreating.
@@ -553,7 +555,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 54);
+        assert_eq!(PARAMS.len(), 55);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

@@ -626,7 +626,7 @@ impl<const N: usize> Controller<N> {
         let mut target = *target;
         if self.config.pick_enabled {
             // The pick phases (crate::pick) choose the goal the paper's law tracks.
-            target.base_T_goal = self.pick.goal(&self.config, &base_T_grasp);
+            target.base_T_goal = self.pick.goal(&self.config, &base_T_grasp, input.t_s);
             goal = target.base_T_goal.translation_m;
         }
         let eval = self.path_step_3_2(&goal, &mut o.flags);
@@ -642,7 +642,11 @@ impl<const N: usize> Controller<N> {
                     advance.adv =
                         Advance { velocity_m_s: v, alpha_m_s: v.dot(&eval.s), line_weight: 0.0, saturated: false }
                 }
-                None => advance.adv.velocity_m_s += Pick::feedforward_m_s(&self.pi, &eval.s, advance.adv.line_weight),
+                None => {
+                    let v = self.estimate.velocity_m_s();
+                    let w = advance.adv.line_weight;
+                    advance.adv.velocity_m_s += Pick::feedforward_m_s(&self.pi, &eval.s, w, v, self.in_integral_zone);
+                }
             }
         }
         let omega = self.orientation_step_3_4(&target, &advance, r, dt, o);

@@ -11,22 +11,31 @@
 //! - APPROACHING: goal = pre-grasp `g − standoff·z`. Descent starts once the tool is
 //!   there (lateral error across `z` and distance under their bounds) and moving with the
 //!   object; the PI's integral is preset with the object's velocity at that moment.
-//! - DESCENDING: goal = the grasp pose `g`, the advance capped at `pick_descent_speed_m_s`.
+//! - DESCENDING: goal = the grasp pose `g`, the advance capped at `pick_descent_speed_m_s`;
+//!   along `z` the proportional servo alone (the integral's component along `z` is zero).
 //!   The grasp event fires within the grasp tolerances with the relative speed along `z`
 //!   under `pick_axial_velocity_tolerance_m_s`.
-//! - CLOSING: goal = `g + h·z`, `h` the tool's offset along `z` when the event fired: the
-//!   tool follows the object across `z` and holds still along it; the PI integral's
-//!   component along `z` is pinned to the object's own velocity along `z` (no integral
-//!   pushing into the support).
+//! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
+//!   fired, except along the fingers' closing axis (the tool's y, where the tool centres on
+//!   the object as the coupled fingers do): the tool holds still relative to the object
+//!   (follows it, and once the fingers touch it and the perceived object moves with the
+//!   hand, chases nothing). The PI
+//!   integral's component along `z` is held at zero: what it learned in the descent, or the
+//!   noise of the velocity estimate frozen into a hold, would press the object into its
+//!   support (once the fingers touch it the perceived object moves with the hand; on a
+//!   support or in a person's hand the proportional servo alone holds it).
 //! - LIFTING: goal = the tool's position when the gripper reported holding + lift
-//!   direction × height (fixed in the base frame: the object is in the hand).
+//!   direction × height, carried on across the lift direction at `v_e`, the PI integral at
+//!   that moment (the velocity it learned), ramped down to zero over `pick_lift_carry_s`
+//!   (the object leaves its support moving with it, then stops); the integral follows the
+//!   same ramp.
 //! - RETREATING: goal = the pre-grasp again, gripper open; then APPROACHING, a new attempt.
 //!
-//! In every phase the PI integral's component across the line direction `S` is fed
-//! forward (the line law only passes `I·S`, so a near-vertical descent would lose the
-//! belt's speed). Nothing here resets the target estimate; the integrals are carried
-//! across the phases (only the lift, whose goal is fixed in the base frame, starts its
-//! integral from zero).
+//! On the way to the pre-grasp the object's velocity is fed forward (see
+//! [`Pick::feedforward_m_s`]: the line law only passes `I·S`, and α_max alone catches up
+//! with a fast belt slowly); the phases after it servo in the object's moving frame with
+//! the integral fed forward in full ([`Pick::servo_velocity_m_s`]). Nothing here resets
+//! the target estimate, and the integrals are carried across the phases.
 
 use nalgebra::Vector3;
 
@@ -131,7 +140,9 @@ pub struct Pick {
     phase: Phase,
     attempt: u32,
     closing_since_s: f64,
-    hold_offset_m: f64,
+    hold_offset_m: Vector3<f64>,
+    carry_velocity_m_s: Vector3<f64>,
+    lift_since_s: f64,
     lift_goal: Transform,
     gripper: Option<GripperState>,
 }
@@ -142,7 +153,9 @@ impl Default for Pick {
             phase: Phase::Approaching,
             attempt: 0,
             closing_since_s: 0.0,
-            hold_offset_m: 0.0,
+            hold_offset_m: Vector3::zeros(),
+            carry_velocity_m_s: Vector3::zeros(),
+            lift_since_s: 0.0,
             lift_goal: Transform::identity(),
             gripper: None,
         }
@@ -210,13 +223,19 @@ impl Pick {
         GripperRequest { command, width_m, speed_m_s: cfg.gripper_speed_m_s, force_n: cfg.gripper_force_n }
     }
 
-    /// The pose the controller tracks in this phase, given the predicted grasp pose.
-    pub fn goal(&self, cfg: &ControllerConfig, base_T_grasp: &Transform) -> Transform {
+    /// The pose the controller tracks at `t_s` in this phase, given the predicted grasp pose.
+    pub fn goal(&self, cfg: &ControllerConfig, base_T_grasp: &Transform, t_s: f64) -> Transform {
         let z = approach_axis(base_T_grasp);
         let offset = match self.phase {
             Phase::Approaching | Phase::Retreating => -cfg.pick_standoff_m,
-            Phase::Closing => self.hold_offset_m,
-            Phase::Lifting | Phase::Done | Phase::Failed => return self.lift_goal,
+            Phase::Closing => {
+                return Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + self.hold_offset_m);
+            }
+            Phase::Lifting | Phase::Done | Phase::Failed => {
+                let (_, carried_m) = self.carry(cfg, t_s);
+                let p = self.lift_goal.translation_m + carried_m;
+                return Transform::new(self.lift_goal.rotation, p);
+            }
             _ => 0.0,
         };
         Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + z * offset)
@@ -248,10 +267,34 @@ impl Pick {
         Some(v + pi.integral_m_s())
     }
 
-    /// The PI integral's component across the line direction `s`, weighted by the line
-    /// law's weight (the terminal servo already passes the whole integral).
-    pub fn feedforward_m_s(pi: &AdvancePi, s: &Vector3<f64>, line_weight: f64) -> Vector3<f64> {
-        across(pi.integral_m_s(), s) * line_weight
+    /// The feedforward added to the paper's line law on the way to the pre-grasp: the PI
+    /// integral's component across the line direction `s`, weighted by the line law's weight
+    /// (the line law passes only `I·S`; the terminal servo already the whole integral), and
+    /// outside the integral zone, where the integral has not learned the object's motion, the
+    /// rest of the estimated object velocity `v − I` (continuous at the zone's edge, where
+    /// the integral is preset with `v`).
+    pub fn feedforward_m_s(
+        pi: &AdvancePi,
+        s: &Vector3<f64>,
+        line_weight: f64,
+        target_velocity_m_s: &Vector3<f64>,
+        in_integral_zone: bool,
+    ) -> Vector3<f64> {
+        let i = pi.integral_m_s();
+        let learned = across(i, s) * line_weight;
+        if in_integral_zone { learned } else { learned + (target_velocity_m_s - i) }
+    }
+
+    /// The lift's carry at `t_s`: the velocity `v_e` (across the lift direction) ramped
+    /// linearly to zero over `pick_lift_carry_s`, and the distance it has carried the goal.
+    fn carry(&self, cfg: &ControllerConfig, t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let v0 = across(&self.carry_velocity_m_s, &cfg.pick_lift_direction());
+        let big_t = cfg.pick_lift_carry_s;
+        let tau = (t_s - self.lift_since_s).clamp(0.0, big_t);
+        if big_t <= 0.0 {
+            return (Vector3::zeros(), Vector3::zeros());
+        }
+        (v0 * (1.0 - tau / big_t), v0 * (tau - 0.5 * tau * tau / big_t))
     }
 
     /// A fresh report (stamped at or after `since_s`) of a gripper that stopped moving:
@@ -301,6 +344,10 @@ impl Pick {
                 self.enter(Phase::Descending, &mut ev);
             }
             Phase::Descending => {
+                // The descent along the axis is the proportional servo alone (no overshoot
+                // into the support, no noise of the velocity estimate along it); the integral
+                // keeps learning the motion across it.
+                pi.set_component(&z, 0.0);
                 if across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m {
                     // The object got away (a speed change): back to the hover, same attempt.
                     self.enter(Phase::Approaching, &mut ev);
@@ -308,21 +355,24 @@ impl Pick {
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
                 {
-                    self.hold_offset_m = -to_grasp.dot(&z);
+                    // Along the fingers' closing axis (the tool's y) the tool centres on the object
+                    // (the fingers close symmetrically); across it, it keeps its offset.
+                    self.hold_offset_m = -across(&to_grasp, &grasp.rotation.column(1).into_owned());
                     self.closing_since_s = input.t_s;
                     ev.grasp_event = true;
                     self.enter(Phase::Closing, &mut ev);
                 }
             }
             Phase::Closing => {
-                // No integral along the approach axis beyond the object's own motion.
-                pi.set_component(&z, input.target_velocity_m_s.dot(&z));
+                // Nothing integrated along the approach axis (see the module docs).
+                pi.set_component(&z, 0.0);
                 match self.settled_since(self.closing_since_s) {
                     Some(true) => {
                         let d = cfg.pick_lift_direction();
                         self.lift_goal = Transform::new(input.base_T_tool.rotation, p + d * cfg.pick_lift_height_m);
-                        // The lift's goal is fixed in the base frame: its integral starts at zero.
-                        pi.reset();
+                        // The velocity the PI learned (smoother than the perceived one).
+                        self.carry_velocity_m_s = *pi.integral_m_s();
+                        self.lift_since_s = input.t_s;
                         self.enter(Phase::Lifting, &mut ev);
                     }
                     Some(false) => self.missed(cfg, &mut ev),
@@ -331,10 +381,12 @@ impl Pick {
                 }
             }
             Phase::Lifting | Phase::Done => {
+                pi.preset(&self.carry(cfg, input.t_s).0, f64::INFINITY);
                 if self.settled_since(self.closing_since_s) == Some(false) {
                     self.missed(cfg, &mut ev); // slipped
                 } else if self.phase == Phase::Lifting
-                    && (self.lift_goal.translation_m - p).norm() <= cfg.grasp_position_tolerance_m
+                    && input.t_s - self.lift_since_s >= cfg.pick_lift_carry_s
+                    && (self.goal(cfg, grasp, input.t_s).translation_m - p).norm() <= cfg.grasp_position_tolerance_m
                 {
                     self.enter(Phase::Done, &mut ev);
                 }

@@ -5,6 +5,10 @@
 //! construction. A source scan proves the absence of locks, logging and I/O in the
 //! modules the 1 kHz loop runs.
 
+#[path = "support/pick_world.rs"]
+#[allow(dead_code)]
+mod pick_world;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -130,6 +134,34 @@ fn planner_step_interpolator_sample_and_kinematics_do_not_allocate() {
     assert_eq!(n, 0);
 }
 
+/// The pick phases (issue 13) allocate nothing either: a whole pick with an empty first
+/// closure (approach, descent, closure, retreat, a second attempt, lift, done), gripper
+/// reports included.
+#[test]
+fn the_pick_phases_do_not_allocate() {
+    use reactive_grasp::controller::Phase;
+    let mut w = pick_world::PickWorld::new(ControllerConfig::default(), 2.0 / 60.0);
+    w.present = false;
+    let mut out = PlannerOutput::<7>::default();
+    let mut seen = [false; 10];
+    let n = count_allocations(|| {
+        for _ in 0..3000 {
+            w.step(&mut out);
+            seen[out.phase as usize] = true;
+            if out.phase == Phase::Retreating {
+                w.present = true;
+            }
+            if out.phase == Phase::Done {
+                break;
+            }
+        }
+    });
+    assert_eq!(n, 0, "the pick allocated {n} times");
+    for p in [Phase::Approaching, Phase::Descending, Phase::Closing, Phase::Retreating, Phase::Lifting, Phase::Done] {
+        assert!(seen[p as usize], "{p:?} not reached");
+    }
+}
+
 /// The modules the 1 kHz loop and the planner run contain no lock, no logging, no I/O.
 #[test]
 fn real_time_modules_have_no_locks_logging_or_io() {
@@ -159,6 +191,7 @@ fn real_time_modules_have_no_locks_logging_or_io() {
         "estimate.rs",
         "regulation.rs",
         "orientation.rs",
+        "pick.rs",
         "kinematics.rs",
         "spatial.rs",
     ] {
