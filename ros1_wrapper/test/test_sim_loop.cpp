@@ -427,9 +427,9 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
         phases.size(), z_closing_max_dev, lifted, z_done_first - z_closing_last, lift_height_m, width);
     RecordProperty("lifted_m", std::to_string(lifted));
     // DONE fires within the position tolerance of the lift's goal (then the command ramps to zero);
-  // the goal is the tool's height when holding was reported, measured here from the last CLOSING
-  // status (the tool holds still while closing: 2 mm of slack for that and the ramp).
-  EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m + 0.002);
+    // the goal is the tool's height when holding was reported, measured here from the last CLOSING
+    // status (the tool holds still while closing: 2 mm of slack for that and the ramp).
+    EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m + 0.002);
   }
   expect_stream_healthy(o);
 }
