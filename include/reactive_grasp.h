@@ -177,12 +177,61 @@ enum rg_param_kind
     RG_PARAM_INTEGER = 1,
     // `bool` field; passed as 0.0 / 1.0.
     RG_PARAM_BOOL = 2,
+    // An ABI enum field (`int32_t` before C23); passed as a double holding one of the enum's
+    // values, which are the integers of the parameter's range.
+    RG_PARAM_ENUM = 3,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
 typedef enum rg_param_kind rg_param_kind;
 #else
 typedef int32_t rg_param_kind;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// The control law that plans the setpoints (parameter `law`; explicit values, never
+// renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
+// gains, damped pseudo-inverse, speed caps, limit shaping and grasp trigger
+// (rust-core/src/baseline.rs); they have no line, no trace term, no obstacle regulation, no
+// null-space tasks and no pick phases.
+enum rg_control_law
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // The reactive grasp controller (§3, the default).
+    RG_LAW_OURS = 0,
+    // Pseudo-inverse Jacobian control `q̇ = J⁺ [v; ω]`, v from the same PI (§5.1 baseline).
+    RG_LAW_PIJ = 1,
+    // Position-based visual servoing: the twist in the camera (tool) frame capped per axis (§5.1 baseline).
+    RG_LAW_VS = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_control_law rg_control_law;
+#else
+typedef int32_t rg_control_law;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Which distance `d` Eq. (25) regulates on (parameter `obstacle_distance`; explicit values,
+// never renumbered).
+enum rg_obstacle_distance
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // The paper's: the arc along EE⁺ from the end-effector to the first blocked waypoint w_o.
+    RG_OBSTACLE_DISTANCE_WAYPOINT = 0,
+    // The free arc: up to the waypoint before w_o plus that waypoint's clearance above d_min
+    // (with a 1-Lipschitz clearance, how far the path is certainly free), over d_max − d_min.
+    RG_OBSTACLE_DISTANCE_FREE_ARC = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rg_obstacle_distance rg_obstacle_distance;
+#else
+typedef int32_t rg_obstacle_distance;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -245,6 +294,8 @@ typedef int32_t rg_gripper_command;
     X(target_velocity_filter_s, double, RG_PARAM_REAL) \
     X(target_filter_s, double, RG_PARAM_REAL) \
     X(target_prediction_max_s, double, RG_PARAM_REAL) \
+    X(law, rg_control_law, RG_PARAM_ENUM) \
+    X(obstacle_distance, rg_obstacle_distance, RG_PARAM_ENUM) \
     X(pick_enabled, bool, RG_PARAM_BOOL) \
     X(pick_standoff_m, double, RG_PARAM_REAL) \
     X(pick_lateral_tolerance_m, double, RG_PARAM_REAL) \
@@ -314,7 +365,7 @@ typedef struct rg_config {
     // Integral gain on the orientation error within alpha_integral_zone_m of the goal (tracks a turning target without the lag of Eq. 14).
     // [1/s^2], default 2.25, range [0, inf).
     double orientation_ki_per_s2;
-    // Cap of the advancing speed α (§5).
+    // Cap of ours' advancing speed α along the line (§5).
     // [m/s], default 0.3, range (0, inf).
     double alpha_max_m_s;
     // Proportional gain of the PI that sets α from the remaining distance (§5).
@@ -329,10 +380,10 @@ typedef struct rg_config {
     // Within this distance of the goal the line law blends into a direct servo.
     // [m], default 0.015, range [0, inf).
     double terminal_distance_m;
-    // Cap of the linear speed of the Cartesian twist.
-    // [m/s], default 0.6, range (0, inf).
+    // Cap of the end-effector's linear speed, the same for every law (§5.1: the same maximum controlled velocity); the baselines' PI is capped at it too.
+    // [m/s], default 0.3, range (0, inf).
     double linear_speed_max_m_s;
-    // Cap of the angular speed of the Cartesian twist.
+    // Cap of the end-effector's angular speed, the same for every law.
     // [rad/s], default 1.5, range (0, inf).
     double angular_speed_max_rad_s;
     // Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m).
@@ -380,6 +431,12 @@ typedef struct rg_config {
     // Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
     // [s], default 0.3, range [0, inf).
     double target_prediction_max_s;
+    // The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps and grasp trigger; no line, no obstacle regulation, no null-space tasks, no pick phases).
+    // default RG_LAW_OURS, range [0, 2].
+    rg_control_law law;
+    // Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
+    // default RG_OBSTACLE_DISTANCE_WAYPOINT, range [0, 1].
+    rg_obstacle_distance obstacle_distance;
     // Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only).
     // default true.
     bool pick_enabled;
