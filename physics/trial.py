@@ -387,22 +387,7 @@ def run(params, model=None):
             cause, detail = "limit", f"{phase}: {monitor.first}"
             break
 
-        if pick:
-            if phase in ("lift", "hold"):
-                held = {"left", "right"} <= on_object
-                height = world.height_above_support_m(p_obj, support_z)
-                if height >= LIFT_SUCCESS_M and held:
-                    lifted_since = lifted_since if lifted_since is not None else t
-                    phase = "hold"
-                    if t - lifted_since >= HOLD_S:
-                        break
-                else:
-                    lifted_since = None
-                    phase = "lift"
-                    if t - lift_phase_s > LIFT_TIMEOUT_S:
-                        cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above its support after {LIFT_TIMEOUT_S} s"
-                        break
-        elif phase == "closure":
+        if phase == "closure" and not pick:
             moving = arm.finger_speed_m_s() > CLOSE_STALL_SPEED_M_S or t - grasp_s < CLOSE_MIN_S
             close_stall_since = None if moving else (close_stall_since if close_stall_since is not None else t)
             closed = arm.finger_width_m() < 1e-3
@@ -415,7 +400,7 @@ def run(params, model=None):
                 if len(fingers) == 1:
                     cause, detail = "one-sided", f"only the {fingers.pop()} finger on the object"
                     break
-                phase, lift_s = "lift", t
+                phase, lift_s, lift_phase_s = "lift", t, t
                 support_z = world.on_hold()
                 ctl.clear_target()
                 p_tool, r_tool = arm.tool_pose()
@@ -424,7 +409,8 @@ def run(params, model=None):
         elif phase in ("lift", "hold"):
             held = {"left", "right"} <= on_object
             height = world.height_above_support_m(p_obj, support_z)
-            if not held and np.linalg.norm(p_obj - arm.tool_pose()[0]) > 0.03:
+            # (With the pick phases a slip is the library's to retry.)
+            if not pick and not held and np.linalg.norm(p_obj - arm.tool_pose()[0]) > 0.03:
                 cause, detail = "slipped", f"{phase}: object {height * 1e3:.0f} mm above its support, out of the hand"
                 break
             if height >= LIFT_SUCCESS_M and held:
@@ -435,7 +421,7 @@ def run(params, model=None):
             else:
                 lifted_since = None
                 phase = "lift"
-                if t - lift_s > LIFT_TIMEOUT_S:
+                if t - lift_phase_s > LIFT_TIMEOUT_S:
                     cause, detail = "lift-timeout", f"object {height * 1e3:.0f} mm above its support after {LIFT_TIMEOUT_S} s"
                     break
 

@@ -110,6 +110,7 @@ endfunction()
 
 rg_gtest(rg_test_api_misuse SOURCES test_api_misuse.cpp)
 rg_gtest(rg_test_config_table SOURCES test_config_table.cpp)
+rg_gtest(rg_test_pick_phases SOURCES test_pick_phases.cpp)
 rg_gtest(rg_test_kinematics SOURCES test_kinematics.cpp
          LIBRARIES nlohmann_json::nlohmann_json urdfdom::urdfdom_model)
 rg_gtest(rg_test_urdf_model SOURCES test_urdf_model.cpp LIBRARIES urdfdom::urdfdom_model)
