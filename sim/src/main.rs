@@ -131,6 +131,11 @@ struct RunArgs {
     #[arg(long, value_name = "SEED", allow_negative_numbers = true, help = format!("Seed of the perception noise and of the scenario's random motion [default: {}]", defaults().seed))]
     seed: Option<u64>,
 
+    /// The pick phases (issue 13) with the kinematic hand: pre-grasp, descent, closure, lift, retry (the
+    /// trial succeeds when the library reports the pick done).
+    #[arg(long)]
+    pick: bool,
+
     /// An obstacle (a sphere) appears on the path and later leaves.
     #[arg(long)]
     obstacle: bool,
@@ -304,8 +309,9 @@ fn run_command(args: &RunArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    let options =
+    let mut options =
         SimOptions { record_trace: args.plot.is_some(), method: args.method, ..SimOptions::for_scenario(params.kind) };
+    options.config.pick_enabled = args.pick;
     let result = run(&params, &options);
 
     let mut code = ExitCode::SUCCESS;

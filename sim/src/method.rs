@@ -5,6 +5,7 @@
 use reactive_grasp::Error;
 use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput};
 use reactive_grasp::model::RobotModel;
+use reactive_grasp::pick::GripperState;
 use reactive_grasp::regulation::ClearanceQuery;
 use reactive_grasp::spatial::Transform;
 use serde::Serialize;
@@ -67,6 +68,10 @@ pub trait Planner: Send {
         clearance: &mut dyn ClearanceQuery,
         out: &mut PlannerOutput<7>,
     ) -> Result<(), Error>;
+    /// The hand's state for the pick phases (ignored by laws without them).
+    fn set_gripper_state(&mut self, _state: &GripperState) -> Result<(), Error> {
+        Ok(())
+    }
 }
 
 impl Planner for Controller<7> {
@@ -76,6 +81,10 @@ impl Planner for Controller<7> {
 
     fn set_speed_scale(&mut self, scale: f64) -> Result<(), Error> {
         Controller::set_speed_scale(self, scale)
+    }
+
+    fn set_gripper_state(&mut self, state: &GripperState) -> Result<(), Error> {
+        Controller::set_gripper_state(self, state)
     }
 
     fn update(

@@ -4,11 +4,12 @@
 use std::collections::VecDeque;
 
 use nalgebra::Vector3;
-use reactive_grasp::controller::{ControllerConfig, PlannerInput, PlannerOutput, StopReason};
+use reactive_grasp::controller::{ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason};
 use reactive_grasp::interpolation::Interpolator;
 use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
 use reactive_grasp::model::{JointLimits, PANDA_Q_READY_RAD, RobotModel, panda};
 use reactive_grasp::orientation::{exp_so3, log_so3};
+use reactive_grasp::pick::GripperState;
 use reactive_grasp::regulation::{ClearanceQuery, QueryFailed};
 use reactive_grasp::spatial::Transform;
 use serde::Serialize;
@@ -211,8 +212,11 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
     let mut cmd = [0.0; 7];
     let mut prev_cmd = [0.0; 7];
     let lag = if params.robot_lag_s > 0.0 { 1.0 - (-dt / params.robot_lag_s).exp() } else { 1.0 };
+    let pick = options.config.pick_enabled;
+    let mut hand = Hand { width_m: options.config.gripper_width_m, held: false };
 
-    let total_ticks = ((deadline + 1.0) / dt).ceil() as u64;
+    // The pick (grasp, lift, retries) may run past the deadline, which only bounds the grasp event.
+    let total_ticks = ((deadline + if options.config.pick_enabled { 10.0 } else { 1.0 }) / dt).ceil() as u64;
     for k in 0..total_ticks {
         let t = k as f64 * dt;
         if t > deadline + 1e-9 && grasp_event_s.is_none() {
@@ -273,6 +277,11 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
             if out.grasp_event && grasp_event_s.is_none() {
                 grasp_event_s = Some(t);
             }
+            if pick {
+                let open = options.config.gripper_width_m;
+                let report = hand.step(&out, &kin.base_T_tool, &truth, open, t, planner_period);
+                controller.set_gripper_state(&report).expect("the hand's reports are valid");
+            }
             if let Some(o) = &obstacle {
                 if o.present(t) && out.stop_reason == StopReason::ObstacleOnPath {
                     let v = (kin.jacobian * nalgebra::SVector::<f64, 7>::from(qd)).fixed_rows::<3>(0).norm();
@@ -325,6 +334,22 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         }
         prev_cmd = cmd;
 
+        // With the pick phases the library decides: lifted and holding, or attempts exhausted.
+        if pick {
+            match out.phase {
+                Phase::Done => {
+                    success = true;
+                    end_s = t;
+                    break;
+                }
+                Phase::Failed => {
+                    failure = Some("the pick failed: attempts exhausted");
+                    end_s = t;
+                    break;
+                }
+                _ => continue,
+            }
+        }
         // Gripper closure: the tool must stay on the object for `gripper_close_s`.
         if let Some(te) = grasp_event_s {
             let (pe, oe) = errors(&kin.base_T_tool, &truth);
@@ -362,6 +387,51 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
         longest_rest_s,
         trace,
         obstacle,
+    }
+}
+
+/// The kinematic world's two-finger hand for the pick phases (`pick_enabled`): the opening
+/// moves toward the command at the commanded finger speed; closing stops on the object when
+/// its centre lies within the opening's free play (the object's width `HAND_OBJECT_WIDTH_M`),
+/// and the hand then holds it; otherwise the fingers close fully (empty).
+#[derive(Debug, Clone, Copy)]
+struct Hand {
+    width_m: f64,
+    held: bool,
+}
+
+/// The grasped object's width between the fingers (the conveyor's 5 cm cube).
+const HAND_OBJECT_WIDTH_M: f64 = 0.05;
+
+impl Hand {
+    /// One planner period `dt_s` under `out`'s gripper command; the report the hand gives.
+    fn step(
+        &mut self,
+        out: &PlannerOutput<7>,
+        tool: &Transform,
+        truth: &Transform,
+        open_m: f64,
+        t_s: f64,
+        dt_s: f64,
+    ) -> GripperState {
+        use reactive_grasp::pick::GripperCommand;
+        let g = out.gripper;
+        let centred = (tool.translation_m - truth.translation_m).norm() < 0.5 * (open_m - HAND_OBJECT_WIDTH_M);
+        let target = match g.command {
+            GripperCommand::Close if centred || self.held => HAND_OBJECT_WIDTH_M,
+            GripperCommand::Close => 0.0,
+            GripperCommand::Open => open_m,
+            GripperCommand::None => self.width_m,
+        };
+        let step = g.speed_m_s * dt_s;
+        self.width_m += (target - self.width_m).clamp(-step, step);
+        let arrived = (self.width_m - target).abs() < 1e-12;
+        match g.command {
+            GripperCommand::Open => self.held = false,
+            GripperCommand::Close if arrived && target > 0.0 => self.held = true,
+            _ => {}
+        }
+        GripperState { stamp_s: t_s, width_m: self.width_m, moving: !arrived, holding: self.held }
     }
 }
 

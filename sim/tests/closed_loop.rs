@@ -127,3 +127,19 @@ fn runs_are_deterministic_for_a_seed() {
     assert_eq!(a.effort_rad, b.effort_rad);
     assert_ne!(a.effort_rad, c.effort_rad);
 }
+
+/// The pick phases (issue 13) with the kinematic hand: the library reports the pick done
+/// (approach, descent, closure on the hand's report, lift) within the limits.
+#[test]
+fn the_pick_phases_lift_the_conveyor_object_with_the_kinematic_hand() {
+    for speed in [2.0, 8.0, 11.0] {
+        let mut p = ScenarioParams::new(ScenarioKind::Conveyor);
+        p.target_speed_m_min = speed;
+        let mut o = SimOptions::for_scenario(ScenarioKind::Conveyor);
+        o.config.pick_enabled = true;
+        let r = run(&p, &o);
+        assert!(r.success, "pick at {speed} m/min: {:?} after {:.2} s", r.failure, r.time_s);
+        assert!(r.grasp_event_s.is_some_and(|te| te < r.time_s));
+        assert_clean(&r);
+    }
+}
