@@ -160,3 +160,22 @@ def test_interaction_cylinder_speed_scale_is_linear_between_the_boundary_and_the
     with pytest.raises(rg.Error) as e:
         rg.interaction_cylinder_speed_scale(*area, [0.75, 0.0, 0.4], 0.3, 2.0)
     assert e.value.message
+
+
+def test_the_pick_phases_report_the_gripper_and_validate_its_state():
+    model = rg.Model.panda()
+    q0 = model.q_ready()
+    ctl = rg.Controller(model)
+    assert ctl.config.pick_enabled
+    p = model.forward_kinematics(q0).position_m
+    ctl.set_target(0.0, p + [0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.0])
+    out = ctl.update(0.0, q0)
+    assert out.phase == rg.Phase.APPROACHING and out.attempt == 1
+    assert out.gripper_command == rg.GripperCommand.OPEN
+    assert out.gripper_width_m == ctl.config.gripper_width_m
+    ctl.set_gripper_state(0.0, 0.08, False, False)
+    with pytest.raises(rg.Error) as e:
+        ctl.set_gripper_state(0.0, -0.01, False, False)
+    assert e.value.status == rg.Status.ERR_OUT_OF_RANGE
+    with pytest.raises(rg.Error):
+        ctl.set_gripper_state(float("nan"), 0.08, False, False)
