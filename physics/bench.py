@@ -1,8 +1,9 @@
 """The physics suite: `python -m physics.bench {conveyor-sweep,table2,table1,table3,obstacle,ci,all} --out DIR`.
 
 Every suite runs each trial with the three control laws (the core's `law` parameter: ours, PIJ, VS; the
-same seeds, so the same objects, for each); ours is the paper's law as the library ships it, the harness
-doing closure and lift for all three. Every trial is a pure function of its parameters (seeded draws
+same seeds, so the same objects, for each) with the pick phases off (`pick_enabled=0`: ours is the paper's
+law, the harness doing closure and lift for all three), and with ours and the library's pick phases
+(issue 13: `pick`, the library's default configuration). Every trial is a pure function of its parameters (seeded draws
 below), so a command and a seed give the same CSV on one machine. Trials run in parallel
 (multiprocessing, --workers, default 2), progress on stderr. Writes DIR/<suite>_trials.csv (every trial),
 DIR/<suite>.md (the table with the failure causes) and DIR/<suite>.svg (lifted % per cell and method).
@@ -31,16 +32,22 @@ TABLE3_RATES_HZ = [30.0, 15.0, 10.0, 5.0]
 TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100, 100, 0, 0]}
 
 SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "table2": 4, "obstacle": 5, "ci": 9}
-# The control laws compared (rg_control_law values) and the labels of the paper's tables.
-METHODS = (("ours", 0, "OURS"), ("pij", 1, "PIJ"), ("vs", 2, "VS"))
-LAWS = {name: law for name, law, _ in METHODS}
+# The methods compared: the control laws (rg_control_law values) with the pick phases off, as the paper
+# compares them, and ours with the pick phases (the default configuration); the labels of the tables.
+METHODS = (
+    ("ours", (("law", 0), ("pick_enabled", 0)), "OURS"),
+    ("pij", (("law", 1), ("pick_enabled", 0)), "PIJ"),
+    ("vs", (("law", 2), ("pick_enabled", 0)), "VS"),
+    ("pick", (("law", 0), ("pick_enabled", 1)), "OURS+PICK"),
+)
+LAWS = {name: config for name, config, _ in METHODS}
 LABELS = {name: label for name, _, label in METHODS}
 # Table 2 (§5.1): the target on linear paths at these speeds, perfect sensing ("all three methods can
 # access the target's position directly"): 200 Hz, no latency, no noise. The paper's values are over all
 # its rows (linear 2/5/8/11 m/min and a curve at 5): success %, time [s].
 TABLE2_SPEEDS_M_MIN = [2.0, 5.0, 8.0, 11.0]
-TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (45.455, 9.321), "vs": (45.455, 8.800)}
-# Trials per cell (per method) of the full suite, chosen so that `all` (3 methods) fits 15 min on 2 cores.
+TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (45.455, 9.321), "vs": (45.455, 8.800), "pick": (math.nan, math.nan)}
+# Trials per cell (per method) of the full suite, chosen so that `all` (4 methods) fits 15 min on 2 cores.
 DEFAULT_TRIALS = {"conveyor-sweep": 12, "table2": 12, "table1": 10, "table3": 8, "obstacle": 12, "ci": 1}
 # Table 1's task-1 rows: (condition, trials, the paper's success %, time [s], effort [rad]).
 TABLE1_ROWS = [("task1 nominal", 15, 93.33, 4.65, 1.57), ("task1 perturbations", 30, 90.00, 5.31, 2.01),
@@ -184,11 +191,11 @@ def obstacle_params(seed, speed):
 
 def plan(suite, trials, seed, methods=tuple(LAWS)):
     """[(cell label dict, TrialParams)] of a suite: each base trial once per method (the same seed and object),
-    the method's law set first in the trial's configuration."""
+    the method's law and pick setting first in the trial's configuration."""
     out = []
     for cell, p in _plan_base(suite, trials, seed):
         for name in methods:
-            out.append(({**cell, "method": name}, dataclasses.replace(p, config=(("law", LAWS[name]),) + p.config)))
+            out.append(({**cell, "method": name}, dataclasses.replace(p, config=LAWS[name] + p.config)))
     return out
 
 
@@ -447,9 +454,9 @@ def markdown(suite, items, results, command):
         alls = {m: _stats([r for c in conds for r in g[(m, c)]]) for m in methods}
         lines.append(
             f"| all | {alls[methods[0]]['n']} | "
-            + " / ".join(f"{alls[m]['reach_pct']:.0f} ({TABLE2_PAPER[m][0]:.0f})" for m in methods) + " | "
+            + " / ".join(f"{alls[m]['reach_pct']:.0f} ({_num(TABLE2_PAPER[m][0], 0)})" for m in methods) + " | "
             + " / ".join(f"{alls[m]['pct']:.0f}" for m in methods) + " | "
-            + " / ".join(f"{_num(alls[m]['t_reach'], 2)} ({TABLE2_PAPER[m][1]:g})" for m in methods) + " |"
+            + " / ".join(f"{_num(alls[m]['t_reach'], 2)} ({_num(TABLE2_PAPER[m][1], 2)})" for m in methods) + " |"
         )
         lines.append("\nPer cell:\n")
     elif suite == "table3":
@@ -493,7 +500,7 @@ def main(argv=None):
     ap.add_argument("--out", default="docs/results/physics")
     ap.add_argument("--trials", type=int, default=None,
                     help=f"trials per cell and method (default: {DEFAULT_TRIALS})")
-    ap.add_argument("--methods", default=",".join(LAWS), help="comma-separated subset of ours,pij,vs")
+    ap.add_argument("--methods", default=",".join(LAWS), help="comma-separated subset of ours,pij,vs,pick")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)

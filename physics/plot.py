@@ -3,7 +3,7 @@ library: the figure is a few rectangles, and the committed file stays byte-ident
 
 from xml.sax.saxutils import escape
 
-COLORS = {"ours": "#1f77b4", "pij": "#ff7f0e", "vs": "#2ca02c"}
+COLORS = {"ours": "#1f77b4", "pij": "#ff7f0e", "vs": "#2ca02c", "pick": "#9467bd"}
 BAR_W, GAP, H, TOP, LEFT, BOTTOM = 10, 14, 200, 40, 50, 120
 
 

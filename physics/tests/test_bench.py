@@ -54,10 +54,12 @@ def test_plans_have_their_counts_and_shared_objects():
 
 def test_every_method_runs_the_same_trials_with_its_law():
     items = bench.plan("table2", 2, 1)
-    assert [c["method"] for c, _ in items[:3]] == ["ours", "pij", "vs"]
-    for k in range(0, len(items), 3):
-        group = [p for _, p in items[k : k + 3]]
-        assert [p.config[0] for p in group] == [("law", 0), ("law", 1), ("law", 2)]
+    assert [c["method"] for c, _ in items[:4]] == ["ours", "pij", "vs", "pick"]
+    for k in range(0, len(items), 4):
+        group = [p for _, p in items[k : k + 4]]
+        assert [p.config[:2] for p in group] == [
+            (("law", 0), ("pick_enabled", 0)), (("law", 1), ("pick_enabled", 0)),
+            (("law", 2), ("pick_enabled", 0)), (("law", 0), ("pick_enabled", 1))]
         assert all(dataclasses.replace(p, config=()) == dataclasses.replace(group[0], config=()) for p in group)
 
 
