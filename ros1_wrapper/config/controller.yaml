@@ -76,13 +76,13 @@ reanchor_distance_m: 0.05  # Restart the line from the tool when it is this far 
 trace_gain_per_s: 4  # ξ of Eq. (10), the position weight of K in Eq. (20); [0, inf) 1/s
 orientation_gain_per_s: 3  # K_R of Eq. (14), the orientation weight of K in Eq. (20); [0, inf) 1/s
 orientation_ki_per_s2: 2.25  # Integral gain on the orientation error within alpha_integral_zone_m of the goal (tracks a turning target without the lag of Eq. 14); [0, inf) 1/s^2
-alpha_max_m_s: 0.3  # Cap of the advancing speed α (§5); (0, inf) m/s
+alpha_max_m_s: 0.3  # Cap of ours' advancing speed α along the line (§5); (0, inf) m/s
 alpha_kp_per_s: 4  # Proportional gain of the PI that sets α from the remaining distance (§5); [0, inf) 1/s
 alpha_ki_per_s2: 4  # Integral gain of the PI that sets α (§5); [0, inf) 1/s^2
 alpha_integral_zone_m: 0.06  # The PI of α integrates only within this remaining distance; [0, inf) m
 terminal_distance_m: 0.015  # Within this distance of the goal the line law blends into a direct servo; [0, inf) m
-linear_speed_max_m_s: 0.6  # Cap of the linear speed of the Cartesian twist; (0, inf) m/s
-angular_speed_max_rad_s: 1.5  # Cap of the angular speed of the Cartesian twist; (0, inf) rad/s
+linear_speed_max_m_s: 0.3  # Cap of the end-effector's linear speed, the same for every law (§5.1: the same maximum controlled velocity); the baselines' PI is capped at it too; (0, inf) m/s
+angular_speed_max_rad_s: 1.5  # Cap of the end-effector's angular speed, the same for every law; (0, inf) rad/s
 d_min_m: 0.05  # Eq. (25): full stop at this distance from the first blocked waypoint (less than d_max_m); [0, inf) m
 d_max_m: 0.25  # Eq. (25): full speed from this distance to the first blocked waypoint on; (0, inf) m
 manipulability_threshold: 0.01  # Damping of the pseudo-inverse grows below this manipulability sqrt(det(J J^T)); [0, inf)
@@ -98,6 +98,8 @@ virtual_orientation_blend_m: 0.3  # Distance at which the virtual orientation ha
 target_velocity_filter_s: 0.1  # Time constant of the target-velocity estimate used by the grasp event; (0, inf) s
 target_filter_s: 0.03  # Time constant of the low-pass on the perceived target pose (0: none); [0, inf) s
 target_prediction_max_s: 0.3  # Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour); [0, inf) s
+law: 0  # The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps and grasp trigger; no line, no obstacle regulation, no null-space tasks, no pick phases); [0, 2] (integer)
+obstacle_distance: 0  # Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m; [0, 1] (integer)
 pick_enabled: true  # Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only)
 pick_standoff_m: 0.05  # Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z); [0, 0.5] m
 pick_lateral_tolerance_m: 0.005  # Pick: the descent starts when the tool is this close to the pre-grasp across the approach axis; (0, inf) m
