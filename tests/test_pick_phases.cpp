@@ -87,14 +87,15 @@ TEST(PickPhases, APickGoesThroughEveryPhaseLiftsAndReportsDone) {
   PickLoop l(default_config());
   const double z0 = l.object[2];
   l.run_until(RG_PHASE_DONE, 20.0);
-  const std::vector<int32_t> expected = {RG_PHASE_APPROACHING, RG_PHASE_DESCENDING, RG_PHASE_CLOSING,
-                                         RG_PHASE_LIFTING, RG_PHASE_DONE};
+  const std::vector<int32_t> expected = {RG_PHASE_APPROACHING, RG_PHASE_DESCENDING, RG_PHASE_CLOSING, RG_PHASE_LIFTING,
+                                         RG_PHASE_DONE};
   EXPECT_EQ(l.phases, expected);
   EXPECT_EQ(l.out.stop_reason, RG_STOP_PICK_DONE);
   EXPECT_EQ(l.out.gripper_command, RG_GRIPPER_CLOSE);
   EXPECT_EQ(l.out.attempt, 1u);
   EXPECT_TRUE(l.held);
-  EXPECT_NEAR(l.object[2] - z0, default_config().pick_lift_height_m, default_config().grasp_position_tolerance_m + 1e-3);
+  EXPECT_NEAR(l.object[2] - z0, default_config().pick_lift_height_m,
+              default_config().grasp_position_tolerance_m + 1e-3);
 }
 
 TEST(PickPhases, AnEmptyClosureRetriesUntilTheAttemptsAreExhausted) {
@@ -103,7 +104,8 @@ TEST(PickPhases, AnEmptyClosureRetriesUntilTheAttemptsAreExhausted) {
   l.run_until(RG_PHASE_FAILED, 60.0);
   std::vector<int32_t> attempt = {RG_PHASE_APPROACHING, RG_PHASE_DESCENDING, RG_PHASE_CLOSING, RG_PHASE_RETREATING};
   std::vector<int32_t> expected;
-  for (size_t k = 0; k < default_config().pick_max_attempts; ++k) expected.insert(expected.end(), attempt.begin(), attempt.end());
+  for (size_t k = 0; k < default_config().pick_max_attempts; ++k)
+    expected.insert(expected.end(), attempt.begin(), attempt.end());
   expected.back() = RG_PHASE_FAILED;
   EXPECT_EQ(l.phases, expected);
   EXPECT_EQ(l.out.stop_reason, RG_STOP_PICK_FAILED);

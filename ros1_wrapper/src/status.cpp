@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "reactive_grasp_ros/conversions.h"
-#include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/gripper.h"
+#include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/realtime_stream.h"
 
 namespace reactive_grasp_ros {
