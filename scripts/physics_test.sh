@@ -15,9 +15,11 @@ rm -rf build/physics-ci
 # The subset's invariant (the harness's outcomes are results, not asserted): no stream limit violation.
 "$python" - <<'PY'
 import csv, sys
+from physics import bench
 rows = list(csv.DictReader(open("build/physics-ci/ci_trials.csv")))
+expected = len(bench.plan("ci", 1, 1))  # every cell once per method
 bad = [r for r in rows if int(r["limit_violations"]) != 0]
 print(f"physics CI subset: {len(rows)} trials, {sum(r['success'] == 'True' for r in rows)} lifted, "
       f"{len(bad)} with stream limit violations")
-sys.exit(1 if bad or len(rows) != 9 else 0)
+sys.exit(1 if bad or len(rows) != expected else 0)
 PY
