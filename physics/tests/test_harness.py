@@ -67,6 +67,27 @@ def test_a_deliberate_collision_triggers_the_reflex():
     assert "obstacle" in r.detail and r.limit_violations == 0
 
 
+def test_the_reflex_estimate_excludes_the_hand_s_own_squeeze():
+    # The reflex thresholds what the arm's joints feel (tau_ext = sum J^T f over the arm's joints): a squeeze
+    # between the two fingers, equal and opposite along the line through its contact points, is internal
+    # to the hand and gives zero (a real Franka's estimate does not see the grasp force either); the same
+    # force on one finger alone (a rigid object pushing back) is external and shows in full.
+    p = trial.TrialParams(speed_m_min=0.0)
+    m, d, bodies = trial.build(p)
+    arm = franka.Panda(m, d, bodies, trial.DT_S)
+    arm.reset(rg.Model.q_ready(), finger_m=0.025)
+    left, right = m.body("panda_leftfinger").id, m.body("panda_rightfinger").id
+    p_l, p_r = d.xpos[left].copy(), d.xpos[right].copy()
+    axis = (p_r - p_l) / np.linalg.norm(p_r - p_l)
+    f = 20.0 * axis
+    tau, wrench = arm.external_estimate([(left, 0, -f, p_l), (right, 0, f, p_r)])
+    np.testing.assert_allclose(tau, 0.0, atol=1e-9)
+    np.testing.assert_allclose(wrench, 0.0, atol=1e-9)
+    tau, wrench = arm.external_estimate([(right, 0, f, p_r)])
+    np.testing.assert_allclose(wrench[:3], f, atol=1e-6)
+    assert np.linalg.norm(tau) > 1.0
+
+
 def test_an_obstacle_window_parks_the_box_and_the_clearance_is_the_box_distance():
     center, half = np.array([0.5, 0.0, 0.3]), np.array([0.03, 0.02, 0.01])
     pts = np.array([[0.5, 0.0, 0.3], [0.6, 0.0, 0.3], [0.6, 0.1, 0.4]])
