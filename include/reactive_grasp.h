@@ -820,7 +820,8 @@ rg_status rg_controller_set_target(struct rg_controller *controller,
 rg_status rg_controller_clear_target(struct rg_controller *controller);
 
 // Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
-// Rejects NULL, a non-finite stamp or width and a negative width; on error nothing changes.
+// Rejects NULL, a stamp beyond ±1e10 s or non-finite, a width that is non-finite or outside
+// [0, 10] m; on error nothing changes.
 rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
                                           const struct rg_gripper_state *state);
 

@@ -603,6 +603,21 @@ void run(std::uint64_t seed, long iterations) {
           rg_model_free(m2);
         break;
       }
+      case 32: {  // rg_controller_set_gripper_state
+        rg_gripper_state g;
+        g.stamp_s = r.chance(0.7) ? t_clock : hostile(r, -10.0, 1e4);
+        g.width_m = hostile(r, 0.0, 0.08);
+        g.moving = r.chance(0.5);
+        g.holding = r.chance(0.5);
+        // The header's range: a stamp within ±1e10 s, a width in [0, 10] m.
+        const bool bad = !(std::isfinite(g.stamp_s) && std::fabs(g.stamp_s) <= 1e10 && std::isfinite(g.width_m) &&
+                           g.width_m >= 0.0 && g.width_m <= 10.0);
+        const bool null_c = r.chance(0.1), null_g = r.chance(0.1);
+        const rg_status s = rg_controller_set_gripper_state(null_c ? nullptr : ctl, null_g ? nullptr : &g);
+        if (check("rg_controller_set_gripper_state", s, null_c || null_g, rg_controller_last_error(ctl), bad) && bad)
+          fail("rg_controller_set_gripper_state", "a state outside the header's range gave RG_OK");
+        break;
+      }
       default: {  // a few more normal cycles: long streams between the hostile calls
         double qd[7] = {0};
         for (int k = 0; k < 7; ++k) qd[k] = r.uniform(-0.3, 0.3);

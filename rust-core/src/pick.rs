@@ -73,10 +73,13 @@ pub struct GripperState {
 }
 
 impl GripperState {
-    /// Rejects a non-finite stamp or width and a negative width.
+    /// Rejects a stamp outside the controller's clock range (the same check as a cycle's
+    /// `t_s` and a target's stamp), a non-finite width and a width outside
+    /// `[0, MAX_POSITION_M]`.
     pub fn check(&self) -> Result<(), Error> {
-        crate::error::check_finite("gripper state", &[self.stamp_s, self.width_m])?;
-        if self.width_m < 0.0 {
+        crate::error::check_time("gripper stamp_s", "gripper stamp_s beyond ±MAX_TIME_S (1e10 s)", self.stamp_s)?;
+        crate::error::check_finite("gripper width_m", &[self.width_m])?;
+        if !(0.0..=crate::spatial::MAX_POSITION_M).contains(&self.width_m) {
             return Err(Error::OutOfRange { what: "gripper width_m", value: self.width_m });
         }
         Ok(())

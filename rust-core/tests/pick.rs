@@ -199,6 +199,9 @@ fn bad_gripper_states_are_rejected_and_nothing_changes() {
         GripperState { width_m: -0.01, ..good },
         GripperState { width_m: f64::NAN, ..good },
         GripperState { stamp_s: f64::INFINITY, ..good },
+        // Finite but absurd: beyond the controller clock's range, a width no hand has.
+        GripperState { stamp_s: 1e300, ..good },
+        GripperState { width_m: 1e300, ..good },
     ] {
         assert!(matches!(
             w.controller.set_gripper_state(&bad),

@@ -224,7 +224,8 @@ pub unsafe extern "C" fn rg_controller_clear_target(controller: *mut rg_controll
 }
 
 /// Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
-/// Rejects NULL, a non-finite stamp or width and a negative width; on error nothing changes.
+/// Rejects NULL, a stamp beyond ±1e10 s or non-finite, a width that is non-finite or outside
+/// [0, 10] m; on error nothing changes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_gripper_state(
     controller: *mut rg_controller,
