@@ -315,7 +315,11 @@ typedef int32_t rg_gripper_command;
     X(gripper_grasp_width_m, double, RG_PARAM_REAL) \
     X(gripper_speed_m_s, double, RG_PARAM_REAL) \
     X(gripper_force_n, double, RG_PARAM_REAL) \
-    X(gripper_timeout_s, double, RG_PARAM_REAL)
+    X(gripper_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_closing_compliance_m_s_per_n, double, RG_PARAM_REAL) \
+    X(pick_closing_force_integral_m_s2_per_n, double, RG_PARAM_REAL) \
+    X(pick_contact_force_n, double, RG_PARAM_REAL) \
+    X(external_force_timeout_s, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -497,6 +501,18 @@ typedef struct rg_config {
     // Pick: a closure without a settled gripper report for this long counts as empty.
     // [s], default 3, range (0, inf).
     double gripper_timeout_s;
+    // Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding.
+    // [m/s/N], default 0.002, range [0, inf).
+    double pick_closing_compliance_m_s_per_n;
+    // Pick: while closing in contact, the integral (the velocity the tool moves with) learns the velocity of the object's holder from the force beyond pick_contact_force_n at this rate per newton (with the compliance, a PI on the force: a holder that speeds up leaves no lasting force); 0 = the integral held at contact.
+    // [m/s^2/N], default 0.02, range [0, inf).
+    double pick_closing_force_integral_m_s2_per_n;
+    // Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate.
+    // [N], default 3, range (0, inf).
+    double pick_contact_force_n;
+    // An external force report older than this (controller clock) is not used.
+    // [s], default 0.1, range (0, inf).
+    double external_force_timeout_s;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
@@ -528,6 +544,9 @@ typedef struct rg_config {
 
 // The Cartesian speed cap was active.
 #define RG_FLAG_CARTESIAN_SPEED_CAPPED 64
+
+// The largest external force a report may carry (far beyond what a Panda measures).
+#define MAX_EXTERNAL_FORCE_N 1e4
 
 // Status of every call. Values are stable: never renumbered, only appended.
 enum rg_status
@@ -624,6 +643,16 @@ typedef struct rg_gripper_state {
     // (franka_gripper: the grasp action succeeded within epsilon); false = empty or lost.
     bool holding;
 } rg_gripper_state;
+
+// What the caller reports about the external force on the tool
+// (`rg_controller_set_external_force`).
+typedef struct rg_external_force {
+    // The controller clock, as the targets' stamps.
+    double stamp_s;
+    // The force the environment exerts on the robot at the tool, base frame (franka_ros'
+    // `F_ext`, libfranka's `O_F_ext_hat_K`, is the force the robot exerts: negate it).
+    double base_force_n[3];
+} rg_external_force;
 
 // Clearance query: write the distance (m) from `points_xyz_m[3k..3k+3]` to the nearest
 // obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
@@ -824,6 +853,13 @@ rg_status rg_controller_clear_target(struct rg_controller *controller);
 // [0, 10] m; on error nothing changes.
 rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
                                           const struct rg_gripper_state *state);
+
+// Reports the external force on the tool (the pick's compliant closure: once in contact
+// while closing, the tool yields to it; see `pick_closing_compliance_m_s_per_n`). Rejects
+// NULL, a stamp beyond ±1e10 s or non-finite, a component non-finite or beyond ±1e4 N; on
+// error nothing changes. Reports older than `external_force_timeout_s` are not used.
+rg_status rg_controller_set_external_force(struct rg_controller *controller,
+                                           const struct rg_external_force *force);
 
 // External speed scale in [0, 1] (for example a person near the robot, §4.3).
 rg_status rg_controller_set_speed_scale(struct rg_controller *controller, double scale);

@@ -397,6 +397,8 @@ def run(params, model=None):
                 ctl.set_speed_scale(scale)
             if pick:
                 ctl.set_gripper_state(t, arm.finger_width_m(), hand.moving, hand.holding)
+                # The robot's own filtered estimate of the force on the tool (what the reflex thresholds).
+                ctl.set_external_force(t, arm.wrench_f[:3])
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)
             if pick:

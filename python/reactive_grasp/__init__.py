@@ -506,6 +506,15 @@ class Controller(_Handle):
         s = _abi.rg_gripper_state(float(stamp_s), float(width_m), bool(moving), bool(holding))
         self._call("rg_controller_set_gripper_state", byref(s))
 
+    def set_external_force(self, stamp_s, base_force_n):
+        """The external force on the tool (N, base frame, what the environment exerts on the robot: franka_ros'
+        F_ext negated): the pick's compliant closure yields to it once in contact."""
+        a = _vec(base_force_n, "base_force_n")
+        if a.size != 3:
+            raise ValueError(f"base_force_n needs 3 values, got {a.size}")
+        f = _abi.rg_external_force(float(stamp_s), (c_double * 3)(*a))
+        self._call("rg_controller_set_external_force", byref(f))
+
     def set_speed_scale(self, scale):
         self._call("rg_controller_set_speed_scale", float(scale))
 

@@ -98,6 +98,10 @@ class rg_config(ctypes.Structure):
         ("gripper_speed_m_s", c_double),
         ("gripper_force_n", c_double),
         ("gripper_timeout_s", c_double),
+        ("pick_closing_compliance_m_s_per_n", c_double),
+        ("pick_closing_force_integral_m_s2_per_n", c_double),
+        ("pick_contact_force_n", c_double),
+        ("external_force_timeout_s", c_double),
     ]
 
 
@@ -164,6 +168,13 @@ class rg_gripper_state(ctypes.Structure):
     ]
 
 
+class rg_external_force(ctypes.Structure):
+    _fields_ = [
+        ("stamp_s", c_double),
+        ("base_force_n", c_double * 3),
+    ]
+
+
 class rg_interaction_cylinder(ctypes.Structure):
     _fields_ = [
         ("base_center_m", c_double * 3),
@@ -196,6 +207,7 @@ STRUCTS = {
         rg_joint_limits,
         rg_planner_output,
         rg_gripper_state,
+        rg_external_force,
         rg_interaction_cylinder,
         rg_param_info,
     )
@@ -239,6 +251,7 @@ FUNCTIONS = {
     "rg_controller_set_target": (rg_status, [_handle, c_double, c_size_t, _dp, _dp]),
     "rg_controller_clear_target": (rg_status, [_handle]),
     "rg_controller_set_gripper_state": (rg_status, [_handle, POINTER(rg_gripper_state)]),
+    "rg_controller_set_external_force": (rg_status, [_handle, POINTER(rg_external_force)]),
     "rg_controller_set_speed_scale": (rg_status, [_handle, c_double]),
     "rg_controller_request_stop": (rg_status, [_handle]),
     "rg_controller_resume": (rg_status, [_handle]),

@@ -585,6 +585,14 @@ config_table! {
         gripper_force_n: f64 = 20.0, "N", (gt 0.0, lt INF);
         /// Pick: a closure without a settled gripper report for this long counts as empty.
         gripper_timeout_s: f64 = 3.0, "s", (gt 0.0, lt INF);
+        /// Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding.
+        pick_closing_compliance_m_s_per_n: f64 = 0.002, "m/s/N", (ge 0.0, lt INF);
+        /// Pick: while closing in contact, the integral (the velocity the tool moves with) learns the velocity of the object's holder from the force beyond pick_contact_force_n at this rate per newton (with the compliance, a PI on the force: a holder that speeds up leaves no lasting force); 0 = the integral held at contact.
+        pick_closing_force_integral_m_s2_per_n: f64 = 0.02, "m/s^2/N", (ge 0.0, lt INF);
+        /// Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate.
+        pick_contact_force_n: f64 = 3.0, "N", (gt 0.0, lt INF);
+        /// An external force report older than this (controller clock) is not used.
+        external_force_timeout_s: f64 = 0.1, "s", (gt 0.0, lt INF);
     }
 }
 
@@ -684,7 +692,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 57);
+        assert_eq!(PARAMS.len(), 61);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

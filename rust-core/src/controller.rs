@@ -22,7 +22,7 @@ use crate::limits::{StepBudget, shape_setpoint};
 use crate::line::LinePath;
 use crate::model::{JointLimits, RobotModel};
 use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
-use crate::pick::{GripperRequest, GripperState, Pick, PickInput};
+use crate::pick::{ExternalForce, GripperRequest, GripperState, Pick, PickInput};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::{Transform, check_position};
 use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
@@ -474,6 +474,12 @@ impl<const N: usize> Controller<N> {
         self.pick.set_gripper_state(state)
     }
 
+    /// The caller's report of the external force on the tool (the pick's compliant
+    /// closure); on error nothing changes.
+    pub fn set_external_force(&mut self, force: &ExternalForce) -> Result<(), Error> {
+        self.pick.set_external_force(force)
+    }
+
     /// The pick phases' state (phase, attempt, last gripper report).
     pub fn pick(&self) -> &Pick {
         &self.pick
@@ -642,7 +648,7 @@ impl<const N: usize> Controller<N> {
         let mut advance = self.advance_step_3_5(&goal, &eval, r, dt, o);
         if self.config.pick_enabled {
             let scale = self.speed_scale;
-            match self.pick.servo_velocity_m_s(&self.config, &advance.to_goal, &self.pi, scale) {
+            match self.pick.servo_velocity_m_s(&self.config, &advance.to_goal, &self.pi, scale, input.t_s) {
                 // Descent, closure, lift, retreat: a straight servo in the object's moving frame.
                 Some(v) => {
                     advance.adv =
@@ -663,6 +669,7 @@ impl<const N: usize> Controller<N> {
         } else {
             let pick_input = PickInput {
                 t_s: input.t_s,
+                dt_s: dt,
                 base_T_tool: self.kin.base_T_tool,
                 tool_velocity_m_s: self.tool_velocity(input),
                 target_velocity_m_s: *self.estimate.velocity_m_s(),

@@ -86,6 +86,33 @@ impl GripperState {
     }
 }
 
+/// The largest external force a report may carry (far beyond what a Panda measures).
+pub const MAX_EXTERNAL_FORCE_N: f64 = 1e4;
+
+/// What the caller reports about the external force on the tool: the force the environment
+/// exerts on the robot, at the tool, in the base frame (libfranka's `O_F_ext_hat_K` is the
+/// force the robot exerts, the opposite sign: franka_ros' `F_ext` negated).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExternalForce {
+    /// Controller clock, as the targets' stamps.
+    pub stamp_s: f64,
+    /// The force on the tool (base frame).
+    pub base_force_n: Vector3<f64>,
+}
+
+impl ExternalForce {
+    /// Rejects a stamp outside the controller's clock range, a non-finite force and a
+    /// component beyond [`MAX_EXTERNAL_FORCE_N`].
+    pub fn check(&self) -> Result<(), Error> {
+        crate::error::check_time("force stamp_s", "force stamp_s beyond ±MAX_TIME_S (1e10 s)", self.stamp_s)?;
+        crate::error::check_finite("base_force_n", self.base_force_n.as_slice())?;
+        if let Some(&v) = self.base_force_n.iter().find(|v| v.abs() > MAX_EXTERNAL_FORCE_N) {
+            return Err(Error::OutOfRange { what: "base_force_n beyond ±MAX_EXTERNAL_FORCE_N (1e4 N)", value: v });
+        }
+        Ok(())
+    }
+}
+
 /// The gripper command of a cycle, as `rg_planner_output` carries it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GripperRequest {
@@ -118,6 +145,8 @@ impl ControllerConfig {
 pub struct PickInput {
     /// Controller clock.
     pub t_s: f64,
+    /// This planner cycle's period.
+    pub dt_s: f64,
     /// The measured tool pose.
     pub base_T_tool: Transform,
     /// The measured tool velocity (base frame).
@@ -148,6 +177,9 @@ pub struct Pick {
     lift_since_s: f64,
     lift_goal: Transform,
     gripper: Option<GripperState>,
+    force: Option<ExternalForce>,
+    /// The PI integral when the closing tool came into contact (held from then on).
+    contact_integral_m_s: Option<Vector3<f64>>,
 }
 
 impl Default for Pick {
@@ -161,6 +193,8 @@ impl Default for Pick {
             lift_since_s: 0.0,
             lift_goal: Transform::identity(),
             gripper: None,
+            force: None,
+            contact_integral_m_s: None,
         }
     }
 }
@@ -201,6 +235,39 @@ impl Pick {
         state.check()?;
         self.gripper = Some(*state);
         Ok(())
+    }
+
+    /// Takes the caller's external force report (checked first; on error nothing changes).
+    pub fn set_external_force(&mut self, force: &ExternalForce) -> Result<(), Error> {
+        force.check()?;
+        self.force = Some(*force);
+        Ok(())
+    }
+
+    /// The last external force reported.
+    pub fn external_force(&self) -> Option<&ExternalForce> {
+        self.force.as_ref()
+    }
+
+    /// Whether the closing tool is in contact (the correction toward the object stopped).
+    pub fn in_contact(&self) -> bool {
+        self.contact_integral_m_s.is_some()
+    }
+
+    /// The reported force at `t_s` if fresh (within `external_force_timeout_s`, not from
+    /// the future beyond it either).
+    fn fresh_force_n(&self, cfg: &ControllerConfig, t_s: f64) -> Option<Vector3<f64>> {
+        self.force.filter(|f| (t_s - f.stamp_s).abs() <= cfg.external_force_timeout_s).map(|f| f.base_force_n)
+    }
+
+    /// The force `f` beyond the contact force `f_c`: `f − f_c·f/|f|` (a dead band on the
+    /// magnitude, continuous at it), zero under it.
+    pub fn force_beyond_contact_n(cfg: &ControllerConfig, f: &Vector3<f64>) -> Vector3<f64> {
+        let n = f.norm();
+        if n <= cfg.pick_contact_force_n {
+            return Vector3::zeros();
+        }
+        f * (1.0 - cfg.pick_contact_force_n / n)
     }
 
     /// Whether the phase needs a fresh target: not once the object is in the hand.
@@ -249,12 +316,19 @@ impl Pick {
     /// PI's integral (preset with the object's velocity) fed forward in full, so the tool
     /// keeps the belt's speed whatever the direction of `e`. `None`: the paper's line law
     /// (the approach to the pre-grasp).
+    ///
+    /// In CLOSING after contact: the integral held at contact plus the yield to the reported
+    /// force ([`Pick::closing_yield_m_s`]), no correction toward the goal: the object held by
+    /// the fingers moves with the hand, so its perceived (noisy, late) pose only says where
+    /// the hand is, and a correction toward it would wind the joint impedance up against
+    /// the object's support or holder (a belt, a person's hand) until the collision reflex.
     pub fn servo_velocity_m_s(
         &self,
         cfg: &ControllerConfig,
         to_goal_m: &Vector3<f64>,
         pi: &AdvancePi,
         speed_scale: f64,
+        t_s: f64,
     ) -> Option<Vector3<f64>> {
         let cap = match self.phase {
             Phase::Descending | Phase::Closing => cfg.pick_descent_speed_m_s,
@@ -262,6 +336,10 @@ impl Pick {
             Phase::Retreating => cfg.alpha_max_m_s,
             _ => return None,
         } * speed_scale;
+        if let (Phase::Closing, Some(i)) = (self.phase, self.contact_integral_m_s) {
+            let f = self.fresh_force_n(cfg, t_s).unwrap_or_else(Vector3::zeros);
+            return Some(i + Self::force_beyond_contact_n(cfg, &f) * cfg.pick_closing_compliance_m_s_per_n);
+        }
         let mut v = to_goal_m * cfg.alpha_kp_per_s;
         let n = v.norm();
         if n > cap {
@@ -362,6 +440,7 @@ impl Pick {
                     // (the fingers close symmetrically); across it, it keeps its offset.
                     self.hold_offset_m = -across(&to_grasp, &grasp.rotation.column(1).into_owned());
                     self.closing_since_s = input.t_s;
+                    self.contact_integral_m_s = None;
                     ev.grasp_event = true;
                     self.enter(Phase::Closing, &mut ev);
                 }
@@ -369,6 +448,21 @@ impl Pick {
             Phase::Closing => {
                 // Nothing integrated along the approach axis (see the module docs).
                 pi.set_component(&z, 0.0);
+                match self.contact_integral_m_s {
+                    // In contact: the integral learns the velocity of what holds the object from
+                    // the force (the perceived pose only says where the hand is now).
+                    Some(i) => {
+                        let f = self.fresh_force_n(cfg, input.t_s).unwrap_or_else(Vector3::zeros);
+                        let i = i + Self::force_beyond_contact_n(cfg, &f)
+                            * (cfg.pick_closing_force_integral_m_s2_per_n * input.dt_s);
+                        self.contact_integral_m_s = Some(i);
+                        pi.preset(&i, f64::INFINITY);
+                    }
+                    None if self.fresh_force_n(cfg, input.t_s).is_some_and(|f| f.norm() > cfg.pick_contact_force_n) => {
+                        self.contact_integral_m_s = Some(*pi.integral_m_s());
+                    }
+                    None => {}
+                }
                 match self.settled_since(self.closing_since_s) {
                     Some(true) => {
                         let d = cfg.pick_lift_direction();

@@ -3,11 +3,11 @@
 
 use super::{
     Fail, LastError, ModelAny, RG_MAX_DOF, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle,
-    last_error_of, rg_clearance_fn, rg_config, rg_gripper_state, rg_model, rg_planner_output, rg_status, with_handle,
+    last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model, rg_planner_output, rg_status, with_handle,
 };
 use crate::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
 use crate::error::Error;
-use crate::pick::GripperState;
+use crate::pick::{ExternalForce, GripperState};
 use crate::regulation::{ClearanceQuery, QueryFailed};
 use crate::spatial::Transform;
 use core::ffi::{c_char, c_void};
@@ -235,6 +235,23 @@ pub unsafe extern "C" fn rg_controller_set_gripper_state(
         let s = ref_in!(state, "state");
         let g = GripperState { stamp_s: s.stamp_s, width_m: s.width_m, moving: s.moving, holding: s.holding };
         with_controller!(c, ctl => ctl.set_gripper_state(&g)?);
+        Ok(())
+    })
+}
+
+/// Reports the external force on the tool (the pick's compliant closure: once in contact
+/// while closing, the tool yields to it; see `pick_closing_compliance_m_s_per_n`). Rejects
+/// NULL, a stamp beyond ±1e10 s or non-finite, a component non-finite or beyond ±1e4 N; on
+/// error nothing changes. Reports older than `external_force_timeout_s` are not used.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_set_external_force(
+    controller: *mut rg_controller,
+    force: *const rg_external_force,
+) -> rg_status {
+    with_handle(controller, |c| {
+        let f = ref_in!(force, "force");
+        let f = ExternalForce { stamp_s: f.stamp_s, base_force_n: nalgebra::Vector3::from(f.base_force_n) };
+        with_controller!(c, ctl => ctl.set_external_force(&f)?);
         Ok(())
     })
 }

@@ -250,6 +250,18 @@ pub struct rg_gripper_state {
     pub holding: bool,
 }
 
+/// What the caller reports about the external force on the tool
+/// (`rg_controller_set_external_force`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct rg_external_force {
+    /// The controller clock, as the targets' stamps.
+    pub stamp_s: f64,
+    /// The force the environment exerts on the robot at the tool, base frame (franka_ros'
+    /// `F_ext`, libfranka's `O_F_ext_hat_K`, is the force the robot exerts: negate it).
+    pub base_force_n: [f64; 3],
+}
+
 /// The operator's interaction area (§4.3): an upright cylinder in the base frame.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
