@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use pick_world::PickWorld;
 use reactive_grasp::controller::{ControllerConfig, Phase, PlannerOutput, StopReason};
 use reactive_grasp::error::Error;
-use reactive_grasp::pick::{GripperCommand, GripperState};
+use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState};
 
 /// 8 m/min.
 const BELT_M_S: f64 = 8.0 / 60.0;
@@ -211,4 +211,67 @@ fn bad_gripper_states_are_rejected_and_nothing_changes() {
     }
     let bad = ControllerConfig { pick_lift_direction_z: 0.1, ..Default::default() };
     assert!(bad.validate().is_err());
+}
+
+/// A closure in contact with a holder that keeps moving the object (a belt speeding up at
+/// `a`): the tool yields to the force and its integral learns the holder's velocity from it,
+/// so the force settles where the PI on the force has no more to learn, `f_c + a / k_i` (the
+/// dead band plus a ramp's steady error), far under the collision reflex's 20 N.
+#[test]
+fn a_closure_in_contact_yields_to_the_force_and_learns_the_holder_velocity() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    w.contact_k_n_m = 10_000.0;
+    w.settle_s = 1.0;
+    run(&mut w, 10.0, |o| o.grasp_event);
+    let a_m_s2 = 0.05;
+    w.belt_accel_m_s2 = Vector3::new(0.0, a_m_s2, 0.0);
+    let mut out = PlannerOutput::default();
+    let mut forces = Vec::new();
+    while w.t_s < 30.0 {
+        w.step(&mut out);
+        if out.phase != Phase::Closing {
+            break;
+        }
+        if w.contact.is_some() {
+            forces.push(w.force_n);
+        }
+    }
+    assert_eq!(out.phase, Phase::Lifting, "the settled report lifts");
+    assert!(w.controller.pick().in_contact());
+    assert!(forces.len() > 50, "{} cycles in contact", forces.len());
+    let peak_n = forces.iter().map(|f| f.norm()).fold(0.0, f64::max);
+    assert!(peak_n < 20.0, "peak {peak_n} N");
+    let expected_n = cfg.pick_contact_force_n + a_m_s2 / cfg.pick_closing_force_integral_m_s2_per_n;
+    let last = forces.last().unwrap();
+    assert!((last.norm() - expected_n).abs() < 0.05 * expected_n, "settled at {} N, expected {expected_n} N", last.norm());
+    // The holder pulls the tool along its motion (+y).
+    assert!(last.y > 0.99 * last.norm(), "{last}");
+}
+
+/// A force report older than `external_force_timeout_s` is not a contact; bad reports are
+/// refused and change nothing.
+#[test]
+fn stale_or_bad_force_reports_are_not_used() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    run(&mut w, 10.0, |o| o.grasp_event);
+    let stale = ExternalForce { stamp_s: w.t_s - 2.0 * cfg.external_force_timeout_s, base_force_n: Vector3::new(0.0, 0.0, 50.0) };
+    w.controller.set_external_force(&stale).unwrap();
+    let mut out = PlannerOutput::default();
+    w.step(&mut out);
+    assert_eq!(out.phase, Phase::Closing);
+    assert!(!w.controller.pick().in_contact());
+    for bad in [
+        ExternalForce { base_force_n: Vector3::new(f64::NAN, 0.0, 0.0), ..stale },
+        ExternalForce { base_force_n: Vector3::new(0.0, 2e4, 0.0), ..stale },
+        ExternalForce { stamp_s: 1e300, ..stale },
+        ExternalForce { stamp_s: f64::NEG_INFINITY, ..stale },
+    ] {
+        assert!(matches!(
+            w.controller.set_external_force(&bad),
+            Err(Error::OutOfRange { .. } | Error::NonFinite { .. })
+        ));
+        assert_eq!(w.controller.pick().external_force(), Some(&stale));
+    }
 }

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use reactive_grasp::controller::{BASE_FRAME, Controller, ControllerConfig, PlannerInput, PlannerOutput};
 use reactive_grasp::kinematics::tool_pose;
 use reactive_grasp::model::{PANDA_Q_READY_RAD, panda};
-use reactive_grasp::pick::{GripperCommand, GripperState};
+use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState};
 use reactive_grasp::regulation::NoObstacles;
 
 /// Planner period.
@@ -29,6 +29,18 @@ pub struct PickWorld {
     pub held: bool,
     pub width_m: f64,
     pub object_width_m: f64,
+    /// The belt's (the holder's) acceleration.
+    pub belt_accel_m_s2: Vector3<f64>,
+    /// Contact stiffness between the hand and the object's holder (0: no force reports):
+    /// from the fingers' arrival on the object until `settle_s` later (the gripper's stall
+    /// detection) the holder keeps moving the object and the tool feels `−k·Δ`, `Δ` its
+    /// displacement relative to the object since the arrival.
+    pub contact_k_n_m: f64,
+    pub settle_s: f64,
+    /// (time of arrival, tool − object then), during the contact window.
+    pub contact: Option<(f64, Vector3<f64>)>,
+    /// The force on the tool reported this cycle.
+    pub force_n: Vector3<f64>,
 }
 
 impl PickWorld {
@@ -47,6 +59,11 @@ impl PickWorld {
             held: false,
             width_m: config.gripper_width_m,
             object_width_m: 0.05,
+            belt_accel_m_s2: Vector3::zeros(),
+            contact_k_n_m: 0.0,
+            settle_s: 0.0,
+            contact: None,
+            force_n: Vector3::zeros(),
         }
     }
 
@@ -72,8 +89,17 @@ impl PickWorld {
             self.object_m += tool_moved;
         } else {
             self.object_m += self.belt_m_s * DT_S;
+            self.belt_m_s += self.belt_accel_m_s2 * DT_S;
         }
         self.hand(out.gripper.command, out.gripper.speed_m_s);
+        if self.contact_k_n_m > 0.0 {
+            self.force_n = match self.contact {
+                Some((_, d0)) => -(self.tool_m() - self.object_m - d0) * self.contact_k_n_m,
+                None => Vector3::zeros(),
+            };
+            let f = ExternalForce { stamp_s: self.t_s, base_force_n: self.force_n };
+            self.controller.set_external_force(&f).unwrap();
+        }
     }
 
     /// The hand: fingers move at `speed`; closing stops on the object if it lies between the
@@ -93,9 +119,14 @@ impl PickWorld {
         let arrived = (self.width_m - target).abs() < 1e-12;
         if command == GripperCommand::Open {
             self.held = false;
-        } else if command == GripperCommand::Close && arrived && target > 0.0 {
-            self.held = true;
+        } else if command == GripperCommand::Close && arrived && target > 0.0 && !self.held {
+            let since = *self.contact.get_or_insert((self.t_s, self.tool_m() - self.object_m));
+            if self.t_s - since.0 >= self.settle_s {
+                self.held = true;
+                self.contact = None;
+            }
         }
+        let arrived = arrived && (self.held || command != GripperCommand::Close || target == 0.0);
         let state =
             GripperState { stamp_s: self.t_s, width_m: self.width_m, moving: moving && !arrived, holding: self.held };
         self.controller.set_gripper_state(&state).unwrap();
