@@ -98,6 +98,9 @@ using JointLimits = rg_joint_limits;
 using InteractionCylinder = rg_interaction_cylinder;
 /// What the caller reports about the gripper (`Controller::set_gripper_state`).
 using GripperState = rg_gripper_state;
+/// The external force on the tool (`Controller::set_external_force`): what the environment
+/// exerts on the robot, base frame (franka_ros' F_ext is the opposite: negate it).
+using ExternalForce = rg_external_force;
 
 /// What the caller should do with the gripper (`rg_gripper_command`, in `PlannerOutput::gripper()`).
 enum class GripperCommand : std::int32_t {
@@ -670,6 +673,13 @@ class Controller {
   }
   void set_gripper_state(const GripperState& state) {
     check(try_set_gripper_state(state), "rg_controller_set_gripper_state");
+  }
+  /// The external force on the tool (the pick's compliant closure yields to it in contact).
+  Status try_set_external_force(const ExternalForce& force) noexcept {
+    return status(rg_controller_set_external_force(get(), &force));
+  }
+  void set_external_force(const ExternalForce& force) {
+    check(try_set_external_force(force), "rg_controller_set_external_force");
   }
   /// External speed scale in [0, 1].
   Status try_set_speed_scale(double scale) noexcept { return status(rg_controller_set_speed_scale(get(), scale)); }

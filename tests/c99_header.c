@@ -272,6 +272,18 @@ int main(void) {
     grip.width_m = -1.0;
     CHECK(rg_controller_set_gripper_state(ctl, &grip) == RG_ERR_OUT_OF_RANGE);
     CHECK(offsetof(rg_gripper_state, width_m) == sizeof(double));
+    {
+      /* The external force on the tool (the compliant closure's input) and its validation. */
+      rg_external_force force;
+      force.stamp_s = 20 / 60.0;
+      force.base_force_n[0] = 0.0;
+      force.base_force_n[1] = 0.0;
+      force.base_force_n[2] = 4.0;
+      CHECK_OK(rg_controller_set_external_force(ctl, &force));
+      force.base_force_n[2] = 1e5;
+      CHECK(rg_controller_set_external_force(ctl, &force) == RG_ERR_OUT_OF_RANGE);
+      CHECK(offsetof(rg_external_force, base_force_n) == sizeof(double));
+    }
     CHECK(offsetof(rg_planner_output, gripper_command) > offsetof(rg_planner_output, target_velocity_m_s));
     CHECK(offsetof(rg_planner_output, attempt) > offsetof(rg_planner_output, gripper_force_n));
     CHECK(out.gripper_command == RG_GRIPPER_OPEN && out.attempt == 1);

@@ -202,7 +202,7 @@ void run(std::uint64_t seed, long iterations) {
   };
 
   for (long it = 0; it < iterations; ++it) {
-    const int fn = static_cast<int>(r.below(34));
+    const int fn = static_cast<int>(r.below(35));
     switch (fn) {
       case 0: {  // rg_controller_update
         double q[7], qd[7];
@@ -616,6 +616,19 @@ void run(std::uint64_t seed, long iterations) {
         const rg_status s = rg_controller_set_gripper_state(null_c ? nullptr : ctl, null_g ? nullptr : &g);
         if (check("rg_controller_set_gripper_state", s, null_c || null_g, rg_controller_last_error(ctl), bad) && bad)
           fail("rg_controller_set_gripper_state", "a state outside the header's range gave RG_OK");
+        break;
+      }
+      case 33: {  // rg_controller_set_external_force
+        rg_external_force f;
+        f.stamp_s = r.chance(0.7) ? t_clock : hostile(r, -10.0, 1e4);
+        hostile_vec(f.base_force_n, 3, -30.0, 30.0);
+        // The header's range: a stamp within ±1e10 s, each component finite within ±1e4 N.
+        bool bad = !(std::isfinite(f.stamp_s) && std::fabs(f.stamp_s) <= 1e10);
+        for (double v : f.base_force_n) bad = bad || !(std::isfinite(v) && std::fabs(v) <= 1e4);
+        const bool null_c = r.chance(0.1), null_f = r.chance(0.1);
+        const rg_status s = rg_controller_set_external_force(null_c ? nullptr : ctl, null_f ? nullptr : &f);
+        if (check("rg_controller_set_external_force", s, null_c || null_f, rg_controller_last_error(ctl), bad) && bad)
+          fail("rg_controller_set_external_force", "a force outside the header's range gave RG_OK");
         break;
       }
       default: {  // a few more normal cycles: long streams between the hostile calls

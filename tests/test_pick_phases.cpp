@@ -9,6 +9,7 @@
 #include <limits>
 #include <vector>
 
+#include "reactive_grasp.hpp"
 #include "rg_test_support.hpp"
 
 using namespace rgt;
@@ -138,6 +139,30 @@ TEST(PickPhases, BadGripperStatesAreRefusedWithAMessage) {
   EXPECT_STRNE(rg_controller_last_error(l.ctl.get()), "");
   s.width_m = 0.08;
   EXPECT_EQ(rg_controller_set_gripper_state(l.ctl.get(), &s), RG_OK);
+}
+
+TEST(PickPhases, BadExternalForcesAreRefusedWithAMessage) {
+  PickLoop l(default_config());
+  rg_external_force f{};
+  EXPECT_EQ(rg_controller_set_external_force(nullptr, &f), RG_ERR_NULL_POINTER);
+  EXPECT_EQ(rg_controller_set_external_force(l.ctl.get(), nullptr), RG_ERR_NULL_POINTER);
+  f.base_force_n[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(rg_controller_set_external_force(l.ctl.get(), &f), RG_ERR_NON_FINITE);
+  f.base_force_n[1] = 2e4;  // beyond ±1e4 N
+  EXPECT_EQ(rg_controller_set_external_force(l.ctl.get(), &f), RG_ERR_OUT_OF_RANGE);
+  EXPECT_STRNE(rg_controller_last_error(l.ctl.get()), "");
+  f.base_force_n[1] = 5.0;
+  f.stamp_s = 1e11;  // beyond the controller clock's range
+  EXPECT_EQ(rg_controller_set_external_force(l.ctl.get(), &f), RG_ERR_OUT_OF_RANGE);
+  f.stamp_s = 0.0;
+  EXPECT_EQ(rg_controller_set_external_force(l.ctl.get(), &f), RG_OK);
+  // Through the C++ wrapper: the same checks, an exception naming the C function.
+  reactive_grasp::Controller cpp(reactive_grasp::Model::panda());
+  reactive_grasp::ExternalForce bad = f;
+  bad.base_force_n[0] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(cpp.try_set_external_force(bad).code(), RG_ERR_NON_FINITE);
+  EXPECT_THROW(cpp.set_external_force(bad), reactive_grasp::Error);
+  EXPECT_TRUE(cpp.try_set_external_force(f).ok());
 }
 
 }  // namespace

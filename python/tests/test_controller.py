@@ -179,3 +179,16 @@ def test_the_pick_phases_report_the_gripper_and_validate_its_state():
     assert e.value.status == rg.Status.ERR_OUT_OF_RANGE
     with pytest.raises(rg.Error):
         ctl.set_gripper_state(float("nan"), 0.08, False, False)
+
+
+def test_the_external_force_is_validated_and_takes_three_components():
+    ctl = rg.Controller(rg.Model.panda())
+    ctl.set_external_force(0.0, [0.0, 0.0, 4.0])
+    with pytest.raises(rg.Error) as e:
+        ctl.set_external_force(0.0, [0.0, float("nan"), 0.0])
+    assert e.value.status == rg.Status.ERR_NON_FINITE
+    with pytest.raises(rg.Error) as e:
+        ctl.set_external_force(0.0, [2e4, 0.0, 0.0])
+    assert e.value.status == rg.Status.ERR_OUT_OF_RANGE
+    with pytest.raises(ValueError):
+        ctl.set_external_force(0.0, [1.0, 2.0])

@@ -837,7 +837,11 @@ impl<const N: usize> Controller<N> {
         let cfg = &self.config;
         let r_ee = self.kin.base_T_tool.rotation;
         let r_grasp = target.base_T_goal.rotation;
-        let r_des = if cfg.virtual_orientation {
+        // The virtual orientation looks along the way to the object; once the pick moves
+        // relative to the object (descent, closure, lift, retreat) the grasp's orientation
+        // holds (pointed along the lift, it would turn the gripped object over).
+        let along_the_way = !cfg.pick_enabled || self.pick.phase() == Phase::Approaching;
+        let r_des = if cfg.virtual_orientation && along_the_way {
             virtual_orientation(&r_grasp, &advance.to_goal, advance.distance_m, cfg.virtual_orientation_blend_m)
         } else {
             r_grasp

@@ -244,7 +244,11 @@ fn a_closure_in_contact_yields_to_the_force_and_learns_the_holder_velocity() {
     assert!(peak_n < 20.0, "peak {peak_n} N");
     let expected_n = cfg.pick_contact_force_n + a_m_s2 / cfg.pick_closing_force_integral_m_s2_per_n;
     let last = forces.last().unwrap();
-    assert!((last.norm() - expected_n).abs() < 0.05 * expected_n, "settled at {} N, expected {expected_n} N", last.norm());
+    assert!(
+        (last.norm() - expected_n).abs() < 0.05 * expected_n,
+        "settled at {} N, expected {expected_n} N",
+        last.norm()
+    );
     // The holder pulls the tool along its motion (+y).
     assert!(last.y > 0.99 * last.norm(), "{last}");
 }
@@ -256,7 +260,10 @@ fn stale_or_bad_force_reports_are_not_used() {
     let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
     let cfg = *w.controller.config();
     run(&mut w, 10.0, |o| o.grasp_event);
-    let stale = ExternalForce { stamp_s: w.t_s - 2.0 * cfg.external_force_timeout_s, base_force_n: Vector3::new(0.0, 0.0, 50.0) };
+    let stale = ExternalForce {
+        stamp_s: w.t_s - 2.0 * cfg.external_force_timeout_s,
+        base_force_n: Vector3::new(0.0, 0.0, 50.0),
+    };
     w.controller.set_external_force(&stale).unwrap();
     let mut out = PlannerOutput::default();
     w.step(&mut out);

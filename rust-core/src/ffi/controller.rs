@@ -3,7 +3,8 @@
 
 use super::{
     Fail, LastError, ModelAny, RG_MAX_DOF, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle,
-    last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model, rg_planner_output, rg_status, with_handle,
+    last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model, rg_planner_output,
+    rg_status, with_handle,
 };
 use crate::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
 use crate::error::Error;
