@@ -24,6 +24,14 @@
 //!   noise of the velocity estimate frozen into a hold, would press the object into its
 //!   support (once the fingers touch it the perceived object moves with the hand; on a
 //!   support or in a person's hand the proportional servo alone holds it).
+//!   In contact (the caller's external force report above `pick_contact_force_n`) the
+//!   correction toward the perceived object stops: gripped, the object only says where the
+//!   hand is, and the correction would wind the joint impedance up against what holds the
+//!   object (a belt, a person's hand) until the collision reflex. The tool then moves at
+//!   `I + c·f'` (`f'` the force beyond `pick_contact_force_n`, `c` =
+//!   `pick_closing_compliance_m_s_per_n`), `I` learning the holder's velocity from the force
+//!   (`İ = k·f'`, `k` = `pick_closing_force_integral_m_s2_per_n`): a PI on the force, whose
+//!   steady force against a holder accelerating at `a` is `f_c + a/k`.
 //! - LIFTING: goal = the tool's position when the gripper reported holding + lift
 //!   direction × height, carried on across the lift direction at `v_e`, the PI integral at
 //!   that moment (the velocity it learned), ramped down to zero over `pick_lift_carry_s`
