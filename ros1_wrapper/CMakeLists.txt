@@ -111,7 +111,8 @@ set(rg_warnings -Wall -Wextra)
 # The package's library: everything the node and the plugin share, so that they cannot drift.
 # URDF chain walker, JointState mapping, the 1 kHz stream with its lock-free hand-over, the
 # OctoMap clearance; the parameters (the core's table through the ABI, the wrapper's own table),
-# message conversions and tf, the start/stop/abort state machine and planner cycle, ~status.
+# message conversions and tf, the start/stop/abort state machine and planner cycle, ~status, the
+# gripper of the pick phases (its rule, its command and state topics).
 add_library(reactive_grasp_ros_core
   src/urdf_chain.cpp
   src/joint_state_mapper.cpp
@@ -124,7 +125,8 @@ add_library(reactive_grasp_ros_core
   src/grasp_session.cpp
   src/session_services.cpp
   src/interaction.cpp
-  src/gripper.cpp)
+  src/gripper.cpp
+  src/gripper_link.cpp)
 target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
 target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
                       ${OCTOMAP_LIBRARIES} Threads::Threads)
@@ -268,7 +270,8 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()
     if(RG_BUILD_ROS_CONTROL_PLUGIN)
-      # The plugin in a real controller_manager (sim_hw_node): load, start, grasp, switch, unload.
+      # The plugin in a real controller_manager (sim_hw_node): load, start, grasp, switch, unload;
+      # the pick with sim_hw_node's simulated hand.
       add_executable(test_ros_control EXCLUDE_FROM_ALL test/test_ros_control.cpp)
       target_include_directories(test_ros_control SYSTEM PRIVATE ${GTEST_INCLUDE_DIRS}
                                  ${controller_manager_INCLUDE_DIRS})
@@ -279,6 +282,7 @@ if(CATKIN_ENABLE_TESTING)
         add_dependencies(tests test_ros_control)
       endif()
       add_rostest(test/sim_ros_control.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
+      add_rostest(test/sim_ros_control_pick.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_topic_path.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control
                   reactive_grasp_node)
     endif()

@@ -12,7 +12,7 @@
 robot_description_param: "robot_description"  # global parameter holding the URDF
 base_link: "panda_link0"  # first link of the chain: the base frame of targets, clouds and ~status
 tip_link: "panda_hand_tcp"  # last link of the chain: the tool frame
-joint_state_topic: "/joint_states"  # sensor_msgs/JointState input (node only)
+joint_state_topic: "/joint_states"  # sensor_msgs/JointState input (the plugin reads only the finger joints from it, when gripper/joint_state_topic is "")
 joint_state_timeout: 0.1  # an older joint state holds the output at zero; (0, inf) s
 command_topic: "/joint_group_velocity_controller/command"  # std_msgs/Float64MultiArray joint velocities at 1 kHz (node only)
 publish_stream_diagnostics: true  # publish ~stream (every sample with its index) (node only)
@@ -42,15 +42,16 @@ interaction:
   min_scale: 0  # speed scale at the cylinder's surface; [0, 1]
   hand_timeout: 1  # without a hand message for this long the static cylinder (if enabled) applies; [0, inf) s
 gripper:
-  enabled: true  # publish ~gripper_command (reactive_grasp_ros/GripperCommand) and report the gripper's state to the core (node only)
-  state_source: "joint_states"  # joint_states: the finger joints of joint_state_topic, holding by the rule (README); topic: reactive_grasp_ros/GripperState on ~gripper_state; one of joint_states|topic (node only)
-  finger_joint1: "panda_finger_joint1"  # first finger joint (the width is the sum of the two positions) (node only)
-  finger_joint2: "panda_finger_joint2"  # second finger joint (node only)
-  min_width: 0.002  # holding needs a stalled width above this (below: the fingers met, empty); [0, 1) m (node only)
-  open_margin: 0.003  # ... and below the open width (the last OPEN's) minus this; [0, 1) m (node only)
-  stall_time: 0.1  # the width within stall_tolerance this long: stalled (not moving); (0, inf) s (node only)
-  stall_tolerance: 0.0005  # width change that counts as moving; [0, 1) m (node only)
-  max_width: 0.08  # the open width before any OPEN command (Franka Hand: 80 mm); (0, 1] m (node only)
+  enabled: true  # publish ~gripper_command (reactive_grasp_ros/GripperCommand) and report the gripper's state to the core
+  state_source: "joint_states"  # joint_states: the finger joints of gripper/joint_state_topic, holding by the rule (README); topic: reactive_grasp_ros/GripperState on ~gripper_state; one of joint_states|topic
+  joint_state_topic: ""  # sensor_msgs/JointState with the finger joints (state_source joint_states; "": joint_state_topic; franka_gripper: /franka_gripper/joint_states)
+  finger_joint1: "panda_finger_joint1"  # first finger joint (the width is the sum of the two positions)
+  finger_joint2: "panda_finger_joint2"  # second finger joint
+  min_width: 0.002  # holding needs a stalled width above this (below: the fingers met, empty); [0, 1) m
+  open_margin: 0.003  # ... and below the open width (the last OPEN's) minus this; [0, 1) m
+  stall_time: 0.1  # the width within stall_tolerance this long: stalled (not moving); (0, inf) s
+  stall_tolerance: 0.0005  # width change that counts as moving; [0, 1) m
+  max_width: 0.08  # the open width before any OPEN command (Franka Hand: 80 mm); (0, 1] m
 # Acceleration and jerk limits per actuated joint (a URDF carries only position and velocity
 # limits): franka_limits.md (Franka Control Interface). Joints of another robot are added here.
 joint_limits:

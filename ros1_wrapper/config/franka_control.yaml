@@ -8,6 +8,19 @@ reactive_grasp_controller:
   base_link: panda_link0
   tip_link: panda_hand_tcp
   joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
-  # The plugin has no gripper interface (README "Not done"): the paper's behaviour, ending at the
-  # grasp event. The pick phases run through reactive_grasp_node (its ~gripper_command).
-  pick_enabled: false
+  # The core's pick (pre-grasp, descent, closure, lift, retries). The controller publishes
+  # ~gripper_command (launch/franka.launch hands it to franka_gripper_bridge: Move / Grasp
+  # actions of franka_gripper) and reads the hand's state from the finger joints franka_gripper_node
+  # publishes itself (each at width / 2), holding by the rule (README "The gripper").
+  pick_enabled: true
+  gripper:
+    enabled: true
+    state_source: joint_states
+    joint_state_topic: /franka_gripper/joint_states
+    finger_joint1: panda_finger_joint1
+    finger_joint2: panda_finger_joint2
+    # franka_gripper_node reads the hand at 10 Hz and republishes the last reading at 30 Hz: one
+    # width comes in up to four messages 0.1 s apart plus the loops' lateness while the fingers
+    # move, which the default (0.1 s) would read as a stall (test_gripper, franka_gripper's
+    # cadence). 0.3 s spans three readings.
+    stall_time: 0.3

@@ -2,21 +2,30 @@
 <!-- The plugin path without a robot: the simulated Panda as a ros_control RobotHW (sim_hw_node:
      joint states + VelocityJointInterface, the first-order model of sim_robot_node, a
      controller_manager at 1 kHz) and the conveyor target on /reactive_grasp_controller/target.
-     With spawn:=true the controller is loaded and started at once; otherwise use
-     controller_manager's services (the rostest does). -->
+     The simulated Franka Hand is wired as franka.launch wires the real one: it takes the
+     controller's ~gripper_command (franka_gripper_bridge's place) and publishes its finger joints
+     on /franka_gripper/joint_states as franka_gripper_node does, which config/franka_control.yaml
+     reads; its object is the conveyor's. pick_enabled (default true, as franka_control.yaml): the
+     core's pick; false: the paper's behaviour. With spawn:=true the controller is loaded and
+     started at once; otherwise use controller_manager's services (the rostests do). -->
 <launch>
   <arg name="urdf" doc="path of the Panda URDF (panda.urdf)"/>
   <arg name="controller_config" default="$(find reactive_grasp_ros)/config/franka_control.yaml"/>
   <arg name="spawn" default="true"/>
+  <arg name="pick_enabled" default="true"/>
   <arg name="speed_m_min" default="5.0"/>
   <arg name="start_delay" default="1.0"/>
   <arg name="lag" default="0.005"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
   <rosparam command="load" file="$(arg controller_config)"/>
+  <param name="reactive_grasp_controller/pick_enabled" value="$(arg pick_enabled)"/>
 
   <node name="sim_hw" pkg="reactive_grasp_ros" type="sim_hw_node" output="screen" required="true">
     <param name="lag" value="$(arg lag)"/>
+    <param name="gripper_command_topic" value="/reactive_grasp_controller/gripper_command"/>
+    <param name="object_topic" value="/reactive_grasp_controller/target"/>
+    <param name="hand_joint_states_topic" value="/franka_gripper/joint_states"/>
   </node>
 
   <node name="conveyor_target" pkg="reactive_grasp_ros" type="conveyor_target_node" output="screen">

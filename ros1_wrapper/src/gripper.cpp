@@ -23,6 +23,39 @@ HoldingRule holding_rule(const WrapperParams& p) {
   return r;
 }
 
+std::string finger_joint_state_topic(const WrapperParams& p) {
+  return p.gripper_joint_state_topic.empty() ? p.joint_state_topic : p.gripper_joint_state_topic;
+}
+
+std::string gripper_config_problem(const WrapperParams& p, const rg_config& core, const std::string& prefix) {
+  if (!p.gripper_enabled) {
+    if (!core.pick_enabled) return "";
+    return prefix + "pick_enabled is true but " + prefix +
+           "gripper/enabled is false: the pick would close no gripper and hear no state (every closure times out "
+           "empty); enable the gripper or set pick_enabled false (the paper's behaviour)";
+  }
+  if (p.gripper_state_source != "joint_states") return "";  // topic: the driver judges holding itself
+  if (finger_joint_state_topic(p).empty()) {
+    return prefix + "gripper/joint_state_topic and " + prefix + "joint_state_topic are both empty";
+  }
+  if (p.gripper_finger_joint1.empty() || p.gripper_finger_joint2.empty() ||
+      p.gripper_finger_joint1 == p.gripper_finger_joint2) {
+    return prefix + "gripper/finger_joint1 ('" + p.gripper_finger_joint1 + "') and " + prefix +
+           "gripper/finger_joint2 ('" + p.gripper_finger_joint2 + "') must be two different joints";
+  }
+  if (!(p.gripper_min_width_m < p.gripper_max_width_m - p.gripper_open_margin_m)) {
+    return prefix + "gripper/min_width (" + std::to_string(p.gripper_min_width_m) + " m) must be below " + prefix +
+           "gripper/max_width - gripper/open_margin (" +
+           std::to_string(p.gripper_max_width_m - p.gripper_open_margin_m) + " m): no width could read as holding";
+  }
+  if (core.pick_enabled && !(core.gripper_timeout_s > p.gripper_stall_time_s)) {
+    return prefix + "gripper_timeout_s (" + std::to_string(core.gripper_timeout_s) + " s) must exceed " + prefix +
+           "gripper/stall_time (" + std::to_string(p.gripper_stall_time_s) +
+           " s): a closure could never settle before the core counts it empty";
+  }
+  return "";
+}
+
 void FingerStateTracker::on_command(const GripperCommand& command) {
   if (command.command == GripperCommand::NONE) return;  // no change requested
   close_commanded_ = command.command == GripperCommand::CLOSE;

@@ -68,6 +68,11 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
 
     interaction_ = std::make_unique<InteractionArea>(p);
 
+    // The gripper of the pick phases: a configuration that cannot pick refuses the load (a
+    // ParamError naming the parameter, caught below), as a bad core parameter does.
+    gripper_ = std::make_unique<GripperLink>(p, config_, *session_, root_nh, nh, nh.getNamespace() + "/",
+                                             "JointVelocityController");
+
     // Two streams at rest at the current position: starting() takes one without allocating.
     std::array<double, RG_MAX_DOF> q{};
     for (std::size_t i = 0; i < dof_; ++i) q[i] = joints_[i].getPosition();
@@ -87,8 +92,8 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
     services_ = advertise_session_services(nh, *session_);
     running_.store(true);
     planner_thread_ = std::thread(&JointVelocityController::planner_loop, this);
-    ROS_INFO("JointVelocityController: %zu joints %s -> %s, planner %.0f Hz; %s", dof_, p.base_link.c_str(),
-             p.tip_link.c_str(), 1.0 / config_.setpoint_period_s, log.c_str());
+    ROS_INFO("JointVelocityController: %zu joints %s -> %s, planner %.0f Hz; %s; %s", dof_, p.base_link.c_str(),
+             p.tip_link.c_str(), 1.0 / config_.setpoint_period_s, log.c_str(), gripper_->description().c_str());
     return true;
   } catch (const std::exception& e) {
     ROS_ERROR("JointVelocityController: cannot initialise: %s", e.what());
@@ -232,6 +237,7 @@ void JointVelocityController::planner_loop() {
     if (!status.planner_ok) {
       ROS_ERROR_THROTTLE(1.0, "JointVelocityController: %s", status.stop_reason_text.c_str());
     }
+    if (c.planned) gripper_->on_planner_output(out);
     if (c.grasp_event) grasp_pub_.publish(std_msgs::Empty());
     fill_map(params_.wrapper.map_enabled ? map_.get() : nullptr, status);
     status_pub_.publish(status);

@@ -3,13 +3,13 @@
 // ros_control plugin share lives in the package's library: parameters (parameters.h), message
 // conversions and tf (conversions.h), the start/stop/abort state machine and the planner cycle
 // (grasp_session.h), ~status (status.h), the obstacle map (clearance_setup.h), the interaction
-// area (interaction.h). The node adds its threads, topics, services, dynamic_reconfigure and the
-// markers.
+// area (interaction.h), the gripper of the pick (gripper_link.h). The node adds its threads, topics, services,
+// dynamic_reconfigure and the markers.
 //
 // Threads:
-//   - ROS callbacks (AsyncSpinner): joint states (and in them the finger joints: the gripper's
-//     state), targets (tf2), point clouds (OctoMap), the operator's hand, the gripper's state
-//     topic, services, dynamic_reconfigure;
+//   - ROS callbacks (AsyncSpinner): joint states, targets (tf2), point clouds (OctoMap), the
+//     operator's hand, the gripper's state (finger joints or its topic: gripper_link.h),
+//     services, dynamic_reconfigure;
 //   - the planner (rg_config.setpoint_period_s, 60 Hz): rg_controller_update with the latest
 //     joint state, the clearance query answered from the map, status, markers and the gripper
 //     command (~gripper_command, when the core's changes);
@@ -53,7 +53,7 @@
 #include "reactive_grasp_ros/clearance_setup.h"
 #include "reactive_grasp_ros/conversions.h"
 #include "reactive_grasp_ros/grasp_session.h"
-#include "reactive_grasp_ros/gripper.h"
+#include "reactive_grasp_ros/gripper_link.h"
 #include "reactive_grasp_ros/interaction.h"
 #include "reactive_grasp_ros/joint_state_mapper.h"
 #include "reactive_grasp_ros/octomap_clearance.h"
@@ -159,9 +159,6 @@ class ReactiveGraspNode {
     // Interaction area (§4.3).
     interaction_ = std::make_unique<InteractionArea>(p);
 
-    // The gripper of the pick phases (gripper.h).
-    finger_tracker_ = std::make_unique<FingerStateTracker>(holding_rule(p));
-
     // ROS interfaces.
     // 100 samples (0.1 s) as ~stream: with 10, a CPU hog made the publisher drop commands (issue 11)
     // while ~stream kept all of them. What the receiver keeps is its own queue's business.
@@ -170,17 +167,13 @@ class ReactiveGraspNode {
     status_pub_ = pnh_.advertise<Status>("status", 10);
     grasp_pub_ = pnh_.advertise<std_msgs::Empty>("grasp", 10);
     marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
-    if (p.gripper_enabled) {
-      gripper_pub_ = pnh_.advertise<GripperCommand>("gripper_command", 10, /*latch=*/true);
-      if (p.gripper_state_source == "topic") {
-        gripper_state_sub_ = pnh_.subscribe("gripper_state", 20, &ReactiveGraspNode::on_gripper_state, this);
-      }
-      ROS_INFO(
-          "reactive_grasp: gripper commands on %s, its state from %s", gripper_pub_.getTopic().c_str(),
-          p.gripper_state_source == "topic"
-              ? gripper_state_sub_.getTopic().c_str()
-              : (p.joint_state_topic + " (" + p.gripper_finger_joint1 + " + " + p.gripper_finger_joint2 + ")").c_str());
+    // The gripper of the pick phases (gripper_link.h, shared with the plugin).
+    try {
+      gripper_ = std::make_unique<GripperLink>(p, config_, *session_, nh_, pnh_, "~", "reactive_grasp");
+    } catch (const ParamError& e) {
+      throw StartupError(e.what());
     }
+    ROS_INFO("reactive_grasp: %s", gripper_->description().c_str());
     ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     joint_state_sub_ = nh_.subscribe(p.joint_state_topic, 20, &ReactiveGraspNode::on_joint_state, this, hints);
     target_sub_ = pnh_.subscribe("target", 20, &ReactiveGraspNode::on_target, this, hints);
@@ -269,9 +262,6 @@ class ReactiveGraspNode {
   // Callbacks.
 
   void on_joint_state(const sensor_msgs::JointState::ConstPtr& msg) {
-    if (params_.wrapper.gripper_enabled && params_.wrapper.gripper_state_source == "joint_states") {
-      on_finger_joints(*msg);
-    }
     std::array<double, RG_MAX_DOF> q{}, qd{};
     const JointStateMapper::Outcome o = mapper_->map(*msg, q.data(), qd.data());
     std::lock_guard<std::mutex> lock(state_mutex_);
@@ -285,65 +275,6 @@ class ReactiveGraspNode {
     } else {
       joint_state_.problem = o.message;
     }
-  }
-
-  /// The controller time of a state's stamp (zero or ahead of now: now, as for targets).
-  double state_time(const ros::Time& stamp) const {
-    const ros::Time now = ros::Time::now();
-    return session_->controller_time(stamp.isZero() || stamp > now ? now : stamp);
-  }
-
-  void report_gripper_state(const rg_gripper_state& state) {
-    const std::string refused = session_->set_gripper_state(state);
-    if (!refused.empty()) ROS_WARN_THROTTLE(1.0, "reactive_grasp: gripper state: %s", refused.c_str());
-  }
-
-  // The finger joints of a joint state: the width, moving and holding by the rule (gripper.h).
-  void on_finger_joints(const sensor_msgs::JointState& msg) {
-    const WrapperParams& p = params_.wrapper;
-    double width = 0.0;
-    std::string error;
-    if (!finger_width(msg, p.gripper_finger_joint1, p.gripper_finger_joint2, &width, &error)) {
-      if (!error.empty()) {
-        session_->reject_gripper_state();
-        ROS_WARN_THROTTLE(1.0, "reactive_grasp: gripper state dropped: %s", error.c_str());
-      }
-      return;  // no finger joints in this message (an arm-only joint state)
-    }
-    rg_gripper_state state{};
-    {
-      std::lock_guard<std::mutex> lock(gripper_mutex_);
-      state = finger_tracker_->update(state_time(msg.header.stamp), width);
-    }
-    report_gripper_state(state);
-  }
-
-  void on_gripper_state(const GripperState::ConstPtr& msg) {
-    rg_gripper_state state{};
-    std::string error;
-    if (!gripper_state_from_msg(*msg, state_time(msg->header.stamp), &state, &error)) {
-      session_->reject_gripper_state();
-      ROS_WARN_THROTTLE(1.0, "reactive_grasp: gripper state dropped: %s", error.c_str());
-      return;
-    }
-    report_gripper_state(state);
-  }
-
-  /// Publishes the core's gripper command when it changed (a level: the latched last message is
-  /// the gripper's desired state; NONE is no request and is not sent).
-  void publish_gripper_command(const rg_planner_output& out) {
-    GripperCommand cmd = gripper_command_from_output(out);
-    if (cmd.command == GripperCommand::NONE || same_gripper_command(cmd, last_gripper_command_)) return;
-    cmd.header.stamp = ros::Time::now();
-    cmd.header.frame_id = base_link_;
-    {
-      std::lock_guard<std::mutex> lock(gripper_mutex_);
-      finger_tracker_->on_command(cmd);
-    }
-    gripper_pub_.publish(cmd);
-    last_gripper_command_ = cmd;
-    ROS_INFO("reactive_grasp: gripper %s (width %.3f m, speed %.3f m/s, force %.1f N), attempt %u",
-             gripper_command_name(cmd.command), cmd.width_m, cmd.speed_m_s, cmd.force_n, cmd.attempt);
   }
 
   void on_target(const geometry_msgs::PoseStamped::ConstPtr& msg) {
@@ -433,7 +364,7 @@ class ReactiveGraspNode {
       }
       tool = {{out.base_T_tool_position_m[0], out.base_T_tool_position_m[1], out.base_T_tool_position_m[2]}};
       have_tool = c.planned;
-      if (p.gripper_enabled && c.planned) publish_gripper_command(out);
+      if (c.planned) gripper_->on_planner_output(out);
       if (c.grasp_event) {
         grasp_pub_.publish(std_msgs::Empty());
         ROS_INFO("reactive_grasp: grasp event (%.3f m, %.3f rad from the target)", out.distance_to_target_m,
@@ -612,9 +543,7 @@ class ReactiveGraspNode {
 
   std::unique_ptr<InteractionArea> interaction_;
 
-  std::mutex gripper_mutex_;  // the tracker: joint-state callbacks and the planner's commands
-  std::unique_ptr<FingerStateTracker> finger_tracker_;
-  GripperCommand last_gripper_command_;  // planner thread only
+  std::unique_ptr<GripperLink> gripper_;
 
   std::unique_ptr<RealtimeStream> stream_;
   std::atomic<bool> running_{false};
@@ -624,8 +553,8 @@ class ReactiveGraspNode {
   std::atomic<long long> max_latency_ns_{0};
   std::thread planner_thread_, stream_thread_;
 
-  ros::Publisher command_pub_, stream_pub_, status_pub_, grasp_pub_, marker_pub_, gripper_pub_;
-  ros::Subscriber joint_state_sub_, target_sub_, cloud_sub_, hand_sub_, gripper_state_sub_;
+  ros::Publisher command_pub_, stream_pub_, status_pub_, grasp_pub_, marker_pub_;
+  ros::Subscriber joint_state_sub_, target_sub_, cloud_sub_, hand_sub_;
   std::vector<ros::ServiceServer> services_;  // ~start, ~stop, ~abort, ~clear_target
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<ReactiveGraspConfig>> reconfigure_;

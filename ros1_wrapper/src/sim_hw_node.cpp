@@ -14,7 +14,12 @@
 // never asserted.
 //
 // The Franka Hand as in sim_robot_node (sim_hand_driver.h): the gripper commands on a topic drive
-// the finger joints, which /joint_states carries after the arm's.
+// the finger joints, which /joint_states carries after the arm's. With ~hand_joint_states_topic
+// (e.g. /franka_gripper/joint_states) the fingers also come alone, the way franka_gripper_node
+// publishes them: at ~hand_publish_rate (30 Hz, its publish_rate), each the width / 2 it read
+// last, its read thread running at ~hand_read_rate (10 Hz), stamped when published, velocities 0.
+// So the same width comes for up to 0.1 s while the fingers move (what gripper/stall_time must
+// allow for on a real cell).
 #include <time.h>
 
 #include <algorithm>
@@ -145,6 +150,29 @@ int main(int argc, char** argv) {
     return 1;
   }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+  std::string hand_topic;
+  double hand_publish_rate = 30.0, hand_read_rate = 10.0;
+  pnh.param<std::string>("hand_joint_states_topic", hand_topic, "");
+  pnh.param("hand_publish_rate", hand_publish_rate, hand_publish_rate);
+  pnh.param("hand_read_rate", hand_read_rate, hand_read_rate);
+  if (!hand_topic.empty() && !(hand->enabled() && hand_publish_rate > 0.0 && hand_publish_rate <= rate &&
+                               hand_read_rate > 0.0 && hand_read_rate <= rate)) {
+    ROS_FATAL(
+        "sim_hw: ~hand_joint_states_topic needs ~hand true and ~hand_publish_rate, ~hand_read_rate in (0, ~rate]");
+    return 1;
+  }
+  ros::Publisher hand_pub;
+  sensor_msgs::JointState hand_js;
+  if (!hand_topic.empty()) {
+    hand_pub = nh.advertise<sensor_msgs::JointState>(hand_topic, 10);
+    hand_js.name = hand->finger_names();
+    hand_js.position.assign(hand_js.name.size(), hand->finger_position_m());
+    hand_js.velocity.assign(hand_js.name.size(), 0.0);
+    hand_js.effort.assign(hand_js.name.size(), 0.0);
+  }
+  const long hand_publish_every = std::max(1L, std::lround(rate / hand_publish_rate));
+  const long hand_read_every = std::max(1L, std::lround(rate / hand_read_rate));
+  double hand_read_m = hand->finger_position_m();
   sensor_msgs::JointState js;
   js.name = names;
   const std::size_t fingers = hand->enabled() ? hand->finger_names().size() : 0;
@@ -191,6 +219,14 @@ int main(int argc, char** argv) {
       js.position.resize(names.size() + fingers, hand->finger_position_m());
       js.velocity.resize(names.size() + fingers, hand->finger_velocity_m_s());
       js_pub.publish(js);
+    }
+    if (hand_pub) {
+      if (tick % hand_read_every == 0) hand_read_m = hand->finger_position_m();
+      if (tick % hand_publish_every == 0) {
+        hand_js.header.stamp = ros::Time::now();
+        std::fill(hand_js.position.begin(), hand_js.position.end(), hand_read_m);
+        hand_pub.publish(hand_js);
+      }
     }
     ++tick;
   }

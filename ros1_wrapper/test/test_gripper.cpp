@@ -1,7 +1,8 @@
 // The gripper's pure parts (gripper.h): the holding rule on a stream of finger widths (the
 // Franka Hand's closing, sampled as /joint_states carries it, from the closed form
-// w(t) = w0 - v t), the finger joints of a JointState, GripperState and the planner output's
-// gripper fields as messages.
+// w(t) = w0 - v t, and at franka_gripper_node's cadence), the finger joints of a JointState,
+// GripperState and the planner output's gripper fields as messages, the check of the gripper
+// parameters.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -253,6 +254,94 @@ TEST(GripperCommandMessage, CarriesThePlannerOutputsGripperFields) {
   other.gripper_command = 77;  // a value from a newer core: no request
   EXPECT_EQ(gripper_command_from_output(other).command, GripperCommand::NONE);
   EXPECT_STREQ(gripper_command_name(77), "unknown");
+}
+
+TEST(FingerStateTracker, FrankaGrippersCadenceNeedsALongerStallTime) {
+  // franka_gripper_node reads the hand at 10 Hz and publishes the last reading at 30 Hz (its
+  // publish loop skips a cycle while a reading holds the lock), stamped when published: one
+  // width comes in up to four messages, 0.1 s apart plus the loops' lateness (here up to 0.106 s),
+  // while the fingers close at 50 mm/s. The default stall_time (0.1 s) has no margin for that (it
+  // reads such a pause as a stall, and the stall at an intermediate width as holding); with
+  // franka_control.yaml's (0.3 s) a closure onto the 5 cm cube never reads as holding before the
+  // fingers reach it, and does once they stalled there.
+  HoldingRule rule = kRule;
+  rule.stall_time_s = 0.3;
+  const double speed = 0.05, from = 0.08, object = 0.05, t_reach = (from - object) / speed;
+  FingerStateTracker tracker(rule);
+  tracker.on_command(command(GripperCommand::CLOSE, object));
+  // The reading thread: reading k at 0.1 k s, every other one 9 ms late (readOnce's latency).
+  auto read_time = [](int k) { return 0.1 * k + 0.009 * (k % 2); };
+  int k = 0;
+  double read_w = from;
+  bool holding_seen = false;
+  int published = 0;
+  for (int n = 0; n < static_cast<int>((t_reach + 1.0) * 30.0); ++n) {
+    const double t = n / 30.0 + 0.002 * (n % 4);  // ros::Rate(30) with up to 6 ms of lateness
+    while (read_time(k + 1) <= t) read_w = std::max(object, from - speed * read_time(++k));
+    if (++published % 5 == 0) continue;  // a skipped publication (the reading held the lock)
+    const rg_gripper_state st = tracker.update(t, read_w);
+    if (read_w > object + 1e-12) {
+      EXPECT_FALSE(st.holding) << "holding at " << read_w << " m, t " << t << " s, before the fingers reached the cube";
+    }
+    holding_seen = holding_seen || st.holding;
+  }
+  EXPECT_TRUE(holding_seen) << "never holding after stalling on the cube";
+}
+
+TEST(GripperConfig, RefusesWhatCannotPick) {
+  const Parameters defaults = default_parameters();
+  const std::string pre = "/c/";
+  WrapperParams p = defaults.wrapper;
+  rg_config core = defaults.core;
+  EXPECT_EQ(gripper_config_problem(p, core, pre), "") << "the defaults pick";
+  EXPECT_EQ(finger_joint_state_topic(p), p.joint_state_topic) << "\"\": the arm's topic";
+  p.gripper_joint_state_topic = "/franka_gripper/joint_states";
+  EXPECT_EQ(finger_joint_state_topic(p), "/franka_gripper/joint_states");
+
+  auto problem = [&](auto change) {
+    WrapperParams q = defaults.wrapper;
+    rg_config c = defaults.core;
+    change(q, c);
+    return gripper_config_problem(q, c, pre);
+  };
+  auto names = [](const std::string& problem, const std::string& what) {
+    return problem.find(what) != std::string::npos;
+  };
+  // The pick with no gripper; without the pick no gripper is fine.
+  EXPECT_PRED2(names, problem([](WrapperParams& q, rg_config&) { q.gripper_enabled = false; }), "/c/gripper/enabled");
+  EXPECT_EQ(problem([](WrapperParams& q, rg_config& c) {
+              q.gripper_enabled = false;
+              c.pick_enabled = false;
+            }),
+            "");
+  // Finger joints: empty, or the same one twice.
+  EXPECT_PRED2(names, problem([](WrapperParams& q, rg_config&) { q.gripper_finger_joint2 = q.gripper_finger_joint1; }),
+               "/c/gripper/finger_joint1");
+  EXPECT_PRED2(names, problem([](WrapperParams& q, rg_config&) { q.gripper_finger_joint1.clear(); }),
+               "/c/gripper/finger_joint1");
+  // No topic at all.
+  EXPECT_PRED2(names, problem([](WrapperParams& q, rg_config&) { q.joint_state_topic.clear(); }),
+               "/c/gripper/joint_state_topic");
+  // No width could read as holding: min_width >= max_width - open_margin.
+  EXPECT_PRED2(names, problem([](WrapperParams& q, rg_config&) { q.gripper_min_width_m = 0.077; }),
+               "/c/gripper/min_width");
+  EXPECT_EQ(problem([](WrapperParams& q, rg_config&) { q.gripper_min_width_m = 0.076; }), "");
+  // A closure that cannot settle before the core's timeout; fine without the pick.
+  EXPECT_PRED2(names, problem([](WrapperParams& q, rg_config& c) { q.gripper_stall_time_s = c.gripper_timeout_s; }),
+               "/c/gripper_timeout_s");
+  EXPECT_EQ(problem([](WrapperParams& q, rg_config& c) {
+              q.gripper_stall_time_s = c.gripper_timeout_s;
+              c.pick_enabled = false;
+            }),
+            "");
+  // A driver's GripperState (state_source topic) judges holding itself: the finger-joint rules
+  // do not apply.
+  EXPECT_EQ(problem([](WrapperParams& q, rg_config&) {
+              q.gripper_state_source = "topic";
+              q.gripper_finger_joint1.clear();
+              q.gripper_min_width_m = 0.5;
+            }),
+            "");
 }
 
 int main(int argc, char** argv) {

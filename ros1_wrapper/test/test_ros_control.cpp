@@ -1,7 +1,9 @@
-// rostest sim_ros_control: reactive_grasp_ros/JointVelocityController in a real controller_manager
-// (sim_hw_node, 1 kHz) through controller_manager's own services. The sim checks every command it
-// gets, one per cycle, against the Franka limits by finite differences, held commands and
-// switches included (~command_check): the verdict is independent of the plugin's own stream.
+// rostests sim_ros_control and sim_ros_control_pick: reactive_grasp_ros/JointVelocityController in a
+// real controller_manager (sim_hw_node, 1 kHz) through controller_manager's own services; the
+// pick with sim_hw_node's simulated Franka Hand; and sim_topic_path (the node's command topic). The
+// sim checks every command it gets, one per cycle, against the Franka limits by finite
+// differences, held commands and switches included (~command_check): the verdict is independent of
+// the plugin's own stream.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,11 +24,17 @@
 #include <std_msgs/Empty.h>
 #include <std_srvs/Trigger.h>
 
+#include "pick_checks.h"
+#include "reactive_grasp.hpp"
+#include "reactive_grasp_ros/GripperCommand.h"
 #include "reactive_grasp_ros/Status.h"
 
 namespace {
 
 const char* const kController = "reactive_grasp_controller";
+using reactive_grasp_ros::GripperCommand;
+using reactive_grasp_ros::Status;
+using reactive_grasp_ros::test::finger_width_of;
 
 template <class Srv>
 bool call(const std::string& name, Srv& srv) {
@@ -61,19 +69,24 @@ bool switch_to(bool start) {
 struct Watch {
   std::atomic<int> grasps{0};
   std::mutex m;
-  reactive_grasp_ros::Status status;
+  Status status;
+  reactive_grasp_ros::test::StatusLog statuses;  ///< every status, with its wall time
   std::vector<std::string> errors;
-  double max_speed_rad_s = 1.0;  ///< of the last /joint_states
-  ros::Subscriber grasp_sub, status_sub, log_sub, js_sub;
+  double max_speed_rad_s = 1.0;         ///< of the last /joint_states
+  double finger_width_m = -1.0;         ///< of the last /joint_states (-1: no finger joints)
+  double gripper_topic_width_m = -1.0;  ///< of the last /franka_gripper/joint_states
+  std::vector<GripperCommand> gripper_commands;
+  ros::Subscriber grasp_sub, status_sub, log_sub, js_sub, gripper_sub, gripper_js_sub;
 
   void subscribe(ros::NodeHandle& nh) {
     grasp_sub = nh.subscribe<std_msgs::Empty>(std::string("/") + kController + "/grasp", 10,
                                               [this](const std_msgs::Empty::ConstPtr&) { ++grasps; });
-    status_sub = nh.subscribe<reactive_grasp_ros::Status>(std::string("/") + kController + "/status", 10,
-                                                          [this](const reactive_grasp_ros::Status::ConstPtr& s) {
-                                                            std::lock_guard<std::mutex> l(m);
-                                                            status = *s;
-                                                          });
+    status_sub =
+        nh.subscribe<Status>(std::string("/") + kController + "/status", 100, [this](const Status::ConstPtr& s) {
+          std::lock_guard<std::mutex> l(m);
+          status = *s;
+          statuses.emplace_back(ros::WallTime::now().toSec(), *s);
+        });
     log_sub = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [this](const rosgraph_msgs::Log::ConstPtr& msg) {
       if (msg->level >= rosgraph_msgs::Log::ERROR) {
         std::lock_guard<std::mutex> l(m);
@@ -88,13 +101,28 @@ struct Watch {
           for (double v : js->velocity) m = std::max(m, std::fabs(v));
           std::lock_guard<std::mutex> l(this->m);
           max_speed_rad_s = m;
+          finger_width_m = finger_width_of(*js);
         });
+  }
+  /// The controller's gripper commands and the hand's finger joints as franka_gripper_node
+  /// publishes them (sim_hw_node's ~hand_joint_states_topic).
+  void subscribe_gripper(ros::NodeHandle& nh) {
+    gripper_sub = nh.subscribe<GripperCommand>(std::string("/") + kController + "/gripper_command", 10,
+                                               [this](const GripperCommand::ConstPtr& c) {
+                                                 std::lock_guard<std::mutex> l(m);
+                                                 gripper_commands.push_back(*c);
+                                               });
+    gripper_js_sub = nh.subscribe<sensor_msgs::JointState>("/franka_gripper/joint_states", 10,
+                                                           [this](const sensor_msgs::JointState::ConstPtr& js) {
+                                                             std::lock_guard<std::mutex> l(m);
+                                                             gripper_topic_width_m = finger_width_of(*js);
+                                                           });
   }
   double speed() {
     std::lock_guard<std::mutex> l(m);
     return max_speed_rad_s;
   }
-  reactive_grasp_ros::Status last() {
+  Status last() {
     std::lock_guard<std::mutex> l(m);
     return status;
   }
@@ -115,6 +143,39 @@ std::string command_check(bool* ok) {
   return t.response.message;
 }
 
+/// A smooth stop (~stop, the arm at rest), then the controller off and unloaded; the sim's check
+/// of every command the joints got held (recorded as the result's command_check).
+void stop_unload_and_check(Watch& w, const std::string& label) {
+  ASSERT_TRUE(trigger(std::string("/") + kController + "/stop"));
+  EXPECT_TRUE(w.wait_for([&] { return !w.last().started && w.speed() < 1e-4; }, 5.0))
+      << "still moving at " << w.speed() << " rad/s after ~stop";
+  ASSERT_TRUE(switch_to(false));
+  ASSERT_TRUE(unload(kController));
+  bool ok = false;
+  const std::string report = command_check(&ok);
+  EXPECT_TRUE(ok) << report;
+  ::testing::Test::RecordProperty("command_check", report);
+  std::printf("sim_hw command check%s: %s\n", label.c_str(), report.c_str());
+}
+
+/// Loading `controller` fails, and an error on /rosout names `what` (the load is retried until
+/// `w`'s subscriber is connected to sim_hw's /rosout; every attempt must fail).
+bool load_refused_naming(Watch& w, const std::string& controller, const std::string& what) {
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    EXPECT_FALSE(load(controller));
+    const bool named = w.wait_for(
+        [&] {
+          std::lock_guard<std::mutex> l(w.m);
+          for (const std::string& e : w.errors)
+            if (e.find(what) != std::string::npos) return true;
+          return false;
+        },
+        0.5);
+    if (named) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
@@ -125,21 +186,8 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
-  // A bad parameter refuses the load, and the reason names it (read from /rosout; the load is
-  // retried until this subscriber is connected to sim_hw's /rosout, every attempt must fail).
-  bool named = false;
-  for (int attempt = 0; attempt < 20 && !named; ++attempt) {
-    EXPECT_FALSE(load("bad_controller"));
-    named = w.wait_for(
-        [&] {
-          std::lock_guard<std::mutex> l(w.m);
-          for (const std::string& e : w.errors)
-            if (e.find("alpha_max_m_s") != std::string::npos) return true;
-          return false;
-        },
-        0.5);
-  }
-  EXPECT_TRUE(named) << "no error naming alpha_max_m_s";
+  // A bad parameter refuses the load, and the reason names it.
+  EXPECT_TRUE(load_refused_naming(w, "bad_controller", "alpha_max_m_s")) << "no error naming alpha_max_m_s";
 
   ASSERT_TRUE(load(kController));
   ASSERT_TRUE(switch_to(true));
@@ -147,7 +195,7 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
 
   // Switch off while the arm follows the moving object: the sim holds the last command. Then on
   // again: starting() continues from the measured velocity.
-  ASSERT_TRUE(w.wait_for([&] { return w.last().stream_state == reactive_grasp_ros::Status::STREAM_TRACKING; }, 5.0));
+  ASSERT_TRUE(w.wait_for([&] { return w.last().stream_state == Status::STREAM_TRACKING; }, 5.0));
   ASSERT_TRUE(switch_to(false));
   ros::WallDuration(0.2).sleep();
   ASSERT_TRUE(switch_to(true));
@@ -165,7 +213,7 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
       geometry_msgs::PointStamped h;
       h.header.frame_id = "panda_link0";
       h.header.stamp = ros::Time::now();
-      const reactive_grasp_ros::Status s = w.last();
+      const Status s = w.last();
       h.point.x = s.tool_position.x;
       h.point.y = s.tool_position.y + 0.55;
       h.point.z = 1.0;
@@ -194,18 +242,57 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
     std::printf("sim_hw: %s\n", cost.response.message.c_str());
   }
 
-  // A smooth stop, then off and unloaded.
-  ASSERT_TRUE(trigger(std::string("/") + kController + "/stop"));
-  EXPECT_TRUE(w.wait_for([&] { return !w.last().started && w.speed() < 1e-4; }, 5.0))
-      << "still moving at " << w.speed() << " rad/s after ~stop";
-  ASSERT_TRUE(switch_to(false));
-  ASSERT_TRUE(unload(kController));
+  stop_unload_and_check(w, "");
+}
 
-  bool ok = false;
-  const std::string report = command_check(&ok);
-  EXPECT_TRUE(ok) << report;
-  RecordProperty("command_check", report);
-  std::printf("sim_hw command check: %s\n", report.c_str());
+// The pick through the plugin (test/sim_ros_control_pick.test): franka_control.yaml as a Franka cell
+// runs it (pick_enabled, the hand's state from /franka_gripper/joint_states), sim_hw_node's hand
+// wired as franka.launch wires the real one.
+TEST(SimRosControlPick, ThePluginPicksTheObjectWithTheSimulatedHand) {
+  ros::NodeHandle nh;
+  Watch w;
+  w.subscribe(nh);
+  w.subscribe_joint_states(nh);
+  w.subscribe_gripper(nh);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const std::string ns = std::string("/") + kController + "/";
+  bool pick_enabled = false;
+  ASSERT_TRUE(ros::param::get(ns + "pick_enabled", pick_enabled) && pick_enabled) << "the pick is off";
+  // The expected lift: the controller's configuration (franka_control.yaml, else the core's default).
+  const reactive_grasp::Config defaults;
+  reactive_grasp_ros::test::PickExpectation e;
+  e.object_width_m = 0.05;  // sim_hw_node's default object: the 5 cm cube
+  e.lift_height_m = ros::param::param(ns + "pick_lift_height_m", defaults.pick_lift_height_m);
+  e.position_tolerance_m = ros::param::param(ns + "grasp_position_tolerance_m", defaults.grasp_position_tolerance_m);
+
+  ASSERT_TRUE(load(kController));
+  ASSERT_TRUE(switch_to(true));
+  const bool done = w.wait_for([&] { return w.last().phase == Status::PHASE_DONE; }, 40.0);
+  auto timeline = [&] {
+    std::lock_guard<std::mutex> l(w.m);
+    return reactive_grasp_ros::test::timeline(w.statuses);
+  };
+  ASSERT_TRUE(done) << "no DONE; status timeline:" << timeline();
+  // DONE ramps the command to zero: the arm comes to rest with the object in the hand.
+  EXPECT_TRUE(w.wait_for([&] { return w.speed() < 1e-4; }, 5.0)) << "still moving at " << w.speed() << " rad/s";
+  {
+    std::lock_guard<std::mutex> l(w.m);
+    const double lifted =
+        reactive_grasp_ros::test::expect_first_attempt_pick(w.statuses, w.gripper_commands, w.gripper_topic_width_m, e);
+    RecordProperty("lifted_m", std::to_string(lifted));
+    // The hand's two views agree (the fingers in /joint_states too), and no state was refused.
+    EXPECT_NEAR(w.finger_width_m, e.object_width_m, 1e-9);
+    EXPECT_EQ(w.statuses.back().second.gripper_states_rejected, 0u);
+    // The gripper was opened before it was closed (the approach's OPEN, then the closure).
+    ASSERT_GE(w.gripper_commands.size(), 2u);
+    EXPECT_EQ(w.gripper_commands.front().command, GripperCommand::OPEN);
+  }
+
+  stop_unload_and_check(w, " (plugin pick)");
+
+  // A configuration that cannot pick (the pick on, the gripper off) refuses the load, naming it.
+  EXPECT_TRUE(load_refused_naming(w, "no_gripper_controller", "gripper/enabled")) << "no error naming gripper/enabled";
 }
 
 // The node's command topic into a real JointGroupVelocityController (test/sim_topic_path.test).
@@ -220,30 +307,21 @@ TEST(SimTopicPath, TheNodeDrivesAJointGroupVelocityController) {
   std::mutex m;
   std::uint8_t phase = 0;
   double width = -1.0;
-  ros::Subscriber status_sub = nh.subscribe<reactive_grasp_ros::Status>(
-      "/reactive_grasp/status", 10, [&](const reactive_grasp_ros::Status::ConstPtr& s) {
-        std::lock_guard<std::mutex> lock(m);
-        phase = s->phase;
-      });
+  ros::Subscriber status_sub = nh.subscribe<Status>("/reactive_grasp/status", 10, [&](const Status::ConstPtr& s) {
+    std::lock_guard<std::mutex> lock(m);
+    phase = s->phase;
+  });
   ros::Subscriber js_sub =
       nh.subscribe<sensor_msgs::JointState>("/joint_states", 10, [&](const sensor_msgs::JointState::ConstPtr& js) {
-        double w = 0.0;
-        int n = 0;
-        for (std::size_t i = 0; i < js->name.size() && i < js->position.size(); ++i) {
-          if (js->name[i] == "panda_finger_joint1" || js->name[i] == "panda_finger_joint2") {
-            w += js->position[i];
-            ++n;
-          }
-        }
         std::lock_guard<std::mutex> lock(m);
-        width = n == 2 ? w : -1.0;
+        width = finger_width_of(*js);
       });
   Watch w;
   EXPECT_TRUE(w.wait_for([&] { return grasps.load() >= 1; }, 40.0)) << "no grasp event through the topic path";
   EXPECT_TRUE(w.wait_for(
       [&] {
         std::lock_guard<std::mutex> lock(m);
-        return phase == reactive_grasp_ros::Status::PHASE_DONE;
+        return phase == Status::PHASE_DONE;
       },
       20.0))
       << "the pick did not finish; phase " << static_cast<int>(phase);

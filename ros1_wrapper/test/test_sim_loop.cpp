@@ -55,6 +55,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "pick_checks.h"
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/GripperCommand.h"
 #include "reactive_grasp_ros/Status.h"
@@ -66,6 +67,7 @@ using reactive_grasp_ros::GripperCommand;
 using reactive_grasp_ros::Status;
 using reactive_grasp_ros::StreamLimitCheck;
 using reactive_grasp_ros::StreamSample;
+using reactive_grasp_ros::test::finger_width_of;
 
 namespace {
 
@@ -231,24 +233,7 @@ void expect_stream_healthy(Observer& o, std::uint64_t min_samples = 2000) {
 /// The status transitions (phase / stop reason), for failure messages.
 std::string timeline(Observer& o) {
   std::lock_guard<std::mutex> lock(o.mutex_);
-  std::string out, last;
-  const double t0 = o.statuses.empty() ? 0.0 : o.statuses.front().first;
-  for (const auto& ts : o.statuses) {
-    const Status& s = ts.second;
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%s | %s | tool (%.3f, %.3f, %.3f) d %.3f", s.phase_name.c_str(),
-                  s.stop_reason_text.c_str(), s.tool_position.x, s.tool_position.y, s.tool_position.z,
-                  s.distance_to_target);
-    const std::string key = s.phase_name + s.stop_reason_text.substr(0, 20);
-    if (key != last) {
-      char t[32];
-      std::snprintf(t, sizeof t, "\n  %7.3f s: ", ts.first - t0);
-      out += t;
-      out += buf;
-      last = key;
-    }
-  }
-  return out;
+  return reactive_grasp_ros::test::timeline(o.statuses);
 }
 
 bool wait_until_running(Observer& o) {
@@ -381,23 +366,6 @@ TEST(SimLoop, ConveyorTargetIsGraspedBeforeThePhotocell) {
   expect_stream_healthy(o);
 }
 
-namespace {
-
-/// The width between the simulated hand's fingers in a joint state (-1: no finger joints).
-double finger_width_of(const sensor_msgs::JointState& js) {
-  double w = 0.0;
-  int n = 0;
-  for (std::size_t i = 0; i < js.name.size() && i < js.position.size(); ++i) {
-    if (js.name[i] == "panda_finger_joint1" || js.name[i] == "panda_finger_joint2") {
-      w += js.position[i];
-      ++n;
-    }
-  }
-  return n == 2 ? w : -1.0;
-}
-
-}  // namespace
-
 TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
   // The core's pick (pick_enabled, its default) on the conveyor at 5 m/min with the simulated
   // Franka Hand (sim_robot_node): the status goes APPROACHING -> DESCENDING -> CLOSING -> LIFTING
@@ -418,54 +386,13 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // DONE ramps the command to zero
   {
     std::lock_guard<std::mutex> lock(o.mutex_);
-    // The phases, each run of equal ones once.
-    std::vector<std::uint8_t> phases;
-    double z_closing_first = NAN, z_closing_last = NAN, z_closing_max_dev = 0.0, z_done_first = NAN;
-    for (const auto& ts : o.statuses) {
-      const Status& st = ts.second;
-      if (phases.empty() || phases.back() != st.phase) phases.push_back(st.phase);
-      if (st.phase == Status::PHASE_CLOSING) {
-        if (std::isnan(z_closing_first)) z_closing_first = st.tool_position.z;
-        z_closing_last = st.tool_position.z;
-        z_closing_max_dev = std::max(z_closing_max_dev, std::fabs(st.tool_position.z - z_closing_first));
-      }
-      if (st.phase == Status::PHASE_DONE && std::isnan(z_done_first)) z_done_first = st.tool_position.z;
-      EXPECT_NE(st.phase, Status::PHASE_RETREATING) << "a retry: the first attempt failed";
-      EXPECT_NE(st.phase, Status::PHASE_FAILED);
-    }
-    const std::vector<std::uint8_t> expected = {Status::PHASE_APPROACHING, Status::PHASE_DESCENDING,
-                                                Status::PHASE_CLOSING, Status::PHASE_LIFTING, Status::PHASE_DONE};
-    std::size_t next = 0;
-    for (std::uint8_t ph : phases) {
-      if (next < expected.size() && ph == expected[next]) ++next;
-    }
-    EXPECT_EQ(next, expected.size()) << "phases out of order; timeline:" << timeline(o);
-    EXPECT_EQ(phases.back(), Status::PHASE_DONE);
-    EXPECT_EQ(o.status.stop_reason, Status::STOP_PICK_DONE) << o.status.stop_reason_text;
-    EXPECT_EQ(o.status.attempt, 1u);
-    EXPECT_TRUE(o.status.gripper_holding);
-    EXPECT_EQ(o.status.gripper_command, GripperCommand::CLOSE);
-    // The hand: commanded closed (after an opening), the fingers stalled on the cube.
-    ASSERT_FALSE(o.gripper_commands.empty()) << "no gripper command";
-    EXPECT_EQ(o.gripper_commands.back().command, GripperCommand::CLOSE);
-    EXPECT_GT(o.gripper_commands.back().force_n, 0.0);
-    EXPECT_GT(o.gripper_commands.back().speed_m_s, 0.0);
-    const double width = finger_width_of(o.last_joint_state);
-    EXPECT_NEAR(width, object_width_m, 1e-9) << "the fingers did not stall on the object";
-    EXPECT_NEAR(o.status.gripper_width, object_width_m, 1e-9);
-    // Closure holds the height (no pushing into the belt); the lift raises the tool.
-    ASSERT_FALSE(std::isnan(z_closing_first)) << "no CLOSING status";
-    EXPECT_LT(z_closing_max_dev, 0.003) << "the tool moved along the approach axis while closing";
-    const double lifted = o.status.tool_position.z - z_closing_last;
-    std::printf(
-        "pick: phases %zu runs, closure height change %.4f m, lifted %.4f m (%.4f m at DONE; pick_lift_height_m %.3f), "
-        "width %.4f m\n",
-        phases.size(), z_closing_max_dev, lifted, z_done_first - z_closing_last, lift_height_m, width);
+    reactive_grasp_ros::test::PickExpectation e;
+    e.object_width_m = object_width_m;
+    e.lift_height_m = lift_height_m;
+    e.position_tolerance_m = position_tolerance_m;
+    const double lifted = reactive_grasp_ros::test::expect_first_attempt_pick(o.statuses, o.gripper_commands,
+                                                                              finger_width_of(o.last_joint_state), e);
     RecordProperty("lifted_m", std::to_string(lifted));
-    // DONE fires within the position tolerance of the lift's goal (then the command ramps to zero);
-    // the goal is the tool's height when holding was reported, measured here from the last CLOSING
-    // status (the tool holds still while closing: 2 mm of slack for that and the ramp).
-    EXPECT_NEAR(lifted, lift_height_m, position_tolerance_m + 0.002);
   }
   expect_stream_healthy(o);
 }

@@ -1,7 +1,8 @@
 // The gripper around the core's pick phases (issue 13), shared by the node and its tests: the
 // command out (the planner output's gripper fields -> reactive_grasp_ros/GripperCommand), the
 // state in (the finger joints of a sensor_msgs/JointState, or reactive_grasp_ros/GripperState)
-// -> rg::GripperState for rg_controller_set_gripper_state. No ROS communication.
+// -> rg::GripperState for rg_controller_set_gripper_state, and the check of the gripper parameters.
+// No ROS communication (that is gripper_link.h's).
 //
 // The holding rule (finger joints carry no force; a driver that knows better, e.g. franka_gripper's
 // grasp result, sends GripperState.holding and the node takes it as given):
@@ -41,6 +42,19 @@ struct HoldingRule {
 
 /// The rule's thresholds from the parameters (their defaults: the wrapper's table).
 HoldingRule holding_rule(const WrapperParams& p);
+
+/// The JointState topic the finger joints are read from: gripper/joint_state_topic, or
+/// joint_state_topic when that is "".
+std::string finger_joint_state_topic(const WrapperParams& p);
+
+/// Why the gripper parameters cannot work with the core's configuration `core`, or "": the pick
+/// on (pick_enabled) with gripper/enabled false (nothing would be closed, no state reported: every
+/// closure would time out empty); with state_source joint_states, an empty topic or finger joint,
+/// the two finger joints the same, no width that can read as holding (min_width >= max_width -
+/// open_margin), or a closure that cannot settle before the core gives up on it (gripper_timeout_s
+/// <= stall_time). `prefix` goes before the parameter names ("~", "/controller/"). The node exits
+/// on it, the plugin's init() fails.
+std::string gripper_config_problem(const WrapperParams& p, const rg_config& core, const std::string& prefix);
 
 /// moving / holding from a stream of measured widths (one per joint state), by the rule above.
 class FingerStateTracker {

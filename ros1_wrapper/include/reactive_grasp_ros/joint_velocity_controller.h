@@ -5,13 +5,16 @@
 // buffer for the planner and commands the joints with RealtimeStream::tick (the core's
 // interpolator): no lock, no allocation, no ROS call. The planner runs in a non-real-time thread at
 // the planner rate: rg_controller_update on the latest measured state, setpoints handed to the
-// stream through its triple buffer, the status and grasp event published from there. Targets
-// (geometry_msgs/PoseStamped, any tf2 frame), point clouds (the OctoMap clearance) and the
-// operator's hand (geometry_msgs/PointStamped, the interaction area of §4.3) come in through the
-// controller's node handle. Parameters, conversions, the tf fallback, the start/stop/abort state
-// machine with its services, the planner cycle, ~status and the interaction area's speed scale
-// are the package library's (parameters.h, conversions.h, grasp_session.h, status.h,
-// interaction.h), shared with reactive_grasp_node: the two cannot drift.
+// stream through its triple buffer, the status, grasp event and gripper command published from
+// there. Targets (geometry_msgs/PoseStamped, any tf2 frame), point clouds (the OctoMap clearance),
+// the operator's hand (geometry_msgs/PointStamped, the interaction area of §4.3) and the gripper's
+// state (the finger joints of a JointState topic, or GripperState) come in through the
+// controller's node handle, on the controller_manager's spinner threads, never update()'s.
+// Parameters, conversions, the tf fallback, the start/stop/abort state machine with its services,
+// the planner cycle, ~status, the interaction area's speed scale and the gripper of the pick
+// phases (~gripper_command out, its state to the core) are the package library's (parameters.h,
+// conversions.h, grasp_session.h, status.h, interaction.h, gripper_link.h), shared with
+// reactive_grasp_node: the two cannot drift.
 //
 // Switching: starting() activates a stream that the planner thread prepared beforehand (two
 // RealtimeStream objects alternate, so the real-time thread never allocates) and restarts it at the
@@ -45,6 +48,7 @@
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/conversions.h"
 #include "reactive_grasp_ros/grasp_session.h"
+#include "reactive_grasp_ros/gripper_link.h"
 #include "reactive_grasp_ros/interaction.h"
 #include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/parameters.h"
@@ -101,6 +105,7 @@ class JointVelocityController : public controller_interface::Controller<hardware
   std::unique_ptr<ClearanceMap> map_;
   double clearance_radius_m_ = 0.3;
   std::unique_ptr<InteractionArea> interaction_;
+  std::unique_ptr<GripperLink> gripper_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<FrameResolver> frames_;

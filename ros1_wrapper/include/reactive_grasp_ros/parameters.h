@@ -50,9 +50,9 @@ struct WrapperParams {
   Vec3 interaction_center_m{};
   double interaction_radius_m = 0, interaction_height_m = 0, interaction_slow_distance_m = 0;
   double interaction_min_scale = 0, interaction_hand_timeout_s = 0;
-  /// The gripper of the pick phases (gripper.h; the node only).
+  /// The gripper of the pick phases (gripper.h, gripper_link.h; the node and the plugin).
   bool gripper_enabled = false;
-  std::string gripper_state_source, gripper_finger_joint1, gripper_finger_joint2;
+  std::string gripper_state_source, gripper_joint_state_topic, gripper_finger_joint1, gripper_finger_joint2;
   double gripper_min_width_m = 0, gripper_open_margin_m = 0, gripper_stall_time_s = 0, gripper_stall_tolerance_m = 0;
   double gripper_max_width_m = 0;
   /// joint_limits/<joint>/{max_acceleration, max_jerk}: franka_limits.md, overridable per joint.
