@@ -319,6 +319,7 @@ typedef int32_t rg_gripper_command;
     X(pick_closing_compliance_m_s_per_n, double, RG_PARAM_REAL) \
     X(pick_closing_force_integral_m_s2_per_n, double, RG_PARAM_REAL) \
     X(pick_contact_force_n, double, RG_PARAM_REAL) \
+    X(pick_closing_axis_tolerance_m, double, RG_PARAM_REAL) \
     X(external_force_timeout_s, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
@@ -510,6 +511,9 @@ typedef struct rg_config {
     // Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate.
     // [N], default 3, range (0, inf).
     double pick_contact_force_n;
+    // Pick: the grasp event needs the tool centred on the object along the fingers' closing axis (the tool's y) within this: off-centre, one finger touches first and pushes the object with up to the grasp force, which a held object passes on to the arm.
+    // [m], default 0.003, range (0, inf).
+    double pick_closing_axis_tolerance_m;
     // An external force report older than this (controller clock) is not used.
     // [s], default 0.1, range (0, inf).
     double external_force_timeout_s;

@@ -101,6 +101,7 @@ class rg_config(ctypes.Structure):
         ("pick_closing_compliance_m_s_per_n", c_double),
         ("pick_closing_force_integral_m_s2_per_n", c_double),
         ("pick_contact_force_n", c_double),
+        ("pick_closing_axis_tolerance_m", c_double),
         ("external_force_timeout_s", c_double),
     ]
 

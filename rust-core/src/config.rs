@@ -591,6 +591,8 @@ config_table! {
         pick_closing_force_integral_m_s2_per_n: f64 = 0.02, "m/s^2/N", (ge 0.0, lt INF);
         /// Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate.
         pick_contact_force_n: f64 = 3.0, "N", (gt 0.0, lt INF);
+        /// Pick: the grasp event needs the tool centred on the object along the fingers' closing axis (the tool's y) within this: off-centre, one finger touches first and pushes the object with up to the grasp force, which a held object passes on to the arm.
+        pick_closing_axis_tolerance_m: f64 = 0.003, "m", (gt 0.0, lt INF);
         /// An external force report older than this (controller clock) is not used.
         external_force_timeout_s: f64 = 0.1, "s", (gt 0.0, lt INF);
     }
@@ -692,7 +694,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 61);
+        assert_eq!(PARAMS.len(), 62);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

@@ -443,6 +443,7 @@ impl Pick {
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
+                    && to_grasp.dot(&grasp.rotation.column(1)).abs() <= cfg.pick_closing_axis_tolerance_m
                 {
                     // Along the fingers' closing axis (the tool's y) the tool centres on the object
                     // (the fingers close symmetrically); across it, it keeps its offset.

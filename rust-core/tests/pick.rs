@@ -84,6 +84,9 @@ fn the_descent_moves_with_the_object_and_the_event_fires_centred_and_axially_sti
     assert!(descending && out.grasp_event && out.phase == Phase::Closing);
     let d = w.tool_m() - w.object_m;
     assert!(d.norm() <= cfg.grasp_position_tolerance_m + BELT_M_S * pick_world::DT_S, "{d}");
+    // Centred along the fingers' closing axis (the tool's y, base −y here: along the belt), so
+    // neither finger touches first.
+    assert!(d.y.abs() <= cfg.pick_closing_axis_tolerance_m + BELT_M_S * pick_world::DT_S, "{d}");
 }
 
 #[test]
