@@ -112,7 +112,7 @@ set(rg_warnings -Wall -Wextra)
 # URDF chain walker, JointState mapping, the 1 kHz stream with its lock-free hand-over, the
 # OctoMap clearance; the parameters (the core's table through the ABI, the wrapper's own table),
 # message conversions and tf, the start/stop/abort state machine and planner cycle, ~status, the
-# gripper of the pick phases (its rule, its command and state topics).
+# gripper of the pick phases (its rule, its command and state topics), the external force report.
 add_library(reactive_grasp_ros_core
   src/urdf_chain.cpp
   src/joint_state_mapper.cpp
@@ -126,7 +126,8 @@ add_library(reactive_grasp_ros_core
   src/session_services.cpp
   src/interaction.cpp
   src/gripper.cpp
-  src/gripper_link.cpp)
+  src/gripper_link.cpp
+  src/force_link.cpp)
 target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
 target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
                       ${OCTOMAP_LIBRARIES} Threads::Threads)
@@ -266,7 +267,8 @@ if(CATKIN_ENABLE_TESTING)
       add_dependencies(tests test_sim_loop)
     endif()
     foreach(scenario sim_grasp sim_grasp_60hz sim_pick sim_pick_empty sim_grasp_5hz_bad_targets sim_obstacle
-                     sim_obstacle_edt sim_soak sim_joint_state_loss sim_interaction startup_errors)
+                     sim_obstacle_edt sim_soak sim_joint_state_loss sim_interaction startup_errors
+                     sim_external_force)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()
     if(RG_BUILD_ROS_CONTROL_PLUGIN)
@@ -283,6 +285,7 @@ if(CATKIN_ENABLE_TESTING)
       endif()
       add_rostest(test/sim_ros_control.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_ros_control_pick.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
+      add_rostest(test/sim_ros_control_force.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_topic_path.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control
                   reactive_grasp_node)
     endif()

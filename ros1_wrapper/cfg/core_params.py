@@ -62,4 +62,8 @@ CORE_PARAMS = [
     ("gripper_speed_m_s", "real", "m/s", "Pick: finger speed of the gripper commands.", 0.05, 0, None, True, True),
     ("gripper_force_n", "real", "N", "Pick: grasp force of the close command.", 20, 0, None, True, True),
     ("gripper_timeout_s", "real", "s", "Pick: a closure without a settled gripper report for this long counts as empty.", 3, 0, None, True, True),
+    ("pick_closing_compliance_m_s_per_n", "real", "m/s/N", "Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding.", 0.002, 0, None, False, True),
+    ("pick_closing_force_integral_m_s2_per_n", "real", "m/s^2/N", "Pick: while closing in contact, the integral (the velocity the tool moves with) learns the velocity of the object's holder from the force beyond pick_contact_force_n at this rate per newton (with the compliance, a PI on the force: a holder that speeds up leaves no lasting force); 0 = the integral held at contact.", 0.02, 0, None, False, True),
+    ("pick_contact_force_n", "real", "N", "Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate.", 3, 0, None, True, True),
+    ("external_force_timeout_s", "real", "s", "An external force report older than this (controller clock) is not used.", 0.1, 0, None, True, True),
 ]

@@ -8,7 +8,7 @@
 # (test_parameters fails when this file differs from what the tables give.)
 # Each comment: documentation; valid range and unit.
 
-# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area, gripper) ---
+# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area, gripper, external force) ---
 robot_description_param: "robot_description"  # global parameter holding the URDF
 base_link: "panda_link0"  # first link of the chain: the base frame of targets, clouds and ~status
 tip_link: "panda_hand_tcp"  # last link of the chain: the tool frame
@@ -52,6 +52,9 @@ gripper:
   stall_time: 0.1  # the width within stall_tolerance this long: stalled (not moving); (0, inf) s
   stall_tolerance: 0.0005  # width change that counts as moving; [0, 1) m
   max_width: 0.08  # the open width before any OPEN command (Franka Hand: 80 mm); (0, 1] m
+external_force:
+  topic: ""  # geometry_msgs/WrenchStamped, the force on the tool for the pick's compliant closure (rg_controller_set_external_force), any tf2 frame ("": no reports, the closure without force feedback; franka_ros: /franka_state_controller/F_ext)
+  sign: 1  # +1: the message is the force the environment exerts on the robot (a wrist sensor's convention); -1: the force the robot exerts (franka_ros' F_ext); [-1, 1]
 # Acceleration and jerk limits per actuated joint (a URDF carries only position and velocity
 # limits): franka_limits.md (Franka Control Interface). Joints of another robot are added here.
 joint_limits:
@@ -121,3 +124,7 @@ gripper_grasp_width_m: 0.05  # Pick: expected object width sent with the close c
 gripper_speed_m_s: 0.05  # Pick: finger speed of the gripper commands; (0, inf) m/s
 gripper_force_n: 20  # Pick: grasp force of the close command; (0, inf) N
 gripper_timeout_s: 3  # Pick: a closure without a settled gripper report for this long counts as empty; (0, inf) s
+pick_closing_compliance_m_s_per_n: 0.002  # Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding; [0, inf) m/s/N
+pick_closing_force_integral_m_s2_per_n: 0.02  # Pick: while closing in contact, the integral (the velocity the tool moves with) learns the velocity of the object's holder from the force beyond pick_contact_force_n at this rate per newton (with the compliance, a PI on the force: a holder that speeds up leaves no lasting force); 0 = the integral held at contact; [0, inf) m/s^2/N
+pick_contact_force_n: 3  # Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate; (0, inf) N
+external_force_timeout_s: 0.1  # An external force report older than this (controller clock) is not used; (0, inf) s

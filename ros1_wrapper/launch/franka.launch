@@ -9,6 +9,9 @@
      /franka_gripper/joint_states, which the controller reads: config/franka_control.yaml);
      franka_gripper_bridge here maps the controller's /reactive_grasp_controller/gripper_command to
      those actions. Without the hand the controller runs the paper's behaviour (pick_enabled false).
+     The compliant closure's force: franka_control.launch's franka_state_controller publishes
+     /franka_state_controller/F_ext (in panda_K, also on tf), which config/franka_control.yaml has
+     the controller read with external_force/sign -1 (F_ext is the force the robot exerts).
      Needs franka_ros (not on the Debian CI machine: this file is not run there; the same
      configuration and wiring is, on the simulated RobotHW: sim_ros_control.launch, rostests
      sim_ros_control and sim_ros_control_pick).

@@ -18,6 +18,8 @@
   <arg name="command_topic" default="/joint_group_velocity_controller/command"/>
   <arg name="map_backend" default="octree"/>
   <arg name="pick_enabled" default="true"/>
+  <arg name="external_force_topic" default="" doc="geometry_msgs/WrenchStamped on the tool (empty: none)"/>
+  <arg name="external_force_sign" default="1" doc="+1: the force on the robot; -1: the force the robot exerts"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
 
@@ -52,6 +54,8 @@
     <param name="command_topic" value="$(arg command_topic)"/>
     <param name="map/backend" value="$(arg map_backend)"/>
     <param name="pick_enabled" value="$(arg pick_enabled)"/>
+    <param name="external_force/topic" value="$(arg external_force_topic)"/>
+    <param name="external_force/sign" value="$(arg external_force_sign)"/>
     <remap from="~target" to="/grasp_target"/>
     <remap from="~cloud" to="/camera/depth/points"/>
   </node>

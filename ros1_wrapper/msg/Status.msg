@@ -96,3 +96,15 @@ float64 gripper_width           # [m] the gripper state last reported to the cor
 bool gripper_moving
 bool gripper_holding            # holding, as reported to the core (the rule or the driver's flag)
 uint64 gripper_states_rejected  # gripper states the node or the core refused (the reason is logged)
+
+# The external force on the tool (external_force/topic; the pick's compliant closure, issue 13):
+# the last report handed to the core (rg_controller_set_external_force), rotated from its frame
+# into the base frame (header.frame_id) and multiplied by external_force/sign: the force the
+# environment exerts on the robot [N]. To check frame and sign on the robot: push the hand down
+# (z < 0 here), then toward +x of the base (x > 0).
+geometry_msgs/Vector3 external_force   # (0, 0, 0) until one came
+float64 external_force_age      # this cycle's controller time minus the report's stamp [s] (-1: none yet)
+bool external_force_fresh       # within the core's external_force_timeout_s: the core uses it
+uint64 external_forces_accepted  # reports the core took (one per planner cycle at most: a newer one replaces one still waiting)
+uint64 external_forces_rejected  # reports dropped: unknown frame, not finite, beyond 1e4 N, or refused by the core
+string last_external_force_error # why the last dropped report was dropped

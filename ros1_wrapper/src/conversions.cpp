@@ -48,11 +48,15 @@ bool FrameResolver::lookup(const std::string& frame, const ros::Time& stamp, tf2
   return true;
 }
 
+ros::Time stamp_or_now(const ros::Time& stamp, const ros::Time& now) {
+  return stamp.isZero() || stamp > now ? now : stamp;
+}
+
 TargetInBase target_in_base(const geometry_msgs::PoseStamped& msg, const FrameResolver& frames, const ros::Time& now) {
   TargetInBase r;
   r.error = check_pose(msg.pose);
   if (!r.error.empty()) return r;
-  r.stamp = (msg.header.stamp.isZero() || msg.header.stamp > now) ? now : msg.header.stamp;
+  r.stamp = stamp_or_now(msg.header.stamp, now);
   tf2::Transform base_T_frame;
   if (!frames.lookup(msg.header.frame_id, r.stamp, &base_T_frame, &r.error)) return r;
   tf2::Transform frame_T_goal;
@@ -104,6 +108,35 @@ bool point_in_base(const geometry_msgs::PointStamped& msg, const FrameResolver& 
   const tf2::Vector3 b = base_T_frame * tf2::Vector3(p.x, p.y, p.z);
   *base_p = {{b.x(), b.y(), b.z()}};
   return true;
+}
+
+ForceInBase force_in_base(const geometry_msgs::WrenchStamped& msg, const FrameResolver& frames, int sign,
+                          const ros::Time& now) {
+  ForceInBase r;
+  if (sign != 1 && sign != -1) {
+    r.error = "sign " + std::to_string(sign) + " is neither +1 nor -1";
+    return r;
+  }
+  const geometry_msgs::Vector3& f = msg.wrench.force;
+  if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z)) {
+    r.error = "force is not finite";
+    return r;
+  }
+  r.stamp = stamp_or_now(msg.header.stamp, now);
+  tf2::Transform base_T_frame;
+  if (!frames.lookup(msg.header.frame_id, r.stamp, &base_T_frame, &r.error)) return r;
+  // A force is a free vector: only the rotation applies.
+  const tf2::Vector3 b = base_T_frame.getBasis() * tf2::Vector3(f.x, f.y, f.z) * static_cast<double>(sign);
+  r.base_force_n = {{b.x(), b.y(), b.z()}};
+  for (double v : r.base_force_n) {
+    if (std::fabs(v) > MAX_EXTERNAL_FORCE_N) {
+      r.error = "force component " + std::to_string(v) + " N beyond the core's bound (" +
+                std::to_string(MAX_EXTERNAL_FORCE_N) + " N)";
+      return r;
+    }
+  }
+  r.ok = true;
+  return r;
 }
 
 geometry_msgs::Point to_point(const double* xyz) {

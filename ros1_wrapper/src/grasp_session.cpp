@@ -1,6 +1,7 @@
 #include "reactive_grasp_ros/grasp_session.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "reactive_grasp_ros/status.h"
@@ -49,6 +50,33 @@ std::string GraspSession::set_gripper_state(const rg_gripper_state& state) {
   have_gripper_state_ = true;
   gripper_state_ = state;
   return "";
+}
+
+std::string GraspSession::set_external_force(const ForceInBase& force) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!force.ok) {
+    ++forces_rejected_;
+    last_force_error_ = force.error;
+    return force.error;
+  }
+  pending_force_.stamp_s = controller_time(force.stamp);
+  for (int i = 0; i < 3; ++i) pending_force_.base_force_n[i] = force.base_force_n[i];
+  force_pending_ = true;
+  return "";
+}
+
+void GraspSession::hand_over_force() {
+  if (!force_pending_) return;
+  force_pending_ = false;
+  const rg::Status s = controller_.try_set_external_force(pending_force_);
+  if (!s.ok()) {
+    ++forces_rejected_;
+    last_force_error_ = std::string("the core refused it: ") + s.message();
+    return;
+  }
+  ++forces_accepted_;
+  have_force_ = true;
+  force_ = pending_force_;
 }
 
 void GraspSession::reject_gripper_state() {
@@ -106,7 +134,7 @@ void GraspSession::paths(std::vector<double>* plus, std::size_t* n_plus, std::ve
   if (!controller_.try_path_minus(rg::Span<double>(minus->data(), minus->size()), *n_minus).ok()) *n_minus = 0;
 }
 
-void GraspSession::fill_session(Status& status) {
+void GraspSession::fill_session(double t_s, Status& status) {
   status.started = started_;
   status.aborted = aborted_;
   status.grasped = grasped_;
@@ -118,6 +146,16 @@ void GraspSession::fill_session(Status& status) {
   status.gripper_moving = have_gripper_state_ && gripper_state_.moving;
   status.gripper_holding = have_gripper_state_ && gripper_state_.holding;
   status.gripper_states_rejected = gripper_states_rejected_;
+  status.external_force.x = have_force_ ? force_.base_force_n[0] : 0.0;
+  status.external_force.y = have_force_ ? force_.base_force_n[1] : 0.0;
+  status.external_force.z = have_force_ ? force_.base_force_n[2] : 0.0;
+  status.external_force_age = have_force_ ? t_s - force_.stamp_s : -1.0;
+  rg_config config{};
+  status.external_force_fresh = have_force_ && controller_.try_get_config(config).ok() &&
+                                std::fabs(t_s - force_.stamp_s) <= config.external_force_timeout_s;
+  status.external_forces_accepted = forces_accepted_;
+  status.external_forces_rejected = forces_rejected_;
+  status.last_external_force_error = last_force_error_;
 }
 
 GraspSession::Cycle GraspSession::cycle(double t_s, const JointInput& joint, double speed_scale, RealtimeStream& stream,
@@ -127,6 +165,10 @@ GraspSession::Cycle GraspSession::cycle(double t_s, const JointInput& joint, dou
   status.speed_scale = scale;
   status.planner_ok = true;
   if (abort_requested_.exchange(false)) stream.send_stop();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    hand_over_force();  // before rg_controller_update, in this (the planner's) thread
+  }
   if (!joint.problem.empty()) {
     // No trustworthy q: the core cannot plan. Ramp the stream to zero now (once).
     if (!stopped_for_joint_state_) stream.send_stop();
@@ -135,7 +177,7 @@ GraspSession::Cycle GraspSession::cycle(double t_s, const JointInput& joint, dou
     fill_held(RG_PHASE_STOPPING, joint.problem, status);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      fill_session(status);
+      fill_session(t_s, status);
     }
     fill_stream(stream, overruns, status);
     return c;
@@ -157,7 +199,7 @@ GraspSession::Cycle GraspSession::cycle(double t_s, const JointInput& joint, dou
       if (o.grasp_event) grasped_ = true;
     }
     aborted = aborted_;
-    fill_session(status);
+    fill_session(t_s, status);
     if (!s.ok()) {
       // Keep the last setpoint: the stream ramps down by itself (stale_after_s) if this persists.
       status.planner_ok = false;
@@ -177,13 +219,13 @@ GraspSession::Cycle GraspSession::cycle(double t_s, const JointInput& joint, dou
   return c;
 }
 
-void GraspSession::waiting_status(const std::string& problem, Status& status) {
+void GraspSession::waiting_status(double t_s, const std::string& problem, Status& status) {
   fill_held(RG_PHASE_IDLE, "waiting for a usable joint state: " + problem, status);
   status.joint_state_ok = false;
   status.planner_ok = true;
   status.stream_state = Status::STREAM_STOPPED;
   std::lock_guard<std::mutex> lock(mutex_);
-  fill_session(status);
+  fill_session(t_s, status);
 }
 
 }  // namespace reactive_grasp_ros

@@ -27,8 +27,7 @@ GripperLink::GripperLink(const WrapperParams& p, const rg_config& core, GraspSes
 }
 
 double GripperLink::state_time(const ros::Time& stamp) const {
-  const ros::Time now = ros::Time::now();
-  return session_.controller_time(stamp.isZero() || stamp > now ? now : stamp);
+  return session_.controller_time(stamp_or_now(stamp, ros::Time::now()));
 }
 
 void GripperLink::report(const rg_gripper_state& state) {

@@ -84,6 +84,7 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
     frames_ = std::make_unique<FrameResolver>(*tf_buffer_, p.base_link, p.tf_timeout_s, p.tf_tolerance_s);
+    force_ = std::make_unique<ExternalForceLink>(p, *frames_, *session_, root_nh, "JointVelocityController");
     target_sub_ = nh.subscribe("target", 20, &JointVelocityController::on_target, this);
     cloud_sub_ = nh.subscribe("cloud", 2, &JointVelocityController::on_cloud, this);
     hand_sub_ = nh.subscribe("operator_hand", 10, &JointVelocityController::on_hand, this);
@@ -92,8 +93,9 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
     services_ = advertise_session_services(nh, *session_);
     running_.store(true);
     planner_thread_ = std::thread(&JointVelocityController::planner_loop, this);
-    ROS_INFO("JointVelocityController: %zu joints %s -> %s, planner %.0f Hz; %s; %s", dof_, p.base_link.c_str(),
-             p.tip_link.c_str(), 1.0 / config_.setpoint_period_s, log.c_str(), gripper_->description().c_str());
+    ROS_INFO("JointVelocityController: %zu joints %s -> %s, planner %.0f Hz; %s; %s; %s", dof_, p.base_link.c_str(),
+             p.tip_link.c_str(), 1.0 / config_.setpoint_period_s, log.c_str(), gripper_->description().c_str(),
+             force_->description().c_str());
     return true;
   } catch (const std::exception& e) {
     ROS_ERROR("JointVelocityController: cannot initialise: %s", e.what());

@@ -236,6 +236,8 @@ const std::vector<WrapperParamInfo>& wrapper_parameter_table() {
     {"gripper/stall_time", "s", "the width within stall_tolerance this long: stalled (not moving)", false, &W::gripper_stall_time_s, 0.1, 0, kInf, true, true, nullptr},
     {"gripper/stall_tolerance", "m", "width change that counts as moving", false, &W::gripper_stall_tolerance_m, 0.0005, 0, 1, false, true, nullptr},
     {"gripper/max_width", "m", "the open width before any OPEN command (Franka Hand: 80 mm)", false, &W::gripper_max_width_m, 0.08, 0, 1, true, false, nullptr},
+    {"external_force/topic", "", "geometry_msgs/WrenchStamped, the force on the tool for the pick's compliant closure (rg_controller_set_external_force), any tf2 frame (\"\": no reports, the closure without force feedback; franka_ros: /franka_state_controller/F_ext)", false, &W::external_force_topic, std::string(""), 0, 0, false, false, nullptr},
+    {"external_force/sign", "", "+1: the message is the force the environment exerts on the robot (a wrist sensor's convention); -1: the force the robot exerts (franka_ros' F_ext)", false, &W::external_force_sign, 1, -1, 1, false, false, nullptr},
   };
   // clang-format on
   return table;
@@ -270,6 +272,12 @@ Parameters load_parameters(const XmlRpc::XmlRpcValue& ns, const std::string& pre
     known.insert(std::string(row.name).substr(0, std::string(row.name).find('/')));
     if (const XmlRpc::XmlRpcValue* v = find(ns, row.name))
       std::visit(Reader{*v, row, prefix + row.name, p.wrapper}, row.member);
+  }
+
+  // Only the two conventions: a 0 would silently drop every force.
+  if (p.wrapper.external_force_sign != 1 && p.wrapper.external_force_sign != -1) {
+    throw ParamError(prefix + "external_force/sign = " + std::to_string(p.wrapper.external_force_sign) +
+                     " must be +1 (the force on the robot) or -1 (the force the robot exerts: franka_ros' F_ext)");
   }
 
   // joint_limits: {<joint>: {max_acceleration: a, max_jerk: j}}, each key optional.
@@ -313,7 +321,7 @@ Parameters load_parameters(const XmlRpc::XmlRpcValue& ns, const std::string& pre
     for (const auto& kv : const_cast<XmlRpc::XmlRpcValue&>(ns)) {
       if (known.count(kv.first) == 0) p.warnings.push_back(prefix + kv.first + " is not a parameter (ignored)");
     }
-    for (const char* group : {"map", "interaction", "gripper"}) {
+    for (const char* group : {"map", "interaction", "gripper", "external_force"}) {
       const XmlRpc::XmlRpcValue* g = find(ns, group);
       if (g == nullptr || g->getType() != XmlRpc::XmlRpcValue::TypeStruct) continue;
       for (const auto& kv : *const_cast<XmlRpc::XmlRpcValue*>(g)) {
@@ -337,7 +345,7 @@ std::string generate_controller_yaml() {
        "#   devel/lib/reactive_grasp_ros/rg_param_table --write <repo>/ros1_wrapper\n"
        "# (test_parameters fails when this file differs from what the tables give.)\n"
        "# Each comment: documentation; valid range and unit.\n\n"
-       "# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area, gripper) ---\n";
+       "# --- the wrapper (chain, topics, timing, tf, obstacle map, interaction area, gripper, external force) ---\n";
   std::string group;
   for (const WrapperParamInfo& row : wrapper_parameter_table()) {
     const std::string name = row.name;

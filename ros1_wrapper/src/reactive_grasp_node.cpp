@@ -3,12 +3,14 @@
 // ros_control plugin share lives in the package's library: parameters (parameters.h), message
 // conversions and tf (conversions.h), the start/stop/abort state machine and the planner cycle
 // (grasp_session.h), ~status (status.h), the obstacle map (clearance_setup.h), the interaction
-// area (interaction.h), the gripper of the pick (gripper_link.h). The node adds its threads, topics, services,
+// area (interaction.h), the gripper of the pick (gripper_link.h), the external force on the tool
+// (force_link.h). The node adds its threads, topics, services,
 // dynamic_reconfigure and the markers.
 //
 // Threads:
 //   - ROS callbacks (AsyncSpinner): joint states, targets (tf2), point clouds (OctoMap), the
-//     operator's hand, the gripper's state (finger joints or its topic: gripper_link.h),
+//     operator's hand, the gripper's state (finger joints or its topic: gripper_link.h), the
+//     external force (force_link.h: converted here, handed to the core by the planner),
 //     services, dynamic_reconfigure;
 //   - the planner (rg_config.setpoint_period_s, 60 Hz): rg_controller_update with the latest
 //     joint state, the clearance query answered from the map, status, markers and the gripper
@@ -52,6 +54,7 @@
 #include "reactive_grasp_ros/StreamSample.h"
 #include "reactive_grasp_ros/clearance_setup.h"
 #include "reactive_grasp_ros/conversions.h"
+#include "reactive_grasp_ros/force_link.h"
 #include "reactive_grasp_ros/grasp_session.h"
 #include "reactive_grasp_ros/gripper_link.h"
 #include "reactive_grasp_ros/interaction.h"
@@ -174,6 +177,8 @@ class ReactiveGraspNode {
       throw StartupError(e.what());
     }
     ROS_INFO("reactive_grasp: %s", gripper_->description().c_str());
+    force_ = std::make_unique<ExternalForceLink>(p, *frames_, *session_, nh_, "reactive_grasp");
+    ROS_INFO("reactive_grasp: %s", force_->description().c_str());
     ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     joint_state_sub_ = nh_.subscribe(p.joint_state_topic, 20, &ReactiveGraspNode::on_joint_state, this, hints);
     target_sub_ = pnh_.subscribe("target", 20, &ReactiveGraspNode::on_target, this, hints);
@@ -208,7 +213,7 @@ class ReactiveGraspNode {
       Status status;
       status.header.stamp = ros::Time::now();
       status.header.frame_id = base_link_;
-      session_->waiting_status(problem, status);
+      session_->waiting_status(session_->controller_time(status.header.stamp), problem, status);
       status_pub_.publish(status);
       if ((ros::Time::now() - waiting_since).toSec() > 2.0) {
         ROS_WARN_THROTTLE(2.0, "reactive_grasp: %s", status.stop_reason_text.c_str());
@@ -544,6 +549,7 @@ class ReactiveGraspNode {
   std::unique_ptr<InteractionArea> interaction_;
 
   std::unique_ptr<GripperLink> gripper_;
+  std::unique_ptr<ExternalForceLink> force_;
 
   std::unique_ptr<RealtimeStream> stream_;
   std::atomic<bool> running_{false};

@@ -1,5 +1,6 @@
 // Messages into the base frame (conversions.h) against closed forms: a camera frame rotated 90°
-// about z and shifted by (1, 2, 3) in tf2, targets / clouds / points expressed in it; the tf
+// about z and shifted by (1, 2, 3) in tf2, targets / clouds / points expressed in it; a force
+// sensor frame rotated about two axes, its forces rotated (not shifted) and sign-corrected; the tf
 // fallback within and beyond tf_tolerance; the refusals (non-finite, non-unit, no frame).
 #include <gtest/gtest.h>
 
@@ -8,6 +9,7 @@
 #include <string>
 
 #include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <ros/time.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2_ros/buffer.h>
@@ -169,6 +171,87 @@ TEST(PointInBase, EmptyFrameIsTheBaseAndNonFinitePointsAreRefused) {
   m.point.z = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(point_in_base(m, frames, &p, &error));
   EXPECT_EQ(error, "position is not finite");
+}
+
+namespace {
+
+geometry_msgs::WrenchStamped wrench_in(const std::string& frame, double stamp_s, double fx, double fy, double fz) {
+  geometry_msgs::WrenchStamped m;
+  m.header.frame_id = frame;
+  m.header.stamp = ros::Time(stamp_s);
+  m.wrench.force.x = fx;
+  m.wrench.force.y = fy;
+  m.wrench.force.z = fz;
+  m.wrench.torque.x = 7.0;  // never used: the core takes the force at the tool
+  return m;
+}
+
+}  // namespace
+
+TEST(ForceInBase, RotatedIntoTheBaseFrameNotShiftedAndSignCorrected) {
+  Frames f;
+  // A sensor frame at (1, 2, 3), rotated by q = Rz(90°) Rx(90°): tf2 composes the quaternion,
+  // the expectation below is the hand-computed matrix.
+  geometry_msgs::TransformStamped sensor = base_T_camera(10.0);
+  sensor.child_frame_id = "sensor";
+  const tf2::Quaternion q =
+      tf2::Quaternion(tf2::Vector3(0, 0, 1), M_PI / 2) * tf2::Quaternion(tf2::Vector3(1, 0, 0), M_PI / 2);
+  sensor.transform.rotation.x = q.x();
+  sensor.transform.rotation.y = q.y();
+  sensor.transform.rotation.z = q.z();
+  sensor.transform.rotation.w = q.w();
+  f.buffer.setTransform(sensor, "test");
+  sensor.header.stamp = ros::Time(11.0);
+  f.buffer.setTransform(sensor, "test");
+  const FrameResolver frames(f.buffer, "base", 0.0, 0.5);
+  // Rx(90°) (1, 2, 3) = (1, -3, 2); Rz(90°) (x, y, z) = (-y, x, z): (3, 1, 2). The translation
+  // (1, 2, 3) does not apply to a force.
+  ForceInBase r = force_in_base(wrench_in("sensor", 10.5, 1.0, 2.0, 3.0), frames, +1, ros::Time(20.0));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_NEAR(r.base_force_n[0], 3.0, 1e-12);
+  EXPECT_NEAR(r.base_force_n[1], 1.0, 1e-12);
+  EXPECT_NEAR(r.base_force_n[2], 2.0, 1e-12);
+  EXPECT_EQ(r.stamp, ros::Time(10.5));
+  // franka_ros' convention (the force the robot exerts): negated.
+  r = force_in_base(wrench_in("sensor", 10.5, 1.0, 2.0, 3.0), frames, -1, ros::Time(20.0));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_NEAR(r.base_force_n[0], -3.0, 1e-12);
+  EXPECT_NEAR(r.base_force_n[1], -1.0, 1e-12);
+  EXPECT_NEAR(r.base_force_n[2], -2.0, 1e-12);
+  // The camera frame (90° about z): (fx, fy, fz) -> (-fy, fx, fz); the base frame: as given.
+  r = force_in_base(wrench_in("camera", 10.5, 1.0, 2.0, 3.0), frames, +1, ros::Time(20.0));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_NEAR(r.base_force_n[0], -2.0, 1e-12);
+  EXPECT_NEAR(r.base_force_n[1], 1.0, 1e-12);
+  r = force_in_base(wrench_in("base", 15.0, 1.0, 2.0, 3.0), frames, -1, ros::Time(20.0));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.base_force_n[0], -1.0);
+  EXPECT_EQ(r.base_force_n[2], -3.0);
+  // Stamps as for targets: zero or from the future means "now".
+  EXPECT_EQ(force_in_base(wrench_in("base", 0.0, 1, 0, 0), frames, 1, ros::Time(20.0)).stamp, ros::Time(20.0));
+  EXPECT_EQ(force_in_base(wrench_in("base", 25.0, 1, 0, 0), frames, 1, ros::Time(20.0)).stamp, ros::Time(20.0));
+  EXPECT_EQ(stamp_or_now(ros::Time(19.0), ros::Time(20.0)), ros::Time(19.0));
+}
+
+TEST(ForceInBase, UnknownFramesBadForcesAndBadSignsAreRefusedWithTheReason) {
+  Frames f;
+  const FrameResolver frames(f.buffer, "base", 0.0, 0.5);
+  ForceInBase r = force_in_base(wrench_in("nowhere", 10.5, 1, 2, 3), frames, -1, ros::Time(20.0));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("no transform base <- nowhere"), std::string::npos) << r.error;
+  r = force_in_base(wrench_in("", 10.5, 1, 2, 3), frames, -1, ros::Time(20.0));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("frame_id is empty"), std::string::npos) << r.error;
+  r = force_in_base(wrench_in("base", 10.5, 1, std::numeric_limits<double>::quiet_NaN(), 3), frames, 1,
+                    ros::Time(20.0));
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "force is not finite");
+  r = force_in_base(wrench_in("camera", 10.5, 2e4, 0, 0), frames, 1, ros::Time(20.0));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("beyond the core's bound"), std::string::npos) << r.error;
+  r = force_in_base(wrench_in("base", 10.5, 1, 2, 3), frames, 0, ros::Time(20.0));
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "sign 0 is neither +1 nor -1");
 }
 
 int main(int argc, char** argv) {

@@ -44,6 +44,7 @@ struct Loop {
   GraspSession session;
   StreamLimitCheck check{model.limits(), config.sample_period_s};
   double t_s = 0.0;
+  double cycle_t_s = 0.0;  // t_s of the last cycle
   int cycles = 0, grasp_events = 0;
   Status status;
   rg::PlannerOutput out;
@@ -100,6 +101,7 @@ struct Loop {
       joint.qd_rad_s = qd.data();
       joint.problem = joint_problem;
       status = Status();
+      cycle_t_s = t_s;
       last = session.cycle(t_s, joint, 1.0, stream, 0, status, out);
       if (last.grasp_event) ++grasp_events;
       if (phases.empty() || phases.back() != status.phase) phases.push_back(status.phase);
@@ -357,6 +359,61 @@ TEST(GraspSession, RefusedTargetsAreCountedWithTheirReasonAndTheLastGoodOneIsKep
   EXPECT_EQ(l.status.targets_accepted, 1u);
   EXPECT_EQ(l.status.targets_rejected, 3u);
   EXPECT_EQ(l.status.phase, Status::PHASE_APPROACHING) << "still tracking the good target";
+}
+
+TEST(GraspSession, ForceReportsReachTheCoreAtTheNextCycleAndTheStatusShowsTheirAge) {
+  Loop l;
+  l.feed(0.3, 0.0, -0.1);
+  l.run(0.1);
+  EXPECT_EQ(l.status.external_force_age, -1.0) << "none yet";
+  EXPECT_FALSE(l.status.external_force_fresh);
+  ForceInBase f;
+  f.ok = true;
+  f.stamp = ros::Time(100.0 + l.t_s - 0.02);  // ROS time; the session's clock origin is 100 s
+  f.base_force_n = {{1.0, -2.0, 0.5}};
+  EXPECT_EQ(l.session.set_external_force(f), "");
+  // Not handed to the core outside a planner cycle.
+  Status waiting;
+  l.session.waiting_status(l.t_s, "", waiting);
+  EXPECT_EQ(waiting.external_forces_accepted, 0u);
+  EXPECT_EQ(waiting.external_force_age, -1.0);
+  const double stamp_s = l.t_s - 0.02;
+  l.run(1.0 / 60.0);  // one cycle, at l.t_s (then its ticks)
+  EXPECT_EQ(l.status.external_forces_accepted, 1u);
+  EXPECT_EQ(l.status.external_force.x, 1.0);
+  EXPECT_EQ(l.status.external_force.y, -2.0);
+  EXPECT_EQ(l.status.external_force.z, 0.5);
+  EXPECT_NEAR(l.status.external_force_age, 0.02, 1e-9);
+  EXPECT_TRUE(l.status.external_force_fresh);
+  // No newer report: it ages past the core's external_force_timeout_s (0.1 s).
+  l.run(0.2);
+  EXPECT_NEAR(l.status.external_force_age, l.cycle_t_s - stamp_s, 1e-9);
+  EXPECT_GT(l.status.external_force_age, 0.2);
+  EXPECT_FALSE(l.status.external_force_fresh);
+  EXPECT_EQ(l.status.external_forces_accepted, 1u);
+  // Two reports between cycles: the newer replaces the older (the core keeps one anyway).
+  f.stamp = ros::Time(100.0 + l.t_s);
+  EXPECT_EQ(l.session.set_external_force(f), "");
+  f.base_force_n = {{0.0, 0.0, -4.0}};
+  EXPECT_EQ(l.session.set_external_force(f), "");
+  l.run(1.0 / 60.0);
+  EXPECT_EQ(l.status.external_forces_accepted, 2u);
+  EXPECT_EQ(l.status.external_force.z, -4.0);
+  EXPECT_TRUE(l.status.external_force_fresh);
+  // Dropped reports: a failed conversion and one the core refuses; the last good one stays.
+  ForceInBase bad;
+  bad.error = "no transform panda_link0 <- nowhere";
+  EXPECT_EQ(l.session.set_external_force(bad), bad.error);
+  ForceInBase huge = f;
+  huge.base_force_n = {{2e4, 0.0, 0.0}};
+  EXPECT_EQ(l.session.set_external_force(huge), "");
+  l.run(1.0 / 60.0);
+  EXPECT_EQ(l.status.external_forces_rejected, 2u);
+  EXPECT_NE(l.status.last_external_force_error.find("the core refused it: "), std::string::npos)
+      << l.status.last_external_force_error;
+  EXPECT_EQ(l.status.external_forces_accepted, 2u);
+  EXPECT_EQ(l.status.external_force.z, -4.0);
+  EXPECT_EQ(l.status.phase, Status::PHASE_APPROACHING) << "the paper's behaviour: forces change nothing";
 }
 
 TEST(Reconfigure, AppliesTheGeneratedConfigByNameAndRefusesAllOrNothing) {

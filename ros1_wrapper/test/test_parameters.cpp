@@ -164,6 +164,30 @@ TEST(Parameters, WrapperValuesAreCheckedAgainstTheirTable) {
   EXPECT_NE(error_of(ns).find("~joint_limits/panda_joint2/max_acc is unknown"), std::string::npos);
 }
 
+TEST(Parameters, TheExternalForceSignIsPlusOrMinusOne) {
+  const Parameters defaults = load_parameters(XmlRpc::XmlRpcValue(), "~");
+  EXPECT_EQ(defaults.wrapper.external_force_topic, "") << "no force reports unless configured";
+  EXPECT_EQ(defaults.wrapper.external_force_sign, 1) << "the core's convention: the force on the robot";
+  XmlRpc::XmlRpcValue force;
+  force["topic"] = "/franka_state_controller/F_ext";
+  force["sign"] = -1;
+  const Parameters franka = load_parameters(ns_with("external_force", force), "~");
+  EXPECT_EQ(franka.wrapper.external_force_topic, "/franka_state_controller/F_ext");
+  EXPECT_EQ(franka.wrapper.external_force_sign, -1);
+  EXPECT_TRUE(franka.warnings.empty());
+  force["sign"] = 0;
+  EXPECT_EQ(error_of(ns_with("external_force", force)),
+            "~external_force/sign = 0 must be +1 (the force on the robot) or -1 (the force the robot exerts: "
+            "franka_ros' F_ext)");
+  force["sign"] = 2;
+  EXPECT_EQ(error_of(ns_with("external_force", force)), "~external_force/sign = 2 is out of range [-1, 1]");
+  force["sign"] = -0.5;
+  EXPECT_EQ(error_of(ns_with("external_force", force)), "~external_force/sign = -0.5 must be an integer");
+  force = XmlRpc::XmlRpcValue();
+  force["topik"] = "/f";
+  ASSERT_EQ(load_parameters(ns_with("external_force", force), "~").warnings.size(), 1u);
+}
+
 TEST(Parameters, UnknownNamesAreWarnedAboutNotIgnoredSilently) {
   XmlRpc::XmlRpcValue ns;
   ns["alpha_max"] = 0.2;  // a typo of alpha_max_m_s

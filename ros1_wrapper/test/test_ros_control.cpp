@@ -1,6 +1,7 @@
 // rostests sim_ros_control and sim_ros_control_pick: reactive_grasp_ros/JointVelocityController in a
 // real controller_manager (sim_hw_node, 1 kHz) through controller_manager's own services; the
-// pick with sim_hw_node's simulated Franka Hand; and sim_topic_path (the node's command topic). The
+// pick with sim_hw_node's simulated Franka Hand; sim_ros_control_force (franka_state_controller's
+// F_ext as franka_control.yaml takes it); and sim_topic_path (the node's command topic). The
 // sim checks every command it gets, one per cycle, against the Franka limits by finite
 // differences, held commands and switches included (~command_check): the verdict is independent of
 // the plugin's own stream.
@@ -9,15 +10,18 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <controller_manager_msgs/LoadController.h>
 #include <controller_manager_msgs/SwitchController.h>
 #include <controller_manager_msgs/UnloadController.h>
 #include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
@@ -94,6 +98,11 @@ struct Watch {
       }
     });
   }
+  /// subscribe() and subscribe_joint_states(): what every scenario watches.
+  void subscribe_with_joint_states(ros::NodeHandle& nh) {
+    subscribe(nh);
+    subscribe_joint_states(nh);
+  }
   void subscribe_joint_states(ros::NodeHandle& nh) {
     js_sub =
         nh.subscribe<sensor_msgs::JointState>("/joint_states", 10, [this](const sensor_msgs::JointState::ConstPtr& js) {
@@ -135,6 +144,28 @@ struct Watch {
     }
     return done();
   }
+};
+
+/// Calls `publish_once` every `period_s` on a thread of its own until stop() (or destruction): a
+/// sensor's stream.
+class Repeater {
+ public:
+  Repeater(std::function<void()> publish_once, double period_s)
+      : thread_([this, f = std::move(publish_once), period_s] {
+          while (running_.load() && ros::ok()) {
+            f();
+            ros::WallDuration(period_s).sleep();
+          }
+        }) {}
+  ~Repeater() { stop(); }
+  void stop() {
+    running_.store(false);
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::atomic<bool> running_{true};
+  std::thread thread_;
 };
 
 std::string command_check(bool* ok) {
@@ -181,8 +212,7 @@ bool load_refused_naming(Watch& w, const std::string& controller, const std::str
 TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
   ros::NodeHandle nh;
   Watch w;
-  w.subscribe(nh);
-  w.subscribe_joint_states(nh);
+  w.subscribe_with_joint_states(nh);
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
@@ -207,24 +237,21 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
   // hand_timeout (1 s, interaction/enabled false).
   ros::Publisher hand_pub =
       nh.advertise<geometry_msgs::PointStamped>(std::string("/") + kController + "/operator_hand", 10);
-  std::atomic<bool> hand{true};
-  std::thread hand_thread([&] {
-    while (hand.load() && ros::ok()) {
-      geometry_msgs::PointStamped h;
-      h.header.frame_id = "panda_link0";
-      h.header.stamp = ros::Time::now();
-      const Status s = w.last();
-      h.point.x = s.tool_position.x;
-      h.point.y = s.tool_position.y + 0.55;
-      h.point.z = 1.0;
-      hand_pub.publish(h);
-      ros::WallDuration(0.05).sleep();
-    }
-  });
+  Repeater hand(
+      [&] {
+        geometry_msgs::PointStamped h;
+        h.header.frame_id = "panda_link0";
+        h.header.stamp = ros::Time::now();
+        const Status s = w.last();
+        h.point.x = s.tool_position.x;
+        h.point.y = s.tool_position.y + 0.55;
+        h.point.z = 1.0;
+        hand_pub.publish(h);
+      },
+      0.05);
   const bool slowed = w.wait_for([&] { return w.last().speed_scale > 0.2 && w.last().speed_scale < 0.8; }, 5.0);
   const double scale = w.last().speed_scale;
-  hand = false;
-  hand_thread.join();
+  hand.stop();
   EXPECT_TRUE(slowed) << "speed scale with the hand near: " << scale;
   RecordProperty("interaction_speed_scale", std::to_string(scale));
   std::printf("plugin: operator hand 0.25 m from the tool's cylinder: speed scale %.3f\n", scale);
@@ -251,8 +278,7 @@ TEST(SimRosControl, LoadStartGraspSwitchClearTargetUnload) {
 TEST(SimRosControlPick, ThePluginPicksTheObjectWithTheSimulatedHand) {
   ros::NodeHandle nh;
   Watch w;
-  w.subscribe(nh);
-  w.subscribe_joint_states(nh);
+  w.subscribe_with_joint_states(nh);
   w.subscribe_gripper(nh);
   ros::AsyncSpinner spinner(1);
   spinner.start();
@@ -293,6 +319,66 @@ TEST(SimRosControlPick, ThePluginPicksTheObjectWithTheSimulatedHand) {
 
   // A configuration that cannot pick (the pick on, the gripper off) refuses the load, naming it.
   EXPECT_TRUE(load_refused_naming(w, "no_gripper_controller", "gripper/enabled")) << "no error naming gripper/enabled";
+}
+
+// The external force as on a Franka cell (test/sim_ros_control_force.test): franka_control.yaml
+// subscribes /franka_state_controller/F_ext with sign -1; the test publishes it as
+// franka_state_controller does, in panda_K (here a static frame rotated by rpy (0, 90°, 0) from
+// panda_link0: Ry(90°) (x, y, z) = (z, y, -x)). ~status shows it in panda_link0, negated. A sign
+// of 0 refuses the load, naming the parameter.
+TEST(SimRosControlForce, FrankasFExtIsRotatedIntoTheBaseAndNegated) {
+  ros::NodeHandle nh;
+  Watch w;
+  w.subscribe_with_joint_states(nh);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const std::string ns = std::string("/") + kController + "/";
+  std::string topic;
+  int sign = 0;
+  ASSERT_TRUE(ros::param::get(ns + "external_force/topic", topic));
+  ASSERT_TRUE(ros::param::get(ns + "external_force/sign", sign));
+  EXPECT_EQ(topic, "/franka_state_controller/F_ext");
+  EXPECT_EQ(sign, -1);
+  ros::Publisher pub = nh.advertise<geometry_msgs::WrenchStamped>(topic, 10);
+
+  ASSERT_TRUE(load(kController));
+  ASSERT_TRUE(switch_to(true));
+  ASSERT_TRUE(w.wait_for([&] { return pub.getNumSubscribers() > 0; }, 10.0)) << "the controller does not subscribe";
+  // franka_state_controller's rate (30 Hz), K_F_ext_hat_K = (1, 2, 3) N: Ry(90°) gives (3, 2, -1),
+  // the sign (-3, -2, 1).
+  Repeater f_ext(
+      [&] {
+        geometry_msgs::WrenchStamped f;
+        f.header.frame_id = "panda_K";
+        f.header.stamp = ros::Time::now();
+        f.wrench.force.x = 1.0;
+        f.wrench.force.y = 2.0;
+        f.wrench.force.z = 3.0;
+        f.wrench.torque.x = 0.4;
+        pub.publish(f);
+      },
+      1.0 / 30.0);
+  const bool fresh = w.wait_for(
+      [&] {
+        const Status s = w.last();
+        return s.external_force_fresh && s.external_forces_accepted > 5;
+      },
+      10.0);
+  const Status s = w.last();
+  f_ext.stop();
+  ASSERT_TRUE(fresh) << "no fresh force in ~status; last error: " << s.last_external_force_error;
+  EXPECT_NEAR(s.external_force.x, -3.0, 1e-9);
+  EXPECT_NEAR(s.external_force.y, -2.0, 1e-9);
+  EXPECT_NEAR(s.external_force.z, 1.0, 1e-9);
+  EXPECT_GE(s.external_force_age, -1e-3);
+  EXPECT_LT(s.external_force_age, 0.1);
+  EXPECT_EQ(s.external_forces_rejected, 0u) << s.last_external_force_error;
+  // No more reports: it goes stale for the core (external_force_timeout_s), the status says so.
+  EXPECT_TRUE(w.wait_for([&] { return !w.last().external_force_fresh; }, 2.0));
+
+  stop_unload_and_check(w, " (external force)");
+  EXPECT_TRUE(load_refused_naming(w, "bad_force_controller", "external_force/sign"))
+      << "no error naming external_force/sign";
 }
 
 // The node's command topic into a real JointGroupVelocityController (test/sim_topic_path.test).

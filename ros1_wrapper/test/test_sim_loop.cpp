@@ -9,6 +9,7 @@
 //   SimLoop.LosingJointStatesRampsTheOutputToZero   (sim_joint_state_loss.test)
 //   SimLoop.SoakMovingObstaclesBadTargetsPausedJointStates   (sim_soak.test)
 //   SimLoop.OperatorHandSlowsTheArmAndReconfigureChangesTheCore   (sim_interaction.test; and the services)
+//   SimLoop.ExternalForceIsRotatedSignCorrectedAndAnUnknownFrameDropped   (sim_external_force.test)
 //   StartupErrors.*   (startup_errors.test)
 //
 // Every SimLoop scenario also checks the whole published stream against the Franka limits
@@ -41,7 +42,9 @@
 #include <dynamic_reconfigure/Reconfigure.h>
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -1012,6 +1015,102 @@ TEST(SimLoop, OperatorHandSlowsTheArmAndReconfigureChangesTheCore) {
   expect_stream_healthy(o);
 }
 
+// The external force on the tool (test/sim_external_force.test): a WrenchStamped on /wrist_force in
+// the static frame force_sensor (rpy (90°, 0, 90°) from panda_link0: R = Rz(90°) Rx(90°)), the node
+// configured with external_force/sign -1 (franka_ros' convention). ~status shows the report the
+// core took: rotated and negated, its age from its stamp; a report in an unknown frame is dropped,
+// named in ~status and on /rosout, and the last good one stays.
+TEST(SimLoop, ExternalForceIsRotatedSignCorrectedAndAnUnknownFrameDropped) {
+  Observer o;
+  ros::NodeHandle nh;
+  ros::Publisher pub = nh.advertise<geometry_msgs::WrenchStamped>("/wrist_force", 10);
+  std::mutex log_mutex;
+  std::vector<std::string> warnings;
+  ros::Subscriber log_sub =
+      nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [&](const rosgraph_msgs::Log::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(log_mutex);
+        if (m->level >= rosgraph_msgs::Log::WARN) warnings.push_back(m->msg);
+      });
+  int sign = 0;
+  ASSERT_TRUE(ros::param::get("/reactive_grasp/external_force/sign", sign));
+  ASSERT_EQ(sign, -1) << "sim_external_force.test sets franka_ros' convention";
+  ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
+  ASSERT_TRUE(o.wait_for([&] { return pub.getNumSubscribers() > 0; }, 10.0)) << "the node does not subscribe";
+  auto wrench = [](const std::string& frame, const ros::Time& stamp) {
+    geometry_msgs::WrenchStamped w;
+    w.header.frame_id = frame;
+    w.header.stamp = stamp;
+    w.wrench.force.x = 1.0;
+    w.wrench.force.y = 2.0;
+    w.wrench.force.z = 3.0;
+    w.wrench.torque.z = 5.0;
+    return w;
+  };
+  // 50 Hz in the sensor frame, stamped now. Rx(90°) (1, 2, 3) = (1, -3, 2), then Rz(90°):
+  // (3, 1, 2); the sign: (-3, -1, -2).
+  std::atomic<bool> publishing{true};
+  std::thread publisher([&] {
+    while (publishing.load() && ros::ok()) {
+      pub.publish(wrench("force_sensor", ros::Time::now()));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  const bool fresh =
+      o.wait_for([&] { return o.status.external_force_fresh && o.status.external_forces_accepted > 5; }, 10.0);
+  Status s;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    s = o.status;
+  }
+  publishing.store(false);
+  publisher.join();
+  ASSERT_TRUE(fresh) << "no fresh force in ~status; last error: " << s.last_external_force_error;
+  EXPECT_NEAR(s.external_force.x, -3.0, 1e-9);
+  EXPECT_NEAR(s.external_force.y, -1.0, 1e-9);
+  EXPECT_NEAR(s.external_force.z, -2.0, 1e-9);
+  EXPECT_GE(s.external_force_age, -1e-3) << "the report is not from the future";
+  EXPECT_LT(s.external_force_age, 0.1) << "a report 20 ms apart is fresh";
+  EXPECT_EQ(s.external_forces_rejected, 0u) << s.last_external_force_error;
+
+  // One stamped 3 s ago: the controller clock sees its age, the core does not use it.
+  pub.publish(wrench("force_sensor", ros::Time::now() - ros::Duration(3.0)));
+  EXPECT_TRUE(o.wait_for([&] { return o.status.external_force_age > 2.9; }, 5.0));
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_LT(o.status.external_force_age, 3.5);
+    EXPECT_FALSE(o.status.external_force_fresh);
+    EXPECT_NEAR(o.status.external_force.y, -1.0, 1e-9);
+  }
+
+  // An unknown frame: dropped with the reason, the last good report stays.
+  std::uint64_t accepted = 0;
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    accepted = o.status.external_forces_accepted;
+  }
+  pub.publish(wrench("no_such_frame", ros::Time::now()));
+  ASSERT_TRUE(o.wait_for([&] { return o.status.external_forces_rejected >= 1; }, 5.0)) << "not dropped";
+  {
+    std::lock_guard<std::mutex> lock(o.mutex_);
+    EXPECT_NE(o.status.last_external_force_error.find("no_such_frame"), std::string::npos)
+        << o.status.last_external_force_error;
+    EXPECT_EQ(o.status.external_forces_accepted, accepted);
+    EXPECT_NEAR(o.status.external_force.x, -3.0, 1e-9);
+    EXPECT_GT(o.status.external_force_age, 2.9) << "still the report of 3 s ago";
+  }
+  const bool logged = o.wait_for(
+      [&] {
+        std::lock_guard<std::mutex> lock(log_mutex);
+        for (const std::string& w : warnings)
+          if (w.find("external force dropped") != std::string::npos && w.find("no_such_frame") != std::string::npos)
+            return true;
+        return false;
+      },
+      5.0);
+  EXPECT_TRUE(logged) << "no warning on /rosout naming the frame";
+  expect_stream_healthy(o, 200);  // the test takes about a second
+}
+
 // ---------------------------------------------------------------------------------------
 // Start-up errors: the node exits non-zero and says why. Each case runs the node binary (next to
 // this test's) under a name of its own, against rostest's master.
@@ -1094,6 +1193,9 @@ TEST(StartupErrors, AnInvalidParameterIsReportedByItsName) {
   r = run_node("__name:=rg_bad_timeout _joint_state_timeout:=-1.0");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("~joint_state_timeout = -1 is out of range (0, inf) s"), std::string::npos) << r.output;
+  r = run_node("__name:=rg_bad_force_sign _external_force/sign:=0");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("~external_force/sign = 0 must be +1"), std::string::npos) << r.output;
 }
 
 int main(int argc, char** argv) {

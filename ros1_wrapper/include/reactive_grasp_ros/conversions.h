@@ -1,6 +1,6 @@
 // Messages in, core types out: frames through tf2 into the chain's base frame, targets, point
-// clouds and the operator's hand. Shared by reactive_grasp_node and the ros_control plugin; no
-// ROS communication (a tf2_ros::Buffer filled by the caller's listener), so it is unit-tested.
+// clouds, the operator's hand and the external force on the tool. Shared by reactive_grasp_node and the ros_control
+// plugin; no ROS communication (a tf2_ros::Buffer filled by the caller's listener), so it is unit-tested.
 #pragma once
 
 #include <array>
@@ -9,6 +9,7 @@
 
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <ros/time.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2/LinearMath/Transform.h>
@@ -40,6 +41,10 @@ class FrameResolver {
   double timeout_s_, tolerance_s_;
 };
 
+/// The stamp data is taken at: `stamp`, or `now` if it is zero or ahead of `now` (a publisher's
+/// clock slightly ahead). Targets, gripper states and force reports alike.
+ros::Time stamp_or_now(const ros::Time& stamp, const ros::Time& now);
+
 /// A target pose, checked and in the base frame.
 struct TargetInBase {
   bool ok = false;
@@ -66,6 +71,22 @@ CloudInBase cloud_in_base(const sensor_msgs::PointCloud2& msg, const FrameResolv
 /// is not finite or its frame is unknown.
 bool point_in_base(const geometry_msgs::PointStamped& msg, const FrameResolver& frames, std::array<double, 3>* base_p,
                    std::string* error);
+
+/// An external force report, checked and in the base frame.
+struct ForceInBase {
+  bool ok = false;
+  std::string error;                     ///< why not (when !ok)
+  ros::Time stamp;                       ///< stamp_or_now of the message's stamp
+  std::array<double, 3> base_force_n{};  ///< the force the environment exerts on the robot [N]
+};
+
+/// The force of `msg` (its torque is not used: the core needs the force at the tool) rotated from
+/// header.frame_id into the base frame (tf2 at the stamp, as targets) and multiplied by `sign`:
+/// +1 when the message is the force on the robot, -1 when it is the force the robot exerts
+/// (franka_ros' F_ext, K_F_ext_hat_K in panda_K). Refuses a sign other than +-1, a non-finite
+/// force, a component beyond +-MAX_EXTERNAL_FORCE_N (the core's bound) and an unknown frame.
+ForceInBase force_in_base(const geometry_msgs::WrenchStamped& msg, const FrameResolver& frames, int sign,
+                          const ros::Time& now);
 
 /// geometry_msgs::Point from 3 doubles.
 geometry_msgs::Point to_point(const double* xyz);

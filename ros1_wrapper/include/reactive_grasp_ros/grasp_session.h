@@ -2,7 +2,8 @@
 // the start / stop / abort / clear-target state machine behind the ~start, ~stop, ~abort and
 // ~clear_target services, the target's health, the grasp latch, and the planner cycle (joint
 // state check, rg_controller_update, the setpoint or stop handed to the 1 kHz stream, ~status),
-// and the gripper state reported to the core's pick phases.
+// the gripper state reported to the core's pick phases and the external force on the tool (handed
+// to the core by the planner cycle).
 //
 // The callers only move data: messages in (conversions.h), the cycle at the planner rate, the
 // status and the grasp event out. Every method may be called from any thread (one mutex, never
@@ -56,6 +57,13 @@ class GraspSession {
   /// Counts a gripper state the caller refused before the core saw it (a broken message).
   void reject_gripper_state();
 
+  /// Takes a converted force report (force_in_base): the next planner cycle hands it to the core
+  /// (rg_controller_set_external_force, its stamp in controller time) before rg_controller_update,
+  /// so the core hears of forces from the planner thread only; a newer report replaces one still
+  /// waiting (the core keeps only the latest anyway). A failed conversion is counted and its
+  /// reason kept for ~status. Returns "" or the reason.
+  std::string set_external_force(const ForceInBase& force);
+
   // The services. Each returns the message for the std_srvs/Trigger response.
   std::string start();         ///< resume (rg_controller_resume)
   std::string stop();          ///< smooth stop by the core (rg_controller_request_stop)
@@ -89,11 +97,12 @@ class GraspSession {
   Cycle cycle(double t_s, const JointInput& joint, double speed_scale, RealtimeStream& stream, std::uint64_t overruns,
               Status& status, rg_planner_output& out);
 
-  /// The status before the first cycle (waiting for a usable joint state).
-  void waiting_status(const std::string& problem, Status& status);
+  /// The status before the first cycle (waiting for a usable joint state) at controller time `t_s`.
+  void waiting_status(double t_s, const std::string& problem, Status& status);
 
  private:
-  void fill_session(Status& status);  // under mutex_
+  void fill_session(double t_s, Status& status);  // under mutex_; t_s: controller time of the status
+  void hand_over_force();                         // under mutex_
 
   std::mutex mutex_;
   reactive_grasp::Controller controller_;
@@ -107,6 +116,10 @@ class GraspSession {
   bool have_gripper_state_ = false;
   rg_gripper_state gripper_state_{};
   std::uint64_t gripper_states_rejected_ = 0;
+  bool force_pending_ = false, have_force_ = false;
+  rg_external_force pending_force_{}, force_{};  // waiting for the next cycle; the last the core took
+  std::uint64_t forces_accepted_ = 0, forces_rejected_ = 0;
+  std::string last_force_error_;
   std::atomic<bool> abort_requested_{false};
   bool stopped_for_joint_state_ = false;  // planner thread only
 };

@@ -7,13 +7,16 @@
 // the planner rate: rg_controller_update on the latest measured state, setpoints handed to the
 // stream through its triple buffer, the status, grasp event and gripper command published from
 // there. Targets (geometry_msgs/PoseStamped, any tf2 frame), point clouds (the OctoMap clearance),
-// the operator's hand (geometry_msgs/PointStamped, the interaction area of §4.3) and the gripper's
-// state (the finger joints of a JointState topic, or GripperState) come in through the
+// the operator's hand (geometry_msgs/PointStamped, the interaction area of §4.3), the gripper's
+// state (the finger joints of a JointState topic, or GripperState) and the external force on the
+// tool (geometry_msgs/WrenchStamped, external_force/topic; the planner hands it to the core) come
+// in through the
 // controller's node handle, on the controller_manager's spinner threads, never update()'s.
 // Parameters, conversions, the tf fallback, the start/stop/abort state machine with its services,
 // the planner cycle, ~status, the interaction area's speed scale and the gripper of the pick
-// phases (~gripper_command out, its state to the core) are the package library's (parameters.h,
-// conversions.h, grasp_session.h, status.h, interaction.h, gripper_link.h), shared with
+// phases (~gripper_command out, its state to the core) and the external force are the package
+// library's (parameters.h, conversions.h, grasp_session.h, status.h, interaction.h, gripper_link.h,
+// force_link.h), shared with
 // reactive_grasp_node: the two cannot drift.
 //
 // Switching: starting() activates a stream that the planner thread prepared beforehand (two
@@ -47,6 +50,7 @@
 
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/conversions.h"
+#include "reactive_grasp_ros/force_link.h"
 #include "reactive_grasp_ros/grasp_session.h"
 #include "reactive_grasp_ros/gripper_link.h"
 #include "reactive_grasp_ros/interaction.h"
@@ -109,6 +113,7 @@ class JointVelocityController : public controller_interface::Controller<hardware
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<FrameResolver> frames_;
+  std::unique_ptr<ExternalForceLink> force_;  // after frames_ and session_: destroyed before them
   ros::Subscriber target_sub_, cloud_sub_, hand_sub_;
   ros::Publisher status_pub_, grasp_pub_;
   std::vector<ros::ServiceServer> services_;  // ~start, ~stop, ~abort, ~clear_target

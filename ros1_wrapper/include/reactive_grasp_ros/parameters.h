@@ -5,7 +5,8 @@
 //     (rg_config_param_count / _info / _set_param / rg_config_validate): names, units, kinds,
 //     defaults and ranges are never restated here; an invalid value is refused by the core with
 //     a message that names the parameter;
-//   - the wrapper's own parameters (chain, topics, timeouts, tf, map, interaction area, gripper):
+//   - the wrapper's own parameters (chain, topics, timeouts, tf, map, interaction area, gripper,
+//     external force):
 //     wrapper_parameter_table() below, with name, unit, default, range and one line of doc.
 // Both are read from the private namespace as one XmlRpcValue (ros::NodeHandle::getParam of the
 // namespace), so loading is a pure function, unit-tested without a master. config/controller.yaml
@@ -55,6 +56,9 @@ struct WrapperParams {
   std::string gripper_state_source, gripper_joint_state_topic, gripper_finger_joint1, gripper_finger_joint2;
   double gripper_min_width_m = 0, gripper_open_margin_m = 0, gripper_stall_time_s = 0, gripper_stall_tolerance_m = 0;
   double gripper_max_width_m = 0;
+  /// The external force on the tool (force_link.h; the node and the plugin): "" = no reports.
+  std::string external_force_topic;
+  int external_force_sign = 0;  ///< +1 or -1 (load_parameters refuses anything else)
   /// joint_limits/<joint>/{max_acceleration, max_jerk}: franka_limits.md, overridable per joint.
   ExtraLimitsMap joint_limits;
 };
