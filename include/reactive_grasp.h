@@ -508,7 +508,7 @@ typedef struct rg_config {
     // Pick: while closing in contact, the integral (the velocity the tool moves with) learns the velocity of the object's holder from the force beyond pick_contact_force_n at this rate per newton (with the compliance, a PI on the force: a holder that speeds up leaves no lasting force); 0 = the integral held at contact.
     // [m/s^2/N], default 0.02, range [0, inf).
     double pick_closing_force_integral_m_s2_per_n;
-    // Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops, the integral is held) and yields (pick_closing_compliance_m_s_per_n); also the dead band of the force estimate.
+    // Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops; the tool yields to the force beyond it and its integral learns from it); also the dead band of the force estimate.
     // [N], default 3, range (0, inf).
     double pick_contact_force_n;
     // Pick: the grasp event needs the tool centred on the object along the fingers' closing axis (the tool's y) within this: off-centre, one finger touches first and pushes the object with up to the grasp force, which a held object passes on to the arm.
