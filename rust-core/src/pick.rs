@@ -325,8 +325,9 @@ impl Pick {
     /// keeps the belt's speed whatever the direction of `e`. `None`: the paper's line law
     /// (the approach to the pre-grasp).
     ///
-    /// In CLOSING after contact: the integral held at contact plus the yield to the reported
-    /// force ([`Pick::closing_yield_m_s`]), no correction toward the goal: the object held by
+    /// In CLOSING after contact: the integral (learning from the force since contact) plus
+    /// the yield `c·f'` to the reported force beyond the contact force
+    /// ([`Pick::force_beyond_contact_n`]), no correction toward the goal: the object held by
     /// the fingers moves with the hand, so its perceived (noisy, late) pose only says where
     /// the hand is, and a correction toward it would wind the joint impedance up against
     /// the object's support or holder (a belt, a person's hand) until the collision reflex.
