@@ -421,7 +421,7 @@ typedef struct rg_config {
     // A target older than this brings the arm to a smooth stop.
     // [s], default 0.5, range (0, inf).
     double target_timeout_s;
-    // Virtual orientation along EE⁺ (§4, tasks 2-3).
+    // Virtual orientation along EE⁺ (§4, tasks 2-3). With pick_enabled the pre-grasp on the grasp's approach axis takes its role, and in physics it caused every remaining tabletop and handover failure of the pick (docs/RESULTS.md): leave it off with the pick.
     // default false.
     bool virtual_orientation;
     // Distance at which the virtual orientation has fully handed over to the grasp one.

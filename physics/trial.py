@@ -302,6 +302,12 @@ def run(params, model=None):
         cfg.set(name, value)
     # The pick phases belong to our law; the baselines end at the grasp event (the harness closes and lifts).
     pick = bool(cfg.pick_enabled) and int(cfg.law) == 0
+    # With the pick phases the pre-grasp on the grasp's approach axis takes the virtual orientation's role; the
+    # virtual orientation would point the approach axis along the way to the pre-grasp, swinging the fingers
+    # near the table and the arm into its limits (docs/RESULTS.md: every remaining tabletop and handover
+    # failure). `--set virtual_orientation=1` still gives it to the pick.
+    if world.virtual_orientation and not pick:
+        cfg.virtual_orientation = True
     ctl = rg.Controller(model, cfg)
     obstacle_in = params.obstacle is not None and params.obstacle_window_s is None
     if params.obstacle is not None:

@@ -46,6 +46,9 @@ class World:
     """The conveyor (the default task)."""
 
     support_z_m = scene.BELT_TOP_Z_M
+    # The paper's tasks 2-3 approach with the virtual orientation (§4, rgc's default_config_for); trial.py
+    # gives it to the paper's controller and the baselines only (see there).
+    virtual_orientation = False
 
     def __init__(self, m, d, params):
         self.m, self.d, self.p = m, d, params
@@ -125,6 +128,7 @@ class Tabletop(World):
     displacement, then back."""
 
     support_z_m = scene.TABLE_TOP_Z_M
+    virtual_orientation = True
 
     def __init__(self, m, d, params):
         super().__init__(m, d, params)
@@ -132,7 +136,6 @@ class Tabletop(World):
         self.active = None
 
     def configure(self, cfg):
-        cfg.virtual_orientation = True
         cfg.alpha_max_m_s = 0.25
         cfg.linear_speed_max_m_s = 0.25  # the task's speed is every law's end-effector cap (rgc's)
 
@@ -163,6 +166,8 @@ class Handover(World):
     """The object held by a person's hand (a kinematic body welded to it) that drifts in 3-D; the grasp
     approaches along +x tilted 45 deg down (rgc); the person lets go when the gripper holds the object."""
 
+    virtual_orientation = True
+
     def __init__(self, m, d, params):
         super().__init__(m, d, params)
         self.mocap = m.body_mocapid[m.body("human_hand").id]
@@ -172,7 +177,6 @@ class Handover(World):
         self.cylinder = (np.array([c[0] + 0.05, c[1], 0.0]), 0.12, 0.9)
 
     def configure(self, cfg):
-        cfg.virtual_orientation = True
         cfg.alpha_max_m_s = 0.25
         cfg.linear_speed_max_m_s = 0.25  # the task's speed is every law's end-effector cap (rgc's)
 

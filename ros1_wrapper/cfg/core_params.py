@@ -35,7 +35,7 @@ CORE_PARAMS = [
     ("grasp_orientation_tolerance_rad", "real", "rad", "Grasp event: largest orientation error of the tool.", 0.1, 0, None, True, True),
     ("grasp_velocity_tolerance_m_s", "real", "m/s", "Grasp event: largest speed of the tool relative to the target.", 0.05, 0, None, True, True),
     ("target_timeout_s", "real", "s", "A target older than this brings the arm to a smooth stop.", 0.5, 0, None, True, True),
-    ("virtual_orientation", "bool", "", "Virtual orientation along EE⁺ (§4, tasks 2-3).", 0, 0, 1, False, False),
+    ("virtual_orientation", "bool", "", "Virtual orientation along EE⁺ (§4, tasks 2-3). With pick_enabled the pre-grasp on the grasp's approach axis takes its role, and in physics it caused every remaining tabletop and handover failure of the pick (docs/RESULTS.md): leave it off with the pick.", 0, 0, 1, False, False),
     ("virtual_orientation_blend_m", "real", "m", "Distance at which the virtual orientation has fully handed over to the grasp one.", 0.3, 0, None, True, True),
     ("target_velocity_filter_s", "real", "s", "Time constant of the target-velocity estimate used by the grasp event.", 0.1, 0, None, True, True),
     ("target_filter_s", "real", "s", "Time constant of the low-pass on the perceived target pose (0: none).", 0.03, 0, None, False, True),

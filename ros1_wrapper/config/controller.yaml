@@ -97,7 +97,7 @@ grasp_position_tolerance_m: 0.01  # Grasp event: largest distance of the tool fr
 grasp_orientation_tolerance_rad: 0.1  # Grasp event: largest orientation error of the tool; (0, inf) rad
 grasp_velocity_tolerance_m_s: 0.05  # Grasp event: largest speed of the tool relative to the target; (0, inf) m/s
 target_timeout_s: 0.5  # A target older than this brings the arm to a smooth stop; (0, inf) s
-virtual_orientation: false  # Virtual orientation along EE⁺ (§4, tasks 2-3)
+virtual_orientation: false  # Virtual orientation along EE⁺ (§4, tasks 2-3). With pick_enabled the pre-grasp on the grasp's approach axis takes its role, and in physics it caused every remaining tabletop and handover failure of the pick (docs/RESULTS.md): leave it off with the pick
 virtual_orientation_blend_m: 0.3  # Distance at which the virtual orientation has fully handed over to the grasp one; (0, inf) m
 target_velocity_filter_s: 0.1  # Time constant of the target-velocity estimate used by the grasp event; (0, inf) s
 target_filter_s: 0.03  # Time constant of the low-pass on the perceived target pose (0: none); [0, inf) s

@@ -531,7 +531,7 @@ config_table! {
         grasp_velocity_tolerance_m_s: f64 = 0.05, "m/s", (gt 0.0, lt INF);
         /// A target older than this brings the arm to a smooth stop.
         target_timeout_s: f64 = 0.5, "s", (gt 0.0, lt INF);
-        /// Virtual orientation along EE⁺ (§4, tasks 2-3).
+        /// Virtual orientation along EE⁺ (§4, tasks 2-3). With pick_enabled the pre-grasp on the grasp's approach axis takes its role, and in physics it caused every remaining tabletop and handover failure of the pick (docs/RESULTS.md): leave it off with the pick.
         virtual_orientation: bool = false, "", (ge 0.0, le 1.0);
         /// Distance at which the virtual orientation has fully handed over to the grasp one.
         virtual_orientation_blend_m: f64 = 0.3, "m", (gt 0.0, lt INF);
