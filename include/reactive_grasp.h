@@ -549,9 +549,6 @@ typedef struct rg_config {
 // The Cartesian speed cap was active.
 #define RG_FLAG_CARTESIAN_SPEED_CAPPED 64
 
-// The largest external force a report may carry (far beyond what a Panda measures).
-#define MAX_EXTERNAL_FORCE_N 1e4
-
 // Status of every call. Values are stable: never renumbered, only appended.
 enum rg_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L

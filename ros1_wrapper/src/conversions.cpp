@@ -128,14 +128,7 @@ ForceInBase force_in_base(const geometry_msgs::WrenchStamped& msg, const FrameRe
   // A force is a free vector: only the rotation applies.
   const tf2::Vector3 b = base_T_frame.getBasis() * tf2::Vector3(f.x, f.y, f.z) * static_cast<double>(sign);
   r.base_force_n = {{b.x(), b.y(), b.z()}};
-  for (double v : r.base_force_n) {
-    if (std::fabs(v) > MAX_EXTERNAL_FORCE_N) {
-      r.error = "force component " + std::to_string(v) + " N beyond the core's bound (" +
-                std::to_string(MAX_EXTERNAL_FORCE_N) + " N)";
-      return r;
-    }
-  }
-  r.ok = true;
+  r.ok = true;  // the bound on each component is the core's (GraspSession counts its refusal)
   return r;
 }
 

@@ -246,9 +246,9 @@ TEST(ForceInBase, UnknownFramesBadForcesAndBadSignsAreRefusedWithTheReason) {
                     ros::Time(20.0));
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.error, "force is not finite");
+  // The magnitude bound is the core's alone (test_grasp_session: refused at the hand-over).
   r = force_in_base(wrench_in("camera", 10.5, 2e4, 0, 0), frames, 1, ros::Time(20.0));
-  EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.error.find("beyond the core's bound"), std::string::npos) << r.error;
+  EXPECT_TRUE(r.ok) << r.error;
   r = force_in_base(wrench_in("base", 10.5, 1, 2, 3), frames, 0, ros::Time(20.0));
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.error, "sign 0 is neither +1 nor -1");

@@ -186,7 +186,8 @@ pub struct Pick {
     lift_goal: Transform,
     gripper: Option<GripperState>,
     force: Option<ExternalForce>,
-    /// The PI integral when the closing tool came into contact (held from then on).
+    /// In contact while closing: the velocity the tool moves with, the PI integral at contact
+    /// then learning from the force (it replaces the PI's own integral every cycle).
     contact_integral_m_s: Option<Vector3<f64>>,
 }
 
@@ -210,6 +211,11 @@ impl Default for Pick {
 /// The approach axis of a grasp pose: its tool z axis.
 fn approach_axis(base_T_grasp: &Transform) -> Vector3<f64> {
     base_T_grasp.rotation.column(2).into_owned()
+}
+
+/// The fingers' closing axis of a grasp pose: its tool y axis.
+fn closing_axis(base_T_grasp: &Transform) -> Vector3<f64> {
+    base_T_grasp.rotation.column(1).into_owned()
 }
 
 /// `v` without its component along the unit vector `axis`.
@@ -444,11 +450,11 @@ impl Pick {
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
-                    && to_grasp.dot(&grasp.rotation.column(1)).abs() <= cfg.pick_closing_axis_tolerance_m
+                    && to_grasp.dot(&closing_axis(grasp)).abs() <= cfg.pick_closing_axis_tolerance_m
                 {
                     // Along the fingers' closing axis (the tool's y) the tool centres on the object
                     // (the fingers close symmetrically); across it, it keeps its offset.
-                    self.hold_offset_m = -across(&to_grasp, &grasp.rotation.column(1).into_owned());
+                    self.hold_offset_m = -across(&to_grasp, &closing_axis(grasp));
                     self.closing_since_s = input.t_s;
                     self.contact_integral_m_s = None;
                     ev.grasp_event = true;

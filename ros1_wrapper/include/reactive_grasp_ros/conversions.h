@@ -84,7 +84,7 @@ struct ForceInBase {
 /// header.frame_id into the base frame (tf2 at the stamp, as targets) and multiplied by `sign`:
 /// +1 when the message is the force on the robot, -1 when it is the force the robot exerts
 /// (franka_ros' F_ext, K_F_ext_hat_K in panda_K). Refuses a sign other than +-1, a non-finite
-/// force, a component beyond +-MAX_EXTERNAL_FORCE_N (the core's bound) and an unknown frame.
+/// force and an unknown frame (the magnitude is the core's to check, when the session hands it over).
 ForceInBase force_in_base(const geometry_msgs::WrenchStamped& msg, const FrameResolver& frames, int sign,
                           const ros::Time& now);
 

@@ -116,7 +116,30 @@ fn generate(crate_dir: &Path) -> Result<String, String> {
         .map_err(|e| format!("cbindgen: {e}"))?;
     let mut text = Vec::new();
     bindings.write(&mut text);
-    String::from_utf8(text).map_err(|e| e.to_string())
+    let text = String::from_utf8(text).map_err(|e| e.to_string())?;
+    check_macro_names(&text)?;
+    Ok(text)
+}
+
+/// Every macro of the header is the ABI's (`RG_…`, the include guard `REACTIVE_GRASP_H`): cbindgen
+/// exports every public constant of the crate not excluded in cbindgen.toml, and an unprefixed one
+/// would land in every C caller's namespace.
+fn check_macro_names(header: &str) -> Result<(), String> {
+    let leaked: Vec<&str> = header
+        .lines()
+        .filter_map(|l| l.strip_prefix("#define "))
+        .filter_map(|l| l.split([' ', '(']).next())
+        .filter(|name| !name.starts_with("RG_") && *name != "REACTIVE_GRASP_H")
+        .collect();
+    if leaked.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "the header would define {} without the RG_ prefix: a core constant, not the ABI's; add it to \
+             [export] exclude in rust-core/cbindgen.toml (or export an RG_ constant from rust-core/src/ffi)",
+            leaked.join(", ")
+        ))
+    }
 }
 
 fn main() -> ExitCode {
@@ -160,4 +183,17 @@ fn main() -> ExitCode {
         generated.lines().nth(line).unwrap_or("<end of file>"),
     );
     ExitCode::FAILURE
+}
+
+#[cfg(test)]
+mod tests {
+    use super::check_macro_names;
+
+    #[test]
+    fn an_unprefixed_macro_is_refused_and_the_abi_s_are_accepted() {
+        let ok = "#ifndef REACTIVE_GRASP_H\n#define REACTIVE_GRASP_H\n#define RG_MAX_DOF 7\n#define RG_CONFIG_PARAMS(X) \\\n";
+        assert!(check_macro_names(ok).is_ok());
+        let e = check_macro_names("#define RG_MAX_DOF 7\n#define MAX_EXTERNAL_FORCE_N 1e4\n").unwrap_err();
+        assert!(e.contains("MAX_EXTERNAL_FORCE_N") && !e.contains("RG_MAX_DOF"), "{e}");
+    }
 }
