@@ -274,9 +274,12 @@ impl<const N: usize> Interpolator<N> {
     /// robot that still moves (ros_control's `starting()` after another controller, or after a
     /// hardware that kept the last command). The stream continues from that velocity at zero
     /// acceleration, so its first sample differs from `qd_rad_s` by at most one step of the
-    /// acceleration budget, and ramps down inside the limits until the next setpoint. A velocity
-    /// beyond the joint's limit is refused (`OutOfRange`). Allocation-free. On error nothing
-    /// changes.
+    /// acceleration budget, and ramps down inside the limits until the next setpoint. A joint
+    /// faster than its margined velocity limit (`limit_margin` × the limit: the segments cannot
+    /// start there) brakes to rest at the margined acceleration and jerk limits first, as the
+    /// position guard does, and takes setpoints again once at rest: from any accepted velocity
+    /// the stream stays inside the full limits. A velocity beyond the joint's limit is refused
+    /// (`OutOfRange`). Allocation-free. On error nothing changes.
     pub fn restart(&mut self, q_rad: &[f64; N], qd_rad_s: &[f64; N]) -> Result<(), Error> {
         check_finite("q_rad", q_rad)?;
         check_finite("qd_rad_s", qd_rad_s)?;
@@ -294,8 +297,9 @@ impl<const N: usize> Interpolator<N> {
             ticks_since_setpoint: 0,
             stop_requested: true,
             report: InterpolatorReport::default(),
-            // The guard decides afresh from the restarted state at the next sample.
-            braking: [false; N],
+            // Above the margined velocity no segment is feasible: brake; the position guard
+            // decides afresh for the others at the next sample.
+            braking: core::array::from_fn(|i| qd_rad_s[i].abs() > self.budget.qd_max_rad_s[i]),
             ..*self
         };
         Ok(())
@@ -384,7 +388,6 @@ impl<const N: usize> Interpolator<N> {
         let seg_now = self.segments[i];
         let (v0, a0, j0) = seg_now.state(seg_now.ticks as f64 * dt);
         let (v0, a0, j0) = if seg_now.done() { (self.y_curr[i], 0.0, 0.0) } else { (v0, a0, j0) };
-        let mut best: Option<(Segment, bool)> = None;
         for (n, factor) in STRETCH_FACTORS.iter().enumerate() {
             let ticks = self.rise_ticks * factor;
             let (lo, hi) = self.feasible_interval(i, v0, a0, j0, ticks);
@@ -393,21 +396,17 @@ impl<const N: usize> Interpolator<N> {
                 if v1 != target {
                     self.report.clamped_joints += 1;
                 }
-                best = Some((Segment::quintic(v0, a0, j0, v1, ticks, dt), n > 0));
-                break;
-            }
-            if n + 1 == STRETCH_FACTORS.len() {
-                // Not reached in the property tests; keep the gentlest segment toward rest.
-                let v1 = if target.abs() < v0.abs() { target } else { v0 };
-                best = Some((Segment::quintic(v0, a0, j0, v1, ticks, dt), true));
+                if n > 0 {
+                    self.report.stretched_joints += 1;
+                }
+                self.segments[i] = Segment::quintic(v0, a0, j0, v1, ticks, dt);
+                return;
             }
         }
-        if let Some((seg, stretched)) = best {
-            if stretched {
-                self.report.stretched_joints += 1;
-            }
-            self.segments[i] = seg;
-        }
+        // No segment stays inside the limits from this state (a restart above the margined
+        // velocity is braked before it gets here): brake to rest at the limits, which always can.
+        self.braking[i] = true;
+        self.report.stretched_joints += 1;
     }
 
     /// Interval of end velocities `v1` for which every sample of the new segment (and two
@@ -765,6 +764,38 @@ mod tests {
         assert!(cfg(1.0 / 60.0, 1e-9).validate().is_err());
         assert!(cfg(0.2, 1e-3).validate().is_ok());
         assert!(cfg(0.2 * (1.0 + 1e-12), 1e-3).validate().is_err());
+    }
+
+    /// A restart at any accepted velocity, up to each joint's full limit (above the margined one
+    /// the segments cannot start): the stream brakes inside the full limits, takes setpoints
+    /// again once at rest, and is still inside them through the setpoints that follow.
+    #[test]
+    fn restart_above_the_margined_velocity_brakes_inside_the_full_limits() {
+        let limits = panda().limits;
+        let q = [0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0];
+        for fraction in [0.91, 0.95, 0.99, 1.0] {
+            let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &q).unwrap();
+            let held: [f64; 7] =
+                core::array::from_fn(|i| if i % 2 == 0 { fraction } else { -fraction } * limits.qd_max_rad_s[i]);
+            it.restart(&q, &held).unwrap();
+            let mut stream = vec![held; 3];
+            let mut out = [0.0; 7];
+            for n in 0..60 {
+                // The planner asks for a slow way back while the joints still brake.
+                if n >= 10 {
+                    it.set_setpoint(&held.map(|v| -0.2 * v), None).unwrap();
+                }
+                for _ in 0..17 {
+                    it.sample(&mut out);
+                    stream.push(out);
+                }
+            }
+            check_stream(&stream, &limits, 1e-3).unwrap_or_else(|e| panic!("{fraction} x qd_max: {e}"));
+            // Tracking again afterwards: the last setpoint reached.
+            for i in 0..7 {
+                assert!((out[i] + 0.2 * held[i]).abs() < 1e-9, "{fraction}: joint {i} at {}", out[i]);
+            }
+        }
     }
 
     #[test]

@@ -5,7 +5,9 @@
 //! from the model), checks every sample as the Franka does (velocity; acceleration and
 //! jerk as finite differences over 1 ms) and integrates the commands as an ideal robot
 //! would: the true joint position stays inside the robot's position range. Restarts (a controller
-//! switch at the robot's velocity, with a measured position that disagrees) are part of it.
+//! switch at the robot's velocity, with a measured position that disagrees) are part of it: at the
+//! stream's own velocity, and at 0.5–1 × every joint's full velocity limit (the header accepts
+//! any velocity up to the limit; above `limit_margin` × it the stream must brake).
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -74,12 +76,15 @@ enum Event {
         gap: u32,
     },
     /// A controller switch: the stream restarts at a measured position `error` away from the
-    /// truth and at the robot's velocity (the last sample), then `gap` samples. Only where the
-    /// robot does not accelerate (the restart continues at zero acceleration, as documented);
-    /// elsewhere it is a silence.
+    /// truth and at the robot's velocity, then `gap` samples. `velocity`: `None` is the last
+    /// sample's, only where the robot does not accelerate (the restart continues at zero
+    /// acceleration, as documented; elsewhere it is a silence); `Some(f)` is a robot that
+    /// another controller drove at `f` × each joint's full velocity limit (|f| in [0.5, 1]),
+    /// steadily, away from the nearer limit when the other side has too little room to stop in.
     Restart {
         gap: u32,
         error: [f64; 7],
+        velocity: Option<[f64; 7]>,
     },
 }
 
@@ -92,18 +97,23 @@ fn event() -> impl Strategy<Value = Event> {
             }),
         1 => (1u32..40).prop_map(|gap| Event::Stop { gap }),
         1 => (30u32..300).prop_map(|gap| Event::Silence { gap }),
-        1 => (1u32..40, prop::array::uniform7(-0.015f64..0.015)).prop_map(|(gap, error)| Event::Restart { gap, error }),
+        1 => (1u32..40, prop::array::uniform7(-0.015f64..0.015)).prop_map(|(gap, error)| Event::Restart { gap, error, velocity: None }),
+        1 => (1u32..40, prop::array::uniform7(-0.015f64..0.015), prop::array::uniform7(0.5f64..=1.0), prop::array::uniform7(any::<bool>()))
+            .prop_map(|(gap, error, f, negative)| {
+                let velocity = std::array::from_fn(|i| if negative[i] { -f[i] } else { f[i] });
+                Event::Restart { gap, error, velocity: Some(velocity) }
+            }),
     ]
 }
 
-/// Returns the samples checked and the restarts made.
-fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<(usize, usize), String> {
+/// Returns the samples checked, the restarts made and how many of them at 0.5–1 × the limits.
+fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<(usize, usize, usize), String> {
     let limits = franka_limits();
     let model = panda();
     let mut it = Interpolator::new(config, &model.limits, &q0).map_err(|e| e.to_string())?;
     let mut check = Checker { limits, y: [[0.0; 7]; 2], q_true_rad: q0, samples: 0 };
     let mut y = [0.0; 7];
-    let mut restarts = 0usize;
+    let (mut restarts, mut fast_restarts) = (0usize, 0usize);
     for e in events {
         let gap = match e {
             Event::Setpoint { gap, qd_fraction, error, toward_limit } => {
@@ -130,14 +140,32 @@ fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<(us
                 *gap
             }
             Event::Silence { gap } => *gap,
-            Event::Restart { gap, error } => {
-                let steady = (0..7).all(|i| (check.y[1][i] - check.y[0][i]).abs() < 1e-12);
-                if steady && check.samples >= 2 {
-                    let measured: [f64; 7] = std::array::from_fn(|i| {
-                        (check.q_true_rad[i] + error[i]).clamp(limits[i][0] - 0.09, limits[i][1] + 0.09)
-                    });
-                    it.restart(&measured, &check.y[1]).map_err(|e| e.to_string())?;
-                    restarts += 1;
+            Event::Restart { gap, error, velocity } => {
+                let measured: [f64; 7] = std::array::from_fn(|i| {
+                    (check.q_true_rad[i] + error[i]).clamp(limits[i][0] - 0.09, limits[i][1] + 0.09)
+                });
+                match velocity {
+                    None => {
+                        let steady = (0..7).all(|i| (check.y[1][i] - check.y[0][i]).abs() < 1e-12);
+                        if steady && check.samples >= 2 {
+                            it.restart(&measured, &check.y[1]).map_err(|e| e.to_string())?;
+                            restarts += 1;
+                        }
+                    }
+                    Some(f) => {
+                        let v: [f64; 7] = std::array::from_fn(|i| {
+                            let [q_min, q_max, v_max, ..] = limits[i];
+                            let q = check.q_true_rad[i];
+                            // Half a radian is more than any joint needs to stop from its limit.
+                            let room = if f[i] > 0.0 { q_max - q } else { q - q_min };
+                            if room < 0.5 { -f[i] * v_max } else { f[i] * v_max }
+                        });
+                        it.restart(&measured, &v).map_err(|e| e.to_string())?;
+                        // The robot has been moving at v: that is the history the checker differences.
+                        check.y = [v, v];
+                        restarts += 1;
+                        fast_restarts += 1;
+                    }
                 }
                 *gap
             }
@@ -147,7 +175,7 @@ fn run(q0: [f64; 7], events: &[Event], config: InterpolatorConfig) -> Result<(us
             check.push(&y)?;
         }
     }
-    Ok((check.samples, restarts))
+    Ok((check.samples, restarts, fast_restarts))
 }
 
 fn runner(seed: u8, cases: u32) -> TestRunner {
@@ -176,16 +204,19 @@ fn start() -> impl Strategy<Value = [f64; 7]> {
 fn adversarial_stream_stays_inside_every_limit_and_the_position_range() {
     let total = std::cell::Cell::new(0);
     let restarts = std::cell::Cell::new(0);
+    let fast = std::cell::Cell::new(0);
     runner(21, 64)
         .run(&(start(), prop::collection::vec(event(), 200..400)), |(q0, events)| {
-            let (n, r) = run(q0, &events, InterpolatorConfig::default()).map_err(TestCaseError::fail)?;
+            let (n, r, f) = run(q0, &events, InterpolatorConfig::default()).map_err(TestCaseError::fail)?;
             total.set(total.get() + n);
             restarts.set(restarts.get() + r);
+            fast.set(fast.get() + f);
             Ok(())
         })
         .unwrap();
     assert!(total.get() > 500_000, "{} samples checked", total.get());
-    assert!(restarts.get() > 100, "{} restarts", restarts.get());
+    assert!(restarts.get() > 200, "{} restarts", restarts.get());
+    assert!(fast.get() > 100, "{} restarts at 0.5-1 x the velocity limits", fast.get());
 }
 
 /// Without a position margin, starting exactly at a limit: still inside, whatever follows
