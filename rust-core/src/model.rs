@@ -17,6 +17,19 @@ pub const MAX_UNLIMITED_Q_RAD: f64 = 1000.0;
 /// A measured joint velocity may exceed the joint's velocity limit by at most this factor
 /// (beyond it the value is not a velocity the arm can have).
 pub const MEASURED_VELOCITY_FACTOR: f64 = 2.0;
+/// Largest |q_min|, |q_max| of a revolute joint, in rad (as a joint without limits).
+pub const MAX_JOINT_RANGE_RAD: f64 = MAX_UNLIMITED_Q_RAD;
+/// Largest velocity limit of a model (rad/s or m/s), about ten times the fastest industrial
+/// joints: beyond it a limit is a wrong unit or a placeholder such as DBL_MAX, whose squares and
+/// braking distances overflow the stream's arithmetic. Every limit is at least [`MIN_JOINT_LIMIT`].
+pub const MAX_JOINT_VELOCITY: f64 = 100.0;
+/// Largest acceleration limit (rad/s² or m/s²).
+pub const MAX_JOINT_ACCELERATION: f64 = 1e4;
+/// Largest jerk limit (rad/s³ or m/s³).
+pub const MAX_JOINT_JERK: f64 = 1e7;
+/// Smallest velocity, acceleration and jerk limit: below it a joint cannot move in any useful
+/// time (and its step budgets would underflow toward zero).
+pub const MIN_JOINT_LIMIT: f64 = 1e-3;
 
 crate::ffi::abi_enum! {
     /// Joint type in `rg_joint_desc.kind`. Values are part of the C ABI: never renumber.
@@ -203,15 +216,25 @@ impl<const N: usize> RobotModel<N> {
                         joint: i,
                     });
                 }
-                (j.q_min, j.q_max)
-            };
-            for (v, what) in [(j.qd_max, "qd_max"), (j.qdd_max, "qdd_max"), (j.qddd_max, "qddd_max")] {
-                if !(v.is_finite() && v > 0.0) {
-                    let _ = what;
+                if j.kind == JointKind::Revolute
+                    && (j.q_min.abs() > MAX_JOINT_RANGE_RAD || j.q_max.abs() > MAX_JOINT_RANGE_RAD)
+                {
                     return Err(Error::InvalidModel {
-                        what: "velocity, acceleration and jerk limits must be finite and > 0",
+                        what: "revolute position limits beyond MAX_JOINT_RANGE_RAD (1000 rad)",
                         joint: i,
                     });
+                }
+                (j.q_min, j.q_max)
+            };
+            let bounds = [
+                (j.qd_max, MAX_JOINT_VELOCITY, "qd_max must be finite, in [1e-3, 100] (MAX_JOINT_VELOCITY)"),
+                (j.qdd_max, MAX_JOINT_ACCELERATION, "qdd_max must be finite, in [1e-3, 1e4] (MAX_JOINT_ACCELERATION)"),
+                (j.qddd_max, MAX_JOINT_JERK, "qddd_max must be finite, in [1e-3, 1e7] (MAX_JOINT_JERK)"),
+            ];
+            for (v, max, what) in bounds {
+                // NaN fails the range test too.
+                if !(MIN_JOINT_LIMIT..=max).contains(&v) {
+                    return Err(Error::InvalidModel { what, joint: i });
                 }
             }
             chain[k] = ChainJoint { origin, axis: axis.normalize(), prismatic: j.kind == JointKind::Prismatic };
