@@ -22,7 +22,7 @@ import numpy as np
 
 import reactive_grasp as rg
 
-from . import plot, scene, trial
+from . import plot, scene, trial, world
 
 SWEEP_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0, 11.0, 14.0, 16.0]
 SWEEP_SMALL_SPEEDS_M_MIN = [2.0, 4.0, 6.0, 8.0]
@@ -31,24 +31,41 @@ TABLE3_RATES_HZ = [30.0, 15.0, 10.0, 5.0]
 # The paper's Table 3 (real Panda, ours), success %.
 TABLE3_PAPER_PCT = {3.0: [100, 100, 100, 70], 5.0: [100, 100, 30, 0], 8.0: [100, 100, 0, 0]}
 
-SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "table2": 4, "obstacle": 5, "ci": 9}
+SUITE_IDS = {"conveyor-sweep": 1, "table1": 2, "table3": 3, "table2": 4, "obstacle": 5, "motions": 6, "ci": 9}
+SUITES = ["conveyor-sweep", "table2", "table1", "table3", "obstacle", "motions"]
+# Seeds: the report is on seeds 1-3 (nobody reruns their trials one by one to fix them); diagnosis and
+# tuning use seed 7 and up.
+REPORT_SEEDS = (1, 2, 3)
+TUNING_SEEDS = (7, 8)
 # The methods compared: the control laws (rg_control_law values) with the pick phases off, as the paper
 # compares them, and ours with the pick phases (the default configuration); the labels of the tables.
+# VS's sensitivity row ("vs-cap", not in the default set): its per-axis cap (the common cap / sqrt(3), so that
+# the norm stays within the common cap) raised to the common cap itself (the norm then reaches sqrt(3) x).
+VS_CAP_SPEED_M_S = 0.3 * math.sqrt(3.0)
 METHODS = (
     ("ours", (("law", 0), ("pick_enabled", 0)), "OURS"),
     ("pij", (("law", 1), ("pick_enabled", 0)), "PIJ"),
     ("vs", (("law", 2), ("pick_enabled", 0)), "VS"),
     ("pick", (("law", 0), ("pick_enabled", 1)), "OURS+PICK"),
+    ("vs-cap", (("law", 2), ("pick_enabled", 0), ("linear_speed_max_m_s", VS_CAP_SPEED_M_S)), "VS per-axis cap x sqrt3"),
 )
 LAWS = {name: config for name, config, _ in METHODS}
 LABELS = {name: label for name, _, label in METHODS}
+DEFAULT_METHODS = ("ours", "pij", "vs", "pick")
 # Table 2 (§5.1): the target on linear paths at these speeds, perfect sensing ("all three methods can
 # access the target's position directly"): 200 Hz, no latency, no noise. The paper's values are over all
 # its rows (linear 2/5/8/11 m/min and a curve at 5): success %, time [s].
 TABLE2_SPEEDS_M_MIN = [2.0, 5.0, 8.0, 11.0]
-TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (45.455, 9.321), "vs": (45.455, 8.800), "pick": (math.nan, math.nan)}
+TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (45.455, 9.321), "vs": (45.455, 8.800), "pick": (math.nan, math.nan),
+                "vs-cap": (math.nan, math.nan)}
+# Table 2's curved path (§5.1: "with the nominal speed of 5 m/min on curved paths"), rgc's curve: a half circle
+# of radius 0.18-0.26 m about a centre near (0.42, 0, 0.05-0.2) m, either sense.
+TABLE2_CURVE_SPEED_M_MIN = 5.0
+# The object motions a cell sees: (condition, speed m/min); see motions_params.
+MOTION_ROWS = [("belt stop 5 m/min", 5.0), ("belt stop 8 m/min", 8.0), ("nudge 5 m/min", 5.0),
+               ("slide 8 m/min", 8.0)]
 # Trials per cell (per method) of the full suite, chosen so that `all` (4 methods) fits 15 min on 2 cores.
-DEFAULT_TRIALS = {"conveyor-sweep": 12, "table2": 12, "table1": 10, "table3": 8, "obstacle": 12, "ci": 1}
+DEFAULT_TRIALS = {"conveyor-sweep": 10, "table2": 10, "table1": 8, "table3": 6, "obstacle": 8, "motions": 10, "ci": 1}
 # Table 1's task-1 rows: (condition, trials, the paper's success %, time [s], effort [rad]).
 TABLE1_ROWS = [("task1 nominal", 15, 93.33, 4.65, 1.57), ("task1 perturbations", 30, 90.00, 5.31, 2.01),
                ("task1 velocities", 15, 93.33, 3.42, 2.25), ("task2 nominal", 30, 93.33, 8.35, 1.30),
@@ -189,7 +206,38 @@ def obstacle_params(seed, speed):
                                obstacle_perceived=True)
 
 
-def plan(suite, trials, seed, methods=tuple(LAWS)):
+def motions_params(seed, condition, speed):
+    """The conveyor at `speed`, 30 Hz, the object placed as the sweep's, and what changes its motion:
+    belt stop: the belt stops at a moment drawn over the approach and descent (0.5-4 s) for 0.3-2.5 s, then
+    restarts (its stop or its restart can fall in the descent); nudge: a person's finger pushes the cube by 1-3
+    cm in a random direction over 0.1-0.2 s, 0-0.2 s after the tool comes within 8 cm above it; slide: a
+    low-friction belt (mu 0.05-0.15) that stops as above (the cube slides on, then lags at the restart)."""
+    p = conveyor_params(seed, speed, 30.0, 0.05, offsets=True)
+    rng = np.random.default_rng([seed, 0x0B7])
+    kind = condition.split()[0]
+    if kind in ("belt", "slide"):
+        p = dataclasses.replace(p, pauses=((float(rng.uniform(0.5, 4.0)), float(rng.uniform(0.3, 2.5))),))
+    if kind == "slide":
+        p = dataclasses.replace(p, belt_friction=float(rng.uniform(0.05, 0.15)))
+    if kind == "nudge":
+        ang, length = float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(0.01, 0.03))
+        p = dataclasses.replace(p, nudge=(0.08, float(rng.uniform(0.0, 0.2)), float(rng.uniform(0.1, 0.2)),
+                                          length * math.cos(ang), length * math.sin(ang)))
+    return p
+
+
+def curve_params(seed, speed):
+    """Table 2's curved path as rgc's curve with path variation (perfect sensing is set by the caller)."""
+    mass, _, _, yaw = draw_object(seed, False)
+    rng = np.random.default_rng([seed, 0xC0A7E])
+    sense = 1.0 if rng.uniform() < 0.5 else -1.0
+    curve = (float(rng.uniform(0.38, 0.46)), float(rng.uniform(-0.05, 0.05)), float(rng.uniform(0.05, 0.2)),
+             float(rng.uniform(0.18, 0.26)), -sense * 0.5 * math.pi + float(rng.uniform(-0.3, 0.3)), sense)
+    return trial.TrialParams(task="curve", speed_m_min=speed, seed=seed, mass_kg=mass, object_yaw_rad=yaw,
+                             curve=curve, object_xyz_m=world.curve_start(curve))
+
+
+def plan(suite, trials, seed, methods=DEFAULT_METHODS):
     """[(cell label dict, TrialParams)] of a suite: each base trial once per method (the same seed and object),
     the method's law and pick setting first in the trial's configuration."""
     out = []
@@ -210,11 +258,24 @@ def _plan_base(suite, trials, seed):
                 p = conveyor_params(trial_seed(seed, suite, g, i), v, 30.0, cube, offsets=True)
                 out.append(({"condition": "", "cube_m": cube, "speed_m_min": v, "rate_hz": 30.0}, p))
     elif suite == "table2":
+        # Perfect sensing, as the paper's comparison ("all three methods can access the target's position
+        # directly"): 200 Hz, no latency, no noise, and the exact sensing option for the rest.
+        perfect = dict(perception_hz=200.0, latency_s=0.0, position_noise_m=0.0, orientation_noise_rad=0.0,
+                       exact_sensing=True)
         for g, v in enumerate(TABLE2_SPEEDS_M_MIN):
             for i in range(trials):
                 p = conveyor_params(trial_seed(seed, suite, g, i), v, 200.0, 0.05, offsets=False)
-                p = dataclasses.replace(p, latency_s=0.0, position_noise_m=0.0, orientation_noise_rad=0.0)
+                p = dataclasses.replace(p, **perfect)
                 out.append(({"condition": f"linear {v:g} m/min", "cube_m": 0.05, "speed_m_min": v, "rate_hz": 200.0}, p))
+        v = TABLE2_CURVE_SPEED_M_MIN
+        for i in range(trials):
+            p = dataclasses.replace(curve_params(trial_seed(seed, suite, len(TABLE2_SPEEDS_M_MIN), i), v), **perfect)
+            out.append(({"condition": f"curve {v:g} m/min", "cube_m": 0.05, "speed_m_min": v, "rate_hz": 200.0}, p))
+    elif suite == "motions":
+        for g, (condition, v) in enumerate(MOTION_ROWS):
+            for i in range(trials):
+                p = motions_params(trial_seed(seed, suite, g, i), condition, v)
+                out.append(({"condition": condition, "cube_m": 0.05, "speed_m_min": v, "rate_hz": 30.0}, p))
     elif suite == "obstacle":
         for g, v in enumerate([5.0]):
             for i in range(trials):
@@ -262,11 +323,12 @@ def _indexed(arg):
 
 
 CSV_PARAMS = ["speed_m_min", "perception_hz", "latency_s", "seed", "cube_size_m", "mass_kg",
-              "lateral_offset_m", "start_offset_m", "object_yaw_rad", "pauses", "speed_profile"]
+              "lateral_offset_m", "start_offset_m", "object_yaw_rad", "pauses", "speed_profile", "exact_sensing",
+              "force_mode", "belt_friction"]
 CSV_RESULTS = ["success", "cause", "detail", "time_s", "grasp_event_s", "lift_start_s", "closure_width_m",
                "pre_closure_contact", "peak_force_approach_n", "peak_force_closure_n", "peak_force_lift_n",
                "peak_force_raw_n", "peak_tau_fraction", "limit_violations", "rejected_targets", "effort_rad",
-               "reach_s", "obstacle_clearance_m"]
+               "reach_s", "obstacle_clearance_m", "attempts", "frames", "frames_occluded", "frames_dropped"]
 
 
 def write_csv(path, items, results):
@@ -284,7 +346,7 @@ def _fmt_param(v):
     """Pauses and speed profiles as "a:b" pairs separated by spaces (start:duration s, t_s:m/min)."""
     if isinstance(v, (tuple, list)):
         return " ".join(f"{a:.3f}:{b:.3f}" for a, b in v)
-    return v
+    return "" if v is None else v
 
 
 def _fmt_csv(v):
@@ -307,8 +369,8 @@ def load_csv(path):
                     r[k] = v == "True"
                 elif k in ("cause", "detail"):
                     r[k] = v
-                elif k in ("limit_violations", "rejected_targets"):
-                    r[k] = int(v)
+                elif k in ("limit_violations", "rejected_targets", "attempts", "frames", "frames_occluded", "frames_dropped"):
+                    r[k] = int(v) if v != "" else 0
                 else:
                     r[k] = float(v) if v != "" else math.nan
             results.append(r)
@@ -437,14 +499,14 @@ def markdown(suite, items, results, command):
             )
         lines.append("\nPer cell:\n")
     elif suite == "table2":
-        lines.append(f"## Physics Table 2: the target on a linear path (the belt), perfect sensing ({names})\n")
+        lines.append(f"## Physics Table 2: the target on a linear path (the belt) and a curved one (a carrier), perfect sensing ({names})\n")
         lines.append(f"`{command}` (200 Hz, no latency, no noise. Reached: the tool within 2.5 cm and 0.3 rad of "
                      "the true grasp pose before the photocell, the paper's criterion; lifted: the harness's "
                      "closure and lift succeed. The paper's Gazebo values, over its linear and curved rows, in "
                      "brackets)\n")
         lines.append(f"| Path | Trials | Reached % ({names}) | Lifted % | Time to reach [s] |")
         lines.append("|---|---:|---:|---:|---:|")
-        conds = [f"linear {v:g} m/min" for v in TABLE2_SPEEDS_M_MIN]
+        conds = [f"linear {v:g} m/min" for v in TABLE2_SPEEDS_M_MIN] + [f"curve {TABLE2_CURVE_SPEED_M_MIN:g} m/min"]
         for c in conds:
             n = _stats(g[(methods[0], c)])["n"]
             lines.append(
@@ -483,6 +545,10 @@ def markdown(suite, items, results, command):
             lines.append(f"| {LABELS[m]} | {len(rs)} | {touched} | {_num(min(c) if c else math.nan, 3)} | "
                          f"{_num(float(np.median(c)) if c else math.nan, 3)} |")
         lines.append("")
+    elif suite == "motions":
+        lines.append(f"## Physics object motions: the belt stops and restarts, a person nudges the cube, a slippery belt "
+                     f"(conveyor, 30 Hz; {names})\n")
+        lines.append(f"`{command}` (physics.bench.motions_params: what each row draws)\n")
     else:
         lines.append(f"## Physics conveyor sweep ({'CI subset' if suite == 'ci' else '30 Hz perception, latency 1/30 s'}; "
                      f"{names})\n")
@@ -493,14 +559,19 @@ def markdown(suite, items, results, command):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m physics.bench", description=__doc__.splitlines()[0])
-    ap.add_argument("suite", choices=["conveyor-sweep", "table2", "table1", "table3", "obstacle", "ci", "all"])
+    ap.add_argument("suite", choices=SUITES + ["ci", "all"])
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a controller parameter by its rg_config name (repeatable), e.g. alpha_max_m_s=0.25")
     ap.add_argument("--report-only", action="store_true", help="remake the Markdown from the suite's CSV in --out")
     ap.add_argument("--out", default="docs/results/physics")
     ap.add_argument("--trials", type=int, default=None,
                     help=f"trials per cell and method (default: {DEFAULT_TRIALS})")
-    ap.add_argument("--methods", default=",".join(LAWS), help="comma-separated subset of ours,pij,vs,pick")
+    ap.add_argument("--methods", default=",".join(DEFAULT_METHODS),
+                    help=f"comma-separated subset of {','.join(LAWS)} (vs-cap: VS's cap sensitivity row)")
+    ap.add_argument("--exact-sensing", action="store_true",
+                    help="the physics' exact values instead of the sensor models (ideal sensing; Table 2 always has it)")
+    ap.add_argument("--force-mode", choices=["topic", "state"], default="topic",
+                    help="the external force from franka_state_controller's 30 Hz topic (the node) or the 1 kHz robot state")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
@@ -517,18 +588,25 @@ def main(argv=None):
     methods = tuple(m for m in a.methods.split(",") if m)
     if not methods or any(m not in LAWS for m in methods):
         ap.error(f"--methods {a.methods}: a subset of {','.join(LAWS)}")
-    suites = ["conveyor-sweep", "table2", "table1", "table3", "obstacle"] if a.suite == "all" else [a.suite]
+    suites = SUITES if a.suite == "all" else [a.suite]
+    sensing = {"force_mode": a.force_mode}
+    if a.exact_sensing:
+        sensing["exact_sensing"] = True
     t_all = time.perf_counter()
     for suite in suites:
         n = a.trials or DEFAULT_TRIALS[suite]
         command = f"python -m physics.bench {suite} --seed {a.seed} --trials {n}"
-        if methods != tuple(LAWS):
+        if methods != DEFAULT_METHODS:
             command += f" --methods {','.join(methods)}"
+        if a.exact_sensing:
+            command += " --exact-sensing"
+        if a.force_mode != "topic":
+            command += f" --force-mode {a.force_mode}"
         command += "".join(f" --set {name}={value:g}" for name, value in overrides)
         name = suite.replace("-", "_")
         csv_path = os.path.join(a.out, f"{name}_trials.csv")
         if not a.report_only:
-            items = [(c, dataclasses.replace(p, config=p.config + overrides)) for c, p in plan(suite, n, a.seed, methods)]
+            items = [(c, dataclasses.replace(p, config=p.config + overrides, **sensing)) for c, p in plan(suite, n, a.seed, methods)]
             sys.stderr.write(f"== {suite}: {len(items)} trials\n")
             results, elapsed = run_all(items, a.workers)
             write_csv(csv_path, items, results)

@@ -129,13 +129,17 @@ class SceneOptions:
     object_x_m: float = BELT_X_M
     object_y_m: float = BELT_START_Y_M
     object_yaw_rad: float = 0.0
-    # "conveyor", "tabletop" or "handover".
+    # "conveyor", "tabletop", "handover" or "curve".
     task: str = "conveyor"
-    # Handover: the object's centre height and orientation (w, x, y, z) (else it rests on its support).
+    # Handover and curve: the object's centre height and orientation (w, x, y, z) (else it rests on its support).
     object_z_m: float = None
     object_quat_wxyz: tuple = None
     # A box fixed in the world (centre, half sizes), e.g. to provoke a collision in a test.
     obstacle: tuple = None
+    # The belt's friction coefficient (None: BELT_FRICTION); it governs the belt-object contact (priority).
+    belt_friction: float = None
+    # Conveyor: a person's pushing finger (parked until world.Conveyor nudges the cube with it).
+    pusher: bool = False
 
 
 def panda_mjcf_body(urdf_path):
@@ -250,6 +254,7 @@ def scene_xml(options=None, urdf_path=None):
     if o.task == "conveyor":
         belt = ET.SubElement(world, "body", name="belt", pos=f"{BELT_X_M} 0 {BELT_TOP_Z_M - 0.5 * BELT_THICKNESS_M}")
         ET.SubElement(belt, "joint", name="belt_slide", type="slide", axis="0 1 0", damping="0")
+        mu = BELT_FRICTION if o.belt_friction is None else o.belt_friction
         ET.SubElement(
             belt,
             "geom",
@@ -257,9 +262,14 @@ def scene_xml(options=None, urdf_path=None):
             type="box",
             size=_fmt([0.5 * BELT_WIDTH_M, 0.5 * BELT_LENGTH_M, 0.5 * BELT_THICKNESS_M]),
             mass="10",
-            friction=f"{BELT_FRICTION} 0.005 0.0001",
+            friction=f"{mu} 0.005 0.0001",
+            # MuJoCo combines two geoms' friction by their maximum; the higher priority's wins instead.
+            priority="1",
             **world_geom,
         )
+        if o.pusher:
+            pusher = ET.SubElement(world, "body", name="pusher", mocap="true", pos=_fmt(PARKED_M))
+            ET.SubElement(pusher, "geom", name="pusher_finger", type="box", size=_fmt(PUSHER_HALF_M), **world_geom)
     elif o.task == "tabletop":
         ET.SubElement(
             world,
@@ -276,6 +286,9 @@ def scene_xml(options=None, urdf_path=None):
     elif o.task == "handover":
         ET.SubElement(world, "body", name="human_hand", mocap="true", pos=_fmt([o.object_x_m, o.object_y_m, o.object_z_m]),
                       quat=_fmt(o.object_quat_wxyz))
+    elif o.task == "curve":
+        ET.SubElement(world, "body", name="carrier", mocap="true", pos=_fmt([o.object_x_m, o.object_y_m, o.object_z_m]),
+                      quat=_fmt(rpy_to_quat_wxyz([0, 0, o.object_yaw_rad])))
     else:
         raise ValueError(f"unknown task {o.task}")
     h = 0.5 * o.cube_size_m
@@ -313,6 +326,10 @@ def scene_xml(options=None, urdf_path=None):
     if o.task == "handover":
         # The person holds the object until the gripper does (trial.py deactivates this weld).
         ET.SubElement(eq, "weld", name="human_grip", body1="human_hand", body2="object")
+    if o.task == "curve":
+        # The carrier holds the object on its path until the gripper does (world.Curve releases it).
+        # Stiffer than the default weld (0.02 s), so the object follows the path within a millimetre.
+        ET.SubElement(eq, "weld", name="carrier_grip", body1="carrier", body2="object", solref="0.004 1")
     return ET.tostring(mj, encoding="unicode"), robot_bodies
 
 

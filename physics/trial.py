@@ -1,36 +1,44 @@
-"""One physics trial of the conveyor task: perception -> reactive_grasp planner (its setpoint period) ->
-interpolator (1 kHz) -> the Franka joint velocity interface -> MuJoCo (1 ms steps), with the hand, the
-collision reflex, the lift and the outcome with its cause.
+"""One physics trial: perception -> reactive_grasp planner (its setpoint period) -> interpolator (1 kHz) -> the
+Franka joint velocity interface -> MuJoCo (1 ms steps), with the hand, the collision reflex, the lift and the
+outcome with its cause. The conveyor, tabletop, handover and curved-path tasks are physics/world.py's.
 
-The harness's own part of the pick (the controller ends at the grasp pose, it has no lift phase):
-1. Approach: perceived object poses (rate, latency, noise, dropouts as rgc) go to rg_controller_set_target
-   as the grasp pose: the cube's centre, tool z down, the cube's yaw folded to the nearest of its four
-   symmetric grasps (rgc's cube_grasp_yaw); raised where needed so the fingertips, 9.5 mm below the tool
-   frame, stay 5 mm above the belt (2 mm for the 2.5 cm cube, 0 for the 5 cm one).
-2. On the library's grasp event the hand closes (grasp force 40 N); perception keeps feeding the target.
-3. Closure ends when the fingers stall (below 2 mm/s for 30 ms) or close fully. Both fingers on the object:
-   holding; one: one-sided; none: empty.
+What the library hears is what a Franka cell's sensors report (physics/sensors.py, the default): camera
+frames the hand can hide, with varying latency and dropped frames; the external force estimate with a
+per-trial offset and noise, from franka_state_controller's 30 Hz topic (or the 1 kHz robot state); the
+gripper's widths as franka_gripper_node publishes them, holding by the ROS wrapper's width rule.
+`exact_sensing` (a labelled option) gives it the physics' exact values instead.
+
+The harness's own part of the pick (the paper's controller and the baselines, which end at the grasp pose):
+1. Approach: perceived object poses go to rg_controller_set_target as the grasp pose: the cube's centre,
+   tool z down, the cube's yaw folded to the nearest of its four symmetric grasps (rgc's cube_grasp_yaw);
+   raised where needed so the fingertips, 9.5 mm below the tool frame, stay 5 mm above the belt (2 mm for
+   the 2.5 cm cube, 0 for the 5 cm one).
+2. On the library's grasp event the hand closes with the pick's grasp force (gripper_force_n); perception
+   keeps feeding the target.
+3. Closure ends when the hand says so: with sensors, the wrapper's rule on the published widths (stalled:
+   holding, or not); exact, the fingers' true stall (below 2 mm/s for 30 ms) and both fingers on the object.
+   Not holding: the hand opens and the controller approaches again, up to the pick's pick_max_attempts.
 4. Holding: rg_controller_clear_target, then a fixed target 10 cm above the tool's position at the end of
    closure, the tool's orientation then, re-stamped at the perception rate (not perceived: the harness's
    own goal).
-With the library's pick phases (`pick_enabled`, the default; issue 13) steps 2-4 are the library's: the
-hand follows `gripper_command` (CLOSE: grasp with `gripper_force_n`; OPEN: open), and every planner cycle
-the harness reports the hand with rg_controller_set_gripper_state: moving until the fingers stall (as in
-3) or close fully, holding = stalled with both fingers on the object (lost once no finger has touched it
-for 0.1 s), empty = closed fully. An empty closure or a slip is the library's to retry; the trial fails
-when the library reports FAILED (with the last miss as the cause) or by the deadline.
+With the library's pick phases (`pick_enabled`, the default) steps 2-4 are the library's: the hand follows
+`gripper_command` (CLOSE: grasp with `gripper_force_n`; OPEN: open), and the harness reports the hand with
+rg_controller_set_gripper_state and the force with rg_controller_set_external_force as the sensors deliver
+them (exact: every planner cycle, the hand's true state: moving until the fingers stall or close fully,
+holding = stalled with both fingers on the object, lost once no finger has touched it for 0.1 s). An empty
+closure or a slip is the library's to retry; the trial fails when the library reports FAILED (with the last
+miss as the cause) or by the deadline.
 Reach (the paper's Table 2 criterion, §5.1: "reach the target pose with the end effector with a maximum
 error norm of 2.5 cm and 0.3 radians", the gripper not considered): at every planner cycle before the grasp
 event the measured tool pose against the true grasp pose of the object (the physics' pose, not the
 perceived one); `reach_s` is the first cycle within both.
-5. Success: the object's bottom at least 5 cm above its support (the belt, the table; in the handover, where
-   the person let go), continuously for 1 s, and both
-   fingers still on it, with no reflex. The lift has 4 s to get there.
+5. Success: the object's bottom at least 5 cm above its support (the belt, the table; in the handover and
+   on the curve, where the carrier let go), continuously for 1 s, and both fingers still on it, with no
+   reflex. The lift has 4 s to get there. (The harness judges outcomes on the physics' truth.)
 """
 
 import math
 import time
-from collections import deque
 from dataclasses import asdict, dataclass, field
 
 import mujoco
@@ -39,7 +47,8 @@ import numpy as np
 import reactive_grasp as rg
 
 from . import scene
-from .franka import Panda
+from .franka import HAND_MAX_WIDTH_M, Panda
+from .sensors import Camera, ForceReport, GripperReport, exp_so3  # noqa: F401 (exp_so3: importable here)
 from .world import TASKS
 
 DT_S = 0.001
@@ -81,7 +90,7 @@ class TrialParams:
     # piecewise-linear profile held after the last; empty: the constant speed), as rgc's conveyor.
     pauses: tuple = ()
     speed_profile: tuple = ()
-    # "conveyor", "tabletop" or "handover" (physics/world.py).
+    # "conveyor", "tabletop", "handover" or "curve" (physics/world.py).
     task: str = "conveyor"
     # Tabletop: pushes (t_s, duration_s, dx_m, dy_m). Tabletop and handover: the object's start (x, y, z);
     # handover: the object's orientation (w, x, y, z, the grasp's) and the drift of the person's hand.
@@ -91,8 +100,31 @@ class TrialParams:
     drift_amplitude_m: tuple = (0.0, 0.0, 0.0)
     drift_frequency_hz: tuple = (0.0, 0.0, 0.0)
     drift_phase_rad: tuple = (0.0, 0.0, 0.0)
-    grasp_force_n: float = 40.0
+    # The harness's own closure (the three laws): the grasp force and the attempts; None: the pick's
+    # (the library's gripper_force_n and pick_max_attempts), so every method closes alike.
+    grasp_force_n: float = None
+    attempts: int = None
     reflex: bool = True
+    # Sensing (physics/sensors.py). False, the default: the sensors as a Franka cell has them (force estimate
+    # with a per-trial offset and noise from franka_state_controller's topic or the robot state, the gripper
+    # as franka_gripper_node and the wrapper's holding rule report it, a camera the hand occludes, varying
+    # latency, dropped frames). True: the physics' exact values (the labelled ideal option).
+    exact_sensing: bool = False
+    force_mode: str = "topic"
+    force_offset_max_n: float = 4.0
+    force_noise_n: float = 1.0
+    force_latency_s: float = 0.03
+    latency_jitter_s: float = 0.02
+    drop_probability: float = 0.05
+    occlusion: bool = True
+    # The belt's friction coefficient (None: scene.BELT_FRICTION; low: the cube slides when the belt changes speed).
+    belt_friction: float = None
+    # Conveyor: a person nudges the cube during the descent: once the tool is within `trigger_m` above the
+    # cube's top and 5 cm of it across, after `delay_s`, a finger pushes it by (dx, dy) m over `duration_s`
+    # (trigger_m, delay_s, duration_s, dx_m, dy_m).
+    nudge: tuple = None
+    # Curve (Table 2's curved path): the carrier's circle (centre x, y, z; radius; start angle; sense +-1).
+    curve: tuple = None
     # Controller parameters set by name through the ABI's table after the task's own, ((name, value), ...).
     config: tuple = ()
     # Tests: start with the tool already at this grasp pose (base frame) and the hand open.
@@ -132,8 +164,14 @@ class TrialResult:
     obstacle_clearance_m: float
     wall_s: float
     params: dict = field(default_factory=dict)
-    # The pick phases: attempts the library made (1 with the harness's own closure).
+    # Attempts made (the library's with the pick phases, the harness's closure otherwise).
     attempts: int = 1
+    # Perception frames captured, hidden by the robot, dropped at random.
+    frames: int = 0
+    frames_occluded: int = 0
+    frames_dropped: int = 0
+    # External force reports the controller refused.
+    rejected_forces: int = 0
 
 
 # The harness's stages (peak forces, causes) of the library's pick phases.
@@ -166,13 +204,15 @@ class PickHand:
 
     def command(self, arm, out, t):
         if out.gripper_command == self.cmd:
-            return
+            return False
+        """Sends a changed command to the hand; True when it changed."""
         self.cmd, self.since, self.stall_since = out.gripper_command, t, None
         self.moving, self.holding = True, False
         if self.cmd == rg.GripperCommand.CLOSE:
             arm.hand_grasp(out.gripper_force_n)
         elif self.cmd == rg.GripperCommand.OPEN:
             arm.hand_open()
+        return True
 
     def observe(self, arm, on_object, t):
         width = arm.finger_width_m()
@@ -199,15 +239,6 @@ class PickHand:
             self.miss_cause, self.miss_detail = "one-sided", f"fingers on the object: {sorted(fingers) or 'none'}"
         else:
             self.miss_cause, self.miss_detail = "slipped", "the object left the hand during the lift"
-
-
-def exp_so3(w):
-    th = np.linalg.norm(w)
-    if th < 1e-12:
-        return np.eye(3)
-    k = w / th
-    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(th) * kx + (1 - math.cos(th)) * kx @ kx
 
 
 class StreamMonitor:
@@ -262,7 +293,7 @@ def build(params):
         x, y, z = scene.BELT_X_M + params.lateral_offset_m, scene.BELT_START_Y_M + params.start_offset_m, None
     else:
         x, y, z = params.object_xyz_m
-        z = z if params.task == "handover" else None
+        z = z if params.task in ("handover", "curve") else None
     opts = scene.SceneOptions(
         task=params.task,
         cube_size_m=params.cube_size_m,
@@ -273,10 +304,16 @@ def build(params):
         object_quat_wxyz=params.object_quat_wxyz,
         object_yaw_rad=params.object_yaw_rad,
         obstacle=params.obstacle,
+        belt_friction=params.belt_friction,
+        pusher=params.nudge is not None,
     )
     xml, bodies = scene.scene_xml(opts)
     m = mujoco.MjModel.from_xml_string(xml)
     return m, mujoco.MjData(m), bodies
+
+
+# Seeds of the sensor models' draws, beside the trial's seed (so the perception noise does not depend on them).
+SENSOR_SEED = 0x5E75
 
 
 def run(params, model=None):
@@ -302,13 +339,10 @@ def run(params, model=None):
         cfg.set(name, value)
     # The pick phases belong to our law; the baselines end at the grasp event (the harness closes and lifts).
     pick = bool(cfg.pick_enabled) and int(cfg.law) == 0
-    # With the pick phases the pre-grasp on the grasp's approach axis takes the virtual orientation's role; the
-    # virtual orientation would point the approach axis along the way to the pre-grasp, swinging the fingers
-    # near the table and the arm into its limits (docs/RESULTS.md: every remaining tabletop and handover
-    # failure). `--set virtual_orientation=1` still gives it to the pick.
-    if world.virtual_orientation and not pick:
-        cfg.virtual_orientation = True
     ctl = rg.Controller(model, cfg)
+    # The harness's closure closes as the pick does: its grasp force and its attempts.
+    grasp_force_n = params.grasp_force_n if params.grasp_force_n is not None else float(cfg.gripper_force_n)
+    max_attempts = params.attempts if params.attempts is not None else int(cfg.pick_max_attempts)
     obstacle_in = params.obstacle is not None and params.obstacle_window_s is None
     if params.obstacle is not None:
         ob_mocap = m.body_mocapid[m.body("obstacle_body").id]
@@ -324,10 +358,23 @@ def run(params, model=None):
     period = cfg.setpoint_period_s
     rng = np.random.default_rng(params.seed)
     monitor = StreamMonitor(limits, DT_S)
+    half = 0.5 * params.cube_size_m
+    exact = params.exact_sensing
+    camera = Camera(m, d, rng, obj, half, arm.robot_bodies, params.perception_hz, params.latency_s,
+                    jitter_s=0.0 if exact else params.latency_jitter_s,
+                    drop_probability=0.0 if exact else params.drop_probability,
+                    occlusion=params.occlusion and not exact, position_noise_m=params.position_noise_m,
+                    orientation_noise_rad=params.orientation_noise_rad, dropout=params.dropout)
+    sensor_rng = np.random.default_rng([params.seed, SENSOR_SEED])
+    force_report = None if exact else ForceReport(sensor_rng, params.force_mode, params.force_offset_max_n,
+                                                  params.force_noise_n, latency_s=params.force_latency_s,
+                                                  state_period_s=DT_S)
+    grip_report = None if exact else GripperReport()
+    grip_state = None  # the last gripper report (stamp, width, moving, holding)
+    force_rejected = 0
 
-    queue = deque()
-    next_meas = 0.0
     next_plan = 0.0
+    next_restamp = 0.0
     phase = "approach"
     grasp_s = lift_s = lifted_since = None
     close_stall_since = None
@@ -341,12 +388,14 @@ def run(params, model=None):
     obstacle_clearance = math.inf
     cause, detail = None, ""
     support_z = world.support_z_m
-    half = 0.5 * params.cube_size_m
-    on_support = params.task != "handover"
+    on_support = params.task not in ("handover", "curve")
     grasp_dz = max(0.0, FINGERTIP_BELOW_TCP_M + FINGERTIP_CLEARANCE_M - half) if on_support else 0.0
     hand = PickHand() if pick else None
+    attempt = 0  # the harness's closures (without the pick phases)
+    closing_since = None
     out = None
     lift_phase_s = 0.0
+    on_object = set()
     t = 0.0
     k = 0
     while True:
@@ -362,28 +411,36 @@ def run(params, model=None):
         p_obj = d.xpos[obj]
         r_obj = d.xmat[obj].reshape(3, 3)
 
-        missed = world.missed(t, p_obj) if phase == "approach" else None
+        missed = world.missed(t, p_obj) if phase in ("approach", "reopen") else None
         if missed:
             cause, detail = "deadline", missed
             break
 
-        # Perception at its rate, delivered after the latency, unless dropped.
-        while next_meas <= t + 1e-12:
-            pos = p_obj + rng.normal(0.0, params.position_noise_m, 3)
-            rot = exp_so3(rng.normal(0.0, params.orientation_noise_rad, 3)) @ r_obj
-            dropped = params.dropout is not None and params.dropout[0] <= next_meas < params.dropout[1]
-            if not dropped:
-                queue.append((next_meas + params.latency_s, next_meas, pos, rot))
-            next_meas += 1.0 / params.perception_hz
-            if phase == "lift" and not pick:
-                ctl.set_target(t, lift_goal[0], lift_goal[1])
-        while queue and queue[0][0] <= t + 1e-12:
-            _, stamp, pos, rot = queue.popleft()
+        # Perception: frames at its rate, hidden, dropped, delivered late (sensors.Camera).
+        camera.capture(t, lambda: (p_obj.copy(), r_obj.copy()))
+        for stamp, pos, rot in camera.deliver(t):
             if pick or phase in ("approach", "closure"):
                 try:
                     ctl.set_target(stamp, pos + [0.0, 0.0, grasp_dz], world.grasp_quat_xyzw(rot))
                 except rg.Error:
                     rejected += 1
+        if phase in ("lift", "hold") and not pick and t + 1e-12 >= next_restamp:
+            next_restamp = t + 1.0 / params.perception_hz
+            ctl.set_target(t, lift_goal[0], lift_goal[1])
+
+        # The robot's reports as a cell has them (sensors.py): the force estimate, the gripper's state.
+        if not exact:
+            g = grip_report.poll(t, arm.finger_width_m())
+            if g is not None:
+                grip_state = g
+                if pick:
+                    ctl.set_gripper_state(*g)
+            f = force_report.poll(t, arm.wrench_f[:3]) if pick else None
+            if f is not None:
+                try:
+                    ctl.set_external_force(*f)
+                except rg.Error:
+                    force_rejected += 1
 
         # The planner at its period reads q, qd from the physics.
         if t + 1e-12 >= next_plan:
@@ -401,9 +458,9 @@ def run(params, model=None):
             scale = world.speed_scale(arm.tool_pose()[0])
             if scale is not None:
                 ctl.set_speed_scale(scale)
-            if pick:
+            if pick and exact:
+                # Exact sensing: the hand's true state and the physics' filtered force, every cycle.
                 ctl.set_gripper_state(t, arm.finger_width_m(), hand.moving, hand.holding)
-                # The robot's own filtered estimate of the force on the tool (what the reflex thresholds).
                 ctl.set_external_force(t, arm.wrench_f[:3])
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)
@@ -411,7 +468,8 @@ def run(params, model=None):
                 previous = "lift" if phase == "hold" else phase
                 phase = PICK_STAGE.get(out.phase, previous)
                 phase = "hold" if phase == "lift" and previous == "lift" and lifted_since is not None else phase
-                hand.command(arm, out, t)
+                if hand.command(arm, out, t) and grip_report is not None:
+                    grip_report.command(out.gripper_command, out.gripper_width_m)
                 if out.grasp_event and grasp_s is None:
                     grasp_s, effort_at_grasp = t, effort
                 if phase == "lift" and previous != "lift":
@@ -424,8 +482,13 @@ def run(params, model=None):
                     cause, detail = hand.miss_cause or "empty", f"{out.attempt} attempts: {hand.miss_detail}"
                     break
             elif out.grasp_event and phase == "approach":
-                phase, grasp_s, effort_at_grasp = "closure", t, effort
-                arm.hand_grasp(params.grasp_force_n)
+                phase, closing_since = "closure", t
+                attempt += 1
+                if grasp_s is None:
+                    grasp_s, effort_at_grasp = t, effort
+                arm.hand_grasp(grasp_force_n)
+                if grip_report is not None:
+                    grip_report.command(rg.GripperCommand.CLOSE)
 
         effort += float(np.linalg.norm(d.qvel[arm.vadr])) * DT_S
         qd_cmd = interp.sample()
@@ -438,7 +501,7 @@ def run(params, model=None):
         contacts = arm.contacts()
         on_object = {arm.finger_bodies.get(b, "hand") for b, g, _, _ in contacts if m.geom_bodyid[g] == obj}
         arm.update_estimate(contacts)
-        stage = "lift" if phase == "hold" else phase
+        stage = {"hold": "lift", "reopen": "approach"}.get(phase, phase)
         peaks[stage] = max(peaks[stage], arm.external_force_n())
         if contacts:
             raw_peak = max(raw_peak, float(np.linalg.norm(sum(f for _, _, f, _ in contacts))))
@@ -456,24 +519,48 @@ def run(params, model=None):
             break
 
         if phase == "closure" and not pick:
-            moving = arm.finger_speed_m_s() > CLOSE_STALL_SPEED_M_S or t - grasp_s < CLOSE_MIN_S
-            close_stall_since = None if moving else (close_stall_since if close_stall_since is not None else t)
-            closed = arm.finger_width_m() < 1e-3
-            if closed or (close_stall_since is not None and t - close_stall_since >= CLOSE_STALL_S):
+            # The harness's closure ends when the hand says so: exact, the fingers' true stall and contacts;
+            # with sensors, the wrapper's rule on franka_gripper_node's widths (holding or not).
+            ended, held_now = False, False
+            if exact:
+                moving = arm.finger_speed_m_s() > CLOSE_STALL_SPEED_M_S or t - closing_since < CLOSE_MIN_S
+                close_stall_since = None if moving else (close_stall_since if close_stall_since is not None else t)
+                closed = arm.finger_width_m() < 1e-3
+                if closed or (close_stall_since is not None and t - close_stall_since >= CLOSE_STALL_S):
+                    ended, held_now = True, not closed and {"left", "right"} <= on_object
+            elif grip_state is not None and grip_state[0] > closing_since + CLOSE_MIN_S and not grip_state[2]:
+                ended, held_now = True, grip_state[3]
+            if ended:
                 closure_width = arm.finger_width_m()
                 fingers = on_object & {"left", "right"}
-                if len(fingers) == 0:
-                    cause, detail = "empty", f"width {closure_width * 1e3:.1f} mm"
-                    break
-                if len(fingers) == 1:
-                    cause, detail = "one-sided", f"only the {fingers.pop()} finger on the object"
-                    break
-                phase, lift_s, lift_phase_s = "lift", t, t
-                support_z = world.on_hold()
-                ctl.clear_target()
-                p_tool, r_tool = arm.tool_pose()
-                lift_goal = (p_tool + np.array([0.0, 0.0, LIFT_HEIGHT_M]), rg.quaternion_from_rotation(r_tool))
-                ctl.set_target(t, lift_goal[0], lift_goal[1])
+                if not held_now:
+                    if closure_width < 1e-3 or not fingers:
+                        cause, detail = "empty", f"width {closure_width * 1e3:.1f} mm"
+                    else:
+                        cause, detail = "one-sided", f"only the {sorted(fingers)} finger on the object"
+                    if attempt >= max_attempts:
+                        detail = f"{attempt} attempts: {detail}"
+                        break
+                    # Open and let the controller approach again (a new grasp event once it is there).
+                    cause = None
+                    phase, closing_since = "reopen", t
+                    arm.hand_open()
+                    if grip_report is not None:
+                        grip_report.command(rg.GripperCommand.OPEN, HAND_MAX_WIDTH_M)
+                    ctl.clear_target()
+                else:
+                    phase, lift_s, lift_phase_s = "lift", t, t
+                    support_z = world.on_hold()
+                    ctl.clear_target()
+                    p_tool, r_tool = arm.tool_pose()
+                    lift_goal = (p_tool + np.array([0.0, 0.0, LIFT_HEIGHT_M]), rg.quaternion_from_rotation(r_tool))
+                    ctl.set_target(t, lift_goal[0], lift_goal[1])
+                    next_restamp = t + 1.0 / params.perception_hz
+        elif phase == "reopen":
+            opened = (arm.finger_width_m() >= HAND_MAX_WIDTH_M - 1e-3 if exact
+                      else grip_state is not None and grip_state[0] > closing_since + CLOSE_MIN_S and not grip_state[2])
+            if opened:
+                phase = "approach"
         elif phase in ("lift", "hold"):
             held = {"left", "right"} <= on_object
             height = world.height_above_support_m(p_obj, support_z)
@@ -521,5 +608,10 @@ def run(params, model=None):
         obstacle_clearance_m=obstacle_clearance if math.isfinite(obstacle_clearance) else float("nan"),
         wall_s=time.perf_counter() - wall0,
         params=asdict(params),
-        attempts=int(out.attempt) if pick and out is not None else 1,
+        attempts=int(out.attempt) if pick and out is not None else max(attempt, 1),
+        frames=camera.frames,
+        frames_occluded=camera.occluded,
+        frames_dropped=camera.dropped,
+        rejected_forces=force_rejected,
     )
+

@@ -1,6 +1,12 @@
 """What moves the object in each task, when it is missed, and the grasp it asks for (rgc's scenarios,
 sim/src/scenario.rs, in physics): the conveyor belt, the tabletop cube pushed by a person's finger, the
-handover object held by a person's drifting hand that lets go once the gripper holds it."""
+handover object held by a person's drifting hand that lets go once the gripper holds it; the belt that
+stops and restarts, a person nudging the cube on the belt during the descent, and Table 2's curved path (a
+carrier moving the object on a circle, §5.1).
+
+The paper's tasks 2-3 approach with the virtual orientation (§4); the harness gives it to no method (the
+baselines' law has no use for it, and the pick's pre-grasp on the approach axis takes its role):
+`--set virtual_orientation=1` sets it for every method alike."""
 
 import math
 
@@ -46,9 +52,6 @@ class World:
     """The conveyor (the default task)."""
 
     support_z_m = scene.BELT_TOP_Z_M
-    # The paper's tasks 2-3 approach with the virtual orientation (§4, rgc's default_config_for); trial.py
-    # gives it to the paper's controller and the baselines only (see there).
-    virtual_orientation = False
 
     def __init__(self, m, d, params):
         self.m, self.d, self.p = m, d, params
@@ -84,11 +87,25 @@ class World:
 
 
 class Conveyor(World):
+    """The belt (pauses, speed profiles) and, with `params.nudge`, a person's finger that pushes the cube once
+    the tool comes down over it (trigger_m, delay_s, duration_s, dx_m, dy_m): triggered when the tool is within
+    trigger_m above the cube's top and 5 cm of it across, the push starts delay_s later, from 1 cm behind the
+    cube, riding with the belt."""
+
+    NUDGE_ACROSS_M = 0.05
+
     def __init__(self, m, d, params):
         super().__init__(m, d, params)
         self.belt_q = m.joint("belt_slide").qposadr[0]
         self.belt_v = m.joint("belt_slide").dofadr[0]
         self.travel = 0.0
+        self.nudge = params.nudge
+        if self.nudge is not None:
+            self.mocap = m.body_mocapid[m.body("pusher").id]
+            self.tcp = m.site(scene.TCP_SITE).id
+            self.nudge_s = None  # when the push starts
+            self.nudge_start = None
+            self.nudge_travel = 0.0
 
     def initial_object_velocity(self):
         return np.array([0.0, belt_speed_m_s(self.p, 0.0), 0.0])
@@ -102,6 +119,35 @@ class Conveyor(World):
         else:
             self.d.qpos[self.belt_q] = v * t
         self.d.qvel[self.belt_v] = v
+        if self.nudge is not None:
+            self.nudge_step(t, v)
+
+    def nudge_step(self, t, belt_v):
+        trigger_m, delay_s, dur, dx, dy = self.nudge
+        d = self.d
+        c, tool = d.xpos[self.obj], d.site_xpos[self.tcp]
+        if self.nudge_s is None:
+            above = tool[2] - (c[2] + self.half)
+            if 0.0 <= above <= trigger_m and np.linalg.norm(tool[:2] - c[:2]) <= self.NUDGE_ACROSS_M:
+                self.nudge_s = t + delay_s
+            return
+        disp = np.array([dx, dy, 0.0])
+        u = disp / float(np.linalg.norm(disp))
+        if t < self.nudge_s - PUSH_LEAD_S:
+            return
+        if self.nudge_start is None:
+            # Behind the cube where it is now, facing the push, at the belt's surface.
+            self.nudge_start = c - u * (self.half + scene.PUSHER_HALF_M[0] + PUSH_GAP_M)
+            self.nudge_start[2] = self.support_z_m + scene.PUSHER_HALF_M[2] + 0.002
+            yaw = math.atan2(u[1], u[0])
+            d.mocap_quat[self.mocap] = [math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)]
+        self.nudge_travel += belt_v * 1e-3
+        if t >= self.nudge_s + dur + PUSH_RETRACT_S:
+            d.mocap_pos[self.mocap] = scene.PARKED_M
+            return
+        push = (PUSH_GAP_M + float(np.linalg.norm(disp))) * smoothstep((t - self.nudge_s) / dur)
+        back = PUSH_RETRACT_M * smoothstep((t - self.nudge_s - dur) / PUSH_RETRACT_S)
+        d.mocap_pos[self.mocap] = self.nudge_start + [0.0, self.nudge_travel, 0.0] + u * (push - back)
 
     def missed(self, t, p_obj):
         return f"object at the photocell at {t:.2f} s" if p_obj[1] >= scene.PHOTOCELL_Y_M else None
@@ -128,7 +174,6 @@ class Tabletop(World):
     displacement, then back."""
 
     support_z_m = scene.TABLE_TOP_Z_M
-    virtual_orientation = True
 
     def __init__(self, m, d, params):
         super().__init__(m, d, params)
@@ -166,8 +211,6 @@ class Handover(World):
     """The object held by a person's hand (a kinematic body welded to it) that drifts in 3-D; the grasp
     approaches along +x tilted 45 deg down (rgc); the person lets go when the gripper holds the object."""
 
-    virtual_orientation = True
-
     def __init__(self, m, d, params):
         super().__init__(m, d, params)
         self.mocap = m.body_mocapid[m.body("human_hand").id]
@@ -202,4 +245,49 @@ class Handover(World):
         return float(self.d.xpos[self.obj][2] - self.half)
 
 
-TASKS = {"conveyor": Conveyor, "tabletop": Tabletop, "handover": Handover}
+class Curve(World):
+    """Table 2's curved path (§5.1, rgc's curve scenario): the object carried on a circle (centre, radius,
+    start angle, sense: `params.curve`) at the path speed, turning with it, by a kinematic carrier welded to
+    it (released once the gripper holds it); missed at the end of the half circle."""
+
+    def __init__(self, m, d, params):
+        super().__init__(m, d, params)
+        self.mocap = m.body_mocapid[m.body("carrier").id]
+        self.weld = m.equality("carrier_grip").id
+        self.yaw0 = params.object_yaw_rad
+
+    def state(self, t):
+        """(position, yaw, velocity) of the carried object at `t`."""
+        cx, cy, cz, radius, start, sense = self.p.curve
+        v = self.p.speed_m_min / 60.0
+        turned = sense * v * max(t, 0.0) / radius
+        th = start + turned
+        pos = np.array([cx + radius * math.cos(th), cy + radius * math.sin(th), cz])
+        vel = sense * v * np.array([-math.sin(th), math.cos(th), 0.0])
+        return pos, self.yaw0 + turned, vel
+
+    def initial_object_velocity(self):
+        return self.state(0.0)[2]
+
+    def before_step(self, t):
+        pos, yaw, _ = self.state(t)
+        self.d.mocap_pos[self.mocap] = pos
+        self.d.mocap_quat[self.mocap] = [math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)]
+
+    def missed(self, t, p_obj):
+        radius = self.p.curve[3]
+        end_s = math.pi * radius / (self.p.speed_m_min / 60.0)
+        return f"the carrier ended its half circle at {end_s:.2f} s" if t >= end_s else None
+
+    def on_hold(self):
+        self.d.eq_active[self.weld] = 0
+        return float(self.d.xpos[self.obj][2] - self.half)
+
+
+def curve_start(curve):
+    """The object's start (x, y, z) on a `curve` (TrialParams.curve)."""
+    cx, cy, cz, radius, start, _ = curve
+    return (cx + radius * math.cos(start), cy + radius * math.sin(start), cz)
+
+
+TASKS = {"conveyor": Conveyor, "tabletop": Tabletop, "handover": Handover, "curve": Curve}

@@ -43,10 +43,20 @@ def test_plans_have_their_counts_and_shared_objects():
     vel = [p for c, p in t1 if c["condition"] == "task1 velocities"]
     assert sum(bool(p.speed_profile) for p in vel) == 10
     t2 = bench.plan("table2", 5, 1, ours)
-    assert len(t2) == 5 * len(bench.TABLE2_SPEEDS_M_MIN)
-    assert all(p.latency_s == 0.0 and p.position_noise_m == 0.0 for _, p in t2)
+    assert len(t2) == 5 * (len(bench.TABLE2_SPEEDS_M_MIN) + 1)  # the linear rows and the curve
+    assert all(p.latency_s == 0.0 and p.position_noise_m == 0.0 and p.exact_sensing for _, p in t2)
+    assert sum(p.task == "curve" for _, p in t2) == 5
+    mo = bench.plan("motions", 6, 1, ours)
+    assert [sum(c["condition"] == r[0] for c, _ in mo) for r in bench.MOTION_ROWS] == [6] * len(bench.MOTION_ROWS)
+    for c, p in mo:
+        kind = c["condition"].split()[0]
+        assert bool(p.pauses) == (kind in ("belt", "slide")) and (p.nudge is not None) == (kind == "nudge")
+        assert (p.belt_friction is not None) == (kind == "slide")
+        assert all(0.5 <= t0 <= 4.0 and 0.3 <= dur <= 2.5 for t0, dur in p.pauses)
     ob = bench.plan("obstacle", 3, 1, ours)
     assert all(p.obstacle_perceived and p.obstacle_window_s == (0.3, 2.5) for _, p in ob)
+    # The defaults are the sensor models (Table 2 alone has perfect sensing, as the paper's comparison).
+    assert not any(p.exact_sensing for _, p in sweep + t1 + t3 + ob + mo)
     seeds = [p.seed for _, p in sweep + t1 + t3 + t2 + ob]
     assert len(set(p.seed for _, p in sweep)) == len(sweep) and len(set(p.seed for _, p in t1)) == len(t1)
     assert len(seeds) == len(sweep) + len(t1) + len(t3) + len(t2) + len(ob)

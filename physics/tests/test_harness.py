@@ -119,9 +119,11 @@ def hand_placed(size, mass, config):
     r_des = np.diag([1.0, -1.0, -1.0])  # tool z down, yaw 0
     q = ik(model, center, r_des, rg.Model.q_ready())
     np.testing.assert_allclose(model.forward_kinematics(q).position_m, center, atol=1e-8)
+    # Exact sensing: the grasp's mechanics (the hand starts over the cube, which hides it from the camera
+    # above, so the sensor models would never see it; test_sensors covers them).
     return trial.TrialParams(
         speed_m_min=0.0, cube_size_m=size, mass_kg=mass, start_offset_m=0.35, start_q_rad=tuple(q), seed=3,
-        config=config,
+        config=config, exact_sensing=True,
     )
 
 
