@@ -86,11 +86,15 @@ class FingerStateTracker:
 
 class GripperReport:
     """franka_gripper_node's cadence and the wrapper's rule: `poll(t, width)` every 1 ms step returns None or
-    the report (stamp_s, width_m, moving, holding) published at `t`."""
+    the report (stamp_s, width_m, moving, holding) published since the previous step. The node's timers run
+    on their own clock: readings at read_phase_s + k / read_hz, publications at publish_phase_s + k /
+    publish_hz (the harness draws both phases per trial), each stamped with its own instant."""
 
-    def __init__(self, rule=HoldingRule(), read_hz=GRIPPER_READ_HZ, publish_hz=GRIPPER_PUBLISH_HZ):
+    def __init__(self, rule=HoldingRule(), read_hz=GRIPPER_READ_HZ, publish_hz=GRIPPER_PUBLISH_HZ, read_phase_s=0.0,
+                 publish_phase_s=0.0):
         self.tracker = FingerStateTracker(rule)
         self.read_period_s, self.publish_period_s = 1.0 / read_hz, 1.0 / publish_hz
+        self.read_phase_s, self.publish_phase_s = read_phase_s, publish_phase_s
         self.reads = self.publications = 0  # counted, so that no rounding accumulates
         self.read_width_m = None
 
@@ -98,15 +102,18 @@ class GripperReport:
         self.tracker.on_command(command, width_m)
 
     def poll(self, t_s, true_width_m):
-        while self.reads * self.read_period_s <= t_s + 1e-9:
+        # The physics is known at the 1 ms ticks: a reading between two ticks takes the width at the later.
+        while self.read_phase_s + self.reads * self.read_period_s <= t_s + 1e-9:
             self.read_width_m = true_width_m
             self.reads += 1
-        if self.publications * self.publish_period_s > t_s + 1e-9:
-            return None
-        while self.publications * self.publish_period_s <= t_s + 1e-9:
+        stamp = None
+        while self.publish_phase_s + self.publications * self.publish_period_s <= t_s + 1e-9:
+            stamp = self.publish_phase_s + self.publications * self.publish_period_s
             self.publications += 1
-        moving, holding = self.tracker.update(t_s, self.read_width_m)
-        return t_s, self.read_width_m, moving, holding
+        if stamp is None or self.read_width_m is None:
+            return None
+        moving, holding = self.tracker.update(stamp, self.read_width_m)
+        return stamp, self.read_width_m, moving, holding
 
 
 class ForceReport:

@@ -68,7 +68,10 @@ FINGERTIP_CLEARANCE_M = 0.005
 REACH_POSITION_M = 0.025
 REACH_ORIENTATION_RAD = 0.3
 
-CAUSES = ("reflex", "knocked", "empty", "one-sided", "slipped", "lift-timeout", "deadline", "limit")
+CAUSES = ("reflex", "knocked", "empty", "one-sided", "slipped", "lift-timeout", "deadline", "limit", "stale")
+# The controller holding still on a stale target this long ends the trial (cause "stale": it waits for a
+# perception that does not come, e.g. the object hidden by the hand).
+STALE_FAIL_S = 2.0
 
 
 @dataclass
@@ -369,7 +372,9 @@ def run(params, model=None):
     force_report = None if exact else ForceReport(sensor_rng, params.force_mode, params.force_offset_max_n,
                                                   params.force_noise_n, latency_s=params.force_latency_s,
                                                   state_period_s=DT_S)
-    grip_report = None if exact else GripperReport()
+    # franka_gripper_node's timers are not the controller's: their phases are drawn per trial.
+    grip_report = None if exact else GripperReport(read_phase_s=float(sensor_rng.uniform(0.0, 0.1)),
+                                                   publish_phase_s=float(sensor_rng.uniform(0.0, 1.0 / 30.0)))
     grip_state = None  # the last gripper report (stamp, width, moving, holding)
     force_rejected = 0
 
@@ -396,6 +401,7 @@ def run(params, model=None):
     out = None
     lift_phase_s = 0.0
     on_object = set()
+    stale_since = None
     t = 0.0
     k = 0
     while True:
@@ -464,6 +470,15 @@ def run(params, model=None):
                 ctl.set_external_force(t, arm.wrench_f[:3])
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)
+            if out.stop_reason == rg.StopReason.TARGET_STALE:
+                stale_since = t if stale_since is None else stale_since
+                if t - stale_since >= STALE_FAIL_S:
+                    cause = "stale"
+                    detail = (f"{phase}: the controller held still on a stale target for {STALE_FAIL_S:g} s "
+                              f"(phase {rg.Phase(out.phase).name}, {camera.occluded} of {camera.frames} frames hidden)")
+                    break
+            else:
+                stale_since = None
             if pick:
                 previous = "lift" if phase == "hold" else phase
                 phase = PICK_STAGE.get(out.phase, previous)

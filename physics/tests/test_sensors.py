@@ -71,20 +71,25 @@ def test_the_force_topic_samples_at_30_hz_and_arrives_its_latency_later():
         sensors.ForceReport(np.random.default_rng(1), "fast")
 
 
-def test_the_gripper_widths_are_read_at_10_hz_and_published_at_30_hz():
-    g = sensors.GripperReport()
+@pytest.mark.parametrize("read_phase,publish_phase", [(0.0, 0.0), (0.0437, 0.0123)])
+def test_the_gripper_widths_are_read_at_10_hz_and_published_at_30_hz(read_phase, publish_phase):
+    g = sensors.GripperReport(read_phase_s=read_phase, publish_phase_s=publish_phase)
     pubs = []
     for t in ticks(1.0):
         r = g.poll(t, 0.08 - 0.05 * t)  # the fingers closing
         if r is not None:
-            pubs.append(r)
-    stamps = np.array([p[0] for p in pubs])
-    # Published at the first tick at or after each k/30 s; the width is the last 10 Hz reading.
-    np.testing.assert_allclose(stamps, [math.ceil(k / 30.0 / MS - 1e-6) * MS for k in range(len(stamps))], atol=1e-12)
-    assert len(stamps) == 31
-    for stamp, width, _, _ in pubs:
-        read_t = math.floor(stamp * 10.0 + 1e-9) / 10.0
-        assert width == pytest.approx(0.08 - 0.05 * read_t, abs=1e-12)
+            pubs.append((t, r))
+    # Stamped at publish_phase + k/30 s exactly, delivered at the first tick at or after; the width is the
+    # last 10 Hz reading (taken at the first tick at or after read_phase + k/10 s).
+    stamps = np.array([r[0] for _, r in pubs])
+    k0 = 0 if read_phase <= publish_phase else math.ceil((read_phase - publish_phase) * 30.0 - 1e-9)
+    n = math.floor((1.0 - publish_phase) * 30.0 + 1e-9) + 1
+    np.testing.assert_allclose(stamps, [publish_phase + k / 30.0 for k in range(k0, n)], atol=1e-12)
+    for t, (stamp, width, _, _) in pubs:
+        assert stamp <= t + 1e-12 < stamp + MS
+        read_k = math.floor((stamp - read_phase) * 10.0 + 1e-9)
+        read_tick = math.ceil((read_phase + read_k / 10.0) / MS - 1e-6) * MS
+        assert width == pytest.approx(0.08 - 0.05 * read_tick, abs=1e-12)
 
 
 def test_holding_follows_the_wrapper_s_width_rule():
