@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from physics import bench, trial, world
+from physics import bench, report, trial, world
 
 
 def test_belt_speed_follows_pauses_and_the_profile():
@@ -73,10 +73,9 @@ def test_every_method_runs_the_same_trials_with_its_law():
         assert all(dataclasses.replace(p, config=()) == dataclasses.replace(group[0], config=()) for p in group)
 
 
-def test_the_report_counts_every_cause(tmp_path):
-    items = bench.plan("ci", 1, 1)
+def fake_results(items, causes):
     results = []
-    for (cell, p), cause in zip(items, ["", "reflex", "deadline"]):
+    for (cell, p), cause in zip(items, causes):
         r = trial.TrialResult(
             success=not cause, cause=cause, detail="approach: force 30 N" if cause == "reflex" else "",
             time_s=3.0, grasp_event_s=2.0 if not cause else math.nan, lift_start_s=math.nan,
@@ -87,9 +86,28 @@ def test_the_report_counts_every_cause(tmp_path):
             wall_s=0.1, params=dataclasses.asdict(p),
         )
         results.append(dataclasses.asdict(r))
+    return results
+
+
+def test_the_report_counts_every_cause(tmp_path):
+    items = bench.plan("ci", 1, 1)
+    results = fake_results(items, ["", "reflex", "deadline"])
     path = tmp_path / "ci_trials.csv"
     bench.write_csv(path, items, results)
     items2, results2 = bench.load_csv(path)
     md = bench.markdown("ci", items2, results2, "cmd")
     assert "reflex 1 (approach 1)" in md and "deadline 1" in md
     assert md.count("| 100 |") == 1 and md.count("| 0 |") >= 2
+
+
+def test_the_seed_report_puts_each_seed_beside_the_others(tmp_path):
+    for seed, causes in ((1, ["", "", ""]), (3, ["", "reflex", "reflex"])):
+        items = bench.plan("table2", 1, seed, ("pick",))[:3]
+        d = tmp_path / f"seed{seed}"
+        d.mkdir()
+        bench.write_csv(d / "table2_trials.csv", items, fake_results(items, causes))
+    md = report.markdown(report.load([str(tmp_path / "seed1"), str(tmp_path / "seed3")]))
+    assert "### table2 (seeds 1, 3)" in md
+    assert "| OURS+PICK | linear 2 m/min | 1/1 | 100 / 100 | 100 |" in md
+    # (every fake trial has a 30 N approach peak)
+    assert "| OURS+PICK | linear 5 m/min | 1/1 | 100 / 0 | 50 | 50 | 0 | 0 | reflex 1 (approach 1) |" in md
