@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from physics import bench, trial, world
+from physics import bench, report, trial, world
 
 
 def test_belt_speed_follows_pauses_and_the_profile():
@@ -43,10 +43,20 @@ def test_plans_have_their_counts_and_shared_objects():
     vel = [p for c, p in t1 if c["condition"] == "task1 velocities"]
     assert sum(bool(p.speed_profile) for p in vel) == 10
     t2 = bench.plan("table2", 5, 1, ours)
-    assert len(t2) == 5 * len(bench.TABLE2_SPEEDS_M_MIN)
-    assert all(p.latency_s == 0.0 and p.position_noise_m == 0.0 for _, p in t2)
+    assert len(t2) == 5 * (len(bench.TABLE2_SPEEDS_M_MIN) + 1)  # the linear rows and the curve
+    assert all(p.latency_s == 0.0 and p.position_noise_m == 0.0 and p.exact_sensing for _, p in t2)
+    assert sum(p.task == "curve" for _, p in t2) == 5
+    mo = bench.plan("motions", 6, 1, ours)
+    assert [sum(c["condition"] == r[0] for c, _ in mo) for r in bench.MOTION_ROWS] == [6] * len(bench.MOTION_ROWS)
+    for c, p in mo:
+        kind = c["condition"].split()[0]
+        assert bool(p.pauses) == (kind in ("belt", "slide")) and (p.nudge is not None) == (kind == "nudge")
+        assert (p.belt_friction is not None) == (kind == "slide")
+        assert all(0.5 <= t0 <= 4.0 and 0.3 <= dur <= 2.5 for t0, dur in p.pauses)
     ob = bench.plan("obstacle", 3, 1, ours)
     assert all(p.obstacle_perceived and p.obstacle_window_s == (0.3, 2.5) for _, p in ob)
+    # The defaults are the sensor models (Table 2 alone has perfect sensing, as the paper's comparison).
+    assert not any(p.exact_sensing for _, p in sweep + t1 + t3 + ob + mo)
     seeds = [p.seed for _, p in sweep + t1 + t3 + t2 + ob]
     assert len(set(p.seed for _, p in sweep)) == len(sweep) and len(set(p.seed for _, p in t1)) == len(t1)
     assert len(seeds) == len(sweep) + len(t1) + len(t3) + len(t2) + len(ob)
@@ -63,10 +73,9 @@ def test_every_method_runs_the_same_trials_with_its_law():
         assert all(dataclasses.replace(p, config=()) == dataclasses.replace(group[0], config=()) for p in group)
 
 
-def test_the_report_counts_every_cause(tmp_path):
-    items = bench.plan("ci", 1, 1)
+def fake_results(items, causes):
     results = []
-    for (cell, p), cause in zip(items, ["", "reflex", "deadline"]):
+    for (cell, p), cause in zip(items, causes):
         r = trial.TrialResult(
             success=not cause, cause=cause, detail="approach: force 30 N" if cause == "reflex" else "",
             time_s=3.0, grasp_event_s=2.0 if not cause else math.nan, lift_start_s=math.nan,
@@ -77,9 +86,28 @@ def test_the_report_counts_every_cause(tmp_path):
             wall_s=0.1, params=dataclasses.asdict(p),
         )
         results.append(dataclasses.asdict(r))
+    return results
+
+
+def test_the_report_counts_every_cause(tmp_path):
+    items = bench.plan("ci", 1, 1)
+    results = fake_results(items, ["", "reflex", "deadline"])
     path = tmp_path / "ci_trials.csv"
     bench.write_csv(path, items, results)
     items2, results2 = bench.load_csv(path)
     md = bench.markdown("ci", items2, results2, "cmd")
     assert "reflex 1 (approach 1)" in md and "deadline 1" in md
     assert md.count("| 100 |") == 1 and md.count("| 0 |") >= 2
+
+
+def test_the_seed_report_puts_each_seed_beside_the_others(tmp_path):
+    for seed, causes in ((1, ["", "", ""]), (3, ["", "reflex", "reflex"])):
+        items = bench.plan("table2", 1, seed, ("pick",))[:3]
+        d = tmp_path / f"seed{seed}"
+        d.mkdir()
+        bench.write_csv(d / "table2_trials.csv", items, fake_results(items, causes))
+    md = report.markdown(report.load([str(tmp_path / "seed1"), str(tmp_path / "seed3")]))
+    assert "### table2 (seeds 1, 3)" in md
+    assert "| OURS+PICK | linear 2 m/min | 1/1 | 100 / 100 | 100 |" in md
+    # (every fake trial has a 30 N approach peak)
+    assert "| OURS+PICK | linear 5 m/min | 1/1 | 100 / 0 | 50 | 50 | 0 | 0 | reflex 1 (approach 1) |" in md
