@@ -1,0 +1,106 @@
+"""python -m franka_emulator: a Panda with a Franka Hand behind libfranka 0.9.2's network protocol, over the
+physics/ scene (the conveyor with a cube). With --ros it is also a ROS node: the perceived grasp target
+(physics/'s perception model) on ~target (geometry_msgs/PoseStamped, panda_link0) and a JSON report of the
+scene on ~report (std_msgs/String, 10 Hz: object height, lifted, reflexes, the robot's errors, peak force).
+Run from the repository root with the physics venv's python (scripts/physics_env.sh)."""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import model_library
+
+
+def _floats(n):
+    def parse(s):
+        v = [float(x) for x in s.split(",")]
+        if len(v) != n:
+            raise argparse.ArgumentTypeError(f"expected {n} comma-separated numbers, got {len(v)}")
+        return v
+
+    return parse
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="python -m franka_emulator", description=__doc__)
+    p.add_argument("--ip", default="127.0.0.1", help="address to serve on (franka_control's robot_ip)")
+    p.add_argument("--speed-m-min", type=float, default=5.0, help="belt speed [m/min]")
+    p.add_argument("--cube-size-m", type=float, default=0.05)
+    p.add_argument("--mass-kg", type=float, default=0.2)
+    p.add_argument("--start-offset-m", type=float, default=0.0, help="cube start along the belt from y = -0.45 m")
+    p.add_argument("--seed", type=int, default=1, help="estimate offset/noise and perception noise")
+    p.add_argument("--obstacle", type=_floats(6), default=None, help="box cx,cy,cz,hx,hy,hz [m] in the scene")
+    p.add_argument("--obstacle-until-recovery", action="store_true",
+                   help="the obstacle is taken away at the first AutomaticErrorRecovery")
+    p.add_argument("--q0", type=_floats(7), default=None, help="start configuration (default: the ready pose)")
+    p.add_argument("--duration-s", type=float, default=float("inf"), help="emulated time to run")
+    p.add_argument("--model-dir", default="build/franka_emulator", help="where the model library is built")
+    p.add_argument("--report", default=None, help="write the final report (JSON) here")
+    p.add_argument("--ros", action="store_true", help="publish ~target and ~report (needs rospy)")
+    args, _ = p.parse_known_args(argv)  # roslaunch appends __name:= and __log:=
+    if args.obstacle is not None:
+        args.obstacle = (tuple(args.obstacle[:3]), tuple(args.obstacle[3:]))
+    return args
+
+
+class RosLink:
+    """The emulator's ROS side (rospy from the system's ROS, appended to the path after the venv's packages)."""
+
+    def __init__(self):
+        try:
+            import rospy  # noqa: F401
+        except ImportError:
+            sys.path.append("/usr/lib/python3/dist-packages")
+        import rospy
+        from geometry_msgs.msg import PoseStamped
+        from std_msgs.msg import String
+
+        rospy.init_node("franka_emulator", disable_signals=True)
+        self.rospy, self.PoseStamped, self.String = rospy, PoseStamped, String
+        self.target_pub = rospy.Publisher("~target", PoseStamped, queue_size=10)
+        self.report_pub = rospy.Publisher("~report", String, queue_size=10, latch=True)
+        self.latency_s = 0.0
+
+    def is_shutdown(self):
+        return self.rospy.is_shutdown()
+
+    def target(self, target, t_now):
+        stamp_s, pos, quat = target
+        msg = self.PoseStamped()
+        # The measurement is (t_now - stamp_s) old in emulated time: stamp it that much before now.
+        msg.header.stamp = self.rospy.Time.now() - self.rospy.Duration(max(0.0, t_now - stamp_s))
+        msg.header.frame_id = "panda_link0"
+        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pos)
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = (float(v) for v in quat)
+        self.target_pub.publish(msg)
+
+    def report(self, rep):
+        self.report_pub.publish(self.String(data=json.dumps(rep)))
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    from .model_library import Model
+    from .server import Emulator
+
+    lib = model_library.build(args.model_dir)
+    model = Model(lib)
+    emu = Emulator(args, model, Path(lib).read_bytes())
+    ros = RosLink() if args.ros else None
+    emu.say(f"serving robot on {args.ip}:1337, gripper on {args.ip}:1338; model library {lib}")
+    try:
+        emu.run(args.duration_s, ros)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if args.report:
+            Path(args.report).write_text(emu.summary_json())
+        if ros is not None:
+            ros.report(emu.report())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

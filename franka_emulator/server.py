@@ -1,0 +1,416 @@
+"""The robot (TCP 1337 + UDP) and gripper (TCP 1338 + UDP) servers around one emulated Panda, in
+lockstep with the command exchange: during a motion each RobotState waits for the RobotCommand that
+answers it before the physics advances 1 ms (a real-time kernel is not needed; the emulator never runs
+ahead of the wall clock, so libfranka's own timeouts still hold). Idle, it streams states at 1 kHz."""
+
+import json
+import math
+import select
+import socket
+import struct
+import time
+from collections import deque
+
+import numpy as np
+
+from physics import scene, trial
+from physics.world import Conveyor
+
+from . import protocol as P
+from .robot import Robot
+
+# franka_ros' ready pose (franka_control's move_to_start): where the emulated robot starts.
+READY_Q_RAD = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4]
+# How long the robot waits for the command of a state before it counts it as lost (wall clock).
+COMMAND_WAIT_S = 0.1
+
+
+class Client:
+    def __init__(self, sock, header):
+        self.sock = sock
+        self.framer = P.Framer(header)
+        self.addr = sock.getpeername()
+
+
+class Perception:
+    """physics/'s perception model (trial.py): the object's pose at `rate_hz`, Gaussian noise, delivered after
+    the latency; the grasp target as the harness makes it (the cube's centre raised for the fingertips, tool z
+    down at the cube's nearest symmetric yaw)."""
+
+    def __init__(self, world, cube_size_m, rate_hz=30.0, latency_s=1.0 / 30.0, position_noise_m=0.001,
+                 orientation_noise_rad=0.01, seed=1):
+        self.world, self.rate, self.latency = world, rate_hz, latency_s
+        self.pos_noise, self.rot_noise = position_noise_m, orientation_noise_rad
+        self.rng = np.random.default_rng(seed + 7919)
+        self.queue = deque()
+        self.next_s = 0.0
+        half = 0.5 * cube_size_m
+        self.grasp_dz = max(0.0, trial.FINGERTIP_BELOW_TCP_M + trial.FINGERTIP_CLEARANCE_M - half)
+
+    def step(self, t, p_obj, r_obj):
+        """The targets delivered at `t`: list of (stamp_s, position, quat_xyzw)."""
+        while self.next_s <= t + 1e-12:
+            pos = p_obj + self.rng.normal(0.0, self.pos_noise, 3)
+            rot = trial.exp_so3(self.rng.normal(0.0, self.rot_noise, 3)) @ r_obj
+            self.queue.append((self.next_s + self.latency, self.next_s, pos, rot))
+            self.next_s += 1.0 / self.rate
+        out = []
+        while self.queue and self.queue[0][0] <= t + 1e-12:
+            _, stamp, pos, rot = self.queue.popleft()
+            out.append((stamp, pos + [0.0, 0.0, self.grasp_dz], self.world.grasp_quat_xyzw(rot)))
+        return out
+
+
+class Emulator:
+    def __init__(self, args, model, model_bytes):
+        self.args = args
+        opts = scene.SceneOptions(cube_size_m=args.cube_size_m, cube_mass_kg=args.mass_kg,
+                                  object_y_m=scene.BELT_START_Y_M + args.start_offset_m,
+                                  obstacle=args.obstacle)
+        from .robot import load_scene
+
+        m, d, bodies = load_scene(opts)
+        params = trial.TrialParams(speed_m_min=args.speed_m_min, cube_size_m=args.cube_size_m, mass_kg=args.mass_kg)
+        self.world = Conveyor(m, d, params)
+        q0 = np.array(args.q0 if args.q0 else READY_Q_RAD)
+        self.robot = Robot(m, d, bodies, model, q0, seed=args.seed, world=self.world)
+        self.m, self.d = m, d
+        self.obj = m.body("object").id
+        obj_v = m.joint("object_free").dofadr[0]
+        d.qvel[obj_v : obj_v + 3] = self.world.initial_object_velocity()
+        import mujoco
+
+        mujoco.mj_forward(m, d)
+        self.obstacle_mocap = m.body_mocapid[m.body("obstacle_body").id] if args.obstacle is not None else None
+        self.model_bytes = model_bytes
+        self.perception = Perception(self.world, args.cube_size_m, seed=args.seed)
+        self.ros = None
+        ip = args.ip
+        self.robot_tcp = self._listen(ip, P.ROBOT_PORT)
+        self.gripper_tcp = self._listen(ip, P.GRIPPER_PORT)
+        self.robot_udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.robot_udp.bind((ip, 0))
+        self.robot_udp.setblocking(False)
+        self.gripper_udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.gripper_udp.bind((ip, 0))
+        self.robot_client = self.gripper_client = None
+        self.robot_dest = self.gripper_dest = None
+        self.move_id = None
+        self.commands_started = False
+        self.answered = True
+        self.gripper_msg = 0
+        self.cmd_buf = np.zeros((), dtype=P.ROBOT_COMMAND)
+        self.stats = dict(states=0, commands=0, lost=0, motions=0, moves_rejected=0, recoveries=0,
+                          gripper_commands=[])
+        self.support_z = scene.BELT_TOP_Z_M
+        self.lifted_since = None
+        self.lifted = False
+        self.max_height_m = -1.0
+        self.log = []
+
+    @staticmethod
+    def _listen(ip, port):
+        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind((ip, port))
+        s.listen(2)
+        return s
+
+    def say(self, text):
+        line = f"[franka_emulator t={self.robot.t:.3f}] {text}"
+        self.log.append(line)
+        print(line, flush=True)
+
+    # --- robot TCP ---
+    def _robot_request(self, c, cmd, cid, payload):
+        r = self.robot
+        ok = struct.pack("<B", 0)
+        if cmd == P.CONNECT:
+            version, udp_port = struct.unpack_from("<HH", payload)
+            self.robot_dest = (c.addr[0], udp_port)
+            status = 0 if version == P.ROBOT_VERSION else 1
+            self._send(c, P.robot_response(cmd, cid, struct.pack("<BH", status, P.ROBOT_VERSION)))
+            self.say(f"robot: Connect (version {version}, udp {udp_port})")
+        elif cmd == P.SET_COLLISION_BEHAVIOR:
+            from .robot import CollisionBehavior
+
+            r.collision = CollisionBehavior.from_request(payload)
+            self._send(c, P.robot_response(cmd, cid, ok))
+            self.say(f"robot: SetCollisionBehavior upper torque {r.collision.upper_torque.tolist()} "
+                     f"upper force {r.collision.upper_force.tolist()}")
+        elif cmd == P.LOAD_MODEL_LIBRARY:
+            arch, system = struct.unpack_from("<BB", payload)
+            good = arch == 0 and system == 0
+            body = ok + self.model_bytes if good else struct.pack("<B", 1)
+            self._send(c, P.robot_response(cmd, cid, body))
+            self.say(f"robot: LoadModelLibrary (architecture {arch}, system {system}): {len(self.model_bytes)} bytes")
+        elif cmd == P.MOVE:
+            ctrl, mg = struct.unpack_from("<II", payload)
+            if mg != P.MOVE_MG_JOINT_VELOCITY or ctrl not in (P.MOVE_CTRL_JOINT_IMPEDANCE,):
+                self._send(c, P.robot_response(cmd, cid, struct.pack("<B", P.MOVE_REJECTED)))
+                self.stats["moves_rejected"] += 1
+                self.say(f"robot: Move rejected (controller mode {ctrl}, motion generator {mg}: only joint "
+                         "velocity with the joint impedance controller is emulated)")
+            elif not r.start_motion():
+                self._send(c, P.robot_response(cmd, cid, struct.pack("<B", P.MOVE_REJECTED)))
+                self.stats["moves_rejected"] += 1
+                self.say("robot: Move rejected (errors pending or a motion running)")
+            else:
+                self.move_id = cid
+                self.commands_started = False
+                self.stats["motions"] += 1
+                self._send(c, P.robot_response(cmd, cid, struct.pack("<B", P.MOVE_MOTION_STARTED)))
+                self.say("robot: Move (joint velocity, joint impedance) started")
+        elif cmd == P.STOP_MOVE:
+            if r.mg != P.MG_IDLE:
+                r.end_motion()
+                r.arm.q_d = r.arm.q().copy()
+                if self.move_id is not None:
+                    self._send(c, P.robot_response(P.MOVE, self.move_id, struct.pack("<B", P.MOVE_PREEMPTED)))
+                    self.move_id = None
+            self._send(c, P.robot_response(cmd, cid, ok))
+            self.say("robot: StopMove")
+        elif cmd == P.AUTOMATIC_ERROR_RECOVERY:
+            done = r.recover()
+            if done:
+                self.stats["recoveries"] += 1
+                if self.args.obstacle_until_recovery and self.obstacle_mocap is not None:
+                    self.d.mocap_pos[self.obstacle_mocap] = scene.PARKED_M
+                    self.say("obstacle removed")
+            self._send(c, P.robot_response(cmd, cid, struct.pack("<B", 0 if done else 1)))
+            self.say(f"robot: AutomaticErrorRecovery ({'recovered' if done else 'rejected: moving'})")
+        elif cmd in (P.SET_JOINT_IMPEDANCE, P.SET_CARTESIAN_IMPEDANCE, P.SET_GUIDING_MODE, P.SET_FILTERS):
+            self._send(c, P.robot_response(cmd, cid, ok))
+            self.say(f"robot: command {cmd} accepted (no effect in the emulator)")
+        elif cmd == P.SET_EE_TO_K:
+            r.state["EE_T_K"] = np.frombuffer(payload, "<f8", 16)
+            self._send(c, P.robot_response(cmd, cid, ok))
+        elif cmd == P.SET_NE_TO_EE:
+            ne = np.frombuffer(payload, "<f8", 16).reshape(4, 4, order="F")
+            r.state["NE_T_EE"] = ne.reshape(16, order="F")
+            f_t_ee = r.state["F_T_NE"].reshape(4, 4, order="F") @ ne
+            r.F_T_EE_cm[:] = f_t_ee.reshape(16, order="F")
+            r.state["F_T_EE"] = r.F_T_EE_cm
+            self._send(c, P.robot_response(cmd, cid, ok))
+        elif cmd == P.SET_LOAD:
+            v = np.frombuffer(payload, "<f8", 13)
+            r.state["m_load"], r.state["F_x_Cload"], r.state["I_load"] = v[0], v[1:4], v[4:13]
+            self._send(c, P.robot_response(cmd, cid, ok))
+        else:
+            self._send(c, P.robot_response(cmd, cid, struct.pack("<B", 1)))
+            self.say(f"robot: command {cmd} rejected (not emulated)")
+
+    # --- gripper TCP ---
+    def _gripper_request(self, c, cmd, cid, payload):
+        hand, t = self.robot.hand, self.robot.t
+        if cmd == P.G_CONNECT:
+            version, udp_port = struct.unpack_from("<HH", payload)
+            self.gripper_dest = (c.addr[0], udp_port)
+            status = 0 if version == P.GRIPPER_VERSION else 1
+            self._send(c, P.gripper_response(cmd, cid, struct.pack("<HH", status, P.GRIPPER_VERSION)))
+            self.say(f"gripper: Connect (version {version}, udp {udp_port})")
+            return
+        if cmd == P.G_STOP:
+            done = hand.stop()
+            if done:
+                self._send(c, P.gripper_response(self.pending_kind(done[0]), done[0], struct.pack("<H", done[1])))
+            self._send(c, P.gripper_response(cmd, cid, struct.pack("<H", P.G_SUCCESS)))
+            self.stats["gripper_commands"].append(("stop", t))
+            return
+        if cmd == P.G_HOMING:
+            req = ()
+        elif cmd == P.G_MOVE:
+            req = struct.unpack_from("<dd", payload)
+        elif cmd == P.G_GRASP:
+            req = struct.unpack_from("<ddddd", payload)
+        else:
+            self._send(c, P.gripper_response(cmd, cid, struct.pack("<H", P.G_FAIL)))
+            return
+        self._kinds = getattr(self, "_kinds", {})
+        self._kinds[cid] = cmd
+        pre = hand.start(cmd, cid, req, t)
+        if pre:
+            self._send(c, P.gripper_response(self.pending_kind(pre[0]), pre[0], struct.pack("<H", pre[1])))
+        name = {P.G_HOMING: "homing", P.G_MOVE: "move", P.G_GRASP: "grasp"}[cmd]
+        self.stats["gripper_commands"].append((name, t) + tuple(req))
+        self.say(f"gripper: {name} {['%.4f' % v for v in req]}")
+
+    def pending_kind(self, cid):
+        return getattr(self, "_kinds", {}).get(cid, P.G_MOVE)
+
+    def _send(self, c, data):
+        try:
+            c.sock.sendall(data)
+        except OSError as e:
+            self.say(f"send failed: {e}")
+
+    # --- sockets ---
+    def poll(self, timeout):
+        """Serves every readable socket; returns when something was read or the timeout passed."""
+        socks = [self.robot_tcp, self.gripper_tcp, self.robot_udp]
+        for c in (self.robot_client, self.gripper_client):
+            if c is not None:
+                socks.append(c.sock)
+        readable, _, _ = select.select(socks, [], [], max(timeout, 0.0))
+        for s in readable:
+            if s is self.robot_tcp or s is self.gripper_tcp:
+                conn, _ = s.accept()
+                conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+                if s is self.robot_tcp:
+                    self.robot_client = Client(conn, P.ROBOT_HEADER)
+                    self.say("robot: client connected")
+                else:
+                    self.gripper_client = Client(conn, P.GRIPPER_HEADER)
+                    self.say("gripper: client connected")
+            elif s is self.robot_udp:
+                self._read_commands()
+            else:
+                c = self.robot_client if self.robot_client and s is self.robot_client.sock else self.gripper_client
+                data = s.recv(65536)
+                if not data:
+                    self.say(("robot" if c is self.robot_client else "gripper") + ": client disconnected")
+                    if c is self.robot_client:
+                        self.robot_client, self.robot_dest = None, None
+                        if self.robot.mg != P.MG_IDLE:
+                            self.robot.end_motion()
+                            self.robot.arm.q_d = self.robot.arm.q().copy()
+                    else:
+                        self.gripper_client, self.gripper_dest = None, None
+                    s.close()
+                    continue
+                handler = self._robot_request if c is self.robot_client else self._gripper_request
+                for cmd, cid, payload in c.framer.feed(data):
+                    handler(c, cmd, cid, payload)
+        return bool(readable)
+
+    def _read_commands(self):
+        r = self.robot
+        while True:
+            try:
+                data = self.robot_udp.recv(4096)
+            except BlockingIOError:
+                return
+            if len(data) != P.ROBOT_COMMAND.itemsize:
+                self.say(f"robot: command of {len(data)} bytes ignored")
+                continue
+            cmd = np.frombuffer(data, dtype=P.ROBOT_COMMAND)[0]
+            self.stats["commands"] += 1
+            if int(cmd["message_id"]) != r.k + 1 or self.answered:
+                continue  # an old state's answer: the robot uses the newest only
+            self.answered = True
+            self.commands_started = True
+            r.lost = 0
+            if r.mg == P.MG_IDLE:
+                continue
+            result = r.command(cmd["dq_c"], bool(cmd["motion_generation_finished"]))
+            if result == "finished":
+                self._move_done(P.MOVE_SUCCESS)
+                self.say("robot: motion finished")
+            elif result:
+                self._move_done(P.MOVE_REFLEX_ABORTED)
+                self.say(f"robot: command stream error: {', '.join(result)}; motion aborted")
+
+    def _move_done(self, status):
+        if self.move_id is not None and self.robot_client is not None:
+            self._send(self.robot_client, P.robot_response(P.MOVE, self.move_id, struct.pack("<B", status)))
+        self.move_id = None
+        self.commands_started = False
+
+    # --- the loop ---
+    def run(self, duration_s=math.inf, ros=None):
+        self.ros = ros
+        r = self.robot
+        wall0 = time.monotonic()
+        k0 = r.k
+        last_report = -1.0
+        while r.t < duration_s and (ros is None or not ros.is_shutdown()):
+            # Wait for the answer to the last state while a motion runs (lockstep), else just serve sockets.
+            in_motion = r.mg != P.MG_IDLE and self.commands_started and self.robot_dest is not None
+            if in_motion and not self.answered:
+                deadline = time.monotonic() + COMMAND_WAIT_S
+                while not self.answered and r.mg != P.MG_IDLE:
+                    left = deadline - time.monotonic()
+                    if left <= 0:
+                        break
+                    self.poll(left)
+                if not self.answered and r.mg != P.MG_IDLE:
+                    self.stats["lost"] += 1
+                    if r.lost_command():
+                        self._move_done(P.MOVE_REFLEX_ABORTED)
+                        self.say("robot: communication_constraints_violation; motion aborted")
+            else:
+                self.poll(0.0)
+            was_reflex = r.mode == P.MODE_REFLEX
+            r.step(commanded=self.answered or r.mg == P.MG_IDLE)
+            if r.mode == P.MODE_REFLEX and not was_reflex:
+                what = [n for n, e in zip(P.ERRORS, r.errors) if e]
+                self.say(f"robot: reflex ({', '.join(what)}); {self.contact_text()}")
+                self._move_done(P.MOVE_REFLEX_ABORTED)
+            done = r.hand.step(r.t)
+            if done and self.gripper_client is not None:
+                cid, status = done
+                self._send(self.gripper_client, P.gripper_response(self.pending_kind(cid), cid, struct.pack("<H", status)))
+                self.say(f"gripper: command {cid} done, status {status}, width {r.hand.width_m() * 1e3:.1f} mm, "
+                         f"grasped {r.hand.is_grasped()}")
+            self._object()
+            if self.robot_dest is not None:
+                self.robot_udp.sendto(r.pack_state(), self.robot_dest)
+                self.stats["states"] += 1
+                self.answered = False
+            if self.gripper_dest is not None and r.k % 10 == 0:
+                self.gripper_msg += 1
+                self.gripper_udp.sendto(P.GRIPPER_STATE.pack(self.gripper_msg, r.hand.width_m(), 0.08,
+                                                             r.hand.is_grasped(), 30), self.gripper_dest)
+            if ros is not None:
+                p_obj, r_obj = self.d.xpos[self.obj], self.d.xmat[self.obj].reshape(3, 3)
+                for target in self.perception.step(r.t, p_obj, r_obj):
+                    ros.target(target, r.t)
+                if r.t - last_report >= 0.1 - 1e-9:
+                    last_report = r.t
+                    ros.report(self.report())
+            # Never ahead of the wall clock; behind it (a loaded machine), catch up without bursts.
+            ahead = (r.k - k0) * 1e-3 - (time.monotonic() - wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            elif ahead < -0.05:
+                wall0, k0 = time.monotonic(), r.k
+
+    def contact_text(self):
+        names = []
+        for body, geom, f, _ in self.robot.contacts:
+            names.append(f"{self.m.body(body).name}-{self.m.geom(geom).name} {np.linalg.norm(f):.1f} N")
+        return "contacts: " + (", ".join(sorted(set(names))) or "none")
+
+    def _object(self):
+        p = self.d.xpos[self.obj]
+        h = float(p[2] - 0.5 * self.args.cube_size_m - self.support_z)
+        self.max_height_m = max(self.max_height_m, h)
+        if h >= trial.LIFT_SUCCESS_M:
+            self.lifted_since = self.robot.t if self.lifted_since is None else self.lifted_since
+            if self.robot.t - self.lifted_since >= trial.HOLD_S:
+                self.lifted = True
+        else:
+            self.lifted_since = None
+
+    def report(self):
+        r = self.robot
+        p = self.d.xpos[self.obj]
+        stream = [e for e in r.error_log if any("motion_generator" in n or "communication" in n for n in e[1])]
+        return dict(
+            t_s=round(r.t, 4), object_xyz_m=[round(float(v), 5) for v in p],
+            object_height_m=round(float(p[2] - 0.5 * self.args.cube_size_m - self.support_z), 5),
+            max_height_m=round(self.max_height_m, 5), lifted=self.lifted,
+            finger_width_m=round(r.hand.width_m(), 5), is_grasped=r.hand.is_grasped(),
+            robot_mode=int(r.mode), motion=int(r.mg), reflexes=r.reflexes,
+            errors=[[round(t, 3), n] for t, n in r.error_log], stream_errors=len(stream),
+            peak_force_n=round(r.peak_force_n, 2), q_rad=[round(float(v), 4) for v in r.arm.q()],
+            states=self.stats["states"], commands=self.stats["commands"], lost=self.stats["lost"],
+            motions=self.stats["motions"], recoveries=self.stats["recoveries"],
+            moves_rejected=self.stats["moves_rejected"],
+            belt_y_m=round(float(p[1]), 4),
+        )
+
+    def summary_json(self):
+        rep = self.report()
+        rep["gripper_commands"] = self.stats["gripper_commands"]
+        return json.dumps(rep)
