@@ -11,6 +11,8 @@ from pathlib import Path
 
 from . import model_library
 
+CLOCK_ORIGIN_S = 1000.0
+
 
 def _floats(n):
     def parse(s):
@@ -38,6 +40,7 @@ def parse_args(argv):
     p.add_argument("--model-dir", default="build/franka_emulator", help="where the model library is built")
     p.add_argument("--report", default=None, help="write the final report (JSON) here")
     p.add_argument("--ros", action="store_true", help="publish ~target and ~report (needs rospy)")
+    p.add_argument("--ready-file", default=None, help="written once the servers listen (for scripts)")
     args, _ = p.parse_known_args(argv)  # roslaunch appends __name:= and __log:=
     if args.obstacle is not None:
         args.obstacle = (tuple(args.obstacle[:3]), tuple(args.obstacle[3:]))
@@ -54,22 +57,30 @@ class RosLink:
             sys.path.append("/usr/lib/python3/dist-packages")
         import rospy
         from geometry_msgs.msg import PoseStamped
+        from rosgraph_msgs.msg import Clock
         from std_msgs.msg import String
 
         rospy.init_node("franka_emulator", disable_signals=True)
         self.rospy, self.PoseStamped, self.String = rospy, PoseStamped, String
         self.target_pub = rospy.Publisher("~target", PoseStamped, queue_size=10)
         self.report_pub = rospy.Publisher("~report", String, queue_size=10, latch=True)
-        self.latency_s = 0.0
+        # The emulated robot is the cell's clock: ROS time = CLOCK_ORIGIN_S + emulated time, on /clock every
+        # cycle (nodes with /use_sim_time; a zero ROS time means "no time yet" to them, hence the origin).
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10, tcp_nodelay=True)
+        self.clock = Clock()
 
     def is_shutdown(self):
         return self.rospy.is_shutdown()
 
+    def tick(self, t_s):
+        self.clock.clock = self.rospy.Time.from_sec(CLOCK_ORIGIN_S + t_s)
+        self.clock_pub.publish(self.clock)
+
     def target(self, target, t_now):
         stamp_s, pos, quat = target
         msg = self.PoseStamped()
-        # The measurement is (t_now - stamp_s) old in emulated time: stamp it that much before now.
-        msg.header.stamp = self.rospy.Time.now() - self.rospy.Duration(max(0.0, t_now - stamp_s))
+        # Stamped when it was measured (it arrives the latency later), in the emulator's clock.
+        msg.header.stamp = self.rospy.Time.from_sec(CLOCK_ORIGIN_S + stamp_s)
         msg.header.frame_id = "panda_link0"
         msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pos)
         o = msg.pose.orientation
@@ -90,6 +101,8 @@ def main(argv=None):
     emu = Emulator(args, model, Path(lib).read_bytes())
     ros = RosLink() if args.ros else None
     emu.say(f"serving robot on {args.ip}:1337, gripper on {args.ip}:1338; model library {lib}")
+    if args.ready_file:
+        Path(args.ready_file).write_text("ready\n")
     try:
         emu.run(args.duration_s, ros)
     except KeyboardInterrupt:

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from physics import scene
-from physics.franka import HAND_MAX_FORCE_N, HAND_MAX_WIDTH_M, Panda
+from physics.franka import HAND_KD_NS_M, HAND_KP_N_M, HAND_MAX_FORCE_N, HAND_MAX_WIDTH_M, Panda
 
 from . import protocol as P
 
@@ -116,16 +116,14 @@ class EmulatedPanda(Panda):
 
     def __init__(self, *a, **k):
         super().__init__(*a, **k)
-        self.finger_speed_m_s = 0.05
+        self.hand_speed_m_s = 0.05
 
     def hand_control(self):
-        step = self.finger_speed_m_s * self.dt
+        step = self.hand_speed_m_s * self.dt
         err = self.finger_target_m - self.finger_des_m
-        v_des = math.copysign(self.finger_speed_m_s, err) if abs(err) > step else 0.0
+        v_des = math.copysign(self.hand_speed_m_s, err) if abs(err) > step else 0.0
         self.finger_des_m += max(-step, min(step, err))
         d = self.d
-        from physics.franka import HAND_KD_NS_M, HAND_KP_N_M
-
         f = HAND_KP_N_M * (self.finger_des_m - d.qpos[self.fq]) + HAND_KD_NS_M * (v_des - d.qvel[self.fv])
         limit = self.grasp_force_n
         d.ctrl[self.finger_act] = np.clip(f, -limit, limit)
@@ -157,15 +155,15 @@ class Hand:
         arm = self.arm
         if kind == P.G_HOMING:
             self.homing_stage = 0
-            arm.finger_speed_m_s, arm.grasp_force_n = 0.05, HAND_MAX_FORCE_N
+            arm.hand_speed_m_s, arm.grasp_force_n = 0.05, HAND_MAX_FORCE_N
             arm.finger_target_m = HAND_MAX_WIDTH_M / 2
         elif kind == P.G_MOVE:
             width, speed = request
-            arm.finger_speed_m_s, arm.grasp_force_n = max(speed, 1e-3) / 2, HAND_MAX_FORCE_N
+            arm.hand_speed_m_s, arm.grasp_force_n = max(speed, 1e-3) / 2, HAND_MAX_FORCE_N
             arm.finger_target_m = min(max(width, 0.0), HAND_MAX_WIDTH_M) / 2
         elif kind == P.G_GRASP:
             width, eps_in, eps_out, speed, force = request
-            arm.finger_speed_m_s, arm.grasp_force_n = max(speed, 1e-3) / 2, min(force, HAND_MAX_FORCE_N)
+            arm.hand_speed_m_s, arm.grasp_force_n = max(speed, 1e-3) / 2, min(force, HAND_MAX_FORCE_N)
             # The hand closes towards the width and beyond it until it is blocked: it grasps what is there.
             arm.finger_target_m = 0.0
         if preempted is not None:
@@ -271,7 +269,7 @@ class Robot:
         self.peak_force_n = 0.0
         self.success_window = np.ones(100, dtype=bool)
         self.F_T_EE_cm = np.ascontiguousarray(F_T_EE.reshape(16, order="F"))
-        self.state = np.zeros((), dtype=P.ROBOT_STATE)
+        self.success_count = len(self.success_window)
         self._fill_constants()
 
     # --- the motion ---
@@ -346,7 +344,9 @@ class Robot:
         mujoco.mj_step2(m, d)
         self.t += DT_S
         self.k += 1
-        self.success_window[self.k % 100] = commanded
+        i = self.k % len(self.success_window)
+        self.success_count += int(commanded) - int(self.success_window[i])
+        self.success_window[i] = commanded
         self.contacts = arm.contacts()
         arm.update_estimate(self.contacts)
         n = self.noise
@@ -400,45 +400,77 @@ class Robot:
 
     # --- the RobotState datagram ---
     def _fill_constants(self):
-        s = self.state
-        s["F_T_EE"] = self.F_T_EE_cm
-        s["EE_T_K"] = np.eye(4).reshape(16, order="F")
-        s["F_T_NE"] = self.F_T_EE_cm
-        s["NE_T_EE"] = np.eye(4).reshape(16, order="F")
-        s["m_ee"] = HAND_MASS_KG
-        s["I_ee"] = np.diag([0.001, 0.0025, 0.0017]).reshape(9)
-        s["F_x_Cee"] = [-0.01, 0.0, 0.03]
+        self._make_views()
+        s = self.views
+        s["F_T_EE"][:] = self.F_T_EE_cm
+        s["EE_T_K"][:] = np.eye(4).reshape(16, order="F")
+        s["F_T_NE"][:] = self.F_T_EE_cm
+        s["NE_T_EE"][:] = np.eye(4).reshape(16, order="F")
+        s["m_ee"][0] = HAND_MASS_KG
+        s["I_ee"][:] = np.diag([0.001, 0.0025, 0.0017]).reshape(9)
+        s["F_x_Cee"][:] = [-0.01, 0.0, 0.03]
 
     def pack_state(self):
-        s, arm = self.state, self.arm
-        s["message_id"] = self.k + 1
-        q, qd = arm.q(), arm.qd()
-        self.model.pose_colmajor_into(q, self.F_T_EE_cm, s["O_T_EE"])
-        self.model.pose_colmajor_into(arm.q_d, self.F_T_EE_cm, s["O_T_EE_d"])
-        s["O_T_EE_c"] = s["O_T_EE_d"]
-        g = self.d.qfrc_bias[arm.vadr]
-        s["tau_J"] = arm.tau
-        s["tau_J_d"] = arm.tau - g
-        s["q"], s["q_d"], s["dq"], s["dq_d"], s["ddq_d"] = q, arm.q_d, qd, self.dq_d, self.ddq_d
-        s["theta"], s["dtheta"] = q, qd
-        s["elbow"] = [q[2], -1.0]
-        s["elbow_d"] = [arm.q_d[2], -1.0]
-        s["joint_contact"], s["cartesian_contact"] = self.joint_contact, self.cart_contact
-        s["joint_collision"], s["cartesian_collision"] = self.joint_collision, self.cart_collision
+        """The RobotState datagram (written into one buffer through views made once: no allocation of the
+        2373 bytes per cycle)."""
+        v, arm = self.views, self.arm
+        v["message_id"][0] = self.k + 1
+        q, qd = self.d.qpos[arm.qadr], self.d.qvel[arm.vadr]
+        self._q[:] = q
+        self._q_d[:] = arm.q_d
+        self.model.lib.O_T_J9(self._q_ptr, self._f_t_ee_ptr, self._o_t_ee_ptr)
+        self.model.lib.O_T_J9(self._q_d_ptr, self._f_t_ee_ptr, self._o_t_ee_d_ptr)
+        v["O_T_EE_c"][:] = v["O_T_EE_d"]
+        v["tau_J"][:] = arm.tau
+        v["tau_J_d"][:] = arm.tau - self.d.qfrc_bias[arm.vadr]
+        v["q"][:] = q
+        v["q_d"][:] = arm.q_d
+        v["dq"][:] = qd
+        v["dq_d"][:] = self.dq_d
+        v["ddq_d"][:] = self.ddq_d
+        v["theta"][:] = q
+        v["dtheta"][:] = qd
+        v["elbow"][0] = q[2]
+        v["elbow_d"][0] = arm.q_d[2]
+        v["joint_contact"][:] = self.joint_contact
+        v["cartesian_contact"][:] = self.cart_contact
+        v["joint_collision"][:] = self.joint_collision
+        v["cartesian_collision"][:] = self.cart_collision
         # The robot reports the force it exerts on the environment (franka_ros' F_ext): minus the force on it.
-        s["tau_ext_hat_filtered"] = -self.tau_ext
-        o_f = -self.wrench
-        s["O_F_ext_hat_K"] = o_f
+        np.negative(self.tau_ext, out=v["tau_ext_hat_filtered"])
+        o_f = v["O_F_ext_hat_K"]
+        np.negative(self.wrench, out=o_f)
         r = self.d.site_xmat[arm.tcp].reshape(3, 3)
-        s["K_F_ext_hat_K"] = np.concatenate([r.T @ o_f[:3], r.T @ o_f[3:]])
-        s["O_ddP_O"] = [0.0, 0.0, -9.81]
-        s["motion_generator_mode"] = self.mg
-        s["controller_mode"] = P.CTRL_JOINT_IMPEDANCE
-        s["errors"] = self.errors
-        s["reflex_reason"] = self.reflex_reason
-        s["robot_mode"] = self.mode
-        s["control_command_success_rate"] = float(self.success_window.mean())
-        return s.tobytes()
+        k = v["K_F_ext_hat_K"]
+        k[:3] = r.T @ o_f[:3]
+        k[3:] = r.T @ o_f[3:]
+        v["motion_generator_mode"][0] = self.mg
+        v["errors"][:] = self.errors
+        v["reflex_reason"][:] = self.reflex_reason
+        v["robot_mode"][0] = self.mode
+        v["control_command_success_rate"][0] = self.success_count / len(self.success_window)
+        return self.buf
+
+    def _make_views(self):
+        import ctypes
+
+        self.buf = bytearray(P.ROBOT_STATE.itemsize)
+        self.views = {}
+        for name, (dt, off) in P.ROBOT_STATE.fields.items():
+            base, shape = (dt.base, dt.shape) if dt.shape else (dt, (1,))
+            self.views[name] = np.frombuffer(self.buf, dtype=base, count=int(np.prod(shape)), offset=off)
+        self.state = self.views  # SetEEToK / SetNEToEE / SetLoad write here
+        self._q, self._q_d = np.zeros(7), np.zeros(7)
+        dp = ctypes.POINTER(ctypes.c_double)
+        self._q_ptr = self._q.ctypes.data_as(dp)
+        self._q_d_ptr = self._q_d.ctypes.data_as(dp)
+        self._f_t_ee_ptr = self.F_T_EE_cm.ctypes.data_as(dp)
+        self._o_t_ee_ptr = self.views["O_T_EE"].ctypes.data_as(dp)
+        self._o_t_ee_d_ptr = self.views["O_T_EE_d"].ctypes.data_as(dp)
+        self.views["O_ddP_O"][:] = [0.0, 0.0, -9.81]
+        self.views["controller_mode"][0] = P.CTRL_JOINT_IMPEDANCE
+        self.views["elbow"][1] = -1.0
+        self.views["elbow_d"][1] = -1.0
 
 
 def load_scene(options, q0=None):

@@ -22,7 +22,7 @@ from .robot import Robot
 # franka_ros' ready pose (franka_control's move_to_start): where the emulated robot starts.
 READY_Q_RAD = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4]
 # How long the robot waits for the command of a state before it counts it as lost (wall clock).
-COMMAND_WAIT_S = 0.1
+COMMAND_WAIT_S = 0.5
 
 
 class Client:
@@ -183,18 +183,20 @@ class Emulator:
             self._send(c, P.robot_response(cmd, cid, ok))
             self.say(f"robot: command {cmd} accepted (no effect in the emulator)")
         elif cmd == P.SET_EE_TO_K:
-            r.state["EE_T_K"] = np.frombuffer(payload, "<f8", 16)
+            r.state["EE_T_K"][:] = np.frombuffer(payload, "<f8", 16)
             self._send(c, P.robot_response(cmd, cid, ok))
         elif cmd == P.SET_NE_TO_EE:
             ne = np.frombuffer(payload, "<f8", 16).reshape(4, 4, order="F")
-            r.state["NE_T_EE"] = ne.reshape(16, order="F")
+            r.state["NE_T_EE"][:] = ne.reshape(16, order="F")
             f_t_ee = r.state["F_T_NE"].reshape(4, 4, order="F") @ ne
             r.F_T_EE_cm[:] = f_t_ee.reshape(16, order="F")
-            r.state["F_T_EE"] = r.F_T_EE_cm
+            r.state["F_T_EE"][:] = r.F_T_EE_cm
             self._send(c, P.robot_response(cmd, cid, ok))
         elif cmd == P.SET_LOAD:
             v = np.frombuffer(payload, "<f8", 13)
-            r.state["m_load"], r.state["F_x_Cload"], r.state["I_load"] = v[0], v[1:4], v[4:13]
+            r.state["m_load"][0] = v[0]
+            r.state["F_x_Cload"][:] = v[1:4]
+            r.state["I_load"][:] = v[4:13]
             self._send(c, P.robot_response(cmd, cid, ok))
         else:
             self._send(c, P.robot_response(cmd, cid, struct.pack("<B", 1)))
@@ -362,6 +364,7 @@ class Emulator:
                 self.gripper_udp.sendto(P.GRIPPER_STATE.pack(self.gripper_msg, r.hand.width_m(), 0.08,
                                                              r.hand.is_grasped(), 30), self.gripper_dest)
             if ros is not None:
+                ros.tick(r.t)
                 p_obj, r_obj = self.d.xpos[self.obj], self.d.xmat[self.obj].reshape(3, 3)
                 for target in self.perception.step(r.t, p_obj, r_obj):
                     ros.target(target, r.t)

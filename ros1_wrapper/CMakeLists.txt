@@ -92,6 +92,24 @@ else()
                  "franka_gripper_bridge is not built")
 endif()
 
+# franka_hw (franka_ros) and libfranka: where found, the plugin also takes franka_hw's
+# FrankaStateInterface (the robot's external force estimate and error state in update(), at 1 kHz);
+# otherwise it is built without (the force from external_force/topic). RG_REQUIRE_FRANKA_HW=ON makes
+# a missing piece an error.
+option(RG_REQUIRE_FRANKA_HW "fail when franka_hw or libfranka is not found" OFF)
+find_package(franka_hw QUIET)
+find_package(Franka 0.9.0 QUIET)
+if(franka_hw_FOUND AND Franka_FOUND)
+  set(RG_BUILD_FRANKA_HW ON)
+  message(STATUS "reactive_grasp_ros: franka_hw and libfranka ${Franka_VERSION} found: the plugin reads FrankaStateInterface")
+elseif(RG_REQUIRE_FRANKA_HW)
+  message(FATAL_ERROR "reactive_grasp_ros: RG_REQUIRE_FRANKA_HW is set but franka_hw/libfranka are not both found")
+else()
+  set(RG_BUILD_FRANKA_HW OFF)
+  message(STATUS "reactive_grasp_ros: franka_hw/libfranka not found (franka_ros', not in Debian): the plugin "
+                 "takes the external force from its topic only")
+endif()
+
 add_message_files(FILES Status.msg StreamSample.msg GripperCommand.msg GripperState.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/ReactiveGrasp.cfg)
@@ -183,6 +201,11 @@ if(RG_BUILD_ROS_CONTROL_PLUGIN)
   add_dependencies(reactive_grasp_ros_plugins ${PROJECT_NAME}_generate_messages_cpp)
   target_link_libraries(reactive_grasp_ros_plugins reactive_grasp_ros_core ${controller_interface_LIBRARIES}
                         ${hardware_interface_LIBRARIES} ${pluginlib_LIBRARIES} ${catkin_LIBRARIES})
+  if(RG_BUILD_FRANKA_HW)
+    target_compile_definitions(reactive_grasp_ros_plugins PRIVATE REACTIVE_GRASP_ROS_HAVE_FRANKA_HW=1)
+    target_include_directories(reactive_grasp_ros_plugins SYSTEM PRIVATE ${franka_hw_INCLUDE_DIRS})
+    target_link_libraries(reactive_grasp_ros_plugins ${franka_hw_LIBRARIES} Franka::Franka)
+  endif()
   install(TARGETS reactive_grasp_ros_plugins
           LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
   # The simulated Panda as a RobotHW with a controller_manager at 1 kHz (launch/sim_ros_control.launch).

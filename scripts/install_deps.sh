@@ -23,6 +23,11 @@ packages=(
   catkin-tools
   # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers.
   libangles-dev
+  # The vendored Franka stack (libfranka 0.9.2, franka_ros 0.10.1; scripts/franka_underlay.sh builds it):
+  # Poco for libfranka, tf/tf2_msgs for franka_control, actionlib for franka_gripper/franka_control, and
+  # the two nodes franka_control.launch starts beside franka_control_node (launch/franka.launch, franka_e2e).
+  libpoco-dev libtf-dev libtf2-msgs-dev libtrajectory-msgs-dev libactionlib-dev libactionlib-msgs-dev
+  ros-robot-state-publisher joint-state-publisher
   # The Python binding and the MuJoCo harness (scripts/physics_env.sh makes a venv from PyPI pins).
   python3-venv
 )

@@ -19,7 +19,9 @@
 # RG_PANDA_URDF (default <repo>/ros1_wrapper/urdf/panda.urdf, the package's own), RG_ROS_CONTROL_SRC (ros_control's
 # release sources with their build.sh: built once into <repo>/build/ros_control_ws and sourced as an
 # underlay, see scripts/ros_control_underlay.sh; unset: an installed ros_control, or the plugin is
-# skipped with the reason printed). Its first argument, if given, overrides RG_ROS_CONTROL_SRC.
+# skipped with the reason printed), RG_FRANKA_SRC / RG_FRANKA_PREFIX (the Franka stack: libfranka,
+# franka_ros, xacro, see scripts/franka_underlay.sh; with it the plugin's franka_hw path and
+# franka_gripper_bridge are built and scripts/franka_test.sh runs the franka_e2e rostest). Its first argument, if given, overrides RG_ROS_CONTROL_SRC.
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 # The build tool: catkin_tools (`catkin build`, the user's tool; Debian package catkin-tools) when
@@ -54,6 +56,10 @@ stage "ros_control (underlay)"
 # shellcheck source=scripts/ros_control_underlay.sh
 source "$repo/scripts/ros_control_underlay.sh" "${1:-${RG_ROS_CONTROL_SRC:-}}"
 
+stage "Franka stack: libfranka, franka_ros, xacro (underlay)"
+# shellcheck source=scripts/franka_underlay.sh
+source "$repo/scripts/franka_underlay.sh"
+
 urdf="${RG_PANDA_URDF:-$repo/ros1_wrapper/urdf/panda.urdf}"
 if [ ! -f "$urdf" ]; then
   echo "ros_test.sh: panda.urdf not found at $urdf (set RG_PANDA_URDF)" >&2
@@ -79,7 +85,8 @@ mkdir -p "$ws/src" "$ROS_LOG_DIR"
 ln -sfn "$repo/ros1_wrapper" "$ws/src/reactive_grasp_ros"
 cd "$ws"
 cmake_flags=(-DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3
-             -DCMAKE_BUILD_TYPE=Release "-DRG_PANDA_URDF=$urdf" "-DRG_REQUIRE_ROS_CONTROL=$RG_ROS_CONTROL")
+             -DCMAKE_BUILD_TYPE=Release "-DRG_PANDA_URDF=$urdf" "-DRG_REQUIRE_ROS_CONTROL=$RG_ROS_CONTROL"
+             "-DRG_REQUIRE_FRANKA_GRIPPER=$RG_FRANKA" "-DRG_REQUIRE_FRANKA_HW=$RG_FRANKA")
 
 if [ "$tool" = catkin_tools ]; then
   # What the README's Noetic instructions run: catkin init / config / build / test.
@@ -112,6 +119,14 @@ else
   catkin_make run_tests -j1 || echo "ros_test.sh: catkin_make run_tests exited $? (results are checked below)"
 fi
 
+franka_rc=0
+if [ "$RG_FRANKA" = 1 ] && [ "$RG_ROS_CONTROL" = 1 ]; then
+  stage "franka_e2e: franka.launch against the emulated Panda (scripts/franka_test.sh)"
+  bash "$repo/scripts/franka_test.sh" "$results" || franka_rc=$?
+else
+  echo "ros_test.sh: franka_e2e skipped (needs the Franka stack and ros_control: RG_FRANKA=$RG_FRANKA, RG_ROS_CONTROL=$RG_ROS_CONTROL)"
+fi
+
 stage "results"
 rc=0
 catkin_test_results "$results" || rc=$?
@@ -134,6 +149,10 @@ for p in sorted(glob.glob(sys.argv[1] + "/**/*.xml", recursive=True)):
         f += int(r.get("failures", 0)) + int(r.get("errors", 0))
 print(f"ros: {t - f} passed, {f} failed")
 EOF
+if [ "$franka_rc" -ne 0 ]; then
+  echo "ros_test.sh: scripts/franka_test.sh exited $franka_rc" >&2
+  rc=1
+fi
 if [ "$rc" -eq 0 ] && ! ls "$results"/reactive_grasp_ros/*.xml >/dev/null 2>&1; then
   echo "ros_test.sh: no test results were written" >&2
   rc=1

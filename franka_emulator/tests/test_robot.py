@@ -145,7 +145,7 @@ def test_state_datagram_layout(model):
     r.step()
     raw = r.pack_state()
     assert len(raw) == 2373
-    s = np.frombuffer(raw, dtype=P.ROBOT_STATE)[0]
+    s = np.frombuffer(bytes(raw), dtype=P.ROBOT_STATE)[0]
     np.testing.assert_array_equal(np.frombuffer(raw[1184:1240], "<f8"), r.arm.q())
     o_t_ee = s["O_T_EE"].reshape(4, 4, order="F")
     tcp = r.arm.tool_pose()

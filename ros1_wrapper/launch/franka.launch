@@ -6,15 +6,18 @@
      /reactive_grasp_controller/cloud (cloud_topic).
      The pick (pick_enabled, default: with the hand, load_gripper): franka_control.launch starts
      franka_gripper_node (/franka_gripper: Move and Grasp actions, its finger joints on
-     /franka_gripper/joint_states, which the controller reads: config/franka_control.yaml);
-     franka_gripper_bridge here maps the controller's /reactive_grasp_controller/gripper_command to
-     those actions. Without the hand the controller runs the paper's behaviour (pick_enabled false).
-     The compliant closure's force: franka_control.launch's franka_state_controller publishes
-     /franka_state_controller/F_ext (in panda_K, also on tf), which config/franka_control.yaml has
-     the controller read with external_force/sign -1 (F_ext is the force the robot exerts).
-     Needs franka_ros (not on the Debian CI machine: this file is not run there; the same
-     configuration and wiring is, on the simulated RobotHW: sim_ros_control.launch, rostests
-     sim_ros_control and sim_ros_control_pick).
+     /franka_gripper/joint_states); franka_gripper_bridge here maps the controller's
+     /reactive_grasp_controller/gripper_command to those actions and reports the hand back on the
+     controller's ~gripper_state (gripper/state_source topic, set here): holding is the Grasp action's
+     result (libfranka's epsilon rule: the fingers stopped within width -epsilon_inner/+epsilon_outer)
+     while the width stays in that band.
+     The compliant closure's force: built with franka_hw, the plugin reads franka_hw's
+     FrankaStateInterface in update(), O_F_ext_hat_K at 1 kHz (the force the robot exerts, base frame:
+     config/franka_control.yaml's external_force/sign -1), and the robot's error state; built without
+     it, /franka_state_controller/F_ext (30 Hz, in panda_K) as config/franka_control.yaml names it.
+     Needs franka_ros: run end to end in CI against the emulated Panda (franka_emulator/, rostest
+     franka_e2e: scripts/franka_test.sh), the only change being robot_ip and franka_control's
+     realtime_config (ignore: no real-time kernel there).
      reactive_grasp.launch (the node and its 1 kHz command topic) is for a robot without
      ros_control only: ROS delivery jitter reaches the joints on that path (docs/PERFORMANCE.md). -->
 <launch>
@@ -34,11 +37,14 @@
   </include>
   <rosparam command="load" file="$(arg controller_config)"/>
   <param name="reactive_grasp_controller/pick_enabled" value="$(arg pick_enabled)"/>
+  <!-- The hand's state from the bridge (the Grasp action's result), not the bare finger joints. -->
+  <param if="$(arg pick_enabled)" name="reactive_grasp_controller/gripper/state_source" value="topic"/>
   <node name="reactive_grasp_spawner" pkg="controller_manager" type="spawner" args="reactive_grasp_controller"
         respawn="false" output="screen"/>
   <node if="$(arg pick_enabled)" name="franka_gripper_bridge" pkg="reactive_grasp_ros" type="franka_gripper_bridge"
         output="screen">
     <param name="action_ns" value="/franka_gripper"/>
     <remap from="~gripper_command" to="/reactive_grasp_controller/gripper_command"/>
+    <remap from="~gripper_state" to="/reactive_grasp_controller/gripper_state"/>
   </node>
 </launch>

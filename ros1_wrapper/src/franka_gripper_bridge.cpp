@@ -11,7 +11,9 @@
 //
 // holding = the last CLOSE's grasp action succeeded (libfranka: the fingers stopped within the
 // epsilon of the width, under force), no OPEN since, and the measured width is above ~min_width
-// and not below the grasp width minus epsilon_inner (a slip); moving = a goal is pending or active
+// and still within the grasp's band, width - epsilon_inner .. width + epsilon_outer (the gripper's
+// own is_grasped rule: below it the object slipped out; above it the fingers were pushed open);
+// moving = a goal is pending or active
 // (a command not finished yet never reads as its outcome).
 // A command arriving while the other action's goal is active cancels that goal first.
 #include <cmath>
@@ -114,7 +116,8 @@ class FrankaGripperBridge {
     out.moving = busy(move_->getState()) || busy(grasp_->getState());  // outside mutex_ (actionlib's own lock)
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      out.holding = grasped_ && width > min_width_m_ && width >= grasp_width_m_ - epsilon_inner_m_;
+      out.holding = grasped_ && width > min_width_m_ && width >= grasp_width_m_ - epsilon_inner_m_ &&
+                    width <= grasp_width_m_ + epsilon_outer_m_;
     }
     state_pub_.publish(out);
   }

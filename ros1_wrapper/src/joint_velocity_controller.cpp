@@ -16,15 +16,52 @@ namespace rg = reactive_grasp;
 
 namespace reactive_grasp_ros {
 
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+// The FrankaStateInterface is optional (allow_optional_interfaces): the plugin runs on any RobotHW
+// with velocity joints.
+JointVelocityController::JointVelocityController() : JointVelocityControllerBase(true) {}
+
+bool JointVelocityController::init(hardware_interface::RobotHW* robot_hw, ros::NodeHandle& root_nh,
+                                   ros::NodeHandle& nh) {
+  auto* velocity = robot_hw->get<hardware_interface::VelocityJointInterface>();
+  if (velocity == nullptr) {
+    ROS_ERROR("JointVelocityController: the hardware has no VelocityJointInterface");
+    return false;
+  }
+  auto* state = robot_hw->get<franka_hw::FrankaStateInterface>();
+  if (state != nullptr) {
+    // franka_hw names the handle <arm_id>_robot; the arm's joints are <arm_id>_joint1..7.
+    std::vector<std::string> joints;
+    nh.getParam("joints", joints);
+    const std::string first = joints.empty() ? std::string("panda_joint1") : joints.front();
+    const std::string arm_id = first.substr(0, first.rfind("_joint"));
+    try {
+      robot_state_ = std::make_unique<franka_hw::FrankaStateHandle>(state->getHandle(arm_id + "_robot"));
+      robot_base_frame_ = arm_id + "_link0";
+    } catch (const hardware_interface::HardwareInterfaceException& e) {
+      ROS_ERROR("JointVelocityController: FrankaStateInterface without the handle %s_robot: %s", arm_id.c_str(),
+                e.what());
+      return false;
+    }
+  }
+  return init_velocity(velocity, root_nh, nh);
+}
+#else
 JointVelocityController::JointVelocityController() = default;
+
+bool JointVelocityController::init(hardware_interface::VelocityJointInterface* hw, ros::NodeHandle& root_nh,
+                                   ros::NodeHandle& nh) {
+  return init_velocity(hw, root_nh, nh);
+}
+#endif
 
 JointVelocityController::~JointVelocityController() {
   running_.store(false);
   if (planner_thread_.joinable()) planner_thread_.join();
 }
 
-bool JointVelocityController::init(hardware_interface::VelocityJointInterface* hw, ros::NodeHandle& root_nh,
-                                   ros::NodeHandle& nh) {
+bool JointVelocityController::init_velocity(hardware_interface::VelocityJointInterface* hw, ros::NodeHandle& root_nh,
+                                            ros::NodeHandle& nh) {
   try {
     const ros::Time t0 = ros::Time::now();  // the controller's clock origin, before the callbacks can use it
     XmlRpc::XmlRpcValue ns;
@@ -84,7 +121,18 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
     frames_ = std::make_unique<FrameResolver>(*tf_buffer_, p.base_link, p.tf_timeout_s, p.tf_tolerance_s);
-    force_ = std::make_unique<ExternalForceLink>(p, *frames_, *session_, root_nh, "JointVelocityController");
+    std::string force_text;
+    if (robot_base_frame_.empty()) {
+      force_ = std::make_unique<ExternalForceLink>(p, *frames_, *session_, root_nh, "JointVelocityController");
+      force_text = force_->description();
+    } else {
+      // On franka_hw the robot's own estimate comes with every state (1 kHz), not from the topic.
+      WrapperParams no_topic = p;
+      no_topic.external_force_topic.clear();
+      force_ = std::make_unique<ExternalForceLink>(no_topic, *frames_, *session_, root_nh, "JointVelocityController");
+      force_text = std::string("external force O_F_ext_hat_K from franka_hw's FrankaStateInterface (sign ") +
+                   (p.external_force_sign > 0 ? "+1" : "-1") + ")";
+    }
     target_sub_ = nh.subscribe("target", 20, &JointVelocityController::on_target, this);
     cloud_sub_ = nh.subscribe("cloud", 2, &JointVelocityController::on_cloud, this);
     hand_sub_ = nh.subscribe("operator_hand", 10, &JointVelocityController::on_hand, this);
@@ -95,7 +143,7 @@ bool JointVelocityController::init(hardware_interface::VelocityJointInterface* h
     planner_thread_ = std::thread(&JointVelocityController::planner_loop, this);
     ROS_INFO("JointVelocityController: %zu joints %s -> %s, planner %.0f Hz; %s; %s; %s", dof_, p.base_link.c_str(),
              p.tip_link.c_str(), 1.0 / config_.setpoint_period_s, log.c_str(), gripper_->description().c_str(),
-             force_->description().c_str());
+             force_text.c_str());
     return true;
   } catch (const std::exception& e) {
     ROS_ERROR("JointVelocityController: cannot initialise: %s", e.what());
@@ -139,6 +187,15 @@ void JointVelocityController::update(const ros::Time& time, const ros::Duration&
     m.q[i] = joints_[i].getPosition();
     m.qd[i] = joints_[i].getVelocity();
   }
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+  if (robot_state_) {
+    const franka::RobotState& s = robot_state_->getRobotState();
+    m.have_robot_state = true;
+    for (std::size_t i = 0; i < 6; ++i) m.O_F_ext_hat_K[i] = s.O_F_ext_hat_K[i];
+    m.robot_mode = static_cast<int>(s.robot_mode);
+    m.robot_errors = static_cast<bool>(s.current_errors);
+  }
+#endif
   measured_.publish();
   const int a = active_.load(std::memory_order_acquire);
   if (a < 0) {
@@ -164,6 +221,42 @@ void JointVelocityController::prepare_spare_stream(const double* q) {
     slots_[i].stream = std::make_unique<RealtimeStream>(*model_, config_, rg::Span<const double>(q, dof_));
     slots_[i].fresh.store(true);
   }
+}
+
+void JointVelocityController::take_robot_state(const Measured& m, JointInput* joint) {
+  // The robot's error (a reflex, a refused command stream, ...): libfranka has ended the motion and
+  // franka_control waits for error_recovery; the planner holds (as for a stale joint state) until the
+  // robot is clear, and starting() continues from the measured state when franka_control restarts.
+  constexpr int kReflex = 4;  // franka::RobotMode::kReflex
+  if (m.robot_errors || m.robot_mode == kReflex) {
+    if (!robot_error_logged_) {
+      ROS_ERROR("JointVelocityController: the robot reports an error (robot_mode %d): holding until error recovery",
+                m.robot_mode);
+      robot_error_logged_ = true;
+    }
+    if (joint->problem.empty()) joint->problem = "the robot reports an error (franka_control's error_recovery)";
+  } else if (robot_error_logged_) {
+    ROS_INFO("JointVelocityController: the robot's error is cleared");
+    robot_error_logged_ = false;
+  }
+  // O_F_ext_hat_K: the wrench the robot exerts, in its base frame O, at 1 kHz; the session takes the
+  // force on the robot in base_link (external_force/sign, -1 for franka_ros, as for the topic).
+  ForceInBase f;
+  f.stamp = ros::Time(m.stamp_s);
+  const double sign = static_cast<double>(params_.wrapper.external_force_sign);
+  tf2::Vector3 v(m.O_F_ext_hat_K[0] * sign, m.O_F_ext_hat_K[1] * sign, m.O_F_ext_hat_K[2] * sign);
+  if (!std::isfinite(v.x()) || !std::isfinite(v.y()) || !std::isfinite(v.z())) {
+    f.error = "O_F_ext_hat_K is not finite";
+  } else {
+    tf2::Transform base_T_O;
+    if (frames_->lookup(robot_base_frame_, f.stamp, &base_T_O, &f.error)) {
+      v = base_T_O.getBasis() * v;
+      f.base_force_n = {{v.x(), v.y(), v.z()}};
+      f.ok = true;
+    }
+  }
+  const std::string dropped = session_->set_external_force(f);
+  if (!dropped.empty()) ROS_WARN_THROTTLE(1.0, "JointVelocityController: external force dropped: %s", dropped.c_str());
 }
 
 void JointVelocityController::on_target(const geometry_msgs::PoseStamped::ConstPtr& msg) {
@@ -215,6 +308,7 @@ void JointVelocityController::planner_loop() {
     joint.qd_rad_s = last.qd.data();
     joint.problem = joint_state_age_problem(std::chrono::duration<double>(Clock::now() - last_fresh).count(),
                                             params_.wrapper.joint_state_timeout_s);
+    if (last.have_robot_state) take_robot_state(last, &joint);
     Status status;
     status.header.stamp = ros::Time::now();
     status.header.frame_id = params_.wrapper.base_link;

@@ -48,6 +48,11 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+#include <controller_interface/multi_interface_controller.h>
+#include <franka_hw/franka_state_interface.h>
+#endif
+
 #include "reactive_grasp.hpp"
 #include "reactive_grasp_ros/conversions.h"
 #include "reactive_grasp_ros/force_link.h"
@@ -61,13 +66,29 @@
 
 namespace reactive_grasp_ros {
 
-class JointVelocityController : public controller_interface::Controller<hardware_interface::VelocityJointInterface> {
+// Built with franka_hw (franka_ros), the controller also takes franka_hw::FrankaStateInterface where
+// the hardware offers it (optional: another RobotHW has only the velocity joints): update() then
+// reads the robot's own external force estimate O_F_ext_hat_K and its error state at 1 kHz
+// (README "On franka_hw").
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+using JointVelocityControllerBase =
+    controller_interface::MultiInterfaceController<hardware_interface::VelocityJointInterface,
+                                                   franka_hw::FrankaStateInterface>;
+#else
+using JointVelocityControllerBase = controller_interface::Controller<hardware_interface::VelocityJointInterface>;
+#endif
+
+class JointVelocityController : public JointVelocityControllerBase {
  public:
   JointVelocityController();
   ~JointVelocityController() override;
 
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+  bool init(hardware_interface::RobotHW* robot_hw, ros::NodeHandle& root_nh, ros::NodeHandle& controller_nh) override;
+#else
   bool init(hardware_interface::VelocityJointInterface* hw, ros::NodeHandle& root_nh,
             ros::NodeHandle& controller_nh) override;
+#endif
   void starting(const ros::Time& time) override;
   void update(const ros::Time& time, const ros::Duration& period) override;
   void stopping(const ros::Time& time) override;
@@ -78,13 +99,21 @@ class JointVelocityController : public controller_interface::Controller<hardware
     std::uint64_t tick = 0;
     std::array<double, RG_MAX_DOF> q{};
     std::array<double, RG_MAX_DOF> qd{};
+    // From franka_hw's FrankaStateInterface (when the hardware has it).
+    bool have_robot_state = false;
+    std::array<double, 6> O_F_ext_hat_K{};  ///< the wrench the robot exerts, base frame, at K
+    int robot_mode = -1;                    ///< franka::RobotMode
+    bool robot_errors = false;              ///< franka::RobotState::current_errors has any flag
   };
   struct StreamSlot {
     std::unique_ptr<RealtimeStream> stream;
     std::atomic<bool> fresh{false};  ///< at rest, never ticked: starting() may take it
   };
 
+  bool init_velocity(hardware_interface::VelocityJointInterface* hw, ros::NodeHandle& root_nh, ros::NodeHandle& nh);
   void planner_loop();
+  /// The robot's state of a fresh sample: its force estimate to the session, its error to `joint`.
+  void take_robot_state(const Measured& m, JointInput* joint);
   void prepare_spare_stream(const double* q);
   void on_target(const geometry_msgs::PoseStamped::ConstPtr& msg);
   void on_cloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
@@ -103,6 +132,11 @@ class JointVelocityController : public controller_interface::Controller<hardware
   TripleBuffer<Measured> measured_;
   std::uint64_t tick_ = 0;
   std::array<double, RG_MAX_DOF> command_{};
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+  std::unique_ptr<franka_hw::FrankaStateHandle> robot_state_;  ///< null: the hardware has no FrankaStateInterface
+#endif
+  std::string robot_base_frame_;  ///< the robot's base frame O (<arm_id>_link0), with robot_state_
+  bool robot_error_logged_ = false;
 
   // Non-real-time side.
   std::unique_ptr<GraspSession> session_;
