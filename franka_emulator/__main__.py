@@ -6,6 +6,7 @@ Run from the repository root with the physics venv's python (scripts/physics_env
 
 import argparse
 import json
+import signal
 import sys
 from pathlib import Path
 
@@ -40,6 +41,8 @@ def parse_args(argv):
     p.add_argument("--model-dir", default="build/franka_emulator", help="where the model library is built")
     p.add_argument("--report", default=None, help="write the final report (JSON) here")
     p.add_argument("--ros", action="store_true", help="publish ~target and ~report (needs rospy)")
+    p.add_argument("--exit-when-done", action="store_true",
+                   help="end once the object is lifted (5 cm for 1 s) or past the photocell (a trial)")
     p.add_argument("--ready-file", default=None, help="written once the servers listen (for scripts)")
     args, _ = p.parse_known_args(argv)  # roslaunch appends __name:= and __log:=
     if args.obstacle is not None:
@@ -100,6 +103,11 @@ def main(argv=None):
     model = Model(lib)
     emu = Emulator(args, model, Path(lib).read_bytes())
     ros = RosLink() if args.ros else None
+
+    def on_term(*_):
+        raise KeyboardInterrupt  # SIGTERM (a script's kill, roslaunch): end the loop, write the report
+
+    signal.signal(signal.SIGTERM, on_term)
     emu.say(f"serving robot on {args.ip}:1337, gripper on {args.ip}:1338; model library {lib}")
     if args.ready_file:
         Path(args.ready_file).write_text("ready\n")

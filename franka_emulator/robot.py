@@ -31,6 +31,7 @@ F_T_EE = np.array([[math.cos(-math.pi / 4), -math.sin(-math.pi / 4), 0, 0],
                    [0, 0, 1, 0.1034], [0, 0, 0, 1]])
 HAND_MASS_KG = 0.73 + 2 * 0.015
 
+NOISE_BATCH = 1000
 # Commands in a row without a RobotCommand before the robot stops with communication_constraints_violation.
 MAX_LOST_COMMANDS = 20
 # A motion that is finished at this joint speed or more cannot stop within one cycle inside the
@@ -48,6 +49,7 @@ class StreamCheck:
         self.prev = np.zeros(7)
         self.prev_acc = np.zeros(7)
         self.q_c = np.zeros(7)
+        self.detail = ""
 
     def start(self, q_d, dq_d, ddq_d):
         """The motion starts from the robot's desired state."""
@@ -74,6 +76,11 @@ class StreamCheck:
             bad.append("joint_motion_generator_position_limits_violation")
         if not bad:
             self.prev, self.prev_acc, self.q_c = dq_c, acc, q_c
+        else:
+            j = int(np.argmax(np.maximum.reduce([np.abs(dq_c) / QD_MAX_RAD_S, np.abs(acc) / QDD_MAX_RAD_S2,
+                                                 np.abs(jerk) / QDDD_MAX_RAD_S3])))
+            self.detail = (f"joint {j + 1}: dq_c {dq_c[j]:+.6f} rad/s after {self.prev[j]:+.6f}, acceleration "
+                           f"{acc[j]:+.3f} rad/s^2, jerk {jerk[j]:+.1f} rad/s^3")
         return bad
 
 
@@ -247,6 +254,7 @@ class Robot:
                                              self.rng.uniform(-n.moment_offset_nm, n.moment_offset_nm, 3)])
         self.offset_tau = self.rng.uniform(-n.torque_offset_nm, n.torque_offset_nm, 7)
         self.collision = CollisionBehavior()
+        self._draw_noise()
         self.t = 0.0
         self.k = 0
         self.mode = P.MODE_IDLE
@@ -349,13 +357,21 @@ class Robot:
         self.success_window[i] = commanded
         self.contacts = arm.contacts()
         arm.update_estimate(self.contacts)
-        n = self.noise
-        noise_w = np.concatenate([self.rng.normal(0, n.force_noise_n, 3), self.rng.normal(0, n.moment_noise_nm, 3)])
-        self.wrench = arm.wrench_f + self.offset_wrench + noise_w
-        self.tau_ext = arm.tau_ext_f + self.offset_tau + self.rng.normal(0, n.torque_noise_nm, 7)
+        j = self.k % NOISE_BATCH
+        if j == 0:
+            self._draw_noise()
+        self.wrench = arm.wrench_f + self.offset_wrench + self._noise_w[j]
+        self.tau_ext = arm.tau_ext_f + self.offset_tau + self._noise_tau[j]
         self.peak_force_n = max(self.peak_force_n, float(np.linalg.norm(arm.wrench_f[:3])))
         self._thresholds()
         self._measured_checks()
+
+    def _draw_noise(self):
+        """White noise of the estimates for the next NOISE_BATCH cycles (drawn in one call: cheaper)."""
+        n = self.noise
+        scale_w = np.array([n.force_noise_n] * 3 + [n.moment_noise_nm] * 3)
+        self._noise_w = self.rng.normal(0.0, 1.0, (NOISE_BATCH, 6)) * scale_w
+        self._noise_tau = self.rng.normal(0.0, n.torque_noise_nm, (NOISE_BATCH, 7))
 
     def _thresholds(self):
         c = self.collision

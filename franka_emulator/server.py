@@ -21,6 +21,9 @@ from .robot import Robot
 
 # franka_ros' ready pose (franka_control's move_to_start): where the emulated robot starts.
 READY_Q_RAD = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4]
+# /clock every this many cycles (5 ms of ROS time resolution: rospy's publish costs about as much as a
+# physics step, so every cycle would halve the emulator's speed).
+CLOCK_EVERY = 5
 # How long the robot waits for the command of a state before it counts it as lost (wall clock).
 COMMAND_WAIT_S = 0.5
 
@@ -310,7 +313,7 @@ class Emulator:
                 self.say("robot: motion finished")
             elif result:
                 self._move_done(P.MOVE_REFLEX_ABORTED)
-                self.say(f"robot: command stream error: {', '.join(result)}; motion aborted")
+                self.say(f"robot: command stream error: {', '.join(result)} ({r.check.detail}); motion aborted")
 
     def _move_done(self, status):
         if self.move_id is not None and self.robot_client is not None:
@@ -326,6 +329,9 @@ class Emulator:
         k0 = r.k
         last_report = -1.0
         while r.t < duration_s and (ros is None or not ros.is_shutdown()):
+            if self.args.exit_when_done and self.outcome() is not None:
+                self.say(f"trial over: {self.outcome()}")
+                break
             # Wait for the answer to the last state while a motion runs (lockstep), else just serve sockets.
             in_motion = r.mg != P.MG_IDLE and self.commands_started and self.robot_dest is not None
             if in_motion and not self.answered:
@@ -364,7 +370,8 @@ class Emulator:
                 self.gripper_udp.sendto(P.GRIPPER_STATE.pack(self.gripper_msg, r.hand.width_m(), 0.08,
                                                              r.hand.is_grasped(), 30), self.gripper_dest)
             if ros is not None:
-                ros.tick(r.t)
+                if r.k % CLOCK_EVERY == 0:
+                    ros.tick(r.t)
                 p_obj, r_obj = self.d.xpos[self.obj], self.d.xmat[self.obj].reshape(3, 3)
                 for target in self.perception.step(r.t, p_obj, r_obj):
                     ros.target(target, r.t)
@@ -377,6 +384,18 @@ class Emulator:
                 time.sleep(ahead)
             elif ahead < -0.05:
                 wall0, k0 = time.monotonic(), r.k
+
+    def outcome(self):
+        """A trial's end (--exit-when-done): lifted (the harness's success: 5 cm above the belt for 1 s), the
+        object past the photocell without being lifted, or on the floor."""
+        if self.lifted:
+            return "lifted"
+        p = self.d.xpos[self.obj]
+        if p[1] >= scene.PHOTOCELL_Y_M + 0.05 and self.max_height_m < trial.LIFT_SUCCESS_M:
+            return "deadline: the object passed the photocell"
+        if p[2] < 0.0:
+            return "dropped"
+        return None
 
     def contact_text(self):
         names = []
@@ -410,7 +429,7 @@ class Emulator:
             states=self.stats["states"], commands=self.stats["commands"], lost=self.stats["lost"],
             motions=self.stats["motions"], recoveries=self.stats["recoveries"],
             moves_rejected=self.stats["moves_rejected"],
-            belt_y_m=round(float(p[1]), 4),
+            belt_y_m=round(float(p[1]), 4), outcome=self.outcome(),
         )
 
     def summary_json(self):

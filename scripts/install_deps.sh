@@ -28,6 +28,8 @@ packages=(
   # the two nodes franka_control.launch starts beside franka_control_node (launch/franka.launch, franka_e2e).
   libpoco-dev libtf-dev libtf2-msgs-dev libtrajectory-msgs-dev libactionlib-dev libactionlib-msgs-dev
   ros-robot-state-publisher joint-state-publisher
+  # franka_e2e's test node and the emulator (rospy): the message modules they import.
+  python3-std-srvs python3-actionlib python3-geometry-msgs python3-rosgraph-msgs python3-std-msgs
   # The Python binding and the MuJoCo harness (scripts/physics_env.sh makes a venv from PyPI pins).
   python3-venv
 )

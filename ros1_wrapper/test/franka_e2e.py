@@ -130,13 +130,13 @@ class FrankaE2E(unittest.TestCase):
 
     def scenario_pick(self):
         w = self.w
-        ok = w.wait("lifted", lambda w: w.report["lifted"] and w.status.phase_name == "DONE", 150.0)
+        ok = w.wait("lifted", lambda w: w.report["lifted"] and w.status.phase == Status.PHASE_DONE, 150.0)
         snap = w.snapshot()
         self.assertTrue(ok, f"not picked and lifted: {snap}")
         phases = snap["phases"]
-        for p in ("APPROACHING", "CLOSING", "LIFTING", "DONE"):
+        for p in ("approaching", "closing", "lifting", "done"):
             self.assertIn(p, phases, phases)
-        order = [phases.index(p) for p in ("APPROACHING", "CLOSING", "LIFTING", "DONE")]
+        order = [phases.index(p) for p in ("approaching", "closing", "lifting", "done")]
         self.assertEqual(order, sorted(order), phases)
         rep = snap["report"]
         self.assertEqual(rep["reflexes"], 0, rep)
