@@ -301,6 +301,9 @@ class Robot:
         self.cmd[:] = dq_c
         if finished:
             if np.any(np.abs(self.cmd) >= FINISH_SPEED_TOL_RAD_S):
+                j = int(np.argmax(np.abs(self.cmd) / FINISH_SPEED_TOL_RAD_S))
+                self.check.detail = (f"motion finished with joint {j + 1} commanded at {self.cmd[j]:+.4f} rad/s: "
+                                     "it cannot stop within one cycle")
                 bad = ["joint_motion_generator_velocity_discontinuity"]
                 self.raise_errors(bad)
                 return bad
