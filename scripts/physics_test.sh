@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Python binding's and the physics harness's tests, then a short fixed-seed subset of the physics suite
+# The Python binding's and the physics harness's tests, the installed wheel (scripts/wheel_test.sh), then a short fixed-seed subset of the physics suite
 # (python -m physics.bench ci: 9 trials, 3 per law, seconds). Creates build/physics-venv itself (scripts/physics_env.sh)
 # and builds the library if needed. Called at the end of scripts/test.sh.
 set -euo pipefail
@@ -9,6 +9,8 @@ export REACTIVE_GRASP_LIBRARY="$PWD/target/release/libreactive_grasp.so"
 python="$(bash scripts/physics_env.sh)"
 echo "== pytest python/tests physics/tests"
 "$python" -m pytest -q python/tests physics/tests
+# The wheel a user installs: it carries the library and works from outside the clone.
+bash scripts/wheel_test.sh
 echo "== physics CI subset: python -m physics.bench ci"
 rm -rf build/physics-ci
 "$python" -m physics.bench ci --seed 1 --out build/physics-ci >/dev/null

@@ -147,11 +147,50 @@ class Error(Exception):
         name = self.status.name if isinstance(self.status, Status) else str(self.status)
         super().__init__(f"{function}: {name}: {message}")
 
+    def with_detail(self, detail):
+        """The same error with `detail` appended to its message."""
+        return Error(self.status, f"{self.message}; {detail}", self.function)
+
 
 def _check(status, function, last_error):
     if status != 0:
         raw = last_error()
         raise Error(status, raw.decode("utf-8", "replace") if raw else "", function)
+
+
+def _joints_out_of_range(q, limits, name="q_rad"):
+    """Which joints of `q` lie outside the model's position limits, as text ("" if none): the library's
+    out-of-range message names the array and the value but not the joint or its range."""
+    n = min(q.size, limits.q_min_rad.size)
+    return ", ".join(
+        f"{name}[{i}] = {q[i]:g} is outside the model's range [{limits.q_min_rad[i]:g}, {limits.q_max_rad[i]:g}] rad"
+        for i in range(n)
+        if not limits.q_min_rad[i] <= q[i] <= limits.q_max_rad[i]
+    )
+
+
+def _call_with_joints(call, q, limits, name="q_rad"):
+    """Runs `call()`; an ERR_OUT_OF_RANGE it raises gets the joint index and range of every joint of `q`
+    outside the model's limits appended."""
+    try:
+        return call()
+    except Error as e:
+        detail = _joints_out_of_range(q, limits, name) if e.status == Status.ERR_OUT_OF_RANGE else ""
+        if not detail:
+            raise
+        raise e.with_detail(detail) from None
+
+
+def _enum_value(name, value):
+    """An enum parameter's value from its member, its name (any case) or its number."""
+    if not isinstance(value, str):
+        return value
+    members = _ENUM_PARAMS[name]
+    try:
+        return members[value.upper()]
+    except KeyError:
+        valid = ", ".join(f"{m.name.lower()!r} ({m.value})" for m in members)
+        raise ValueError(f"{name} has no value {value!r}: the valid values are {valid}") from None
 
 
 def _global_error():
@@ -238,6 +277,8 @@ class Config:
     def __setattr__(self, name, value):
         if name not in Config.FIELDS:
             raise AttributeError(f"rg_config has no field {name!r}")
+        if name in _ENUM_PARAMS:
+            value = _enum_value(name, value)
         setattr(self._c, name, value)
 
     def as_dict(self):
@@ -275,11 +316,8 @@ class Config:
         """Sets parameter `name` after the library checks its kind and range; on error (raised, naming the
         parameter) the configuration is unchanged. An enum parameter also takes its member's name,
         e.g. `cfg.set("law", "pij")`."""
-        if isinstance(value, str) and name in _ENUM_PARAMS:
-            try:
-                value = _ENUM_PARAMS[name][value.upper()]
-            except KeyError:
-                raise ValueError(f"{name} has no value {value!r}") from None
+        if name in _ENUM_PARAMS:
+            value = _enum_value(name, value)
         _check(
             library().rg_config_set_param(byref(self._c), name.encode(), float(value)), "rg_config_set_param", _global_error
         )
@@ -459,6 +497,7 @@ class Controller(_Handle):
     def __init__(self, model, config=None):
         cfg = byref(config._c) if config is not None else None
         super().__init__(_new("rg_controller_new", model._h, cfg))
+        self._limits = model.limits()  # for the joint index and range of an out-of-range error
         self._callback = None  # keeps the ctypes trampoline alive while the library holds it
         self._out = _abi.rg_planner_output()
 
@@ -552,7 +591,11 @@ class Controller(_Handle):
         """One planner cycle at controller time `t_s` with the measured joint state."""
         q = _vec(q_rad, "q_rad")
         _qd, qd_p, n_qd = _optional(qd_rad_s, "qd_rad_s")
-        self._call("rg_controller_update", float(t_s), _ptr(q), q.size, qd_p, n_qd, byref(self._out))
+        _call_with_joints(
+            lambda: self._call("rg_controller_update", float(t_s), _ptr(q), q.size, qd_p, n_qd, byref(self._out)),
+            q,
+            self._limits,
+        )
         return PlannerOutput.from_c(self._out)
 
     def _path(self, name):
@@ -582,14 +625,21 @@ class Interpolator(_Handle):
     def __init__(self, model, q_rad, config=None):
         q = _vec(q_rad, "q_rad")
         cfg = byref(config._c) if config is not None else None
-        super().__init__(_new("rg_interpolator_new", model._h, cfg, _ptr(q), q.size))
+        self._limits = model.limits()
+        super().__init__(
+            _call_with_joints(lambda: _new("rg_interpolator_new", model._h, cfg, _ptr(q), q.size), q, self._limits)
+        )
         self._n = q.size
         self._state = _abi.rg_stream_state()
 
     def set_setpoint(self, qd_rad_s, q_measured_rad=None):
         qd = _vec(qd_rad_s, "qd_rad_s")
         _qm, qm_p, n_q = _optional(q_measured_rad, "q_measured_rad")
-        self._call("rg_interpolator_set_setpoint", _ptr(qd), qd.size, qm_p, n_q)
+        call = lambda: self._call("rg_interpolator_set_setpoint", _ptr(qd), qd.size, qm_p, n_q)  # noqa: E731
+        if _qm is None:
+            call()
+        else:
+            _call_with_joints(call, _qm, self._limits, "q_measured_rad")
 
     def sample(self):
         """The next 1 kHz sample (joint velocities); the stream state is in `.state` after the call."""
@@ -609,7 +659,7 @@ class Interpolator(_Handle):
         stream continues from that velocity and ramps down inside the limits until the next setpoint."""
         q = _vec(q_rad, "q_rad")
         qd = _vec(qd_rad_s, "qd_rad_s")
-        self._call("rg_interpolator_restart", _ptr(q), q.size, _ptr(qd), qd.size)
+        _call_with_joints(lambda: self._call("rg_interpolator_restart", _ptr(q), q.size, _ptr(qd), qd.size), q, self._limits)
 
     def position_estimate(self):
         q = np.zeros(self._n)

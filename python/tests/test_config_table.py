@@ -79,8 +79,14 @@ def test_enum_parameters_take_a_member_or_its_name_and_refuse_other_values():
     assert cfg.law == rg.ControlLaw.PIJ
     cfg.set("obstacle_distance", "free_arc")
     assert cfg.obstacle_distance == rg.ObstacleDistance.FREE_ARC
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError) as bad:
         cfg.set("law", "fastest")
+    # The message lists every valid value, by name and number, from the enum itself.
+    for member in rg.ControlLaw:
+        assert f"{member.name.lower()!r} ({member.value})" in str(bad.value)
+    with pytest.raises(ValueError, match="'waypoint' \\(0\\), 'free_arc' \\(1\\)"):
+        rg.Config(obstacle_distance="nearest")
+    assert rg.Config(law="vs").law == rg.ControlLaw.VS
     with pytest.raises(rg.Error) as e:
         cfg.set("law", 3)
     assert e.value.message.startswith("law = 3 is out of range [0, 2]")

@@ -64,3 +64,20 @@ def test_non_orthonormal_rotation_raises_through_the_global_error():
     with pytest.raises(rg.Error) as e:
         rg.quaternion_from_rotation(np.diag([1.0, 1.0, 2.0]))
     assert e.value.status != rg.Status.OK and e.value.message
+
+
+def test_a_joint_beyond_its_limit_is_named_with_its_range():
+    model = rg.Model.panda()
+    lim = model.limits()
+    q = model.q_ready()
+    q[3] = 5.0  # joint 4 of the Panda: [-3.0718, -0.0698] rad
+    model.forward_kinematics(q)  # kinematics is defined everywhere; the controller and the stream check
+    ctl = rg.Controller(model)
+    with pytest.raises(rg.Error) as e:
+        ctl.update(0.0, q)
+    assert e.value.status == rg.Status.ERR_OUT_OF_RANGE
+    assert f"q_rad[3] = 5 is outside the model's range [{lim.q_min_rad[3]:g}, {lim.q_max_rad[3]:g}] rad" in str(e.value)
+    for other in (0, 1, 2, 4, 5, 6):
+        assert f"q_rad[{other}]" not in str(e.value)
+    with pytest.raises(rg.Error, match=r"q_rad\[3\] = 5 is outside"):
+        rg.Interpolator(model, q)
