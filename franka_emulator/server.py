@@ -64,6 +64,34 @@ class Perception:
         return out
 
 
+class HeldConveyor:
+    """physics/'s conveyor, held still until the trial starts: the belt runs (and the cube with it, at the
+    belt's speed, as physics/ starts it) from the first motion the robot is asked for, so that a trial's
+    clock starts with the controller, as in physics/, not with the emulator."""
+
+    def __init__(self, conveyor, m, d):
+        self.conveyor, self.d = conveyor, d
+        self.belt_q = m.joint("belt_slide").qposadr[0]
+        self.belt_v = m.joint("belt_slide").dofadr[0]
+        self.obj_v = m.joint("object_free").dofadr[0]
+        self.t0 = None
+
+    def start(self, t):
+        if self.t0 is None:
+            self.t0 = t
+            self.d.qvel[self.obj_v : self.obj_v + 3] = self.conveyor.initial_object_velocity()
+
+    def before_step(self, t):
+        if self.t0 is None:
+            self.d.qpos[self.belt_q] = 0.0
+            self.d.qvel[self.belt_v] = 0.0
+        else:
+            self.conveyor.before_step(t - self.t0)
+
+    def grasp_quat_xyzw(self, rot):
+        return self.conveyor.grasp_quat_xyzw(rot)
+
+
 class Emulator:
     def __init__(self, args, model, model_bytes):
         self.args = args
@@ -74,13 +102,11 @@ class Emulator:
 
         m, d, bodies = load_scene(opts)
         params = trial.TrialParams(speed_m_min=args.speed_m_min, cube_size_m=args.cube_size_m, mass_kg=args.mass_kg)
-        self.world = Conveyor(m, d, params)
+        self.world = HeldConveyor(Conveyor(m, d, params), m, d)
         q0 = np.array(args.q0 if args.q0 else READY_Q_RAD)
         self.robot = Robot(m, d, bodies, model, q0, seed=args.seed, world=self.world)
         self.m, self.d = m, d
         self.obj = m.body("object").id
-        obj_v = m.joint("object_free").dofadr[0]
-        d.qvel[obj_v : obj_v + 3] = self.world.initial_object_velocity()
         import mujoco
 
         mujoco.mj_forward(m, d)
@@ -161,6 +187,7 @@ class Emulator:
             else:
                 self.move_id = cid
                 self.commands_started = False
+                self.world.start(r.t)
                 self.stats["motions"] += 1
                 self._send(c, P.robot_response(cmd, cid, struct.pack("<B", P.MOVE_MOTION_STARTED)))
                 self.say("robot: Move (joint velocity, joint impedance) started")
@@ -419,7 +446,8 @@ class Emulator:
         p = self.d.xpos[self.obj]
         stream = [e for e in r.error_log if any("motion_generator" in n or "communication" in n for n in e[1])]
         return dict(
-            t_s=round(r.t, 4), object_xyz_m=[round(float(v), 5) for v in p],
+            t_s=round(r.t, 4), trial_t_s=None if self.world.t0 is None else round(r.t - self.world.t0, 4),
+            object_xyz_m=[round(float(v), 5) for v in p],
             object_height_m=round(float(p[2] - 0.5 * self.args.cube_size_m - self.support_z), 5),
             max_height_m=round(self.max_height_m, 5), lifted=self.lifted,
             finger_width_m=round(r.hand.width_m(), 5), is_grasped=r.hand.is_grasped(),
