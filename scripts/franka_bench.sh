@@ -2,7 +2,8 @@
 # The conveyor through the whole stack: launch/franka.launch (the real franka_control_node, franka_hw,
 # libfranka, franka_state_controller, franka_gripper_node, the plugin, franka_gripper_bridge) against the
 # emulated Panda, one trial per run of the emulator (--exit-when-done: lifted, or past the photocell, or
-# the time cap), seeds 1..TRIALS per belt speed. Writes OUT/trials.csv and OUT/franka.md (docs/RESULTS.md).
+# the time cap), seeds 1..TRIALS per belt speed. Writes OUT/trials.jsonl (one emulator report per trial) and
+# OUT/franka.md (the rows of docs/RESULTS.md).
 #
 #   scripts/franka_bench.sh OUT "2 5 8 11" 10
 #
@@ -23,7 +24,7 @@ cleanup() {
   pids=()
 }
 trap cleanup EXIT
-echo "speed_m_min,seed,wall_s,report" >"$out/trials.csv"
+: >"$out/trials.jsonl"
 for speed in $speeds; do
   for seed in $(seq 1 "$trials"); do
     start=$SECONDS
@@ -45,37 +46,39 @@ for speed in $speeds; do
     wait "$emu" || true
     cleanup
     errors="$(grep -c "ERROR" "$out/launch_$tag.log" || true)"
-    /usr/bin/python3 - "$out/report_$tag.json" "$errors" "$speed" "$seed" "$((SECONDS - start))" >>"$out/trials.csv" <<'PY'
+    /usr/bin/python3 - "$out/report_$tag.json" "$errors" "$speed" "$seed" "$((SECONDS - start))" >>"$out/trials.jsonl" <<'PY'
 import json, sys
-rep = json.load(open(sys.argv[1])) if open(sys.argv[1]).read().strip() else {}
-rep["launch_error_lines"] = int(sys.argv[2])
-print(f"{sys.argv[3]},{sys.argv[4]},{sys.argv[5]},\"{json.dumps(rep).replace(chr(34), chr(39))}\"")
+try:
+    rep = json.load(open(sys.argv[1]))
+except (OSError, ValueError):
+    rep = {"outcome": "no report"}
+rep.update(launch_error_lines=int(sys.argv[2]), speed_m_min=float(sys.argv[3]), seed=int(sys.argv[4]),
+           wall_s=float(sys.argv[5]))
+print(json.dumps(rep))
 PY
-    echo "speed $speed seed $seed: $(tail -1 "$out/trials.csv" | cut -c1-200)"
+    echo "speed $speed seed $seed: $(tail -1 "$out/trials.jsonl" | cut -c1-160)"
   done
 done
 /usr/bin/python3 - "$out" <<'PY'
-import ast, csv, sys
-rows = list(csv.DictReader(open(sys.argv[1] + "/trials.csv")))
+import json, sys
 by = {}
-for r in rows:
-    rep = ast.literal_eval(r["report"])
-    by.setdefault(float(r["speed_m_min"]), []).append((rep, float(r["wall_s"])))
-lines = ["| belt [m/min] | trials | lifted | reflexes | robot errors (stream-caused) | franka_control ERROR lines | peak force [N] (median / max) | emulated s per trial (median) | wall s per trial (median) |",
-         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+for line in open(sys.argv[1] + "/trials.jsonl"):
+    rep = json.loads(line)
+    by.setdefault(rep["speed_m_min"], []).append(rep)
+lines = ["| belt [m/min] | trials | lifted | reflexes | robot errors (stream-caused) | franka_control ERROR lines | "
+         "peak tool force [N] (median / max) | trial s to lifted (median) | wall s per trial (median) | other outcomes |",
+         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+med = lambda v: v[len(v) // 2] if v else float("nan")
 for speed in sorted(by):
     reps = by[speed]
-    ok = sum(bool(r.get("lifted")) for r, _ in reps)
-    refl = sum(r.get("reflexes", 0) for r, _ in reps)
-    errs = sum(len(r.get("errors", [])) for r, _ in reps)
-    stream = sum(r.get("stream_errors", 0) for r, _ in reps)
-    lerr = sum(r.get("launch_error_lines", 0) for r, _ in reps)
-    peaks = sorted(r.get("peak_force_n", float("nan")) for r, _ in reps)
-    ts = sorted(r.get("t_s", float("nan")) for r, _ in reps)
-    walls = sorted(w for _, w in reps)
-    med = lambda v: v[len(v) // 2]
-    lines.append(f"| {speed:g} | {len(reps)} | {ok}/{len(reps)} | {refl} | {errs} ({stream}) | {lerr} | "
-                 f"{med(peaks):.1f} / {peaks[-1]:.1f} | {med(ts):.1f} | {med(walls):.0f} |")
+    ok = [r for r in reps if r.get("lifted")]
+    peaks = sorted(r.get("peak_force_n", float("nan")) for r in reps)
+    ts = sorted(r["trial_t_s"] for r in ok if r.get("trial_t_s") is not None)
+    other = sorted({r.get("outcome") or "none" for r in reps if not r.get("lifted")})
+    lines.append(f"| {speed:g} | {len(reps)} | {len(ok)}/{len(reps)} | {sum(r.get('reflexes', 0) for r in reps)} | "
+                 f"{sum(len(r.get('errors', [])) for r in reps)} ({sum(r.get('stream_errors', 0) for r in reps)}) | "
+                 f"{sum(r.get('launch_error_lines', 0) for r in reps)} | {med(peaks):.1f} / {peaks[-1]:.1f} | "
+                 f"{med(ts):.2f} | {med(sorted(r['wall_s'] for r in reps)):.0f} | {', '.join(other) or '-'} |")
 open(sys.argv[1] + "/franka.md", "w").write("\n".join(lines) + "\n")
 print("\n".join(lines))
 PY
