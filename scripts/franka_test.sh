@@ -14,10 +14,10 @@
 # the emulator serves and franka.launch's robot_ip), RG_FRANKA_SCENARIOS (default "pick collision").
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
-results="${1:?usage: franka_test.sh RESULTS_DIR}"
+results="$(mkdir -p "${1:?usage: franka_test.sh RESULTS_DIR}" && cd "$1" && pwd)"  # absolute: used from $repo too
 ip="${RG_FRANKA_IP:-127.0.0.1}"
 logs="$repo/build/franka_e2e"
-mkdir -p "$logs" "$results"
+mkdir -p "$logs"
 SECONDS=0
 python="$(cd "$repo" && bash scripts/physics_env.sh)"
 
