@@ -52,10 +52,14 @@ def markdown(data):
         for seed in seeds:
             for key, rs in bench.cells(*by_seed[seed]).items():
                 groups.setdefault(key, {})[seed] = rs
+        # Named conditions in the plan's order (their first appearance), cells by cube, speed and rate.
+        first = {}
+        for key in groups:
+            first.setdefault(key[1], len(first))
 
         def order(k):
             m, key = k
-            c = (0, key, 0, 0) if isinstance(key, str) else (1, -key[0], key[1], -key[2])
+            c = (0, first[key], 0, 0) if isinstance(key, str) else (1, -key[0], key[1], -key[2])
             return (c, list(bench.LAWS).index(m))
 
         for key in sorted(groups, key=order):
