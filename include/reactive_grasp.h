@@ -68,7 +68,7 @@ enum rg_phase
     RG_PHASE_GRASP_READY = 2,
     // Commanding a smooth stop (the stop reason says why).
     RG_PHASE_STOPPING = 3,
-    // Pick (issue 13): at the pre-grasp and moving with the object, descending along the approach axis.
+    // Pick: at the pre-grasp and moving with the object, descending along the approach axis.
     RG_PHASE_DESCENDING = 4,
     // Pick: the grasp event fired, the gripper is commanded closed; the tool follows the object across the approach axis and holds still along it.
     RG_PHASE_CLOSING = 5,
@@ -76,9 +76,9 @@ enum rg_phase
     RG_PHASE_LIFTING = 6,
     // Pick: lifted and holding; zero command (ramped), the object in the hand.
     RG_PHASE_DONE = 7,
-    // Pick: empty closure or slip; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
+    // Pick: empty closure, slip or a closure without a settled gripper report; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
     RG_PHASE_RETREATING = 8,
-    // Pick: attempts exhausted; smooth stop, gripper open.
+    // Pick: ended without the object, the stop reason says why (attempts exhausted, or a phase outlasted its time bound); smooth stop, gripper open (closed after a lift that timed out: it may hold the object).
     RG_PHASE_FAILED = 9,
 };
 #ifndef __cplusplus
@@ -110,8 +110,18 @@ enum rg_stop_reason
     RG_STOP_REQUESTED = 5,
     // The pick finished: the arm holds the object.
     RG_STOP_PICK_DONE = 6,
-    // The pick's attempts are exhausted.
+    // The pick's attempts are exhausted (each ended in an empty closure or a slip).
     RG_STOP_PICK_FAILED = 7,
+    // The pick failed: the gripper did not report the commanded opening within `gripper_timeout_s` (approaching or retreating), or the last attempt's closure had no settled report within it.
+    RG_STOP_PICK_GRIPPER_TIMEOUT = 8,
+    // The pick failed: an attempt did not reach the pre-grasp (matched to the object, gripper open) within `pick_approach_timeout_s`.
+    RG_STOP_PICK_APPROACH_TIMEOUT = 9,
+    // The pick failed: the descent did not meet the grasp tolerances within `pick_descent_timeout_s`.
+    RG_STOP_PICK_DESCENT_TIMEOUT = 10,
+    // The pick failed: the lift did not arrive within `pick_lift_timeout_s` (the gripper stays closed).
+    RG_STOP_PICK_LIFT_TIMEOUT = 11,
+    // The pick failed: the retreat did not reach the pre-grasp within `pick_retreat_timeout_s`.
+    RG_STOP_PICK_RETREAT_TIMEOUT = 12,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -192,8 +202,8 @@ typedef int32_t rg_param_kind;
 // The control law that plans the setpoints (parameter `law`; explicit values, never
 // renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
 // gains, damped pseudo-inverse, speed caps, limit shaping and grasp trigger
-// (rust-core/src/baseline.rs); they have no line, no trace term, no obstacle regulation, no
-// null-space tasks and no pick phases.
+// (rust-core/src/baseline.rs) and run under the same pick phases; they have no line, no trace
+// term, no obstacle regulation and no null-space tasks.
 enum rg_control_law
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -320,7 +330,11 @@ typedef int32_t rg_gripper_command;
     X(pick_closing_force_integral_m_s2_per_n, double, RG_PARAM_REAL) \
     X(pick_contact_force_n, double, RG_PARAM_REAL) \
     X(pick_closing_axis_tolerance_m, double, RG_PARAM_REAL) \
-    X(external_force_timeout_s, double, RG_PARAM_REAL)
+    X(external_force_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_approach_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_descent_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_lift_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_retreat_timeout_s, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -436,13 +450,13 @@ typedef struct rg_config {
     // Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
     // [s], default 0.3, range [0, inf).
     double target_prediction_max_s;
-    // The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps and grasp trigger; no line, no obstacle regulation, no null-space tasks, no pick phases).
+    // The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, grasp trigger and pick phases; no line, no obstacle regulation, no null-space tasks).
     // default RG_LAW_OURS, range [0, 2].
     rg_control_law law;
     // Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
     // default RG_OBSTACLE_DISTANCE_WAYPOINT, range [0, 1].
     rg_obstacle_distance obstacle_distance;
-    // Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only).
+    // Pick phases: pre-grasp, descent, closure, lift and retry over the control law (false: the paper's behaviour, phases 0-3 only).
     // default true.
     bool pick_enabled;
     // Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z).
@@ -499,7 +513,7 @@ typedef struct rg_config {
     // Pick: grasp force of the close command.
     // [N], default 20, range (0, inf).
     double gripper_force_n;
-    // Pick: a closure without a settled gripper report for this long counts as empty.
+    // Pick: a closure without a settled gripper report for this long counts as empty (after the last attempt: RG_STOP_PICK_GRIPPER_TIMEOUT); a gripper commanded open that has not reported open this long after the approach or the retreat began fails the pick (RG_STOP_PICK_GRIPPER_TIMEOUT).
     // [s], default 3, range (0, inf).
     double gripper_timeout_s;
     // Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding.
@@ -517,6 +531,18 @@ typedef struct rg_config {
     // An external force report older than this (controller clock) is not used.
     // [s], default 0.1, range (0, inf).
     double external_force_timeout_s;
+    // Pick: an attempt that has not started its descent this long after it began (pre-grasp reached, moving with the object, gripper open) fails the pick (RG_STOP_PICK_APPROACH_TIMEOUT).
+    // [s], default 60, range (0, inf).
+    double pick_approach_timeout_s;
+    // Pick: a descent that has not met the grasp tolerances after this long fails the pick (RG_STOP_PICK_DESCENT_TIMEOUT).
+    // [s], default 10, range (0, inf).
+    double pick_descent_timeout_s;
+    // Pick: a lift that has not arrived this long after the gripper reported holding fails the pick, the gripper kept closed (RG_STOP_PICK_LIFT_TIMEOUT); more than pick_lift_carry_s.
+    // [s], default 10, range (0, inf).
+    double pick_lift_timeout_s;
+    // Pick: a retreat that has not reached the pre-grasp with the gripper open after this long fails the pick (RG_STOP_PICK_RETREAT_TIMEOUT).
+    // [s], default 10, range (0, inf).
+    double pick_retreat_timeout_s;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

@@ -300,8 +300,8 @@ def run(params, model=None):
     world.configure(cfg)
     for name, value in params.config:
         cfg.set(name, value)
-    # The pick phases belong to our law; the baselines end at the grasp event (the harness closes and lifts).
-    pick = bool(cfg.pick_enabled) and int(cfg.law) == 0
+    # The library's pick phases run over every law; without them the harness closes and lifts.
+    pick = bool(cfg.pick_enabled)
     # With the pick phases the pre-grasp on the grasp's approach axis takes the virtual orientation's role; the
     # virtual orientation would point the approach axis along the way to the pre-grasp, swinging the fingers
     # near the table and the arm into its limits (docs/RESULTS.md: every remaining tabletop and handover

@@ -89,6 +89,11 @@ class StopReason(enum.IntEnum):
     REQUESTED = 5
     PICK_DONE = 6
     PICK_FAILED = 7
+    PICK_GRIPPER_TIMEOUT = 8
+    PICK_APPROACH_TIMEOUT = 9
+    PICK_DESCENT_TIMEOUT = 10
+    PICK_LIFT_TIMEOUT = 11
+    PICK_RETREAT_TIMEOUT = 12
 
 
 class GripperCommand(enum.IntEnum):

@@ -103,6 +103,10 @@ class rg_config(ctypes.Structure):
         ("pick_contact_force_n", c_double),
         ("pick_closing_axis_tolerance_m", c_double),
         ("external_force_timeout_s", c_double),
+        ("pick_approach_timeout_s", c_double),
+        ("pick_descent_timeout_s", c_double),
+        ("pick_lift_timeout_s", c_double),
+        ("pick_retreat_timeout_s", c_double),
     ]
 
 

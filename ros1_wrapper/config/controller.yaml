@@ -102,9 +102,9 @@ virtual_orientation_blend_m: 0.3  # Distance at which the virtual orientation ha
 target_velocity_filter_s: 0.1  # Time constant of the target-velocity estimate used by the grasp event; (0, inf) s
 target_filter_s: 0.03  # Time constant of the low-pass on the perceived target pose (0: none); [0, inf) s
 target_prediction_max_s: 0.3  # Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour); [0, inf) s
-law: 0  # The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps and grasp trigger; no line, no obstacle regulation, no null-space tasks, no pick phases); [0, 2] (integer)
+law: 0  # The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, grasp trigger and pick phases; no line, no obstacle regulation, no null-space tasks); [0, 2] (integer)
 obstacle_distance: 0  # Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m; [0, 1] (integer)
-pick_enabled: true  # Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only)
+pick_enabled: true  # Pick phases: pre-grasp, descent, closure, lift and retry over the control law (false: the paper's behaviour, phases 0-3 only)
 pick_standoff_m: 0.05  # Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z); [0, 0.5] m
 pick_lateral_tolerance_m: 0.005  # Pick: the descent starts when the tool is this close to the pre-grasp across the approach axis; (0, inf) m
 pick_pregrasp_tolerance_m: 0.01  # Pick: the descent starts when the tool is this close to the pre-grasp (and retreating ends); (0, inf) m
@@ -123,9 +123,13 @@ gripper_width_m: 0.08  # Pick: gripper opening commanded while approaching and r
 gripper_grasp_width_m: 0.05  # Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width); [0, inf) m
 gripper_speed_m_s: 0.05  # Pick: finger speed of the gripper commands; (0, inf) m/s
 gripper_force_n: 20  # Pick: grasp force of the close command; (0, inf) N
-gripper_timeout_s: 3  # Pick: a closure without a settled gripper report for this long counts as empty; (0, inf) s
+gripper_timeout_s: 3  # Pick: a closure without a settled gripper report for this long counts as empty (after the last attempt: RG_STOP_PICK_GRIPPER_TIMEOUT); a gripper commanded open that has not reported open this long after the approach or the retreat began fails the pick (RG_STOP_PICK_GRIPPER_TIMEOUT); (0, inf) s
 pick_closing_compliance_m_s_per_n: 0.002  # Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding; [0, inf) m/s/N
 pick_closing_force_integral_m_s2_per_n: 0.02  # Pick: while closing in contact, the integral (the velocity the tool moves with) learns the velocity of the object's holder from the force beyond pick_contact_force_n at this rate per newton (with the compliance, a PI on the force: a holder that speeds up leaves no lasting force); 0 = the integral held at contact; [0, inf) m/s^2/N
 pick_contact_force_n: 3  # Pick: the external force above which the closing tool is in contact (the correction toward the perceived object stops; the tool yields to the force beyond it and its integral learns from it); also the dead band of the force estimate; (0, inf) N
 pick_closing_axis_tolerance_m: 0.003  # Pick: the grasp event needs the tool centred on the object along the fingers' closing axis (the tool's y) within this: off-centre, one finger touches first and pushes the object with up to the grasp force, which a held object passes on to the arm; (0, inf) m
 external_force_timeout_s: 0.1  # An external force report older than this (controller clock) is not used; (0, inf) s
+pick_approach_timeout_s: 60  # Pick: an attempt that has not started its descent this long after it began (pre-grasp reached, moving with the object, gripper open) fails the pick (RG_STOP_PICK_APPROACH_TIMEOUT); (0, inf) s
+pick_descent_timeout_s: 10  # Pick: a descent that has not met the grasp tolerances after this long fails the pick (RG_STOP_PICK_DESCENT_TIMEOUT); (0, inf) s
+pick_lift_timeout_s: 10  # Pick: a lift that has not arrived this long after the gripper reported holding fails the pick, the gripper kept closed (RG_STOP_PICK_LIFT_TIMEOUT); more than pick_lift_carry_s; (0, inf) s
+pick_retreat_timeout_s: 10  # Pick: a retreat that has not reached the pre-grasp with the gripper open after this long fails the pick (RG_STOP_PICK_RETREAT_TIMEOUT); (0, inf) s

@@ -33,6 +33,11 @@ uint8 STOP_CLEARANCE_QUERY_FAILED=4
 uint8 STOP_REQUESTED=5
 uint8 STOP_PICK_DONE=6          # the pick finished: the arm holds the object
 uint8 STOP_PICK_FAILED=7        # attempts exhausted
+uint8 STOP_PICK_GRIPPER_TIMEOUT=8   # the gripper did not report the opening (or a closure) in time
+uint8 STOP_PICK_APPROACH_TIMEOUT=9  # the pre-grasp was not reached in time
+uint8 STOP_PICK_DESCENT_TIMEOUT=10  # the descent did not end in time
+uint8 STOP_PICK_LIFT_TIMEOUT=11     # the lift did not arrive in time (gripper kept closed)
+uint8 STOP_PICK_RETREAT_TIMEOUT=12  # the retreat did not end in time
 uint8 stop_reason
 string stop_reason_text         # human-readable reason ("" when moving)
 

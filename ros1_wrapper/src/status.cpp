@@ -33,6 +33,11 @@ RG_CHECK_MSG_CONSTANT(STOP_CLEARANCE_QUERY_FAILED, RG_STOP_CLEARANCE_QUERY_FAILE
 RG_CHECK_MSG_CONSTANT(STOP_REQUESTED, RG_STOP_REQUESTED);
 RG_CHECK_MSG_CONSTANT(STOP_PICK_DONE, RG_STOP_PICK_DONE);
 RG_CHECK_MSG_CONSTANT(STOP_PICK_FAILED, RG_STOP_PICK_FAILED);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_GRIPPER_TIMEOUT, RG_STOP_PICK_GRIPPER_TIMEOUT);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_APPROACH_TIMEOUT, RG_STOP_PICK_APPROACH_TIMEOUT);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_DESCENT_TIMEOUT, RG_STOP_PICK_DESCENT_TIMEOUT);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_LIFT_TIMEOUT, RG_STOP_PICK_LIFT_TIMEOUT);
+RG_CHECK_MSG_CONSTANT(STOP_PICK_RETREAT_TIMEOUT, RG_STOP_PICK_RETREAT_TIMEOUT);
 RG_CHECK_MSG_CONSTANT(STREAM_TRACKING, RG_STREAM_TRACKING);
 RG_CHECK_MSG_CONSTANT(STREAM_RAMPING_DOWN, RG_STREAM_RAMPING_DOWN);
 RG_CHECK_MSG_CONSTANT(STREAM_STOPPED, RG_STREAM_STOPPED);
@@ -83,6 +88,11 @@ std::string stop_reason_text(const rg_planner_output& out) {
     case RG_STOP_REQUESTED: return "stop requested";
     case RG_STOP_PICK_DONE: return "pick done: the object is in the hand";
     case RG_STOP_PICK_FAILED: return "pick failed: attempts exhausted";
+    case RG_STOP_PICK_GRIPPER_TIMEOUT: return "pick failed: the gripper did not report within gripper_timeout_s";
+    case RG_STOP_PICK_APPROACH_TIMEOUT: return "pick failed: the pre-grasp not reached within pick_approach_timeout_s";
+    case RG_STOP_PICK_DESCENT_TIMEOUT: return "pick failed: the descent did not end within pick_descent_timeout_s";
+    case RG_STOP_PICK_LIFT_TIMEOUT: return "pick failed: the lift did not arrive within pick_lift_timeout_s";
+    case RG_STOP_PICK_RETREAT_TIMEOUT: return "pick failed: the retreat did not end within pick_retreat_timeout_s";
   }
   return "unknown stop reason";
 }

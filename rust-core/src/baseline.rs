@@ -12,14 +12,15 @@
 //! integral zone, anti-windup and preset from the velocity estimate; the same orientation gain
 //! and integral; the same damped pseudo-inverse; the same uniform scaling into the joint
 //! velocity limits; the same limit shaping of the setpoint, which also brakes before position
-//! limits; the same grasp trigger, speed scale and stop request) and under the same maximum
+//! limits; the same grasp trigger, pick phases, speed scale and stop request) and under the same maximum
 //! end-effector speed, `linear_speed_max_m_s` (§5.1: "tuned to guarantee the same maximum
 //! controlled velocity of the end effector"; the PI's own cap is that speed too, since for
 //! them the PI's output is the whole motion). What they lack is what defines ours: the line
 //! re-shaped as the target moves, the trace term that keeps the tool on it, the regulation on
 //! obstacles (Eq. 25; §4.4: "the other baselines cannot handle dynamic environments": the
-//! clearance is never queried), the joint-limit and posture tasks in the null space, and any
-//! pick phases.
+//! clearance is never queried) and the joint-limit and posture tasks in the null space. Under
+//! the pick ([`crate::pick`]) they track the phase's goal; where the pick servoes the tool
+//! (descent, closure, lift, retreat) its velocity replaces their PI's.
 //!
 //! "Same maximum end-effector speed" for VS means per-axis caps of `linear_speed_max_m_s / √3`
 //! (and `angular_speed_max_rad_s / √3`): the largest speed a per-axis capped velocity can reach
@@ -32,27 +33,26 @@
 
 use nalgebra::{SVector, Vector6};
 
-use super::{Controller, PlannerInput, PlannerOutput, StopReason, flags};
+use super::{Controller, PlannerOutput, StopReason, flags};
 use crate::config::ControlLaw;
-use crate::estimate::TargetEstimate;
+use crate::goal::{GoalAdvance, TrackGoal, Tracked};
 use crate::law::damped_pseudo_inverse;
 use crate::orientation::{angular_correction_base, log_so3};
 
 impl<const N: usize> Controller<N> {
-    /// One cycle of a baseline law: the twist, `J⁺` (damped), uniform scaling into the joint
-    /// velocity limits, the grasp trigger. Never stops by itself ([`StopReason::None`]).
+    /// One cycle of a baseline law toward `goal`: the twist, `J⁺` (damped), uniform scaling
+    /// into the joint velocity limits. Never stops by itself ([`StopReason::None`]).
     pub(super) fn track_baseline(
         &mut self,
         law: ControlLaw,
-        target: &TargetEstimate,
-        input: &PlannerInput<N>,
+        goal: &TrackGoal,
         dt: f64,
         qd_desired: &mut [f64; N],
         o: &mut PlannerOutput<N>,
-    ) -> StopReason {
+    ) -> Tracked {
         let cfg = self.config;
         o.velocity_scale = self.speed_scale;
-        let twist = self.baseline_twist(law, target, input.t_s, dt, o);
+        let twist = self.baseline_twist(law, goal, dt, o);
         let dpi = damped_pseudo_inverse(&self.kin.jacobian, cfg.manipulability_threshold, cfg.damping_max);
         let qd: SVector<f64, N> = dpi.pinv * twist;
         o.manipulability = dpi.manipulability;
@@ -61,43 +61,48 @@ impl<const N: usize> Controller<N> {
             o.flags |= flags::NEAR_SINGULARITY;
         }
         self.scale_into_velocity_limits(&qd, qd_desired, &mut o.flags);
-        self.grasp_step(input, o.distance_to_target_m, o);
-        StopReason::None
+        Tracked { stop_reason: StopReason::None, unslowed: self.speed_scale > 0.0 }
     }
 
     /// The Cartesian twist `[v; ω]` a baseline asks for, in the base frame.
-    fn baseline_twist(
-        &mut self,
-        law: ControlLaw,
-        target: &TargetEstimate,
-        t_s: f64,
-        dt: f64,
-        o: &mut PlannerOutput<N>,
-    ) -> Vector6<f64> {
+    fn baseline_twist(&mut self, law: ControlLaw, goal: &TrackGoal, dt: f64, o: &mut PlannerOutput<N>) -> Vector6<f64> {
         let cfg = self.config;
         let s = self.speed_scale;
         let p = self.kin.base_T_tool.translation_m;
         let r_ee = self.kin.base_T_tool.rotation;
-        let goal = self.estimate.predicted_position_m(&cfg.estimator_params(), t_s).unwrap_or(p);
-        let e = goal - p;
+        let e = goal.base_T_goal.translation_m - p;
         let distance = e.norm();
         o.distance_to_target_m = distance;
 
         // The same PI as ours, as a direct servo everywhere (no line to advance along):
         // v = k_p e + k_i ∫ e, capped at the common speed, integral preset on entering its zone.
         let (v_cap, w_cap) = (cfg.linear_speed_max_m_s * s, cfg.angular_speed_max_rad_s * s);
-        let mut gains = cfg.advance_gains();
-        gains.alpha_max_m_s = v_cap;
-        gains.terminal_m = f64::MAX;
-        if distance < cfg.alpha_integral_zone_m && !self.in_integral_zone {
-            self.pi.preset(self.estimate.velocity_m_s(), gains.alpha_max_m_s);
-        }
-        self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
-        let dir = if distance > 1e-12 { e / distance } else { nalgebra::Vector3::x() };
-        let v = self.pi.update(&gains, &e, &dir, dt, s > 0.0).velocity_m_s;
+        let v = match goal.advance {
+            GoalAdvance::Servo(v) => v,
+            advance => {
+                let mut gains = cfg.advance_gains();
+                gains.alpha_max_m_s = v_cap;
+                gains.terminal_m = f64::MAX;
+                if distance < cfg.alpha_integral_zone_m && !self.in_integral_zone {
+                    self.pi.preset(self.estimate.velocity_m_s(), gains.alpha_max_m_s);
+                }
+                self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
+                let dir = if distance > 1e-12 { e / distance } else { nalgebra::Vector3::x() };
+                let v = self.pi.update(&gains, &e, &dir, dt, s > 0.0).velocity_m_s;
+                if advance == GoalAdvance::LawWithObjectVelocity && !self.in_integral_zone {
+                    // Outside the zone the integral has not learned the goal's motion: the
+                    // estimated velocity instead, within the common speed cap.
+                    let v = v + (self.estimate.velocity_m_s() - self.pi.integral_m_s());
+                    let n = v.norm();
+                    if n > v_cap { v * (v_cap / n) } else { v }
+                } else {
+                    v
+                }
+            }
+        };
         o.alpha_m_s = v.norm();
 
-        let r_goal = target.base_T_goal.rotation;
+        let r_goal = goal.base_T_goal.rotation;
         let omega = angular_correction_base(&r_ee, &r_goal);
         if s > 0.0 && distance < cfg.alpha_integral_zone_m {
             cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
@@ -160,7 +165,8 @@ mod tests {
     /// from the ready pose, returning the tool positions.
     fn static_run(law: ControlLaw, offset_m: Vector3<f64>) -> (Vec<Vector3<f64>>, Vector3<f64>) {
         let model = panda();
-        let cfg = ControllerConfig { law, ..Default::default() };
+        // The paper's baselines: no pick (its phases would make a pre-grasp the goal).
+        let cfg = ControllerConfig { law, pick_enabled: false, ..Default::default() };
         let mut b = Controller::new(model.clone(), cfg).unwrap();
         let start = tool_pose(&model, &PANDA_Q_READY_RAD);
         let goal = Transform::new(start.rotation, start.translation_m + offset_m);
@@ -222,7 +228,7 @@ mod tests {
     #[test]
     fn invalid_inputs_are_rejected_by_the_baselines_too() {
         let model = panda();
-        let cfg = ControllerConfig { law: ControlLaw::Vs, ..Default::default() };
+        let cfg = ControllerConfig { law: ControlLaw::Vs, pick_enabled: false, ..Default::default() };
         let mut b = Controller::new(model.clone(), cfg).unwrap();
         let good = tool_pose(&model, &PANDA_Q_READY_RAD);
         b.set_target(0.0, BASE_FRAME, &good).unwrap();

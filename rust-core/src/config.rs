@@ -41,8 +41,8 @@ crate::ffi::abi_enum! {
     /// The control law that plans the setpoints (parameter `law`; explicit values, never
     /// renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
     /// gains, damped pseudo-inverse, speed caps, limit shaping and grasp trigger
-    /// (rust-core/src/baseline.rs); they have no line, no trace term, no obstacle regulation, no
-    /// null-space tasks and no pick phases.
+    /// (rust-core/src/baseline.rs) and run under the same pick phases; they have no line, no trace
+    /// term, no obstacle regulation and no null-space tasks.
     pub enum ControlLaw as rg_control_law {
         /// The reactive grasp controller (§3, the default).
         Ours = 0 as RG_LAW_OURS,
@@ -541,11 +541,11 @@ config_table! {
         target_filter_s: f64 = 0.03, "s", (ge 0.0, lt INF);
         /// Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
         target_prediction_max_s: f64 = 0.3, "s", (ge 0.0, lt INF);
-        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps and grasp trigger; no line, no obstacle regulation, no null-space tasks, no pick phases).
+        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, grasp trigger and pick phases; no line, no obstacle regulation, no null-space tasks).
         law: ControlLaw = ControlLaw::Ours, "", (ge 0.0, le 2.0);
         /// Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
         obstacle_distance: ObstacleDistance = ObstacleDistance::Waypoint, "", (ge 0.0, le 1.0);
-        /// Pick phases (issue 13): pre-grasp, descent, closure, lift and retry over the paper's law (false: the paper's behaviour, phases 0-3 only).
+        /// Pick phases: pre-grasp, descent, closure, lift and retry over the control law (false: the paper's behaviour, phases 0-3 only).
         pick_enabled: bool = true, "", (ge 0.0, le 1.0);
         /// Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z).
         pick_standoff_m: f64 = 0.05, "m", (ge 0.0, le 0.5);
@@ -583,7 +583,7 @@ config_table! {
         gripper_speed_m_s: f64 = 0.05, "m/s", (gt 0.0, lt INF);
         /// Pick: grasp force of the close command.
         gripper_force_n: f64 = 20.0, "N", (gt 0.0, lt INF);
-        /// Pick: a closure without a settled gripper report for this long counts as empty.
+        /// Pick: a closure without a settled gripper report for this long counts as empty (after the last attempt: RG_STOP_PICK_GRIPPER_TIMEOUT); a gripper commanded open that has not reported open this long after the approach or the retreat began fails the pick (RG_STOP_PICK_GRIPPER_TIMEOUT).
         gripper_timeout_s: f64 = 3.0, "s", (gt 0.0, lt INF);
         /// Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding.
         pick_closing_compliance_m_s_per_n: f64 = 0.002, "m/s/N", (ge 0.0, lt INF);
@@ -595,6 +595,14 @@ config_table! {
         pick_closing_axis_tolerance_m: f64 = 0.003, "m", (gt 0.0, lt INF);
         /// An external force report older than this (controller clock) is not used.
         external_force_timeout_s: f64 = 0.1, "s", (gt 0.0, lt INF);
+        /// Pick: an attempt that has not started its descent this long after it began (pre-grasp reached, moving with the object, gripper open) fails the pick (RG_STOP_PICK_APPROACH_TIMEOUT).
+        pick_approach_timeout_s: f64 = 60.0, "s", (gt 0.0, lt INF);
+        /// Pick: a descent that has not met the grasp tolerances after this long fails the pick (RG_STOP_PICK_DESCENT_TIMEOUT).
+        pick_descent_timeout_s: f64 = 10.0, "s", (gt 0.0, lt INF);
+        /// Pick: a lift that has not arrived this long after the gripper reported holding fails the pick, the gripper kept closed (RG_STOP_PICK_LIFT_TIMEOUT); more than pick_lift_carry_s.
+        pick_lift_timeout_s: f64 = 10.0, "s", (gt 0.0, lt INF);
+        /// Pick: a retreat that has not reached the pre-grasp with the gripper open after this long fails the pick (RG_STOP_PICK_RETREAT_TIMEOUT).
+        pick_retreat_timeout_s: f64 = 10.0, "s", (gt 0.0, lt INF);
     }
 }
 
@@ -649,6 +657,9 @@ impl ControllerConfig {
         if lift.iter().map(|v| v * v).sum::<f64>() < 0.25 {
             return Err(Error::InvalidConfig { what: "pick_lift_direction_x/y/z must have a norm of at least 0.5" });
         }
+        if self.pick_lift_timeout_s <= self.pick_lift_carry_s {
+            return Err(Error::InvalidConfig { what: "pick_lift_timeout_s must be > pick_lift_carry_s" });
+        }
         Ok(())
     }
 
@@ -694,7 +705,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 62);
+        assert_eq!(PARAMS.len(), 66);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

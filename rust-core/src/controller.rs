@@ -2,13 +2,15 @@
 //! the measured joint state and the latest target into a joint-velocity setpoint for
 //! the [`crate::interpolation::Interpolator`].
 //!
-//! Per cycle: forward kinematics; EE⁻/EE⁺ update (§3.2); local fit and `C̄`, `C̄_p`, `S`
-//! (§3.3); orientation error (§3.4, optionally the virtual orientation of §4); α from the
-//! PI (§5); clearance of EE⁺ and Eq. (25) (§3.7); Eq. (20) through the damped
-//! pseudo-inverse with the joint-limit task in the null space (§3.5); limit shaping of
-//! the setpoint; the grasp event. After construction nothing here allocates. With the
-//! parameter `law` set to a §5.1 baseline (PIJ, VS) the tracking steps are replaced by that
-//! baseline's (`baseline.rs`, on the same state); the input checks, limit shaping and phases stay.
+//! Per cycle: the input checks and forward kinematics; then the supervisor chooses the goal
+//! ([`crate::goal::TrackGoal`]): the predicted grasp pose (the paper's behaviour, with its
+//! latched grasp trigger) or, with `pick_enabled`, the pick's ([`crate::pick`]); the control
+//! law tracks it; then the limit shaping of the setpoint. Ours (§3): EE⁻/EE⁺ update (§3.2);
+//! local fit and `C̄`, `C̄_p`, `S` (§3.3); α from the PI (§5); orientation error (§3.4,
+//! optionally the virtual orientation of §4); clearance of EE⁺ and Eq. (25) (§3.7); Eq. (20)
+//! through the damped pseudo-inverse with the joint-limit task in the null space (§3.5). With the
+//! parameter `law` set to a §5.1 baseline (PIJ, VS) that baseline's steps track the same goal
+//! (`baseline.rs`, on the same state). After construction nothing here allocates.
 
 use nalgebra::{SVector, Vector3};
 
@@ -16,6 +18,7 @@ use crate::advance::{Advance, AdvanceGains, AdvancePi};
 pub use crate::config::{ControlLaw, ControllerConfig};
 use crate::error::{Error, check_finite, check_time};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
+use crate::goal::{GoalAdvance, TrackGoal, Tracked};
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{eq20_twist, joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
@@ -25,6 +28,7 @@ use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
 use crate::pick::{ExternalForce, GripperRequest, GripperState, Pick, PickInput};
 use crate::regulation::{ClearanceQuery, regulate};
 use crate::spatial::{Transform, check_position};
+pub use crate::status::{Phase, StopReason, flags};
 use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
 
 #[path = "baseline.rs"]
@@ -83,89 +87,6 @@ impl ControllerConfig {
             terminal_m: self.terminal_distance_m,
         }
     }
-}
-
-crate::ffi::abi_enum! {
-    /// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
-    pub enum Phase as rg_phase {
-        /// No target yet.
-        Idle = 0 as RG_PHASE_IDLE,
-        /// Moving along the line toward the target.
-        Approaching = 1 as RG_PHASE_APPROACHING,
-        /// Within the grasp tolerances (latched); the tool keeps tracking the target.
-        GraspReady = 2 as RG_PHASE_GRASP_READY,
-        /// Commanding a smooth stop (the stop reason says why).
-        Stopping = 3 as RG_PHASE_STOPPING,
-        /// Pick (issue 13): at the pre-grasp and moving with the object, descending along the approach axis.
-        Descending = 4 as RG_PHASE_DESCENDING,
-        /// Pick: the grasp event fired, the gripper is commanded closed; the tool follows the object across the approach axis and holds still along it.
-        Closing = 5 as RG_PHASE_CLOSING,
-        /// Pick: the gripper reports holding; lifting along the lift direction by the lift height.
-        Lifting = 6 as RG_PHASE_LIFTING,
-        /// Pick: lifted and holding; zero command (ramped), the object in the hand.
-        Done = 7 as RG_PHASE_DONE,
-        /// Pick: empty closure or slip; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
-        Retreating = 8 as RG_PHASE_RETREATING,
-        /// Pick: attempts exhausted; smooth stop, gripper open.
-        Failed = 9 as RG_PHASE_FAILED,
-    }
-}
-
-// Not derived: abi_enum! takes no `#[default]` on a variant.
-#[allow(clippy::derivable_impls)]
-impl Default for Phase {
-    fn default() -> Self {
-        Phase::Idle
-    }
-}
-
-crate::ffi::abi_enum! {
-    /// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are
-    /// part of the C ABI: never renumber.
-    pub enum StopReason as rg_stop_reason {
-        /// Not stopping.
-        None = 0 as RG_STOP_NONE,
-        /// No target has been set (or it was cleared).
-        NoTarget = 1 as RG_STOP_NO_TARGET,
-        /// The target is older than `target_timeout_s`.
-        TargetStale = 2 as RG_STOP_TARGET_STALE,
-        /// An obstacle within `d_min_m` of the path stopped the advance (Eq. 25).
-        ObstacleOnPath = 3 as RG_STOP_OBSTACLE_ON_PATH,
-        /// The clearance query failed: treated as blocked at the tool.
-        ClearanceQueryFailed = 4 as RG_STOP_CLEARANCE_QUERY_FAILED,
-        /// A stop was requested (until resumed).
-        StopRequested = 5 as RG_STOP_REQUESTED,
-        /// The pick finished: the arm holds the object.
-        PickDone = 6 as RG_STOP_PICK_DONE,
-        /// The pick's attempts are exhausted.
-        PickFailed = 7 as RG_STOP_PICK_FAILED,
-    }
-}
-
-// Not derived: abi_enum! takes no `#[default]` on a variant.
-#[allow(clippy::derivable_impls)]
-impl Default for StopReason {
-    fn default() -> Self {
-        StopReason::None
-    }
-}
-
-/// Bits of [`PlannerOutput::flags`]. Values are part of the C ABI.
-pub mod flags {
-    /// The desired joint velocity exceeded a joint's limit and was scaled down.
-    pub const JOINT_VELOCITY_SATURATED: u32 = 1;
-    /// The setpoint change was limited to what one transition can do.
-    pub const STEP_LIMITED: u32 = 2;
-    /// A joint is braking before its position limit.
-    pub const POSITION_BRAKING: u32 = 4;
-    /// The target is beyond the arm's reach: the motion saturates toward it.
-    pub const OUT_OF_REACH: u32 = 8;
-    /// The pseudo-inverse is damped (near a singularity).
-    pub const NEAR_SINGULARITY: u32 = 16;
-    /// The local fit was degenerate; the straight line direction was used.
-    pub const FIT_FALLBACK: u32 = 32;
-    /// The Cartesian speed cap was active.
-    pub const CARTESIAN_SPEED_CAPPED: u32 = 64;
 }
 
 /// One planner cycle's input.
@@ -577,10 +498,7 @@ impl<const N: usize> Controller<N> {
             Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s && self.pick_needs_target() => {
                 StopReason::TargetStale
             }
-            Some(t) => match self.config.law {
-                ControlLaw::Ours => self.track(&t, input, dt, clearance, &mut qd_desired, &mut o),
-                law => self.track_baseline(law, &t, input, dt, &mut qd_desired, &mut o),
-            },
+            Some(t) => self.supervise(&t, input, dt, clearance, &mut qd_desired, &mut o),
         };
         if matches!(reason, StopReason::StopRequested | StopReason::TargetStale) {
             // Not tracking: still report how far the (last) target is.
@@ -607,7 +525,7 @@ impl<const N: usize> Controller<N> {
             StopReason::None | StopReason::ObstacleOnPath if self.config.pick_enabled => self.pick.phase(),
             StopReason::None | StopReason::ObstacleOnPath if self.grasp_latched => Phase::GraspReady,
             StopReason::None | StopReason::ObstacleOnPath => Phase::Approaching,
-            StopReason::PickDone | StopReason::PickFailed => self.pick.phase(),
+            r if self.config.pick_enabled && self.pick.stop_reason() == Some(r) => self.pick.phase(),
             _ => Phase::Stopping,
         };
         if self.estimate.estimate().is_none() {
@@ -620,9 +538,10 @@ impl<const N: usize> Controller<N> {
         Ok(())
     }
 
-    /// The tracking law, one step per section of the paper. Returns why the motion is
-    /// slowed to zero, if it is.
-    fn track(
+    /// The supervisor of this cycle: with the pick enabled, the pick chooses the goal the law
+    /// tracks (or none: DONE, FAILED) and takes its transition after the law ran; without it,
+    /// the law tracks the predicted grasp pose and the paper's grasp trigger latches.
+    fn supervise(
         &mut self,
         target: &TargetEstimate,
         input: &PlannerInput<N>,
@@ -631,62 +550,86 @@ impl<const N: usize> Controller<N> {
         qd_desired: &mut [f64; N],
         o: &mut PlannerOutput<N>,
     ) -> StopReason {
-        let mut goal = target.base_T_goal.translation_m
-            + self.estimate.velocity_m_s()
-                * self.estimate.prediction_horizon_s(&self.config.estimator_params(), input.t_s);
-        let base_T_grasp = Transform::new(target.base_T_goal.rotation, goal);
-        let mut target = *target;
-        if self.config.pick_enabled {
-            // The pick phases (crate::pick) choose the goal the paper's law tracks.
-            target.base_T_goal = self.pick.goal(&self.config, &base_T_grasp, input.t_s);
-            goal = target.base_T_goal.translation_m;
+        let h = self.estimate.prediction_horizon_s(&self.config.estimator_params(), input.t_s);
+        let base_T_grasp = Transform::new(
+            target.base_T_goal.rotation,
+            target.base_T_goal.translation_m + self.estimate.velocity_m_s() * h,
+        );
+        if !self.config.pick_enabled {
+            let tracked = self.track(&TrackGoal::paper(base_T_grasp), input, dt, clearance, qd_desired, o);
+            self.grasp_step(input, o.distance_to_target_m, o);
+            return tracked.stop_reason;
         }
-        let eval = self.path_step_3_2(&goal, &mut o.flags);
-        let Some(r) = self.clearance_step_3_7(clearance, o) else {
-            return self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
+        let p = self.kin.base_T_tool.translation_m;
+        let goal = self.pick.plan(&self.config, &base_T_grasp, &p, self.speed_scale, input.t_s);
+        let tracked = match goal {
+            Some(goal) => self.track(&goal, input, dt, clearance, qd_desired, o),
+            None => Tracked { stop_reason: StopReason::None, unslowed: false },
         };
-        let mut advance = self.advance_step_3_5(&goal, &eval, r, dt, o);
-        if self.config.pick_enabled {
-            let scale = self.speed_scale;
-            match self.pick.servo_velocity_m_s(&self.config, &advance.to_goal, &self.pi, scale, input.t_s) {
-                // Descent, closure, lift, retreat: a straight servo in the object's moving frame.
-                Some(v) => {
-                    advance.adv =
-                        Advance { velocity_m_s: v, alpha_m_s: v.dot(&eval.s), line_weight: 0.0, saturated: false }
-                }
-                None => {
-                    let v = self.estimate.velocity_m_s();
-                    let w = advance.adv.line_weight;
-                    advance.adv.velocity_m_s += Pick::feedforward_m_s(&self.pi, &eval.s, w, v, self.in_integral_zone);
-                }
-            }
+        let pick_input = PickInput {
+            t_s: input.t_s,
+            dt_s: dt,
+            base_T_tool: self.kin.base_T_tool,
+            tool_velocity_m_s: self.tool_velocity(input),
+            target_velocity_m_s: *self.estimate.velocity_m_s(),
+            base_T_grasp,
+            speed_scale: self.speed_scale,
+            unslowed: tracked.unslowed,
+        };
+        let ev = self.pick.step(&self.config, &pick_input);
+        // The distance the caller sees is to the grasp pose itself, not to the phase's goal.
+        o.distance_to_target_m = (base_T_grasp.translation_m - p).norm();
+        o.grasp_event = ev.grasp_event;
+        if ev.restart_line {
+            self.line.clear();
         }
-        let omega = self.orientation_step_3_4(&target, &advance, r, dt, o);
+        if let Some(i) = ev.law_integral_m_s {
+            self.pi.preset(&i, self.config.alpha_max_m_s);
+        }
+        match self.pick.stop_reason() {
+            Some(reason) => self.command_zero(qd_desired, reason),
+            None => tracked.stop_reason,
+        }
+    }
+
+    /// The control law toward `goal`: ours (§3, [`Self::track_ours`]) or a §5.1 baseline.
+    fn track(
+        &mut self,
+        goal: &TrackGoal,
+        input: &PlannerInput<N>,
+        dt: f64,
+        clearance: &mut dyn ClearanceQuery,
+        qd_desired: &mut [f64; N],
+        o: &mut PlannerOutput<N>,
+    ) -> Tracked {
+        match self.config.law {
+            ControlLaw::Ours => self.track_ours(goal, input, dt, clearance, qd_desired, o),
+            law => self.track_baseline(law, goal, dt, qd_desired, o),
+        }
+    }
+
+    /// The tracking law, one step per section of the paper.
+    fn track_ours(
+        &mut self,
+        goal: &TrackGoal,
+        input: &PlannerInput<N>,
+        dt: f64,
+        clearance: &mut dyn ClearanceQuery,
+        qd_desired: &mut [f64; N],
+        o: &mut PlannerOutput<N>,
+    ) -> Tracked {
+        let p_goal = goal.base_T_goal.translation_m;
+        let eval = self.path_step_3_2(&p_goal, &mut o.flags);
+        let Some(r) = self.clearance_step_3_7(clearance, o) else {
+            let stop_reason = self.command_zero(qd_desired, StopReason::ClearanceQueryFailed);
+            return Tracked { stop_reason, unslowed: false };
+        };
+        let advance = self.advance_step_3_5(goal, &eval, r, dt, o);
+        let omega = self.orientation_step_3_4(goal, &advance, r, dt, o);
         let twist = self.twist_eq20(&eval, &advance, &omega, r, o);
         self.joint_velocity_step_3_5(&twist, input, qd_desired, o);
-        if !self.config.pick_enabled {
-            self.grasp_step(input, advance.distance_m, o);
-        } else {
-            let pick_input = PickInput {
-                t_s: input.t_s,
-                dt_s: dt,
-                base_T_tool: self.kin.base_T_tool,
-                tool_velocity_m_s: self.tool_velocity(input),
-                target_velocity_m_s: *self.estimate.velocity_m_s(),
-                base_T_grasp,
-            };
-            let ev = self.pick.step(&self.config, &pick_input, &mut self.pi);
-            // The distance the caller sees is to the grasp pose itself, not to the phase's goal.
-            o.distance_to_target_m = (base_T_grasp.translation_m - self.kin.base_T_tool.translation_m).norm();
-            o.grasp_event = ev.grasp_event;
-            if ev.restart_line {
-                self.line.clear();
-            }
-            if let Some(reason) = self.pick.stop_reason() {
-                return self.command_zero(qd_desired, reason);
-            }
-        }
-        if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None }
+        let stop_reason = if r == 0.0 { StopReason::ObstacleOnPath } else { StopReason::None };
+        Tracked { stop_reason, unslowed: r > 0.999 && self.speed_scale > 0.0 }
     }
 
     /// Whether the target's age matters (not once the pick holds the object).
@@ -794,10 +737,11 @@ impl<const N: usize> Controller<N> {
     }
 
     /// §3.5 / §5: the advancing speed α from the PI on the remaining distance (the
-    /// integral preset with the target's velocity on entering the integral zone).
+    /// integral preset with the target's velocity on entering the integral zone), with the
+    /// object's velocity fed forward, or the supervisor's velocity instead ([`GoalAdvance`]).
     fn advance_step_3_5(
         &mut self,
-        goal: &Vector3<f64>,
+        goal: &TrackGoal,
         eval: &TraceEval,
         r: f64,
         dt: f64,
@@ -805,9 +749,18 @@ impl<const N: usize> Controller<N> {
     ) -> AdvanceStep {
         let cfg = &self.config;
         let s = self.speed_scale;
-        let to_goal = goal - self.kin.base_T_tool.translation_m;
+        let p_goal = goal.base_T_goal.translation_m;
+        let to_goal = p_goal - self.kin.base_T_tool.translation_m;
         let distance = to_goal.norm();
         o.distance_to_target_m = distance;
+        if (p_goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {
+            o.flags |= flags::OUT_OF_REACH;
+        }
+        if let GoalAdvance::Servo(v) = goal.advance {
+            let adv = Advance { velocity_m_s: v, alpha_m_s: v.dot(&eval.s), line_weight: 0.0, saturated: false };
+            o.alpha_m_s = adv.alpha_m_s * r * self.fade();
+            return AdvanceStep { to_goal, distance_m: distance, adv };
+        }
         let mut gains = cfg.advance_gains();
         gains.alpha_max_m_s *= s;
         // Entering the integral zone: preset the integral with the target's velocity.
@@ -815,10 +768,17 @@ impl<const N: usize> Controller<N> {
             self.pi.preset(self.estimate.velocity_m_s(), gains.alpha_max_m_s);
         }
         self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
-        let adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
+        let mut adv = self.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
         o.alpha_m_s = adv.alpha_m_s * r * self.fade();
-        if (goal - self.model.first_joint_origin_m()).norm() > self.model.reach_bound_m() {
-            o.flags |= flags::OUT_OF_REACH;
+        if goal.advance == GoalAdvance::LawWithObjectVelocity {
+            // The line law passes only `I·S`: add the integral across S (weighted as the line
+            // law) and, outside the integral zone where the integral has not learned the
+            // object's motion, the rest of the estimated velocity (continuous at the zone's
+            // edge, where the integral is preset with it).
+            let i = *self.pi.integral_m_s();
+            let learned = (i - eval.s * i.dot(&eval.s)) * adv.line_weight;
+            adv.velocity_m_s +=
+                if self.in_integral_zone { learned } else { learned + (self.estimate.velocity_m_s() - i) };
         }
         AdvanceStep { to_goal, distance_m: distance, adv }
     }
@@ -828,7 +788,7 @@ impl<const N: usize> Controller<N> {
     /// `o.orientation_error_rad` (to the grasp orientation itself).
     fn orientation_step_3_4(
         &mut self,
-        target: &TargetEstimate,
+        goal: &TrackGoal,
         advance: &AdvanceStep,
         r: f64,
         dt: f64,
@@ -836,12 +796,8 @@ impl<const N: usize> Controller<N> {
     ) -> Vector3<f64> {
         let cfg = &self.config;
         let r_ee = self.kin.base_T_tool.rotation;
-        let r_grasp = target.base_T_goal.rotation;
-        // The virtual orientation looks along the way to the object; once the pick moves
-        // relative to the object (descent, closure, lift, retreat) the grasp's orientation
-        // holds (pointed along the lift, it would turn the gripped object over).
-        let along_the_way = !cfg.pick_enabled || self.pick.phase() == Phase::Approaching;
-        let r_des = if cfg.virtual_orientation && along_the_way {
+        let r_grasp = goal.base_T_goal.rotation;
+        let r_des = if cfg.virtual_orientation && goal.virtual_orientation {
             virtual_orientation(&r_grasp, &advance.to_goal, advance.distance_m, cfg.virtual_orientation_blend_m)
         } else {
             r_grasp

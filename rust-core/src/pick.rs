@@ -1,58 +1,62 @@
-//! The pick phases (issue 13): what the paper's controller (§3, which ends at the grasp
-//! event) becomes when it has to take the object: approach a pre-grasp, descend along the
-//! approach axis moving with the object, close holding still relative to it, lift, and
-//! retry an empty closure.
+//! The pick: a supervisor above the control law. The paper's controller (§3) ends at the
+//! grasp event; to take the object the pick approaches a pre-grasp, descends along the
+//! approach axis moving with the object, closes holding still relative to it, lifts, and
+//! retries an empty closure. The state diagram, with every transition's condition, is in
+//! docs/PICK.md; [`Pick::step`] is that diagram, one `match` arm per state.
 //!
-//! The phases change only the goal that §3.2-§3.5 track and the advance PI's integral
-//! (§5); the line, the trace controller and the regulation (Eq. 25) stay the way to every
-//! goal. The approach axis is the grasp pose's tool z axis `z` (pointing from the tool
-//! into the object), in the object's moving frame (the predicted grasp pose):
+//! Each phase is a variant of [`PickPhase`] that owns its data. The pick owns its integral
+//! (the velocity it learned the object moves with); it never writes into the law's state.
+//! Per cycle, [`Pick::plan`] gives the law its goal ([`TrackGoal`]) and, in the phases that
+//! move relative to the object, the tool's velocity; the law resolves it into joint
+//! velocities (orientation, limits, resolution) and reports back; [`Pick::step`] then learns
+//! and takes at most one transition. The approach axis is the grasp pose's tool z axis `z`
+//! (pointing from the tool into the object), in the object's moving frame (the predicted grasp
+//! pose):
 //!
-//! - APPROACHING: goal = pre-grasp `g − standoff·z`. Descent starts once the tool is
-//!   there (lateral error across `z` and distance under their bounds) and moving with the
-//!   object; the PI's integral is preset with the object's velocity at that moment.
-//! - DESCENDING: goal = the grasp pose `g`, the advance capped at `pick_descent_speed_m_s`;
-//!   along `z` the proportional servo alone (the integral's component along `z` is zero).
-//!   The grasp event fires within the grasp tolerances with the relative speed along `z`
-//!   under `pick_axial_velocity_tolerance_m_s`.
+//! - APPROACHING: goal = pre-grasp `g − standoff·z`, the law's own advance with the object's
+//!   velocity fed forward. Descent starts once the tool is there (lateral error across `z`
+//!   and distance under their bounds), moving with the object and with the gripper open; the
+//!   pick's integral is preset with the object's velocity at that moment.
+//! - DESCENDING: goal = the grasp pose `g`; the tool moves at `sat(k_p e) + I`, the
+//!   proportional part capped at `pick_descent_speed_m_s`; along `z` the proportional servo
+//!   alone (the integral's component along `z` is zero). The grasp event fires within the
+//!   grasp tolerances with the relative speed along `z` under
+//!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis.
 //! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
 //!   fired, except along the fingers' closing axis (the tool's y, where the tool centres on
-//!   the object as the coupled fingers do): the tool holds still relative to the object
-//!   (follows it, and once the fingers touch it and the perceived object moves with the
-//!   hand, chases nothing). The PI
+//!   the object as the coupled fingers do): the tool holds still relative to the object. The
 //!   integral's component along `z` is held at zero: what it learned in the descent, or the
 //!   noise of the velocity estimate frozen into a hold, would press the object into its
-//!   support (once the fingers touch it the perceived object moves with the hand; on a
-//!   support or in a person's hand the proportional servo alone holds it).
-//!   In contact (the caller's external force report above `pick_contact_force_n`) the
-//!   correction toward the perceived object stops: gripped, the object only says where the
-//!   hand is, and the correction would wind the joint impedance up against what holds the
+//!   support. In contact (the caller's external force report above `pick_contact_force_n`)
+//!   the correction toward the perceived object stops: gripped, the object only says where
+//!   the hand is, and the correction would wind the joint impedance up against what holds the
 //!   object (a belt, a person's hand) until the collision reflex. The tool then moves at
 //!   `I + c·f'` (`f'` the force beyond `pick_contact_force_n`, `c` =
 //!   `pick_closing_compliance_m_s_per_n`), `I` learning the holder's velocity from the force
 //!   (`İ = k·f'`, `k` = `pick_closing_force_integral_m_s2_per_n`): a PI on the force, whose
 //!   steady force against a holder accelerating at `a` is `f_c + a/k`.
 //! - LIFTING: goal = the tool's position when the gripper reported holding + lift
-//!   direction × height, carried on across the lift direction at `v_e`, the PI integral at
-//!   that moment (the velocity it learned), ramped down to zero over `pick_lift_carry_s`
-//!   (the object leaves its support moving with it, then stops); the integral follows the
-//!   same ramp.
-//! - RETREATING: goal = the pre-grasp again, gripper open; then APPROACHING, a new attempt.
+//!   direction × height, carried on across the lift direction at the integral at that moment
+//!   (the velocity it learned), ramped down to zero over `pick_lift_carry_s` (the object
+//!   leaves its support moving with it, then stops); the integral follows the same ramp.
+//! - RETREATING: goal = the pre-grasp again, gripper open, the integral preset with the
+//!   object's velocity (the pre-grasp moves with it); then APPROACHING, a new attempt.
+//! - DONE, FAILED: the law does not run; the command ramps to zero. DONE still watches for a
+//!   slip; FAILED is final and carries its cause ([`PickFailure`]).
 //!
-//! On the way to the pre-grasp the object's velocity is fed forward (see
-//! [`Pick::feedforward_m_s`]: the line law only passes `I·S`, and α_max alone catches up
-//! with a fast belt slowly); the phases after it servo in the object's moving frame with
-//! the integral fed forward in full ([`Pick::servo_velocity_m_s`]). Nothing here resets
-//! the target estimate, and the integrals are carried across the phases.
+//! Every phase that waits on the world is bounded in time by a configuration row
+//! (`pick_approach_timeout_s`, `pick_descent_timeout_s`, `gripper_timeout_s`,
+//! `pick_lift_timeout_s`, `pick_retreat_timeout_s`) and the attempts by `pick_max_attempts`:
+//! the pick always ends. Nothing here resets the target estimate.
 
 use nalgebra::Vector3;
 
-use crate::advance::AdvancePi;
 use crate::config::ControllerConfig;
-use crate::controller::{Phase, StopReason};
 use crate::error::Error;
+use crate::goal::{GoalAdvance, TrackGoal};
 use crate::orientation::log_so3;
 use crate::spatial::Transform;
+use crate::status::{Phase, StopReason};
 
 crate::ffi::abi_enum! {
     /// What the caller should do with the gripper, in `rg_planner_output.gripper_command`
@@ -148,7 +152,107 @@ impl ControllerConfig {
     }
 }
 
-/// What the phases need from one planner cycle.
+/// Why a pick failed (the stop reason of FAILED).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PickFailure {
+    /// Every attempt ended in an empty closure or a slip.
+    AttemptsExhausted,
+    /// The gripper did not report the commanded opening in time, or the last closure had no
+    /// settled report.
+    GripperTimeout,
+    /// An attempt did not start its descent within `pick_approach_timeout_s`.
+    ApproachTimeout,
+    /// The descent did not meet the grasp tolerances within `pick_descent_timeout_s`.
+    DescentTimeout,
+    /// The lift did not arrive within `pick_lift_timeout_s`.
+    LiftTimeout,
+    /// The retreat did not reach the pre-grasp within `pick_retreat_timeout_s`.
+    RetreatTimeout,
+}
+
+impl PickFailure {
+    /// The stop reason that names this cause.
+    pub fn stop_reason(self) -> StopReason {
+        match self {
+            PickFailure::AttemptsExhausted => StopReason::PickFailed,
+            PickFailure::GripperTimeout => StopReason::PickGripperTimeout,
+            PickFailure::ApproachTimeout => StopReason::PickApproachTimeout,
+            PickFailure::DescentTimeout => StopReason::PickDescentTimeout,
+            PickFailure::LiftTimeout => StopReason::PickLiftTimeout,
+            PickFailure::RetreatTimeout => StopReason::PickRetreatTimeout,
+        }
+    }
+}
+
+/// The lift's data, kept by DONE (a slip after the lift is still a miss).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lift {
+    /// When the closure began (gripper reports from then on count).
+    pub closed_since_s: f64,
+    /// When the gripper reported holding.
+    pub since_s: f64,
+    /// The tool's goal at the lift's start: its position then + lift direction × height.
+    pub goal: Transform,
+    /// The integral when the lift began: carried on across the lift direction, ramped down.
+    pub carry_velocity_m_s: Vector3<f64>,
+}
+
+/// A phase of the pick and the data it owns (see the module documentation and docs/PICK.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PickPhase {
+    /// To the pre-grasp, the law's own advance.
+    Approaching {
+        /// When this phase began (the gripper's opening is bounded from then).
+        since_s: f64,
+    },
+    /// Along the approach axis toward the grasp pose.
+    Descending {
+        /// When the descent began.
+        since_s: f64,
+    },
+    /// Holding still relative to the object while the gripper closes.
+    Closing {
+        /// When the closure began.
+        since_s: f64,
+        /// The tool's offset from the grasp pose held during the closure.
+        hold_offset_m: Vector3<f64>,
+        /// The external force reported contact: the tool yields to it.
+        in_contact: bool,
+    },
+    /// Holding, lifting.
+    Lifting(Lift),
+    /// Lifted and holding.
+    Done(Lift),
+    /// Gripper open, back to the pre-grasp.
+    Retreating {
+        /// When the retreat began.
+        since_s: f64,
+    },
+    /// Final.
+    Failed {
+        /// Why.
+        cause: PickFailure,
+        /// The object may be in the hand: the gripper stays closed.
+        holding: bool,
+    },
+}
+
+impl PickPhase {
+    /// The phase as the planner output reports it.
+    pub fn reported(&self) -> Phase {
+        match self {
+            PickPhase::Approaching { .. } => Phase::Approaching,
+            PickPhase::Descending { .. } => Phase::Descending,
+            PickPhase::Closing { .. } => Phase::Closing,
+            PickPhase::Lifting(_) => Phase::Lifting,
+            PickPhase::Done(_) => Phase::Done,
+            PickPhase::Retreating { .. } => Phase::Retreating,
+            PickPhase::Failed { .. } => Phase::Failed,
+        }
+    }
+}
+
+/// What the pick needs from one planner cycle, after the law ran.
 #[derive(Debug, Clone, Copy)]
 pub struct PickInput {
     /// Controller clock.
@@ -163,6 +267,11 @@ pub struct PickInput {
     pub target_velocity_m_s: Vector3<f64>,
     /// The grasp pose predicted to `t_s` (base frame).
     pub base_T_grasp: Transform,
+    /// The external speed scale in [0, 1].
+    pub speed_scale: f64,
+    /// The law ran this cycle at full speed (see [`crate::goal::Tracked::unslowed`]); false
+    /// when it did not run.
+    pub unslowed: bool,
 }
 
 /// What a cycle's transition asks of the controller.
@@ -170,40 +279,36 @@ pub struct PickInput {
 pub struct PickEvents {
     /// The grasp event fired (DESCENDING → CLOSING).
     pub grasp_event: bool,
-    /// The goal jumped: start a new line from the tool (the estimate and integrals stay).
+    /// The goal jumped: start a new line from the tool (the estimate stays).
     pub restart_line: bool,
+    /// Back to APPROACHING: the law's advance takes over from the pick's integral (the
+    /// velocity the tool moves with), so that the motion continues without a jump.
+    pub law_integral_m_s: Option<Vector3<f64>>,
 }
 
-/// The pick state machine over the controller (see the module documentation).
+/// The pick supervisor (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pick {
-    phase: Phase,
+    phase: PickPhase,
+    /// 1-based attempt (0 before the first cycle with a target).
     attempt: u32,
-    closing_since_s: f64,
-    hold_offset_m: Vector3<f64>,
-    carry_velocity_m_s: Vector3<f64>,
-    lift_since_s: f64,
-    lift_goal: Transform,
+    /// When the current attempt began (its approach is bounded from then).
+    attempt_since_s: f64,
+    /// The velocity the pick learned the object moves with (base frame).
+    integral_m_s: Vector3<f64>,
     gripper: Option<GripperState>,
     force: Option<ExternalForce>,
-    /// In contact while closing: the velocity the tool moves with, the PI integral at contact
-    /// then learning from the force (it replaces the PI's own integral every cycle).
-    contact_integral_m_s: Option<Vector3<f64>>,
 }
 
 impl Default for Pick {
     fn default() -> Self {
         Self {
-            phase: Phase::Approaching,
+            phase: PickPhase::Approaching { since_s: 0.0 },
             attempt: 0,
-            closing_since_s: 0.0,
-            hold_offset_m: Vector3::zeros(),
-            carry_velocity_m_s: Vector3::zeros(),
-            lift_since_s: 0.0,
-            lift_goal: Transform::identity(),
+            attempt_since_s: 0.0,
+            integral_m_s: Vector3::zeros(),
             gripper: None,
             force: None,
-            contact_integral_m_s: None,
         }
     }
 }
@@ -223,20 +328,36 @@ fn across(v: &Vector3<f64>, axis: &Vector3<f64>) -> Vector3<f64> {
     v - axis * v.dot(axis)
 }
 
+/// `v` with its norm capped at `cap`.
+fn capped(v: Vector3<f64>, cap: f64) -> Vector3<f64> {
+    let n = v.norm();
+    if n > cap { v * (cap / n) } else { v }
+}
+
 impl Pick {
     /// Forgets the pick (a new object: [`crate::controller::Controller::clear_target`]).
     pub fn reset(&mut self) {
         *self = Self::default();
     }
 
-    /// The current phase (one of Approaching … Failed).
+    /// The current phase and its data.
+    pub fn state(&self) -> &PickPhase {
+        &self.phase
+    }
+
+    /// The current phase as reported (one of Approaching … Failed).
     pub fn phase(&self) -> Phase {
-        self.phase
+        self.phase.reported()
     }
 
     /// 1-based attempt of the current pick (0 before the first cycle with a target).
     pub fn attempt(&self) -> u32 {
         self.attempt
+    }
+
+    /// The velocity the pick learned the object moves with (base frame).
+    pub fn integral_m_s(&self) -> &Vector3<f64> {
+        &self.integral_m_s
     }
 
     /// The last gripper state reported.
@@ -265,7 +386,7 @@ impl Pick {
 
     /// Whether the closing tool is in contact (the correction toward the object stopped).
     pub fn in_contact(&self) -> bool {
-        self.contact_integral_m_s.is_some()
+        matches!(self.phase, PickPhase::Closing { in_contact: true, .. })
     }
 
     /// The reported force at `t_s` if fresh (within `external_force_timeout_s`, not from
@@ -284,16 +405,21 @@ impl Pick {
         f * (1.0 - cfg.pick_contact_force_n / n)
     }
 
+    /// The fresh force beyond the contact force (zero without a fresh report).
+    fn fresh_force_beyond_n(&self, cfg: &ControllerConfig, t_s: f64) -> Vector3<f64> {
+        Self::force_beyond_contact_n(cfg, &self.fresh_force_n(cfg, t_s).unwrap_or_else(Vector3::zeros))
+    }
+
     /// Whether the phase needs a fresh target: not once the object is in the hand.
     pub fn needs_target(&self) -> bool {
-        !matches!(self.phase, Phase::Lifting | Phase::Done | Phase::Failed)
+        !matches!(self.phase, PickPhase::Lifting(_) | PickPhase::Done(_) | PickPhase::Failed { .. })
     }
 
     /// The stop reason of a phase that commands zero (Done, Failed).
     pub fn stop_reason(&self) -> Option<StopReason> {
         match self.phase {
-            Phase::Done => Some(StopReason::PickDone),
-            Phase::Failed => Some(StopReason::PickFailed),
+            PickPhase::Done(_) => Some(StopReason::PickDone),
+            PickPhase::Failed { cause, .. } => Some(cause.stop_reason()),
             _ => None,
         }
     }
@@ -301,92 +427,89 @@ impl Pick {
     /// The gripper command of the current phase.
     pub fn gripper_request(&self, cfg: &ControllerConfig) -> GripperRequest {
         let (command, width_m) = match self.phase {
-            Phase::Closing | Phase::Lifting | Phase::Done => (GripperCommand::Close, cfg.gripper_grasp_width_m),
+            PickPhase::Closing { .. }
+            | PickPhase::Lifting(_)
+            | PickPhase::Done(_)
+            | PickPhase::Failed { holding: true, .. } => (GripperCommand::Close, cfg.gripper_grasp_width_m),
             _ => (GripperCommand::Open, cfg.gripper_width_m),
         };
         GripperRequest { command, width_m, speed_m_s: cfg.gripper_speed_m_s, force_n: cfg.gripper_force_n }
     }
 
-    /// The pose the controller tracks at `t_s` in this phase, given the predicted grasp pose.
+    /// The pose the tool should be at, at `t_s`, in this phase, given the predicted grasp pose.
     pub fn goal(&self, cfg: &ControllerConfig, base_T_grasp: &Transform, t_s: f64) -> Transform {
         let z = approach_axis(base_T_grasp);
-        let offset = match self.phase {
-            Phase::Approaching | Phase::Retreating => -cfg.pick_standoff_m,
-            Phase::Closing => {
-                return Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + self.hold_offset_m);
+        let along_z = |offset_m: f64| Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + z * offset_m);
+        match &self.phase {
+            PickPhase::Approaching { .. } | PickPhase::Retreating { .. } => along_z(-cfg.pick_standoff_m),
+            PickPhase::Descending { .. } | PickPhase::Failed { .. } => along_z(0.0),
+            PickPhase::Closing { hold_offset_m, .. } => {
+                Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + hold_offset_m)
             }
-            Phase::Lifting | Phase::Done | Phase::Failed => {
-                let (_, carried_m) = self.carry(cfg, t_s);
-                let p = self.lift_goal.translation_m + carried_m;
-                return Transform::new(self.lift_goal.rotation, p);
+            PickPhase::Lifting(lift) | PickPhase::Done(lift) => {
+                let (_, carried_m) = Self::carry(cfg, lift, t_s);
+                Transform::new(lift.goal.rotation, lift.goal.translation_m + carried_m)
             }
-            _ => 0.0,
-        };
-        Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + z * offset)
+        }
     }
 
-    /// The advance of the phases that move relative to the object (descent, closure, lift,
-    /// retreat): `sat(k_p e) + I`, the proportional part capped at the phase's speed and the
-    /// PI's integral (preset with the object's velocity) fed forward in full, so the tool
-    /// keeps the belt's speed whatever the direction of `e`. `None`: the paper's line law
-    /// (the approach to the pre-grasp).
+    /// This cycle's goal for the law, `None` in DONE and FAILED (the law does not run). On the
+    /// way to the pre-grasp, the law's own advance with the object's velocity fed forward;
+    /// in the phases that move relative to the object (descent, closure, lift, retreat) a
+    /// straight servo in the object's moving frame, `sat(k_p e) + I`: the proportional part
+    /// capped at the phase's speed and the integral fed forward in full, so the tool keeps
+    /// the object's speed whatever the direction of `e`.
     ///
     /// In CLOSING after contact: the integral (learning from the force since contact) plus
     /// the yield `c·f'` to the reported force beyond the contact force
     /// ([`Pick::force_beyond_contact_n`]), no correction toward the goal: the object held by
     /// the fingers moves with the hand, so its perceived (noisy, late) pose only says where
     /// the hand is, and a correction toward it would wind the joint impedance up against
-    /// the object's support or holder (a belt, a person's hand) until the collision reflex.
-    pub fn servo_velocity_m_s(
+    /// the object's support or holder until the collision reflex.
+    pub fn plan(
         &self,
         cfg: &ControllerConfig,
-        to_goal_m: &Vector3<f64>,
-        pi: &AdvancePi,
+        base_T_grasp: &Transform,
+        tool_m: &Vector3<f64>,
         speed_scale: f64,
         t_s: f64,
-    ) -> Option<Vector3<f64>> {
-        let cap = match self.phase {
-            Phase::Descending | Phase::Closing => cfg.pick_descent_speed_m_s,
-            Phase::Lifting => cfg.pick_lift_speed_m_s,
-            Phase::Retreating => cfg.alpha_max_m_s,
-            _ => return None,
-        } * speed_scale;
-        if let (Phase::Closing, Some(i)) = (self.phase, self.contact_integral_m_s) {
-            let f = self.fresh_force_n(cfg, t_s).unwrap_or_else(Vector3::zeros);
-            return Some(i + Self::force_beyond_contact_n(cfg, &f) * cfg.pick_closing_compliance_m_s_per_n);
-        }
-        let mut v = to_goal_m * cfg.alpha_kp_per_s;
-        let n = v.norm();
-        if n > cap {
-            v *= cap / n;
-        }
-        Some(v + pi.integral_m_s())
+    ) -> Option<TrackGoal> {
+        let base_T_goal = self.goal(cfg, base_T_grasp, t_s);
+        let advance = match self.phase {
+            PickPhase::Done(_) | PickPhase::Failed { .. } => return None,
+            PickPhase::Approaching { .. } => {
+                return Some(TrackGoal {
+                    base_T_goal,
+                    advance: GoalAdvance::LawWithObjectVelocity,
+                    virtual_orientation: true,
+                });
+            }
+            PickPhase::Closing { in_contact: true, .. } => {
+                self.integral_m_s + self.fresh_force_beyond_n(cfg, t_s) * cfg.pick_closing_compliance_m_s_per_n
+            }
+            _ => {
+                let to_goal = base_T_goal.translation_m - tool_m;
+                capped(to_goal * cfg.alpha_kp_per_s, self.servo_cap_m_s(cfg) * speed_scale) + self.integral_m_s
+            }
+        };
+        Some(TrackGoal { base_T_goal, advance: GoalAdvance::Servo(advance), virtual_orientation: false })
     }
 
-    /// The feedforward added to the paper's line law on the way to the pre-grasp: the PI
-    /// integral's component across the line direction `s`, weighted by the line law's weight
-    /// (the line law passes only `I·S`; the terminal servo already the whole integral), and
-    /// outside the integral zone, where the integral has not learned the object's motion, the
-    /// rest of the estimated object velocity `v − I` (continuous at the zone's edge, where
-    /// the integral is preset with `v`).
-    pub fn feedforward_m_s(
-        pi: &AdvancePi,
-        s: &Vector3<f64>,
-        line_weight: f64,
-        target_velocity_m_s: &Vector3<f64>,
-        in_integral_zone: bool,
-    ) -> Vector3<f64> {
-        let i = pi.integral_m_s();
-        let learned = across(i, s) * line_weight;
-        if in_integral_zone { learned } else { learned + (target_velocity_m_s - i) }
+    /// The cap of the servo's proportional part in the phases that move relative to the object.
+    fn servo_cap_m_s(&self, cfg: &ControllerConfig) -> f64 {
+        match self.phase {
+            PickPhase::Lifting(_) => cfg.pick_lift_speed_m_s,
+            PickPhase::Retreating { .. } => cfg.alpha_max_m_s,
+            _ => cfg.pick_descent_speed_m_s,
+        }
     }
 
-    /// The lift's carry at `t_s`: the velocity `v_e` (across the lift direction) ramped
-    /// linearly to zero over `pick_lift_carry_s`, and the distance it has carried the goal.
-    fn carry(&self, cfg: &ControllerConfig, t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let v0 = across(&self.carry_velocity_m_s, &cfg.pick_lift_direction());
+    /// The lift's carry at `t_s`: the velocity (across the lift direction) ramped linearly
+    /// to zero over `pick_lift_carry_s`, and the distance it has carried the goal.
+    fn carry(cfg: &ControllerConfig, lift: &Lift, t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let v0 = across(&lift.carry_velocity_m_s, &cfg.pick_lift_direction());
         let big_t = cfg.pick_lift_carry_s;
-        let tau = (t_s - self.lift_since_s).clamp(0.0, big_t);
+        let tau = (t_s - lift.since_s).clamp(0.0, big_t);
         if big_t <= 0.0 {
             return (Vector3::zeros(), Vector3::zeros());
         }
@@ -404,21 +527,60 @@ impl Pick {
         self.gripper.is_none_or(|g| !g.moving && !g.holding && g.width_m >= 0.9 * cfg.gripper_width_m)
     }
 
-    fn enter(&mut self, phase: Phase, ev: &mut PickEvents) {
-        self.phase = phase;
-        ev.restart_line = true;
+    /// What the integral learns this cycle, before the transition. In the servo phases,
+    /// `I += k_i e dt` within the integral zone while the law ran at full speed and the
+    /// servo's proportional part is not at its cap (conditional anti-windup), its norm capped
+    /// at α_max × the speed scale; then each phase's own rule (module documentation).
+    fn learn(&mut self, cfg: &ControllerConfig, input: &PickInput) {
+        let z = approach_axis(&input.base_T_grasp);
+        let e = self.goal(cfg, &input.base_T_grasp, input.t_s).translation_m - input.base_T_tool.translation_m;
+        let servo = matches!(
+            self.phase,
+            PickPhase::Descending { .. } | PickPhase::Closing { in_contact: false, .. } | PickPhase::Retreating { .. }
+        );
+        if servo
+            && input.unslowed
+            && e.norm() < cfg.alpha_integral_zone_m
+            && (e * cfg.alpha_kp_per_s).norm() <= self.servo_cap_m_s(cfg) * input.speed_scale
+        {
+            self.integral_m_s = capped(
+                self.integral_m_s + e * (cfg.alpha_ki_per_s2 * input.dt_s),
+                cfg.alpha_max_m_s * input.speed_scale,
+            );
+        }
+        match self.phase {
+            // Nothing integrated along the approach axis (no overshoot into the support, no
+            // noise of the velocity estimate along it); across it the integral keeps learning.
+            PickPhase::Descending { .. } | PickPhase::Closing { in_contact: false, .. } => {
+                self.integral_m_s -= z * self.integral_m_s.dot(&z);
+            }
+            // In contact: the integral learns the velocity of what holds the object from the
+            // force (the perceived pose only says where the hand is now).
+            PickPhase::Closing { in_contact: true, .. } => {
+                self.integral_m_s += self.fresh_force_beyond_n(cfg, input.t_s)
+                    * (cfg.pick_closing_force_integral_m_s2_per_n * input.dt_s);
+            }
+            PickPhase::Lifting(lift) | PickPhase::Done(lift) => {
+                self.integral_m_s = Self::carry(cfg, &lift, input.t_s).0;
+            }
+            _ => {}
+        }
     }
 
-    /// An empty closure or a slip: retreat for a new attempt, or fail when none is left.
-    fn missed(&mut self, cfg: &ControllerConfig, ev: &mut PickEvents) {
-        let next = if self.attempt as usize >= cfg.pick_max_attempts { Phase::Failed } else { Phase::Retreating };
-        self.enter(next, ev);
+    /// An empty closure or a slip (or a closure without a settled report, `cause`): retreat
+    /// for a new attempt, or fail when none is left.
+    fn missed(&self, cfg: &ControllerConfig, t_s: f64, cause: PickFailure) -> PickPhase {
+        if self.attempt as usize >= cfg.pick_max_attempts {
+            PickPhase::Failed { cause, holding: false }
+        } else {
+            PickPhase::Retreating { since_s: t_s }
+        }
     }
 
-    /// One cycle's transition, after the controller computed this cycle's command.
-    pub fn step(&mut self, cfg: &ControllerConfig, input: &PickInput, pi: &mut AdvancePi) -> PickEvents {
-        let mut ev = PickEvents::default();
-        self.attempt = self.attempt.max(1);
+    /// The transition of this cycle, if any: the state diagram of docs/PICK.md, one arm per
+    /// state, each condition in the order the diagram lists it.
+    fn next(&self, cfg: &ControllerConfig, input: &PickInput) -> Option<PickPhase> {
+        let t = input.t_s;
         let grasp = &input.base_T_grasp;
         let z = approach_axis(grasp);
         let p = input.base_T_tool.translation_m;
@@ -427,89 +589,129 @@ impl Pick {
             <= cfg.grasp_orientation_tolerance_rad;
         let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;
         let to_grasp = grasp.translation_m - p;
+        let failed = |cause| Some(PickPhase::Failed { cause, holding: false });
         match self.phase {
-            Phase::Approaching
+            PickPhase::Approaching { since_s } => {
                 if across(&to_pregrasp, &z).norm() <= cfg.pick_lateral_tolerance_m
                     && to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m
                     && v_rel.norm() <= cfg.pick_match_velocity_tolerance_m_s
                     && orientation_ok
-                    && self.gripper_open(cfg) =>
-            {
-                // The descent's goal is a standoff away: start it at the object's speed.
-                pi.preset(&input.target_velocity_m_s, cfg.alpha_max_m_s);
-                self.enter(Phase::Descending, &mut ev);
+                    && self.gripper_open(cfg)
+                {
+                    Some(PickPhase::Descending { since_s: t })
+                } else if t - since_s > cfg.gripper_timeout_s && !self.gripper_open(cfg) {
+                    failed(PickFailure::GripperTimeout)
+                } else if t - self.attempt_since_s > cfg.pick_approach_timeout_s {
+                    failed(PickFailure::ApproachTimeout)
+                } else {
+                    None
+                }
             }
-            Phase::Descending => {
-                // The descent along the axis is the proportional servo alone (no overshoot
-                // into the support, no noise of the velocity estimate along it); the integral
-                // keeps learning the motion across it.
-                pi.set_component(&z, 0.0);
+            PickPhase::Descending { since_s } => {
                 if across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m {
                     // The object got away (a speed change): back to the hover, same attempt.
-                    self.enter(Phase::Approaching, &mut ev);
+                    Some(PickPhase::Approaching { since_s: t })
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
                     && to_grasp.dot(&closing_axis(grasp)).abs() <= cfg.pick_closing_axis_tolerance_m
                 {
-                    // Along the fingers' closing axis (the tool's y) the tool centres on the object
-                    // (the fingers close symmetrically); across it, it keeps its offset.
-                    self.hold_offset_m = -across(&to_grasp, &closing_axis(grasp));
-                    self.closing_since_s = input.t_s;
-                    self.contact_integral_m_s = None;
-                    ev.grasp_event = true;
-                    self.enter(Phase::Closing, &mut ev);
+                    // Along the fingers' closing axis (the tool's y) the tool centres on the
+                    // object (the fingers close symmetrically); across it, it keeps its offset.
+                    let hold_offset_m = -across(&to_grasp, &closing_axis(grasp));
+                    Some(PickPhase::Closing { since_s: t, hold_offset_m, in_contact: false })
+                } else if t - since_s > cfg.pick_descent_timeout_s {
+                    failed(PickFailure::DescentTimeout)
+                } else {
+                    None
                 }
             }
-            Phase::Closing => {
-                // Nothing integrated along the approach axis (see the module docs).
-                pi.set_component(&z, 0.0);
-                match self.contact_integral_m_s {
-                    // In contact: the integral learns the velocity of what holds the object from
-                    // the force (the perceived pose only says where the hand is now).
-                    Some(i) => {
-                        let f = self.fresh_force_n(cfg, input.t_s).unwrap_or_else(Vector3::zeros);
-                        let i = i + Self::force_beyond_contact_n(cfg, &f)
-                            * (cfg.pick_closing_force_integral_m_s2_per_n * input.dt_s);
-                        self.contact_integral_m_s = Some(i);
-                        pi.preset(&i, f64::INFINITY);
-                    }
-                    None if self.fresh_force_n(cfg, input.t_s).is_some_and(|f| f.norm() > cfg.pick_contact_force_n) => {
-                        self.contact_integral_m_s = Some(*pi.integral_m_s());
-                    }
-                    None => {}
-                }
-                match self.settled_since(self.closing_since_s) {
-                    Some(true) => {
-                        let d = cfg.pick_lift_direction();
-                        self.lift_goal = Transform::new(input.base_T_tool.rotation, p + d * cfg.pick_lift_height_m);
-                        // The velocity the PI learned (smoother than the perceived one).
-                        self.carry_velocity_m_s = *pi.integral_m_s();
-                        self.lift_since_s = input.t_s;
-                        self.enter(Phase::Lifting, &mut ev);
-                    }
-                    Some(false) => self.missed(cfg, &mut ev),
-                    None if input.t_s - self.closing_since_s > cfg.gripper_timeout_s => self.missed(cfg, &mut ev),
-                    None => {}
-                }
-            }
-            Phase::Lifting | Phase::Done => {
-                pi.preset(&self.carry(cfg, input.t_s).0, f64::INFINITY);
-                if self.settled_since(self.closing_since_s) == Some(false) {
-                    self.missed(cfg, &mut ev); // slipped
-                } else if self.phase == Phase::Lifting
-                    && input.t_s - self.lift_since_s >= cfg.pick_lift_carry_s
-                    && (self.goal(cfg, grasp, input.t_s).translation_m - p).norm() <= cfg.grasp_position_tolerance_m
+            PickPhase::Closing { since_s, hold_offset_m, in_contact } => match self.settled_since(since_s) {
+                Some(true) => Some(PickPhase::Lifting(Lift {
+                    closed_since_s: since_s,
+                    since_s: t,
+                    goal: Transform::new(
+                        input.base_T_tool.rotation,
+                        p + cfg.pick_lift_direction() * cfg.pick_lift_height_m,
+                    ),
+                    // The velocity the pick learned (smoother than the perceived one).
+                    carry_velocity_m_s: self.integral_m_s,
+                })),
+                Some(false) => Some(self.missed(cfg, t, PickFailure::AttemptsExhausted)),
+                None if t - since_s > cfg.gripper_timeout_s => Some(self.missed(cfg, t, PickFailure::GripperTimeout)),
+                None if !in_contact
+                    && self.fresh_force_n(cfg, t).is_some_and(|f| f.norm() > cfg.pick_contact_force_n) =>
                 {
-                    self.enter(Phase::Done, &mut ev);
+                    Some(PickPhase::Closing { since_s, hold_offset_m, in_contact: true })
+                }
+                None => None,
+            },
+            PickPhase::Lifting(lift) => {
+                if self.settled_since(lift.closed_since_s) == Some(false) {
+                    Some(self.missed(cfg, t, PickFailure::AttemptsExhausted)) // slipped
+                } else if t - lift.since_s >= cfg.pick_lift_carry_s
+                    && (self.goal(cfg, grasp, t).translation_m - p).norm() <= cfg.grasp_position_tolerance_m
+                {
+                    Some(PickPhase::Done(lift))
+                } else if t - lift.since_s > cfg.pick_lift_timeout_s {
+                    Some(PickPhase::Failed { cause: PickFailure::LiftTimeout, holding: true })
+                } else {
+                    None
                 }
             }
-            Phase::Retreating if to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m && self.gripper_open(cfg) => {
-                self.attempt += 1;
-                self.enter(Phase::Approaching, &mut ev);
+            PickPhase::Done(lift) if self.settled_since(lift.closed_since_s) == Some(false) => {
+                Some(self.missed(cfg, t, PickFailure::AttemptsExhausted)) // slipped
+            }
+            PickPhase::Done(_) => None,
+            PickPhase::Retreating { since_s } => {
+                if to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m && self.gripper_open(cfg) {
+                    Some(PickPhase::Approaching { since_s: t })
+                } else if t - since_s > cfg.gripper_timeout_s && !self.gripper_open(cfg) {
+                    failed(PickFailure::GripperTimeout)
+                } else if t - since_s > cfg.pick_retreat_timeout_s {
+                    failed(PickFailure::RetreatTimeout)
+                } else {
+                    None
+                }
+            }
+            PickPhase::Failed { .. } => None,
+        }
+    }
+
+    /// One cycle after the law ran: the integral learns ([`Self::learn`]), then at most one
+    /// transition ([`Self::next`]) with its entry action.
+    pub fn step(&mut self, cfg: &ControllerConfig, input: &PickInput) -> PickEvents {
+        let mut ev = PickEvents::default();
+        if self.attempt == 0 {
+            self.attempt = 1;
+            self.attempt_since_s = input.t_s;
+            self.phase = PickPhase::Approaching { since_s: input.t_s };
+        }
+        self.learn(cfg, input);
+        let Some(next) = self.next(cfg, input) else {
+            return ev;
+        };
+        // Contact changes the closure's law, not its goal: the line goes on.
+        ev.restart_line = !matches!(
+            (self.phase, next),
+            (PickPhase::Closing { in_contact: false, .. }, PickPhase::Closing { in_contact: true, .. })
+        );
+        match next {
+            // The descent's goal is a standoff away: start it at the object's speed.
+            PickPhase::Descending { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),
+            PickPhase::Closing { in_contact: false, .. } => ev.grasp_event = true,
+            // The pre-grasp moves with the object.
+            PickPhase::Retreating { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),
+            PickPhase::Approaching { .. } => {
+                if matches!(self.phase, PickPhase::Retreating { .. }) {
+                    self.attempt += 1;
+                    self.attempt_since_s = input.t_s;
+                }
+                ev.law_integral_m_s = Some(self.integral_m_s);
             }
             _ => {}
         }
+        self.phase = next;
         ev
     }
 }

@@ -1,12 +1,13 @@
-//! The pick phases (issue 13) in a kinematic closed loop: each transition, the hold during
-//! closure, the lift, the retry, and that no phase resets the target's velocity estimate.
+//! The pick phases in a kinematic closed loop: each transition, the hold during closure, the
+//! lift, the retry, the pick under every law, the time bound of every phase, and that no
+//! phase resets the target's velocity estimate.
 
 #[path = "support/pick_world.rs"]
 mod pick_world;
 
 use nalgebra::Vector3;
 use pick_world::PickWorld;
-use reactive_grasp::controller::{ControllerConfig, Phase, PlannerOutput, StopReason};
+use reactive_grasp::controller::{ControlLaw, ControllerConfig, Phase, PlannerOutput, StopReason};
 use reactive_grasp::error::Error;
 use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState};
 
@@ -231,6 +232,7 @@ fn a_closure_in_contact_yields_to_the_force_and_learns_the_holder_velocity() {
     w.belt_accel_m_s2 = Vector3::new(0.0, a_m_s2, 0.0);
     let mut out = PlannerOutput::default();
     let mut forces = Vec::new();
+    let mut in_contact = 0;
     while w.t_s < 30.0 {
         w.step(&mut out);
         if out.phase != Phase::Closing {
@@ -239,9 +241,10 @@ fn a_closure_in_contact_yields_to_the_force_and_learns_the_holder_velocity() {
         if w.contact.is_some() {
             forces.push(w.force_n);
         }
+        in_contact += w.controller.pick().in_contact() as usize;
     }
     assert_eq!(out.phase, Phase::Lifting, "the settled report lifts");
-    assert!(w.controller.pick().in_contact());
+    assert!(in_contact > 50, "{in_contact} cycles in contact");
     assert!(forces.len() > 50, "{} cycles in contact", forces.len());
     let peak_n = forces.iter().map(|f| f.norm()).fold(0.0, f64::max);
     assert!(peak_n < 20.0, "peak {peak_n} N");
@@ -283,5 +286,93 @@ fn stale_or_bad_force_reports_are_not_used() {
             Err(Error::OutOfRange { .. } | Error::NonFinite { .. })
         ));
         assert_eq!(w.controller.pick().external_force(), Some(&stale));
+    }
+}
+
+/// The pick runs over every law: the baselines approach the pre-grasp with their own law, then
+/// the same descent, closure and lift take the object.
+#[test]
+fn the_pick_runs_under_every_law() {
+    use Phase::*;
+    for law in [ControlLaw::Ours, ControlLaw::Pij, ControlLaw::Vs] {
+        let mut w = PickWorld::new(ControllerConfig { law, ..Default::default() }, BELT_M_S);
+        let outs = run(&mut w, 20.0, |o| o.phase == Done);
+        assert_eq!(sequence(&outs), [Approaching, Descending, Closing, Lifting, Done], "{law:?}");
+        assert_eq!(outs.last().unwrap().stop_reason, StopReason::PickDone, "{law:?}");
+        assert!(w.held, "{law:?}");
+    }
+}
+
+/// The first cycle of `outs` in `phase`, with its time (one planner period per cycle).
+fn entered(outs: &[PlannerOutput<7>], phase: Phase) -> Option<f64> {
+    outs.iter().position(|o| o.phase == phase).map(|k| k as f64 * pick_world::DT_S)
+}
+
+/// A hand that never reports settled-open, moving forever or closed while OPEN is commanded,
+/// fails the pick within `gripper_timeout_s` of the open command, with the stop reason that
+/// names it, and the command ramps to zero.
+#[test]
+fn a_hand_that_never_opens_fails_the_pick_with_a_gripper_timeout() {
+    let cfg = ControllerConfig::default();
+    for (width_m, moving) in [(cfg.gripper_width_m, true), (0.0, false)] {
+        let mut w = PickWorld::new(cfg, SLOW_BELT_M_S);
+        (w.width_m, w.stuck) = (width_m, Some(moving));
+        let outs = run(&mut w, 30.0, |o| o.phase == Phase::Failed);
+        let last = outs.last().unwrap();
+        assert_eq!((last.phase, last.stop_reason), (Phase::Failed, StopReason::PickGripperTimeout), "{moving}");
+        let t = entered(&outs, Phase::Failed).unwrap();
+        assert!(t > cfg.gripper_timeout_s && t <= cfg.gripper_timeout_s + 2.0 * pick_world::DT_S, "failed at {t} s");
+        assert!(!outs.iter().any(|o| o.phase == Phase::Descending), "descended with a closed hand");
+        let mut out = *last;
+        for _ in 0..120 {
+            w.step(&mut out);
+        }
+        assert!(out.qd_setpoint_rad_s.iter().all(|v| *v == 0.0) && out.phase == Phase::Failed);
+    }
+}
+
+/// A closure without a settled report counts as empty (a retreat); the hand that then never
+/// reports open fails the pick with the gripper timeout.
+#[test]
+fn a_closure_that_never_settles_retreats_and_a_hand_that_never_opens_fails() {
+    let cfg = ControllerConfig::default();
+    let mut w = PickWorld::new(cfg, SLOW_BELT_M_S);
+    run(&mut w, 20.0, |o| o.grasp_event);
+    w.stuck = Some(true);
+    let outs = run(&mut w, 40.0, |o| o.phase == Phase::Failed);
+    use Phase::*;
+    assert_eq!(sequence(&outs), [Closing, Retreating, Failed]);
+    assert_eq!(outs.last().unwrap().stop_reason, StopReason::PickGripperTimeout);
+    let t_retreat = entered(&outs, Retreating).unwrap();
+    assert!((t_retreat - cfg.gripper_timeout_s).abs() <= 2.0 * pick_world::DT_S, "retreated at {t_retreat} s");
+}
+
+/// Every phase that waits on the world ends within its configured bound, in FAILED with the
+/// stop reason naming the phase; a lift that times out keeps the gripper closed.
+#[test]
+fn every_phase_is_bounded_in_time_and_fails_naming_it() {
+    let cases = [
+        (Phase::Approaching, "pick_approach_timeout_s", 0.5, StopReason::PickApproachTimeout, true),
+        (Phase::Descending, "pick_descent_timeout_s", 0.05, StopReason::PickDescentTimeout, true),
+        (Phase::Lifting, "pick_lift_timeout_s", 0.35, StopReason::PickLiftTimeout, true),
+        (Phase::Retreating, "pick_retreat_timeout_s", 0.05, StopReason::PickRetreatTimeout, false),
+    ];
+    for (phase, param, bound_s, reason, present) in cases {
+        let mut cfg = ControllerConfig::default();
+        cfg.set_param(param, bound_s).unwrap();
+        let mut w = PickWorld::new(cfg, SLOW_BELT_M_S);
+        w.present = present;
+        let outs = run(&mut w, 30.0, |o| o.phase == Phase::Failed);
+        let last = outs.last().unwrap();
+        assert_eq!((last.phase, last.stop_reason), (Phase::Failed, reason), "{phase:?}");
+        let seq = sequence(&outs);
+        assert_eq!(seq[seq.len() - 2], phase);
+        // Within the bound of entering the phase (the approach: of the attempt's start).
+        let since = if phase == Phase::Approaching { 0.0 } else { entered(&outs, phase).unwrap() };
+        let t = entered(&outs, Phase::Failed).unwrap();
+        assert!(t - since > bound_s && t - since <= bound_s + 2.0 * pick_world::DT_S, "{phase:?}: {} s", t - since);
+        let holding = phase == Phase::Lifting;
+        let command = if holding { GripperCommand::Close } else { GripperCommand::Open };
+        assert_eq!(last.gripper.command, command, "{phase:?}");
     }
 }

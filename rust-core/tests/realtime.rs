@@ -134,7 +134,7 @@ fn planner_step_interpolator_sample_and_kinematics_do_not_allocate() {
     assert_eq!(n, 0);
 }
 
-/// The pick phases (issue 13) allocate nothing either: a whole pick with an empty first
+/// The pick phases allocate nothing either: a whole pick with an empty first
 /// closure (approach, descent, closure, retreat, a second attempt, lift, done), gripper
 /// reports included.
 #[test]
@@ -192,6 +192,9 @@ fn real_time_modules_have_no_locks_logging_or_io() {
         "regulation.rs",
         "orientation.rs",
         "pick.rs",
+        "goal.rs",
+        "status.rs",
+        "baseline.rs",
         "kinematics.rs",
         "spatial.rs",
     ] {

@@ -41,6 +41,8 @@ pub struct PickWorld {
     pub contact: Option<(f64, Vector3<f64>)>,
     /// The force on the tool reported this cycle.
     pub force_n: Vector3<f64>,
+    /// A broken hand: the fingers stay where they are and the reports say `moving` = this.
+    pub stuck: Option<bool>,
 }
 
 impl PickWorld {
@@ -64,6 +66,7 @@ impl PickWorld {
             settle_s: 0.0,
             contact: None,
             force_n: Vector3::zeros(),
+            stuck: None,
         }
     }
 
@@ -105,6 +108,11 @@ impl PickWorld {
     /// The hand: fingers move at `speed`; closing stops on the object if it lies between the
     /// fingers (its centre within the free play of the opening), else at zero.
     fn hand(&mut self, command: GripperCommand, speed_m_s: f64) {
+        if let Some(moving) = self.stuck {
+            let state = GripperState { stamp_s: self.t_s, width_m: self.width_m, moving, holding: false };
+            self.controller.set_gripper_state(&state).unwrap();
+            return;
+        }
         let open = self.controller.config().gripper_width_m;
         let d = self.tool_m() - self.object_m;
         let between = self.present && d.norm() < 0.5 * (open - self.object_width_m) + 1e-3;
