@@ -201,9 +201,10 @@ typedef int32_t rg_param_kind;
 
 // The control law that plans the setpoints (parameter `law`; explicit values, never
 // renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
-// gains, damped pseudo-inverse, speed caps, limit shaping and grasp trigger
+// gains, resolution into joint velocities (damped pseudo-inverse, null-space tasks, braking
+// before position limits), speed caps, limit shaping and grasp trigger
 // (rust-core/src/baseline.rs) and run under the same pick phases; they have no line, no trace
-// term, no obstacle regulation and no null-space tasks.
+// term and no obstacle regulation.
 enum rg_control_law
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -450,7 +451,7 @@ typedef struct rg_config {
     // Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
     // [s], default 0.3, range [0, inf).
     double target_prediction_max_s;
-    // The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, grasp trigger and pick phases; no line, no obstacle regulation, no null-space tasks).
+    // The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).
     // default RG_LAW_OURS, range [0, 2].
     rg_control_law law;
     // Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.

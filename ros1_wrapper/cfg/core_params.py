@@ -40,7 +40,7 @@ CORE_PARAMS = [
     ("target_velocity_filter_s", "real", "s", "Time constant of the target-velocity estimate used by the grasp event.", 0.1, 0, None, True, True),
     ("target_filter_s", "real", "s", "Time constant of the low-pass on the perceived target pose (0: none).", 0.03, 0, None, False, True),
     ("target_prediction_max_s", "real", "s", "Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).", 0.3, 0, None, False, True),
-    ("law", "integer", "", "The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, grasp trigger and pick phases; no line, no obstacle regulation, no null-space tasks).", 0, 0, 2, False, False),
+    ("law", "integer", "", "The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).", 0, 0, 2, False, False),
     ("obstacle_distance", "integer", "", "Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.", 0, 0, 1, False, False),
     ("pick_enabled", "bool", "", "Pick phases: pre-grasp, descent, closure, lift and retry over the control law (false: the paper's behaviour, phases 0-3 only).", 1, 0, 1, False, False),
     ("pick_standoff_m", "real", "m", "Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z).", 0.05, 0, 0.5, False, False),

@@ -6,21 +6,21 @@
 //!   (the eye-in-hand camera is mounted parallel to the gripper, so the tool frame), capped
 //!   *per axis*, mapped through `J⁺`.
 //!
-//! As in the paper, both get what ours gets, so that only the control law differs: they run
-//! inside [`Controller`] on its state (the same target estimate with low-pass, velocity and
-//! prediction; the same advance PI, as a direct servo on the position error, with its gains,
-//! integral zone, anti-windup and preset from the velocity estimate; the same orientation gain
-//! and integral; the same damped pseudo-inverse; the same uniform scaling into the joint
-//! velocity limits; the same limit shaping of the setpoint, which also brakes before position
-//! limits; the same grasp trigger, pick phases, speed scale and stop request) and under the same maximum
-//! end-effector speed, `linear_speed_max_m_s` (§5.1: "tuned to guarantee the same maximum
-//! controlled velocity of the end effector"; the PI's own cap is that speed too, since for
-//! them the PI's output is the whole motion). What they lack is what defines ours: the line
-//! re-shaped as the target moves, the trace term that keeps the tool on it, the regulation on
-//! obstacles (Eq. 25; §4.4: "the other baselines cannot handle dynamic environments": the
-//! clearance is never queried) and the joint-limit and posture tasks in the null space. Under
-//! the pick ([`crate::pick`]) they track the phase's goal; where the pick servoes the tool
-//! (descent, closure, lift, retreat) its velocity replaces their PI's.
+//! As in the paper, both get what ours gets, so that only the control law differs: the same
+//! target estimate with low-pass, velocity and prediction; the same advance PI, as a direct
+//! servo on the position error, with its gains, integral zone, anti-windup and preset from the
+//! velocity estimate; the same orientation gain and integral; the same resolution into joint
+//! velocities (the damped pseudo-inverse, the joint-limit and posture tasks in the null space,
+//! the braking before position limits, the uniform scaling into the velocity limits); the same
+//! limit shaping of the setpoint; the same grasp trigger, pick phases, speed scale and stop
+//! request; and the same maximum end-effector speed, `linear_speed_max_m_s` (§5.1: "tuned to
+//! guarantee the same maximum controlled velocity of the end effector"; the PI's own cap is that
+//! speed too, since for them the PI's output is the whole motion). What they lack is what
+//! defines ours: the line re-shaped as the target moves, the trace term that keeps the tool on
+//! it, and the regulation on obstacles (Eq. 25; §4.4: "the other baselines cannot handle
+//! dynamic environments": the clearance is never queried). Under the pick ([`crate::pick`])
+//! they track the phase's goal; where the pick servoes the tool (descent, closure, lift,
+//! retreat) its velocity replaces their PI's.
 //!
 //! "Same maximum end-effector speed" for VS means per-axis caps of `linear_speed_max_m_s / √3`
 //! (and `angular_speed_max_rad_s / √3`): the largest speed a per-axis capped velocity can reach
@@ -28,113 +28,103 @@
 //! careful tuning of the maximum speed along each axis … overly conservative when handling
 //! fast motions").
 //!
-//! A child module of [`crate::controller`] (it reads the controller's private state); its own
-//! file so that the baselines stay apart from the tracking law of §3.
+//! They are strategies over the same shared steps as ours ([`crate::strategy`]): only the
+//! twist below is theirs.
 
-use nalgebra::{SVector, Vector6};
+use nalgebra::{SVector, Vector3};
 
-use super::{Controller, PlannerOutput, StopReason, flags};
 use crate::config::ControlLaw;
-use crate::goal::{GoalAdvance, TrackGoal, Tracked};
-use crate::law::damped_pseudo_inverse;
+use crate::cycle::{PlannerOutput, StopReason, flags};
+use crate::goal::GoalAdvance;
 use crate::orientation::{angular_correction_base, log_so3};
+use crate::strategy::{LawInput, LawState, LawStep};
 
-impl<const N: usize> Controller<N> {
-    /// One cycle of a baseline law toward `goal`: the twist, `J⁺` (damped), uniform scaling
-    /// into the joint velocity limits. Never stops by itself ([`StopReason::None`]).
-    pub(super) fn track_baseline(
-        &mut self,
-        law: ControlLaw,
-        goal: &TrackGoal,
-        dt: f64,
-        qd_desired: &mut [f64; N],
-        o: &mut PlannerOutput<N>,
-    ) -> Tracked {
-        let cfg = self.config;
-        o.velocity_scale = self.speed_scale;
-        let twist = self.baseline_twist(law, goal, dt, o);
-        let dpi = damped_pseudo_inverse(&self.kin.jacobian, cfg.manipulability_threshold, cfg.damping_max);
-        let qd: SVector<f64, N> = dpi.pinv * twist;
-        o.manipulability = dpi.manipulability;
-        o.damping = dpi.damping;
-        if dpi.damping > 0.0 {
-            o.flags |= flags::NEAR_SINGULARITY;
-        }
-        self.scale_into_velocity_limits(&qd, qd_desired, &mut o.flags);
-        Tracked { stop_reason: StopReason::None, unslowed: self.speed_scale > 0.0 }
+/// One cycle of a baseline law toward `x.goal`: its twist. Never stops by itself.
+pub fn step<const N: usize>(law: ControlLaw, x: &LawInput<N>, st: &mut LawState, o: &mut PlannerOutput<N>) -> LawStep {
+    o.velocity_scale = x.speed_scale;
+    LawStep {
+        twist: twist(law, x, st, o),
+        secondary_scale: 1.0,
+        stop_reason: StopReason::None,
+        command_zero: false,
+        unslowed: x.speed_scale > 0.0,
     }
+}
 
-    /// The Cartesian twist `[v; ω]` a baseline asks for, in the base frame.
-    fn baseline_twist(&mut self, law: ControlLaw, goal: &TrackGoal, dt: f64, o: &mut PlannerOutput<N>) -> Vector6<f64> {
-        let cfg = self.config;
-        let s = self.speed_scale;
-        let p = self.kin.base_T_tool.translation_m;
-        let r_ee = self.kin.base_T_tool.rotation;
-        let e = goal.base_T_goal.translation_m - p;
-        let distance = e.norm();
-        o.distance_to_target_m = distance;
+/// The Cartesian twist `[v; ω]` a baseline asks for, in the base frame.
+fn twist<const N: usize>(
+    law: ControlLaw,
+    x: &LawInput<N>,
+    st: &mut LawState,
+    o: &mut PlannerOutput<N>,
+) -> SVector<f64, 6> {
+    let (cfg, goal, dt, s) = (x.cfg, x.goal, x.dt_s, x.speed_scale);
+    let p = x.kin.base_T_tool.translation_m;
+    let r_ee = x.kin.base_T_tool.rotation;
+    let e = goal.base_T_goal.translation_m - p;
+    let distance = e.norm();
+    o.distance_to_target_m = distance;
 
-        // The same PI as ours, as a direct servo everywhere (no line to advance along):
-        // v = k_p e + k_i ∫ e, capped at the common speed, integral preset on entering its zone.
-        let (v_cap, w_cap) = (cfg.linear_speed_max_m_s * s, cfg.angular_speed_max_rad_s * s);
-        let v = match goal.advance {
-            GoalAdvance::Servo(v) => v,
-            advance => {
-                let mut gains = cfg.advance_gains();
-                gains.alpha_max_m_s = v_cap;
-                gains.terminal_m = f64::MAX;
-                if distance < cfg.alpha_integral_zone_m && !self.in_integral_zone {
-                    self.pi.preset(self.estimate.velocity_m_s(), gains.alpha_max_m_s);
-                }
-                self.in_integral_zone = distance < cfg.alpha_integral_zone_m;
-                let dir = if distance > 1e-12 { e / distance } else { nalgebra::Vector3::x() };
-                let v = self.pi.update(&gains, &e, &dir, dt, s > 0.0).velocity_m_s;
-                if advance == GoalAdvance::LawWithObjectVelocity && !self.in_integral_zone {
-                    // Outside the zone the integral has not learned the goal's motion: the
-                    // estimated velocity instead, within the common speed cap.
-                    let v = v + (self.estimate.velocity_m_s() - self.pi.integral_m_s());
-                    let n = v.norm();
-                    if n > v_cap { v * (v_cap / n) } else { v }
-                } else {
-                    v
-                }
+    // The same PI as ours, as a direct servo everywhere (no line to advance along):
+    // v = k_p e + k_i ∫ e, capped at the common speed, integral preset on entering its zone.
+    let (v_cap, w_cap) = (cfg.linear_speed_max_m_s * s, cfg.angular_speed_max_rad_s * s);
+    let v = match goal.advance {
+        GoalAdvance::Servo(v) => v,
+        advance => {
+            let mut gains = cfg.advance_gains();
+            gains.alpha_max_m_s = v_cap;
+            gains.terminal_m = f64::MAX;
+            if distance < cfg.alpha_integral_zone_m && !st.in_integral_zone {
+                st.pi.preset(x.estimate.velocity_m_s(), gains.alpha_max_m_s);
             }
-        };
-        o.alpha_m_s = v.norm();
-
-        let r_goal = goal.base_T_goal.rotation;
-        let omega = angular_correction_base(&r_ee, &r_goal);
-        if s > 0.0 && distance < cfg.alpha_integral_zone_m {
-            cfg.integrate_orientation(&mut self.orientation_integral_rad_s, &omega, dt);
+            st.in_integral_zone = distance < cfg.alpha_integral_zone_m;
+            let dir = if distance > 1e-12 { e / distance } else { Vector3::x() };
+            let v = st.pi.update(&gains, &e, &dir, dt, s > 0.0).velocity_m_s;
+            if advance == GoalAdvance::LawWithObjectVelocity && !st.in_integral_zone {
+                // Outside the zone the integral has not learned the goal's motion: the
+                // estimated velocity instead, within the common speed cap.
+                let v = v + (x.estimate.velocity_m_s() - st.pi.integral_m_s());
+                let n = v.norm();
+                if n > v_cap { v * (v_cap / n) } else { v }
+            } else {
+                v
+            }
         }
-        o.orientation_error_rad = log_so3(&(r_goal.transpose() * r_ee)).norm();
-        let mut w = omega * cfg.orientation_gain_per_s + self.orientation_integral_rad_s;
+    };
+    o.alpha_m_s = v.norm();
 
-        match law {
-            ControlLaw::Vs => {
-                // Camera (tool) frame, each axis capped so that the norm stays within the caps.
-                let (v_axis, w_axis) = (v_cap / 3f64.sqrt(), w_cap / 3f64.sqrt());
-                let mut v_c = r_ee.transpose() * v;
-                let mut w_c = r_ee.transpose() * w;
-                for k in 0..3 {
-                    if v_c[k].abs() > v_axis || w_c[k].abs() > w_axis {
-                        o.flags |= flags::CARTESIAN_SPEED_CAPPED;
-                    }
-                    v_c[k] = v_c[k].clamp(-v_axis, v_axis);
-                    w_c[k] = w_c[k].clamp(-w_axis, w_axis);
-                }
-                let (v, w) = (r_ee * v_c, r_ee * w_c);
-                Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
-            }
-            // PIJ (and, unreachable here, ours): v is within the cap by the PI; ω capped in norm.
-            _ => {
-                let n = w.norm();
-                if n > w_cap {
-                    w *= w_cap / n;
+    let r_goal = goal.base_T_goal.rotation;
+    let omega = angular_correction_base(&r_ee, &r_goal);
+    if s > 0.0 && distance < cfg.alpha_integral_zone_m {
+        cfg.integrate_orientation(&mut st.orientation_integral_rad_s, &omega, dt);
+    }
+    o.orientation_error_rad = log_so3(&(r_goal.transpose() * r_ee)).norm();
+    let mut w = omega * cfg.orientation_gain_per_s + st.orientation_integral_rad_s;
+
+    match law {
+        ControlLaw::Vs => {
+            // Camera (tool) frame, each axis capped so that the norm stays within the caps.
+            let (v_axis, w_axis) = (v_cap / 3f64.sqrt(), w_cap / 3f64.sqrt());
+            let mut v_c = r_ee.transpose() * v;
+            let mut w_c = r_ee.transpose() * w;
+            for k in 0..3 {
+                if v_c[k].abs() > v_axis || w_c[k].abs() > w_axis {
                     o.flags |= flags::CARTESIAN_SPEED_CAPPED;
                 }
-                Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+                v_c[k] = v_c[k].clamp(-v_axis, v_axis);
+                w_c[k] = w_c[k].clamp(-w_axis, w_axis);
             }
+            let (v, w) = (r_ee * v_c, r_ee * w_c);
+            SVector::<f64, 6>::new(v.x, v.y, v.z, w.x, w.y, w.z)
+        }
+        // PIJ (and, not dispatched here, ours): v is within the cap by the PI; ω capped in norm.
+        _ => {
+            let n = w.norm();
+            if n > w_cap {
+                w *= w_cap / n;
+                o.flags |= flags::CARTESIAN_SPEED_CAPPED;
+            }
+            SVector::<f64, 6>::new(v.x, v.y, v.z, w.x, w.y, w.z)
         }
     }
 }

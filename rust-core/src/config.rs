@@ -40,9 +40,10 @@ crate::ffi::abi_enum! {
 crate::ffi::abi_enum! {
     /// The control law that plans the setpoints (parameter `law`; explicit values, never
     /// renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
-    /// gains, damped pseudo-inverse, speed caps, limit shaping and grasp trigger
+    /// gains, resolution into joint velocities (damped pseudo-inverse, null-space tasks, braking
+    /// before position limits), speed caps, limit shaping and grasp trigger
     /// (rust-core/src/baseline.rs) and run under the same pick phases; they have no line, no trace
-    /// term, no obstacle regulation and no null-space tasks.
+    /// term and no obstacle regulation.
     pub enum ControlLaw as rg_control_law {
         /// The reactive grasp controller (§3, the default).
         Ours = 0 as RG_LAW_OURS,
@@ -541,7 +542,7 @@ config_table! {
         target_filter_s: f64 = 0.03, "s", (ge 0.0, lt INF);
         /// Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
         target_prediction_max_s: f64 = 0.3, "s", (ge 0.0, lt INF);
-        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, grasp trigger and pick phases; no line, no obstacle regulation, no null-space tasks).
+        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).
         law: ControlLaw = ControlLaw::Ours, "", (ge 0.0, le 2.0);
         /// Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
         obstacle_distance: ObstacleDistance = ObstacleDistance::Waypoint, "", (ge 0.0, le 1.0);

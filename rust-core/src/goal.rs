@@ -48,7 +48,7 @@ impl TrackGoal {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tracked {
     /// Why the tracker slowed the command to zero, if it did.
-    pub stop_reason: crate::status::StopReason,
+    pub stop_reason: crate::cycle::StopReason,
     /// The motion ran at full speed (no obstacle slowing it, speed scale above zero): an
     /// integral may learn from this cycle's error (conditional anti-windup).
     pub unslowed: bool,

@@ -52,97 +52,13 @@
 use nalgebra::Vector3;
 
 use crate::config::ControllerConfig;
+use crate::cycle::{Phase, StopReason};
 use crate::error::Error;
 use crate::goal::{GoalAdvance, TrackGoal};
 use crate::orientation::log_so3;
 use crate::spatial::Transform;
-use crate::status::{Phase, StopReason};
 
-crate::ffi::abi_enum! {
-    /// What the caller should do with the gripper, in `rg_planner_output.gripper_command`
-    /// (a level, repeated every cycle). Values are part of the C ABI: never renumber.
-    pub enum GripperCommand as rg_gripper_command {
-        /// No request (pick disabled, or no target).
-        None = 0 as RG_GRIPPER_NONE,
-        /// Open to gripper_width_m at gripper_speed_m_s.
-        Open = 1 as RG_GRIPPER_OPEN,
-        /// Grasp: close at gripper_speed_m_s with gripper_force_n.
-        Close = 2 as RG_GRIPPER_CLOSE,
-    }
-}
-
-/// What the caller reports about the gripper.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GripperState {
-    /// Controller clock, as the targets' stamps.
-    pub stamp_s: f64,
-    /// Measured opening between the fingers.
-    pub width_m: f64,
-    /// The fingers are still moving (closing or opening not finished).
-    pub moving: bool,
-    /// The gripper's own judgement: an object is held between the fingers under force.
-    pub holding: bool,
-}
-
-impl GripperState {
-    /// Rejects a stamp outside the controller's clock range (the same check as a cycle's
-    /// `t_s` and a target's stamp), a non-finite width and a width outside
-    /// `[0, MAX_POSITION_M]`.
-    pub fn check(&self) -> Result<(), Error> {
-        crate::error::check_time("gripper stamp_s", "gripper stamp_s beyond ±MAX_TIME_S (1e10 s)", self.stamp_s)?;
-        crate::error::check_finite("gripper width_m", &[self.width_m])?;
-        if !(0.0..=crate::spatial::MAX_POSITION_M).contains(&self.width_m) {
-            return Err(Error::OutOfRange { what: "gripper width_m", value: self.width_m });
-        }
-        Ok(())
-    }
-}
-
-/// The largest external force a report may carry (far beyond what a Panda measures).
-pub const MAX_EXTERNAL_FORCE_N: f64 = 1e4;
-
-/// What the caller reports about the external force on the tool: the force the environment
-/// exerts on the robot, at the tool, in the base frame (libfranka's `O_F_ext_hat_K` is the
-/// force the robot exerts, the opposite sign: franka_ros' `F_ext` negated).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExternalForce {
-    /// Controller clock, as the targets' stamps.
-    pub stamp_s: f64,
-    /// The force on the tool (base frame).
-    pub base_force_n: Vector3<f64>,
-}
-
-impl ExternalForce {
-    /// Rejects a stamp outside the controller's clock range, a non-finite force and a
-    /// component beyond [`MAX_EXTERNAL_FORCE_N`].
-    pub fn check(&self) -> Result<(), Error> {
-        crate::error::check_time("force stamp_s", "force stamp_s beyond ±MAX_TIME_S (1e10 s)", self.stamp_s)?;
-        crate::error::check_finite("base_force_n", self.base_force_n.as_slice())?;
-        if let Some(&v) = self.base_force_n.iter().find(|v| v.abs() > MAX_EXTERNAL_FORCE_N) {
-            return Err(Error::OutOfRange { what: "base_force_n beyond ±MAX_EXTERNAL_FORCE_N (1e4 N)", value: v });
-        }
-        Ok(())
-    }
-}
-
-/// The gripper command of a cycle, as `rg_planner_output` carries it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GripperRequest {
-    /// The gripper's desired state.
-    pub command: GripperCommand,
-    /// Opening for Open, the expected object width for Close.
-    pub width_m: f64,
-    /// Finger speed.
-    pub speed_m_s: f64,
-    /// Grasp force for Close.
-    pub force_n: f64,
-}
-
-impl Default for GripperRequest {
-    fn default() -> Self {
-        Self { command: GripperCommand::None, width_m: 0.0, speed_m_s: 0.0, force_n: 0.0 }
-    }
-}
+pub use crate::gripper::{ExternalForce, GripperCommand, GripperRequest, GripperState, MAX_EXTERNAL_FORCE_N};
 
 impl ControllerConfig {
     /// The lift direction of the table (x, y, z rows), normalised; validation keeps its

@@ -1,6 +1,10 @@
-//! What a planner cycle reports besides its setpoint: the phase, why the command is (ramping)
-//! to zero, and the flags of what limited it. Below the controller and the pick supervisor,
-//! which both speak it.
+//! One planner cycle's input and output, and the output's vocabulary: the phase, why the
+//! command is (ramping) to zero, and the flags of what limited it. Below the controller, the
+//! control laws and the pick supervisor, which all speak it.
+
+use crate::error::{Error, check_finite};
+use crate::gripper::GripperRequest;
+use crate::spatial::Transform;
 
 crate::ffi::abi_enum! {
     /// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
@@ -77,7 +81,7 @@ impl Default for StopReason {
     }
 }
 
-/// Bits of [`crate::controller::PlannerOutput::flags`]. Values are part of the C ABI.
+/// Bits of [`PlannerOutput::flags`]. Values are part of the C ABI.
 pub mod flags {
     /// The desired joint velocity exceeded a joint's limit and was scaled down.
     pub const JOINT_VELOCITY_SATURATED: u32 = 1;
@@ -93,4 +97,103 @@ pub mod flags {
     pub const FIT_FALLBACK: u32 = 32;
     /// The Cartesian speed cap was active.
     pub const CARTESIAN_SPEED_CAPPED: u32 = 64;
+}
+
+/// One planner cycle's input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerInput<const N: usize> {
+    /// Controller clock, the same clock as the targets' stamps.
+    pub t_s: f64,
+    /// Measured joint positions.
+    pub q_rad: [f64; N],
+    /// Measured joint velocity, if available (used for the grasp velocity match).
+    pub qd_rad_s: Option<[f64; N]>,
+}
+
+/// One planner cycle's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerOutput<const N: usize> {
+    /// The setpoint for the interpolator, already inside the limits' per-step budget.
+    pub qd_setpoint_rad_s: [f64; N],
+    /// Where the controller is after this cycle.
+    pub phase: Phase,
+    /// Why the command is (ramping) to zero, [`StopReason::None`] while tracking.
+    pub stop_reason: StopReason,
+    /// True in the one cycle in which the grasp tolerances were first met.
+    pub grasp_event: bool,
+    /// Advancing speed α after all scales.
+    pub alpha_m_s: f64,
+    /// Collision regulation scale (Eq. 25) × external speed scale.
+    pub velocity_scale: f64,
+    /// Distance from the tool to the (predicted) goal position (with the pick phases: to the
+    /// grasp pose, whatever the phase's goal).
+    pub distance_to_target_m: f64,
+    /// Angle of the rotation from the tool's orientation to the grasp orientation.
+    pub orientation_error_rad: f64,
+    /// True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
+    pub blocked: bool,
+    /// First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
+    pub blocked_waypoint_m: [f64; 3],
+    /// Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
+    pub distance_to_blocked_m: f64,
+    /// Smallest clearance reported for the queried points.
+    pub min_clearance_m: f64,
+    /// Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
+    pub manipulability: f64,
+    /// Damping of the pseudo-inverse (0 away from singularities).
+    pub damping: f64,
+    /// Bits of [`flags`].
+    pub flags: u32,
+    /// Forward kinematics of the measured configuration.
+    pub base_T_tool: Transform,
+    /// Estimated target velocity (base frame).
+    pub target_velocity_m_s: [f64; 3],
+    /// The gripper's desired state (pick phases; `None` with the pick disabled).
+    pub gripper: GripperRequest,
+    /// 1-based attempt of the current pick (0: no target yet, or the pick disabled).
+    pub attempt: u32,
+}
+
+impl<const N: usize> Default for PlannerOutput<N> {
+    fn default() -> Self {
+        Self {
+            qd_setpoint_rad_s: [0.0; N],
+            phase: Phase::Idle,
+            stop_reason: StopReason::NoTarget,
+            grasp_event: false,
+            alpha_m_s: 0.0,
+            velocity_scale: 0.0,
+            distance_to_target_m: f64::INFINITY,
+            orientation_error_rad: 0.0,
+            blocked: false,
+            blocked_waypoint_m: [0.0; 3],
+            distance_to_blocked_m: f64::INFINITY,
+            min_clearance_m: f64::INFINITY,
+            manipulability: 0.0,
+            damping: 0.0,
+            flags: 0,
+            base_T_tool: Transform::identity(),
+            target_velocity_m_s: [0.0; 3],
+            gripper: GripperRequest::default(),
+            attempt: 0,
+        }
+    }
+}
+
+/// Checks that a cycle's output holds only finite numbers, apart from the `+∞` that
+/// `distance_to_target_m`, `distance_to_blocked_m` and `min_clearance_m` use for "none".
+pub fn check_output_finite<const N: usize>(o: &PlannerOutput<N>) -> Result<(), Error> {
+    const WHAT: &str = "planner output";
+    let none_or_finite = |v: f64| v.is_finite() || v == f64::INFINITY;
+    check_finite(WHAT, &o.qd_setpoint_rad_s)?;
+    check_finite(WHAT, &[o.alpha_m_s, o.velocity_scale, o.orientation_error_rad, o.manipulability, o.damping])?;
+    check_finite(WHAT, &o.blocked_waypoint_m)?;
+    check_finite(WHAT, &o.target_velocity_m_s)?;
+    check_finite(WHAT, o.base_T_tool.translation_m.as_slice())?;
+    check_finite(WHAT, o.base_T_tool.rotation.as_slice())?;
+    match [o.distance_to_target_m, o.distance_to_blocked_m, o.min_clearance_m].iter().position(|v| !none_or_finite(*v))
+    {
+        Some(index) => Err(Error::NonFinite { what: WHAT, index }),
+        None => Ok(()),
+    }
 }
