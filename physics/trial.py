@@ -340,8 +340,8 @@ def run(params, model=None):
     world.configure(cfg)
     for name, value in params.config:
         cfg.set(name, value)
-    # The pick phases belong to our law; the baselines end at the grasp event (the harness closes and lifts).
-    pick = bool(cfg.pick_enabled) and int(cfg.law) == 0
+    # The library's pick phases run over every law; without them the harness closes and lifts.
+    pick = bool(cfg.pick_enabled)
     ctl = rg.Controller(model, cfg)
     # The harness's closure closes as the pick does: its grasp force and its attempts.
     grasp_force_n = params.grasp_force_n if params.grasp_force_n is not None else float(cfg.gripper_force_n)

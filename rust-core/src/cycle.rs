@@ -1,0 +1,199 @@
+//! One planner cycle's input and output, and the output's vocabulary: the phase, why the
+//! command is (ramping) to zero, and the flags of what limited it. Below the controller, the
+//! control laws and the pick supervisor, which all speak it.
+
+use crate::error::{Error, check_finite};
+use crate::gripper::GripperRequest;
+use crate::spatial::Transform;
+
+crate::ffi::abi_enum! {
+    /// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
+    pub enum Phase as rg_phase {
+        /// No target yet.
+        Idle = 0 as RG_PHASE_IDLE,
+        /// Moving along the line toward the target.
+        Approaching = 1 as RG_PHASE_APPROACHING,
+        /// Within the grasp tolerances (latched); the tool keeps tracking the target.
+        GraspReady = 2 as RG_PHASE_GRASP_READY,
+        /// Commanding a smooth stop (the stop reason says why).
+        Stopping = 3 as RG_PHASE_STOPPING,
+        /// Pick: at the pre-grasp and moving with the object, descending along the approach axis.
+        Descending = 4 as RG_PHASE_DESCENDING,
+        /// Pick: the grasp event fired, the gripper is commanded closed; the tool follows the object across the approach axis and holds still along it.
+        Closing = 5 as RG_PHASE_CLOSING,
+        /// Pick: the gripper reports holding; lifting along the lift direction by the lift height.
+        Lifting = 6 as RG_PHASE_LIFTING,
+        /// Pick: lifted and holding; zero command (ramped), the object in the hand.
+        Done = 7 as RG_PHASE_DONE,
+        /// Pick: empty closure, slip or a closure without a settled gripper report; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
+        Retreating = 8 as RG_PHASE_RETREATING,
+        /// Pick: ended without the object, the stop reason says why (attempts exhausted, or a phase outlasted its time bound); smooth stop, gripper open (closed after a lift that timed out: it may hold the object).
+        Failed = 9 as RG_PHASE_FAILED,
+    }
+}
+
+// Not derived: abi_enum! takes no `#[default]` on a variant.
+#[allow(clippy::derivable_impls)]
+impl Default for Phase {
+    fn default() -> Self {
+        Phase::Idle
+    }
+}
+
+crate::ffi::abi_enum! {
+    /// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are
+    /// part of the C ABI: never renumber.
+    pub enum StopReason as rg_stop_reason {
+        /// Not stopping.
+        None = 0 as RG_STOP_NONE,
+        /// No target has been set (or it was cleared).
+        NoTarget = 1 as RG_STOP_NO_TARGET,
+        /// The target is older than `target_timeout_s`.
+        TargetStale = 2 as RG_STOP_TARGET_STALE,
+        /// An obstacle within `d_min_m` of the path stopped the advance (Eq. 25).
+        ObstacleOnPath = 3 as RG_STOP_OBSTACLE_ON_PATH,
+        /// The clearance query failed: treated as blocked at the tool.
+        ClearanceQueryFailed = 4 as RG_STOP_CLEARANCE_QUERY_FAILED,
+        /// A stop was requested (until resumed).
+        StopRequested = 5 as RG_STOP_REQUESTED,
+        /// The pick finished: the arm holds the object.
+        PickDone = 6 as RG_STOP_PICK_DONE,
+        /// The pick's attempts are exhausted (each ended in an empty closure or a slip).
+        PickFailed = 7 as RG_STOP_PICK_FAILED,
+        /// The pick failed: the gripper did not report the commanded opening within `gripper_timeout_s` (approaching or retreating), or the last attempt's closure had no settled report within it.
+        PickGripperTimeout = 8 as RG_STOP_PICK_GRIPPER_TIMEOUT,
+        /// The pick failed: an attempt did not reach the pre-grasp (matched to the object, gripper open) within `pick_approach_timeout_s`.
+        PickApproachTimeout = 9 as RG_STOP_PICK_APPROACH_TIMEOUT,
+        /// The pick failed: the descent did not meet the grasp tolerances within `pick_descent_timeout_s`.
+        PickDescentTimeout = 10 as RG_STOP_PICK_DESCENT_TIMEOUT,
+        /// The pick failed: the lift did not arrive within `pick_lift_timeout_s` (the gripper stays closed).
+        PickLiftTimeout = 11 as RG_STOP_PICK_LIFT_TIMEOUT,
+        /// The pick failed: the retreat did not reach the pre-grasp within `pick_retreat_timeout_s`.
+        PickRetreatTimeout = 12 as RG_STOP_PICK_RETREAT_TIMEOUT,
+    }
+}
+
+// Not derived: abi_enum! takes no `#[default]` on a variant.
+#[allow(clippy::derivable_impls)]
+impl Default for StopReason {
+    fn default() -> Self {
+        StopReason::None
+    }
+}
+
+/// Bits of [`PlannerOutput::flags`]. Values are part of the C ABI.
+pub mod flags {
+    /// The desired joint velocity exceeded a joint's limit and was scaled down.
+    pub const JOINT_VELOCITY_SATURATED: u32 = 1;
+    /// The setpoint change was limited to what one transition can do.
+    pub const STEP_LIMITED: u32 = 2;
+    /// A joint is braking before its position limit.
+    pub const POSITION_BRAKING: u32 = 4;
+    /// The target is beyond the arm's reach: the motion saturates toward it.
+    pub const OUT_OF_REACH: u32 = 8;
+    /// The pseudo-inverse is damped (near a singularity).
+    pub const NEAR_SINGULARITY: u32 = 16;
+    /// The local fit was degenerate; the straight line direction was used.
+    pub const FIT_FALLBACK: u32 = 32;
+    /// The Cartesian speed cap was active.
+    pub const CARTESIAN_SPEED_CAPPED: u32 = 64;
+}
+
+/// One planner cycle's input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerInput<const N: usize> {
+    /// Controller clock, the same clock as the targets' stamps.
+    pub t_s: f64,
+    /// Measured joint positions.
+    pub q_rad: [f64; N],
+    /// Measured joint velocity, if available (used for the grasp velocity match).
+    pub qd_rad_s: Option<[f64; N]>,
+}
+
+/// One planner cycle's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerOutput<const N: usize> {
+    /// The setpoint for the interpolator, already inside the limits' per-step budget.
+    pub qd_setpoint_rad_s: [f64; N],
+    /// Where the controller is after this cycle.
+    pub phase: Phase,
+    /// Why the command is (ramping) to zero, [`StopReason::None`] while tracking.
+    pub stop_reason: StopReason,
+    /// True in the one cycle in which the grasp tolerances were first met.
+    pub grasp_event: bool,
+    /// Advancing speed α after all scales.
+    pub alpha_m_s: f64,
+    /// Collision regulation scale (Eq. 25) × external speed scale.
+    pub velocity_scale: f64,
+    /// Distance from the tool to the (predicted) goal position (with the pick phases: to the
+    /// grasp pose, whatever the phase's goal).
+    pub distance_to_target_m: f64,
+    /// Angle of the rotation from the tool's orientation to the grasp orientation.
+    pub orientation_error_rad: f64,
+    /// True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
+    pub blocked: bool,
+    /// First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
+    pub blocked_waypoint_m: [f64; 3],
+    /// Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
+    pub distance_to_blocked_m: f64,
+    /// Smallest clearance reported for the queried points.
+    pub min_clearance_m: f64,
+    /// Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
+    pub manipulability: f64,
+    /// Damping of the pseudo-inverse (0 away from singularities).
+    pub damping: f64,
+    /// Bits of [`flags`].
+    pub flags: u32,
+    /// Forward kinematics of the measured configuration.
+    pub base_T_tool: Transform,
+    /// Estimated target velocity (base frame).
+    pub target_velocity_m_s: [f64; 3],
+    /// The gripper's desired state (pick phases; `None` with the pick disabled).
+    pub gripper: GripperRequest,
+    /// 1-based attempt of the current pick (0: no target yet, or the pick disabled).
+    pub attempt: u32,
+}
+
+impl<const N: usize> Default for PlannerOutput<N> {
+    fn default() -> Self {
+        Self {
+            qd_setpoint_rad_s: [0.0; N],
+            phase: Phase::Idle,
+            stop_reason: StopReason::NoTarget,
+            grasp_event: false,
+            alpha_m_s: 0.0,
+            velocity_scale: 0.0,
+            distance_to_target_m: f64::INFINITY,
+            orientation_error_rad: 0.0,
+            blocked: false,
+            blocked_waypoint_m: [0.0; 3],
+            distance_to_blocked_m: f64::INFINITY,
+            min_clearance_m: f64::INFINITY,
+            manipulability: 0.0,
+            damping: 0.0,
+            flags: 0,
+            base_T_tool: Transform::identity(),
+            target_velocity_m_s: [0.0; 3],
+            gripper: GripperRequest::default(),
+            attempt: 0,
+        }
+    }
+}
+
+/// Checks that a cycle's output holds only finite numbers, apart from the `+∞` that
+/// `distance_to_target_m`, `distance_to_blocked_m` and `min_clearance_m` use for "none".
+pub fn check_output_finite<const N: usize>(o: &PlannerOutput<N>) -> Result<(), Error> {
+    const WHAT: &str = "planner output";
+    let none_or_finite = |v: f64| v.is_finite() || v == f64::INFINITY;
+    check_finite(WHAT, &o.qd_setpoint_rad_s)?;
+    check_finite(WHAT, &[o.alpha_m_s, o.velocity_scale, o.orientation_error_rad, o.manipulability, o.damping])?;
+    check_finite(WHAT, &o.blocked_waypoint_m)?;
+    check_finite(WHAT, &o.target_velocity_m_s)?;
+    check_finite(WHAT, o.base_T_tool.translation_m.as_slice())?;
+    check_finite(WHAT, o.base_T_tool.rotation.as_slice())?;
+    match [o.distance_to_target_m, o.distance_to_blocked_m, o.min_clearance_m].iter().position(|v| !none_or_finite(*v))
+    {
+        Some(index) => Err(Error::NonFinite { what: WHAT, index }),
+        None => Ok(()),
+    }
+}
