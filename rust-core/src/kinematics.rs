@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use crate::model::RobotModel;
-use crate::spatial::{Transform, axis_angle_matrix};
+use crate::spatial::{Transform, sin_cos};
 
 /// Reusable workspace of the kinematics (Pinocchio's `Data`).
 #[derive(Debug, Clone)]
@@ -42,22 +42,26 @@ pub fn forward_kinematics<const N: usize>(model: &RobotModel<N>, q_rad: &[f64; N
     let mut rot = Matrix3::identity();
     let mut pos = Vector3::zeros();
     for (i, joint) in model.joints.iter().enumerate() {
-        // base_T_joint(i) = base_T_moving(i-1) · origin(i)
+        // base_T_joint(i) = base_T_moving(i-1) · origin(i); every joint moves about its local z
+        // (the model turned the frames so), so its axis in the base is the third column.
         pos += rot * joint.origin.translation_m;
         rot *= joint.origin.rotation;
-        let axis_base = rot * joint.axis;
-        data.joint_axis_base[i] = axis_base;
+        let z: Vector3<f64> = rot.column(2).into_owned();
+        data.joint_axis_base[i] = z;
         data.joint_origin_base_m[i] = pos;
         if joint.prismatic {
-            pos += axis_base * q_rad[i];
+            pos += z * q_rad[i];
         } else {
-            let (s, c) = q_rad[i].sin_cos();
-            rot *= axis_angle_matrix(&joint.axis, s, c);
+            // rot · Rz(q): only the first two columns change.
+            let (s, c) = sin_cos(q_rad[i]);
+            let x: Vector3<f64> = rot.column(0).into_owned();
+            let y: Vector3<f64> = rot.column(1).into_owned();
+            rot.set_column(0, &(x * c + y * s));
+            rot.set_column(1, &(y * c - x * s));
         }
     }
-    let flange = model.last_T_flange.compose(&model.flange_T_tool);
-    pos += rot * flange.translation_m;
-    rot *= flange.rotation;
+    pos += rot * model.last_T_tool.translation_m;
+    rot *= model.last_T_tool.rotation;
     data.base_T_tool = Transform::new(rot, pos);
     for i in 0..N {
         let z = data.joint_axis_base[i];
@@ -181,6 +185,82 @@ mod tests {
         assert!((data.jacobian[(5, 1)] - 1.0).abs() < 1e-14);
         // Yaw of the tool is the sum of the angles.
         assert!((data.base_T_tool.rotation[(1, 0)].atan2(data.base_T_tool.rotation[(0, 0)]) - a3).abs() < 1e-14);
+    }
+
+    /// Axes other than +z (the model turns each joint's frames so that it moves about local z):
+    /// the tool pose against the product of the URDF's homogeneous transforms with each joint's
+    /// Rodrigues rotation about its own axis (the textbook chain, computed independently here),
+    /// and the Jacobian against central finite differences of that reference.
+    #[test]
+    fn arbitrary_axes_match_the_homogeneous_product() {
+        let joint = |kind, xyz: [f64; 3], rpy: [f64; 3], axis: [f64; 3]| JointDesc {
+            kind,
+            origin_xyz_m: xyz,
+            origin_rpy_rad: rpy,
+            axis,
+            q_min: -3.0,
+            q_max: 3.0,
+            qd_max: 1.0,
+            qdd_max: 1.0,
+            qddd_max: 1.0,
+        };
+        let joints = [
+            joint(JointKind::Revolute, [0.0, 0.0, 0.2], [0.1, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            joint(JointKind::Revolute, [0.1, 0.0, 0.3], [0.0, 0.4, -0.2], [0.0, -1.0, 0.0]),
+            JointDesc::fixed([0.0, 0.05, 0.0], [0.0, 0.0, 0.7]),
+            joint(JointKind::Prismatic, [0.0, 0.2, 0.0], [0.3, -0.1, 0.2], [0.3, 0.5, -0.8]),
+            joint(JointKind::Continuous, [0.2, 0.0, 0.1], [-1.2, 0.5, 0.0], [0.0, 0.0, -1.0]),
+            // A quarter-turn origin on a z joint after a -z one.
+            joint(
+                JointKind::Revolute,
+                [0.0, 0.0, 0.1],
+                [std::f64::consts::FRAC_PI_2, 0.0, -std::f64::consts::FRAC_PI_2],
+                [0.0, 0.0, 1.0],
+            ),
+            joint(JointKind::Revolute, [0.0, 0.1, 0.1], [0.0, 0.0, 0.0], [-0.6, 0.0, 0.8]),
+            JointDesc::fixed([0.05, 0.0, 0.1], [0.2, 0.3, 0.4]),
+        ];
+        let tool = Transform::from_xyz_rpy([0.0, 0.0, 0.1], [0.0, 0.5, 0.0]);
+        let model = RobotModel::<6>::from_joints(&joints).unwrap().with_tool(tool);
+        let reference = |q: &[f64; 6]| {
+            let mut t = Transform::identity();
+            let mut k = 0;
+            for j in &joints {
+                t = t.compose(&Transform::from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad));
+                let axis = Vector3::from(j.axis).normalize();
+                match j.kind {
+                    JointKind::Fixed => continue,
+                    JointKind::Prismatic => t = t.compose(&Transform::new(Matrix3::identity(), axis * q[k])),
+                    _ => {
+                        let r = crate::spatial::axis_angle_matrix(&axis, q[k].sin(), q[k].cos());
+                        t = t.compose(&Transform::new(r, Vector3::zeros()));
+                    }
+                }
+                k += 1;
+            }
+            t.compose(&tool)
+        };
+        let mut data = KinematicsData::<6>::new();
+        for q in [[0.0; 6], [0.4, -1.1, 0.25, 2.5, -0.3, 0.8], [-2.9, 2.2, -0.4, -7.0, 1.3, -2.6]] {
+            forward_kinematics(&model, &q, &mut data);
+            let want = reference(&q);
+            assert!((data.base_T_tool.translation_m - want.translation_m).norm() < 1e-14, "position at {q:?}");
+            assert!((data.base_T_tool.rotation - want.rotation).norm() < 1e-14, "rotation at {q:?}");
+            let h = 1e-6;
+            for i in 0..6 {
+                let (mut qp, mut qm) = (q, q);
+                qp[i] += h;
+                qm[i] -= h;
+                let (tp, tm) = (reference(&qp), reference(&qm));
+                let dp = (tp.translation_m - tm.translation_m) / (2.0 * h);
+                let w = (tp.rotation - tm.rotation) / (2.0 * h) * want.rotation.transpose();
+                let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+                for k in 0..3 {
+                    assert!((dp[k] - data.jacobian[(k, i)]).abs() < 1e-8, "linear column {i} at {q:?}");
+                    assert!((omega[k] - data.jacobian[(3 + k, i)]).abs() < 1e-8, "angular column {i} at {q:?}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! limits). The model is constant after construction (Pinocchio's model/data split);
 //! all per-call scratch lives in [`crate::kinematics::KinematicsData`].
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::error::{Error, check_finite};
 use crate::spatial::{MAX_POSITION_M, Transform, check_position};
@@ -129,20 +129,43 @@ impl<const N: usize> JointLimits<N> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ChainJoint {
     /// Transform from the previous actuated joint's moving frame to this joint's frame
-    /// (fixed joints in between folded in).
+    /// (fixed joints in between folded in), both frames turned so that their motion axis is
+    /// the local z axis: the joint's own motion is then a rotation about z or a translation
+    /// along it (Pinocchio's RevoluteZ), which costs a quarter of a general axis's product.
     pub origin: Transform,
-    pub axis: Vector3<f64>,
     pub prismatic: bool,
+}
+
+/// A rotation taking the local z axis onto the unit `axis`: the identity for z itself (the
+/// Panda's joints, so their chain stays exactly the URDF's numbers), a half turn about x for
+/// -z, the shortest rotation otherwise.
+fn z_onto(axis: &Vector3<f64>) -> Matrix3<f64> {
+    let z = Vector3::z();
+    if *axis == z {
+        return Matrix3::identity();
+    }
+    if *axis == -z {
+        return Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0));
+    }
+    match Rotation3::rotation_between(&z, axis) {
+        Some(r) => r.into_inner(),
+        // Antiparallel within rounding: a half turn about x.
+        None => Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
+    }
 }
 
 /// A constant serial-chain model with `N` actuated joints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotModel<const N: usize> {
     pub(crate) joints: [ChainJoint; N],
-    /// From the last actuated joint's moving frame to the flange (trailing fixed joints).
+    /// From the last actuated joint's moving frame (turned as in [`ChainJoint`]) to the flange
+    /// (trailing fixed joints).
     pub(crate) last_T_flange: Transform,
     /// From the flange to the tool frame (configurable tool offset).
     pub(crate) flange_T_tool: Transform,
+    /// `last_T_flange · flange_T_tool`, kept with them so that kinematics does not compose it
+    /// each call.
+    pub(crate) last_T_tool: Transform,
     /// Limits of the actuated joints.
     pub limits: JointLimits<N>,
 }
@@ -159,7 +182,9 @@ impl<const N: usize> RobotModel<N> {
                 joint: actuated,
             });
         }
-        let mut chain = [ChainJoint { origin: Transform::identity(), axis: Vector3::z(), prismatic: false }; N];
+        let mut chain = [ChainJoint { origin: Transform::identity(), prismatic: false }; N];
+        // The previous actuated joint's turn (z_onto of its axis), undone on the next origin.
+        let mut prev_turn = Matrix3::identity();
         let mut limits = JointLimits {
             q_min_rad: [0.0; N],
             q_max_rad: [0.0; N],
@@ -214,7 +239,13 @@ impl<const N: usize> RobotModel<N> {
                     });
                 }
             }
-            chain[k] = ChainJoint { origin, axis: axis.normalize(), prismatic: j.kind == JointKind::Prismatic };
+            let turn = z_onto(&axis.normalize());
+            let origin = Transform::new(
+                prev_turn.transpose() * origin.rotation * turn,
+                prev_turn.transpose() * origin.translation_m,
+            );
+            chain[k] = ChainJoint { origin, prismatic: j.kind == JointKind::Prismatic };
+            prev_turn = turn;
             limits.q_min_rad[k] = q_min;
             limits.q_max_rad[k] = q_max;
             limits.qd_max_rad_s[k] = j.qd_max;
@@ -223,7 +254,15 @@ impl<const N: usize> RobotModel<N> {
             pending = Transform::identity();
             k += 1;
         }
-        Ok(Self { joints: chain, last_T_flange: pending, flange_T_tool: Transform::identity(), limits })
+        let last_T_flange =
+            Transform::new(prev_turn.transpose() * pending.rotation, prev_turn.transpose() * pending.translation_m);
+        Ok(Self {
+            joints: chain,
+            last_T_flange,
+            flange_T_tool: Transform::identity(),
+            last_T_tool: last_T_flange,
+            limits,
+        })
     }
 
     /// Replaces the flange → tool offset (e.g. a different gripper or grasp depth). Its
@@ -231,6 +270,7 @@ impl<const N: usize> RobotModel<N> {
     /// checks that; [`crate::controller::Controller::new`] checks the model again).
     pub fn with_tool(mut self, flange_T_tool: Transform) -> Self {
         self.flange_T_tool = flange_T_tool;
+        self.last_T_tool = self.last_T_flange.compose(&flange_T_tool);
         self
     }
 
