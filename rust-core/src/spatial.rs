@@ -143,9 +143,11 @@ const SIN_COS_REDUCED_MAX: f64 = 1.0e5;
 /// Cody-Waite reduction `x = k·π/2 + r`, `|r| ≤ π/4`, with π/2 split in three 33-bit parts (each
 /// product with `k < 2^20` exact), then the minimax polynomials of fdlibm's `__kernel_sin` /
 /// `__kernel_cos` (Sun Microsystems, freely redistributable), chosen by the quadrant `k mod 4`.
+// fdlibm's constants as it prints them (their double values are what matter).
+#[allow(clippy::excessive_precision)]
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    const FRAC_2_PI: f64 = 6.36619772367581382433e-01;
+    use std::f64::consts::FRAC_2_PI;
     const PIO2_1: f64 = 1.57079632673412561417e+00;
     const PIO2_2: f64 = 6.07710050630396597660e-11;
     const PIO2_3: f64 = 2.02226624871116645580e-21;
@@ -167,7 +169,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         2.08757232129817482790e-09,
         -1.13596475577881948265e-11,
     ];
-    if !(x.abs() <= SIN_COS_REDUCED_MAX) {
+    // NaN and infinities go there too (they compare false).
+    if x.is_nan() || x.abs() > SIN_COS_REDUCED_MAX {
         return x.sin_cos();
     }
     let k = (x * FRAC_2_PI + ROUND) - ROUND;
