@@ -493,7 +493,7 @@ typedef struct rg_config {
     // Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width).
     // [m], default 0.05, range [0, inf).
     double gripper_grasp_width_m;
-    // Pick: finger speed of the gripper commands.
+    // Pick: speed of the gripper commands, the rate of the opening between the fingers (franka_gripper's Move and Grasp speed; each finger at half).
     // [m/s], default 0.05, range (0, inf).
     double gripper_speed_m_s;
     // Pick: grasp force of the close command.
@@ -633,6 +633,18 @@ typedef struct rg_param_info {
 } rg_param_info;
 
 // What the caller reports about the gripper (`rg_controller_set_gripper_state`).
+//
+// `moving` must be true from the moment a command (a change of `gripper_command` or
+// `gripper_width_m`) is sent until the motion it started has finished, including the time
+// before the hand starts: a report with `moving` false stamped at or after the grasp event's
+// cycle is the closure's outcome (`holding` true: lift; false: the closure was empty, retry or
+// fail), and a report of a hand at rest, open (not `holding`, `width_m` at least 0.9 ×
+// `gripper_width_m`), lets the descent start. After a successful closure, a report with `moving`
+// false and `holding` false is a slip. `holding` is the hand's judgement that it holds an
+// object: with franka_gripper, the last grasp action succeeded (the fingers stopped within the
+// grasp goal's epsilon of its width: the epsilon is the caller's, the grasp width is
+// `gripper_grasp_width_m`), no open since, and the width not below the grasp width minus the
+// inner epsilon.
 typedef struct rg_gripper_state {
     // The controller clock, as the targets' stamps.
     double stamp_s;
@@ -646,7 +658,10 @@ typedef struct rg_gripper_state {
 } rg_gripper_state;
 
 // What the caller reports about the external force on the tool
-// (`rg_controller_set_external_force`).
+// (`rg_controller_set_external_force`), in the base frame. franka_ros' `F_ext` (libfranka's
+// `K_F_ext_hat_K`) is expressed in the stiffness frame `<arm_id>_K`, not the base frame: rotate
+// it into the base frame (libfranka's `O_F_ext_hat_K` is the same force in the base frame), and
+// negate it (see `base_force_n`).
 typedef struct rg_external_force {
     // The controller clock, as the targets' stamps.
     double stamp_s;
@@ -708,7 +723,8 @@ typedef struct rg_planner_output {
     int32_t gripper_command;
     // Target opening for OPEN; the expected object width (a hint) for CLOSE.
     double gripper_width_m;
-    // Finger speed.
+    // Speed of the opening between the fingers (the width's rate of change, franka_gripper's
+    // Move and Grasp `speed`: each finger moves at half of it).
     double gripper_speed_m_s;
     // Grasp force for CLOSE.
     double gripper_force_n;
@@ -728,7 +744,13 @@ typedef struct rg_interaction_cylinder {
 
 // One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
 // acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
-// chain; `kind` is an `rg_joint_kind` value.
+// chain; `kind` is an `rg_joint_kind` value. Accepted (else `RG_ERR_INVALID_MODEL` naming the
+// joint and the bound, `RG_ERR_NON_FINITE` for NaN/Inf): the origin within 10 m of the parent
+// frame (`MAX_POSITION_M`); `q_min < q_max`, within ±1000 rad for a revolute joint
+// (`MAX_JOINT_RANGE_RAD`), ±10 m for a prismatic one; `qd_max` in [1e-3, 100]
+// (`MAX_JOINT_VELOCITY`), `qdd_max` in [1e-3, 1e4] (`MAX_JOINT_ACCELERATION`), `qddd_max` in
+// [1e-3, 1e7] (`MAX_JOINT_JERK`), the lower bound `MIN_JOINT_LIMIT`: physical magnitudes, so
+// that no accepted model makes an output non-finite (a placeholder such as DBL_MAX is refused).
 typedef struct rg_joint_desc {
     // An `rg_joint_kind` value.
     int32_t kind;
@@ -788,14 +810,17 @@ rg_status rg_config_param_index(const char *name, size_t *index);
 rg_status rg_config_get_param(const rg_config *config, const char *name, double *value);
 
 // Sets the parameter `name` of `*config` to `value` after checking its kind (an integer, a
-// bool as 0.0 or 1.0) and its range; the error (`rg_last_error()`) names the parameter, e.g.
+// bool as 0.0 or 1.0), its range (`rg_config_param_info`) and |value| ≤ 1e9 for every parameter
+// (`MAX_PARAM_MAGNITUDE`: an unbounded range still refuses absurd values); the error
+// (`rg_last_error()`) names the parameter, e.g.
 // "alpha_max_m_s = -1 is out of range (0, inf) m/s". On error `*config` is unchanged. The
 // checks between parameters (`d_min_m < d_max_m`, the periods) are `rg_config_validate`'s.
 rg_status rg_config_set_param(rg_config *config, const char *name, double value);
 
-// Checks what `rg_controller_new` checks: `struct_size`, the range of every field and the
-// checks between fields (`d_min_m < d_max_m`, `sample_period_s <= setpoint_period_s <=
-// stale_after_s`); the error names the parameter(s).
+// Checks what `rg_controller_new` checks: `struct_size`, the range of every field (its table
+// range and within ±1e9) and the checks between fields (`d_min_m < d_max_m`, `sample_period_s <=
+// setpoint_period_s <= stale_after_s`, at most 200 samples per setpoint: `setpoint_period_s /
+// sample_period_s <= 200`, `MAX_SAMPLES_PER_SETPOINT`); the error names the parameter(s).
 rg_status rg_config_validate(const rg_config *config);
 
 // A controller for `model` (copied) with `config` (NULL: defaults).
@@ -824,7 +849,8 @@ rg_status rg_controller_get_config(struct rg_controller *controller, rg_config *
 rg_status rg_controller_set_base_frame_name(struct rg_controller *controller, const char *name);
 
 // Registers a frame targets may be expressed in, by its pose in the base frame
-// (`base_T_frame`). Call at initialisation (it allocates). Writes the frame's id.
+// (`base_T_frame`), its position within 10 m of the base frame's origin (`MAX_POSITION_M`) and
+// its quaternion of norm 1 ± 1e-3. Call at initialisation (it allocates). Writes the frame's id.
 rg_status rg_controller_add_frame(struct rg_controller *controller,
                                   const char *name,
                                   const double *base_T_frame_position_m,
@@ -851,14 +877,20 @@ rg_status rg_controller_clear_target(struct rg_controller *controller);
 
 // Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
 // Rejects NULL, a stamp beyond ±1e10 s or non-finite, a width that is non-finite or outside
-// [0, 10] m; on error nothing changes.
+// [0, 10] m; on error nothing changes. Only the newest report counts (see `rg_gripper_state`
+// for what `moving` and `holding` must mean): report after every change, at least once per
+// planner period while a command is executing; a closure with no report that has stopped moving
+// within `gripper_timeout_s` of the grasp event counts as empty.
 rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
                                           const struct rg_gripper_state *state);
 
 // Reports the external force on the tool (the pick's compliant closure: once in contact
 // while closing, the tool yields to it; see `pick_closing_compliance_m_s_per_n`). Rejects
 // NULL, a stamp beyond ±1e10 s or non-finite, a component non-finite or beyond ±1e4 N; on
-// error nothing changes. Reports older than `external_force_timeout_s` are not used.
+// error nothing changes. Reports older than `external_force_timeout_s` (0.1 s by default) are
+// not used: report faster than 1 / `external_force_timeout_s` (10 Hz), best once per planner
+// period (60 Hz; franka_state_controller publishes `F_ext` at 30 Hz by default). The frame is
+// the base frame: see `rg_external_force`.
 rg_status rg_controller_set_external_force(struct rg_controller *controller,
                                            const struct rg_external_force *force);
 
@@ -871,16 +903,24 @@ rg_status rg_controller_request_stop(struct rg_controller *controller);
 // Ends a stop requested by `rg_controller_request_stop`.
 rg_status rg_controller_resume(struct rg_controller *controller);
 
-// Sets the clearance query asked about the waypoints of EE⁺ at every update (NULL callback:
-// no obstacles). `user` is passed back unchanged.
+// Sets the clearance query asked about the tool and the waypoints of EE⁺ (NULL callback: no
+// obstacles). `user` is passed back unchanged. How often `rg_controller_update` calls it:
+// `rg_controller_update`'s documentation.
 rg_status rg_controller_set_clearance_callback(struct rg_controller *controller,
                                                rg_clearance_fn callback,
                                                void *user);
 
 // One planner cycle at controller time `t_s` (finite, within ±1e10 s, never decreasing) with
 // the measured joint positions `q_rad[0..n_q]` and, optionally (NULL), velocities
-// `qd_rad_s[0..n_qd]`. Writes `*output` only on success; a rejected cycle changes no state.
-// Calls the clearance callback once.
+// `qd_rad_s[0..n_qd]`. Each position must lie within its joint's range widened by 0.1 rad (or m;
+// `Q_RANGE_TOLERANCE`: a robot braking at its limit is measured slightly beyond it), within
+// ±1000 rad for a continuous joint; each velocity within 2 × its joint's velocity limit
+// (`MEASURED_VELOCITY_FACTOR`); else `RG_ERR_OUT_OF_RANGE`. Writes `*output` only on success; a
+// rejected cycle changes no state. The clearance callback: with `law` `RG_LAW_OURS`, called
+// exactly once in a cycle that tracks a target (at most 256 points: the tool, then the waypoints
+// of EE⁺ up to `d_max_m` plus one `waypoint_spacing_m` ahead), not at all in a rejected cycle,
+// without a target, with a stale target (older than `target_timeout_s` while the motion needs
+// it) or a stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
 rg_status rg_controller_update(struct rg_controller *controller,
                                double t_s,
                                const double *q_rad,
@@ -910,8 +950,9 @@ rg_status rg_controller_path_minus(struct rg_controller *controller,
 // thread; "" after a success. Valid until the next such call on this thread.
 const char *rg_last_error(void);
 
-// A stream at rest at `q_rad[0..n]` for `model`'s limits, with the stream parameters of
-// `config` (NULL: defaults).
+// A stream at rest at `q_rad[0..n]` (each within its joint's range ± 0.1 rad) for `model`'s
+// limits, with the stream parameters of `config` (NULL: defaults; validated as
+// `rg_config_validate` does, so at most 200 samples per setpoint).
 rg_status rg_interpolator_new(const struct rg_model *model,
                               const rg_config *config,
                               const double *q_rad,
@@ -924,8 +965,9 @@ void rg_interpolator_free(struct rg_interpolator *interpolator);
 // The message of the last failed call on this interpolator.
 const char *rg_interpolator_last_error(const struct rg_interpolator *interpolator);
 
-// A new setpoint `qd_rad_s[0..n]` from the planner, taking effect from the next sample;
-// `q_measured_rad` (NULL allowed, else `n_q` = DoF) resynchronises the position estimate
+// A new setpoint `qd_rad_s[0..n]` from the planner, taking effect from the next sample (any
+// finite value: the stream clamps it to what the limits allow); `q_measured_rad` (NULL allowed,
+// else `n_q` = DoF, each within its joint's range ± 0.1 rad) resynchronises the position estimate
 // used to brake before position limits. Allocation-free.
 rg_status rg_interpolator_set_setpoint(struct rg_interpolator *interpolator,
                                        const double *qd_rad_s,
@@ -946,15 +988,32 @@ rg_status rg_interpolator_dof(struct rg_interpolator *interpolator, size_t *dof)
 // Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
 rg_status rg_interpolator_request_stop(struct rg_interpolator *interpolator);
 
-// Restarts the stream at `q_rad[0..n_q]` with the joints moving at `qd_rad_s[0..n_qd]` (a
-// controller taking over a moving robot): it continues from that velocity and ramps down
-// inside the limits until the next setpoint. A velocity beyond a joint's limit is
-// `RG_ERR_OUT_OF_RANGE`; on error nothing changes. Allocation-free.
+// Restarts the stream at `q_rad[0..n_q]` (each within its joint's range ± 0.1 rad) with the
+// joints moving at `qd_rad_s[0..n_qd]` (a controller taking over a moving robot): it continues
+// from that velocity and ramps down inside the limits until the next setpoint. Any velocity up
+// to the joint's full limit is accepted and braked inside the full limits: above `limit_margin`
+// × the limit the joint brakes to rest at the margined acceleration and jerk first, and takes
+// setpoints again once at rest. A velocity beyond a joint's limit is `RG_ERR_OUT_OF_RANGE`; on
+// error nothing changes. Allocation-free.
 rg_status rg_interpolator_restart(struct rg_interpolator *interpolator,
                                   const double *q_rad,
                                   size_t n_q,
                                   const double *qd_rad_s,
                                   size_t n_qd);
+
+// The stream's future if no setpoint, stop or restart comes, without changing the stream: the
+// samples `rg_interpolator_sample` would emit, sample k in `qd_rad_s[k·dof .. (k+1)·dof]`, until
+// the stream is stopped (its last sample, all zeros, included) or `capacity` samples are
+// written. Writes the count to `*n_samples` and, if `state` is non-NULL, the stream state after
+// the last one (`RG_STREAM_STOPPED` unless `capacity` was too small). For a consumer that
+// executes timestamped samples ahead of time: what it holds always ends at rest inside the
+// limits. `capacity · dof` doubles beyond the address space is `RG_ERR_OUT_OF_RANGE`.
+// Allocation-free, O(capacity); no lock, log or callback.
+rg_status rg_interpolator_preview(struct rg_interpolator *interpolator,
+                                  double *qd_rad_s,
+                                  size_t capacity,
+                                  size_t *n_samples,
+                                  rg_stream_state *state);
 
 // The joint position implied by the emitted stream (`q_rad[0..n]`).
 rg_status rg_interpolator_position_estimate(struct rg_interpolator *interpolator,
@@ -987,7 +1046,9 @@ rg_status rg_rotation_to_quaternion(const double *rotation_row_major, double *qu
 rg_status rg_model_new_panda(struct rg_model **out);
 
 // A model from `n` joint descriptions ordered base → tip (fixed joints allowed and folded
-// in), at most 256. The number of actuated joints must be 6 or 7.
+// in), at most 256 (`RG_ERR_OUT_OF_RANGE` beyond). The number of actuated joints must be 6 or 7.
+// Each description within the bounds of `rg_joint_desc` (origins within 10 m, limits of
+// physical magnitude), else `RG_ERR_INVALID_MODEL` naming the joint and the bound.
 rg_status rg_model_new_from_joints(const struct rg_joint_desc *joints,
                                    size_t n,
                                    struct rg_model **out);
@@ -1006,6 +1067,7 @@ rg_status rg_model_limits(struct rg_model *model, struct rg_joint_limits *limits
 // "flange" is the frame the described chain ends in (for `rg_model_new_panda`,
 // `panda_hand_tcp`; for a joint array, the child frame of its last joint). It replaces any
 // previous offset (it does not compose with it). Use it for another gripper or a grasp depth.
+// The position within 10 m of the flange (`MAX_POSITION_M`), the quaternion of norm 1 ± 1e-3.
 rg_status rg_model_set_tool(struct rg_model *model,
                             const double *position_m,
                             const double *quat_xyzw);

@@ -854,6 +854,14 @@ class Interpolator {
   Status restart(Span<const double> q_rad, Span<const double> qd_rad_s) noexcept {
     return status(rg_interpolator_restart(get(), q_rad.data(), q_rad.size(), qd_rad_s.data(), qd_rad_s.size()));
   }
+  /// The stream's future if no command comes (it is unchanged): the samples `sample` would emit,
+  /// dof values each, into `qd_rad_s` (whole samples: size() / dof of them) until stopped (the
+  /// last, all zeros, included) or full; `*n_samples` how many, `*state` (if non-NULL) the state
+  /// after the last. Allocation-free.
+  Status preview(Span<double> qd_rad_s, std::size_t* n_samples, StreamState* state = nullptr) noexcept {
+    return status(
+        rg_interpolator_preview(get(), qd_rad_s.data(), dof_ == 0 ? 0 : qd_rad_s.size() / dof_, n_samples, state));
+  }
   /// The joint position implied by the emitted stream, into `q_rad` (dof entries).
   Status position_estimate(Span<double> q_rad) noexcept {
     return status(rg_interpolator_position_estimate(get(), q_rad.data(), q_rad.size()));

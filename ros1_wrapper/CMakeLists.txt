@@ -36,7 +36,7 @@ message(STATUS "reactive_grasp_ros: core ${REACTIVE_GRASP_VERSION} (ABI ${REACTI
 # ---------------------------------------------------------------------------------------
 # ROS.
 set(rg_catkin_components
-  roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs
+  roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs trajectory_msgs
   tf2 tf2_ros tf2_geometry_msgs urdf dynamic_reconfigure message_generation)
 find_package(catkin REQUIRED COMPONENTS ${rg_catkin_components})
 find_package(octomap REQUIRED)
@@ -99,7 +99,7 @@ generate_dynamic_reconfigure_options(cfg/ReactiveGrasp.cfg)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES reactive_grasp_ros_core
-  CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs tf2 tf2_ros
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs trajectory_msgs tf2 tf2_ros
                  tf2_geometry_msgs urdf dynamic_reconfigure message_runtime
   DEPENDS OCTOMAP)
 
@@ -117,6 +117,7 @@ add_library(reactive_grasp_ros_core
   src/urdf_chain.cpp
   src/joint_state_mapper.cpp
   src/realtime_stream.cpp
+  src/trajectory_command.cpp
   src/octomap_clearance.cpp
   src/parameters.cpp
   src/clearance_setup.cpp
@@ -246,7 +247,7 @@ if(CATKIN_ENABLE_TESTING)
   # The map, the joint-state mapping, the 1 kHz stream, and the units the node and the plugin
   # share (parameters, conversions, the session with its state machine and status).
   foreach(t test_octomap_clearance test_joint_state_mapper test_realtime_stream test_parameters test_conversions
-            test_grasp_session test_interaction test_gripper)
+            test_grasp_session test_interaction test_gripper test_trajectory_command)
     catkin_add_gtest(${t} test/${t}.cpp)
     target_link_libraries(${t} reactive_grasp_ros_core)
   endforeach()
@@ -288,6 +289,16 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/sim_ros_control_force.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_topic_path.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control
                   reactive_grasp_node)
+      # The node's trajectory command path into a real joint_trajectory_controller, under a CPU hog.
+      find_package(joint_trajectory_controller QUIET)
+      if(joint_trajectory_controller_FOUND)
+        add_executable(cpu_hog EXCLUDE_FROM_ALL test/cpu_hog.cpp)
+        target_link_libraries(cpu_hog Threads::Threads)
+        add_rostest(test/sim_trajectory_path.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control
+                    reactive_grasp_node cpu_hog)
+      else()
+        message(STATUS "reactive_grasp_ros: joint_trajectory_controller not found: sim_trajectory_path is not built")
+      endif()
     endif()
   endif()
 endif()

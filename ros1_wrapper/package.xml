@@ -22,6 +22,7 @@
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>std_srvs</depend>
+  <depend>trajectory_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
@@ -42,6 +43,8 @@
   <depend>actionlib</depend>
   <depend>franka_gripper</depend>
 
+  <!-- The trajectory command path's rostest runs a real joint_trajectory_controller. -->
+  <test_depend>joint_trajectory_controller</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 

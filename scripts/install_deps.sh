@@ -21,8 +21,9 @@ packages=(
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev
   # catkin_tools: scripts/ros_test.sh builds and tests with `catkin build` / `catkin test`.
   catkin-tools
-  # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers.
-  libangles-dev
+  # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers;
+  # joint_trajectory_controller (and the node's trajectory command path: trajectory_msgs).
+  libangles-dev libtrajectory-msgs-dev libactionlib-dev
   # The Python binding and the MuJoCo harness (scripts/physics_env.sh makes a venv from PyPI pins).
   python3-venv
 )

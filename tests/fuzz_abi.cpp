@@ -8,6 +8,10 @@
 //   - RG_OK: every output is finite (the planner output's documented +inf "none" aside);
 //   - a failure writes nothing: outputs are canary-filled before and compared byte for byte
 //     after (RG_ERR_BUFFER_TOO_SMALL writes only the size needed), and a message is set;
+//   - restarts at 0.5-1 x every joint's velocity limit stay inside the model's full velocity,
+//     acceleration and jerk limits; a model built from hostile joint descriptions, if accepted,
+//     gives a finite restarted stream and finite planner cycles; a preview is finite, within its
+//     capacity, and leaves the stream as it was;
 //   - recovery: after every call a normal cycle on the same handles (controller update,
 //     interpolator setpoint + sample, forward kinematics) gives RG_OK and finite outputs;
 //   - nothing on stdout / stderr from the library.
@@ -157,6 +161,77 @@ int32_t clear_blocked(void* user, const double*, std::size_t n, double* c) {
   return 0;
 }
 
+/// A stream restarted at `qd` (a robot moving steadily at it), sampled `n` times: every sample
+/// finite, and inside the model's full velocity, acceleration and jerk limits (finite differences
+/// over the sample period, as the robot checks them) from the restart's velocity on.
+void restart_stays_inside(rg_interpolator* itp, const rg_joint_limits& l, const double* qd, int n) {
+  const double dt = 1e-3;  // the default rg_config's sample_period_s
+  double y[3][7];
+  for (int k = 0; k < 7; ++k) y[0][k] = y[1][k] = qd[k];
+  for (int s = 0; s < n; ++s) {
+    if (rg_interpolator_sample(itp, y[2], 7, nullptr) != RG_OK) {
+      fail("rg_interpolator_restart", std::string("sample: ") + rg_interpolator_last_error(itp));
+      return;
+    }
+    for (std::size_t k = 0; k < l.dof; ++k) {
+      const double v = y[2][k], a = (y[2][k] - y[1][k]) / dt, j = (y[2][k] - 2 * y[1][k] + y[0][k]) / (dt * dt);
+      const double slack = 1.0 + 1e-9;
+      if (!std::isfinite(v) || std::fabs(v) > l.qd_max_rad_s[k] * slack || std::fabs(a) > l.qdd_max_rad_s2[k] * slack ||
+          std::fabs(j) > l.qddd_max_rad_s3[k] * slack) {
+        fail("rg_interpolator_restart", "sample " + std::to_string(s) + " joint " + std::to_string(k) + ": v " +
+                                            std::to_string(v) + " a " + std::to_string(a) + " j " + std::to_string(j) +
+                                            " beyond the limits");
+        return;
+      }
+    }
+    std::memcpy(y[0], y[1], sizeof y[0]);
+    std::memcpy(y[1], y[2], sizeof y[1]);
+  }
+}
+
+/// A model that rg_model_new_from_joints accepted: a stream restarted at up to its velocity limits
+/// and a few planner cycles give finite outputs (a limit near DBL_MAX once gave NaN with RG_OK).
+void accepted_model_is_finite(rg_model* m) {
+  rg_joint_limits l;
+  std::size_t dof = 0;
+  if (rg_model_limits(m, &l) != RG_OK || rg_model_dof(m, &dof) != RG_OK) {
+    fail("rg_model_new_from_joints", "an accepted model has no limits");
+    return;
+  }
+  double q[7] = {0}, qd[7] = {0};
+  for (std::size_t k = 0; k < dof; ++k) {
+    const bool bounded = std::isfinite(l.q_min_rad[k]) && std::isfinite(l.q_max_rad[k]);
+    q[k] = bounded ? 0.5 * l.q_min_rad[k] + 0.5 * l.q_max_rad[k] : 0.0;
+    qd[k] = (k % 2 == 0 ? 0.5 : -1.0) * l.qd_max_rad_s[k];
+  }
+  rg_interpolator* i = nullptr;
+  if (rg_interpolator_new(m, nullptr, q, dof, &i) == RG_OK) {
+    if (rg_interpolator_restart(i, q, dof, qd, dof) != RG_OK) fail("rg_model_new_from_joints", "restart refused");
+    double y[7];
+    for (int s = 0; s < 50; ++s) {
+      if (rg_interpolator_sample(i, y, dof, nullptr) != RG_OK) break;
+      for (std::size_t k = 0; k < dof; ++k)
+        if (!std::isfinite(y[k])) {
+          fail("rg_model_new_from_joints", "an accepted model's restarted stream is not finite");
+          s = 50;
+          break;
+        }
+    }
+    rg_interpolator_free(i);
+  }
+  rg_controller* c = nullptr;
+  if (rg_controller_new(m, nullptr, &c) == RG_OK) {
+    const double down[4] = {1.0, 0.0, 0.0, 0.0}, goal[3] = {0.5, 0.1, 0.3};
+    rg_controller_set_target(c, 0.0, 0, goal, down);
+    for (int k = 1; k <= 3; ++k) {
+      rg_planner_output o;
+      if (rg_controller_update(c, k / 60.0, q, dof, qd, dof, &o) == RG_OK && !planner_output_finite(o))
+        fail("rg_model_new_from_joints", "an accepted model's planner output is not finite");
+    }
+    rg_controller_free(c);
+  }
+}
+
 /// One thread: its own model, controller and interpolator, `iterations` hostile calls.
 void run(std::uint64_t seed, long iterations) {
   Rng r{seed};
@@ -202,7 +277,7 @@ void run(std::uint64_t seed, long iterations) {
   };
 
   for (long it = 0; it < iterations; ++it) {
-    const int fn = static_cast<int>(r.below(35));
+    const int fn = static_cast<int>(r.below(37));
     switch (fn) {
       case 0: {  // rg_controller_update
         double q[7], qd[7];
@@ -501,9 +576,10 @@ void run(std::uint64_t seed, long iterations) {
         const std::size_t n = r.chance(0.7) ? 6 + r.below(3) : hostile_len(r, 7);
         const rg_status s =
             rg_model_new_from_joints(null_j ? nullptr : j, n <= 8 ? n : (n > 1000 ? n : 8), null_out ? nullptr : &m2);
-        if (check("rg_model_new_from_joints", s, null_j || null_out, rg_last_error(), n < 6 || n > 7))
+        if (check("rg_model_new_from_joints", s, null_j || null_out, rg_last_error(), n < 6 || n > 7)) {
+          accepted_model_is_finite(m2);
           rg_model_free(m2);
-        else if (!is_canary(m2))
+        } else if (!is_canary(m2))
           fail("rg_model_new_from_joints", "a failed call wrote the handle");
         break;
       }
@@ -629,6 +705,46 @@ void run(std::uint64_t seed, long iterations) {
         const rg_status s = rg_controller_set_external_force(null_c ? nullptr : ctl, null_f ? nullptr : &f);
         if (check("rg_controller_set_external_force", s, null_c || null_f, rg_controller_last_error(ctl), bad) && bad)
           fail("rg_controller_set_external_force", "a force outside the header's range gave RG_OK");
+        break;
+      }
+      case 34: {  // rg_interpolator_restart at 0.5-1 x every joint's velocity limit: inside the limits
+        rg_joint_limits l;
+        rg_model_limits(model, &l);
+        double qd[7];
+        for (int k = 0; k < 7; ++k) qd[k] = (r.chance(0.5) ? -1.0 : 1.0) * r.uniform(0.5, 1.0) * l.qd_max_rad_s[k];
+        if (r.chance(0.2)) qd[r.below(7)] = l.qd_max_rad_s[0] * (r.chance(0.5) ? 1.0 : -1.0);
+        if (!check("rg_interpolator_restart", rg_interpolator_restart(itp, q_ready, 7, qd, 7), false,
+                   rg_interpolator_last_error(itp)))
+          break;
+        restart_stays_inside(itp, l, qd, 300);
+        break;
+      }
+      case 35: {  // rg_interpolator_preview
+        std::size_t capacity = r.chance(0.6) ? r.below(3000) : hostile_len(r, 7);
+        const bool fits = capacity <= 4096;
+        Out buf(fits ? 7 * capacity : 7);
+        std::size_t count;
+        fill_canary(count);
+        rg_stream_state state;
+        const bool null_b = r.chance(0.05) && capacity > 0, null_n = r.chance(0.05);
+        const rg_status s = rg_interpolator_preview(itp, null_b ? nullptr : buf.v.data(), capacity,
+                                                    null_n ? nullptr : &count, r.chance(0.3) ? nullptr : &state);
+        if (check("rg_interpolator_preview", s, null_b || null_n, rg_interpolator_last_error(itp), !fits)) {
+          if (!fits) {
+            fail("rg_interpolator_preview", "RG_OK for a capacity no buffer has");
+          } else if (count > capacity || (capacity > 0 && count == 0)) {
+            fail("rg_interpolator_preview", "a count outside [1, capacity]");
+          } else if (!buf.finite(7 * count)) {
+            fail("rg_interpolator_preview", "RG_OK, not finite");
+          } else if (count > 0) {
+            double next[7];  // the stream is unchanged: its next sample is the preview's first
+            rg_interpolator_sample(itp, next, 7, nullptr);
+            if (std::memcmp(next, buf.v.data(), sizeof next) != 0)
+              fail("rg_interpolator_preview", "the stream changed, or its future differs");
+          }
+        } else if (!buf.untouched() || !is_canary(count)) {
+          fail("rg_interpolator_preview", "a failed call wrote its output");
+        }
         break;
       }
       default: {  // a few more normal cycles: long streams between the hostile calls

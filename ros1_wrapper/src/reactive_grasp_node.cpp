@@ -64,6 +64,7 @@
 #include "reactive_grasp_ros/realtime_stream.h"
 #include "reactive_grasp_ros/reconfigure.h"
 #include "reactive_grasp_ros/status.h"
+#include "reactive_grasp_ros/trajectory_command.h"
 #include "reactive_grasp_ros/urdf_chain.h"
 
 namespace rg = reactive_grasp;
@@ -165,7 +166,12 @@ class ReactiveGraspNode {
     // ROS interfaces.
     // 100 samples (0.1 s) as ~stream: with 10, a CPU hog made the publisher drop commands (issue 11)
     // while ~stream kept all of them. What the receiver keeps is its own queue's business.
-    command_pub_ = nh_.advertise<std_msgs::Float64MultiArray>(p.command_topic, 100);
+    if (p.command_mode == "trajectory") {
+      // One message per command (60 Hz), each the whole future: the newest is all that counts.
+      command_pub_ = nh_.advertise<trajectory_msgs::JointTrajectory>(p.command_topic, 10);
+    } else {
+      command_pub_ = nh_.advertise<std_msgs::Float64MultiArray>(p.command_topic, 100);
+    }
     stream_pub_ = pnh_.advertise<StreamSample>("stream", 100);
     status_pub_ = pnh_.advertise<Status>("status", 10);
     grasp_pub_ = pnh_.advertise<std_msgs::Empty>("grasp", 10);
@@ -224,7 +230,18 @@ class ReactiveGraspNode {
     stream_ = std::make_unique<RealtimeStream>(*model_, config_, rg::Span<const double>(q.data(), dof_));
     running_.store(true);
     planner_running_.store(true);
-    stream_thread_ = std::thread(&ReactiveGraspNode::stream_loop, this);
+    if (params_.wrapper.command_mode == "trajectory") {
+      // The measured positions lag the stream by the lead: the stream's own integral is what the
+      // trajectory controller executes.
+      stream_->set_position_resync(false);
+      trajectory_ = std::make_unique<TrajectoryCommand>(
+          joint_names_, config_.sample_period_s,
+          static_cast<std::size_t>(std::lround(params_.wrapper.trajectory_horizon_s / config_.sample_period_s)),
+          q.data());
+      stream_thread_ = std::thread(&ReactiveGraspNode::trajectory_loop, this);
+    } else {
+      stream_thread_ = std::thread(&ReactiveGraspNode::stream_loop, this);
+    }
     planner_thread_ = std::thread(&ReactiveGraspNode::planner_loop, this);
     ROS_INFO("reactive_grasp: running (planner %.0f Hz, stream %.0f Hz, commands on %s)",
              1.0 / config_.setpoint_period_s, 1.0 / config_.sample_period_s, command_pub_.getTopic().c_str());
@@ -247,6 +264,10 @@ class ReactiveGraspNode {
     }
     running_.store(false);
     if (stream_thread_.joinable()) stream_thread_.join();
+    if (trajectory_truncated_.load() > 0) {
+      ROS_ERROR("reactive_grasp: %llu trajectories did not reach rest within trajectory/horizon (raise it)",
+                static_cast<unsigned long long>(trajectory_truncated_.load()));
+    }
   }
 
  private:
@@ -469,14 +490,7 @@ class ReactiveGraspNode {
 
   void stream_loop() {
     const WrapperParams& p = params_.wrapper;
-    if (p.realtime_priority > 0) {
-      sched_param sp{};
-      sp.sched_priority = p.realtime_priority;
-      if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) {
-        ROS_WARN("reactive_grasp: could not set SCHED_FIFO priority %d for the 1 kHz thread (running without)",
-                 p.realtime_priority);
-      }
-    }
+    set_realtime_priority(p.realtime_priority);
     const long period_ns = std::lround(config_.sample_period_s * 1e9);
     std_msgs::Float64MultiArray cmd;
     cmd.layout.dim.resize(1);
@@ -524,6 +538,74 @@ class ReactiveGraspNode {
     }
   }
 
+  // ---------------------------------------------------------------------------------------
+  // The 1 kHz stream thread of command_mode "trajectory" (trajectory_command.h): the same stream,
+  // published as timestamped trajectories. Sample k is stamped at its deadline plus the lead, on
+  // ROS time; samples are never skipped (their stamps are the schedule). After a wake-up later
+  // than the lead the controller has already executed the samples it held, the last message's
+  // future without a new command: they are emitted without one too, so that the stream stays what
+  // the robot did, and the command is taken by the first sample still ahead of the controller.
+
+  void trajectory_loop() {
+    const WrapperParams& p = params_.wrapper;
+    set_realtime_priority(p.realtime_priority);
+    const long period_ns = std::lround(config_.sample_period_s * 1e9);
+    const long long lead_ns = std::llround(p.trajectory_lead_s * 1e9);
+    StreamSample diag;
+    diag.velocity.assign(dof_, 0.0);
+    std::array<double, RG_MAX_DOF> qd{};
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    const timespec mono0 = next;
+    const ros::Time ros0 = ros::Time::now();
+    bool first = true;  // the first message: the stream at rest
+    while (running_.load(std::memory_order_relaxed)) {
+      add_ns(next, period_ns);
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      const long long late_ns = std::max(0LL, diff_ns(now, next));
+      const long long due = 1 + late_ns / period_ns;
+      if (late_ns > max_latency_ns_.load(std::memory_order_relaxed))
+        max_latency_ns_.store(late_ns, std::memory_order_relaxed);
+      if (due > 1) late_wakeups_.fetch_add(1, std::memory_order_relaxed);
+      // Samples [0, executed) of the due ones were due at the controller already.
+      const long long executed = late_ns > lead_ns ? (late_ns - lead_ns) / period_ns + 1 : 0;
+      if (executed > 0) overruns_.fetch_add(1, std::memory_order_relaxed);
+      for (long long k = 0; k < due; ++k) {
+        const RealtimeStream::Sample s = stream_->tick(qd.data(), k >= executed);
+        trajectory_->advance(qd.data());
+        if (p.publish_stream_diagnostics) {
+          diag.header.stamp = ros::Time::now();
+          diag.index = s.index;
+          diag.state = static_cast<uint8_t>(s.state);
+          for (std::size_t i = 0; i < dof_; ++i) diag.velocity[i] = qd[i];
+          stream_pub_.publish(diag);
+        }
+        // At once: the samples still due in this wake-up continue the future it carries.
+        if (s.applied_command || first) {
+          ros::Duration due_at;
+          due_at.fromNSec(diff_ns(next, mono0) + k * period_ns + lead_ns);
+          if (trajectory_->build(*stream_, ros0 + due_at)) {
+            command_pub_.publish(trajectory_->message());
+            if (!trajectory_->ends_at_rest()) trajectory_truncated_.fetch_add(1, std::memory_order_relaxed);
+          }
+          first = false;
+        }
+      }
+      add_ns(next, period_ns * (due - 1));
+    }
+  }
+
+  static void set_realtime_priority(int priority) {
+    if (priority <= 0) return;
+    sched_param sp{};
+    sp.sched_priority = priority;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) {
+      ROS_WARN("reactive_grasp: could not set SCHED_FIFO priority %d for the 1 kHz thread (running without)", priority);
+    }
+  }
+
   ros::NodeHandle nh_, pnh_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
@@ -552,6 +634,8 @@ class ReactiveGraspNode {
   std::unique_ptr<ExternalForceLink> force_;
 
   std::unique_ptr<RealtimeStream> stream_;
+  std::unique_ptr<TrajectoryCommand> trajectory_;  // command_mode "trajectory"
+  std::atomic<std::uint64_t> trajectory_truncated_{0};
   std::atomic<bool> running_{false};
   std::atomic<bool> planner_running_{false};
   std::atomic<std::uint64_t> overruns_{0};

@@ -33,18 +33,28 @@ bool RealtimeStream::restart(const double* q_rad, const double* qd_rad_s) noexce
   return true;
 }
 
-RealtimeStream::Sample RealtimeStream::tick(double* qd_rad_s) noexcept {
+std::size_t RealtimeStream::preview(double* qd_rad_s, std::size_t capacity, rg_stream_state* state) noexcept {
+  std::size_t n = 0;
+  if (!interpolator_.preview({qd_rad_s, capacity * dof_}, &n, state).ok()) {
+    errors_.fetch_add(1, std::memory_order_relaxed);
+    return 0;
+  }
+  return n;
+}
+
+RealtimeStream::Sample RealtimeStream::tick(double* qd_rad_s, bool apply_command) noexcept {
   Sample s;
   s.ok = true;
-  if (commands_.update()) {
+  if (apply_command && commands_.update()) {
     const Command& c = commands_.read_buffer();
     if (c.seq != applied_seq_) {
       applied_seq_ = c.seq;
       s.applied_command = true;
       reactive_grasp::Status st;
       if (c.kind == Command::kSetpoint) {
-        st = c.has_q ? interpolator_.set_setpoint({c.qd_rad_s.data(), dof_}, {c.q_rad.data(), dof_})
-                     : interpolator_.set_setpoint({c.qd_rad_s.data(), dof_});
+        st = c.has_q && resync_positions_
+                 ? interpolator_.set_setpoint({c.qd_rad_s.data(), dof_}, {c.q_rad.data(), dof_})
+                 : interpolator_.set_setpoint({c.qd_rad_s.data(), dof_});
       } else if (c.kind == Command::kStop) {
         st = interpolator_.request_stop();
       }

@@ -9,9 +9,9 @@
 // limits (finite differences over the cycle period, across controller switches and held commands):
 // ~command_check (std_srvs/Trigger) answers whether it held so far, with the peak ratios; ~reset
 // with std_srvs/Trigger ~reset_command_check. /joint_states is published at ~publish_rate.
-// ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update() (the
-// running controllers' update() included) over the last 2048 cycles: median and p99, measured,
-// never asserted.
+// With ~schedule_clock the controllers' time is the loop's schedule (a robot's clock), not
+// ros::Time::now() at each cycle. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update()
+// (the running controllers' update() included) over the last 2048 cycles: median and p99, measured, never asserted.
 //
 // The Franka Hand as in sim_robot_node (sim_hand_driver.h): the gripper commands on a topic drive
 // the finger joints, which /joint_states carries after the arm's. With ~hand_joint_states_topic
@@ -92,6 +92,10 @@ int main(int argc, char** argv) {
   pnh.param("rate", rate, rate);
   pnh.param("lag", lag_s, lag_s);
   pnh.param("publish_rate", publish_rate, publish_rate);
+  // ~schedule_clock: the controllers' clock (the time cm.update gets) is the loop's schedule, as
+  // a robot's real-time loop keeps it, rather than when this process got the CPU (the default).
+  bool schedule_clock = false;
+  pnh.param("schedule_clock", schedule_clock, schedule_clock);
   urdf::Model urdf;
   std::string missing;
   if (!urdf.initParam("robot_description") || !model.set_limits(urdf, &missing)) {
@@ -184,6 +188,8 @@ int main(int argc, char** argv) {
   const long publish_every = std::max(1L, std::lround(rate / publish_rate));
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
+  const timespec mono0 = next;
+  const ros::Time ros0 = ros::Time::now();
   std::uint64_t tick = 0, overruns = 0;
   ROS_INFO("sim_hw: %zu joints, controller_manager at %.0f Hz, lag %.4f s", names.size(), rate, lag_s);
   while (ros::ok()) {
@@ -201,7 +207,14 @@ int main(int argc, char** argv) {
     // Simulated time advances by one period per cycle, as on a robot's fixed-rate loop.
     timespec t0{}, t1{};
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    cm.update(ros::Time::now(), ros::Duration(dt));
+    ros::Time cycle_time = ros::Time::now();
+    if (schedule_clock) {
+      ros::Duration since;
+      since.fromNSec((static_cast<long long>(next.tv_sec) - mono0.tv_sec) * 1000000000LL +
+                     (next.tv_nsec - mono0.tv_nsec));
+      cycle_time = ros0 + since;
+    }
+    cm.update(cycle_time, ros::Duration(dt));
     clock_gettime(CLOCK_MONOTONIC, &t1);
     {
       std::lock_guard<std::mutex> lock(check_mutex);

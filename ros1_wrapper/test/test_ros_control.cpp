@@ -381,15 +381,15 @@ TEST(SimRosControlForce, FrankasFExtIsRotatedIntoTheBaseAndNegated) {
       << "no error naming external_force/sign";
 }
 
-// The node's command topic into a real JointGroupVelocityController (test/sim_topic_path.test).
-TEST(SimTopicPath, TheNodeDrivesAJointGroupVelocityController) {
+/// The node (not the plugin) drives sim_hw_node through `path`: a grasp event, then the pick DONE
+/// with sim_hw_node's simulated hand closed on the 5 cm cube. Returns the sim's command check.
+std::string node_grasps_and_picks(const char* path, bool* within_limits) {
   ros::NodeHandle nh;
   std::atomic<int> grasps{0};
   ros::Subscriber sub =
       nh.subscribe<std_msgs::Empty>("/reactive_grasp/grasp", 10, [&](const std_msgs::Empty::ConstPtr&) { ++grasps; });
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  // The node's pick with sim_hw_node's simulated hand: DONE, the fingers stalled on the 5 cm cube.
   std::mutex m;
   std::uint8_t phase = 0;
   double width = -1.0;
@@ -403,23 +403,37 @@ TEST(SimTopicPath, TheNodeDrivesAJointGroupVelocityController) {
         width = finger_width_of(*js);
       });
   Watch w;
-  EXPECT_TRUE(w.wait_for([&] { return grasps.load() >= 1; }, 40.0)) << "no grasp event through the topic path";
+  EXPECT_TRUE(w.wait_for([&] { return grasps.load() >= 1; }, 40.0)) << "no grasp event through the " << path;
   EXPECT_TRUE(w.wait_for(
       [&] {
         std::lock_guard<std::mutex> lock(m);
         return phase == Status::PHASE_DONE;
       },
       20.0))
-      << "the pick did not finish; phase " << static_cast<int>(phase);
+      << "the pick did not finish through the " << path << "; phase " << static_cast<int>(phase);
   {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_NEAR(width, 0.05, 1e-9) << "sim_hw_node's hand did not close on the cube";
   }
+  const std::string report = command_check(within_limits);
+  ::testing::Test::RecordProperty("command_check", report);
+  std::printf("sim_hw command check (%s): %s\n", path, report.c_str());
+  return report;
+}
+
+// The node's command topic into a real JointGroupVelocityController (test/sim_topic_path.test).
+TEST(SimTopicPath, TheNodeDrivesAJointGroupVelocityController) {
   bool ok = false;
-  const std::string report = command_check(&ok);
-  (void)ok;
-  RecordProperty("command_check", report);  // reported: ROS delivery timing reaches the joints here
-  std::printf("sim_hw command check (topic path): %s\n", report.c_str());
+  node_grasps_and_picks("topic path", &ok);
+  (void)ok;  // reported, not asserted: ROS delivery timing reaches the joints on this path
+}
+
+// The node's trajectory command path into a real joint_trajectory_controller under a CPU hog
+// (test/sim_trajectory_path.test): every command the joints got is inside the Franka limits.
+TEST(SimTrajectoryPath, TheNodeDrivesAJointTrajectoryControllerInsideTheLimitsUnderLoad) {
+  bool ok = false;
+  const std::string report = node_grasps_and_picks("trajectory path", &ok);
+  EXPECT_TRUE(ok) << report;
 }
 
 int main(int argc, char** argv) {

@@ -579,7 +579,7 @@ config_table! {
         gripper_width_m: f64 = 0.08, "m", (gt 0.0, lt INF);
         /// Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width).
         gripper_grasp_width_m: f64 = 0.05, "m", (ge 0.0, lt INF);
-        /// Pick: finger speed of the gripper commands.
+        /// Pick: speed of the gripper commands, the rate of the opening between the fingers (franka_gripper's Move and Grasp speed; each finger at half).
         gripper_speed_m_s: f64 = 0.05, "m/s", (gt 0.0, lt INF);
         /// Pick: grasp force of the close command.
         gripper_force_n: f64 = 20.0, "N", (gt 0.0, lt INF);

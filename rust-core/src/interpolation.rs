@@ -305,6 +305,25 @@ impl<const N: usize> Interpolator<N> {
         Ok(())
     }
 
+    /// The stream's future if no setpoint, stop or restart comes: the samples [`Self::sample`]
+    /// would emit, written into `qd_rad_s` until the stream is stopped (its last sample, all
+    /// zeros, included) or `qd_rad_s` is full; returns how many and the state after the last.
+    /// The stream itself is unchanged. For a consumer that executes timestamped samples ahead of
+    /// time (a trajectory controller): what it holds always ends at rest, inside the limits.
+    /// Allocation-free (a copy of the state on the stack); O(samples).
+    pub fn preview<'a>(&self, qd_rad_s: impl IntoIterator<Item = &'a mut [f64; N]>) -> (usize, StreamState) {
+        let mut it = self.clone();
+        let (mut n, mut state) = (0, it.state());
+        for y in qd_rad_s {
+            state = it.sample(y);
+            n += 1;
+            if state == StreamState::Stopped {
+                break;
+            }
+        }
+        (n, state)
+    }
+
     /// Emits the next 1 kHz sample into `qd_rad_s`. Real-time safe, O(1) per joint.
     ///
     /// Position guard: the segments brake before a position limit at the planner's step
@@ -796,6 +815,35 @@ mod tests {
                 assert!((out[i] + 0.2 * held[i]).abs() < 1e-9, "{fraction}: joint {i} at {}", out[i]);
             }
         }
+    }
+
+    /// The preview is what the stream then emits, to the last bit, ends at rest and changes nothing.
+    #[test]
+    fn preview_is_the_silent_future_and_changes_nothing() {
+        let limits = panda().limits;
+        let mut it = Interpolator::new(InterpolatorConfig::default(), &limits, &PANDA_Q_READY_RAD).unwrap();
+        let mut out = [0.0; 7];
+        it.set_setpoint(&[0.5, -0.4, 0.3, -0.2, 0.6, -0.5, 0.7], None).unwrap();
+        for _ in 0..5 {
+            it.sample(&mut out);
+        }
+        let before = it.clone();
+        let mut future = vec![[0.0; 7]; 3000];
+        let (n, state) = it.preview(future.iter_mut());
+        assert_eq!(state, StreamState::Stopped);
+        assert!(n > 60 && n < 3000, "{n} samples");
+        assert_eq!(future[n - 1], [0.0; 7]);
+        assert!(future[n - 2].iter().any(|v| *v != 0.0));
+        assert_eq!(it.output(), before.output());
+        for (k, expected) in future[..n].iter().enumerate() {
+            let state = it.sample(&mut out);
+            assert_eq!(state == StreamState::Stopped, k + 1 == n, "sample {k}: {state:?}");
+            assert_eq!(&out, expected, "sample {k}");
+        }
+        // A buffer too short: filled, still ramping down.
+        it.set_setpoint(&[0.5; 7], None).unwrap();
+        let (n, state) = it.preview(future[..10].iter_mut());
+        assert_eq!((n, state), (10, StreamState::Tracking));
     }
 
     #[test]

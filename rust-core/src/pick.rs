@@ -128,7 +128,7 @@ pub struct GripperRequest {
     pub command: GripperCommand,
     /// Opening for Open, the expected object width for Close.
     pub width_m: f64,
-    /// Finger speed.
+    /// Speed of the opening between the fingers (the width's rate, franka_gripper's `speed`).
     pub speed_m_s: f64,
     /// Grasp force for Close.
     pub force_n: f64,

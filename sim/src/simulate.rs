@@ -389,7 +389,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
 }
 
 /// The kinematic world's two-finger hand for the pick phases (`pick_enabled`): the opening
-/// moves toward the command at the commanded finger speed; closing stops on the object when
+/// moves toward the command at the commanded speed (the opening's rate); closing stops on the object when
 /// its centre lies within the opening's free play (the object's width `HAND_OBJECT_WIDTH_M`),
 /// and the hand then holds it; otherwise the fingers close fully (empty).
 #[derive(Debug, Clone, Copy)]

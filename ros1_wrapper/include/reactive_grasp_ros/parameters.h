@@ -41,6 +41,9 @@ struct WrapperParams {
   double joint_state_timeout_s = 0, tf_timeout_s = 0, tf_tolerance_s = 0;
   bool publish_stream_diagnostics = false, autostart = false;
   int realtime_priority = 0, max_catch_up = 0;
+  /// The command topic's message: "velocity" or "trajectory" (trajectory_command.h).
+  std::string command_mode;
+  double trajectory_lead_s = 0, trajectory_horizon_s = 0;
   double marker_rate_hz = 0, map_marker_rate_hz = 0;
   bool map_enabled = false;
   double map_resolution_m = 0, map_max_range_m = 0, map_clearance_margin_m = 0;

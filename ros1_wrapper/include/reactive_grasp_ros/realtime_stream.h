@@ -55,9 +55,20 @@ class RealtimeStream {
   void send_stop() noexcept;
 
   // Real-time side (one thread). noexcept, allocation- and lock-free.
-  /// Applies the newest planner command (if any) and writes the next sample into
-  /// `qd_rad_s[0..dof())`. On an interpolator error the output is zero and `ok` is false.
-  Sample tick(double* qd_rad_s) noexcept;
+  /// Applies the newest planner command (if any; with `apply_command` false it waits for the
+  /// next tick) and writes the next sample into `qd_rad_s[0..dof())`. On an interpolator error
+  /// the output is zero and `ok` is false.
+  Sample tick(double* qd_rad_s, bool apply_command = true) noexcept;
+
+  /// The stream's future if no command comes, without changing it (rg_interpolator_preview):
+  /// up to `capacity` samples of dof() values into `qd_rad_s`, until stopped (the last, all zeros,
+  /// included); returns how many (0 on an error). Allocation-free.
+  std::size_t preview(double* qd_rad_s, std::size_t capacity, rg_stream_state* state) noexcept;
+
+  /// false: setpoints no longer resynchronise the interpolator's position estimate with the
+  /// measured positions (for a consumer that executes the stream later than it is computed, whose
+  /// measured positions lag the stream). Call before the first tick.
+  void set_position_resync(bool resync) noexcept { resync_positions_ = resync; }
 
   /// Restarts the stream at the measured `q_rad` and `qd_rad_s` (dof entries): it continues from
   /// that velocity and ramps down until the next planner command; commands sent before are
@@ -81,6 +92,7 @@ class RealtimeStream {
   std::uint64_t next_seq_ = 1;     // planner-owned
   std::uint64_t applied_seq_ = 0;  // real-time-owned
   std::uint64_t index_ = 0;        // real-time-owned
+  bool resync_positions_ = true;
   std::atomic<std::uint64_t> samples_{0};
   std::atomic<std::int32_t> state_{RG_STREAM_STOPPED};
   std::atomic<std::uint64_t> errors_{0};

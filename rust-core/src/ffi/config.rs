@@ -151,7 +151,9 @@ pub unsafe extern "C" fn rg_config_get_param(
 }
 
 /// Sets the parameter `name` of `*config` to `value` after checking its kind (an integer, a
-/// bool as 0.0 or 1.0) and its range; the error (`rg_last_error()`) names the parameter, e.g.
+/// bool as 0.0 or 1.0), its range (`rg_config_param_info`) and |value| ≤ 1e9 for every parameter
+/// (`MAX_PARAM_MAGNITUDE`: an unbounded range still refuses absurd values); the error
+/// (`rg_last_error()`) names the parameter, e.g.
 /// "alpha_max_m_s = -1 is out of range (0, inf) m/s". On error `*config` is unchanged. The
 /// checks between parameters (`d_min_m < d_max_m`, the periods) are `rg_config_validate`'s.
 #[unsafe(no_mangle)]
@@ -168,9 +170,10 @@ pub unsafe extern "C" fn rg_config_set_param(config: *mut rg_config, name: *cons
     })
 }
 
-/// Checks what `rg_controller_new` checks: `struct_size`, the range of every field and the
-/// checks between fields (`d_min_m < d_max_m`, `sample_period_s <= setpoint_period_s <=
-/// stale_after_s`); the error names the parameter(s).
+/// Checks what `rg_controller_new` checks: `struct_size`, the range of every field (its table
+/// range and within ±1e9) and the checks between fields (`d_min_m < d_max_m`, `sample_period_s <=
+/// setpoint_period_s <= stale_after_s`, at most 200 samples per setpoint: `setpoint_period_s /
+/// sample_period_s <= 200`, `MAX_SAMPLES_PER_SETPOINT`); the error names the parameter(s).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_config_validate(config: *const rg_config) -> rg_status {
     guarded(|| {

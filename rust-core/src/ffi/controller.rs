@@ -159,7 +159,8 @@ pub unsafe extern "C" fn rg_controller_set_base_frame_name(
 }
 
 /// Registers a frame targets may be expressed in, by its pose in the base frame
-/// (`base_T_frame`). Call at initialisation (it allocates). Writes the frame's id.
+/// (`base_T_frame`), its position within 10 m of the base frame's origin (`MAX_POSITION_M`) and
+/// its quaternion of norm 1 ± 1e-3. Call at initialisation (it allocates). Writes the frame's id.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_add_frame(
     controller: *mut rg_controller,
@@ -226,7 +227,10 @@ pub unsafe extern "C" fn rg_controller_clear_target(controller: *mut rg_controll
 
 /// Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
 /// Rejects NULL, a stamp beyond ±1e10 s or non-finite, a width that is non-finite or outside
-/// [0, 10] m; on error nothing changes.
+/// [0, 10] m; on error nothing changes. Only the newest report counts (see `rg_gripper_state`
+/// for what `moving` and `holding` must mean): report after every change, at least once per
+/// planner period while a command is executing; a closure with no report that has stopped moving
+/// within `gripper_timeout_s` of the grasp event counts as empty.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_gripper_state(
     controller: *mut rg_controller,
@@ -243,7 +247,10 @@ pub unsafe extern "C" fn rg_controller_set_gripper_state(
 /// Reports the external force on the tool (the pick's compliant closure: once in contact
 /// while closing, the tool yields to it; see `pick_closing_compliance_m_s_per_n`). Rejects
 /// NULL, a stamp beyond ±1e10 s or non-finite, a component non-finite or beyond ±1e4 N; on
-/// error nothing changes. Reports older than `external_force_timeout_s` are not used.
+/// error nothing changes. Reports older than `external_force_timeout_s` (0.1 s by default) are
+/// not used: report faster than 1 / `external_force_timeout_s` (10 Hz), best once per planner
+/// period (60 Hz; franka_state_controller publishes `F_ext` at 30 Hz by default). The frame is
+/// the base frame: see `rg_external_force`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_external_force(
     controller: *mut rg_controller,
@@ -284,8 +291,9 @@ pub unsafe extern "C" fn rg_controller_resume(controller: *mut rg_controller) ->
     })
 }
 
-/// Sets the clearance query asked about the waypoints of EE⁺ at every update (NULL callback:
-/// no obstacles). `user` is passed back unchanged.
+/// Sets the clearance query asked about the tool and the waypoints of EE⁺ (NULL callback: no
+/// obstacles). `user` is passed back unchanged. How often `rg_controller_update` calls it:
+/// `rg_controller_update`'s documentation.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_clearance_callback(
     controller: *mut rg_controller,
@@ -301,8 +309,15 @@ pub unsafe extern "C" fn rg_controller_set_clearance_callback(
 
 /// One planner cycle at controller time `t_s` (finite, within ±1e10 s, never decreasing) with
 /// the measured joint positions `q_rad[0..n_q]` and, optionally (NULL), velocities
-/// `qd_rad_s[0..n_qd]`. Writes `*output` only on success; a rejected cycle changes no state.
-/// Calls the clearance callback once.
+/// `qd_rad_s[0..n_qd]`. Each position must lie within its joint's range widened by 0.1 rad (or m;
+/// `Q_RANGE_TOLERANCE`: a robot braking at its limit is measured slightly beyond it), within
+/// ±1000 rad for a continuous joint; each velocity within 2 × its joint's velocity limit
+/// (`MEASURED_VELOCITY_FACTOR`); else `RG_ERR_OUT_OF_RANGE`. Writes `*output` only on success; a
+/// rejected cycle changes no state. The clearance callback: with `law` `RG_LAW_OURS`, called
+/// exactly once in a cycle that tracks a target (at most 256 points: the tool, then the waypoints
+/// of EE⁺ up to `d_max_m` plus one `waypoint_spacing_m` ahead), not at all in a rejected cycle,
+/// without a target, with a stale target (older than `target_timeout_s` while the motion needs
+/// it) or a stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_update(
     controller: *mut rg_controller,

@@ -42,8 +42,9 @@ macro_rules! with_interp {
     };
 }
 
-/// A stream at rest at `q_rad[0..n]` for `model`'s limits, with the stream parameters of
-/// `config` (NULL: defaults).
+/// A stream at rest at `q_rad[0..n]` (each within its joint's range ± 0.1 rad) for `model`'s
+/// limits, with the stream parameters of `config` (NULL: defaults; validated as
+/// `rg_config_validate` does, so at most 200 samples per setpoint).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_interpolator_new(
     model: *const rg_model,
@@ -83,8 +84,9 @@ pub unsafe extern "C" fn rg_interpolator_last_error(interpolator: *const rg_inte
     last_error_of(interpolator, c"interpolator is NULL")
 }
 
-/// A new setpoint `qd_rad_s[0..n]` from the planner, taking effect from the next sample;
-/// `q_measured_rad` (NULL allowed, else `n_q` = DoF) resynchronises the position estimate
+/// A new setpoint `qd_rad_s[0..n]` from the planner, taking effect from the next sample (any
+/// finite value: the stream clamps it to what the limits allow); `q_measured_rad` (NULL allowed,
+/// else `n_q` = DoF, each within its joint's range ± 0.1 rad) resynchronises the position estimate
 /// used to brake before position limits. Allocation-free.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_interpolator_set_setpoint(
@@ -161,10 +163,13 @@ pub unsafe extern "C" fn rg_interpolator_request_stop(interpolator: *mut rg_inte
     })
 }
 
-/// Restarts the stream at `q_rad[0..n_q]` with the joints moving at `qd_rad_s[0..n_qd]` (a
-/// controller taking over a moving robot): it continues from that velocity and ramps down
-/// inside the limits until the next setpoint. A velocity beyond a joint's limit is
-/// `RG_ERR_OUT_OF_RANGE`; on error nothing changes. Allocation-free.
+/// Restarts the stream at `q_rad[0..n_q]` (each within its joint's range ± 0.1 rad) with the
+/// joints moving at `qd_rad_s[0..n_qd]` (a controller taking over a moving robot): it continues
+/// from that velocity and ramps down inside the limits until the next setpoint. Any velocity up
+/// to the joint's full limit is accepted and braked inside the full limits: above `limit_margin`
+/// × the limit the joint brakes to rest at the margined acceleration and jerk first, and takes
+/// setpoints again once at rest. A velocity beyond a joint's limit is `RG_ERR_OUT_OF_RANGE`; on
+/// error nothing changes. Allocation-free.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_interpolator_restart(
     interpolator: *mut rg_interpolator,
@@ -183,6 +188,42 @@ pub unsafe extern "C" fn rg_interpolator_restart(
         let q = slice_in!(q_rad, n_q, "q_rad");
         let qd = slice_in!(qd_rad_s, n_qd, "qd_rad_s");
         with_interp!(i, it => run(it, q, qd))
+    })
+}
+
+/// The stream's future if no setpoint, stop or restart comes, without changing the stream: the
+/// samples `rg_interpolator_sample` would emit, sample k in `qd_rad_s[k·dof .. (k+1)·dof]`, until
+/// the stream is stopped (its last sample, all zeros, included) or `capacity` samples are
+/// written. Writes the count to `*n_samples` and, if `state` is non-NULL, the stream state after
+/// the last one (`RG_STREAM_STOPPED` unless `capacity` was too small). For a consumer that
+/// executes timestamped samples ahead of time: what it holds always ends at rest inside the
+/// limits. `capacity · dof` doubles beyond the address space is `RG_ERR_OUT_OF_RANGE`.
+/// Allocation-free, O(capacity); no lock, log or callback.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_interpolator_preview(
+    interpolator: *mut rg_interpolator,
+    qd_rad_s: *mut f64,
+    capacity: usize,
+    n_samples: *mut usize,
+    state: *mut rg_stream_state,
+) -> rg_status {
+    fn run<const N: usize>(it: &Interpolator<N>, buf: &mut [f64]) -> (usize, rg_stream_state) {
+        // `buf` holds whole samples (its length is capacity · N): every chunk converts.
+        it.preview(buf.chunks_exact_mut(N).filter_map(|c| <&mut [f64; N]>::try_from(c).ok()))
+    }
+    with_handle(interpolator, |i| {
+        let count = ref_out!(n_samples, "n_samples");
+        let len = capacity.checked_mul(i.dof()).ok_or(Error::OutOfRange {
+            what: "capacity (samples of dof doubles: capacity × dof overflows size_t)",
+            value: capacity as f64,
+        })?;
+        let buf = slice_out!(qd_rad_s, len, "qd_rad_s");
+        let (n, s) = with_interp!(i, it => run(it, buf));
+        *count = n;
+        if let Some(st) = unsafe { state.as_mut() } {
+            *st = s;
+        }
+        Ok(())
     })
 }
 

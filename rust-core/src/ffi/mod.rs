@@ -138,7 +138,13 @@ pub const RG_FLAG_CARTESIAN_SPEED_CAPPED: u32 = 64;
 
 /// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
 /// acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
-/// chain; `kind` is an `rg_joint_kind` value.
+/// chain; `kind` is an `rg_joint_kind` value. Accepted (else `RG_ERR_INVALID_MODEL` naming the
+/// joint and the bound, `RG_ERR_NON_FINITE` for NaN/Inf): the origin within 10 m of the parent
+/// frame (`MAX_POSITION_M`); `q_min < q_max`, within ±1000 rad for a revolute joint
+/// (`MAX_JOINT_RANGE_RAD`), ±10 m for a prismatic one; `qd_max` in [1e-3, 100]
+/// (`MAX_JOINT_VELOCITY`), `qdd_max` in [1e-3, 1e4] (`MAX_JOINT_ACCELERATION`), `qddd_max` in
+/// [1e-3, 1e7] (`MAX_JOINT_JERK`), the lower bound `MIN_JOINT_LIMIT`: physical magnitudes, so
+/// that no accepted model makes an output non-finite (a placeholder such as DBL_MAX is refused).
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct rg_joint_desc {
@@ -227,7 +233,8 @@ pub struct rg_planner_output {
     pub gripper_command: i32,
     /// Target opening for OPEN; the expected object width (a hint) for CLOSE.
     pub gripper_width_m: f64,
-    /// Finger speed.
+    /// Speed of the opening between the fingers (the width's rate of change, franka_gripper's
+    /// Move and Grasp `speed`: each finger moves at half of it).
     pub gripper_speed_m_s: f64,
     /// Grasp force for CLOSE.
     pub gripper_force_n: f64,
@@ -236,6 +243,18 @@ pub struct rg_planner_output {
 }
 
 /// What the caller reports about the gripper (`rg_controller_set_gripper_state`).
+///
+/// `moving` must be true from the moment a command (a change of `gripper_command` or
+/// `gripper_width_m`) is sent until the motion it started has finished, including the time
+/// before the hand starts: a report with `moving` false stamped at or after the grasp event's
+/// cycle is the closure's outcome (`holding` true: lift; false: the closure was empty, retry or
+/// fail), and a report of a hand at rest, open (not `holding`, `width_m` at least 0.9 ×
+/// `gripper_width_m`), lets the descent start. After a successful closure, a report with `moving`
+/// false and `holding` false is a slip. `holding` is the hand's judgement that it holds an
+/// object: with franka_gripper, the last grasp action succeeded (the fingers stopped within the
+/// grasp goal's epsilon of its width: the epsilon is the caller's, the grasp width is
+/// `gripper_grasp_width_m`), no open since, and the width not below the grasp width minus the
+/// inner epsilon.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct rg_gripper_state {
@@ -251,7 +270,10 @@ pub struct rg_gripper_state {
 }
 
 /// What the caller reports about the external force on the tool
-/// (`rg_controller_set_external_force`).
+/// (`rg_controller_set_external_force`), in the base frame. franka_ros' `F_ext` (libfranka's
+/// `K_F_ext_hat_K`) is expressed in the stiffness frame `<arm_id>_K`, not the base frame: rotate
+/// it into the base frame (libfranka's `O_F_ext_hat_K` is the same force in the base frame), and
+/// negate it (see `base_force_n`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct rg_external_force {

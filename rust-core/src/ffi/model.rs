@@ -55,7 +55,9 @@ pub unsafe extern "C" fn rg_model_new_panda(out: *mut *mut rg_model) -> rg_statu
 }
 
 /// A model from `n` joint descriptions ordered base → tip (fixed joints allowed and folded
-/// in), at most 256. The number of actuated joints must be 6 or 7.
+/// in), at most 256 (`RG_ERR_OUT_OF_RANGE` beyond). The number of actuated joints must be 6 or 7.
+/// Each description within the bounds of `rg_joint_desc` (origins within 10 m, limits of
+/// physical magnitude), else `RG_ERR_INVALID_MODEL` naming the joint and the bound.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_new_from_joints(
     joints: *const rg_joint_desc,
@@ -160,6 +162,7 @@ pub unsafe extern "C" fn rg_model_limits(model: *mut rg_model, limits: *mut rg_j
 /// "flange" is the frame the described chain ends in (for `rg_model_new_panda`,
 /// `panda_hand_tcp`; for a joint array, the child frame of its last joint). It replaces any
 /// previous offset (it does not compose with it). Use it for another gripper or a grasp depth.
+/// The position within 10 m of the flange (`MAX_POSITION_M`), the quaternion of norm 1 ± 1e-3.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_set_tool(
     model: *mut rg_model,
