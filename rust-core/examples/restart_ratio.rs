@@ -1,3 +1,9 @@
+//! The peak acceleration and jerk of a restarted stream, as ratios of the Panda's full limits
+//! (finite differences over 1 ms from the restart's velocity on), for restarts at a fraction of
+//! every joint's velocity limit (alternating signs) with `limit_margin` 0.9 and 1.0. A measurement,
+//! not a test (the tests assert the bound: `restart_above_the_margined_velocity_brakes_inside_the_full_limits`).
+//!
+//!     cargo run -p reactive_grasp --example restart_ratio
 use reactive_grasp::interpolation::{Interpolator, InterpolatorConfig};
 use reactive_grasp::model::panda;
 fn main() {
