@@ -59,7 +59,7 @@ CORE_PARAMS = [
     ("pick_max_attempts", "integer", "", "Pick: attempts before the pick fails (an empty closure or a slip starts the next one).", 3, 1, 100, False, False),
     ("gripper_width_m", "real", "m", "Pick: gripper opening commanded while approaching and retreating.", 0.08, 0, None, True, True),
     ("gripper_grasp_width_m", "real", "m", "Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width).", 0.05, 0, None, False, True),
-    ("gripper_speed_m_s", "real", "m/s", "Pick: finger speed of the gripper commands.", 0.05, 0, None, True, True),
+    ("gripper_speed_m_s", "real", "m/s", "Pick: speed of the gripper commands, the rate of the opening between the fingers (franka_gripper's Move and Grasp speed; each finger at half).", 0.05, 0, None, True, True),
     ("gripper_force_n", "real", "N", "Pick: grasp force of the close command.", 20, 0, None, True, True),
     ("gripper_timeout_s", "real", "s", "Pick: a closure without a settled gripper report for this long counts as empty.", 3, 0, None, True, True),
     ("pick_closing_compliance_m_s_per_n", "real", "m/s/N", "Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding.", 0.002, 0, None, False, True),

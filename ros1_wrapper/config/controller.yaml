@@ -21,6 +21,10 @@ tf_tolerance: 0.5  # else use the newest transform if it is at most this far fro
 autostart: true  # track as soon as a target comes (false: hold still until ~start)
 realtime_priority: 0  # > 0: SCHED_FIFO priority of the 1 kHz thread; [0, 99] (node only)
 max_catch_up: 10  # samples emitted back to back after a late wake-up, then resynchronise; [1, 1000] (node only)
+command_mode: "velocity"  # velocity: std_msgs/Float64MultiArray per sample (JointGroupVelocityController; delivery jitter reaches the joints); trajectory: trajectory_msgs/JointTrajectory (joint_trajectory_controller), samples stamped trajectory/lead ahead, each message ending at rest; one of velocity|trajectory (node only)
+trajectory:
+  lead: 0.1  # command_mode trajectory: samples are stamped this far ahead of their computation (delivery delays up to it reach no joint; it adds as much latency); [0.001, 10] s (node only)
+  horizon: 3  # command_mode trajectory: the longest future a message carries (the stream's ramp to rest must fit); [0.1, 10] s (node only)
 marker_rate: 10  # ~markers: EE-, EE+, blocked waypoint, interaction cylinder; (0, 1000] Hz (node only)
 map_marker_rate: 2  # ~markers: occupied voxels (0: never); [0, 1000] Hz (node only)
 map:
@@ -121,7 +125,7 @@ pick_lift_carry_s: 0.3  # Pick: the lift carries on with the object's velocity (
 pick_max_attempts: 3  # Pick: attempts before the pick fails (an empty closure or a slip starts the next one); [1, 100] (integer)
 gripper_width_m: 0.08  # Pick: gripper opening commanded while approaching and retreating; (0, inf) m
 gripper_grasp_width_m: 0.05  # Pick: expected object width sent with the close command (a hint, e.g. franka_gripper's grasp width); [0, inf) m
-gripper_speed_m_s: 0.05  # Pick: finger speed of the gripper commands; (0, inf) m/s
+gripper_speed_m_s: 0.05  # Pick: speed of the gripper commands, the rate of the opening between the fingers (franka_gripper's Move and Grasp speed; each finger at half); (0, inf) m/s
 gripper_force_n: 20  # Pick: grasp force of the close command; (0, inf) N
 gripper_timeout_s: 3  # Pick: a closure without a settled gripper report for this long counts as empty; (0, inf) s
 pick_closing_compliance_m_s_per_n: 0.002  # Pick: while closing, once the reported external force on the tool exceeds pick_contact_force_n, the tool yields to it at this velocity per newton beyond that force (an admittance: the object held by the fingers and by its support or a person's hand cannot load the joint impedance up to the collision reflex); 0 = no yielding; [0, inf) m/s/N
