@@ -304,8 +304,15 @@ int main(void) {
   /* A controller taking over a moving robot: the stream restarts at its velocity and ramps down. */
   {
     double qd_moving[7] = {0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    static double future[7 * 2000];
+    size_t n_future = 0;
     CHECK_OK(rg_interpolator_restart(it, q, 7, qd_moving, 7));
+    /* Its future without a command: ramps to rest; the stream itself unchanged. */
+    CHECK_OK(rg_interpolator_preview(it, future, 2000, &n_future, &state));
+    CHECK(state == RG_STREAM_STOPPED && n_future > 1 && n_future < 2000);
+    CHECK(future[7 * (n_future - 1)] == 0.0);
     CHECK_OK(rg_interpolator_sample(it, qd, 7, &state));
+    CHECK(qd[0] == future[0]);
     CHECK(fabs(qd[0] - 0.1) < 0.01);
     for (k = 0; k < 1000; ++k) {
       CHECK_OK(rg_interpolator_sample(it, qd, 7, &state));

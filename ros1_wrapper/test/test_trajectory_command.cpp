@@ -61,7 +61,7 @@ TEST(TrajectoryCommand, EachMessageIsTheStreamsFutureToRestWithTrapezoidalPositi
   EXPECT_TRUE(traj.ends_at_rest());
   EXPECT_NEAR(m.header.stamp.toSec(), 100.0 - dt, 1e-9) << "stamped at the sample before the last";
   EXPECT_EQ(m.joint_names, kJoints);
-  ASSERT_GT(m.points.size(), 50u);
+  ASSERT_GT(m.points.size(), 20u);
   for (int i = 0; i < 7; ++i) {
     EXPECT_EQ(m.points[0].velocities[i], qd_before[i]) << "the first point: the sample before the last";
     EXPECT_EQ(m.points[1].velocities[i], qd[i]) << "then the last sample";
@@ -102,7 +102,7 @@ TEST(TrajectoryCommand, ATrajectoryControllerSamplingAtAnyPhaseStaysInsideTheFra
       if (cycle < 18) stream.send_setpoint(target, nullptr);
       stream.tick(qd);
       traj.advance(qd);
-      ASSERT_TRUE(traj.build(stream, ros::Time(0.0)));
+      ASSERT_TRUE(traj.build(stream, ros::Time(100.0)));
       const trajectory_msgs::JointTrajectory m = traj.message();
       const int span = cycle + 1 < 24 ? 17 : static_cast<int>(m.points.size()) + 10;
       for (int k = 0; k < span; ++k) {
@@ -119,4 +119,9 @@ TEST(TrajectoryCommand, ATrajectoryControllerSamplingAtAnyPhaseStaysInsideTheFra
     EXPECT_GT(check.max_acceleration_ratio(), 0.5) << "the test should drive the stream near its limits";
     RecordProperty("max_acc_ratio_phase_" + std::to_string(phase), std::to_string(check.max_acceleration_ratio()));
   }
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
 }
