@@ -21,12 +21,13 @@ packages=(
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev
   # catkin_tools: scripts/ros_test.sh builds and tests with `catkin build` / `catkin test`.
   catkin-tools
-  # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers.
-  libangles-dev
+  # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers;
+  # joint_trajectory_controller (and the node's trajectory command path: trajectory_msgs).
+  libangles-dev libtrajectory-msgs-dev libactionlib-dev
   # The vendored Franka stack (libfranka 0.9.2, franka_ros 0.10.1; scripts/franka_underlay.sh builds it):
   # Poco for libfranka, tf/tf2_msgs for franka_control, actionlib for franka_gripper/franka_control, and
   # the two nodes franka_control.launch starts beside franka_control_node (launch/franka.launch, franka_e2e).
-  libpoco-dev libtf-dev libtf2-msgs-dev libtrajectory-msgs-dev libactionlib-dev libactionlib-msgs-dev
+  libpoco-dev libtf-dev libtf2-msgs-dev libactionlib-msgs-dev
   ros-robot-state-publisher joint-state-publisher
   # franka_e2e's test node and the emulator (rospy): the message modules they import.
   python3-std-srvs python3-actionlib python3-geometry-msgs python3-rosgraph-msgs python3-std-msgs
