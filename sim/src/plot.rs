@@ -1,7 +1,9 @@
 //! Figures of one run, laid out like the paper's Figs. 12–13: the end-effector and
-//! target paths seen from above, the joint-velocity commands and the joint
-//! accelerations (finite differences of the commands over the 1 ms stream period), with
-//! the Franka limits as dashed lines.
+//! target paths in two views (from above, and from the side along the horizontal axis
+//! the path spans most), the joint-velocity commands and the joint accelerations
+//! (finite differences of the commands over the 1 ms stream period, drawn as their
+//! 50 ms mean with the band of their 1 ms extremes), with every joint's Franka limit as
+//! a dashed line.
 //!
 //! The format follows the file extension: `.svg` (no font needed: the viewer renders
 //! the text) or `.png` (rasterised here, so a TrueType font is loaded at run time from
@@ -24,7 +26,9 @@ use reactive_grasp::model::JointLimits;
 use crate::simulate::{RunResult, Trace};
 
 /// Size of the figure in pixels (SVG user units).
-pub const FIGURE_SIZE_PX: (u32, u32) = (1500, 900);
+pub const FIGURE_SIZE_PX: (u32, u32) = (1500, 1000);
+/// The window of the acceleration panel's mean (and of the band of its extremes).
+pub const ACCELERATION_WINDOW_S: f64 = 0.050;
 /// Environment variable naming the TrueType/OpenType font used for PNG output.
 pub const FONT_ENV: &str = "RGC_FONT";
 /// The font used for PNG output when `$RGC_FONT` is not set (package `fonts-dejavu-core`).
@@ -32,6 +36,9 @@ pub const DEFAULT_FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans
 
 const FONT: &str = "sans-serif";
 const TOOL_COLOR: RGBColor = RGBColor(31, 119, 180);
+/// The end effector's path while the obstacle is there (it clears the obstacle then, not the
+/// region the obstacle occupied before it appeared or after it left).
+const TOOL_NEAR_OBSTACLE_COLOR: RGBColor = RGBColor(8, 48, 107);
 const TARGET_COLOR: RGBColor = RGBColor(255, 127, 14);
 const OBSTACLE_COLOR: RGBColor = RGBColor(214, 39, 40);
 const LIMIT_COLOR: RGBColor = RGBColor(110, 110, 110);
@@ -411,6 +418,7 @@ fn draw_figure<DB: DrawingBackend>(
             y_desc: "joint velocity [rad/s]",
             data: &trace.qd_cmd_rad_s,
             limits: &limits.qd_max_rad_s,
+            mean_window_s: 0.0,
         },
         &trace.t_s,
         &events,
@@ -418,10 +426,11 @@ fn draw_figure<DB: DrawingBackend>(
     draw_joint_panel(
         &bottom,
         JointPanel {
-            caption: "Joint accelerations (finite differences of the commands, 1 ms)",
+            caption: "Joint accelerations (1 ms finite differences of the commands): 50 ms mean, band: their range",
             y_desc: "joint acceleration [rad/s²]",
             data: &trace.qdd_cmd_rad_s2,
             limits: &limits.qdd_max_rad_s2,
+            mean_window_s: ACCELERATION_WINDOW_S,
         },
         &trace.t_s,
         &events,
@@ -555,22 +564,53 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The two views of the path panel: from above (x–y), and from the side: the horizontal
+/// axis along which the end effector's path spans most, against z.
+fn path_views(trace: &Trace) -> [(usize, usize); 2] {
+    let span = |axis: usize| finite_bounds(trace.tool_m.iter().map(|p| p[axis])).map_or(0.0, |(lo, hi)| hi - lo);
+    let side = if span(1) > span(0) { 1 } else { 0 };
+    [(0, 1), (side, 2)]
+}
+
+const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+
 fn draw_path_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     result: &RunResult,
     trace: &Trace,
 ) -> DrawResult<DB> {
-    let body = area.titled("End-effector and target path (top view)", text_style(17.0))?;
-    let (_, h) = body.dim_in_pixel();
-    let (chart_area, legend_area) = body.split_vertically(h.saturating_sub(56));
-    let xy = |p: &[f64; 3]| (p[0], p[1]);
-    let tool: Vec<(f64, f64)> = thin(&trace.tool_m, 2000).iter().map(xy).collect();
-    let target: Vec<(f64, f64)> = thin(&trace.target_m, 2000).iter().map(xy).collect();
+    let (_, h) = area.dim_in_pixel();
+    let (views, legend_area) = area.split_vertically(h.saturating_sub(56));
+    let (_, hv) = views.dim_in_pixel();
+    let (top, side) = views.split_vertically(hv / 2);
+    let [top_axes, side_axes] = path_views(trace);
+    let legend = draw_path_view(&top, result, trace, top_axes, "End-effector and target path: top view")?;
+    let side_title = format!("Side view ({}–z)", AXIS_NAMES[side_axes.0]);
+    draw_path_view(&side, result, trace, side_axes, &side_title)?;
+    draw_legend(&legend_area, &legend, false, 12)
+}
+
+/// One view of the paths: coordinates `axes` of the base frame, equal scales. Returns the
+/// legend entries.
+fn draw_path_view<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    result: &RunResult,
+    trace: &Trace,
+    axes: (usize, usize),
+    caption: &str,
+) -> Result<Vec<LegendEntry>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let chart_area = area.titled(caption, text_style(16.0))?;
+    let (a, b) = axes;
+    let view = |p: &[f64; 3]| (p[a], p[b]);
+    let tool: Vec<(f64, f64)> = thin(&trace.tool_m, 2000).iter().map(view).collect();
+    let target: Vec<(f64, f64)> = thin(&trace.target_m, 2000).iter().map(view).collect();
+    // The obstacle is a sphere: a circle of its radius in every view.
     let circle: Option<Vec<(f64, f64)>> = result.obstacle.map(|o| {
+        let c = [o.center_m.x, o.center_m.y, o.center_m.z];
         (0..=72)
             .map(|k| {
-                let a = f64::from(k) * std::f64::consts::TAU / 72.0;
-                (o.center_m.x + o.radius_m * a.cos(), o.center_m.y + o.radius_m * a.sin())
+                let t = f64::from(k) * std::f64::consts::TAU / 72.0;
+                (c[a] + o.radius_m * t.cos(), c[b] + o.radius_m * t.sin())
             })
             .collect()
     });
@@ -579,16 +619,16 @@ fn draw_path_panel<DB: DrawingBackend>(
     let by = finite_bounds(all().map(|p| p.1)).unwrap_or((0.0, 1.0));
 
     let mut builder = ChartBuilder::on(&chart_area);
-    builder.margin(12).margin_right(20).x_label_area_size(44).y_label_area_size(64);
+    builder.margin(8).margin_right(20).x_label_area_size(40).y_label_area_size(64);
     let (pw, ph) = builder.build_cartesian_2d(0.0..1.0, 0.0..1.0)?.plotting_area().dim_in_pixel();
     let (xr, yr) = equal_ranges(bx, by, pw, ph);
     let mut chart = builder.build_cartesian_2d(xr, yr)?;
     chart
         .configure_mesh()
-        .x_desc("x [m]")
-        .y_desc("y [m]")
+        .x_desc(format!("{} [m]", AXIS_NAMES[a]))
+        .y_desc(format!("{} [m]", AXIS_NAMES[b]))
         .x_labels(8)
-        .y_labels(12)
+        .y_labels(8)
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
         .label_style(text_style(13.0))
@@ -612,20 +652,32 @@ fn draw_path_panel<DB: DrawingBackend>(
     }
     chart.draw_series(LineSeries::new(target.iter().copied(), TARGET_COLOR.stroke_width(2)))?;
     chart.draw_series(LineSeries::new(tool.iter().copied(), TOOL_COLOR.stroke_width(2)))?;
+    if let Some(o) = &result.obstacle {
+        let (k0, k1) = (trace.t_s.partition_point(|&t| t < o.appear_s), trace.t_s.partition_point(|&t| t < o.leave_s));
+        if k1 > k0 {
+            let present: Vec<(f64, f64)> = thin(&trace.tool_m[k0..k1], 2000).iter().map(view).collect();
+            chart.draw_series(LineSeries::new(present, TOOL_NEAR_OBSTACLE_COLOR.stroke_width(4)))?;
+            legend.push(LegendEntry::new(
+                Mark::Line,
+                TOOL_NEAR_OBSTACLE_COLOR,
+                "end effector while the obstacle is there",
+            ));
+        }
+    }
 
     let marks = [(&trace.tool_m, TOOL_COLOR), (&trace.target_m, TARGET_COLOR)];
     for (path, color) in marks {
-        chart.draw_series(std::iter::once(Circle::new(xy(&path[0]), 6, color.filled())))?;
+        chart.draw_series(std::iter::once(Circle::new(view(&path[0]), 6, color.filled())))?;
     }
     legend.push(LegendEntry::new(Mark::Dot, BLACK, "start"));
     if let Some(te) = result.grasp_event_s {
         let k = trace.t_s.partition_point(|&t| t < te).min(trace.t_s.len() - 1);
         for (path, color) in marks {
-            chart.draw_series(std::iter::once(Cross::new(xy(&path[k]), 7, color.stroke_width(3))))?;
+            chart.draw_series(std::iter::once(Cross::new(view(&path[k]), 7, color.stroke_width(3))))?;
         }
         legend.push(LegendEntry::new(Mark::Cross, BLACK, format!("grasp event ({te:.2} s)")));
     }
-    draw_legend(&legend_area, &legend, false, 12)
+    Ok(legend)
 }
 
 struct JointPanel<'a> {
@@ -633,6 +685,29 @@ struct JointPanel<'a> {
     y_desc: &'a str,
     data: &'a [[f64; 7]],
     limits: &'a [f64; 7],
+    /// Draw each joint as its mean over windows of this many seconds with the band of its
+    /// extremes in each window (a signal that changes every sample, read at a glance); 0:
+    /// the samples themselves (their min/max envelope, every peak kept).
+    mean_window_s: f64,
+}
+
+/// Per window of `width` samples of `y`: the middle time, the mean, the minimum and the maximum.
+fn window_stats(t: &[f64], y: impl Fn(usize) -> f64, width: usize) -> Vec<(f64, f64, f64, f64)> {
+    let width = width.max(1);
+    (0..t.len())
+        .step_by(width)
+        .map(|lo| {
+            let hi = (lo + width).min(t.len());
+            let (mut sum, mut min, mut max) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+            for k in lo..hi {
+                let v = y(k);
+                sum += v;
+                min = min.min(v);
+                max = max.max(v);
+            }
+            (0.5 * (t[lo] + t[hi - 1]), sum / (hi - lo) as f64, min, max)
+        })
+        .collect()
 }
 
 /// "J1–4", "J1,5", "J6–7": the joints sharing one limit value.
@@ -654,11 +729,10 @@ fn draw_joint_panel<DB: DrawingBackend>(
     let body = area.titled(panel.caption, text_style(17.0))?;
     let (w, _) = body.dim_in_pixel();
     let (chart_area, legend_area) = body.split_horizontally(w.saturating_sub(120));
-    let series: Vec<Vec<(f64, f64)>> = (0..7).map(|j| envelope(t, |k| panel.data[k][j], 1000)).collect();
     let peak = finite_bounds(panel.data.iter().flat_map(|row| row.iter().map(|v| v.abs()))).map_or(0.0, |b| b.1);
-    // Always show the lowest limit, so that the headroom is visible.
-    let lowest_limit = panel.limits.iter().copied().fold(f64::INFINITY, f64::min);
-    let y_max = 1.08 * peak.max(if lowest_limit.is_finite() { lowest_limit } else { 0.0 }).max(1e-6);
+    // Every joint's limit is in the range: a peak is read against its own joint's limit.
+    let highest_limit = finite_bounds(panel.limits.iter().copied()).map_or(0.0, |b| b.1);
+    let y_max = 1.08 * peak.max(highest_limit).max(1e-6);
     let t_end = t.last().copied().filter(|v| *v > 0.0).unwrap_or(1e-3);
 
     let mut chart = ChartBuilder::on(&chart_area)
@@ -702,7 +776,7 @@ fn draw_joint_panel<DB: DrawingBackend>(
     // Labelled in the right margin, outside the data.
     let label_style = text_style(12.0).color(&LIMIT_COLOR).pos(Pos::new(HPos::Left, VPos::Center));
     let (bx, by) = body.get_base_pixel();
-    for (v, joints) in values.iter().filter(|(v, _)| v.is_finite() && *v <= y_max) {
+    for (v, joints) in values.iter().filter(|(v, _)| v.is_finite()) {
         for s in [1.0, -1.0] {
             chart.draw_series(DashedLineSeries::new(
                 vec![(0.0, s * v), (t_end, s * v)],
@@ -721,8 +795,23 @@ fn draw_joint_panel<DB: DrawingBackend>(
         chart.draw_series(DashedLineSeries::new(vec![(te, -y_max), (te, y_max)], 4, 4, BLACK.stroke_width(1)))?;
         legend.push(LegendEntry::new(Mark::Dashed, BLACK, "grasp"));
     }
-    for (j, s) in series.into_iter().enumerate() {
-        chart.draw_series(LineSeries::new(s, JOINT_COLORS[j].stroke_width(1)))?;
+    let dt_s = if t.len() > 1 { (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64 } else { 1.0 };
+    let window = if panel.mean_window_s > 0.0 { (panel.mean_window_s / dt_s).round() as usize } else { 0 };
+    if window > 1 {
+        let stats: Vec<_> = (0..7).map(|j| window_stats(t, |k| panel.data[k][j], window)).collect();
+        for (j, s) in stats.iter().enumerate() {
+            let band: Vec<(f64, f64)> =
+                s.iter().map(|w| (w.0, w.3)).chain(s.iter().rev().map(|w| (w.0, w.2))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(band, JOINT_COLORS[j].mix(0.18).filled())))?;
+        }
+        for (j, s) in stats.iter().enumerate() {
+            chart.draw_series(LineSeries::new(s.iter().map(|w| (w.0, w.1)), JOINT_COLORS[j].stroke_width(2)))?;
+        }
+    } else {
+        for j in 0..7 {
+            let s = envelope(t, |k| panel.data[k][j], 1000);
+            chart.draw_series(LineSeries::new(s, JOINT_COLORS[j].stroke_width(1)))?;
+        }
     }
     // One entry per row: the strip is narrow.
     draw_legend(&legend_area, &legend, true, 24)
@@ -766,6 +855,52 @@ mod tests {
         assert!(!text.is_empty());
         assert!(text.contains("<svg"));
         assert!(text.contains("joint velocity [rad/s]"));
+        // Every joint's limit is drawn and labelled, both signs: J6 and J7's 20 rad/s² too.
+        let limits = panda().limits;
+        for (values, joints) in [(limits.qd_max_rad_s, "J5–7"), (limits.qdd_max_rad_s2, "J6–7")] {
+            let v = values[6];
+            for sign in ["+", "−"] {
+                let label = format!("{sign}{} {joints}", tick(&v));
+                assert!(text.contains(&label), "no limit label {label:?}");
+            }
+        }
+        // Two views of the path: the conveyor moves along y, so the side view is y–z.
+        assert!(text.contains("top view") && text.contains("Side view (y–z)"));
+        assert!(text.contains("z [m]"));
+    }
+
+    #[test]
+    fn the_side_view_is_along_the_axis_the_path_spans_most() {
+        let r = traced_run();
+        let trace = r.trace.as_ref().unwrap();
+        let span = |axis: usize| {
+            let (lo, hi) = finite_bounds(trace.tool_m.iter().map(|p| p[axis])).unwrap();
+            hi - lo
+        };
+        let [top, side] = path_views(trace);
+        assert_eq!(top, (0, 1));
+        assert_eq!(side.1, 2);
+        assert!(span(side.0) >= span(1 - side.0));
+    }
+
+    #[test]
+    fn window_stats_are_the_mean_and_the_extremes_of_each_window() {
+        // y = k mod 4 over 10 samples in windows of 4: [0,1,2,3], [0,1,2,3], [0,1].
+        let t: Vec<f64> = (0..10).map(|k| k as f64 * 1e-3).collect();
+        let w = window_stats(&t, |k| (k % 4) as f64, 4);
+        assert_eq!(w.len(), 3);
+        assert_eq!((w[0].1, w[0].2, w[0].3), (1.5, 0.0, 3.0));
+        assert!((w[0].0 - 1.5e-3).abs() < 1e-15);
+        assert_eq!((w[2].1, w[2].2, w[2].3), (0.5, 0.0, 1.0));
+        assert!((w[2].0 - 8.5e-3).abs() < 1e-15);
+        // The extremes bound every sample; the means are those of the samples.
+        let y = |k: usize| (k as f64 * 0.7).sin();
+        let t: Vec<f64> = (0..1000).map(|k| k as f64 * 1e-3).collect();
+        for (i, (_, mean, min, max)) in window_stats(&t, y, 10).into_iter().enumerate() {
+            let samples: Vec<f64> = (10 * i..10 * i + 10).map(y).collect();
+            assert!(samples.iter().all(|v| (min..=max).contains(v)));
+            assert!((mean - samples.iter().sum::<f64>() / 10.0).abs() < 1e-12);
+        }
     }
 
     #[test]
