@@ -1,4 +1,4 @@
-// The project's fuzz harness of the C ABI (issue 11): every function of reactive_grasp.h called
+// The project's fuzz harness of the C ABI: every function of reactive_grasp.h called
 // with hostile arguments drawn by a deterministic PRNG (splitmix64, fixed seed): NULL for each
 // pointer in turn, wrong lengths (0, off by one, SIZE_MAX, sizes whose byte count wraps), NaN,
 // ±Inf, denormals, ±1e300, ±1e308, DBL_MAX, out-of-range enums and parameters, several threads

@@ -939,7 +939,7 @@ TEST_F(ControllerMisuse, PathCopyReportsTheNeededSizeWhenTheBufferIsTooSmall) {
   }
 }
 
-// Issue 11 item 2: sizes whose byte count overflows are errors, never a wrapped computation, a
+// Sizes whose byte count overflows are errors, never a wrapped computation, a
 // panic (which would poison the controller) or output on stderr.
 TEST_F(ControllerMisuse, OverflowingSizesAreErrorsAndWriteNothingToStderr) {
   Q q = kQReady;

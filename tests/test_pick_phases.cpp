@@ -1,4 +1,4 @@
-// The pick phases (issue 13) through the C ABI: a kinematic loop (the arm follows the setpoint),
+// The pick phases through the C ABI: a kinematic loop (the arm follows the setpoint),
 // an object on a belt perceived every cycle, and a two-finger hand driven by gripper_command
 // that reports itself with rg_controller_set_gripper_state (holding when the object is centred
 // within the opening as the fingers close on it, empty otherwise).

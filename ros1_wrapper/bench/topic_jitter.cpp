@@ -1,4 +1,4 @@
-// What a robot sampling the node's 1 kHz command topic receives (issue 11): a benchmark tool,
+// What a robot sampling the node's 1 kHz command topic receives: a benchmark tool,
 // never a test. It subscribes to ~command (std_msgs/Float64MultiArray, TCP_NODELAY), records
 // every arrival, and samples the latest command every 1 ms on absolute deadlines, as a velocity
 // controller holding its last command does (zero-order hold). At the end it prints the

@@ -24,7 +24,7 @@ reactive_grasp_controller:
     # move, which the default (0.1 s) would read as a stall (test_gripper, franka_gripper's
     # cadence). 0.3 s spans three readings.
     stall_time: 0.3
-  # The compliant closure (issue 13): franka_state_controller's estimate of the external wrench,
+  # The compliant closure of the pick: franka_state_controller's estimate of the external wrench,
   # K_F_ext_hat_K in panda_K (franka_state_controller publishes that frame on tf), is the force the
   # robot exerts on the environment (libfranka issue #26, franka_ros issue #254): sign -1 makes it
   # the force on the robot the core expects; the controller rotates it into base_link with tf.

@@ -9,7 +9,7 @@ uint8 PHASE_IDLE=0
 uint8 PHASE_APPROACHING=1
 uint8 PHASE_GRASP_READY=2
 uint8 PHASE_STOPPING=3
-# The pick (issue 13; only with the core's pick_enabled): APPROACHING (to the pre-grasp) ->
+# The pick (only with the core's pick_enabled): APPROACHING (to the pre-grasp) ->
 # DESCENDING -> CLOSING -> LIFTING -> DONE; an empty closure or a slip: RETREATING, then
 # APPROACHING again (the next attempt); attempts exhausted: FAILED.
 uint8 PHASE_DESCENDING=4
@@ -97,7 +97,7 @@ bool gripper_moving
 bool gripper_holding            # holding, as reported to the core (the rule or the driver's flag)
 uint64 gripper_states_rejected  # gripper states the node or the core refused (the reason is logged)
 
-# The external force on the tool (external_force/topic; the pick's compliant closure, issue 13):
+# The external force on the tool (external_force/topic; the pick's compliant closure):
 # the last report handed to the core (rg_controller_set_external_force), rotated from its frame
 # into the base frame (header.frame_id) and multiplied by external_force/sign: the force the
 # environment exerts on the robot [N]. To check frame and sign on the robot: push the hand down

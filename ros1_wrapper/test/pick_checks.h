@@ -62,7 +62,7 @@ inline std::string timeline(const StatusLog& statuses) {
 
 /// What a pick run must show, given what the test measured.
 struct PickExpectation {
-  double object_width_m = 0.05;     ///< the simulated object (the issue's 5 cm cube)
+  double object_width_m = 0.05;     ///< the simulated object (a 5 cm cube)
   double lift_height_m = 0.0;       ///< the core's pick_lift_height_m
   double position_tolerance_m = 0;  ///< the core's grasp_position_tolerance_m (DONE fires within it)
 };

@@ -305,7 +305,7 @@ TEST(OctomapClearance, AMapOnTheDistanceTransformFollowsInsertionsAndClearing) {
 }
 #endif
 
-// Issue 11, item 5: the number of clouds that free a cell is the closed form of OctoMap's
+// The number of clouds that free a cell is the closed form of OctoMap's
 // probabilities (hit 0.7, miss 0.4, clamping max 0.971, occupancy threshold 0.5: each cloud whose
 // rays cross a cell adds logit(0.4) once; from logit(0.971) to below 0 that is
 // floor(3.5115 / 0.4055) + 1 = 9), computed here from the probabilities, not from the tree.

@@ -288,7 +288,7 @@ TEST(SimRosControlPick, ThePluginPicksTheObjectWithTheSimulatedHand) {
   // The expected lift: the controller's configuration (franka_control.yaml, else the core's default).
   const reactive_grasp::Config defaults;
   reactive_grasp_ros::test::PickExpectation e;
-  e.object_width_m = 0.05;  // sim_hw_node's default object: the 5 cm cube
+  e.object_width_m = 0.05;  // sim_hw_node's default object: a 5 cm cube
   e.lift_height_m = ros::param::param(ns + "pick_lift_height_m", defaults.pick_lift_height_m);
   e.position_tolerance_m = ros::param::param(ns + "grasp_position_tolerance_m", defaults.grasp_position_tolerance_m);
 

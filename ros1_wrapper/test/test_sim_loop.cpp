@@ -381,7 +381,7 @@ TEST(SimLoop, ThePickClosesTheHandOnTheObjectAndLiftsIt) {
   double position_tolerance_m = 0.0;  // DONE: within the grasp position tolerance of the lift's goal
   ASSERT_TRUE(ros::param::get("/reactive_grasp/pick_lift_height_m", lift_height_m)) << "the core's lift height";
   ASSERT_TRUE(ros::param::get("/reactive_grasp/grasp_position_tolerance_m", position_tolerance_m));
-  const double object_width_m = 0.05;  // sim_robot_node's default object: the issue's 5 cm cube
+  const double object_width_m = 0.05;  // sim_robot_node's default object: a 5 cm cube
   ASSERT_TRUE(wait_until_running(o)) << "no stream / status from reactive_grasp_node";
   ASSERT_TRUE(o.wait_for([&] { return o.first_target_s > 0.0; }, 20.0)) << "no conveyor target";
   const bool done = o.wait_for([&] { return o.status.phase == Status::PHASE_DONE; }, kPhotocellDeadline + 10.0);
@@ -646,7 +646,7 @@ long rss_kb_of(const std::string& name) {
   return rss;
 }
 
-// Soak (sim_soak.test, issue 11): rounds of a grasp with everything that goes wrong at once: a
+// Soak (sim_soak.test): rounds of a grasp with everything that goes wrong at once: a
 // ball moving across the path, a second one where no ray of the camera passes (only
 // map/forget_after can clear it), bad targets between the good ones (NaN, a zero quaternion, an
 // unknown frame, 1e6 m), and joint states paused for 1 s. After each round's disturbances end,

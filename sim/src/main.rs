@@ -80,7 +80,8 @@ struct BenchArgs {
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
 
-    /// Directory for the Markdown tables, the CSVs and the plots (created if missing).
+    /// Directory for the Markdown tables, the CSVs and the plots (created if missing; the
+    /// default is rgc-bench in the current directory; the run says where it wrote).
     #[arg(long, value_name = "DIR", default_value = "rgc-bench")]
     out: PathBuf,
 
@@ -131,7 +132,7 @@ struct RunArgs {
     #[arg(long, value_name = "SEED", allow_negative_numbers = true, help = format!("Seed of the perception noise and of the scenario's random motion [default: {}]", defaults().seed))]
     seed: Option<u64>,
 
-    /// The pick phases (issue 13) with the kinematic hand: pre-grasp, descent, closure, lift, retry (the
+    /// The pick phases with the kinematic hand: pre-grasp, descent, closure, lift, retry (the
     /// trial succeeds when the library reports the pick done).
     #[arg(long)]
     pick: bool,
@@ -431,7 +432,8 @@ fn bench_command(args: &BenchArgs) -> ExitCode {
         code = ExitCode::FAILURE;
     }
     if code == ExitCode::SUCCESS {
-        eprintln!("rgc bench: tables, CSVs and plots in {}", args.out.display());
+        let dir = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
+        eprintln!("rgc bench: tables, CSVs and plots written to {} (--out DIR to choose)", dir.display());
     }
     code
 }

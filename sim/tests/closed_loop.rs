@@ -128,7 +128,7 @@ fn runs_are_deterministic_for_a_seed() {
     assert_ne!(a.effort_rad, c.effort_rad);
 }
 
-/// The pick phases (issue 13) with the kinematic hand: the library reports the pick done
+/// The pick phases with the kinematic hand: the library reports the pick done
 /// (approach, descent, closure on the hand's report, lift) within the limits.
 #[test]
 fn the_pick_phases_lift_the_conveyor_object_with_the_kinematic_hand() {

@@ -1,4 +1,4 @@
-// The external force on the tool (issue 13, the pick's compliant closure), as reactive_grasp_node
+// The external force on the tool (the pick's compliant closure), as reactive_grasp_node
 // and the ros_control plugin JointVelocityController both take it (one implementation: the two
 // cannot drift):
 //

@@ -1,4 +1,4 @@
-// The gripper around the core's pick phases (issue 13), shared by the node and its tests: the
+// The gripper around the core's pick phases, shared by the node and its tests: the
 // command out (the planner output's gripper fields -> reactive_grasp_ros/GripperCommand), the
 // state in (the finger joints of a sensor_msgs/JointState, or reactive_grasp_ros/GripperState)
 // -> rg::GripperState for rg_controller_set_gripper_state, and the check of the gripper parameters.

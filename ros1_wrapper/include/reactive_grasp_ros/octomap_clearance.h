@@ -11,7 +11,7 @@
 // (octree bounding-box iteration); when there is none the answer is `radius` ("at least radius").
 // The core only needs distances up to d_max, so radius = d_max + margin.
 //
-// Forgetting (issue 11): OctoMap frees a cell only when a later ray crosses it: each cloud whose
+// Forgetting: OctoMap frees a cell only when a later ray crosses it: each cloud whose
 // rays cross it adds log-odds(prob_miss) once; from the clamp (log-odds(0.971) = 3.51 with
 // OctoMap's defaults, miss -0.41) that takes clouds_to_free() = 9 clouds. A cell no later ray
 // crosses (outside the sensor's view, behind another surface, where the sensor returns nothing, a

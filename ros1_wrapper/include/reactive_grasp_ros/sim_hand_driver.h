@@ -6,7 +6,7 @@
 //                                   keeps its fixed finger joints)
 //   ~gripper_command_topic          reactive_grasp_ros/GripperCommand (/reactive_grasp/gripper_command)
 //   ~object_topic (/grasp_target)   geometry_msgs/PoseStamped in any tf2 frame: the simulated object's pose
-//   ~object_size ([0.05]*3)         the object's box [m], its own axes (the 5 cm cube)
+//   ~object_size ([0.05]*3)         the object's box [m], its own axes (a 5 cm cube)
 //   ~object_timeout (0.5)           [s] the object is gone this long after its last pose
 //   ~base_link, ~tool_link          panda_link0, panda_hand_tcp: the tool whose origin must be in the box
 //   ~finger_joints                  [panda_finger_joint1, panda_finger_joint2]: each at width / 2
