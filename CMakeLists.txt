@@ -1,17 +1,25 @@
 # Plain-CMake build and package of the reactive_grasp C ABI (no catkin):
 #
-#   cmake -S . -B build && cmake --build build -j2 && ctest --test-dir build --output-on-failure
-#   cmake --install build --prefix /usr/local
+#   cmake -S . -B build && cmake --build build -j2 && cmake --install build --prefix /usr/local
 #
-# then, in a C++ project: find_package(reactive_grasp REQUIRED) and
+# builds only the library (cargo builds the C ABI crate and nothing else); then, in a C++
+# project: find_package(reactive_grasp REQUIRED) and
 # target_link_libraries(cell PRIVATE reactive_grasp::reactive_grasp)   (or ..._static).
+# The tests (with the simulator they compare against) and the benchmarks are off unless asked
+# for: -DBUILD_TESTING=ON (or -DRG_BUILD_TESTS=ON; never when this project is a subdirectory of
+# another), then ctest --test-dir build; -DRG_BUILD_BENCHMARKS=ON.
 #
 # The Rust core is built by cargo (cmake/ReactiveGraspCargo.cmake): profile dev for
-# CMAKE_BUILD_TYPE=Debug, release otherwise (RG_CARGO_PROFILE overrides), with
-# CARGO_TARGET_DIR=<build>/cargo (RG_CARGO_TARGET_DIR overrides). The committed header
-# include/reactive_grasp.h is regenerated only by `cargo run -p rg-header -- --write`.
+# CMAKE_BUILD_TYPE=Debug, release otherwise (RG_CARGO_PROFILE overrides), in the workspace's own
+# target/ (or $CARGO_TARGET_DIR; RG_CARGO_TARGET_DIR overrides), shared with `cargo build` and
+# the ROS package. The version is <ABI>.<minor>.<patch> (cmake/ReactiveGraspVersion.cmake): the
+# file libreactive_grasp.so.<version>, its SONAME libreactive_grasp.so.<ABI> and the package's
+# version follow the ABI version of the header. The committed header include/reactive_grasp.h is
+# regenerated only by `cargo run -p rg-header -- --write`.
 cmake_minimum_required(VERSION 3.16)
-project(reactive_grasp VERSION 0.1.0 LANGUAGES C CXX
+include("${CMAKE_CURRENT_LIST_DIR}/cmake/ReactiveGraspVersion.cmake")
+reactive_grasp_read_version("${CMAKE_CURRENT_LIST_DIR}")
+project(reactive_grasp VERSION ${REACTIVE_GRASP_VERSION} LANGUAGES C CXX
         DESCRIPTION "Reactive grasp controller for moving objects: real-time core with a C ABI")
 
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
@@ -23,23 +31,28 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND rg_top_level)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Debug builds the Rust core with cargo's dev profile)" FORCE)
 endif()
 
-option(RG_BUILD_TESTS "Build the C/C++ tests (tests/) and the install-and-consume test" ${rg_top_level})
+# Tests follow the CTest convention (BUILD_TESTING), off by default here: building the library
+# for a C++ cell builds the library. A parent project's BUILD_TESTING does not turn them on.
+option(BUILD_TESTING "Build the tests (the CTest convention; off by default)" OFF)
+if(rg_top_level AND BUILD_TESTING)
+  set(rg_tests_default ON)
+else()
+  set(rg_tests_default OFF)
+endif()
+option(RG_BUILD_TESTS "Build the C/C++ tests (tests/, the header checks, the closed-loop test with the Rust simulator) and the install-and-consume test" ${rg_tests_default})
 option(RG_BUILD_BENCHMARKS "Build the C/C++ benchmarks (bench/)" OFF)
 option(RG_SANITIZE "Build the C/C++ targets with AddressSanitizer and UBSan (the Rust code is not instrumented)" OFF)
 set(RG_CARGO_PROFILE "" CACHE STRING "cargo profile for the Rust core (empty: dev for Debug, release otherwise)")
-set(RG_CARGO_TARGET_DIR "${CMAKE_BINARY_DIR}/cargo" CACHE PATH
-    "CARGO_TARGET_DIR of the cargo builds (a build tree's own by default; never the developer's target/)")
+set(RG_CARGO_TARGET_DIR "" CACHE PATH
+    "CARGO_TARGET_DIR of the cargo builds (empty: $CARGO_TARGET_DIR, else the workspace's target/, shared with cargo and the ROS package)")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 include("${PROJECT_SOURCE_DIR}/cmake/ReactiveGraspCargo.cmake")
 reactive_grasp_cargo_build(ROOT "${PROJECT_SOURCE_DIR}" TARGET_DIR "${RG_CARGO_TARGET_DIR}")
-if(NOT REACTIVE_GRASP_VERSION VERSION_EQUAL PROJECT_VERSION)
-  message(FATAL_ERROR "project(VERSION ${PROJECT_VERSION}) differs from the crate version ${REACTIVE_GRASP_VERSION} "
-                      "(Cargo.toml workspace.package.version): update CMakeLists.txt")
-endif()
-message(STATUS "reactive_grasp ${REACTIVE_GRASP_VERSION}, ABI ${REACTIVE_GRASP_ABI_VERSION} "
-               "(SONAME ${REACTIVE_GRASP_SONAME})")
+message(STATUS "reactive_grasp ${REACTIVE_GRASP_VERSION}: ${REACTIVE_GRASP_SHARED_REALNAME} "
+               "(SONAME ${REACTIVE_GRASP_SONAME}), cargo output in ${REACTIVE_GRASP_CARGO_TARGET_DIR}; "
+               "tests ${RG_BUILD_TESTS}, benchmarks ${RG_BUILD_BENCHMARKS}")
 
 # Sanitizers: every C/C++ target created after this point (tests, benchmarks, header checks)
 # is compiled and linked with ASan + UBSan. The Rust library itself is built by cargo as
@@ -49,38 +62,6 @@ if(RG_SANITIZE)
   set(RG_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_compile_options(${RG_SANITIZER_FLAGS})
   add_link_options(${RG_SANITIZER_FLAGS})
-endif()
-
-# Compile checks of the public headers under strict flags: reactive_grasp.h as C99 and C11,
-# reactive_grasp.hpp as C++17 with and without the Eigen overloads; rg_hpp_check also runs
-# (a ctest) to exercise the wrapper's error, Result and clearance-callback paths.
-set(RG_STRICT_WARNINGS -Wall -Wextra -Werror -pedantic)
-find_package(Eigen3 3.3 QUIET NO_MODULE)
-foreach(std 99 11)
-  add_library(rg_header_check_c${std} OBJECT cmake/header_check/check_c.c)
-  set_target_properties(rg_header_check_c${std} PROPERTIES C_STANDARD ${std} C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_compile_options(rg_header_check_c${std} PRIVATE ${RG_STRICT_WARNINGS})
-  target_include_directories(rg_header_check_c${std} PRIVATE "${REACTIVE_GRASP_INCLUDE_DIR}")
-  add_dependencies(rg_header_check_c${std} reactive_grasp_cargo)
-endforeach()
-add_library(rg_header_check_no_eigen OBJECT cmake/header_check/check_no_eigen.cpp)
-set_target_properties(rg_header_check_no_eigen PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-target_compile_options(rg_header_check_no_eigen PRIVATE ${RG_STRICT_WARNINGS})
-target_include_directories(rg_header_check_no_eigen PRIVATE "${REACTIVE_GRASP_INCLUDE_DIR}")
-add_dependencies(rg_header_check_no_eigen reactive_grasp_cargo)
-add_executable(rg_hpp_check cmake/header_check/check_hpp.cpp)
-set_target_properties(rg_hpp_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-target_compile_options(rg_hpp_check PRIVATE ${RG_STRICT_WARNINGS})
-target_link_libraries(rg_hpp_check PRIVATE reactive_grasp::reactive_grasp)
-# Imported targets' include directories are -isystem, which silences warnings in our headers:
-# here they must be plain -I (Eigen's stay system).
-set_target_properties(rg_hpp_check PROPERTIES NO_SYSTEM_FROM_IMPORTED ON)
-if(TARGET Eigen3::Eigen)
-  get_target_property(rg_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-  target_include_directories(rg_hpp_check SYSTEM PRIVATE ${rg_eigen_include})
-  target_compile_definitions(rg_hpp_check PRIVATE RG_EXPECT_EIGEN=1)
-else()
-  message(STATUS "Eigen3 not found: the Eigen overloads of reactive_grasp.hpp are not compile-checked")
 endif()
 
 # ---------------------------------------------------------------------------------------
@@ -125,6 +106,38 @@ install(FILES "${PROJECT_BINARY_DIR}/package/reactive_grasp.pc" DESTINATION "${C
 # Tests and benchmarks.
 if(RG_BUILD_TESTS)
   enable_testing()
+  # Compile checks of the public headers under strict flags: reactive_grasp.h as C99 and C11,
+  # reactive_grasp.hpp as C++17 with and without the Eigen overloads; rg_hpp_check also runs
+  # (a ctest) to exercise the wrapper's error, Result and clearance-callback paths.
+  set(RG_STRICT_WARNINGS -Wall -Wextra -Werror -pedantic)
+  find_package(Eigen3 3.3 QUIET NO_MODULE)
+  foreach(std 99 11)
+    add_library(rg_header_check_c${std} OBJECT cmake/header_check/check_c.c)
+    set_target_properties(rg_header_check_c${std} PROPERTIES C_STANDARD ${std} C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+    target_compile_options(rg_header_check_c${std} PRIVATE ${RG_STRICT_WARNINGS})
+    target_include_directories(rg_header_check_c${std} PRIVATE "${REACTIVE_GRASP_INCLUDE_DIR}")
+    add_dependencies(rg_header_check_c${std} reactive_grasp_cargo)
+  endforeach()
+  add_library(rg_header_check_no_eigen OBJECT cmake/header_check/check_no_eigen.cpp)
+  set_target_properties(rg_header_check_no_eigen PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_compile_options(rg_header_check_no_eigen PRIVATE ${RG_STRICT_WARNINGS})
+  target_include_directories(rg_header_check_no_eigen PRIVATE "${REACTIVE_GRASP_INCLUDE_DIR}")
+  add_dependencies(rg_header_check_no_eigen reactive_grasp_cargo)
+  add_executable(rg_hpp_check cmake/header_check/check_hpp.cpp)
+  set_target_properties(rg_hpp_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_compile_options(rg_hpp_check PRIVATE ${RG_STRICT_WARNINGS})
+  target_link_libraries(rg_hpp_check PRIVATE reactive_grasp::reactive_grasp)
+  # Imported targets' include directories are -isystem, which silences warnings in our headers:
+  # here they must be plain -I (Eigen's stay system).
+  set_target_properties(rg_hpp_check PROPERTIES NO_SYSTEM_FROM_IMPORTED ON)
+  if(TARGET Eigen3::Eigen)
+    get_target_property(rg_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+    target_include_directories(rg_hpp_check SYSTEM PRIVATE ${rg_eigen_include})
+    target_compile_definitions(rg_hpp_check PRIVATE RG_EXPECT_EIGEN=1)
+  else()
+    message(STATUS "Eigen3 not found: the Eigen overloads of reactive_grasp.hpp are not compile-checked")
+  endif()
+
   add_test(NAME hpp_wrapper COMMAND rg_hpp_check)
   if(EXISTS "${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt")
     add_subdirectory(tests)
@@ -141,21 +154,28 @@ if(RG_BUILD_TESTS)
   add_test(NAME consumer.install
            COMMAND "${CMAKE_COMMAND}" "-DBINARY_DIR=${PROJECT_BINARY_DIR}" "-DPREFIX=${rg_consumer_prefix}"
                    "-DLIBDIR=${CMAKE_INSTALL_LIBDIR}" "-DREALNAME=${REACTIVE_GRASP_SHARED_REALNAME}"
-                   "-DSONAME=${REACTIVE_GRASP_SONAME}" -P "${PROJECT_SOURCE_DIR}/cmake/ConsumerInstall.cmake")
+                   "-DSONAME=${REACTIVE_GRASP_SONAME}" "-DVERSION=${PROJECT_VERSION}"
+                   -P "${PROJECT_SOURCE_DIR}/cmake/ConsumerInstall.cmake")
   set_tests_properties(consumer.install PROPERTIES FIXTURES_SETUP rg_installed)
   add_test(NAME consumer.configure
            COMMAND "${CMAKE_COMMAND}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/consumer" "-DBUILD_DIR=${rg_consumer_build}"
                    "-DPREFIX=${rg_consumer_prefix}" "-DGENERATOR=${CMAKE_GENERATOR}" "-DBUILD_TYPE=${CMAKE_BUILD_TYPE}"
-                   "-DFLAGS=${rg_consumer_flags}" -P "${PROJECT_SOURCE_DIR}/cmake/ConsumerConfigure.cmake")
+                   "-DFLAGS=${rg_consumer_flags}" "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+                   -P "${PROJECT_SOURCE_DIR}/cmake/ConsumerConfigure.cmake")
   set_tests_properties(consumer.configure PROPERTIES FIXTURES_REQUIRED rg_installed FIXTURES_SETUP rg_consumer_configured)
   add_test(NAME consumer.build COMMAND "${CMAKE_COMMAND}" --build "${rg_consumer_build}" -j2)
   set_tests_properties(consumer.build PROPERTIES FIXTURES_REQUIRED "rg_installed;rg_consumer_configured"
                                                  FIXTURES_SETUP rg_consumer_built)
-  foreach(exe IN ITEMS rg_consumer rg_consumer_static rg_consumer_c)
+  foreach(exe IN ITEMS rg_consumer rg_consumer_static rg_consumer_c rg_readme_snippet)
     add_test(NAME consumer.run.${exe} COMMAND "${rg_consumer_build}/${exe}")
     set_tests_properties(consumer.run.${exe} PROPERTIES
       FIXTURES_REQUIRED "rg_installed;rg_consumer_configured;rg_consumer_built")
   endforeach()
+  # The README's example says what it did: the library's version, the target, the planner's first
+  # cycle and the stream's first sample.
+  set_tests_properties(consumer.run.rg_readme_snippet PROPERTIES PASS_REGULAR_EXPRESSION
+    "reactive_grasp ABI [0-9]+.*target .*phase .*distance .*first 1 kHz sample"
+    FAIL_REGULAR_EXPRESSION "terminate|rror|failed")
 endif()
 
 if(RG_BUILD_BENCHMARKS AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")

@@ -1,5 +1,5 @@
-# Builds the Rust core (crate `reactive_grasp`, rust-core/) with cargo and defines imported
-# targets for its C ABI. Shared by the top-level CMakeLists.txt and by the ROS 1 catkin
+# Builds the C ABI library (the cargo package REACTIVE_GRASP_CARGO_PACKAGE) with cargo and defines
+# imported targets for it. Shared by the top-level CMakeLists.txt and by the ROS 1 catkin
 # package (ros1_wrapper/), which include this file instead of copying it:
 #
 #   include(<repo>/cmake/ReactiveGraspCargo.cmake)
@@ -10,8 +10,11 @@
 #   ROOT <dir>            repository root (the cargo workspace with Cargo.toml, Cargo.lock)
 #   [PROFILE <name>]      cargo profile; default: RG_CARGO_PROFILE if set, else dev for
 #                         CMAKE_BUILD_TYPE=Debug and release otherwise
-#   [TARGET_DIR <dir>]    CARGO_TARGET_DIR; default ${CMAKE_BINARY_DIR}/cargo (so that a CMake
-#                         build never fights over the developer's target/)
+#   [TARGET_DIR <dir>]    CARGO_TARGET_DIR; default the environment's CARGO_TARGET_DIR, else the
+#                         workspace's own <ROOT>/target: the one cargo output that `cargo build`,
+#                         this CMake build and the ROS package's build all reuse (cargo locks it,
+#                         and its artifacts are keyed by profile and features, so nothing is rebuilt
+#                         for another user of it)
 #   [STAGING_DIR <dir>]   where the libraries are staged with their SONAME links; default
 #                         ${CMAKE_BINARY_DIR}/rust-lib
 #   [UNLOCKED]            do not pass --locked to cargo)
@@ -22,10 +25,11 @@
 #                                          staticlib needs on Linux
 #   reactive_grasp_cargo                   the custom target that runs cargo (in ALL)
 # and sets in the caller's scope:
-#   REACTIVE_GRASP_VERSION        crate version (workspace.package.version of Cargo.toml)
-#   REACTIVE_GRASP_ABI_VERSION    RG_ABI_VERSION of rust-core/src/ffi/mod.rs (the SONAME major)
+#   REACTIVE_GRASP_VERSION        <ABI>.<minor>.<patch> (cmake/ReactiveGraspVersion.cmake)
+#   REACTIVE_GRASP_ABI_VERSION    RG_ABI_VERSION of include/reactive_grasp.h (the SONAME's number)
 #   REACTIVE_GRASP_SHARED_REALNAME   libreactive_grasp.so.<version>
 #   REACTIVE_GRASP_SONAME            libreactive_grasp.so.<ABI>
+#   REACTIVE_GRASP_CARGO_TARGET_DIR  the CARGO_TARGET_DIR used
 #   REACTIVE_GRASP_STAGING_DIR       the staging directory (real file, SONAME link, dev link, .a)
 #   REACTIVE_GRASP_INCLUDE_DIR       <ROOT>/include (the committed, generated header)
 #   REACTIVE_GRASP_NATIVE_STATIC_LIBS   what the static library needs besides Threads
@@ -39,6 +43,14 @@
 # The Rust code is never built with sanitizers, whatever the C/C++ flags (see RG_SANITIZE).
 
 include_guard(GLOBAL)
+include("${CMAKE_CURRENT_LIST_DIR}/ReactiveGraspVersion.cmake")
+
+# The cargo package that builds the C ABI (cdylib and staticlib), the workspace directories of the
+# crates it is built from (their sources, manifests, build.rs and cbindgen.toml are the cargo
+# step's dependencies), and the library's name (lib<name>.so, lib<name>.a).
+set(REACTIVE_GRASP_CARGO_PACKAGE "reactive_grasp")
+set(REACTIVE_GRASP_CARGO_CRATE_DIRS "rust-core")
+set(REACTIVE_GRASP_LIBRARY_NAME "reactive_grasp")
 
 # What `cargo rustc -p reactive_grasp --release --lib -- --print native-static-libs` reports on
 # x86_64 Linux (Debian 12, rustc 1.95): -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc. pthread comes
@@ -53,23 +65,19 @@ function(reactive_grasp_cargo_build)
     message(FATAL_ERROR "reactive_grasp_cargo_build: ROOT <repository root> is required")
   endif()
   get_filename_component(root "${RGC_ROOT}" ABSOLUTE)
-  if(NOT EXISTS "${root}/rust-core/Cargo.toml")
-    message(FATAL_ERROR "reactive_grasp_cargo_build: ${root} has no rust-core/Cargo.toml")
-  endif()
+  foreach(dir IN LISTS REACTIVE_GRASP_CARGO_CRATE_DIRS)
+    if(NOT EXISTS "${root}/${dir}/Cargo.toml")
+      message(FATAL_ERROR "reactive_grasp_cargo_build: ${root} has no ${dir}/Cargo.toml")
+    endif()
+  endforeach()
 
-  # Versions: the crate's (for the real file name) and the ABI's (for the SONAME).
-  file(READ "${root}/Cargo.toml" manifest)
-  if(NOT manifest MATCHES "\\[workspace\\.package\\][^[]*version[ \t]*=[ \t]*\"([0-9]+\\.[0-9]+\\.[0-9]+)\"")
-    message(FATAL_ERROR "reactive_grasp_cargo_build: no workspace.package.version in ${root}/Cargo.toml")
-  endif()
-  set(version "${CMAKE_MATCH_1}")
-  file(STRINGS "${root}/rust-core/src/ffi/mod.rs" abi_line REGEX "^pub const RG_ABI_VERSION: u32 = [0-9]+;")
-  if(NOT abi_line MATCHES "= ([0-9]+)")
-    message(FATAL_ERROR "reactive_grasp_cargo_build: no RG_ABI_VERSION in rust-core/src/ffi/mod.rs")
-  endif()
-  set(abi "${CMAKE_MATCH_1}")
-  set(soname "libreactive_grasp.so.${abi}")
-  set(realname "libreactive_grasp.so.${version}")
+  # The file name, the SONAME and the version, all from the ABI version (ReactiveGraspVersion.cmake).
+  reactive_grasp_read_version("${root}")
+  set(version "${REACTIVE_GRASP_VERSION}")
+  set(abi "${REACTIVE_GRASP_ABI_VERSION}")
+  set(lib "lib${REACTIVE_GRASP_LIBRARY_NAME}")
+  set(soname "${lib}.so.${abi}")
+  set(realname "${lib}.so.${version}")
 
   set(include_dir "${root}/include")
   set(REACTIVE_GRASP_VERSION "${version}" PARENT_SCOPE)
@@ -100,9 +108,12 @@ function(reactive_grasp_cargo_build)
   else()
     set(profile_dir "${profile}")
   endif()
-  if(NOT RGC_TARGET_DIR)
-    set(RGC_TARGET_DIR "${CMAKE_BINARY_DIR}/cargo")
+  if(NOT RGC_TARGET_DIR AND DEFINED ENV{CARGO_TARGET_DIR} AND NOT "$ENV{CARGO_TARGET_DIR}" STREQUAL "")
+    get_filename_component(RGC_TARGET_DIR "$ENV{CARGO_TARGET_DIR}" ABSOLUTE BASE_DIR "${root}")
+  elseif(NOT RGC_TARGET_DIR)
+    set(RGC_TARGET_DIR "${root}/target")
   endif()
+  set(REACTIVE_GRASP_CARGO_TARGET_DIR "${RGC_TARGET_DIR}" PARENT_SCOPE)
   set(out_dir "${RGC_TARGET_DIR}/${profile_dir}")
 
   find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.cargo/bin" REQUIRED)
@@ -111,31 +122,38 @@ function(reactive_grasp_cargo_build)
     set(locked "")
   endif()
 
-  file(GLOB_RECURSE rust_sources CONFIGURE_DEPENDS "${root}/rust-core/src/*.rs")
-  set(depends ${rust_sources}
-      "${root}/Cargo.toml" "${root}/Cargo.lock"
-      "${root}/rust-core/Cargo.toml" "${root}/rust-core/build.rs" "${root}/rust-core/cbindgen.toml")
+  set(depends "${root}/Cargo.toml" "${root}/Cargo.lock")
+  foreach(dir IN LISTS REACTIVE_GRASP_CARGO_CRATE_DIRS)
+    file(GLOB_RECURSE rust_sources CONFIGURE_DEPENDS "${root}/${dir}/src/*.rs")
+    list(APPEND depends ${rust_sources} "${root}/${dir}/Cargo.toml")
+    foreach(f build.rs cbindgen.toml)
+      if(EXISTS "${root}/${dir}/${f}")
+        list(APPEND depends "${root}/${dir}/${f}")
+      endif()
+    endforeach()
+  endforeach()
 
   set(stamp "${CMAKE_CURRENT_BINARY_DIR}/reactive_grasp_cargo.stamp")
   set(staged_real "${RGC_STAGING_DIR}/${realname}")
-  set(staged_static "${RGC_STAGING_DIR}/libreactive_grasp.a")
+  set(staged_static "${RGC_STAGING_DIR}/${lib}.a")
+  set(package "${REACTIVE_GRASP_CARGO_PACKAGE}")
   add_custom_command(
     OUTPUT "${stamp}"
-    BYPRODUCTS "${staged_real}" "${RGC_STAGING_DIR}/${soname}" "${RGC_STAGING_DIR}/libreactive_grasp.so"
-               "${staged_static}" "${out_dir}/libreactive_grasp.so" "${out_dir}/libreactive_grasp.a"
+    BYPRODUCTS "${staged_real}" "${RGC_STAGING_DIR}/${soname}" "${RGC_STAGING_DIR}/${lib}.so"
+               "${staged_static}" "${out_dir}/${lib}.so" "${out_dir}/${lib}.a"
     COMMAND "${CMAKE_COMMAND}" -E env "CARGO_TARGET_DIR=${RGC_TARGET_DIR}"
-            "${CARGO_EXECUTABLE}" build -p reactive_grasp --lib --profile "${profile}" ${locked}
+            "${CARGO_EXECUTABLE}" build -p "${package}" --lib --profile "${profile}" ${locked}
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${RGC_STAGING_DIR}"
     # Copy (not link) into the staging dir, which then holds what install() installs:
-    # libreactive_grasp.so -> libreactive_grasp.so.<ABI> -> libreactive_grasp.so.<version>.
-    COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${out_dir}/libreactive_grasp.so" "${staged_real}"
+    # lib<name>.so -> lib<name>.so.<ABI> -> lib<name>.so.<version>.
+    COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${out_dir}/${lib}.so" "${staged_real}"
     COMMAND "${CMAKE_COMMAND}" -E create_symlink "${realname}" "${RGC_STAGING_DIR}/${soname}"
-    COMMAND "${CMAKE_COMMAND}" -E create_symlink "${soname}" "${RGC_STAGING_DIR}/libreactive_grasp.so"
-    COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${out_dir}/libreactive_grasp.a" "${staged_static}"
+    COMMAND "${CMAKE_COMMAND}" -E create_symlink "${soname}" "${RGC_STAGING_DIR}/${lib}.so"
+    COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${out_dir}/${lib}.a" "${staged_static}"
     COMMAND "${CMAKE_COMMAND}" -E touch "${stamp}"
     DEPENDS ${depends}
     WORKING_DIRECTORY "${root}"
-    COMMENT "cargo build -p reactive_grasp --profile ${profile} (CARGO_TARGET_DIR=${RGC_TARGET_DIR})"
+    COMMENT "cargo build -p ${package} --lib --profile ${profile} (CARGO_TARGET_DIR=${RGC_TARGET_DIR})"
     USES_TERMINAL
     VERBATIM)
   add_custom_target(reactive_grasp_cargo ALL DEPENDS "${stamp}")

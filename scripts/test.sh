@@ -62,7 +62,7 @@ if ! cargo run --locked -q -p rg-header -- --check; then
 fi
 
 stage "C/C++: configure, build and ctest in build/"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRG_BUILD_BENCHMARKS=ON
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON -DRG_BUILD_BENCHMARKS=ON
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
@@ -72,9 +72,10 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 stage "benchmark smoke run (FK vs KDL agreement)"
 build/bench/rg_bench_fk --benchmark_min_time=0.01 >/dev/null
 
-# Same cargo output as build/ (Rust is not instrumented), so cargo does not build it twice.
+# Same cargo output as build/ and the cargo steps above (target/; Rust is not instrumented), so
+# cargo builds nothing again.
 stage "C/C++ with AddressSanitizer + UBSan: configure, build and ctest in build-sanitize/"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Release -DRG_SANITIZE=ON -DRG_CARGO_TARGET_DIR="$PWD/build/cargo"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON -DRG_SANITIZE=ON
 cmake --build build-sanitize -j"$jobs"
 ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
 

@@ -69,16 +69,10 @@ add_test(NAME header_compiles_as_cxx17 COMMAND rg_header_cxx17)
 # ---------------------------------------------------------------------------------------
 # 2-6. gtest suites.
 
-# The `rgc` simulator binary, built with cargo (release) into the top level's CARGO_TARGET_DIR
-# (cmake/ReactiveGraspCargo.cmake's default, <build>/cargo, unless RG_CARGO_TARGET_DIR is set).
+# The `rgc` simulator binary, built with cargo (release) into the same CARGO_TARGET_DIR as the
+# library (cmake/ReactiveGraspCargo.cmake's REACTIVE_GRASP_CARGO_TARGET_DIR): built only with the tests.
 find_program(RG_CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.cargo/bin" REQUIRED)
-if(DEFINED RG_CARGO_TARGET_DIR)
-  set(_rg_cargo_target_dir "${RG_CARGO_TARGET_DIR}")
-elseif(DEFINED ENV{CARGO_TARGET_DIR})
-  set(_rg_cargo_target_dir "$ENV{CARGO_TARGET_DIR}")
-else()
-  set(_rg_cargo_target_dir "${CMAKE_BINARY_DIR}/cargo")
-endif()
+set(_rg_cargo_target_dir "${REACTIVE_GRASP_CARGO_TARGET_DIR}")
 get_filename_component(_rg_workspace "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 set(RG_RGC_EXECUTABLE "${_rg_cargo_target_dir}/release/rgc")
 add_custom_target(rg_rgc ALL

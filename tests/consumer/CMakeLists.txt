@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(rg_consumer LANGUAGES C CXX)
 
-find_package(reactive_grasp 0.1 REQUIRED)
+find_package(reactive_grasp REQUIRED)
 message(STATUS "reactive_grasp ${reactive_grasp_VERSION} (ABI ${reactive_grasp_ABI_VERSION}) from ${reactive_grasp_DIR}")
 
 set(CMAKE_CXX_STANDARD 17)
@@ -29,3 +29,10 @@ set_target_properties(rg_consumer_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED
                                                BUILD_RPATH "${RG_PC_LIBDIR}")
 target_compile_options(rg_consumer_c PRIVATE -Wall -Wextra -Werror -pedantic)
 target_link_libraries(rg_consumer_c PRIVATE PkgConfig::RG_PC)
+
+# The README's C++ example, as a user copies it (cmake/ConsumerConfigure.cmake extracts it).
+if(RG_README_SNIPPET)
+  add_executable(rg_readme_snippet "${RG_README_SNIPPET}")
+  target_compile_options(rg_readme_snippet PRIVATE -Wall -Wextra -Werror -pedantic)
+  target_link_libraries(rg_readme_snippet PRIVATE reactive_grasp::reactive_grasp)
+endif()
