@@ -25,7 +25,7 @@ if(NOT EXISTS "${RG_REPO_ROOT}/cmake/ReactiveGraspCargo.cmake")
                       "build the package from the repository (ros1_wrapper/) or set -DRG_REPO_ROOT=<checkout>")
 endif()
 include("${RG_REPO_ROOT}/cmake/ReactiveGraspCargo.cmake")
-set(RG_CARGO_TARGET_DIR "" CACHE PATH "CARGO_TARGET_DIR for the Rust core (empty: <build>/cargo)")
+set(RG_CARGO_TARGET_DIR "" CACHE PATH "CARGO_TARGET_DIR for the Rust core (empty: $CARGO_TARGET_DIR, else the repository's target/)")
 if(RG_CARGO_TARGET_DIR)
   reactive_grasp_cargo_build(ROOT "${RG_REPO_ROOT}" TARGET_DIR "${RG_CARGO_TARGET_DIR}")
 else()
@@ -37,7 +37,7 @@ message(STATUS "reactive_grasp_ros: core ${REACTIVE_GRASP_VERSION} (ABI ${REACTI
 # ROS.
 set(rg_catkin_components
   roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs
-  tf2 tf2_ros tf2_geometry_msgs urdf dynamic_reconfigure message_generation)
+  tf2 tf2_ros tf2_geometry_msgs urdf dynamic_reconfigure message_generation actionlib actionlib_msgs)
 find_package(catkin REQUIRED COMPONENTS ${rg_catkin_components})
 find_package(octomap REQUIRED)
 find_package(dynamicEDT3D QUIET)
@@ -92,15 +92,26 @@ else()
                  "franka_gripper_bridge is not built")
 endif()
 
+# control_msgs (Noetic: ros-noetic-control-msgs; Debian 12: the ros_control underlay): where found,
+# the gripper command is also published as a control_msgs/GripperCommand (gripper_link.h).
+find_package(control_msgs QUIET)
+if(control_msgs_FOUND)
+  message(STATUS "reactive_grasp_ros: control_msgs found: ~gripper_command_position (control_msgs/GripperCommand)")
+else()
+  message(STATUS "reactive_grasp_ros: control_msgs not found: the gripper command is reactive_grasp_ros/GripperCommand only")
+endif()
+
 add_message_files(FILES Status.msg StreamSample.msg GripperCommand.msg GripperState.msg)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+# The ~pick action (reactive_grasp_ros/Pick: goal, feedback, result; src/pick_action.cpp).
+add_action_files(DIRECTORY action FILES Pick.action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 generate_dynamic_reconfigure_options(cfg/ReactiveGrasp.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES reactive_grasp_ros_core
   CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs visualization_msgs std_srvs tf2 tf2_ros
-                 tf2_geometry_msgs urdf dynamic_reconfigure message_runtime
+                 tf2_geometry_msgs urdf dynamic_reconfigure message_runtime actionlib actionlib_msgs
   DEPENDS OCTOMAP)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
@@ -127,7 +138,8 @@ add_library(reactive_grasp_ros_core
   src/interaction.cpp
   src/gripper.cpp
   src/gripper_link.cpp
-  src/force_link.cpp)
+  src/force_link.cpp
+  src/pick_action.cpp)
 target_compile_options(reactive_grasp_ros_core PRIVATE ${rg_warnings})
 target_link_libraries(reactive_grasp_ros_core PUBLIC reactive_grasp::reactive_grasp ${catkin_LIBRARIES}
                       ${OCTOMAP_LIBRARIES} Threads::Threads)
@@ -138,6 +150,12 @@ if(dynamicEDT3D_FOUND OR DYNAMICEDT3D_LIBRARIES)
   message(STATUS "reactive_grasp_ros: DynamicEDT3D found (EdtClearance)")
 endif()
 add_dependencies(reactive_grasp_ros_core ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+if(control_msgs_FOUND)
+  # Only where the control_msgs form is made and checked (gripper_link.h declares it under the macro).
+  set_source_files_properties(src/gripper_link.cpp PROPERTIES COMPILE_DEFINITIONS REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS=1)
+  target_include_directories(reactive_grasp_ros_core SYSTEM PUBLIC ${control_msgs_INCLUDE_DIRS})
+  add_dependencies(reactive_grasp_ros_core ${control_msgs_EXPORTED_TARGETS})
+endif()
 
 # The files generated from the parameter tables (config/controller.yaml, cfg/core_params.py):
 # `rg_param_table --write <package dir>` rewrites them; test_parameters checks them.
@@ -159,6 +177,7 @@ add_dependencies(sim_robot_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(conveyor_target_node src/conveyor_target_node.cpp)
 target_compile_options(conveyor_target_node PRIVATE ${rg_warnings})
 target_link_libraries(conveyor_target_node ${catkin_LIBRARIES})
+add_dependencies(conveyor_target_node ${PROJECT_NAME}_generate_messages_cpp)  # Status (the pick's end)
 add_executable(static_frame_publisher src/static_frame_publisher.cpp)
 target_compile_options(static_frame_publisher PRIVATE ${rg_warnings})
 target_link_libraries(static_frame_publisher ${catkin_LIBRARIES})
@@ -268,9 +287,36 @@ if(CATKIN_ENABLE_TESTING)
     endif()
     foreach(scenario sim_grasp sim_grasp_60hz sim_pick sim_pick_empty sim_grasp_5hz_bad_targets sim_obstacle
                      sim_obstacle_edt sim_soak sim_joint_state_loss sim_interaction startup_errors
-                     sim_external_force)
+                     sim_external_force sim_grasp_sim_time)
       add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_sim_loop)
     endforeach()
+    # The ~pick action (reactive_grasp_ros/Pick) on the same simulated loop.
+    add_executable(test_pick_action EXCLUDE_FROM_ALL test/test_pick_action.cpp)
+    target_include_directories(test_pick_action SYSTEM PRIVATE ${GTEST_INCLUDE_DIRS})
+    target_link_libraries(test_pick_action reactive_grasp_ros_core ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+    if(control_msgs_FOUND)
+      target_compile_definitions(test_pick_action PRIVATE REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS=1)
+    endif()
+    add_dependencies(test_pick_action reactive_grasp_node sim_robot_node conveyor_target_node static_frame_publisher
+                     ${PROJECT_NAME}_generate_messages_cpp)
+    if(TARGET tests)
+      add_dependencies(tests test_pick_action)
+    endif()
+    foreach(scenario sim_pick_action sim_pick_action_empty)
+      add_rostest(test/${scenario}.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_pick_action)
+    endforeach()
+    # The shipped RViz configuration opened in RViz on a virtual X server, judged by a screenshot
+    # (Debian packages rviz, xvfb, x11-apps for xwd, x11-utils for xwininfo).
+    find_program(RG_RVIZ rviz)
+    find_program(RG_XVFB Xvfb)
+    find_program(RG_XWD xwd)
+    find_program(RG_XWININFO xwininfo)
+    if(RG_RVIZ AND RG_XVFB AND RG_XWD AND RG_XWININFO)
+      add_rostest(test/sim_rviz.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES reactive_grasp_node sim_robot_node
+                  conveyor_target_node static_frame_publisher)
+    else()
+      message(STATUS "reactive_grasp_ros: rviz, Xvfb, xwd or xwininfo not found: the RViz screenshot test is not run")
+    endif()
     if(RG_BUILD_ROS_CONTROL_PLUGIN)
       # The plugin in a real controller_manager (sim_hw_node): load, start, grasp, switch, unload;
       # the pick with sim_hw_node's simulated hand.

@@ -29,6 +29,8 @@
   <depend>dynamic_reconfigure</depend>
   <depend>octomap</depend>
   <depend>dynamic_edt_3d</depend>
+  <!-- The ~pick action (action/Pick.action). -->
+  <depend>actionlib_msgs</depend>
   <!-- ros_control: declared unconditionally, so that catkin orders them before this package in
        every ROS 1 workspace that builds them (ROS_DISTRO is unset on Debian at build time, where a
        condition on it dropped them). A workspace without them still builds: the build tools only
@@ -37,10 +39,14 @@
   <depend>pluginlib</depend>
   <depend>controller_interface</depend>
   <depend>hardware_interface</depend>
-  <!-- franka_gripper (franka_ros) and actionlib: the same, for franka_gripper_bridge, built only
-       where both are found (franka_gripper is not packaged in Debian). -->
+  <!-- actionlib: the ~pick action server (and franka_gripper_bridge's clients). franka_gripper
+       (franka_ros): declared for ordering, as above; franka_gripper_bridge is built only where it is
+       found (it is not packaged in Debian). -->
   <depend>actionlib</depend>
   <depend>franka_gripper</depend>
+  <!-- control_msgs: declared for ordering too; where found, the gripper command is also published
+       as control_msgs/GripperCommand. -->
+  <depend>control_msgs</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

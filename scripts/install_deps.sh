@@ -19,6 +19,10 @@ packages=(
   libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libstd-srvs-dev
   libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros liburdf-dev liboctomap-dev libdynamicedt3d-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev
+  # The ~pick action: actionlib's server and the generation of action messages.
+  libactionlib-dev libactionlib-msgs-dev python3-actionlib-msgs
+  # The RViz test: the shipped .rviz configuration in RViz on a virtual X server, a screenshot.
+  rviz xvfb x11-apps x11-utils python3-visualization-msgs
   # catkin_tools: scripts/ros_test.sh builds and tests with `catkin build` / `catkin test`.
   catkin-tools
   # ros_control's vendored sources (built by scripts/ros_control_underlay.sh): velocity_controllers.

@@ -3,7 +3,7 @@
 # catkin workspace of its own, with Debian 12's ROS 1 packages (no /opt/ros; see
 # docs/ROS_BUILD_NOTES.md). It installs nothing. The packages it needs:
 #
-#   apt-get install -y --no-install-recommends catkin catkin-tools ros-core-dev ros-base-dev rosbash python3-roslaunch python3-rostest librostest-dev libroscpp-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libstd-srvs-dev libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros liburdf-dev liburdfdom-dev liboctomap-dev libdynamicedt3d-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev libgtest-dev libbenchmark-dev cmake g++
+#   apt-get install -y --no-install-recommends catkin catkin-tools ros-core-dev ros-base-dev rosbash python3-roslaunch python3-rostest librostest-dev libroscpp-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libstd-srvs-dev libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros liburdf-dev liburdfdom-dev liboctomap-dev libdynamicedt3d-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure pluginlib-dev libactionlib-dev libactionlib-msgs-dev python3-actionlib-msgs libgtest-dev libbenchmark-dev cmake g++
 #
 # plus the Rust toolchain (cargo) that builds the core, as for scripts/test.sh.
 #

@@ -20,7 +20,12 @@
   <arg name="pick_enabled" default="true"/>
   <arg name="external_force_topic" default="" doc="geometry_msgs/WrenchStamped on the tool (empty: none)"/>
   <arg name="external_force_sign" default="1" doc="+1: the force on the robot; -1: the force the robot exerts"/>
+  <arg name="use_sim_time" default="false"
+       doc="true: every node runs on the simulated robot's clock (sim_robot_node publishes /clock)"/>
 
+  <!-- Set either way, so that a /use_sim_time left on the master by another simulation does not
+       freeze the nodes waiting for a /clock nobody publishes. -->
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <param name="robot_description" textfile="$(arg urdf)"/>
 
   <node name="sim_robot" pkg="reactive_grasp_ros" type="sim_robot_node" output="screen" required="true">

@@ -4,7 +4,10 @@
 // belt (publishing stops) at ~end_y, the photocell. The pose is expressed in ~frame_id; if that is
 // not ~base_frame and ~frame_xyz / ~frame_rpy are given, the node also publishes the static
 // transform base_frame -> frame_id (a calibrated conveyor frame), so the receiver needs tf2.
-// ~restart (std_srvs/Trigger) puts the object back at start_y.
+// ~restart (std_srvs/Trigger) puts the object back at start_y. The controller's ~status (~status_topic,
+// default /reactive_grasp/status; empty: none) says whether the object was picked (or, without the
+// pick phases, grasped) before it reached end_y: only an object that was not passed the photocell.
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -17,9 +20,12 @@
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
+#include "reactive_grasp_ros/Status.h"
+
 int main(int argc, char** argv) {
   ros::init(argc, argv, "conveyor_target");
   ros::NodeHandle pnh("~");
+  ros::Time::waitForValid();  // with /use_sim_time: the first /clock (the belt starts from it)
   double rate = 30.0, speed_m_min = 5.0, x = 0.55, z = 0.05, start_y = -0.45, end_y = 0.45, start_delay = 1.0;
   pnh.param("rate", rate, rate);
   pnh.param("speed_m_min", speed_m_min, speed_m_min);
@@ -33,6 +39,8 @@ int main(int argc, char** argv) {
   std::string base_frame, frame_id;
   pnh.param<std::string>("base_frame", base_frame, "panda_link0");
   pnh.param<std::string>("frame_id", frame_id, base_frame);
+  std::string status_topic;
+  pnh.param<std::string>("status_topic", status_topic, "/reactive_grasp/status");
   std::vector<double> frame_xyz{0.0, 0.0, 0.0}, frame_rpy{0.0, 0.0, 0.0};
   pnh.param("frame_xyz", frame_xyz, frame_xyz);
   pnh.param("frame_rpy", frame_rpy, frame_rpy);
@@ -58,10 +66,26 @@ int main(int argc, char** argv) {
   }
 
   ros::Publisher pub = pnh.advertise<geometry_msgs::PoseStamped>("target", 10);
+  // What happened to the object, from the controller's status: 0 nothing yet, 1 grasped (the grasp
+  // event without the pick phases), 2 picked (the pick's DONE).
+  std::atomic<int> taken{0};
+  ros::Subscriber status_sub;
+  if (!status_topic.empty()) {
+    ros::NodeHandle nh;
+    status_sub = nh.subscribe<reactive_grasp_ros::Status>(status_topic, 10,
+                                                          [&taken](const reactive_grasp_ros::Status::ConstPtr& s) {
+                                                            if (s->phase == reactive_grasp_ros::Status::PHASE_DONE) {
+                                                              taken.store(2);
+                                                            } else if (s->grasped && taken.load() == 0) {
+                                                              taken.store(1);
+                                                            }
+                                                          });
+  }
   ros::Time t_start = ros::Time::now() + ros::Duration(start_delay);
   ros::ServiceServer restart = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
       "restart", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
         t_start = ros::Time::now();
+        taken.store(0);
         res.success = true;
         res.message = "object back at start_y";
         return true;
@@ -86,7 +110,16 @@ int main(int argc, char** argv) {
         tf2::toMsg(base_T_frame.inverse() * base_T_object, msg.pose);
         pub.publish(msg);
       } else if (!announced_end) {
-        ROS_INFO("conveyor_target: the object passed the photocell (y = %.3f)", end_y);
+        switch (taken.load()) {
+          case 2:
+            ROS_INFO("conveyor_target: end of the belt (y = %.3f): the object was picked before it", end_y);
+            break;
+          case 1:
+            ROS_INFO("conveyor_target: end of the belt (y = %.3f): the object was grasped before it (no pick phases)",
+                     end_y);
+            break;
+          default: ROS_WARN("conveyor_target: the object passed the photocell (y = %.3f) without being picked", end_y);
+        }
         announced_end = true;
       }
     }

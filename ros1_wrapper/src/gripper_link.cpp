@@ -4,6 +4,15 @@
 
 namespace reactive_grasp_ros {
 
+#ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
+control_msgs::GripperCommand to_control_msgs(const GripperCommand& cmd) {
+  control_msgs::GripperCommand c;
+  c.position = cmd.command == GripperCommand::CLOSE ? 0.0 : 0.5 * cmd.width_m;
+  c.max_effort = cmd.command == GripperCommand::CLOSE ? cmd.force_n : 0.0;
+  return c;
+}
+#endif
+
 GripperLink::GripperLink(const WrapperParams& p, const rg_config& core, GraspSession& session, ros::NodeHandle& nh,
                          ros::NodeHandle& pnh, const std::string& prefix, std::string log_name)
     : params_(p), session_(session), log_name_(std::move(log_name)), tracker_(holding_rule(p)) {
@@ -14,6 +23,9 @@ GripperLink::GripperLink(const WrapperParams& p, const rg_config& core, GraspSes
     return;
   }
   command_pub_ = pnh.advertise<GripperCommand>("gripper_command", 10, /*latch=*/true);
+#ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
+  control_msgs_pub_ = pnh.advertise<control_msgs::GripperCommand>("gripper_command_position", 10, /*latch=*/true);
+#endif
   // Gripper states come at tens of Hz; TCP_NODELAY as for the joint states.
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   if (p.gripper_state_source == "topic") {
@@ -75,6 +87,9 @@ void GripperLink::on_planner_output(const rg_planner_output& out) {
     tracker_.on_command(cmd);
   }
   command_pub_.publish(cmd);
+#ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
+  control_msgs_pub_.publish(to_control_msgs(cmd));
+#endif
   last_command_ = cmd;
   ROS_INFO("%s: gripper %s (width %.3f m, speed %.3f m/s, force %.1f N), attempt %u", log_name_.c_str(),
            gripper_command_name(cmd.command), cmd.width_m, cmd.speed_m_s, cmd.force_n, cmd.attempt);

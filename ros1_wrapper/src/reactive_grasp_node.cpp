@@ -4,7 +4,7 @@
 // conversions and tf (conversions.h), the start/stop/abort state machine and the planner cycle
 // (grasp_session.h), ~status (status.h), the obstacle map (clearance_setup.h), the interaction
 // area (interaction.h), the gripper of the pick (gripper_link.h), the external force on the tool
-// (force_link.h). The node adds its threads, topics, services,
+// (force_link.h), the ~pick action (pick_action.h). The node adds its threads, topics, services,
 // dynamic_reconfigure and the markers.
 //
 // Threads:
@@ -61,6 +61,7 @@
 #include "reactive_grasp_ros/joint_state_mapper.h"
 #include "reactive_grasp_ros/octomap_clearance.h"
 #include "reactive_grasp_ros/parameters.h"
+#include "reactive_grasp_ros/pick_action.h"
 #include "reactive_grasp_ros/realtime_stream.h"
 #include "reactive_grasp_ros/reconfigure.h"
 #include "reactive_grasp_ros/status.h"
@@ -98,6 +99,7 @@ class ReactiveGraspNode {
 
   /// Reads the parameters and the URDF, makes the core's objects. Throws StartupError.
   void init() {
+    ros::Time::waitForValid();              // with /use_sim_time: the first /clock, the controller's clock origin
     const ros::Time t0 = ros::Time::now();  // the controller's clock origin, before any callback can use it
     XmlRpc::XmlRpcValue ns;
     if (!pnh_.getParam(pnh_.getNamespace(), ns)) ns = XmlRpc::XmlRpcValue();
@@ -163,8 +165,8 @@ class ReactiveGraspNode {
     interaction_ = std::make_unique<InteractionArea>(p);
 
     // ROS interfaces.
-    // 100 samples (0.1 s) as ~stream: with 10, a CPU hog made the publisher drop commands (issue 11)
-    // while ~stream kept all of them. What the receiver keeps is its own queue's business.
+    // 100 samples (0.1 s) as ~stream: with 10, a CPU hog made the publisher drop commands while
+    // ~stream kept all of them. What the receiver keeps is its own queue's business.
     command_pub_ = nh_.advertise<std_msgs::Float64MultiArray>(p.command_topic, 100);
     stream_pub_ = pnh_.advertise<StreamSample>("stream", 100);
     status_pub_ = pnh_.advertise<Status>("status", 10);
@@ -185,6 +187,12 @@ class ReactiveGraspNode {
     cloud_sub_ = pnh_.subscribe("cloud", 2, &ReactiveGraspNode::on_cloud, this);
     hand_sub_ = pnh_.subscribe("operator_hand", 10, &ReactiveGraspNode::on_hand, this);
     services_ = advertise_session_services(pnh_, *session_);
+    pick_ = std::make_unique<PickActionServer>(
+        pnh_, *session_, config_.pick_enabled,
+        [this](const geometry_msgs::PoseStamped& object) {
+          return session_->set_target(target_in_base(object, *frames_, ros::Time::now()));
+        },
+        "reactive_grasp");
 
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ReactiveGraspConfig>>(reconfigure_mutex_, pnh_);
     reconfigure_->setCallback([this](ReactiveGraspConfig& c, uint32_t /*level*/) {
@@ -351,7 +359,8 @@ class ReactiveGraspNode {
       Status status;
       status.header.stamp = ros::Time::now();
       status.header.frame_id = base_link_;
-      const double scale = have_tool ? interaction_scale(tool) : 1.0;
+      const double pick_scale = pick_->before_cycle();  // a new ~pick goal or a cancel; the goal's speed scale
+      const double scale = (have_tool ? interaction_scale(tool) : 1.0) * pick_scale;
       const GraspSession::Cycle c = session_->cycle(session_->controller_time(ros::Time::now()), joint, scale, *stream_,
                                                     overruns_.load(std::memory_order_relaxed), status, out);
       status.stream_late_wakeups = late_wakeups_.load(std::memory_order_relaxed);
@@ -359,6 +368,7 @@ class ReactiveGraspNode {
       status.stream_max_wakeup_latency = 1e-9 * static_cast<double>(max_latency_ns_.load(std::memory_order_relaxed));
       fill_map(params_.wrapper.map_enabled ? map_.get() : nullptr, status);
       status_pub_.publish(status);
+      pick_->on_cycle(status, c.grasp_event);
       if (!joint.problem.empty()) {
         ROS_WARN_THROTTLE(1.0, "reactive_grasp: output ramping to zero: %s", joint.problem.c_str());
         continue;
@@ -562,6 +572,7 @@ class ReactiveGraspNode {
   ros::Publisher command_pub_, stream_pub_, status_pub_, grasp_pub_, marker_pub_;
   ros::Subscriber joint_state_sub_, target_sub_, cloud_sub_, hand_sub_;
   std::vector<ros::ServiceServer> services_;  // ~start, ~stop, ~abort, ~clear_target
+  std::unique_ptr<PickActionServer> pick_;    // ~pick (planner thread after start_loops)
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<ReactiveGraspConfig>> reconfigure_;
 };

@@ -11,6 +11,10 @@
 //
 // ~pause_joint_states (std_srvs/SetBool): true stops publishing /joint_states (the simulated
 // robot keeps integrating), for tests of a lost joint-state stream.
+//
+// With /use_sim_time true (the sim launches' use_sim_time argument) this node is the clock: it
+// publishes /clock at its integration rate, the simulated time (the wall time it started at plus
+// the periods it has integrated), and stamps its own messages with it.
 #include <time.h>
 
 #include <algorithm>
@@ -23,6 +27,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/SetBool.h>
@@ -55,6 +60,12 @@ geometry_msgs::TransformStamped to_msg(const tf2::Transform& t, const std::strin
 int main(int argc, char** argv) {
   ros::init(argc, argv, "sim_robot");
   ros::NodeHandle nh, pnh("~");
+  const bool clock_source = ros::Time::isSimTime();
+  ros::Publisher clock_pub;
+  if (clock_source) clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  ros::Time sim_time(ros::WallTime::now().toSec());
+  // The simulated time when this node is the clock (not the /clock messages it gets back, which lag).
+  const auto ros_now = [&]() { return clock_source ? sim_time : ros::Time::now(); };
 
   std::unique_ptr<reactive_grasp_ros::SimJointModel> model;
   try {
@@ -106,7 +117,7 @@ int main(int argc, char** argv) {
     for (const auto& kv : urdf.joints_) {
       if (kv.second->type == urdf::Joint::FIXED) {
         fixed.push_back(to_msg(joint_transform(*kv.second, 0.0), kv.second->parent_link_name,
-                               kv.second->child_link_name, ros::Time::now()));
+                               kv.second->child_link_name, ros_now()));
       }
     }
     static_broadcaster.sendTransform(fixed);
@@ -125,7 +136,7 @@ int main(int argc, char** argv) {
       }
     }
     robot.cmd = msg->data;
-    last_command = ros::Time::now();
+    last_command = ros_now();
   };
   ros::Subscriber sub = nh.subscribe<std_msgs::Float64MultiArray>(command_topic, 100, on_command, ros::VoidConstPtr(),
                                                                   ros::TransportHints().tcpNoDelay());
@@ -188,7 +199,7 @@ int main(int argc, char** argv) {
     int steps = 1 + static_cast<int>(std::min<long long>(behind / period_ns, 49));
     if (behind / period_ns > 49) next = now;
     ros::getGlobalCallbackQueue()->callAvailable();
-    const ros::Time now_ros = ros::Time::now();
+    const ros::Time now_ros = ros_now();
     const bool command_fresh =
         command_timeout <= 0.0 || (!last_command.isZero() && (now_ros - last_command).toSec() < command_timeout);
     for (int s = 0; s < steps; ++s) {
@@ -200,13 +211,19 @@ int main(int argc, char** argv) {
         }
       }
       ++tick;
+      sim_time += ros::Duration(dt);
       const int hit = robot.step(dt, lag, command_fresh ? nullptr : zero.data());
       if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_robot: joint %s hit its position limit", robot.names[hit].c_str());
       hand->step(dt, robot.q.data(), now_ros);
     }
     for (std::size_t slot : finger_slots) extra_positions[slot] = hand->finger_position_m();
+    if (clock_source) {
+      rosgraph_msgs::Clock clock;
+      clock.clock = sim_time;
+      clock_pub.publish(clock);
+    }
     if (tick % publish_every < steps && !paused) {
-      js.header.stamp = ros::Time::now();
+      js.header.stamp = ros_now();
       for (std::size_t i = 0; i < n; ++i) {
         js.position[i] = robot.q[i];
         js.velocity[i] = robot.qd[i];
@@ -220,7 +237,7 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < n; ++i) positions[robot.names[i]] = robot.q[i];
       for (std::size_t k = 0; k < extra_names.size(); ++k) positions[extra_names[k]] = extra_positions[k];
       std::vector<geometry_msgs::TransformStamped> tfs;
-      const ros::Time stamp = ros::Time::now();
+      const ros::Time stamp = ros_now();
       for (const auto& j : moving_joints) {
         const double q = positions.count(j->name) ? positions[j->name] : 0.0;
         tfs.push_back(to_msg(joint_transform(*j, q), j->parent_link_name, j->child_link_name, stamp));

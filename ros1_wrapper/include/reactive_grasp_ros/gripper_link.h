@@ -1,8 +1,12 @@
-// The gripper's ROS side of the pick phases (issue 13), as reactive_grasp_node and the ros_control
+// The gripper's ROS side of the pick phases, as reactive_grasp_node and the ros_control
 // plugin JointVelocityController both run it (one implementation: the two cannot drift):
 //
 //   out: ~gripper_command (reactive_grasp_ros/GripperCommand, latched), the planner output's
-//        gripper fields whenever they change (a level; NONE is never sent);
+//        gripper fields whenever they change (a level; NONE is never sent); where control_msgs
+//        was found at build time (REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS), the same command also
+//        as a control_msgs/GripperCommand on ~gripper_command_position (latched): position = half
+//        the opening (the finger joint of a two-finger hand, franka_gripper's gripper_action
+//        convention), 0 for CLOSE; max_effort = the grasp force (CLOSE) or 0 (OPEN);
 //   in:  gripper/state_source joint_states: the finger joints of finger_joint_state_topic(), moving
 //        and holding by the rule of gripper.h (FingerStateTracker); topic: GripperState on
 //        ~gripper_state, taken as given. Either way GraspSession::set_gripper_state
@@ -26,8 +30,16 @@
 #include "reactive_grasp_ros/grasp_session.h"
 #include "reactive_grasp_ros/gripper.h"
 #include "reactive_grasp_ros/parameters.h"
+#ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
+#include <control_msgs/GripperCommand.h>
+#endif
 
 namespace reactive_grasp_ros {
+
+#ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
+/// The control_msgs form of a gripper command (see the file comment).
+control_msgs::GripperCommand to_control_msgs(const GripperCommand& cmd);
+#endif
 
 class GripperLink {
  public:
@@ -61,6 +73,7 @@ class GripperLink {
   FingerStateTracker tracker_;
   GripperCommand last_command_;  // planner thread only
   ros::Publisher command_pub_;
+  ros::Publisher control_msgs_pub_;  // ~gripper_command_position, where control_msgs was found
   // Last: unsubscribed first when destroyed, before what the callbacks use.
   ros::Subscriber state_sub_;
 };
