@@ -3,7 +3,7 @@
 Every suite runs each trial with the three control laws (the core's `law` parameter: ours, PIJ, VS; the
 same seeds, so the same objects, for each) with the pick phases off (`pick_enabled=0`: ours is the paper's
 law, the harness doing closure and lift for all three), and with ours and the library's pick phases
-(issue 13: `pick`, the library's default configuration). Every trial is a pure function of its parameters (seeded draws
+(`pick`, the library's default configuration). Every trial is a pure function of its parameters (seeded draws
 below), so a command and a seed give the same CSV on one machine. Trials run in parallel
 (multiprocessing, --workers, default 2), progress on stderr. Writes DIR/<suite>_trials.csv (every trial),
 DIR/<suite>.md (the table with the failure causes) and DIR/<suite>.svg (lifted % per cell and method).

@@ -693,7 +693,7 @@ mod tests {
         }
     }
 
-    /// Issue 11's case: joint 6 at −2.0 rad/s, then one setpoint whose measured position
+    /// A case found under fault injection: joint 6 at −2.0 rad/s, then one setpoint whose measured position
     /// is 0.15 rad above the lower limit. A full brake needs about 0.11 rad: the stream's
     /// position stays inside the (margined) range.
     #[test]

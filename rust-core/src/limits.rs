@@ -1,4 +1,4 @@
-//! Franka limits, guaranteed (issue 2, item 10).
+//! Franka limits, guaranteed.
 //!
 //! The robot checks the commanded joint-velocity stream by finite differences over
 //! 1 ms (`franka_limits.md`). The quintic sigmoid of Eq. (24), taken from rest over the

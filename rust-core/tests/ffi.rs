@@ -365,7 +365,7 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
     assert!(unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap().contains("d_min_m must be < d_max_m"));
 }
 
-/// The cases of issue 11 item 2: a caller's size that would overflow a size computation. Each
+/// A caller's size that would overflow a size computation. Each
 /// is a clear error (never a wrapped length, a panic or a poisoned handle), and the handle
 /// works afterwards.
 fn overflowing_sizes_cases() {

@@ -1,4 +1,4 @@
-//! Tests that kill deliberate mistakes in the core (issue 12): each one checks a property
+//! Tests that kill deliberate mistakes in the core: each one checks a property
 //! of the paper's law (§3, Eqs. 2–25) against something computed here independently —
 //! a closed form, the geometry of the exported path, a least-squares fit of our own —
 //! and names above it the mutation of the source it was seen to fail on.
