@@ -594,8 +594,8 @@ impl Pick {
         }
     }
 
-    /// One cycle after the law ran: the integral learns ([`Self::learn`]), then at most one
-    /// transition ([`Self::next`]) with its entry action.
+    /// One cycle after the law ran: the integral learns (`learn`), then at most one
+    /// transition (`next`) with its entry action.
     pub fn step(&mut self, cfg: &ControllerConfig, input: &PickInput) -> PickEvents {
         let mut ev = PickEvents::default();
         if self.attempt == 0 {
