@@ -89,7 +89,10 @@ bool known_status(rg_status s) { return s >= RG_OK && s <= RG_ERR_UNKNOWN_PARAME
 /// An output buffer filled with a canary; `untouched()` says whether a failed call left it so.
 struct Out {
   std::vector<double> v;
-  explicit Out(std::size_t n) : v(n) { std::memset(v.data(), kCanary, n * sizeof(double)); }
+  // An empty buffer's data() may be NULL, which memset must not get even for 0 bytes.
+  explicit Out(std::size_t n) : v(n) {
+    if (n > 0) std::memset(v.data(), kCanary, n * sizeof(double));
+  }
   bool untouched() const {
     for (double d : v) {
       unsigned char b[sizeof d];
