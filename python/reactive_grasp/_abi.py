@@ -275,6 +275,7 @@ FUNCTIONS = {
     "rg_interpolator_dof": (rg_status, [_handle, POINTER(c_size_t)]),
     "rg_interpolator_request_stop": (rg_status, [_handle]),
     "rg_interpolator_restart": (rg_status, [_handle, _dp, c_size_t, _dp, c_size_t]),
+    "rg_interpolator_preview": (rg_status, [_handle, _dp, c_size_t, POINTER(c_size_t), POINTER(rg_stream_state)]),
     "rg_interpolator_position_estimate": (rg_status, [_handle, _dp, c_size_t]),
     "rg_interaction_cylinder_speed_scale": (
         rg_status,
