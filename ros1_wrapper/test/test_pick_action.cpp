@@ -213,9 +213,8 @@ TEST(PickAction, GoalsAreCheckedCancelledTimedOutThenOnePicksTheObject) {
   }
   // Independently of the controller: the simulated hand's fingers stalled on the 5 cm cube.
   EXPECT_NEAR(w.finger_width_m, 0.05, 0.005);
-  bool done_logged = false;
-  for (const auto& l : w.log) done_logged = done_logged || l.rfind("reactive_grasp: pick done", 0) == 0;
-  EXPECT_TRUE(done_logged) << "no \"pick done\" on /rosout";
+  // /rosout arrives on its own connection, possibly after the action's result: wait for it.
+  EXPECT_TRUE(w.logged("reactive_grasp: pick done", 5.0)) << "no \"pick done\" on /rosout";
 #ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
   // The same commands as control_msgs/GripperCommand: OPEN at half the opening, CLOSE to 0 with the force.
   ASSERT_EQ(w.control_commands.size(), w.commands.size());
@@ -255,7 +254,10 @@ TEST(PickAction, EmptyClosuresFailTheGoalWithTheCoreReason) {
   // One line "pick failed: <reason>" (the core's text already starts with "pick failed").
   const std::string line =
       "reactive_grasp: " + (r.reason.rfind("pick failed", 0) == 0 ? r.reason : "pick failed: " + r.reason);
-  EXPECT_EQ(std::count(w.log.begin(), w.log.end(), line), 1) << "no (or more than one) \"" << line << "\" on /rosout";
+  EXPECT_TRUE(w.logged(line, 5.0)) << "no \"" << line << "\" on /rosout";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // a duplicate would have arrived by now
+  std::lock_guard<std::mutex> lock(w.mutex);
+  EXPECT_EQ(std::count(w.log.begin(), w.log.end(), line), 1) << "more than one \"" << line << "\" on /rosout";
 }
 
 int main(int argc, char** argv) {
