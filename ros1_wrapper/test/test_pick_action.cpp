@@ -186,6 +186,9 @@ TEST(PickAction, GoalsAreCheckedCancelledTimedOutThenOnePicksTheObject) {
   PickGoal goal;
   goal.timeout = 40.0;
   const State state = w.run(client, goal, 45.0);
+  // /rosout arrives on its own connection, possibly after the action's result: wait for the line
+  // before holding the watch's lock (its callbacks take it).
+  const bool done_logged = w.logged("reactive_grasp: pick done", 5.0);
   std::lock_guard<std::mutex> lock(w.mutex);
   ASSERT_EQ(state, State::SUCCEEDED) << client.getResult()->reason << "; feedback:" << names(w.feedback);
   const PickResult& r = *client.getResult();
@@ -213,8 +216,7 @@ TEST(PickAction, GoalsAreCheckedCancelledTimedOutThenOnePicksTheObject) {
   }
   // Independently of the controller: the simulated hand's fingers stalled on the 5 cm cube.
   EXPECT_NEAR(w.finger_width_m, 0.05, 0.005);
-  // /rosout arrives on its own connection, possibly after the action's result: wait for it.
-  EXPECT_TRUE(w.logged("reactive_grasp: pick done", 5.0)) << "no \"pick done\" on /rosout";
+  EXPECT_TRUE(done_logged) << "no \"pick done\" on /rosout";
 #ifdef REACTIVE_GRASP_ROS_HAVE_CONTROL_MSGS
   // The same commands as control_msgs/GripperCommand: OPEN at half the opening, CLOSE to 0 with the force.
   ASSERT_EQ(w.control_commands.size(), w.commands.size());
@@ -243,6 +245,13 @@ TEST(PickAction, EmptyClosuresFailTheGoalWithTheCoreReason) {
   PickGoal goal;
   goal.timeout = 80.0;
   const State state = w.run(client, goal, 90.0);
+  // One line "pick failed: <reason>" (the core's text already starts with "pick failed"), waited for
+  // before holding the watch's lock; a duplicate would arrive within the extra half second.
+  const std::string reason = client.getResult()->reason;
+  const std::string line =
+      "reactive_grasp: " + (reason.rfind("pick failed", 0) == 0 ? reason : "pick failed: " + reason);
+  const bool failed_logged = w.logged(line, 5.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   std::lock_guard<std::mutex> lock(w.mutex);
   ASSERT_EQ(state, State::ABORTED) << client.getResult()->reason << "; feedback:" << names(w.feedback);
   const PickResult& r = *client.getResult();
@@ -251,12 +260,7 @@ TEST(PickAction, EmptyClosuresFailTheGoalWithTheCoreReason) {
   EXPECT_EQ(r.attempts, static_cast<std::uint32_t>(max_attempts));
   EXPECT_FALSE(r.reason.empty());
   EXPECT_EQ(r.reason, w.status.stop_reason_text);  // the core's reason, as ~status says it
-  // One line "pick failed: <reason>" (the core's text already starts with "pick failed").
-  const std::string line =
-      "reactive_grasp: " + (r.reason.rfind("pick failed", 0) == 0 ? r.reason : "pick failed: " + r.reason);
-  EXPECT_TRUE(w.logged(line, 5.0)) << "no \"" << line << "\" on /rosout";
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // a duplicate would have arrived by now
-  std::lock_guard<std::mutex> lock(w.mutex);
+  EXPECT_TRUE(failed_logged) << "no \"" << line << "\" on /rosout";
   EXPECT_EQ(std::count(w.log.begin(), w.log.end(), line), 1) << "more than one \"" << line << "\" on /rosout";
 }
 
