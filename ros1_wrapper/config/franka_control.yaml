@@ -26,7 +26,7 @@ reactive_grasp_controller:
     stall_time: 0.3
   # The compliant closure of the pick: franka_state_controller's estimate of the external wrench,
   # K_F_ext_hat_K in panda_K (franka_state_controller publishes that frame on tf), is the force the
-  # robot exerts on the environment (libfranka issue #26, franka_ros issue #254): sign -1 makes it
+  # robot exerts on the environment (as libfranka's and franka_ros's maintainers state): sign -1 makes it
   # the force on the robot the core expects; the controller rotates it into base_link with tf.
   external_force:
     topic: /franka_state_controller/F_ext
