@@ -769,8 +769,8 @@ mod tests {
         assert!(InterpolatorConfig { rise_fraction: 1.5, ..Default::default() }.validate().is_err());
     }
 
-    /// Periods whose shaping would take time proportional to a huge ratio are refused (the
-    /// issue's cases: 1e4 s at 1 ms and 1 ns samples); the bound itself is accepted.
+    /// Periods whose shaping would take time proportional to a huge ratio are refused (1e4 s
+    /// at 1 ms and at 1 ns samples); the bound itself is accepted.
     #[test]
     fn setpoint_period_is_at_most_max_samples_per_setpoint() {
         let cfg = |setpoint_period_s: f64, sample_period_s: f64| InterpolatorConfig {

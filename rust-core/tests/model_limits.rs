@@ -26,7 +26,7 @@ fn refused(joints: &[JointDesc]) -> Option<&'static str> {
     }
 }
 
-/// The case (a velocity limit of 1e308, whose restart at half of it gave NaN) and every
+/// A velocity limit of 1e308 (whose restart at half of it once gave NaN) and every
 /// other limit just beyond its bound, each refused with a message naming the limit; the bounds
 /// themselves are accepted.
 #[test]
