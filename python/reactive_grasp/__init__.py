@@ -164,8 +164,8 @@ def _check(status, function, last_error):
 
 
 def _joints_out_of_range(q, limits, name="q_rad"):
-    """Which joints of `q` lie outside the model's position limits, as text ("" if none): the library's
-    out-of-range message names the array and the value but not the joint or its range."""
+    """Which joints of `q` lie outside the model's position limits, as text ("" if none), for an
+    out-of-range message of a library that names the array and the value but not the joint."""
     n = min(q.size, limits.q_min_rad.size)
     return ", ".join(
         f"{name}[{i}] = {q[i]:g} is outside the model's range [{limits.q_min_rad[i]:g}, {limits.q_max_rad[i]:g}] rad"
@@ -175,12 +175,14 @@ def _joints_out_of_range(q, limits, name="q_rad"):
 
 
 def _call_with_joints(call, q, limits, name="q_rad"):
-    """Runs `call()`; an ERR_OUT_OF_RANGE it raises gets the joint index and range of every joint of `q`
-    outside the model's limits appended."""
+    """Runs `call()`; an ERR_OUT_OF_RANGE it raises whose message does not name a joint of `q` (the
+    library names the first one outside its range, with the range) gets the joint index and range of
+    every joint of `q` outside the model's limits appended."""
     try:
         return call()
     except Error as e:
-        detail = _joints_out_of_range(q, limits, name) if e.status == Status.ERR_OUT_OF_RANGE else ""
+        named = f"{name}[" in e.message
+        detail = _joints_out_of_range(q, limits, name) if e.status == Status.ERR_OUT_OF_RANGE and not named else ""
         if not detail:
             raise
         raise e.with_detail(detail) from None

@@ -76,8 +76,10 @@ def test_a_joint_beyond_its_limit_is_named_with_its_range():
     with pytest.raises(rg.Error) as e:
         ctl.update(0.0, q)
     assert e.value.status == rg.Status.ERR_OUT_OF_RANGE
-    assert f"q_rad[3] = 5 is outside the model's range [{lim.q_min_rad[3]:g}, {lim.q_max_rad[3]:g}] rad" in str(e.value)
+    # The library's message: the joint, its value and the joint's limits, once.
+    assert f"q_rad[3] = 5 is out of range [{lim.q_min_rad[3]:g}, {lim.q_max_rad[3]:g}] rad" in str(e.value)
+    assert str(e.value).count("q_rad[3]") == 1
     for other in (0, 1, 2, 4, 5, 6):
         assert f"q_rad[{other}]" not in str(e.value)
-    with pytest.raises(rg.Error, match=r"q_rad\[3\] = 5 is outside"):
+    with pytest.raises(rg.Error, match=r"q_rad\[3\] = 5 is out of range \["):
         rg.Interpolator(model, q)

@@ -53,6 +53,22 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// An element outside a range that depends on the input's model (a joint's position or
+    /// velocity limits), or a norm beyond its bound: the message gives the range.
+    OutsideRange {
+        /// The input.
+        what: &'static str,
+        /// The element (a joint's index); `None` for the norm of the whole input.
+        index: Option<usize>,
+        /// The element's value, or the norm.
+        value: f64,
+        /// The range's lower end.
+        min: f64,
+        /// The range's upper end.
+        max: f64,
+        /// Printed after the range: its unit and what it is.
+        note: &'static str,
+    },
     /// A configuration parameter of the wrong kind or outside its range (see
     /// [`crate::config::PARAMS`]).
     InvalidParameter {
@@ -84,6 +100,18 @@ impl fmt::Display for Error {
                 write!(f, "invalid robot model at joint {joint}: {what}")
             }
             Error::OutOfRange { what, value } => write!(f, "{what} = {value} is out of range"),
+            Error::OutsideRange { what, index, value, min, max, note } => {
+                match index {
+                    Some(i) => write!(f, "{what}[{i}] = ")?,
+                    None => write!(f, "{what} has norm ")?,
+                }
+                write_number(f, value)?;
+                f.write_str(if index.is_some() { " is out of range [" } else { ", out of range [" })?;
+                write_number(f, min)?;
+                f.write_str(", ")?;
+                write_number(f, max)?;
+                write!(f, "] {note}")
+            }
             Error::InvalidParameter { param, value } => {
                 write!(f, "{} = ", param.name())?;
                 write_number(f, value)?;

@@ -279,14 +279,21 @@ impl<const N: usize> Interpolator<N> {
     /// start there) brakes to rest at the margined acceleration and jerk limits first, as the
     /// position guard does, and takes setpoints again once at rest: from any accepted velocity
     /// the stream stays inside the full limits. A velocity beyond the joint's limit is refused
-    /// (`OutOfRange`). Allocation-free. On error nothing changes.
+    /// (`OutsideRange`, naming the joint and its limit). Allocation-free. On error nothing changes.
     pub fn restart(&mut self, q_rad: &[f64; N], qd_rad_s: &[f64; N]) -> Result<(), Error> {
         check_finite("q_rad", q_rad)?;
         check_finite("qd_rad_s", qd_rad_s)?;
         self.limits.check_positions("q_rad", q_rad)?;
-        for (v, lim) in qd_rad_s.iter().zip(self.limits.qd_max_rad_s.iter()) {
+        for (i, (v, lim)) in qd_rad_s.iter().zip(self.limits.qd_max_rad_s.iter()).enumerate() {
             if v.abs() > *lim {
-                return Err(Error::OutOfRange { what: "qd_rad_s", value: *v });
+                return Err(Error::OutsideRange {
+                    what: "qd_rad_s",
+                    index: Some(i),
+                    value: *v,
+                    min: -*lim,
+                    max: *lim,
+                    note: "rad/s (the joint's velocity limit)",
+                });
             }
         }
         *self = Self {
@@ -881,7 +888,10 @@ mod tests {
         check_stream(&stream, &limits, 1e-3).unwrap();
         // Refusals change nothing.
         let before = *it.output();
-        assert!(matches!(it.restart(&q, &[10.0; 7]), Err(Error::OutOfRange { what: "qd_rad_s", .. })));
+        assert!(matches!(
+            it.restart(&q, &[10.0; 7]),
+            Err(Error::OutsideRange { what: "qd_rad_s", index: Some(0), .. })
+        ));
         let mut nan = q;
         nan[2] = f64::NAN;
         assert!(matches!(it.restart(&nan, &[0.0; 7]), Err(Error::NonFinite { what: "q_rad", index: 2 })));

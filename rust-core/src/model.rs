@@ -114,13 +114,34 @@ impl<const N: usize> JointLimits<N> {
     pub fn check_positions(&self, what: &'static str, q: &[f64; N]) -> Result<(), Error> {
         check_finite(what, q)?;
         for i in 0..N {
-            let (lo, hi) = if self.q_min_rad[i].is_finite() && self.q_max_rad[i].is_finite() {
+            let limited = self.q_min_rad[i].is_finite() && self.q_max_rad[i].is_finite();
+            let (lo, hi) = if limited {
                 (self.q_min_rad[i] - Q_RANGE_TOLERANCE, self.q_max_rad[i] + Q_RANGE_TOLERANCE)
             } else {
                 (-MAX_UNLIMITED_Q_RAD, MAX_UNLIMITED_Q_RAD)
             };
             if !(lo..=hi).contains(&q[i]) {
-                return Err(Error::OutOfRange { what, value: q[i] });
+                // The joint's own limits in the message (the tolerance said in words): the
+                // widened ends would print as rounding noise (2.8973 + 0.1 = 2.9973000000000001).
+                return Err(if limited {
+                    Error::OutsideRange {
+                        what,
+                        index: Some(i),
+                        value: q[i],
+                        min: self.q_min_rad[i],
+                        max: self.q_max_rad[i],
+                        note: "rad (the joint's limits; accepted up to Q_RANGE_TOLERANCE = 0.1 beyond them)",
+                    }
+                } else {
+                    Error::OutsideRange {
+                        what,
+                        index: Some(i),
+                        value: q[i],
+                        min: lo,
+                        max: hi,
+                        note: "rad (MAX_UNLIMITED_Q_RAD, a joint without limits)",
+                    }
+                });
             }
         }
         Ok(())
@@ -131,8 +152,16 @@ impl<const N: usize> JointLimits<N> {
     pub fn check_velocities(&self, what: &'static str, qd: &[f64; N]) -> Result<(), Error> {
         check_finite(what, qd)?;
         for i in 0..N {
-            if qd[i].abs() > MEASURED_VELOCITY_FACTOR * self.qd_max_rad_s[i] {
-                return Err(Error::OutOfRange { what, value: qd[i] });
+            let bound = MEASURED_VELOCITY_FACTOR * self.qd_max_rad_s[i];
+            if qd[i].abs() > bound {
+                return Err(Error::OutsideRange {
+                    what,
+                    index: Some(i),
+                    value: qd[i],
+                    min: -bound,
+                    max: bound,
+                    note: "rad/s (MEASURED_VELOCITY_FACTOR = 2 times the joint's velocity limit)",
+                });
             }
         }
         Ok(())

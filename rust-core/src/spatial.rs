@@ -16,7 +16,14 @@ pub fn check_position(what: &'static str, position_m: &[f64]) -> Result<(), Erro
     check_finite(what, position_m)?;
     let norm = position_m.iter().map(|v| v * v).sum::<f64>().sqrt();
     if norm > MAX_POSITION_M {
-        return Err(Error::OutOfRange { what, value: norm });
+        return Err(Error::OutsideRange {
+            what,
+            index: None,
+            value: norm,
+            min: 0.0,
+            max: MAX_POSITION_M,
+            note: "m (MAX_POSITION_M, the farthest a position may be from its frame's origin)",
+        });
     }
     Ok(())
 }

@@ -34,7 +34,7 @@ impl From<Error> for Fail {
             Error::InvalidParameter { .. } => rg_status::RG_ERR_INVALID_CONFIG,
             Error::UnknownParameter { .. } => rg_status::RG_ERR_UNKNOWN_PARAMETER,
             Error::InvalidModel { .. } => rg_status::RG_ERR_INVALID_MODEL,
-            Error::OutOfRange { .. } => rg_status::RG_ERR_OUT_OF_RANGE,
+            Error::OutOfRange { .. } | Error::OutsideRange { .. } => rg_status::RG_ERR_OUT_OF_RANGE,
         };
         Fail { status, error: Some(e), text: "" }
     }
