@@ -24,6 +24,7 @@ max_catch_up: 10  # samples emitted back to back after a late wake-up, then resy
 command_mode: "velocity"  # velocity: std_msgs/Float64MultiArray per sample (JointGroupVelocityController; delivery jitter reaches the joints); trajectory: trajectory_msgs/JointTrajectory (joint_trajectory_controller), samples stamped trajectory/lead ahead, each message ending at rest; one of velocity|trajectory (node only)
 trajectory:
   lead: 0.1  # command_mode trajectory: samples are stamped this far ahead of their computation (delivery delays up to it reach no joint; it adds as much latency); [0.001, 10] s (node only)
+  overlap: 0.05  # command_mode trajectory: each message starts this far before its newest sample, with the samples since (joint_trajectory_controller drops a message that the next one overtakes: the next still starts where the one it follows agrees with the stream, for drops within this span); below trajectory/lead; [0.001, 10] s (node only)
   horizon: 3  # command_mode trajectory: the longest future a message carries (the stream's ramp to rest must fit); [0.1, 10] s (node only)
 marker_rate: 10  # ~markers: EE-, EE+, blocked waypoint, interaction cylinder; (0, 1000] Hz (node only)
 map_marker_rate: 2  # ~markers: occupied voxels (0: never); [0, 1000] Hz (node only)

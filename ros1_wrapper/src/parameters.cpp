@@ -210,6 +210,7 @@ const std::vector<WrapperParamInfo>& wrapper_parameter_table() {
     {"max_catch_up", "", "samples emitted back to back after a late wake-up, then resynchronise", true, &W::max_catch_up, 10, 1, 1000, false, false, nullptr},
     {"command_mode", "", "velocity: std_msgs/Float64MultiArray per sample (JointGroupVelocityController; delivery jitter reaches the joints); trajectory: trajectory_msgs/JointTrajectory (joint_trajectory_controller), samples stamped trajectory/lead ahead, each message ending at rest", true, &W::command_mode, std::string("velocity"), 0, 0, false, false, "velocity|trajectory"},
     {"trajectory/lead", "s", "command_mode trajectory: samples are stamped this far ahead of their computation (delivery delays up to it reach no joint; it adds as much latency)", true, &W::trajectory_lead_s, 0.1, 0.001, 10, false, false, nullptr},
+    {"trajectory/overlap", "s", "command_mode trajectory: each message starts this far before its newest sample, with the samples since (joint_trajectory_controller drops a message that the next one overtakes: the next still starts where the one it follows agrees with the stream, for drops within this span); below trajectory/lead", true, &W::trajectory_overlap_s, 0.05, 0.001, 10, false, false, nullptr},
     {"trajectory/horizon", "s", "command_mode trajectory: the longest future a message carries (the stream's ramp to rest must fit)", true, &W::trajectory_horizon_s, 3.0, 0.1, 10, false, false, nullptr},
     {"marker_rate", "Hz", "~markers: EE-, EE+, blocked waypoint, interaction cylinder", true, &W::marker_rate_hz, 10.0, 0, 1000, true, false, nullptr},
     {"map_marker_rate", "Hz", "~markers: occupied voxels (0: never)", true, &W::map_marker_rate_hz, 2.0, 0, 1000, false, false, nullptr},
@@ -275,6 +276,13 @@ Parameters load_parameters(const XmlRpc::XmlRpcValue& ns, const std::string& pre
     known.insert(std::string(row.name).substr(0, std::string(row.name).find('/')));
     if (const XmlRpc::XmlRpcValue* v = find(ns, row.name))
       std::visit(Reader{*v, row, prefix + row.name, p.wrapper}, row.member);
+  }
+
+  // A message's first point must still be ahead of the controller when it arrives.
+  if (p.wrapper.command_mode == "trajectory" && !(p.wrapper.trajectory_overlap_s < p.wrapper.trajectory_lead_s)) {
+    throw ParamError(prefix + "trajectory/overlap = " + shortest(p.wrapper.trajectory_overlap_s) +
+                     " must be below trajectory/lead = " + shortest(p.wrapper.trajectory_lead_s) +
+                     " (a message would start in the controller's past)");
   }
 
   // Only the two conventions: a 0 would silently drop every force.

@@ -245,6 +245,8 @@ class ReactiveGraspNode {
       trajectory_ = std::make_unique<TrajectoryCommand>(
           joint_names_, config_.sample_period_s,
           static_cast<std::size_t>(std::lround(params_.wrapper.trajectory_horizon_s / config_.sample_period_s)),
+          static_cast<std::size_t>(
+              std::max(1L, std::lround(params_.wrapper.trajectory_overlap_s / config_.sample_period_s))),
           q.data());
       stream_thread_ = std::thread(&ReactiveGraspNode::trajectory_loop, this);
     } else {
@@ -555,6 +557,9 @@ class ReactiveGraspNode {
   // than the lead the controller has already executed the samples it held, the last message's
   // future without a new command: they are emitted without one too, so that the stream stays what
   // the robot did, and the command is taken by the first sample still ahead of the controller.
+  // One message per wake-up that applied a command, after its last sample (a catch-up that applied
+  // two would otherwise send two back to back, and the controller keeps only the newer), or
+  // earlier if the command would otherwise fall out of the message's overlap.
 
   void trajectory_loop() {
     const WrapperParams& p = params_.wrapper;
@@ -568,7 +573,9 @@ class ReactiveGraspNode {
     clock_gettime(CLOCK_MONOTONIC, &next);
     const timespec mono0 = next;
     const ros::Time ros0 = ros::Time::now();
-    bool first = true;  // the first message: the stream at rest
+    const long long overlap = static_cast<long long>(trajectory_->overlap());
+    long long pending_since = 0;  // samples since the oldest command no message carries yet
+    bool pending = true;          // the first message: the stream at rest
     while (running_.load(std::memory_order_relaxed)) {
       add_ns(next, period_ns);
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
@@ -592,15 +599,22 @@ class ReactiveGraspNode {
           for (std::size_t i = 0; i < dof_; ++i) diag.velocity[i] = qd[i];
           stream_pub_.publish(diag);
         }
-        // At once: the samples still due in this wake-up continue the future it carries.
-        if (s.applied_command || first) {
+        if (s.applied_command && !pending) {
+          pending = true;
+          pending_since = 0;
+        } else if (pending) {
+          ++pending_since;
+        }
+        // The message starts `overlap` samples before this one: the sample before the oldest
+        // command it carries must be among them.
+        if (pending && (k + 1 == due || pending_since + 1 >= overlap)) {
           ros::Duration due_at;
           due_at.fromNSec(diff_ns(next, mono0) + k * period_ns + lead_ns);
           if (trajectory_->build(*stream_, ros0 + due_at)) {
             command_pub_.publish(trajectory_->message());
             if (!trajectory_->ends_at_rest()) trajectory_truncated_.fetch_add(1, std::memory_order_relaxed);
           }
-          first = false;
+          pending = false;
         }
       }
       add_ns(next, period_ns * (due - 1));

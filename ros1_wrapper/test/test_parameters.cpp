@@ -188,6 +188,28 @@ TEST(Parameters, TheExternalForceSignIsPlusOrMinusOne) {
   ASSERT_EQ(load_parameters(ns_with("external_force", force), "~").warnings.size(), 1u);
 }
 
+// A trajectory message starts trajectory/overlap before its newest sample, which is stamped
+// trajectory/lead ahead: an overlap of the lead or more would start it in the controller's past.
+TEST(Parameters, TheTrajectoryOverlapMustStayBelowTheLead) {
+  XmlRpc::XmlRpcValue ns;
+  ns["command_mode"] = "trajectory";
+  ns["trajectory"]["lead"] = 0.1;
+  ns["trajectory"]["overlap"] = 0.05;
+  const Parameters p = load_parameters(ns, "~");
+  EXPECT_EQ(p.wrapper.trajectory_overlap_s, 0.05);
+  ns["trajectory"]["overlap"] = 0.1;
+  EXPECT_EQ(error_of(ns),
+            "~trajectory/overlap = 0.1 must be below trajectory/lead = 0.1 (a message would start in the "
+            "controller's past)");
+  // Only the trajectory mode reads them.
+  ns["command_mode"] = "velocity";
+  EXPECT_EQ(error_of(ns), "");
+  // The defaults (lead 0.1 s, overlap 0.05 s) are accepted.
+  EXPECT_EQ(
+      load_parameters(ns_with("command_mode", XmlRpc::XmlRpcValue("trajectory")), "~").wrapper.trajectory_overlap_s,
+      0.05);
+}
+
 TEST(Parameters, UnknownNamesAreWarnedAboutNotIgnoredSilently) {
   XmlRpc::XmlRpcValue ns;
   ns["alpha_max"] = 0.2;  // a typo of alpha_max_m_s

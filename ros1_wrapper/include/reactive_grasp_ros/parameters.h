@@ -43,7 +43,7 @@ struct WrapperParams {
   int realtime_priority = 0, max_catch_up = 0;
   /// The command topic's message: "velocity" or "trajectory" (trajectory_command.h).
   std::string command_mode;
-  double trajectory_lead_s = 0, trajectory_horizon_s = 0;
+  double trajectory_lead_s = 0, trajectory_horizon_s = 0, trajectory_overlap_s = 0;
   double marker_rate_hz = 0, map_marker_rate_hz = 0;
   bool map_enabled = false;
   double map_resolution_m = 0, map_max_range_m = 0, map_clearance_margin_m = 0;
