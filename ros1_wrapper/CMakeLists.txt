@@ -355,6 +355,7 @@ if(CATKIN_ENABLE_TESTING)
       endif()
       add_rostest(test/sim_ros_control.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_ros_control_pick.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
+      add_rostest(test/sim_ros_control_sim_time.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_ros_control_force.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control)
       add_rostest(test/sim_topic_path.test ARGS "urdf:=${RG_PANDA_URDF}" DEPENDENCIES test_ros_control
                   reactive_grasp_node)

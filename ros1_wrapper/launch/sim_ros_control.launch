@@ -7,7 +7,9 @@
      on /franka_gripper/joint_states as franka_gripper_node does, which config/franka_control.yaml
      reads; its object is the conveyor's. pick_enabled (default true, as franka_control.yaml): the
      core's pick; false: the paper's behaviour. With spawn:=true the controller is loaded and
-     started at once; otherwise use controller_manager's services (the rostests do). -->
+     started at once; otherwise use controller_manager's services (the rostests do). With
+     use_sim_time:=true every node runs on sim_hw_node's clock (it publishes /clock, the time its
+     controller_manager's cycles have). -->
 <launch>
   <arg name="urdf" doc="path of the Panda URDF (panda.urdf)"/>
   <arg name="controller_config" default="$(find reactive_grasp_ros)/config/franka_control.yaml"/>
@@ -16,6 +18,12 @@
   <arg name="speed_m_min" default="5.0"/>
   <arg name="start_delay" default="1.0"/>
   <arg name="lag" default="0.005"/>
+  <arg name="use_sim_time" default="false"
+       doc="true: every node runs on the simulated robot's clock (sim_hw_node publishes /clock)"/>
+
+  <!-- Set either way, so that a /use_sim_time left on the master by another simulation does not
+       freeze the nodes waiting for a /clock nobody publishes. -->
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
   <rosparam command="load" file="$(arg controller_config)"/>

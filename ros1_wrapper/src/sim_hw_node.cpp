@@ -10,7 +10,10 @@
 // ~command_check (std_srvs/Trigger) answers whether it held so far, with the peak ratios; ~reset
 // with std_srvs/Trigger ~reset_command_check. /joint_states is published at ~publish_rate.
 // With ~schedule_clock the controllers' time is the loop's schedule (a robot's clock), not
-// ros::Time::now() at each cycle. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update()
+// ros::Time::now() at each cycle. With /use_sim_time true (sim_ros_control.launch's use_sim_time)
+// this node is the clock: it publishes /clock every cycle, the simulated time (the wall time it
+// started at plus one period per cycle, the time the controllers get), and stamps its own
+// messages with it. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update()
 // (the running controllers' update() included) over the last 2048 cycles: median and p99, measured, never asserted.
 //
 // The Franka Hand as in sim_robot_node (sim_hand_driver.h): the gripper commands on a topic drive
@@ -34,6 +37,7 @@
 #include <hardware_interface/joint_state_interface.h>
 #include <hardware_interface/robot_hw.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_srvs/Trigger.h>
 #include <urdf/model.h>
@@ -184,12 +188,19 @@ int main(int argc, char** argv) {
   ros::AsyncSpinner spinner(2);  // controller_manager's services (load, switch) block on the loop below
   spinner.start();
 
+  // With /use_sim_time this node is the clock (not the /clock it gets back, which lags).
+  const bool clock_source = ros::Time::isSimTime();
+  ros::Publisher clock_pub;
+  if (clock_source) clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  ros::Time sim_time(ros::WallTime::now().toSec());
+  const auto ros_now = [&]() { return clock_source ? sim_time : ros::Time::now(); };
+
   const long period_ns = std::lround(dt * 1e9);
   const long publish_every = std::max(1L, std::lround(rate / publish_rate));
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   const timespec mono0 = next;
-  const ros::Time ros0 = ros::Time::now();
+  const ros::Time ros0 = ros_now();
   std::uint64_t tick = 0, overruns = 0;
   ROS_INFO("sim_hw: %zu joints, controller_manager at %.0f Hz, lag %.4f s", names.size(), rate, lag_s);
   while (ros::ok()) {
@@ -208,7 +219,13 @@ int main(int argc, char** argv) {
     timespec t0{}, t1{};
     clock_gettime(CLOCK_MONOTONIC, &t0);
     ros::Time cycle_time = ros::Time::now();
-    if (schedule_clock) {
+    if (clock_source) {
+      sim_time += ros::Duration(dt);
+      cycle_time = sim_time;
+      rosgraph_msgs::Clock clock;
+      clock.clock = sim_time;
+      clock_pub.publish(clock);
+    } else if (schedule_clock) {
       ros::Duration since;
       since.fromNSec((static_cast<long long>(next.tv_sec) - mono0.tv_sec) * 1000000000LL +
                      (next.tv_nsec - mono0.tv_nsec));
@@ -224,9 +241,9 @@ int main(int argc, char** argv) {
     }
     const int hit = model.step(dt, lag);
     if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_hw: joint %s hit its position limit", names[hit].c_str());
-    hand->step(dt, model.q.data(), ros::Time::now());
+    hand->step(dt, model.q.data(), ros_now());
     if (tick % publish_every == 0) {
-      js.header.stamp = ros::Time::now();
+      js.header.stamp = ros_now();
       js.position = model.q;
       js.velocity = model.qd;
       js.position.resize(names.size() + fingers, hand->finger_position_m());
@@ -236,7 +253,7 @@ int main(int argc, char** argv) {
     if (hand_pub) {
       if (tick % hand_read_every == 0) hand_read_m = hand->finger_position_m();
       if (tick % hand_publish_every == 0) {
-        hand_js.header.stamp = ros::Time::now();
+        hand_js.header.stamp = ros_now();
         std::fill(hand_js.position.begin(), hand_js.position.end(), hand_read_m);
         hand_pub.publish(hand_js);
       }
