@@ -23,6 +23,7 @@
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
@@ -321,6 +322,61 @@ TEST(SimRosControlPick, ThePluginPicksTheObjectWithTheSimulatedHand) {
   EXPECT_TRUE(load_refused_naming(w, "no_gripper_controller", "gripper/enabled")) << "no error naming gripper/enabled";
 }
 
+// sim_ros_control.launch with use_sim_time (test/sim_ros_control_sim_time.test): sim_hw_node is
+// the clock. /clock advances one 1 ms period per message, never back; /joint_states is stamped on
+// it. The pick above then runs on that clock too (the same rostest).
+TEST(SimRosControlSimTime, SimHwNodeIsTheClock) {
+  ASSERT_TRUE(ros::Time::isSimTime()) << "/use_sim_time is not set";
+  ros::NodeHandle nh;
+  std::mutex m;
+  std::vector<ros::Time> clocks;
+  ros::Time newest_clock;
+  std::vector<std::pair<ros::Time, ros::Time>> js_stamps;  // (stamp, the newest /clock then)
+  ros::Subscriber clock_sub =
+      nh.subscribe<rosgraph_msgs::Clock>("/clock", 1000, [&](const rosgraph_msgs::Clock::ConstPtr& c) {
+        std::lock_guard<std::mutex> l(m);
+        clocks.push_back(c->clock);
+        newest_clock = c->clock;
+      });
+  ros::Subscriber js_sub =
+      nh.subscribe<sensor_msgs::JointState>("/joint_states", 100, [&](const sensor_msgs::JointState::ConstPtr& js) {
+        std::lock_guard<std::mutex> l(m);
+        if (!newest_clock.isZero()) js_stamps.emplace_back(js->header.stamp, newest_clock);
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const ros::WallTime t0 = ros::WallTime::now();
+  ros::WallDuration(2.0).sleep();
+  const double wall_s = (ros::WallTime::now() - t0).toSec();
+  clock_sub.shutdown();
+  js_sub.shutdown();
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_GT(clocks.size(), 100u) << "no /clock from sim_hw_node";
+  std::size_t not_one_period = 0;
+  for (std::size_t k = 1; k < clocks.size(); ++k) {
+    const std::int64_t d = (clocks[k] - clocks[k - 1]).toNSec();
+    ASSERT_GT(d, 0) << "/clock went back or stood still at message " << k;
+    // A period, or several when the subscriber's queue dropped some (never a fraction of one).
+    EXPECT_EQ(d % 1000000, 0) << "a /clock step of " << d << " ns is not a whole 1 ms period";
+    if (d != 1000000) ++not_one_period;
+  }
+  const double sim_s = (clocks.back() - clocks.front()).toSec();
+  RecordProperty("sim_s_per_wall_s", std::to_string(sim_s / wall_s));
+  // Simulated time runs at most as fast as the wall clock (one period per cycle; slower when the
+  // loop falls behind).
+  EXPECT_LE(sim_s, wall_s + 0.01);
+  EXPECT_GT(sim_s, 0.2 * wall_s) << "the sim's clock barely advanced";
+  ASSERT_GT(js_stamps.size(), 10u) << "no /joint_states";
+  for (const auto& st : js_stamps) {
+    // Stamped with the sim's own time: at most the newest /clock the test got after it (it arrives
+    // first on its own connection, or later), and no older than a few of its periods before.
+    EXPECT_LT((st.first - st.second).toSec(), 0.05) << "a /joint_states stamp far ahead of /clock";
+    EXPECT_GT((st.first - st.second).toSec(), -0.5) << "a /joint_states stamp far behind /clock";
+    EXPECT_EQ((st.first - clocks.front()).toNSec() % 1000000, 0) << "a /joint_states stamp off the sim's periods";
+  }
+  RecordProperty("clock_steps_not_one_period", std::to_string(not_one_period));
+}
+
 // The external force as on a Franka cell (test/sim_ros_control_force.test): franka_control.yaml
 // subscribes /franka_state_controller/F_ext with sign -1; the test publishes it as
 // franka_state_controller does, in panda_K (here a static frame rotated by rpy (0, 90°, 0) from
@@ -429,13 +485,13 @@ TEST(SimTopicPath, TheNodeDrivesAJointGroupVelocityController) {
 }
 
 // The node's trajectory command path into a real joint_trajectory_controller under a CPU hog
-// (test/sim_trajectory_path.test): the grasp and the pick through it. The sim's command check is
-// reported, not asserted: under the hog it still exceeded the limits in one run (README, "The
-// command path").
+// (test/sim_trajectory_path.test): the grasp and the pick through it, and every command the
+// joints got (sim_hw_node's command check, from the controller's start to the pick's end) inside
+// the Franka limits.
 TEST(SimTrajectoryPath, TheNodeDrivesAJointTrajectoryControllerUnderLoad) {
   bool ok = false;
-  node_grasps_and_picks("trajectory path", &ok);
-  (void)ok;
+  const std::string report = node_grasps_and_picks("trajectory path", &ok);
+  EXPECT_TRUE(ok) << "the joints' commands left the Franka limits: " << report;
 }
 
 int main(int argc, char** argv) {
