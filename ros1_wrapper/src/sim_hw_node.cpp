@@ -10,11 +10,12 @@
 // ~command_check (std_srvs/Trigger) answers whether it held so far, with the peak ratios; ~reset
 // with std_srvs/Trigger ~reset_command_check. /joint_states is published at ~publish_rate.
 // With ~schedule_clock the controllers' time is the loop's schedule (a robot's clock), not
-// ros::Time::now() at each cycle. With /use_sim_time true (sim_ros_control.launch's use_sim_time)
-// this node is the clock: it publishes /clock every cycle, the simulated time (the wall time it
-// started at plus one period per cycle, the time the controllers get), and stamps its own
-// messages with it. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update()
-// (the running controllers' update() included) over the last 2048 cycles: median and p99, measured, never asserted.
+// ros::Time::now() at each cycle, and their period the schedule's step (longer after a stall that
+// resynchronised the loop: joint_trajectory_controller counts its time in periods). With /use_sim_time true
+// (sim_ros_control.launch's use_sim_time) this node is the clock: it publishes /clock every cycle, the simulated time
+// (the wall time it started at plus one period per cycle, the time the controllers get), and stamps its own messages
+// with it. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update() (the running
+// controllers' update() included) over the last 2048 cycles: median and p99, measured, never asserted.
 //
 // The Franka Hand as in sim_robot_node (sim_hand_driver.h): the gripper commands on a topic drive
 // the finger joints, which /joint_states carries after the arm's. With ~hand_joint_states_topic
@@ -202,6 +203,7 @@ int main(int argc, char** argv) {
   const timespec mono0 = next;
   const ros::Time ros0 = ros_now();
   std::uint64_t tick = 0, overruns = 0;
+  ros::Time last_cycle_time;  // of the previous cycle (zero before the first)
   ROS_INFO("sim_hw: %zu joints, controller_manager at %.0f Hz, lag %.4f s", names.size(), rate, lag_s);
   while (ros::ok()) {
     add_ns(next, period_ns);
@@ -231,7 +233,12 @@ int main(int argc, char** argv) {
                      (next.tv_nsec - mono0.tv_nsec));
       cycle_time = ros0 + since;
     }
-    cm.update(cycle_time, ros::Duration(dt));
+    // On the schedule clock a resynchronisation after a stall skips schedule: the period says so,
+    // so that a controller's time counted in periods stays the schedule's.
+    ros::Duration period(dt);
+    if (schedule_clock && !clock_source && !last_cycle_time.isZero()) period = cycle_time - last_cycle_time;
+    last_cycle_time = cycle_time;
+    cm.update(cycle_time, period);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     {
       std::lock_guard<std::mutex> lock(check_mutex);
