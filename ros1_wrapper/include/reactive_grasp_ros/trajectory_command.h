@@ -3,8 +3,9 @@
 // which executes timestamped points on the robot's own clock. A message holds the sample just
 // emitted and the stream's whole future if no command came (rg_interpolator_preview): it always
 // ends at rest inside the limits, so a late or lost message leaves the controller on a smooth stop,
-// never on a held velocity. One is sent whenever a command changed the future (a setpoint, a stop),
-// stamped `lead` ahead of the sample's time: a delivery delay up to the lead reaches no joint.
+// never on a held velocity. One is sent after a command changed the future (a setpoint, a stop; the
+// node sends one per wake-up of its 1 kHz thread), stamped `lead` ahead of the sample's time: a
+// delivery delay up to the lead reaches no joint.
 //
 // It starts `overlap` samples before the last one, with the samples the stream emitted since: the
 // controller switches to a new message at its first point, and whichever earlier message it still
