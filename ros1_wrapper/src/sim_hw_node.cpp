@@ -10,8 +10,12 @@
 // ~command_check (std_srvs/Trigger) answers whether it held so far, with the peak ratios; ~reset
 // with std_srvs/Trigger ~reset_command_check. /joint_states is published at ~publish_rate.
 // With ~schedule_clock the controllers' time is the loop's schedule (a robot's clock), not
-// ros::Time::now() at each cycle. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update()
-// (the running controllers' update() included) over the last 2048 cycles: median and p99, measured, never asserted.
+// ros::Time::now() at each cycle, and their period the schedule's step (longer after a stall that
+// resynchronised the loop: joint_trajectory_controller counts its time in periods). With /use_sim_time true
+// (sim_ros_control.launch's use_sim_time) this node is the clock: it publishes /clock every cycle, the simulated time
+// (the wall time it started at plus one period per cycle, the time the controllers get), and stamps its own messages
+// with it. ~update_cost (std_srvs/Trigger) reports the wall time of controller_manager::update() (the running
+// controllers' update() included) over the last 2048 cycles: median and p99, measured, never asserted.
 //
 // The Franka Hand as in sim_robot_node (sim_hand_driver.h): the gripper commands on a topic drive
 // the finger joints, which /joint_states carries after the arm's. With ~hand_joint_states_topic
@@ -34,6 +38,7 @@
 #include <hardware_interface/joint_state_interface.h>
 #include <hardware_interface/robot_hw.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_srvs/Trigger.h>
 #include <urdf/model.h>
@@ -184,13 +189,21 @@ int main(int argc, char** argv) {
   ros::AsyncSpinner spinner(2);  // controller_manager's services (load, switch) block on the loop below
   spinner.start();
 
+  // With /use_sim_time this node is the clock (not the /clock it gets back, which lags).
+  const bool clock_source = ros::Time::isSimTime();
+  ros::Publisher clock_pub;
+  if (clock_source) clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  ros::Time sim_time(ros::WallTime::now().toSec());
+  const auto ros_now = [&]() { return clock_source ? sim_time : ros::Time::now(); };
+
   const long period_ns = std::lround(dt * 1e9);
   const long publish_every = std::max(1L, std::lround(rate / publish_rate));
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   const timespec mono0 = next;
-  const ros::Time ros0 = ros::Time::now();
+  const ros::Time ros0 = ros_now();
   std::uint64_t tick = 0, overruns = 0;
+  ros::Time last_cycle_time;  // of the previous cycle (zero before the first)
   ROS_INFO("sim_hw: %zu joints, controller_manager at %.0f Hz, lag %.4f s", names.size(), rate, lag_s);
   while (ros::ok()) {
     add_ns(next, period_ns);
@@ -208,13 +221,24 @@ int main(int argc, char** argv) {
     timespec t0{}, t1{};
     clock_gettime(CLOCK_MONOTONIC, &t0);
     ros::Time cycle_time = ros::Time::now();
-    if (schedule_clock) {
+    if (clock_source) {
+      sim_time += ros::Duration(dt);
+      cycle_time = sim_time;
+      rosgraph_msgs::Clock clock;
+      clock.clock = sim_time;
+      clock_pub.publish(clock);
+    } else if (schedule_clock) {
       ros::Duration since;
       since.fromNSec((static_cast<long long>(next.tv_sec) - mono0.tv_sec) * 1000000000LL +
                      (next.tv_nsec - mono0.tv_nsec));
       cycle_time = ros0 + since;
     }
-    cm.update(cycle_time, ros::Duration(dt));
+    // On the schedule clock a resynchronisation after a stall skips schedule: the period says so,
+    // so that a controller's time counted in periods stays the schedule's.
+    ros::Duration period(dt);
+    if (schedule_clock && !clock_source && !last_cycle_time.isZero()) period = cycle_time - last_cycle_time;
+    last_cycle_time = cycle_time;
+    cm.update(cycle_time, period);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     {
       std::lock_guard<std::mutex> lock(check_mutex);
@@ -224,9 +248,9 @@ int main(int argc, char** argv) {
     }
     const int hit = model.step(dt, lag);
     if (hit >= 0) ROS_ERROR_THROTTLE(1.0, "sim_hw: joint %s hit its position limit", names[hit].c_str());
-    hand->step(dt, model.q.data(), ros::Time::now());
+    hand->step(dt, model.q.data(), ros_now());
     if (tick % publish_every == 0) {
-      js.header.stamp = ros::Time::now();
+      js.header.stamp = ros_now();
       js.position = model.q;
       js.velocity = model.qd;
       js.position.resize(names.size() + fingers, hand->finger_position_m());
@@ -236,7 +260,7 @@ int main(int argc, char** argv) {
     if (hand_pub) {
       if (tick % hand_read_every == 0) hand_read_m = hand->finger_position_m();
       if (tick % hand_publish_every == 0) {
-        hand_js.header.stamp = ros::Time::now();
+        hand_js.header.stamp = ros_now();
         std::fill(hand_js.position.begin(), hand_js.position.end(), hand_read_m);
         hand_pub.publish(hand_js);
       }
