@@ -37,10 +37,13 @@ fn planner_step(c: &mut Criterion) {
         }
         t += 1.0 / 60.0;
     }
+    // Each iteration runs the same cycle on its own copy of the warmed-up controller, made
+    // outside the timing and used in place (a by-value routine would also time moving the
+    // controller, about 13 KB, in and out of criterion's buffers).
     c.bench_function("planner_step", |b| {
-        b.iter_batched(
+        b.iter_batched_ref(
             || controller.clone(),
-            |mut ctl| {
+            |ctl| {
                 ctl.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
                 ctl.update(
                     &PlannerInput { t_s: t + 1.0 / 60.0, q_rad: black_box(q), qd_rad_s: None },
@@ -49,7 +52,6 @@ fn planner_step(c: &mut Criterion) {
                 )
                 .unwrap();
                 black_box(out.qd_setpoint_rad_s);
-                ctl
             },
             BatchSize::SmallInput,
         )

@@ -31,7 +31,7 @@ pub struct TraceFit {
     /// Degree actually used (reduced when the window has fewer than D+1 points).
     pub degree: usize,
     /// Condition number of the power matrix of the chosen axis (Eq. 4, centred; see
-    /// `power_matrix_condition`).
+    /// `condition_of_hankel`).
     pub condition_number: f64,
     center: f64,
     scale: f64,
@@ -61,16 +61,39 @@ impl TraceFit {
         if !(2..=MAX_WINDOW).contains(&n) || !(1..=MAX_DEGREE).contains(&degree) {
             return None;
         }
-        let d = degree.min(n - 1);
+        // Fixed sizes (K = D+1) let the compiler unroll the power sums and the small
+        // factorisations.
+        match degree.min(n - 1) {
+            1 => Self::fit_k::<2>(points),
+            2 => Self::fit_k::<3>(points),
+            3 => Self::fit_k::<4>(points),
+            _ => Self::fit_k::<5>(points),
+        }
+    }
+
+    /// [`Self::fit`] with `K = D + 1` coefficients per dependent coordinate.
+    fn fit_k<const K: usize>(points: &[Vector3<f64>]) -> Option<TraceFit> {
+        let n = points.len();
+        let d = K - 1;
         let forward = points[n - 1] - points[0];
         if forward.norm() < 1e-12 {
             return None;
         }
-        // Eq. (4) criterion: choose ζ with the best-conditioned power matrix.
+        // Eq. (4) criterion: choose ζ with the best-conditioned power matrix (the three
+        // axes' power sums in one pass over the window).
+        let mut mean = [0.0; 3];
+        for (axis, m) in mean.iter_mut().enumerate() {
+            *m = points.iter().map(|p| p[axis]).sum::<f64>() / n as f64;
+        }
+        let mut moments = [[0.0; 2 * MAX_DEGREE + 1]; 3];
+        for p in points {
+            for axis in 0..3 {
+                accumulate_powers::<K>(&mut moments[axis], p[axis] - mean[axis]);
+            }
+        }
         let mut best = (f64::INFINITY, 0usize);
-        for axis in 0..3 {
-            let mean = points.iter().map(|p| p[axis]).sum::<f64>() / n as f64;
-            let cond = power_matrix_condition(points.iter().map(|p| p[axis] - mean), d);
+        for (axis, mo) in moments.iter().enumerate() {
+            let cond = condition_of_hankel::<K>(mo);
             if cond < best.0 {
                 best = (cond, axis);
             }
@@ -89,27 +112,21 @@ impl TraceFit {
         }
         // Normal equations (Xᵀ X) Γᵀ = Xᵀ Ỹ in the scaled variable (Eq. 3). XᵀX is the
         // Hankel matrix of the power sums Σ u^(r+k).
-        let m = d + 1;
         let mut moments = [0.0; 2 * MAX_DEGREE + 1];
         let mut atb = [[0.0; M]; 2];
         for p in points {
             let u = (p[axis] - center) / scale;
             let mut pw = 1.0;
-            for (j, mo) in moments.iter_mut().enumerate().take(2 * d + 1) {
-                *mo += pw;
-                if j < m {
+            for j in 0..2 * K - 1 {
+                moments[j] += pw;
+                if j < K {
                     atb[0][j] += pw * p[b];
                     atb[1][j] += pw * p[c];
                 }
                 pw *= u;
             }
         }
-        let gamma = match d {
-            1 => solve_normal_equations::<2>(&moments, &atb)?,
-            2 => solve_normal_equations::<3>(&moments, &atb)?,
-            3 => solve_normal_equations::<4>(&moments, &atb)?,
-            _ => solve_normal_equations::<5>(&moments, &atb)?,
-        };
+        let gamma = solve_normal_equations::<K>(&moments, &atb)?;
         Some(TraceFit { axis, degree: d, condition_number, center, scale, gamma, forward })
     }
 
@@ -205,28 +222,22 @@ fn solve_normal_equations<const K: usize>(
     Some(gamma)
 }
 
-/// Condition number of the power matrix whose rows are `[1, u, …, u^d]`, measured as
-/// the 1-norm condition number `‖A‖₁ ‖A⁻¹‖₁` of its normal matrix `A = XᵀX` (exact, from
-/// a Cholesky factorisation: O(d³) instead of an eigen-decomposition). It ranks the
-/// candidate axes as the 2-norm `κ(X)² = κ₂(A)` does, within a factor d+1.
-fn power_matrix_condition(values: impl Iterator<Item = f64>, d: usize) -> f64 {
-    let mut moments = [0.0; 2 * MAX_DEGREE + 1];
-    for u in values {
-        let mut pw = 1.0;
-        for mo in moments.iter_mut().take(2 * d + 1) {
-            *mo += pw;
-            pw *= u;
-        }
-    }
-    // Fixed sizes let the compiler unroll the small factorisations.
-    match d {
-        1 => condition_of_hankel::<2>(&moments),
-        2 => condition_of_hankel::<3>(&moments),
-        3 => condition_of_hankel::<4>(&moments),
-        _ => condition_of_hankel::<5>(&moments),
+/// Adds `u^0, …, u^(2K−2)` to the power sums (the entries of the `K × K` Hankel matrix).
+#[inline(always)]
+fn accumulate_powers<const K: usize>(moments: &mut [f64; 2 * MAX_DEGREE + 1], u: f64) {
+    let mut pw = 1.0;
+    for mo in moments.iter_mut().take(2 * K - 1) {
+        *mo += pw;
+        pw *= u;
     }
 }
 
+/// Condition number of the power matrix whose rows are `[1, u, …, u^d]` (`d = K − 1`, the
+/// power sums of the `u` given), measured as the 1-norm condition number `‖A‖₁ ‖A⁻¹‖₁` of
+/// its normal matrix `A = XᵀX` (exact, from a Cholesky factorisation: O(d³) instead of an
+/// eigen-decomposition). It ranks the candidate axes as the 2-norm `κ(X)² = κ₂(A)` does,
+/// within a factor d+1.
+#[inline(always)]
 fn condition_of_hankel<const K: usize>(moments: &[f64; 2 * MAX_DEGREE + 1]) -> f64 {
     let a = hankel::<K>(moments);
     let Some(l) = cholesky_k(&a) else {
@@ -262,6 +273,7 @@ fn condition_of_hankel<const K: usize>(moments: &[f64; 2 * MAX_DEGREE + 1]) -> f
     norm_a * norm_inv
 }
 
+#[inline(always)]
 fn cholesky_k<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64; K]; K]> {
     let mut l = [[0.0; K]; K];
     for i in 0..K {
@@ -286,6 +298,23 @@ fn cholesky_k<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64; K]; K]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The criterion of one axis, from its (centred) values.
+    fn power_matrix_condition(values: impl Iterator<Item = f64>, d: usize) -> f64 {
+        fn with_k<const K: usize>(values: impl Iterator<Item = f64>) -> f64 {
+            let mut moments = [0.0; 2 * MAX_DEGREE + 1];
+            for u in values {
+                accumulate_powers::<K>(&mut moments, u);
+            }
+            condition_of_hankel::<K>(&moments)
+        }
+        match d {
+            1 => with_k::<2>(values),
+            2 => with_k::<3>(values),
+            3 => with_k::<4>(values),
+            _ => with_k::<5>(values),
+        }
+    }
 
     /// Points exactly on y = 2x² − x + 0.3, z = 0.5: the degree-2 fit recovers the curve,
     /// so C, C_p and S equal their hand-computed values.
