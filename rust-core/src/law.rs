@@ -51,20 +51,51 @@ pub fn damped_pseudo_inverse<const N: usize>(
     w0: f64,
     lambda_max: f64,
 ) -> DampedPseudoInverse<N> {
-    let jjt = j * j.transpose();
-    // det(J Jᵀ) from its Cholesky factor (singular or indefinite by rounding: w = 0).
-    let w = match jjt.cholesky() {
-        Some(c) => c.l_dirty().diagonal().iter().product::<f64>().abs(),
-        None => 0.0,
-    };
-    let lambda = if w < w0 { lambda_max * (1.0 - w / w0) } else { 0.0 };
-    // A tiny floor keeps the factorisation defined exactly at a singularity.
-    let reg = jjt + SMatrix::<f64, 6, 6>::identity() * (lambda * lambda + 1e-12);
-    let inv = match reg.cholesky() {
+    let d = DampedSystem::new(j, w0, lambda_max);
+    let inv = match &d.factor {
         Some(c) => c.inverse(),
-        None => SMatrix::<f64, 6, 6>::identity() * (1.0 / (lambda_max * lambda_max + 1e-12)),
+        None => SMatrix::<f64, 6, 6>::identity() * d.fallback_inverse_scale,
     };
-    DampedPseudoInverse { pinv: j.transpose() * inv, damping: lambda, manipulability: w }
+    DampedPseudoInverse { pinv: j.transpose() * inv, damping: d.damping, manipulability: d.manipulability }
+}
+
+/// `J Jᵀ + λ² I` factorised, with the damping λ and the manipulability of
+/// [`damped_pseudo_inverse`]: `J⁺ x = Jᵀ (J Jᵀ + λ² I)⁻¹ x` by one solve, without forming `J⁺`.
+struct DampedSystem {
+    /// The Cholesky factor of `J Jᵀ + λ² I` (`None` if rounding made it indefinite).
+    factor: Option<nalgebra::Cholesky<f64, nalgebra::U6>>,
+    /// Without a factor the inverse is taken as this multiple of the identity.
+    fallback_inverse_scale: f64,
+    damping: f64,
+    manipulability: f64,
+}
+
+impl DampedSystem {
+    fn new<const N: usize>(j: &SMatrix<f64, 6, N>, w0: f64, lambda_max: f64) -> Self {
+        let jjt = j * j.transpose();
+        // det(J Jᵀ) from its Cholesky factor (singular or indefinite by rounding: w = 0).
+        let w = match jjt.cholesky() {
+            Some(c) => c.l_dirty().diagonal().iter().product::<f64>().abs(),
+            None => 0.0,
+        };
+        let lambda = if w < w0 { lambda_max * (1.0 - w / w0) } else { 0.0 };
+        // A tiny floor keeps the factorisation defined exactly at a singularity.
+        let reg = jjt + SMatrix::<f64, 6, 6>::identity() * (lambda * lambda + 1e-12);
+        Self {
+            factor: reg.cholesky(),
+            fallback_inverse_scale: 1.0 / (lambda_max * lambda_max + 1e-12),
+            damping: lambda,
+            manipulability: w,
+        }
+    }
+
+    /// `(J Jᵀ + λ² I)⁻¹ v`.
+    fn solve(&self, v: &Vector6<f64>) -> Vector6<f64> {
+        match &self.factor {
+            Some(c) => c.solve(v),
+            None => v * self.fallback_inverse_scale,
+        }
+    }
 }
 
 /// Fraction of each joint's range, at either end, in which the joint-limit task acts.
@@ -141,8 +172,10 @@ pub fn resolve_within_bounds<const N: usize>(
             }
         }
         let rest = twist - j * fixed;
-        let dpi = damped_pseudo_inverse(&ja, w0, lambda_max);
-        let mut qd = resolve(&ja, &dpi, &rest, &sec);
+        let dpi = DampedSystem::new(&ja, w0, lambda_max);
+        // `J⁺ rest + (I − J⁺ J) sec` as `sec + J⁺ (rest − J sec)`: one solve with the factor
+        // instead of forming J⁺ (equal in exact arithmetic; rounding differs in the last bits).
+        let mut qd = sec + ja.tr_mul(&dpi.solve(&(rest - ja * sec)));
         for i in 0..N {
             if active & (1 << i) != 0 {
                 qd[i] = fixed[i];
@@ -224,6 +257,37 @@ mod tests {
         assert_eq!(r.saturated_mask, 1);
         assert_eq!(r.qd_rad_s[0], 0.0);
         assert!((data.jacobian * r.qd_rad_s - twist).norm() < 1e-9);
+    }
+
+    /// Without a bound reached, the resolution's one solve equals the explicit formula
+    /// `J⁺ twist + (I − J⁺ J) q̇₀` with `J⁺` formed, damped or not.
+    #[test]
+    fn unbounded_resolution_equals_the_explicit_pseudo_inverse() {
+        let model = panda();
+        let mut data = KinematicsData::<7>::new();
+        let twist = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.0, -0.1);
+        let sec = SVector::<f64, 7>::from([0.2, -0.1, 0.3, 0.05, -0.2, 0.1, 0.4]);
+        let (lo, hi) = ([-1e3; 7], [1e3; 7]);
+        let mut damped = false;
+        for (q, w0) in [
+            (PANDA_Q_READY_RAD, 1e-6),
+            ([0.3, -0.4, 0.2, -2.0, 0.5, 1.9, -0.6], 1e-6),
+            // Near the stretched elbow with a large threshold: damped.
+            ([0.0, 0.0, 0.0, -0.08, 0.0, 0.0, 0.0], 0.05),
+        ] {
+            forward_kinematics(&model, &q, &mut data);
+            let dpi = damped_pseudo_inverse(&data.jacobian, w0, 0.1);
+            let want = resolve(&data.jacobian, &dpi, &twist, &sec);
+            let r = resolve_within_bounds(&data.jacobian, &twist, &sec, &lo, &hi, w0, 0.1);
+            assert_eq!(r.saturated_mask, 0);
+            assert_eq!((r.damping, r.manipulability), (dpi.damping, dpi.manipulability));
+            damped |= r.damping > 0.0;
+            assert!(
+                (r.qd_rad_s - want).norm() <= 1e-12 * (1.0 + want.norm()),
+                "at {q:?}: {}",
+                (r.qd_rad_s - want).norm()
+            );
+        }
     }
 
     #[test]
