@@ -288,6 +288,7 @@ mod tests {
                 (r.qd_rad_s - want).norm()
             );
         }
+        assert!(damped, "one case must be damped");
     }
 
     #[test]
