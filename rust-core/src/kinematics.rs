@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
-use crate::model::RobotModel;
+use crate::model::{OriginRotation, RobotModel};
 use crate::spatial::{Transform, sin_cos};
 
 /// Reusable workspace of the kinematics (Pinocchio's `Data`).
@@ -45,7 +45,19 @@ pub fn forward_kinematics<const N: usize>(model: &RobotModel<N>, q_rad: &[f64; N
         // base_T_joint(i) = base_T_moving(i-1) · origin(i); every joint moves about its local z
         // (the model turned the frames so), so its axis in the base is the third column.
         pos += rot * joint.origin.translation_m;
-        rot *= joint.origin.rotation;
+        match joint.rotation {
+            OriginRotation::Identity => {}
+            OriginRotation::AboutX => {
+                // rot · Rx: the first column stays; the others' terms in the exact zeros drop
+                // out (the same sums as the full product's).
+                let r = &joint.origin.rotation;
+                let y: Vector3<f64> = rot.column(1).into_owned();
+                let z: Vector3<f64> = rot.column(2).into_owned();
+                rot.set_column(1, &(y * r[(1, 1)] + z * r[(2, 1)]));
+                rot.set_column(2, &(y * r[(1, 2)] + z * r[(2, 2)]));
+            }
+            OriginRotation::General => rot *= joint.origin.rotation,
+        }
         let z: Vector3<f64> = rot.column(2).into_owned();
         data.joint_axis_base[i] = z;
         data.joint_origin_base_m[i] = pos;
@@ -187,6 +199,60 @@ mod tests {
         assert!((data.base_T_tool.rotation[(1, 0)].atan2(data.base_T_tool.rotation[(0, 0)]) - a3).abs() < 1e-14);
     }
 
+    /// The textbook chain: the product of the URDF's homogeneous transforms with each joint's
+    /// Rodrigues rotation about its own axis (or translation along it), computed independently
+    /// of the model's turned frames.
+    fn homogeneous_product(joints: &[JointDesc], q: &[f64]) -> Transform {
+        let mut t = Transform::identity();
+        let mut k = 0;
+        for j in joints {
+            t = t.compose(&Transform::from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad));
+            let axis = Vector3::from(j.axis).normalize();
+            match j.kind {
+                JointKind::Fixed => continue,
+                JointKind::Prismatic => t = t.compose(&Transform::new(Matrix3::identity(), axis * q[k])),
+                _ => {
+                    let r = crate::spatial::axis_angle_matrix(&axis, q[k].sin(), q[k].cos());
+                    t = t.compose(&Transform::new(r, Vector3::zeros()));
+                }
+            }
+            k += 1;
+        }
+        t
+    }
+
+    /// z joints whose origins are rolls about x (the form the kinematics multiplies in two
+    /// columns) or no rotation at all, as the Panda's, at angles other than its quarter turns.
+    #[test]
+    fn rolls_about_x_match_the_homogeneous_product() {
+        let joint = |xyz: [f64; 3], roll: f64| JointDesc {
+            kind: JointKind::Revolute,
+            origin_xyz_m: xyz,
+            origin_rpy_rad: [roll, 0.0, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            q_min: -3.0,
+            q_max: 3.0,
+            qd_max: 1.0,
+            qdd_max: 1.0,
+            qddd_max: 1.0,
+        };
+        let joints = [
+            joint([0.0, 0.0, 0.3], 0.0),
+            joint([0.1, -0.2, 0.0], 0.7),
+            joint([0.0, 0.3, 0.05], -1.9),
+            joint([0.08, 0.0, 0.0], std::f64::consts::FRAC_PI_2),
+            JointDesc::fixed([0.0, 0.0, 0.1], [0.0; 3]),
+        ];
+        let model = RobotModel::<4>::from_joints(&joints).unwrap();
+        let mut data = KinematicsData::<4>::new();
+        for q in [[0.0; 4], [0.4, -1.1, 2.5, -0.3], [-2.9, 2.2, -0.4, 1.3]] {
+            forward_kinematics(&model, &q, &mut data);
+            let want = homogeneous_product(&joints, &q);
+            assert!((data.base_T_tool.translation_m - want.translation_m).norm() < 1e-14, "position at {q:?}");
+            assert!((data.base_T_tool.rotation - want.rotation).norm() < 1e-14, "rotation at {q:?}");
+        }
+    }
+
     /// Axes other than +z (the model turns each joint's frames so that it moves about local z):
     /// the tool pose against the product of the URDF's homogeneous transforms with each joint's
     /// Rodrigues rotation about its own axis (the textbook chain, computed independently here),
@@ -222,24 +288,7 @@ mod tests {
         ];
         let tool = Transform::from_xyz_rpy([0.0, 0.0, 0.1], [0.0, 0.5, 0.0]);
         let model = RobotModel::<6>::from_joints(&joints).unwrap().with_tool(tool);
-        let reference = |q: &[f64; 6]| {
-            let mut t = Transform::identity();
-            let mut k = 0;
-            for j in &joints {
-                t = t.compose(&Transform::from_xyz_rpy(j.origin_xyz_m, j.origin_rpy_rad));
-                let axis = Vector3::from(j.axis).normalize();
-                match j.kind {
-                    JointKind::Fixed => continue,
-                    JointKind::Prismatic => t = t.compose(&Transform::new(Matrix3::identity(), axis * q[k])),
-                    _ => {
-                        let r = crate::spatial::axis_angle_matrix(&axis, q[k].sin(), q[k].cos());
-                        t = t.compose(&Transform::new(r, Vector3::zeros()));
-                    }
-                }
-                k += 1;
-            }
-            t.compose(&tool)
-        };
+        let reference = |q: &[f64; 6]| homogeneous_product(&joints, q).compose(&tool);
         let mut data = KinematicsData::<6>::new();
         for q in [[0.0; 6], [0.4, -1.1, 0.25, 2.5, -0.3, 0.8], [-2.9, 2.2, -0.4, -7.0, 1.3, -2.6]] {
             forward_kinematics(&model, &q, &mut data);

@@ -146,7 +146,35 @@ pub(crate) struct ChainJoint {
     /// the local z axis: the joint's own motion is then a rotation about z or a translation
     /// along it (Pinocchio's RevoluteZ), which costs a quarter of a general axis's product.
     pub origin: Transform,
+    /// The form of `origin.rotation`, for the kinematics to skip the products by its exact
+    /// zeros and ones.
+    pub rotation: OriginRotation,
     pub prismatic: bool,
+}
+
+/// The form of a chain joint's origin rotation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum OriginRotation {
+    /// Exactly the identity.
+    Identity,
+    /// A rotation about the local x axis: first row and column exactly `(1, 0, 0)` (the
+    /// Panda's, whose URDF origins are rolls of ±π/2), so `R · origin` leaves the first
+    /// column of `R` as it is.
+    AboutX,
+    /// Any other rotation.
+    General,
+}
+
+impl OriginRotation {
+    fn of(r: &Matrix3<f64>) -> Self {
+        if *r == Matrix3::identity() {
+            Self::Identity
+        } else if r[(0, 0)] == 1.0 && [r[(0, 1)], r[(0, 2)], r[(1, 0)], r[(2, 0)]] == [0.0; 4] {
+            Self::AboutX
+        } else {
+            Self::General
+        }
+    }
 }
 
 /// A rotation taking the local z axis onto the unit `axis`: the identity for z itself (the
@@ -195,7 +223,8 @@ impl<const N: usize> RobotModel<N> {
                 joint: actuated,
             });
         }
-        let mut chain = [ChainJoint { origin: Transform::identity(), prismatic: false }; N];
+        let mut chain =
+            [ChainJoint { origin: Transform::identity(), rotation: OriginRotation::Identity, prismatic: false }; N];
         // The previous actuated joint's turn (z_onto of its axis), undone on the next origin.
         let mut prev_turn = Matrix3::identity();
         let mut limits = JointLimits {
@@ -267,7 +296,11 @@ impl<const N: usize> RobotModel<N> {
                 prev_turn.transpose() * origin.rotation * turn,
                 prev_turn.transpose() * origin.translation_m,
             );
-            chain[k] = ChainJoint { origin, prismatic: j.kind == JointKind::Prismatic };
+            chain[k] = ChainJoint {
+                origin,
+                rotation: OriginRotation::of(&origin.rotation),
+                prismatic: j.kind == JointKind::Prismatic,
+            };
             prev_turn = turn;
             limits.q_min_rad[k] = q_min;
             limits.q_max_rad[k] = q_max;
