@@ -199,6 +199,21 @@ mod tests {
         assert!((data.base_T_tool.rotation[(1, 0)].atan2(data.base_T_tool.rotation[(0, 0)]) - a3).abs() < 1e-14);
     }
 
+    /// An actuated joint with a ±3 rad range and unit rate limits.
+    fn test_joint(kind: JointKind, xyz: [f64; 3], rpy: [f64; 3], axis: [f64; 3]) -> JointDesc {
+        JointDesc {
+            kind,
+            origin_xyz_m: xyz,
+            origin_rpy_rad: rpy,
+            axis,
+            q_min: -3.0,
+            q_max: 3.0,
+            qd_max: 1.0,
+            qdd_max: 1.0,
+            qddd_max: 1.0,
+        }
+    }
+
     /// The textbook chain: the product of the URDF's homogeneous transforms with each joint's
     /// Rodrigues rotation about its own axis (or translation along it), computed independently
     /// of the model's turned frames.
@@ -225,17 +240,7 @@ mod tests {
     /// columns) or no rotation at all, as the Panda's, at angles other than its quarter turns.
     #[test]
     fn rolls_about_x_match_the_homogeneous_product() {
-        let joint = |xyz: [f64; 3], roll: f64| JointDesc {
-            kind: JointKind::Revolute,
-            origin_xyz_m: xyz,
-            origin_rpy_rad: [roll, 0.0, 0.0],
-            axis: [0.0, 0.0, 1.0],
-            q_min: -3.0,
-            q_max: 3.0,
-            qd_max: 1.0,
-            qdd_max: 1.0,
-            qddd_max: 1.0,
-        };
+        let joint = |xyz: [f64; 3], roll: f64| test_joint(JointKind::Revolute, xyz, [roll, 0.0, 0.0], [0.0, 0.0, 1.0]);
         let joints = [
             joint([0.0, 0.0, 0.3], 0.0),
             joint([0.1, -0.2, 0.0], 0.7),
@@ -259,17 +264,7 @@ mod tests {
     /// and the Jacobian against central finite differences of that reference.
     #[test]
     fn arbitrary_axes_match_the_homogeneous_product() {
-        let joint = |kind, xyz: [f64; 3], rpy: [f64; 3], axis: [f64; 3]| JointDesc {
-            kind,
-            origin_xyz_m: xyz,
-            origin_rpy_rad: rpy,
-            axis,
-            q_min: -3.0,
-            q_max: 3.0,
-            qd_max: 1.0,
-            qdd_max: 1.0,
-            qddd_max: 1.0,
-        };
+        let joint = test_joint;
         let joints = [
             joint(JointKind::Revolute, [0.0, 0.0, 0.2], [0.1, 0.0, 0.0], [1.0, 0.0, 0.0]),
             joint(JointKind::Revolute, [0.1, 0.0, 0.3], [0.0, 0.4, -0.2], [0.0, -1.0, 0.0]),
