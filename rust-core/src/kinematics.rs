@@ -14,18 +14,11 @@ pub struct KinematicsData<const N: usize> {
     pub base_T_tool: Transform,
     /// 6×N Jacobian `[v; ω] = J q̇` of the tool origin, in the base frame.
     pub jacobian: SMatrix<f64, 6, N>,
-    joint_axis_base: [Vector3<f64>; N],
-    joint_origin_base_m: [Vector3<f64>; N],
 }
 
 impl<const N: usize> Default for KinematicsData<N> {
     fn default() -> Self {
-        Self {
-            base_T_tool: Transform::identity(),
-            jacobian: SMatrix::zeros(),
-            joint_axis_base: [Vector3::zeros(); N],
-            joint_origin_base_m: [Vector3::zeros(); N],
-        }
+        Self { base_T_tool: Transform::identity(), jacobian: SMatrix::zeros() }
     }
 }
 
@@ -59,8 +52,10 @@ pub fn forward_kinematics<const N: usize>(model: &RobotModel<N>, q_rad: &[f64; N
             OriginRotation::General => rot *= joint.origin.rotation,
         }
         let z: Vector3<f64> = rot.column(2).into_owned();
-        data.joint_axis_base[i] = z;
-        data.joint_origin_base_m[i] = pos;
+        // Column i holds the joint's origin (rows 0-2, until the tool position is known) and
+        // its axis (rows 3-5) in the base.
+        data.jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&pos);
+        data.jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
         if joint.prismatic {
             pos += z * q_rad[i];
         } else {
@@ -76,14 +71,14 @@ pub fn forward_kinematics<const N: usize>(model: &RobotModel<N>, q_rad: &[f64; N
     rot *= model.last_T_tool.rotation;
     data.base_T_tool = Transform::new(rot, pos);
     for i in 0..N {
-        let z = data.joint_axis_base[i];
-        let (lin, ang) = if model.joints[i].prismatic {
-            (z, Vector3::zeros())
+        let origin: Vector3<f64> = data.jacobian.fixed_view::<3, 1>(0, i).into_owned();
+        let z: Vector3<f64> = data.jacobian.fixed_view::<3, 1>(3, i).into_owned();
+        if model.joints[i].prismatic {
+            data.jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&z);
+            data.jacobian.fixed_view_mut::<3, 1>(3, i).fill(0.0);
         } else {
-            (z.cross(&(pos - data.joint_origin_base_m[i])), z)
-        };
-        data.jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
-        data.jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&ang);
+            data.jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&(pos - origin)));
+        }
     }
 }
 
