@@ -39,7 +39,7 @@ fn planner_step(c: &mut Criterion) {
     }
     // Each iteration runs the same cycle on its own copy of the warmed-up controller, made
     // outside the timing and used in place (a by-value routine would also time moving the
-    // controller, about 13 KB, in and out of criterion's buffers).
+    // controller, about 14 KB, in and out of criterion's buffers).
     c.bench_function("planner_step", |b| {
         b.iter_batched_ref(
             || controller.clone(),

@@ -88,13 +88,26 @@ pub fn regulate(
     d_max_m: f64,
     distance: ObstacleDistance,
 ) -> Regulation {
+    let segment = |k: usize| (Vector3::from(points[k]) - Vector3::from(points[k - 1])).norm();
+    regulate_segments(points.len().min(clearance_m.len()), segment, clearance_m, d_min_m, d_max_m, distance)
+}
+
+/// [`regulate`] over the first `n` points given the length `segment_m(k)` of the step from
+/// point `k − 1` to point `k` (a caller that measured them already need not again).
+pub fn regulate_segments(
+    n: usize,
+    segment_m: impl Fn(usize) -> f64,
+    clearance_m: &[f64],
+    d_min_m: f64,
+    d_max_m: f64,
+    distance: ObstacleDistance,
+) -> Regulation {
     let mut arc = 0.0;
     let mut min_clearance = f64::INFINITY;
-    for k in 0..points.len().min(clearance_m.len()) {
+    for k in 0..n.min(clearance_m.len()) {
         let c = clearance_m[k];
         if k > 0 {
-            let (a, b) = (Vector3::from(points[k - 1]), Vector3::from(points[k]));
-            arc += (b - a).norm();
+            arc += segment_m(k);
         }
         min_clearance = min_clearance.min(c);
         if c.is_nan() || c < d_min_m {
@@ -103,7 +116,7 @@ pub fn regulate(
                 _ if k == 0 => 0.0,
                 ObstacleDistance::Waypoint => eq25_scale(arc, d_min_m, d_max_m),
                 ObstacleDistance::FreeArc => {
-                    let prev_arc = arc - (Vector3::from(points[k]) - Vector3::from(points[k - 1])).norm();
+                    let prev_arc = arc - segment_m(k);
                     let free_arc = prev_arc + (clearance_m[k - 1] - d_min_m).max(0.0);
                     (free_arc / (d_max_m - d_min_m)).clamp(0.0, 1.0)
                 }

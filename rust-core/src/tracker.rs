@@ -13,7 +13,7 @@ use crate::goal::GoalAdvance;
 use crate::law::eq20_twist;
 use crate::line::LinePath;
 use crate::orientation::{angular_correction_base, log_so3, virtual_orientation};
-use crate::regulation::{ClearanceQuery, regulate};
+use crate::regulation::{ClearanceQuery, regulate_segments};
 use crate::strategy::{LawInput, LawState, LawStep};
 use crate::trace::{MAX_WINDOW, TraceEval, TraceFit};
 
@@ -48,6 +48,8 @@ pub struct Tracker {
     obstacle_stop: bool,
     window: [Vector3<f64>; MAX_WINDOW],
     query_points: [[f64; 3]; MAX_QUERY_POINTS],
+    /// `|query_points[k] − query_points[k − 1]|` (entry 0 unused).
+    query_segment_m: [f64; MAX_QUERY_POINTS],
     query_clearance: [f64; MAX_QUERY_POINTS],
 }
 
@@ -59,6 +61,7 @@ impl Tracker {
             obstacle_stop: false,
             window: [Vector3::zeros(); MAX_WINDOW],
             query_points: [[0.0; 3]; MAX_QUERY_POINTS],
+            query_segment_m: [0.0; MAX_QUERY_POINTS],
             query_clearance: [0.0; MAX_QUERY_POINTS],
         }
     }
@@ -163,9 +166,11 @@ impl Tracker {
             if m == MAX_QUERY_POINTS || arc > cfg.d_max_m + cfg.waypoint_spacing_m {
                 break;
             }
-            arc += (w - prev).norm();
+            let segment = (w - prev).norm();
+            arc += segment;
             prev = *w;
             self.query_points[m] = (*w).into();
+            self.query_segment_m[m] = segment;
             m += 1;
         }
         let answered = clearance.clearance(&self.query_points[..m], &mut self.query_clearance[..m]).is_ok()
@@ -179,8 +184,10 @@ impl Tracker {
             o.min_clearance_m = 0.0;
             return None;
         }
-        let reg = regulate(
-            &self.query_points[..m],
+        let segments = &self.query_segment_m;
+        let reg = regulate_segments(
+            m,
+            |k| segments[k],
             &self.query_clearance[..m],
             cfg.d_min_m,
             cfg.d_max_m,
