@@ -48,11 +48,11 @@ include("${CMAKE_CURRENT_LIST_DIR}/ReactiveGraspVersion.cmake")
 # The cargo package that builds the C ABI (cdylib and staticlib), the workspace directories of the
 # crates it is built from (their sources, manifests, build.rs and cbindgen.toml are the cargo
 # step's dependencies), and the library's name (lib<name>.so, lib<name>.a).
-set(REACTIVE_GRASP_CARGO_PACKAGE "reactive_grasp")
-set(REACTIVE_GRASP_CARGO_CRATE_DIRS "rust-core")
+set(REACTIVE_GRASP_CARGO_PACKAGE "reactive_grasp_c")
+set(REACTIVE_GRASP_CARGO_CRATE_DIRS "rust-core" "rust-ffi" "rust-ffi/c")
 set(REACTIVE_GRASP_LIBRARY_NAME "reactive_grasp")
 
-# What `cargo rustc -p reactive_grasp --release --lib -- --print native-static-libs` reports on
+# What `cargo rustc -p reactive_grasp_c --release --lib -- --print native-static-libs` reports on
 # x86_64 Linux (Debian 12, rustc 1.95): -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc. pthread comes
 # through Threads::Threads and libc is implicit.
 set(REACTIVE_GRASP_NATIVE_STATIC_LIBS gcc_s util rt m dl

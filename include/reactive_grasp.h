@@ -1,5 +1,5 @@
 /*
- * reactive_grasp C ABI, version RG_ABI_VERSION. Generated from rust-core/src (cbindgen and
+ * reactive_grasp C ABI, version RG_ABI_VERSION. Generated from rust-ffi/src (cbindgen and
  * tools/rg-header): do not edit; regenerate with `cargo run -p rg-header -- --write`.
  *
  * Statuses. Every function but the `_free`, `_last_error`, `rg_status_str`, `rg_abi_version`
@@ -50,11 +50,10 @@
 #ifndef REACTIVE_GRASP_H
 #define REACTIVE_GRASP_H
 
-#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
-// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
+// Controller phase, in the planner output. Values are stable (the ABI carries them): never renumber.
 enum rg_phase
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -89,8 +88,8 @@ typedef int32_t rg_phase;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are
-// part of the C ABI: never renumber.
+// Why the command is (ramping) to zero, in the planner output. Values are
+// stable (the ABI carries them): never renumber.
 enum rg_stop_reason
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -131,7 +130,7 @@ typedef int32_t rg_stop_reason;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// State of the 1 kHz output stream. Values are part of the C ABI: never renumber.
+// State of the 1 kHz output stream. Values are stable (the ABI carries them): never renumber.
 enum rg_stream_state
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -152,7 +151,7 @@ typedef int32_t rg_stream_state;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// Joint type in `rg_joint_desc.kind`. Values are part of the C ABI: never renumber.
+// Joint type of a joint description. Values are stable (the ABI carries them): never renumber.
 enum rg_joint_kind
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -181,14 +180,14 @@ enum rg_param_kind
   : int32_t
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
-    // `double`.
+    // A real number (`f64`).
     RG_PARAM_REAL = 0,
-    // `size_t` field in rg_config; passed as a double holding an integer.
+    // An unsigned integer (`usize`); passed as a double holding an integer.
     RG_PARAM_INTEGER = 1,
-    // `bool` field; passed as 0.0 / 1.0.
+    // A boolean; passed as 0.0 / 1.0.
     RG_PARAM_BOOL = 2,
-    // An ABI enum field (`int32_t` before C23); passed as a double holding one of the enum's
-    // values, which are the integers of the parameter's range.
+    // A value enum; passed as a double holding one of the enum's values, which are the
+    // integers of the parameter's range.
     RG_PARAM_ENUM = 3,
 };
 #ifndef __cplusplus
@@ -246,8 +245,8 @@ typedef int32_t rg_obstacle_distance;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// What the caller should do with the gripper, in `rg_planner_output.gripper_command`
-// (a level, repeated every cycle). Values are part of the C ABI: never renumber.
+// What the caller should do with the gripper, in the planner output
+// (a level, repeated every cycle). Values are stable (the ABI carries them): never renumber.
 enum rg_gripper_command
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : int32_t
@@ -267,6 +266,27 @@ typedef enum rg_gripper_command rg_gripper_command;
 typedef int32_t rg_gripper_command;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
+
+// The desired joint velocity exceeded a joint's limit and was scaled down.
+#define RG_FLAG_JOINT_VELOCITY_SATURATED 1
+
+// The setpoint change was limited to what one transition can do.
+#define RG_FLAG_STEP_LIMITED 2
+
+// A joint is braking before its position limit.
+#define RG_FLAG_POSITION_BRAKING 4
+
+// The target is beyond the arm's reach: the motion saturates toward it.
+#define RG_FLAG_OUT_OF_REACH 8
+
+// The pseudo-inverse is damped (near a singularity).
+#define RG_FLAG_NEAR_SINGULARITY 16
+
+// The local fit was degenerate; the straight line direction was used.
+#define RG_FLAG_FIT_FALLBACK 32
+
+// The Cartesian speed cap was active.
+#define RG_FLAG_CARTESIAN_SPEED_CAPPED 64
 
 // The rg_config parameters in table order, for X-macros: X(field name, C type, rg_param_kind).
 #define RG_CONFIG_PARAMS(X) \
@@ -300,14 +320,14 @@ typedef int32_t rg_gripper_command;
     X(grasp_orientation_tolerance_rad, double, RG_PARAM_REAL) \
     X(grasp_velocity_tolerance_m_s, double, RG_PARAM_REAL) \
     X(target_timeout_s, double, RG_PARAM_REAL) \
-    X(virtual_orientation, bool, RG_PARAM_BOOL) \
+    X(virtual_orientation, uint8_t, RG_PARAM_BOOL) \
     X(virtual_orientation_blend_m, double, RG_PARAM_REAL) \
     X(target_velocity_filter_s, double, RG_PARAM_REAL) \
     X(target_filter_s, double, RG_PARAM_REAL) \
     X(target_prediction_max_s, double, RG_PARAM_REAL) \
     X(law, rg_control_law, RG_PARAM_ENUM) \
     X(obstacle_distance, rg_obstacle_distance, RG_PARAM_ENUM) \
-    X(pick_enabled, bool, RG_PARAM_BOOL) \
+    X(pick_enabled, uint8_t, RG_PARAM_BOOL) \
     X(pick_standoff_m, double, RG_PARAM_REAL) \
     X(pick_lateral_tolerance_m, double, RG_PARAM_REAL) \
     X(pick_pregrasp_tolerance_m, double, RG_PARAM_REAL) \
@@ -437,8 +457,8 @@ typedef struct rg_config {
     // [s], default 0.5, range (0, inf).
     double target_timeout_s;
     // Virtual orientation along EE⁺ (§4, tasks 2-3). With pick_enabled the pre-grasp on the grasp's approach axis takes its role, and in physics it caused every remaining tabletop and handover failure of the pick (docs/RESULTS.md): leave it off with the pick.
-    // default false.
-    bool virtual_orientation;
+    // default 0, 0 or 1 (any other byte is refused).
+    uint8_t virtual_orientation;
     // Distance at which the virtual orientation has fully handed over to the grasp one.
     // [m], default 0.3, range (0, inf).
     double virtual_orientation_blend_m;
@@ -458,8 +478,8 @@ typedef struct rg_config {
     // default RG_OBSTACLE_DISTANCE_WAYPOINT, range [0, 1].
     rg_obstacle_distance obstacle_distance;
     // Pick phases: pre-grasp, descent, closure, lift and retry over the control law (false: the paper's behaviour, phases 0-3 only).
-    // default true.
-    bool pick_enabled;
+    // default 1, 0 or 1 (any other byte is refused).
+    uint8_t pick_enabled;
     // Pick: distance of the pre-grasp from the grasp pose, back along the approach axis (the grasp's tool z).
     // [m], default 0.05, range [0, 0.5].
     double pick_standoff_m;
@@ -547,34 +567,13 @@ typedef struct rg_config {
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.
-#define RG_ABI_VERSION 2
+#define RG_ABI_VERSION 3
 
 // Largest number of actuated joints of a model (the arrays of `rg_planner_output` have this size).
 #define RG_MAX_DOF 7
 
 // Capacity of the per-handle last-error message, NUL included.
 #define RG_ERROR_CAPACITY 256
-
-// Bits of `rg_planner_output.flags`.
-#define RG_FLAG_JOINT_VELOCITY_SATURATED 1
-
-// The setpoint change was limited to what one transition can do.
-#define RG_FLAG_STEP_LIMITED 2
-
-// A joint is braking before its position limit.
-#define RG_FLAG_POSITION_BRAKING 4
-
-// The target is beyond reach: the motion saturates toward it.
-#define RG_FLAG_OUT_OF_REACH 8
-
-// The pseudo-inverse is damped (near a singularity).
-#define RG_FLAG_NEAR_SINGULARITY 16
-
-// The local fit was degenerate; the straight line direction was used.
-#define RG_FLAG_FIT_FALLBACK 32
-
-// The Cartesian speed cap was active.
-#define RG_FLAG_CARTESIAN_SPEED_CAPPED 64
 
 // Status of every call. Values are stable: never renumbered, only appended.
 enum rg_status
@@ -651,10 +650,10 @@ typedef struct rg_param_info {
     double min_value;
     // Upper bound of the valid range (may be +INFINITY).
     double max_value;
-    // true: the value must be > `min_value`, else >=.
-    bool min_exclusive;
-    // true: the value must be < `max_value`, else <=.
-    bool max_exclusive;
+    // 1: the value must be > `min_value`; 0: >=.
+    uint8_t min_exclusive;
+    // 1: the value must be < `max_value`; 0: <=.
+    uint8_t max_exclusive;
     // Byte offset of the field in `rg_config` (`offsetof(rg_config, name)`).
     size_t offset;
 } rg_param_info;
@@ -677,11 +676,13 @@ typedef struct rg_gripper_state {
     double stamp_s;
     // Measured opening between the fingers.
     double width_m;
-    // The fingers are still moving (closing or opening not finished).
-    bool moving;
-    // The gripper's own judgement: an object is between the fingers under force
-    // (franka_gripper: the grasp action succeeded within epsilon); false = empty or lost.
-    bool holding;
+    // 1: the fingers are still moving (closing or opening not finished); 0: at rest. Any other
+    // value is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
+    uint8_t moving;
+    // 1: the gripper's own judgement is that an object is between the fingers under force
+    // (franka_gripper: the grasp action succeeded within epsilon); 0: empty or lost. Any other
+    // value is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
+    uint8_t holding;
 } rg_gripper_state;
 
 // What the caller reports about the external force on the tool
@@ -715,8 +716,8 @@ typedef struct rg_planner_output {
     rg_phase phase;
     // Why the command is (ramping) to zero.
     rg_stop_reason stop_reason;
-    // True in the one cycle in which the grasp tolerances were first met: close the gripper.
-    bool grasp_event;
+    // 1 in the one cycle in which the grasp tolerances were first met (close the gripper), else 0.
+    uint8_t grasp_event;
     // Advancing speed α after all scales.
     double alpha_m_s;
     // Eq. (25) regulation × external speed scale.
@@ -725,8 +726,8 @@ typedef struct rg_planner_output {
     double distance_to_target_m;
     // Angle between the tool and goal orientations.
     double orientation_error_rad;
-    // First blocked waypoint of EE⁺ (valid when `blocked`).
-    bool blocked;
+    // 1 when a waypoint of EE⁺ (or the tool) is within `d_min_m` of an obstacle, else 0.
+    uint8_t blocked;
     // The first blocked waypoint (base frame).
     double blocked_waypoint_m[3];
     // Arc length from the tool to the first blocked waypoint.
@@ -833,7 +834,8 @@ rg_status rg_config_param_info(size_t index, struct rg_param_info *info);
 // names it) if there is none.
 rg_status rg_config_param_index(const char *name, size_t *index);
 
-// The value of the parameter `name` in `*config` (an integer or a bool as 0.0 / 1.0).
+// The value of the parameter `name` in `*config` (an integer or a boolean as 0.0 / 1.0; what C
+// wrote into the field, unchecked: a boolean byte of 2 reads 2.0).
 rg_status rg_config_get_param(const rg_config *config, const char *name, double *value);
 
 // Sets the parameter `name` of `*config` to `value` after checking its kind (an integer, a

@@ -18,7 +18,7 @@ except ImportError:  # setuptools < 70.1
     from wheel.bdist_wheel import bdist_wheel
 
 # The cargo package whose cdylib is the C ABI, and the file cargo makes of it.
-CARGO_PACKAGE = "reactive_grasp"
+CARGO_PACKAGE = "reactive_grasp_c"
 LIBRARY_FILE = "libreactive_grasp.so"
 
 WORKSPACE = Path(__file__).resolve().parent.parent

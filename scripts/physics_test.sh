@@ -4,7 +4,7 @@
 # and builds the library if needed. Called at the end of scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --locked -p reactive_grasp
+cargo build --release --locked -p reactive_grasp_c
 export REACTIVE_GRASP_LIBRARY="$PWD/target/release/libreactive_grasp.so"
 python="$(bash scripts/physics_env.sh)"
 echo "== pytest python/tests physics/tests"

@@ -266,8 +266,8 @@ int main(void) {
     rg_gripper_state grip;
     grip.stamp_s = 20 / 60.0;
     grip.width_m = 0.08;
-    grip.moving = false;
-    grip.holding = false;
+    grip.moving = 0;
+    grip.holding = 0;
     CHECK_OK(rg_controller_set_gripper_state(ctl, &grip));
     grip.width_m = -1.0;
     CHECK(rg_controller_set_gripper_state(ctl, &grip) == RG_ERR_OUT_OF_RANGE);

@@ -266,6 +266,23 @@ void run(std::uint64_t seed, long iterations) {
       rg_config_set_param(&cfg, info.name, hostile(r, info.min_value, std::fmin(info.max_value, 1e3)));
     }
     if (r.chance(0.05)) cfg.struct_size = r.below(2000);
+    // A boolean field's byte as C may leave it (memset, uninitialised, another language's true):
+    // the library must refuse anything but 0 and 1 (checked by case 12's expectation below).
+    if (r.chance(0.1)) {
+      rg_param_info info;
+      rg_config_param_info(r.below(n_params), &info);
+      if (info.kind == RG_PARAM_BOOL)
+        reinterpret_cast<uint8_t*>(&cfg)[info.offset] = static_cast<uint8_t>(r.below(256));
+    }
+  };
+  // Whether every boolean byte of `cfg` is 0 or 1 (the only ones the library may accept).
+  const auto booleans_valid = [&](const rg_config& cfg) {
+    for (std::size_t k = 0; k < n_params; ++k) {
+      rg_param_info info;
+      rg_config_param_info(k, &info);
+      if (info.kind == RG_PARAM_BOOL && reinterpret_cast<const uint8_t*>(&cfg)[info.offset] > 1) return false;
+    }
+    return true;
   };
   const auto hostile_vec = [&](double* v, std::size_t n, double lo, double hi) {
     for (std::size_t i = 0; i < n; ++i) v[i] = hostile(r, lo, hi);
@@ -403,7 +420,11 @@ void run(std::uint64_t seed, long iterations) {
       case 12: {  // rg_controller_set_config / get_config / rg_config_validate
         rg_config cfg;
         hostile_config(cfg);
-        check("rg_config_validate", rg_config_validate(r.chance(0.05) ? nullptr : &cfg), false, rg_last_error());
+        const bool null_v = r.chance(0.05);
+        const rg_status v = rg_config_validate(null_v ? nullptr : &cfg);
+        check("rg_config_validate", v, false, rg_last_error());
+        if (!null_v && v == RG_OK && cfg.struct_size == sizeof cfg && !booleans_valid(cfg))
+          fail("rg_config_validate", "a boolean byte other than 0 or 1 gave RG_OK");
         const bool null_cfg = r.chance(0.05);
         check("rg_controller_set_config", rg_controller_set_config(ctl, null_cfg ? nullptr : &cfg), null_cfg,
               rg_controller_last_error(ctl));
@@ -686,11 +707,12 @@ void run(std::uint64_t seed, long iterations) {
         rg_gripper_state g;
         g.stamp_s = r.chance(0.7) ? t_clock : hostile(r, -10.0, 1e4);
         g.width_m = hostile(r, 0.0, 0.08);
-        g.moving = r.chance(0.5);
-        g.holding = r.chance(0.5);
-        // The header's range: a stamp within ±1e10 s, a width in [0, 10] m.
+        // A C-safe boolean is 0 or 1; any other byte must be refused (not read as false).
+        g.moving = static_cast<uint8_t>(r.chance(0.1) ? r.below(256) : r.chance(0.5));
+        g.holding = static_cast<uint8_t>(r.chance(0.1) ? r.below(256) : r.chance(0.5));
+        // The header's range: a stamp within ±1e10 s, a width in [0, 10] m, booleans 0 or 1.
         const bool bad = !(std::isfinite(g.stamp_s) && std::fabs(g.stamp_s) <= 1e10 && std::isfinite(g.width_m) &&
-                           g.width_m >= 0.0 && g.width_m <= 10.0);
+                           g.width_m >= 0.0 && g.width_m <= 10.0 && g.moving <= 1 && g.holding <= 1);
         const bool null_c = r.chance(0.1), null_g = r.chance(0.1);
         const rg_status s = rg_controller_set_gripper_state(null_c ? nullptr : ctl, null_g ? nullptr : &g);
         if (check("rg_controller_set_gripper_state", s, null_c || null_g, rg_controller_last_error(ctl), bad) && bad)

@@ -596,6 +596,37 @@ TEST_F(ControllerMisuse, SetConfigRefusesBadStructsAndStreamChangesAndKeepsTheOl
   EXPECT_EQ(now.struct_size, sizeof(rg_config));
 }
 
+// The booleans of rg_config and rg_gripper_state are C-safe uint8_t: a byte other than 0 or 1
+// (memset, an uninitialised byte, another language's true) is refused naming the field, never
+// read as true or false.
+TEST_F(ControllerMisuse, ABooleanByteOtherThan0Or1IsRefusedNamingTheField) {
+  for (const uint8_t byte : {uint8_t{2}, uint8_t{0x80}, uint8_t{0xff}}) {
+    rg_config c = default_config();
+    c.pick_enabled = byte;
+    EXPECT_EQ(rg_config_validate(&c), RG_ERR_INVALID_CONFIG);
+    EXPECT_EQ(str(rg_last_error()), "pick_enabled = " + std::to_string(byte) + " is not a bool (0 or 1)");
+    EXPECT_EQ(rg_controller_set_config(ctl.get(), &c), RG_ERR_INVALID_CONFIG);
+    EXPECT_EQ(last_error(), "pick_enabled = " + std::to_string(byte) + " is not a bool (0 or 1)");
+    rg_config got = sentinel<rg_config>();
+    ASSERT_EQ(rg_controller_get_config(ctl.get(), &got), RG_OK);
+    EXPECT_EQ(got.pick_enabled, 0) << "a refused configuration took effect (the fixture runs without the pick)";
+
+    rg_gripper_state g{};
+    g.stamp_s = 0.0;
+    g.width_m = 0.05;
+    g.moving = 0;
+    g.holding = byte;
+    EXPECT_EQ(rg_controller_set_gripper_state(ctl.get(), &g), RG_ERR_OUT_OF_RANGE);
+    EXPECT_EQ(last_error(), "rg_gripper_state.holding (0 or 1) = " + std::to_string(byte) + " is out of range");
+    g.holding = 1;
+    g.moving = byte;
+    EXPECT_EQ(rg_controller_set_gripper_state(ctl.get(), &g), RG_ERR_OUT_OF_RANGE);
+    EXPECT_EQ(last_error(), "rg_gripper_state.moving (0 or 1) = " + std::to_string(byte) + " is out of range");
+  }
+  static_assert(sizeof(rg_gripper_state::holding) == 1 && sizeof(rg_config::pick_enabled) == 1,
+                "C-safe booleans are one byte");
+}
+
 TEST_F(ControllerMisuse, GetConfigWithNullPointers) {
   rg_config c = sentinel<rg_config>();
   EXPECT_EQ(rg_controller_get_config(nullptr, &c), RG_ERR_NULL_POINTER);

@@ -38,10 +38,10 @@ double field_at(const rg_config &c, const rg_param_info &info) {
       std::memcpy(&v, base, sizeof v);
       return static_cast<double>(v);
     }
-    default: {
-      bool v;
+    default: {  // a C-safe boolean: uint8_t 0 or 1
+      uint8_t v;
       std::memcpy(&v, base, sizeof v);
-      return v ? 1.0 : 0.0;
+      return static_cast<double>(v);
     }
   }
 }

@@ -126,6 +126,8 @@ class ObstacleDistance(enum.IntEnum):
 
 # The enum parameters and their Python enums (Config.set accepts a member or its name).
 _ENUM_PARAMS = {"law": ControlLaw, "obstacle_distance": ObstacleDistance}
+# The C-safe booleans (uint8_t 0/1) of rg_planner_output, read as bool.
+_OUTPUT_BOOLS = {"grasp_event", "blocked"}
 
 
 class StreamState(enum.IntEnum):
@@ -266,7 +268,15 @@ class Config:
     to the paper's setup. Fields are attributes with the C names (units in the names)."""
 
     __slots__ = ("_c",)
-    FIELDS = tuple(name for name, _ in _abi.rg_config._fields_ if name != "struct_size")
+
+    @staticmethod
+    def fields():
+        """The field names, in the library's table order (read from the library when it is loaded)."""
+        return tuple(name for name, *_ in library().config_rows)
+
+    @staticmethod
+    def _bool_fields():
+        return {name for name, _, kind, _ in library().config_rows if kind == _abi.RG_PARAM_BOOL}
 
     def __init__(self, **fields):
         object.__setattr__(self, "_c", _abi.rg_config())
@@ -275,19 +285,26 @@ class Config:
             setattr(self, k, v)
 
     def __getattr__(self, name):
-        if name in Config.FIELDS:
-            return getattr(self._c, name)
+        if name in Config.fields():
+            v = getattr(self._c, name)
+            # A C-safe boolean (uint8_t 0/1) reads as a bool; another byte is left as it is, for
+            # the library's check to refuse.
+            return bool(v) if name in Config._bool_fields() and v in (0, 1) else v
         raise AttributeError(f"rg_config has no field {name!r}")
 
     def __setattr__(self, name, value):
-        if name not in Config.FIELDS:
+        if name not in Config.fields():
             raise AttributeError(f"rg_config has no field {name!r}")
         if name in _ENUM_PARAMS:
             value = _enum_value(name, value)
+        elif name in Config._bool_fields():
+            if value not in (0, 1):  # True, False, 0, 1 (and 0.0, 1.0)
+                raise ValueError(f"rg_config.{name} is a boolean: {value!r} is not True, False, 0 or 1")
+            value = int(value)
         setattr(self._c, name, value)
 
     def as_dict(self):
-        return {k: getattr(self._c, k) for k in Config.FIELDS}
+        return {k: getattr(self, k) for k in Config.fields()}
 
     # --- the configuration table (rg_config_param_*) ---
     @staticmethod
@@ -483,7 +500,7 @@ class PlannerOutput:
             v = getattr(o, name)
             if issubclass(ctype, ctypes.Array):
                 v = np.array(v[:n] if ctype._length_ == _abi.RG_MAX_DOF else v[:])
-            elif ctype is ctypes.c_bool:
+            elif name in _OUTPUT_BOOLS:
                 v = bool(v)
             values[name] = v
         del values["dof"]
@@ -547,7 +564,7 @@ class Controller(_Handle):
 
     def set_gripper_state(self, stamp_s, width_m, moving, holding):
         """The gripper as measured (the pick phases' feedback): opening, fingers moving, holding an object."""
-        s = _abi.rg_gripper_state(float(stamp_s), float(width_m), bool(moving), bool(holding))
+        s = _abi.rg_gripper_state(float(stamp_s), float(width_m), int(bool(moving)), int(bool(holding)))
         self._call("rg_controller_set_gripper_state", byref(s))
 
     def set_external_force(self, stamp_s, base_force_n):

@@ -1,16 +1,19 @@
 """ctypes declarations of include/reactive_grasp.h (the C ABI, version RG_ABI_VERSION).
 
-The struct declarations below mirror the header field by field; python/tests/test_abi_layout.py parses the
-header and fails on any drift (names, order, types, array lengths, sizeof). Functions are declared with
-their exact argument and result types so ctypes converts and checks every call.
+The struct declarations below mirror the header field by field, but for rg_config, whose fields come from
+the loaded library's own parameter table (rg_config_param_info: name, kind, offset) when it is loaded, so
+that the binding follows the library's table without a copy of it; python/tests/test_abi_layout.py parses
+the header and fails on any drift (names, order, types, array lengths, sizeof). Booleans are the ABI's
+C-safe uint8_t (0 or 1). Functions are declared with their exact argument and result types so ctypes
+converts and checks every call.
 """
 
 import ctypes
 import os
-from ctypes import POINTER, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint32, c_void_p
+from ctypes import POINTER, c_char_p, c_double, c_int32, c_size_t, c_uint8, c_uint32, c_void_p
 from pathlib import Path
 
-RG_ABI_VERSION = 2
+RG_ABI_VERSION = 3
 RG_MAX_DOF = 7
 RG_ERROR_CAPACITY = 256
 
@@ -39,75 +42,45 @@ RG_PARAM_ENUM = 3
 
 
 class rg_config(ctypes.Structure):
-    _fields_ = [
-        ("struct_size", c_size_t),
-        ("sample_period_s", c_double),
-        ("setpoint_period_s", c_double),
-        ("rise_fraction", c_double),
-        ("limit_margin", c_double),
-        ("position_margin_rad", c_double),
-        ("stale_after_s", c_double),
-        ("waypoint_spacing_m", c_double),
-        ("window_half_size", c_size_t),
-        ("polynomial_degree", c_size_t),
-        ("reanchor_distance_m", c_double),
-        ("trace_gain_per_s", c_double),
-        ("orientation_gain_per_s", c_double),
-        ("orientation_ki_per_s2", c_double),
-        ("alpha_max_m_s", c_double),
-        ("alpha_kp_per_s", c_double),
-        ("alpha_ki_per_s2", c_double),
-        ("alpha_integral_zone_m", c_double),
-        ("terminal_distance_m", c_double),
-        ("linear_speed_max_m_s", c_double),
-        ("angular_speed_max_rad_s", c_double),
-        ("d_min_m", c_double),
-        ("d_max_m", c_double),
-        ("manipulability_threshold", c_double),
-        ("damping_max", c_double),
-        ("nullspace_gain_per_s", c_double),
-        ("posture_gain_per_s", c_double),
-        ("grasp_position_tolerance_m", c_double),
-        ("grasp_orientation_tolerance_rad", c_double),
-        ("grasp_velocity_tolerance_m_s", c_double),
-        ("target_timeout_s", c_double),
-        ("virtual_orientation", c_bool),
-        ("virtual_orientation_blend_m", c_double),
-        ("target_velocity_filter_s", c_double),
-        ("target_filter_s", c_double),
-        ("target_prediction_max_s", c_double),
-        ("law", rg_control_law),
-        ("obstacle_distance", rg_obstacle_distance),
-        ("pick_enabled", c_bool),
-        ("pick_standoff_m", c_double),
-        ("pick_lateral_tolerance_m", c_double),
-        ("pick_pregrasp_tolerance_m", c_double),
-        ("pick_match_velocity_tolerance_m_s", c_double),
-        ("pick_abort_lateral_m", c_double),
-        ("pick_descent_speed_m_s", c_double),
-        ("pick_axial_velocity_tolerance_m_s", c_double),
-        ("pick_lift_height_m", c_double),
-        ("pick_lift_direction_x", c_double),
-        ("pick_lift_direction_y", c_double),
-        ("pick_lift_direction_z", c_double),
-        ("pick_lift_speed_m_s", c_double),
-        ("pick_lift_carry_s", c_double),
-        ("pick_max_attempts", c_size_t),
-        ("gripper_width_m", c_double),
-        ("gripper_grasp_width_m", c_double),
-        ("gripper_speed_m_s", c_double),
-        ("gripper_force_n", c_double),
-        ("gripper_timeout_s", c_double),
-        ("pick_closing_compliance_m_s_per_n", c_double),
-        ("pick_closing_force_integral_m_s2_per_n", c_double),
-        ("pick_contact_force_n", c_double),
-        ("pick_closing_axis_tolerance_m", c_double),
-        ("external_force_timeout_s", c_double),
-        ("pick_approach_timeout_s", c_double),
-        ("pick_descent_timeout_s", c_double),
-        ("pick_lift_timeout_s", c_double),
-        ("pick_retreat_timeout_s", c_double),
-    ]
+    """The parameters (one field per row of the library's table): its _fields_ are set by load() from
+    rg_config_param_info, the library's own table (see config_fields)."""
+
+
+# The ctypes type of an rg_config field of each rg_param_kind.
+_KIND_CTYPES = {RG_PARAM_REAL: c_double, RG_PARAM_INTEGER: c_size_t, RG_PARAM_BOOL: c_uint8, RG_PARAM_ENUM: c_int32}
+
+
+def config_fields(lib):
+    """rg_config's fields from the library's parameter table: (name, ctypes type, kind, offset) per row, in
+    table order, after struct_size."""
+    rows = []
+    for i in range(lib.rg_config_param_count()):
+        info = rg_param_info()
+        if lib.rg_config_param_info(i, ctypes.byref(info)) != 0:
+            raise OSError(f"rg_config_param_info({i}) failed")
+        if info.kind not in _KIND_CTYPES:
+            raise OSError(f"parameter {info.name!r}: unknown rg_param_kind {info.kind}")
+        rows.append((info.name.decode(), _KIND_CTYPES[info.kind], info.kind, info.offset))
+    return rows
+
+
+def _declare_config(lib):
+    """Sets rg_config's fields from the library's table once, checking every offset against the library's."""
+    rows = config_fields(lib)
+    if "_fields_" not in rg_config.__dict__:
+        rg_config._fields_ = [("struct_size", c_size_t)] + [(name, ctype) for name, ctype, _, _ in rows]
+    declared = [f for f, _ in rg_config._fields_[1:]]
+    if declared != [name for name, *_ in rows]:
+        raise OSError("rg_config was declared from another library's table: load one library per process")
+    for name, _, _, offset in rows:
+        if getattr(rg_config, name).offset != offset:
+            raise OSError(f"rg_config.{name}: ctypes offset {getattr(rg_config, name).offset}, library {offset}")
+    probe = (ctypes.c_uint8 * (ctypes.sizeof(rg_config) + 4096))()
+    if lib.rg_config_init(ctypes.cast(probe, POINTER(rg_config))) != 0:
+        raise OSError("rg_config_init failed")
+    if c_size_t.from_buffer(probe).value != ctypes.sizeof(rg_config):
+        raise OSError("sizeof(rg_config) differs from the library's struct_size")
+    return rows
 
 
 class rg_joint_desc(ctypes.Structure):
@@ -141,12 +114,12 @@ class rg_planner_output(ctypes.Structure):
         ("qd_setpoint_rad_s", c_double * RG_MAX_DOF),
         ("phase", rg_phase),
         ("stop_reason", rg_stop_reason),
-        ("grasp_event", c_bool),
+        ("grasp_event", c_uint8),
         ("alpha_m_s", c_double),
         ("velocity_scale", c_double),
         ("distance_to_target_m", c_double),
         ("orientation_error_rad", c_double),
-        ("blocked", c_bool),
+        ("blocked", c_uint8),
         ("blocked_waypoint_m", c_double * 3),
         ("distance_to_blocked_m", c_double),
         ("min_clearance_m", c_double),
@@ -168,8 +141,8 @@ class rg_gripper_state(ctypes.Structure):
     _fields_ = [
         ("stamp_s", c_double),
         ("width_m", c_double),
-        ("moving", c_bool),
-        ("holding", c_bool),
+        ("moving", c_uint8),
+        ("holding", c_uint8),
     ]
 
 
@@ -197,8 +170,8 @@ class rg_param_info(ctypes.Structure):
         ("default_value", c_double),
         ("min_value", c_double),
         ("max_value", c_double),
-        ("min_exclusive", c_bool),
-        ("max_exclusive", c_bool),
+        ("min_exclusive", c_uint8),
+        ("max_exclusive", c_uint8),
         ("offset", c_size_t),
     ]
 
@@ -315,7 +288,7 @@ def find_library():
         if p.is_file():
             return p
     raise OSError(
-        "libreactive_grasp not found: build it with `cargo build --release -p reactive_grasp` "
+        "libreactive_grasp not found: build it with `cargo build --release -p reactive_grasp_c` "
         f"or set {LIBRARY_ENV} to its path"
     )
 
@@ -330,4 +303,5 @@ def load(path=None):
     version = lib.rg_abi_version()
     if version != RG_ABI_VERSION:
         raise OSError(f"library ABI version {version}, this binding speaks {RG_ABI_VERSION}")
+    lib.config_rows = _declare_config(lib)
     return lib

@@ -12,7 +12,7 @@ from conftest import HEADER
 C_TYPES = {
     "size_t": ctypes.c_size_t,
     "double": ctypes.c_double,
-    "bool": ctypes.c_bool,
+    "uint8_t": ctypes.c_uint8,
     "int32_t": ctypes.c_int32,
     "uint32_t": ctypes.c_uint32,
     # enums: int32_t typedefs before C23
@@ -60,6 +60,7 @@ def test_the_header_parses_into_the_structs_we_expect():
 
 
 def test_every_struct_matches_field_by_field():
+    rg.library()  # declares rg_config from the library's own table
     defines = header_defines()
     structs = header_structs()
     assert set(structs) == set(_abi.STRUCTS), "a struct was added to or removed from the header"

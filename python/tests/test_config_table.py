@@ -10,7 +10,7 @@ import reactive_grasp as rg
 
 def test_the_table_lists_every_field_in_order_with_its_default():
     params = rg.Config.params()
-    assert [p.name for p in params] == list(rg.Config.FIELDS)
+    assert [p.name for p in params] == list(rg.Config.fields())
     cfg = rg.Config()
     for p in params:
         assert p.default_value == float(getattr(cfg, p.name)), p.name
@@ -95,3 +95,44 @@ def test_enum_parameters_take_a_member_or_its_name_and_refuse_other_values():
         cfg.validate()
     cfg.law = rg.ControlLaw.PIJ
     rg.Controller(rg.Model.panda(), cfg)
+
+
+def test_a_boolean_byte_other_than_0_or_1_is_refused_naming_the_field():
+    """rg_config's booleans are C-safe uint8_t: the binding refuses anything but True/False/0/1, and a raw
+    byte of 2 written past it is refused by the library, naming the field."""
+    import ctypes
+
+    from reactive_grasp import _abi
+
+    cfg = rg.Config()
+    with pytest.raises(ValueError, match="pick_enabled"):
+        cfg.pick_enabled = 2
+    cfg.pick_enabled = False
+    assert cfg.pick_enabled is False
+    for byte in (2, 0x80, 0xFF):
+        raw = _abi.rg_config()
+        assert rg.library().rg_config_init(ctypes.byref(raw)) == 0
+        raw.virtual_orientation = byte
+        assert rg.library().rg_config_validate(ctypes.byref(raw)) == rg.Status.ERR_INVALID_CONFIG
+        assert rg.library().rg_last_error().decode() == f"virtual_orientation = {byte} is not a bool (0 or 1)"
+
+
+def test_a_gripper_boolean_other_than_0_or_1_is_refused_naming_the_field():
+    import ctypes
+
+    from reactive_grasp import _abi
+
+    lib = rg.library()
+    model, ctl = ctypes.c_void_p(), ctypes.c_void_p()
+    assert lib.rg_model_new_panda(ctypes.byref(model)) == 0
+    assert lib.rg_controller_new(model, None, ctypes.byref(ctl)) == 0
+    try:
+        for byte in (0x02, 0x80):
+            s = _abi.rg_gripper_state(0.0, 0.05, 0, byte)
+            assert lib.rg_controller_set_gripper_state(ctl, ctypes.byref(s)) == rg.Status.ERR_OUT_OF_RANGE
+            assert b"rg_gripper_state.holding" in lib.rg_controller_last_error(ctl)
+        s = _abi.rg_gripper_state(0.0, 0.05, 0, 1)
+        assert lib.rg_controller_set_gripper_state(ctl, ctypes.byref(s)) == 0
+    finally:
+        lib.rg_controller_free(ctl)
+        lib.rg_model_free(model)

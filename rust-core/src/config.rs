@@ -2,9 +2,11 @@
 //!
 //! Each parameter is written once below, in `config_table!`: name, type, default, unit,
 //! valid range and one line of documentation. From that table come the Rust
-//! [`InterpolatorConfig`] and [`ControllerConfig`], the C struct [`rg_config`], the
-//! conversions between them, the range validation and [`PARAMS`], the table the C ABI
-//! (`rg_config_param_*`), the header generator (`tools/rg-header`) and the bindings iterate.
+//! [`InterpolatorConfig`] and [`ControllerConfig`], the range validation and [`PARAMS`], the
+//! table the ABI, the header generator and the bindings iterate, and the macro
+//! [`for_each_config_field!`](crate::for_each_config_field), which hands the fields' names (in
+//! table order, by group) to a macro of the caller's: the C ABI expands it into its flat
+//! struct of every parameter.
 //! Only the checks between parameters (`d_min_m < d_max_m`, the periods) are written by hand,
 //! in [`InterpolatorConfig::validate`] and [`ControllerConfig::validate`].
 
@@ -12,57 +14,45 @@ use core::ffi::CStr;
 use core::fmt;
 
 use crate::error::Error;
+pub use crate::param::{MAX_PARAM_MAGNITUDE, ParamInfo, ParamKind, ParamName, write_number};
 use crate::trace::{MAX_DEGREE, MAX_HALF_WINDOW};
 
 const INF: f64 = f64::INFINITY;
 
-/// Largest magnitude of any parameter, whatever its range says ("inf" included): a gain, period
-/// or distance of 1e9 in its unit is a unit error, and the bound keeps every product of the
-/// planner finite (a gain of 1e308 was accepted and made every cycle's output NaN; found by
-/// tests/fuzz_abi.cpp).
-pub const MAX_PARAM_MAGNITUDE: f64 = 1e9;
+/// Largest `setpoint_period_s / sample_period_s` accepted: a 5 Hz planner on a 1 kHz
+/// stream. Shaping a transition costs time proportional to its length in samples (every
+/// sample's finite differences are checked), so this bounds the cost of
+/// [`Interpolator::set_setpoint`](crate::interpolation::Interpolator::set_setpoint) and
+/// [`Interpolator::request_stop`](crate::interpolation::Interpolator::request_stop) (and of the ramp-down
+/// a [`Interpolator::sample`](crate::interpolation::Interpolator::sample) may start); the worst case is measured in docs/PERFORMANCE.md.
+pub const MAX_SAMPLES_PER_SETPOINT: f64 = 200.0;
 
-crate::ffi::abi_enum! {
-    /// Kind of a parameter's value (explicit values, never renumbered).
-    pub enum ParamKind as rg_param_kind {
-        /// `double`.
-        Real = 0 as RG_PARAM_REAL,
-        /// `size_t` field in rg_config; passed as a double holding an integer.
-        Integer = 1 as RG_PARAM_INTEGER,
-        /// `bool` field; passed as 0.0 / 1.0.
-        Bool = 2 as RG_PARAM_BOOL,
-        /// An ABI enum field (`int32_t` before C23); passed as a double holding one of the enum's
-        /// values, which are the integers of the parameter's range.
-        Enum = 3 as RG_PARAM_ENUM,
-    }
-}
-
-crate::ffi::abi_enum! {
+crate::value_enum::value_enum! {
     /// The control law that plans the setpoints (parameter `law`; explicit values, never
     /// renumbered). The baselines of §5.1 share the controller's target estimate, PI, orientation
     /// gains, resolution into joint velocities (damped pseudo-inverse, null-space tasks, braking
     /// before position limits), speed caps, limit shaping and grasp trigger
     /// (rust-core/src/baseline.rs) and run under the same pick phases; they have no line, no trace
     /// term and no obstacle regulation.
-    pub enum ControlLaw as rg_control_law {
+    pub enum ControlLaw {
         /// The reactive grasp controller (§3, the default).
-        Ours = 0 as RG_LAW_OURS,
+        Ours = 0,
         /// Pseudo-inverse Jacobian control `q̇ = J⁺ [v; ω]`, v from the same PI (§5.1 baseline).
-        Pij = 1 as RG_LAW_PIJ,
+        Pij = 1,
         /// Position-based visual servoing: the twist in the camera (tool) frame capped per axis (§5.1 baseline).
-        Vs = 2 as RG_LAW_VS,
+        Vs = 2,
     }
 }
 
-crate::ffi::abi_enum! {
+crate::value_enum::value_enum! {
     /// Which distance `d` Eq. (25) regulates on (parameter `obstacle_distance`; explicit values,
     /// never renumbered).
-    pub enum ObstacleDistance as rg_obstacle_distance {
+    pub enum ObstacleDistance {
         /// The paper's: the arc along EE⁺ from the end-effector to the first blocked waypoint w_o.
-        Waypoint = 0 as RG_OBSTACLE_DISTANCE_WAYPOINT,
+        Waypoint = 0,
         /// The free arc: up to the waypoint before w_o plus that waypoint's clearance above d_min
         /// (with a 1-Lipschitz clearance, how far the path is certainly free), over d_max − d_min.
-        FreeArc = 1 as RG_OBSTACLE_DISTANCE_FREE_ARC,
+        FreeArc = 1,
     }
 }
 
@@ -71,61 +61,23 @@ crate::ffi::abi_enum! {
 pub trait ParamValue: Copy {
     /// The kind of this type's parameters.
     const KIND: ParamKind;
-    /// The C type of the field in `rg_config`.
-    const C_TYPE: &'static str;
-    /// The type of the field in [`rg_config`] (an enum is its `i32`: C may write any value there).
-    type Raw: Copy + core::fmt::Debug;
     /// The value as the table passes it.
     fn to_f64(self) -> f64;
     /// The value from a `double` already accepted by [`ParamInfo::check`].
     fn from_f64(v: f64) -> Self;
-    /// The field of [`rg_config`].
-    fn to_raw(self) -> Self::Raw;
-    /// A field of [`rg_config`] as the table passes it (for the range check before [`Self::from_raw`]).
-    fn raw_to_f64(raw: Self::Raw) -> f64;
-    /// The value of a field of [`rg_config`] already accepted by [`ParamInfo::check`].
-    fn from_raw(raw: Self::Raw) -> Self;
 }
 
-/// [`ParamValue`] of a type that is its own `rg_config` field.
-macro_rules! plain_raw {
-    ($c:literal) => {
-        const C_TYPE: &'static str = $c;
-        type Raw = Self;
-        fn to_raw(self) -> Self {
-            self
-        }
-        fn raw_to_f64(raw: Self) -> f64 {
-            ParamValue::to_f64(raw)
-        }
-        fn from_raw(raw: Self) -> Self {
-            raw
-        }
-    };
-}
-
-/// [`ParamValue`] of an ABI enum: an `i32` in `rg_config`, range-checked before conversion.
+/// [`ParamValue`] of a value enum, range-checked before conversion.
 macro_rules! enum_param_value {
     ($($t:ty),*) => {$(
         impl ParamValue for $t {
             const KIND: ParamKind = ParamKind::Enum;
-            const C_TYPE: &'static str = <$t>::ABI.c_name;
-            type Raw = i32;
             fn to_f64(self) -> f64 {
                 i32::from(self) as f64
             }
             fn from_f64(v: f64) -> Self {
-                Self::from_raw(v as i32)
-            }
-            fn to_raw(self) -> i32 {
-                self.into()
-            }
-            fn raw_to_f64(raw: i32) -> f64 {
-                raw as f64
-            }
-            fn from_raw(raw: i32) -> Self {
                 // Checked against the range (the enum's values) before: the fallback is not reached.
-                Self::try_from(raw).unwrap_or(Self::ABI_FIRST)
+                Self::try_from(v as i32).unwrap_or(Self::FIRST)
             }
         }
     )*};
@@ -133,7 +85,6 @@ macro_rules! enum_param_value {
 
 impl ParamValue for f64 {
     const KIND: ParamKind = ParamKind::Real;
-    plain_raw!("double");
     fn to_f64(self) -> f64 {
         self
     }
@@ -144,7 +95,6 @@ impl ParamValue for f64 {
 
 impl ParamValue for usize {
     const KIND: ParamKind = ParamKind::Integer;
-    plain_raw!("size_t");
     fn to_f64(self) -> f64 {
         self as f64
     }
@@ -154,46 +104,23 @@ impl ParamValue for usize {
 }
 
 impl ControlLaw {
-    const ABI_FIRST: Self = ControlLaw::Ours;
+    const FIRST: Self = ControlLaw::Ours;
 }
 
 impl ObstacleDistance {
-    const ABI_FIRST: Self = ObstacleDistance::Waypoint;
+    const FIRST: Self = ObstacleDistance::Waypoint;
 }
 
 enum_param_value!(ControlLaw, ObstacleDistance);
 
 impl ParamValue for bool {
     const KIND: ParamKind = ParamKind::Bool;
-    plain_raw!("bool");
     fn to_f64(self) -> f64 {
         if self { 1.0 } else { 0.0 }
     }
     fn from_f64(v: f64) -> Self {
         v != 0.0
     }
-}
-
-/// What the table knows about one parameter (everything but how to reach its field).
-#[derive(Debug, PartialEq)]
-pub struct ParamInfo {
-    name: &'static CStr,
-    unit: &'static CStr,
-    doc: &'static CStr,
-    /// Kind of the value.
-    pub kind: ParamKind,
-    /// The C type of the field (`double`, `size_t`, `bool` or the enum's name).
-    pub c_type: &'static str,
-    /// Lower bound of the valid range.
-    pub min_value: f64,
-    /// Upper bound of the valid range (may be infinite).
-    pub max_value: f64,
-    /// The value must be `> min_value` (else `>=`).
-    pub min_exclusive: bool,
-    /// The value must be `< max_value` (else `<=`).
-    pub max_exclusive: bool,
-    /// Byte offset of the field in [`rg_config`].
-    pub offset: usize,
 }
 
 /// A string literal with a NUL appended, as a C string (leading blanks of a doc line removed).
@@ -205,88 +132,9 @@ const fn c_text(s: &'static str) -> &'static CStr {
 }
 
 impl ParamInfo {
-    /// The field name, e.g. `alpha_max_m_s`.
-    pub fn name(&self) -> &'static str {
-        self.name.to_str().unwrap_or("")
-    }
-    /// The unit ("m/s", "rad", "1/s", "s"; "" for none).
-    pub fn unit(&self) -> &'static str {
-        self.unit.to_str().unwrap_or("")
-    }
-    /// One line of documentation.
-    pub fn doc(&self) -> &'static str {
-        self.doc.to_str().unwrap_or("")
-    }
-    /// The name, unit and doc as NUL-terminated static strings (for the C ABI).
-    pub fn c_strings(&self) -> [&'static CStr; 3] {
-        [self.name, self.unit, self.doc]
-    }
-
-    /// Whether `value` is of the right kind, inside the range and within ±[`MAX_PARAM_MAGNITUDE`].
-    pub fn accepts(&self, value: f64) -> bool {
-        let above = if self.min_exclusive { value > self.min_value } else { value >= self.min_value };
-        let below = if self.max_exclusive { value < self.max_value } else { value <= self.max_value };
-        let integral = self.kind == ParamKind::Real || value.fract() == 0.0;
-        // An enum's range is its values (checked by the table test), so a value inside it is one.
-        above && below && integral && value.abs() <= MAX_PARAM_MAGNITUDE
-    }
-
     /// `Ok` if [`Self::accepts`] `value`, else the error naming this parameter.
     pub fn check(&'static self, value: f64) -> Result<(), Error> {
         if self.accepts(value) { Ok(()) } else { Err(Error::InvalidParameter { param: self, value }) }
-    }
-
-    /// Writes the valid range as an interval, e.g. `(0, inf)` or `[1, 16]`.
-    pub fn write_range(&self, f: &mut impl fmt::Write) -> fmt::Result {
-        f.write_char(if self.min_exclusive { '(' } else { '[' })?;
-        write_number(f, self.min_value)?;
-        f.write_str(", ")?;
-        write_number(f, self.max_value)?;
-        f.write_char(if self.max_exclusive { ')' } else { ']' })
-    }
-}
-
-/// A number as a person reads it: `-1`, `0.001`, `inf`, `1e308` (never 300 digits).
-pub fn write_number(f: &mut impl fmt::Write, v: f64) -> fmt::Result {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) { write!(f, "{v}") } else { write!(f, "{v:e}") }
-}
-
-/// A parameter name as a caller spelled it, kept for the error message in a fixed buffer
-/// (truncated to 63 bytes at a character boundary) so that reporting it never allocates.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub struct ParamName {
-    bytes: [u8; 63],
-    len: u8,
-}
-
-impl From<&str> for ParamName {
-    fn from(s: &str) -> Self {
-        let mut len = s.len().min(63);
-        while !s.is_char_boundary(len) {
-            len -= 1;
-        }
-        let mut bytes = [0; 63];
-        bytes[..len].copy_from_slice(&s.as_bytes()[..len]);
-        ParamName { bytes, len: len as u8 }
-    }
-}
-
-impl ParamName {
-    /// The (possibly truncated) name.
-    pub fn as_str(&self) -> &str {
-        core::str::from_utf8(&self.bytes[..self.len as usize]).unwrap_or("")
-    }
-}
-
-impl fmt::Display for ParamName {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl fmt::Debug for ParamName {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self.as_str(), f)
     }
 }
 
@@ -302,7 +150,6 @@ pub struct Param {
     /// Name, unit, documentation, kind, range.
     pub info: ParamInfo,
     access: Access,
-    raw: fn(&rg_config) -> f64,
 }
 
 impl Param {
@@ -322,12 +169,6 @@ impl Param {
             Access::Planner(_, set) => set(c, value),
         }
         Ok(())
-    }
-
-    /// The parameter's field in the C struct, as the table passes it (an enum field may hold
-    /// any `int32_t`: this is what is range-checked before [`rg_config::to_config_unchecked`]).
-    pub fn get_raw(&self, c: &rg_config) -> f64 {
-        (self.raw)(c)
     }
 
     /// The default value.
@@ -372,15 +213,13 @@ macro_rules! param_row {
                 unit: c_text(concat!($unit, "\0")),
                 doc: c_text(concat!($doc, "\0")),
                 kind: <$ty as ParamValue>::KIND,
-                c_type: <$ty as ParamValue>::C_TYPE,
+                type_name: stringify!($ty),
                 min_value: $lo,
                 max_value: $hi,
                 min_exclusive: bound_exclusive!($lok),
                 max_exclusive: bound_exclusive!($hik),
-                offset: core::mem::offset_of!(rg_config, $name),
             },
             access: Access::$group(|c| ParamValue::to_f64(c.$name), |c, v| c.$name = ParamValue::from_f64(v)),
-            raw: |c| <$ty as ParamValue>::raw_to_f64(c.$name),
         }
     };
 }
@@ -388,9 +227,10 @@ macro_rules! param_row {
 /// Generates everything listed in the module documentation from one row per parameter:
 /// `/// doc` `name: type = default, "unit", (gt|ge min, lt|le max);`. The `stream` rows are
 /// the fields of [`InterpolatorConfig`] (`ControllerConfig::stream`), the `planner` rows those
-/// of [`ControllerConfig`]; [`rg_config`] holds both groups flat, in this order.
+/// of [`ControllerConfig`]. (`$d` is a `$`, for the macro this one defines.)
 macro_rules! config_table {
     (
+        $d:tt
         stream { $( #[doc = $sdoc:literal] $sname:ident : $sty:ty = $sdef:expr, $sunit:literal,
                     ($slok:ident $slo:expr, $shik:ident $shi:expr); )* }
         planner { $( #[doc = $pdoc:literal] $pname:ident : $pty:ty = $pdef:expr, $punit:literal,
@@ -424,51 +264,36 @@ macro_rules! config_table {
             }
         }
 
-        /// Parameters of the planner and of the 1 kHz stream (one struct for both, so the two
-        /// loops agree). Initialise with `rg_config_init`, which also sets `struct_size`;
-        /// change fields (directly or by name with `rg_config_set_param`); pass to
-        /// `rg_controller_new` / `rg_interpolator_new`.
-        #[repr(C)]
-        #[allow(non_camel_case_types)]
-        #[derive(Debug, Clone, Copy)]
-        pub struct rg_config {
-            /// `sizeof(rg_config)` as the caller compiled it: checked against this library's.
-            pub struct_size: usize,
-            $( #[doc = $sdoc] pub $sname: <$sty as ParamValue>::Raw, )*
-            $( #[doc = $pdoc] pub $pname: <$pty as ParamValue>::Raw, )*
-        }
-
-        impl rg_config {
-            /// The C struct of `c`, `struct_size` set.
-            pub fn from_config(c: &ControllerConfig) -> Self {
-                rg_config {
-                    struct_size: core::mem::size_of::<rg_config>(),
-                    $( $sname: ParamValue::to_raw(c.stream.$sname), )*
-                    $( $pname: ParamValue::to_raw(c.$pname), )*
-                }
-            }
-
-            /// The same values as a [`ControllerConfig`], not validated (see
-            /// [`ControllerConfig::validate`]; an enum field outside its values becomes the
-            /// enum's first value: check with [`rg_config::check_enums`] first).
-            pub fn to_config_unchecked(&self) -> ControllerConfig {
-                ControllerConfig {
-                    stream: InterpolatorConfig { $( $sname: ParamValue::from_raw(self.$sname), )* },
-                    $( $pname: ParamValue::from_raw(self.$pname), )*
-                }
-            }
-        }
-
-        /// The table, in the order of the fields of [`rg_config`] (`struct_size` is not a
-        /// parameter).
+        /// The table, in the order of its rows (the stream group first).
         pub static PARAMS: &[Param] = &[
             $( param_row!(Stream, $sname, $sty, $sunit, $sdoc, $slok $slo, $shik $shi), )*
             $( param_row!(Planner, $pname, $pty, $punit, $pdoc, $plok $plo, $phik $phi), )*
         ];
+
+        /// The type of each parameter's field, by the field's name (for [`for_each_config_field!`](crate::for_each_config_field)).
+        #[allow(non_camel_case_types)]
+        pub mod field_type {
+            use super::*;
+            $( #[doc = $sdoc] pub type $sname = $sty; )*
+            $( #[doc = $pdoc] pub type $pname = $pty; )*
+        }
+
+        /// Calls the macro named by its argument with the configuration's field names in table
+        /// order, by group: `callback! { stream { a, b, } planner { c, d, } }`. Each field's
+        /// type is `reactive_grasp::config::field_type::<name>` and its value is
+        /// `ControllerConfig::stream.<name>` (stream) or `ControllerConfig::<name>` (planner);
+        /// its row of [`PARAMS`](crate::config::PARAMS) has the same index.
+        #[macro_export]
+        macro_rules! for_each_config_field {
+            ($d($d callback:tt)*) => {
+                $d($d callback)*! { stream { $( $sname, )* } planner { $( $pname, )* } }
+            };
+        }
     };
 }
 
 config_table! {
+    $
     stream {
         /// Output period of the stream (1 ms for the Franka FCI).
         sample_period_s: f64 = 1e-3, "s", (gt 0.0, lt INF);
@@ -616,16 +441,9 @@ fn check_rows(mut rows: impl Iterator<Item = (&'static Param, f64)> + Clone) -> 
     rows.try_for_each(|(p, v)| p.info.check(v))
 }
 
-impl rg_config {
-    /// Every enum field holds one of its enum's values (C may write any `int32_t` there).
-    pub fn check_enums(&self) -> Result<(), Error> {
-        PARAMS.iter().filter(|p| p.info.kind == ParamKind::Enum).try_for_each(|p| p.info.check(p.get_raw(self)))
-    }
-}
-
 impl InterpolatorConfig {
     /// Every stream parameter in its range, `sample_period_s <= setpoint_period_s <=
-    /// stale_after_s`, and at most [`crate::interpolation::MAX_SAMPLES_PER_SETPOINT`] samples per setpoint.
+    /// stale_after_s`, and at most [`MAX_SAMPLES_PER_SETPOINT`] samples per setpoint.
     pub fn validate(&self) -> Result<(), Error> {
         check_rows(PARAMS.iter().filter_map(|p| match p.access {
             Access::Stream(get, _) => Some((p, get(self))),
@@ -634,7 +452,7 @@ impl InterpolatorConfig {
         if self.setpoint_period_s < self.sample_period_s {
             return Err(Error::InvalidConfig { what: "setpoint_period_s must be >= sample_period_s" });
         }
-        if self.setpoint_period_s > crate::interpolation::MAX_SAMPLES_PER_SETPOINT * self.sample_period_s {
+        if self.setpoint_period_s > MAX_SAMPLES_PER_SETPOINT * self.sample_period_s {
             return Err(Error::InvalidConfig {
                 what: "setpoint_period_s must be at most MAX_SAMPLES_PER_SETPOINT (200) sample periods",
             });
@@ -689,23 +507,13 @@ mod tests {
     }
 
     #[test]
-    fn table_is_in_field_order_with_unique_names_and_valid_defaults() {
-        let mut last_end = core::mem::size_of::<usize>();
+    fn table_has_unique_names_and_valid_defaults() {
         let mut names = std::collections::HashSet::new();
         for p in PARAMS {
-            let size = match p.info.kind {
-                ParamKind::Real => 8,
-                ParamKind::Integer => core::mem::size_of::<usize>(),
-                ParamKind::Bool => 1,
-                ParamKind::Enum => 4,
-            };
-            assert!(p.info.offset >= last_end, "{} overlaps the previous field", p.info.name());
-            last_end = p.info.offset + size;
             assert!(names.insert(p.info.name()), "{} twice", p.info.name());
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert!(last_end <= core::mem::size_of::<rg_config>());
         assert_eq!(PARAMS.len(), 66);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
@@ -738,7 +546,6 @@ mod tests {
             p.set(&mut c, v).unwrap();
             assert_eq!(p.get(&c), v);
         }
-        assert_eq!(rg_config::from_config(&c).to_config_unchecked(), c);
         let before = c;
         let e = c.set_param("alpha_max_m_s", -1.0).unwrap_err();
         assert_eq!(e.to_string(), "alpha_max_m_s = -1 is out of range (0, inf) m/s");
@@ -760,11 +567,12 @@ mod tests {
     /// check that a value is one of them; a C struct holding another value is refused.
     #[test]
     fn enum_parameters_range_over_their_values() {
-        let values = |e: &crate::ffi::AbiEnumInfo| e.variants.iter().map(|v| v.value as f64).collect::<Vec<_>>();
-        for (name, e) in [("law", &ControlLaw::ABI), ("obstacle_distance", &ObstacleDistance::ABI)] {
+        let values =
+            |e: &crate::value_enum::ValueEnumInfo| e.variants.iter().map(|v| v.value as f64).collect::<Vec<_>>();
+        for (name, e) in [("law", &ControlLaw::INFO), ("obstacle_distance", &ObstacleDistance::INFO)] {
             let (_, p) = find_param(name).unwrap();
             assert_eq!(p.info.kind, ParamKind::Enum);
-            assert_eq!(p.info.c_type, e.c_name);
+            assert_eq!(p.info.type_name, e.name);
             let v = values(e);
             let range: Vec<f64> = (p.info.min_value as i32..=p.info.max_value as i32).map(f64::from).collect();
             assert_eq!(v, range, "{name}");
@@ -773,11 +581,6 @@ mod tests {
             for x in v {
                 c.set_param(name, x).unwrap();
                 assert_eq!(c.param(name), Some(x));
-                let mut raw = rg_config::from_config(&c);
-                raw.check_enums().unwrap();
-                assert_eq!(raw.to_config_unchecked(), c);
-                raw.law = 7;
-                assert!(raw.check_enums().unwrap_err().to_string().starts_with("law = 7 is out of range [0, 2]"));
             }
         }
         assert_eq!(ControllerConfig::default().law, ControlLaw::Ours);

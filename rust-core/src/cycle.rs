@@ -6,33 +6,33 @@ use crate::error::{Error, check_finite};
 use crate::gripper::GripperRequest;
 use crate::spatial::Transform;
 
-crate::ffi::abi_enum! {
-    /// Controller phase in `rg_planner_output.phase`. Values are part of the C ABI: never renumber.
-    pub enum Phase as rg_phase {
+crate::value_enum::value_enum! {
+    /// Controller phase, in the planner output. Values are stable (the ABI carries them): never renumber.
+    pub enum Phase {
         /// No target yet.
-        Idle = 0 as RG_PHASE_IDLE,
+        Idle = 0,
         /// Moving along the line toward the target.
-        Approaching = 1 as RG_PHASE_APPROACHING,
+        Approaching = 1,
         /// Within the grasp tolerances (latched); the tool keeps tracking the target.
-        GraspReady = 2 as RG_PHASE_GRASP_READY,
+        GraspReady = 2,
         /// Commanding a smooth stop (the stop reason says why).
-        Stopping = 3 as RG_PHASE_STOPPING,
+        Stopping = 3,
         /// Pick: at the pre-grasp and moving with the object, descending along the approach axis.
-        Descending = 4 as RG_PHASE_DESCENDING,
+        Descending = 4,
         /// Pick: the grasp event fired, the gripper is commanded closed; the tool follows the object across the approach axis and holds still along it.
-        Closing = 5 as RG_PHASE_CLOSING,
+        Closing = 5,
         /// Pick: the gripper reports holding; lifting along the lift direction by the lift height.
-        Lifting = 6 as RG_PHASE_LIFTING,
+        Lifting = 6,
         /// Pick: lifted and holding; zero command (ramped), the object in the hand.
-        Done = 7 as RG_PHASE_DONE,
+        Done = 7,
         /// Pick: empty closure, slip or a closure without a settled gripper report; the gripper commanded open, backing off to the pre-grasp, then approaching again (a new attempt).
-        Retreating = 8 as RG_PHASE_RETREATING,
+        Retreating = 8,
         /// Pick: ended without the object, the stop reason says why (attempts exhausted, or a phase outlasted its time bound); smooth stop, gripper open (closed after a lift that timed out: it may hold the object).
-        Failed = 9 as RG_PHASE_FAILED,
+        Failed = 9,
     }
 }
 
-// Not derived: abi_enum! takes no `#[default]` on a variant.
+// Not derived: value_enum! takes no `#[default]` on a variant.
 #[allow(clippy::derivable_impls)]
 impl Default for Phase {
     fn default() -> Self {
@@ -40,40 +40,40 @@ impl Default for Phase {
     }
 }
 
-crate::ffi::abi_enum! {
-    /// Why the command is (ramping) to zero, in `rg_planner_output.stop_reason`. Values are
-    /// part of the C ABI: never renumber.
-    pub enum StopReason as rg_stop_reason {
+crate::value_enum::value_enum! {
+    /// Why the command is (ramping) to zero, in the planner output. Values are
+    /// stable (the ABI carries them): never renumber.
+    pub enum StopReason {
         /// Not stopping.
-        None = 0 as RG_STOP_NONE,
+        None = 0,
         /// No target has been set (or it was cleared).
-        NoTarget = 1 as RG_STOP_NO_TARGET,
+        NoTarget = 1,
         /// The target is older than `target_timeout_s`.
-        TargetStale = 2 as RG_STOP_TARGET_STALE,
+        TargetStale = 2,
         /// An obstacle within `d_min_m` of the path stopped the advance (Eq. 25).
-        ObstacleOnPath = 3 as RG_STOP_OBSTACLE_ON_PATH,
+        ObstacleOnPath = 3,
         /// The clearance query failed: treated as blocked at the tool.
-        ClearanceQueryFailed = 4 as RG_STOP_CLEARANCE_QUERY_FAILED,
+        ClearanceQueryFailed = 4,
         /// A stop was requested (until resumed).
-        StopRequested = 5 as RG_STOP_REQUESTED,
+        StopRequested = 5,
         /// The pick finished: the arm holds the object.
-        PickDone = 6 as RG_STOP_PICK_DONE,
+        PickDone = 6,
         /// The pick's attempts are exhausted (each ended in an empty closure or a slip).
-        PickFailed = 7 as RG_STOP_PICK_FAILED,
+        PickFailed = 7,
         /// The pick failed: the gripper did not report the commanded opening within `gripper_timeout_s` (approaching or retreating), or the last attempt's closure had no settled report within it.
-        PickGripperTimeout = 8 as RG_STOP_PICK_GRIPPER_TIMEOUT,
+        PickGripperTimeout = 8,
         /// The pick failed: an attempt did not reach the pre-grasp (matched to the object, gripper open) within `pick_approach_timeout_s`.
-        PickApproachTimeout = 9 as RG_STOP_PICK_APPROACH_TIMEOUT,
+        PickApproachTimeout = 9,
         /// The pick failed: the descent did not meet the grasp tolerances within `pick_descent_timeout_s`.
-        PickDescentTimeout = 10 as RG_STOP_PICK_DESCENT_TIMEOUT,
+        PickDescentTimeout = 10,
         /// The pick failed: the lift did not arrive within `pick_lift_timeout_s` (the gripper stays closed).
-        PickLiftTimeout = 11 as RG_STOP_PICK_LIFT_TIMEOUT,
+        PickLiftTimeout = 11,
         /// The pick failed: the retreat did not reach the pre-grasp within `pick_retreat_timeout_s`.
-        PickRetreatTimeout = 12 as RG_STOP_PICK_RETREAT_TIMEOUT,
+        PickRetreatTimeout = 12,
     }
 }
 
-// Not derived: abi_enum! takes no `#[default]` on a variant.
+// Not derived: value_enum! takes no `#[default]` on a variant.
 #[allow(clippy::derivable_impls)]
 impl Default for StopReason {
     fn default() -> Self {
@@ -81,22 +81,44 @@ impl Default for StopReason {
     }
 }
 
-/// Bits of [`PlannerOutput::flags`]. Values are part of the C ABI.
+/// One bit of [`PlannerOutput::flags`]: its name, value and documentation.
+#[derive(Debug)]
+pub struct FlagInfo {
+    /// The constant's name in [`flags`], e.g. `STEP_LIMITED`.
+    pub name: &'static str,
+    /// The bit.
+    pub value: u32,
+    /// The documentation lines.
+    pub doc: &'static [&'static str],
+}
+
+/// Declares each bit once: the constant and its row of `ALL`.
+macro_rules! flag_bits {
+    ($( $(#[doc = $doc:literal])* $name:ident = $value:literal; )*) => {
+        $( $(#[doc = $doc])* pub const $name: u32 = $value; )*
+        /// Every bit, in value order (for the ABI's header and the bindings).
+        pub const ALL: &[super::FlagInfo] = &[ $( super::FlagInfo { name: stringify!($name), value: $value, doc: &[$($doc),*] }, )* ];
+    };
+}
+
+/// Bits of [`PlannerOutput::flags`]. Values are stable (the ABI carries them).
 pub mod flags {
-    /// The desired joint velocity exceeded a joint's limit and was scaled down.
-    pub const JOINT_VELOCITY_SATURATED: u32 = 1;
-    /// The setpoint change was limited to what one transition can do.
-    pub const STEP_LIMITED: u32 = 2;
-    /// A joint is braking before its position limit.
-    pub const POSITION_BRAKING: u32 = 4;
-    /// The target is beyond the arm's reach: the motion saturates toward it.
-    pub const OUT_OF_REACH: u32 = 8;
-    /// The pseudo-inverse is damped (near a singularity).
-    pub const NEAR_SINGULARITY: u32 = 16;
-    /// The local fit was degenerate; the straight line direction was used.
-    pub const FIT_FALLBACK: u32 = 32;
-    /// The Cartesian speed cap was active.
-    pub const CARTESIAN_SPEED_CAPPED: u32 = 64;
+    flag_bits! {
+        /// The desired joint velocity exceeded a joint's limit and was scaled down.
+        JOINT_VELOCITY_SATURATED = 1;
+        /// The setpoint change was limited to what one transition can do.
+        STEP_LIMITED = 2;
+        /// A joint is braking before its position limit.
+        POSITION_BRAKING = 4;
+        /// The target is beyond the arm's reach: the motion saturates toward it.
+        OUT_OF_REACH = 8;
+        /// The pseudo-inverse is damped (near a singularity).
+        NEAR_SINGULARITY = 16;
+        /// The local fit was degenerate; the straight line direction was used.
+        FIT_FALLBACK = 32;
+        /// The Cartesian speed cap was active.
+        CARTESIAN_SPEED_CAPPED = 64;
+    }
 }
 
 /// One planner cycle's input.

@@ -3,7 +3,7 @@
 
 use core::fmt;
 
-use crate::config::{ParamInfo, ParamKind, ParamName, write_number};
+use crate::param::{MAX_PARAM_MAGNITUDE, ParamInfo, ParamKind, ParamName, write_number};
 
 /// What went wrong, with enough context to tell the caller which input to fix.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,7 +93,7 @@ impl fmt::Display for Error {
                         f.write_str(" is not an integer in ")?;
                         param.write_range(f)
                     }
-                    _ if value.is_finite() && value.abs() > crate::config::MAX_PARAM_MAGNITUDE => {
+                    _ if value.is_finite() && value.abs() > MAX_PARAM_MAGNITUDE => {
                         f.write_str(" is beyond 1e9, the largest magnitude of any parameter")
                     }
                     _ => {

@@ -5,16 +5,16 @@ use nalgebra::Vector3;
 
 use crate::error::Error;
 
-crate::ffi::abi_enum! {
-    /// What the caller should do with the gripper, in `rg_planner_output.gripper_command`
-    /// (a level, repeated every cycle). Values are part of the C ABI: never renumber.
-    pub enum GripperCommand as rg_gripper_command {
+crate::value_enum::value_enum! {
+    /// What the caller should do with the gripper, in the planner output
+    /// (a level, repeated every cycle). Values are stable (the ABI carries them): never renumber.
+    pub enum GripperCommand {
         /// No request (pick disabled, or no target).
-        None = 0 as RG_GRIPPER_NONE,
+        None = 0,
         /// Open to gripper_width_m at gripper_speed_m_s.
-        Open = 1 as RG_GRIPPER_OPEN,
+        Open = 1,
         /// Grasp: close at gripper_speed_m_s with gripper_force_n.
-        Close = 2 as RG_GRIPPER_CLOSE,
+        Close = 2,
     }
 }
 
@@ -72,7 +72,7 @@ impl ExternalForce {
     }
 }
 
-/// The gripper command of a cycle, as `rg_planner_output` carries it.
+/// The gripper command of a cycle, as the planner output carries it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GripperRequest {
     /// The gripper's desired state.

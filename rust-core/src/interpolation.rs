@@ -18,12 +18,7 @@ use crate::error::{Error, check_finite};
 use crate::limits::StepBudget;
 use crate::model::JointLimits;
 
-/// Largest `setpoint_period_s / sample_period_s` accepted: a 5 Hz planner on a 1 kHz
-/// stream. Shaping a transition costs time proportional to its length in samples (every
-/// sample's finite differences are checked), so this bounds the cost of
-/// [`Interpolator::set_setpoint`] and [`Interpolator::request_stop`] (and of the ramp-down
-/// a [`Interpolator::sample`] may start); the worst case is measured in docs/PERFORMANCE.md.
-pub const MAX_SAMPLES_PER_SETPOINT: f64 = 200.0;
+pub use crate::config::MAX_SAMPLES_PER_SETPOINT;
 
 pub use crate::config::InterpolatorConfig;
 
@@ -127,15 +122,15 @@ pub struct InterpolatorReport {
     pub stretched_joints: u32,
 }
 
-crate::ffi::abi_enum! {
-    /// State of the 1 kHz output stream. Values are part of the C ABI: never renumber.
-    pub enum StreamState as rg_stream_state {
+crate::value_enum::value_enum! {
+    /// State of the 1 kHz output stream. Values are stable (the ABI carries them): never renumber.
+    pub enum StreamState {
         /// Following the planner's setpoints.
-        Tracking = 0 as RG_STREAM_TRACKING,
+        Tracking = 0,
         /// No fresh setpoint (or a stop request): ramping down to zero.
-        RampingDown = 1 as RG_STREAM_RAMPING_DOWN,
+        RampingDown = 1,
         /// Ramped down: the output is zero.
-        Stopped = 2 as RG_STREAM_STOPPED,
+        Stopped = 2,
     }
 }
 

@@ -31,17 +31,17 @@ pub const MAX_JOINT_JERK: f64 = 1e7;
 /// time (and its step budgets would underflow toward zero).
 pub const MIN_JOINT_LIMIT: f64 = 1e-3;
 
-crate::ffi::abi_enum! {
-    /// Joint type in `rg_joint_desc.kind`. Values are part of the C ABI: never renumber.
-    pub enum JointKind as rg_joint_kind {
+crate::value_enum::value_enum! {
+    /// Joint type of a joint description. Values are stable (the ABI carries them): never renumber.
+    pub enum JointKind {
         /// Rotation about the axis, within position limits.
-        Revolute = 0 as RG_JOINT_REVOLUTE,
+        Revolute = 0,
         /// Translation along the axis.
-        Prismatic = 1 as RG_JOINT_PRISMATIC,
+        Prismatic = 1,
         /// No motion: folded into the chain.
-        Fixed = 2 as RG_JOINT_FIXED,
+        Fixed = 2,
         /// Revolute without position limits.
-        Continuous = 3 as RG_JOINT_CONTINUOUS,
+        Continuous = 3,
     }
 }
 

@@ -5,18 +5,21 @@
 //! cargo run -p rg-header -- --check   # fail if the committed header is not the generated one
 //! ```
 //!
-//! cbindgen (pinned by Cargo.lock) writes the functions and `#[repr(C)]` items of
-//! rust-core/src/ffi/. What macros generate, which cbindgen cannot see, is written here from
-//! the tables the crate exports: the ABI enums ([`reactive_grasp::ffi::ABI_ENUMS`]) and the
-//! configuration ([`reactive_grasp::config::PARAMS`]: `rg_config` with a comment per field, and
-//! the `RG_CONFIG_PARAMS` X-macro).
+//! cbindgen (pinned by Cargo.lock) writes the functions and `#[repr(C)]` items of rust-ffi/src
+//! (the ABI crate). What macros generate, which cbindgen cannot see, is written here from the
+//! tables the core and the ABI crate export: the enums (the core's values,
+//! [`reactive_grasp_ffi::ABI_ENUMS`]'s C names), the flag bits
+//! ([`reactive_grasp::cycle::flags::ALL`]) and the configuration ([`reactive_grasp::config::PARAMS`]
+//! and [`reactive_grasp_ffi::C_FIELDS`]: `rg_config` with a comment per field, and the
+//! `RG_CONFIG_PARAMS` X-macro).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use reactive_grasp::config::{PARAMS, ParamKind, write_number};
-use reactive_grasp::ffi::{ABI_ENUMS, AbiEnumInfo};
+use reactive_grasp::cycle::flags;
+use reactive_grasp_ffi::{ABI_ENUMS, AbiEnumInfo, C_FIELDS, CEnum, FLAG_PREFIX};
 
 /// A C comment line per documentation line, in cbindgen's style (`// text`).
 fn comment(out: &mut String, indent: &str, lines: &[&str]) {
@@ -28,32 +31,45 @@ fn comment(out: &mut String, indent: &str, lines: &[&str]) {
 
 /// An enum exactly as cbindgen writes a `#[repr(i32)]` enum with this configuration.
 fn c_enum(out: &mut String, e: &AbiEnumInfo) {
-    comment(out, "", e.doc);
+    comment(out, "", e.info.doc);
     let n = e.c_name;
     let _ = writeln!(out, "enum {n}");
     out.push_str("#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L\n  : int32_t\n");
     out.push_str("#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L\n {\n");
-    for v in e.variants {
+    for v in e.info.variants {
         comment(out, "    ", v.doc);
-        let _ = writeln!(out, "    {} = {},", v.c_name, v.value);
+        let _ = writeln!(out, "    {} = {},", e.variant_c_name(v), v.value);
     }
     out.push_str("};\n#ifndef __cplusplus\n#if __STDC_VERSION__ >= 202311L\n");
     let _ = writeln!(out, "typedef enum {n} {n};\n#else\ntypedef int32_t {n};");
     out.push_str("#endif // __STDC_VERSION__ >= 202311L\n#endif // __cplusplus\n\n");
 }
 
-fn kind_name(kind: ParamKind) -> &'static str {
+fn kind_name(kind: ParamKind) -> String {
     let value = i32::from(kind);
-    ParamKind::ABI.variants.iter().find(|v| v.value == value).map_or("?", |v| v.c_name)
+    ParamKind::ABI
+        .info
+        .variants
+        .iter()
+        .find(|v| v.value == value)
+        .map_or("?".into(), |v| ParamKind::ABI.variant_c_name(v))
 }
 
 /// The C name of value `v` of the ABI enum `c_type`.
-fn enum_value_name(c_type: &str, v: f64) -> &'static str {
+fn enum_value_name(c_type: &str, v: f64) -> String {
     ABI_ENUMS
         .iter()
         .find(|e| e.c_name == c_type)
-        .and_then(|e| e.variants.iter().find(|x| f64::from(x.value) == v))
-        .map_or("?", |x| x.c_name)
+        .and_then(|e| e.info.variants.iter().find(|x| f64::from(x.value) == v).map(|x| e.variant_c_name(x)))
+        .unwrap_or_else(|| "?".into())
+}
+
+/// The bits of `rg_planner_output.flags`, one `#define` each.
+fn c_flags(out: &mut String) {
+    for f in flags::ALL {
+        comment(out, "", f.doc);
+        let _ = writeln!(out, "#define {FLAG_PREFIX}{} {}\n", f.name, f.value);
+    }
 }
 
 /// `rg_config` and the X-macro over its fields, from the table.
@@ -62,9 +78,9 @@ fn c_config(out: &mut String) {
         "// The rg_config parameters in table order, for X-macros: X(field name, C type, rg_param_kind).\n\
          #define RG_CONFIG_PARAMS(X) \\\n",
     );
-    for (k, p) in PARAMS.iter().enumerate() {
+    for (k, (p, f)) in PARAMS.iter().zip(C_FIELDS).enumerate() {
         let end = if k + 1 == PARAMS.len() { "\n\n" } else { " \\\n" };
-        let _ = write!(out, "    X({}, {}, {}){end}", p.info.name(), p.info.c_type, kind_name(p.info.kind));
+        let _ = write!(out, "    X({}, {}, {}){end}", p.info.name(), f.c_type, kind_name(p.info.kind));
     }
     out.push_str(
         "// Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops\n\
@@ -77,7 +93,7 @@ fn c_config(out: &mut String) {
          \x20   // `sizeof(rg_config)` as the caller compiled it: checked against this library's.\n\
          \x20   size_t struct_size;\n",
     );
-    for p in PARAMS {
+    for (p, f) in PARAMS.iter().zip(C_FIELDS) {
         let i = &p.info;
         let _ = writeln!(out, "    // {}", i.doc());
         out.push_str("    // ");
@@ -86,17 +102,19 @@ fn c_config(out: &mut String) {
         }
         out.push_str("default ");
         match i.kind {
-            ParamKind::Bool => out.push_str(if p.default_value() != 0.0 { "true" } else { "false" }),
-            ParamKind::Enum => out.push_str(enum_value_name(i.c_type, p.default_value())),
+            ParamKind::Bool => out.push_str(if p.default_value() != 0.0 { "1" } else { "0" }),
+            ParamKind::Enum => out.push_str(&enum_value_name(f.c_type, p.default_value())),
             _ => {
                 let _ = write_number(out, p.default_value());
             }
         }
-        if i.kind != ParamKind::Bool {
+        if i.kind == ParamKind::Bool {
+            out.push_str(", 0 or 1 (any other byte is refused)");
+        } else {
             out.push_str(", range ");
             let _ = i.write_range(out);
         }
-        let _ = writeln!(out, ".\n    {} {};", i.c_type, i.name());
+        let _ = writeln!(out, ".\n    {} {};", f.c_type, i.name());
     }
     out.push_str("} rg_config;");
 }
@@ -107,6 +125,7 @@ fn generate(crate_dir: &Path) -> Result<String, String> {
     for e in ABI_ENUMS {
         c_enum(&mut items, e);
     }
+    c_flags(&mut items);
     c_config(&mut items);
     config.after_includes = Some(items);
     let bindings = cbindgen::Builder::new()
@@ -136,7 +155,7 @@ fn check_macro_names(header: &str) -> Result<(), String> {
     } else {
         Err(format!(
             "the header would define {} without the RG_ prefix: a core constant, not the ABI's; add it to \
-             [export] exclude in rust-core/cbindgen.toml (or export an RG_ constant from rust-core/src/ffi)",
+             [export] exclude in rust-ffi/cbindgen.toml (or export an RG_ constant from rust-ffi/src)",
             leaked.join(", ")
         ))
     }
@@ -150,7 +169,7 @@ fn main() -> ExitCode {
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let header = root.join("include/reactive_grasp.h");
-    let generated = match generate(&root.join("rust-core")) {
+    let generated = match generate(&root.join("rust-ffi")) {
         Ok(g) => g,
         Err(e) => {
             eprintln!("rg-header: {e}");
@@ -175,7 +194,7 @@ fn main() -> ExitCode {
         .position(|(a, b)| a != b)
         .unwrap_or_else(|| committed.lines().count().min(generated.lines().count()));
     eprintln!(
-        "include/reactive_grasp.h differs from the header generated from rust-core/src (first at line {}):\n  \
+        "include/reactive_grasp.h differs from the header generated from rust-core/src and rust-ffi/src (first at line {}):\n  \
          committed: {}\n  generated: {}\n\
          Regenerate it with `cargo run -p rg-header -- --write` and commit it (never edit it by hand).",
         line + 1,

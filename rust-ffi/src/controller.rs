@@ -2,16 +2,16 @@
 //! callback, one `rg_controller_update` per planner period, and the paths EE⁺ / EE⁻.
 
 use super::{
-    Fail, LastError, ModelAny, RG_MAX_DOF, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle,
-    last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model, rg_planner_output,
-    rg_status, with_handle,
+    Fail, LastError, ModelAny, RG_MAX_DOF, c_bool, config_or_default, expect_len, fixed, free_handle, guarded,
+    impl_handle, last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model,
+    rg_planner_output, rg_status, with_handle,
 };
-use crate::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
-use crate::error::Error;
-use crate::pick::{ExternalForce, GripperState};
-use crate::regulation::{ClearanceQuery, QueryFailed};
-use crate::spatial::Transform;
 use core::ffi::{c_char, c_void};
+use reactive_grasp::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
+use reactive_grasp::error::Error;
+use reactive_grasp::pick::{ExternalForce, GripperState};
+use reactive_grasp::regulation::{ClearanceQuery, QueryFailed};
+use reactive_grasp::spatial::Transform;
 
 enum ControllerAny {
     D6(Box<Controller<6>>),
@@ -238,7 +238,12 @@ pub unsafe extern "C" fn rg_controller_set_gripper_state(
 ) -> rg_status {
     with_handle(controller, |c| {
         let s = ref_in!(state, "state");
-        let g = GripperState { stamp_s: s.stamp_s, width_m: s.width_m, moving: s.moving, holding: s.holding };
+        let g = GripperState {
+            stamp_s: s.stamp_s,
+            width_m: s.width_m,
+            moving: c_bool(s.moving, "rg_gripper_state.moving (0 or 1)")?,
+            holding: c_bool(s.holding, "rg_gripper_state.holding (0 or 1)")?,
+        };
         with_controller!(c, ctl => ctl.set_gripper_state(&g)?);
         Ok(())
     })
@@ -366,14 +371,14 @@ fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {
     rg_planner_output {
         dof: N,
         qd_setpoint_rad_s: qd,
-        phase: o.phase,
-        stop_reason: o.stop_reason,
-        grasp_event: o.grasp_event,
+        phase: o.phase.into(),
+        stop_reason: o.stop_reason.into(),
+        grasp_event: u8::from(o.grasp_event),
         alpha_m_s: o.alpha_m_s,
         velocity_scale: o.velocity_scale,
         distance_to_target_m: o.distance_to_target_m,
         orientation_error_rad: o.orientation_error_rad,
-        blocked: o.blocked,
+        blocked: u8::from(o.blocked),
         blocked_waypoint_m: o.blocked_waypoint_m,
         distance_to_blocked_m: o.distance_to_blocked_m,
         min_clearance_m: o.min_clearance_m,

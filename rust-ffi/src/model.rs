@@ -7,10 +7,10 @@ use super::{
     Fail, LastError, expect_len, fixed, free_handle, guarded, impl_handle, last_error_of, rg_joint_desc,
     rg_joint_limits, rg_status, with_handle,
 };
-use crate::error::Error;
-use crate::kinematics::{KinematicsData, forward_kinematics};
-use crate::model::{JointDesc, JointKind, JointLimits, RobotModel, panda};
-use crate::spatial::Transform;
+use reactive_grasp::error::Error;
+use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
+use reactive_grasp::model::{JointDesc, JointKind, JointLimits, RobotModel, panda};
+use reactive_grasp::spatial::Transform;
 
 pub(super) enum ModelAny {
     D6(RobotModel<6>, Box<KinematicsData<6>>),
@@ -208,7 +208,7 @@ pub unsafe extern "C" fn rg_model_forward_kinematics(
         jac: Option<&mut [f64]>,
     ) -> Result<(), Fail> {
         let q: [f64; N] = fixed(q, "q_rad")?;
-        crate::error::check_finite("q_rad", &q)?;
+        reactive_grasp::error::check_finite("q_rad", &q)?;
         if let Some(j) = &jac {
             if j.len() != 6 * N {
                 return Err(Error::WrongLength { what: "jacobian_row_major", expected: 6 * N, got: j.len() }.into());

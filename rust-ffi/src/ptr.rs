@@ -5,7 +5,7 @@
 /// `Err` from the enclosing function: `$what is NULL`.
 macro_rules! null_fail {
     ($what:literal) => {
-        return Err($crate::ffi::Fail::msg($crate::ffi::rg_status::RG_ERR_NULL_POINTER, concat!($what, " is NULL")))
+        return Err($crate::Fail::msg($crate::rg_status::RG_ERR_NULL_POINTER, concat!($what, " is NULL")))
     };
 }
 
@@ -43,11 +43,7 @@ macro_rules! ref_out {
 macro_rules! slice_in {
     ($ptr:expr, $len:expr, $what:literal) => {{
         check_null!($ptr, $what);
-        $crate::ffi::check_byte_size(
-            $ptr,
-            $len,
-            concat!($what, " length (its size in bytes exceeds the address space)"),
-        )?;
+        $crate::check_byte_size($ptr, $len, concat!($what, " length (its size in bytes exceeds the address space)"))?;
         unsafe { core::slice::from_raw_parts($ptr, $len) }
     }};
 }
@@ -56,11 +52,7 @@ macro_rules! slice_in {
 macro_rules! slice_out {
     ($ptr:expr, $len:expr, $what:literal) => {{
         check_null!($ptr, $what);
-        $crate::ffi::check_byte_size(
-            $ptr,
-            $len,
-            concat!($what, " length (its size in bytes exceeds the address space)"),
-        )?;
+        $crate::check_byte_size($ptr, $len, concat!($what, " length (its size in bytes exceeds the address space)"))?;
         unsafe { core::slice::from_raw_parts_mut($ptr, $len) }
     }};
 }
@@ -91,8 +83,8 @@ macro_rules! str_in {
         match unsafe { std::ffi::CStr::from_ptr($ptr) }.to_str() {
             Ok(s) => s,
             Err(_) => {
-                return Err($crate::ffi::Fail::msg(
-                    $crate::ffi::rg_status::RG_ERR_INVALID_UTF8,
+                return Err($crate::Fail::msg(
+                    $crate::rg_status::RG_ERR_INVALID_UTF8,
                     concat!($what, " is not valid UTF-8"),
                 ));
             }
@@ -124,4 +116,15 @@ pub(super) fn fixed<const N: usize>(s: &[f64], what: &'static str) -> Result<[f6
     let mut a = [0.0; N];
     a.copy_from_slice(s);
     Ok(a)
+}
+
+/// A C-safe boolean (`uint8_t`): 0 or 1, anything else refused naming the field (`what`). C may
+/// write any byte there (memset, an uninitialised byte, another language's true), which a Rust
+/// `bool` must never hold.
+pub(crate) fn c_bool(v: u8, what: &'static str) -> Result<bool, crate::Fail> {
+    match v {
+        0 => Ok(false),
+        1 => Ok(true),
+        _ => Err(reactive_grasp::error::Error::OutOfRange { what, value: f64::from(v) }.into()),
+    }
 }

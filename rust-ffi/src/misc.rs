@@ -7,8 +7,8 @@ use std::ffi::CStr;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
 use super::{RG_ABI_VERSION, expect_len, guarded, rg_interaction_cylinder, rg_status};
-use crate::error::Error;
-use crate::regulation::InteractionCylinder;
+use reactive_grasp::error::Error;
+use reactive_grasp::regulation::InteractionCylinder;
 
 /// The ABI version of the loaded library (`RG_ABI_VERSION` of the header it was built with).
 #[unsafe(no_mangle)]
@@ -48,7 +48,7 @@ pub unsafe extern "C" fn rg_panda_q_ready(q_rad: *mut f64, n: usize) -> rg_statu
     guarded(|| {
         expect_len(n, 7, "q_rad")?;
         let out = slice_out!(q_rad, n, "q_rad");
-        out.copy_from_slice(&crate::model::PANDA_Q_READY_RAD);
+        out.copy_from_slice(&reactive_grasp::model::PANDA_Q_READY_RAD);
         Ok(())
     })
 }
@@ -79,7 +79,7 @@ pub unsafe extern "C" fn rg_interaction_cylinder_speed_scale(
             slow_distance_m,
             min_scale,
         ];
-        crate::error::check_finite("cylinder speed scale arguments", &values)?;
+        reactive_grasp::error::check_finite("cylinder speed scale arguments", &values)?;
         if c.radius_m < 0.0 || c.height_m < 0.0 || slow_distance_m < 0.0 || !(0.0..=1.0).contains(&min_scale) {
             return Err(Error::OutOfRange {
                 what: "radius, height, slow distance >= 0 and min_scale in [0, 1]",
@@ -100,7 +100,7 @@ pub unsafe extern "C" fn rg_rotation_to_quaternion(rotation_row_major: *const f6
     guarded(|| {
         let r = array_in!(rotation_row_major, 9, "rotation_row_major");
         let out = slice_out!(quat_xyzw, 4, "quat_xyzw");
-        crate::error::check_finite("rotation_row_major", &r)?;
+        reactive_grasp::error::check_finite("rotation_row_major", &r)?;
         let m = Matrix3::from_row_slice(&r);
         if (m.transpose() * m - Matrix3::identity()).norm() > 1e-6 || m.determinant() < 0.0 {
             return Err(super::Fail::msg(rg_status::RG_ERR_OUT_OF_RANGE, "rotation is not orthonormal"));

@@ -6,9 +6,11 @@ use core::ffi::c_void;
 use std::ffi::CStr;
 use std::ptr::{null, null_mut};
 
-use reactive_grasp::ffi::*;
+use reactive_grasp::controller::{Phase, StopReason};
+use reactive_grasp::interpolation::StreamState;
 use reactive_grasp::kinematics::tool_pose;
 use reactive_grasp::model::{PANDA_Q_READY_RAD, panda, panda_joints};
+use reactive_grasp_ffi::*;
 
 fn panda_model() -> *mut rg_model {
     let mut m = null_mut();
@@ -185,7 +187,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
         let m = panda_model();
         let mut cfg = std::mem::zeroed::<rg_config>();
         assert_eq!(rg_config_init(&mut cfg), rg_status::RG_OK);
-        cfg.pick_enabled = false; // the paper's grasp event (the pick phases: tests/controller_pick.rs)
+        cfg.pick_enabled = 0; // the paper's grasp event (the pick phases: tests/controller_pick.rs)
         let mut c = null_mut();
         assert_eq!(rg_controller_new(m, &cfg, &mut c), rg_status::RG_OK);
         let mut it = null_mut();
@@ -215,7 +217,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
                 rg_status::RG_OK
             );
             for _ in 0..17 {
-                let mut st = rg_stream_state::Stopped;
+                let mut st = i32::from(StreamState::Stopped);
                 assert_eq!(rg_interpolator_sample(it, y.as_mut_ptr(), 7, &mut st), rg_status::RG_OK);
                 for i in 0..7 {
                     q[i] += y[i] * 1e-3;
@@ -223,7 +225,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
             }
         }
         assert_eq!(events, 1);
-        assert_eq!(out.phase, rg_phase::GraspReady);
+        assert_eq!(out.phase, i32::from(Phase::GraspReady));
         assert!(sphere.calls >= 240);
         let p = tool_pose(&panda(), &q).translation_m;
         assert!(((p.x - goal[0]).powi(2) + (p.y - goal[1]).powi(2) + (p.z - goal[2]).powi(2)).sqrt() < 0.01);
@@ -265,7 +267,7 @@ fn controller_and_interpolator_close_the_loop_through_the_abi() {
         assert_eq!(rg_controller_set_clearance_callback(c, Some(failing_clearance), null_mut()), rg_status::RG_OK);
         assert_eq!(rg_controller_set_target(c, 4.0, 0, goal.as_ptr(), down.as_ptr()), rg_status::RG_OK);
         assert_eq!(rg_controller_update(c, 4.0, q.as_ptr(), 7, null(), 0, &mut out), rg_status::RG_OK);
-        assert_eq!(out.stop_reason, rg_stop_reason::ClearanceQueryFailed);
+        assert_eq!(out.stop_reason, i32::from(StopReason::ClearanceQueryFailed));
         assert_eq!(rg_interpolator_sample(it, y.as_mut_ptr(), 6, null_mut()), rg_status::RG_ERR_WRONG_LENGTH);
         rg_interpolator_free(it);
         rg_controller_free(c);
@@ -319,7 +321,7 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
             info
         })
         .collect();
-    // Padding bytes (after the bool) may hold anything: only field bytes are compared.
+    // Padding bytes (after a boolean) may hold anything: only field bytes are compared.
     let mut field_byte = vec![false; size_of::<rg_config>()];
     field_byte[..size_of::<usize>()].fill(true);
     for info in &infos {
@@ -363,6 +365,74 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
     c.d_min_m = 0.3;
     assert_eq!(unsafe { rg_config_validate(&c) }, rg_status::RG_ERR_INVALID_CONFIG);
     assert!(unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap().contains("d_min_m must be < d_max_m"));
+}
+
+/// Every boolean of `rg_config` is a C-safe `uint8_t`: a byte other than 0 or 1 (memset, an
+/// uninitialised byte, another language's true) is refused by every call that reads the struct,
+/// naming the field, and never copied back as if valid.
+#[test]
+fn a_config_boolean_byte_other_than_0_or_1_is_refused_naming_the_field() {
+    let last = || unsafe { CStr::from_ptr(rg_last_error()) }.to_str().unwrap().to_owned();
+    let mut init = unsafe { std::mem::zeroed::<rg_config>() };
+    assert_eq!(unsafe { rg_config_init(&mut init) }, rg_status::RG_OK);
+    let m = panda_model();
+    for byte in [2u8, 0x80, 0xff] {
+        for name in ["virtual_orientation", "pick_enabled"] {
+            let mut c = init;
+            let mut index = 0;
+            let cname = std::ffi::CString::new(name).unwrap();
+            assert_eq!(unsafe { rg_config_param_index(cname.as_ptr(), &mut index) }, rg_status::RG_OK);
+            let mut info = unsafe { std::mem::zeroed::<rg_param_info>() };
+            assert_eq!(unsafe { rg_config_param_info(index, &mut info) }, rg_status::RG_OK);
+            unsafe { *(&mut c as *mut rg_config).cast::<u8>().add(info.offset) = byte };
+            let expected = format!("{name} = {byte} is not a bool (0 or 1)");
+            assert_eq!(unsafe { rg_config_validate(&c) }, rg_status::RG_ERR_INVALID_CONFIG);
+            assert_eq!(last(), expected);
+            let mut ctl = null_mut();
+            assert_eq!(unsafe { rg_controller_new(m, &c, &mut ctl) }, rg_status::RG_ERR_INVALID_CONFIG);
+            assert!(ctl.is_null());
+            assert_eq!(last(), expected);
+            let mut it = null_mut();
+            let r = unsafe { rg_interpolator_new(m, &c, PANDA_Q_READY_RAD.as_ptr(), 7, &mut it) };
+            assert_eq!(r, rg_status::RG_ERR_INVALID_CONFIG);
+            // Setting another parameter does not launder the bad byte into a valid struct.
+            let before = c;
+            assert_eq!(
+                unsafe { rg_config_set_param(&mut c, c"alpha_max_m_s".as_ptr(), 0.2) },
+                rg_status::RG_ERR_INVALID_CONFIG
+            );
+            assert_eq!(last(), expected);
+            assert_eq!(unsafe { *(&c as *const rg_config).cast::<u8>().add(info.offset) }, byte);
+            assert_eq!(before.alpha_max_m_s, c.alpha_max_m_s);
+        }
+    }
+    unsafe { rg_model_free(m) };
+}
+
+/// `rg_gripper_state.moving` and `.holding` are C-safe `uint8_t`: 0x02, 0x80 or 0xff is refused
+/// naming the field (never read as false: a held object taken for an empty hand makes the pick
+/// retreat from it), and the refused report changes nothing.
+#[test]
+fn a_gripper_state_boolean_other_than_0_or_1_is_refused_naming_the_field() {
+    let m = panda_model();
+    let mut c = null_mut();
+    assert_eq!(unsafe { rg_controller_new(m, null(), &mut c) }, rg_status::RG_OK);
+    for bad in [0x02u8, 0x80, 0xff] {
+        let holding = rg_gripper_state { stamp_s: 0.0, width_m: 0.05, moving: 0, holding: bad };
+        assert_eq!(unsafe { rg_controller_set_gripper_state(c, &holding) }, rg_status::RG_ERR_OUT_OF_RANGE);
+        assert_eq!(last_error(c), format!("rg_gripper_state.holding (0 or 1) = {bad} is out of range"));
+        let moving = rg_gripper_state { stamp_s: 0.0, width_m: 0.05, moving: bad, holding: 1 };
+        assert_eq!(unsafe { rg_controller_set_gripper_state(c, &moving) }, rg_status::RG_ERR_OUT_OF_RANGE);
+        assert_eq!(last_error(c), format!("rg_gripper_state.moving (0 or 1) = {bad} is out of range"));
+    }
+    for (moving, holding) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+        let ok = rg_gripper_state { stamp_s: 0.0, width_m: 0.05, moving, holding };
+        assert_eq!(unsafe { rg_controller_set_gripper_state(c, &ok) }, rg_status::RG_OK, "{moving} {holding}");
+    }
+    unsafe {
+        rg_controller_free(c);
+        rg_model_free(m);
+    }
 }
 
 /// A caller's size that would overflow a size computation. Each

@@ -7,8 +7,8 @@ use super::{
     Fail, LastError, ModelAny, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle, last_error_of,
     rg_config, rg_model, rg_status, rg_stream_state, with_handle,
 };
-use crate::error::Error;
-use crate::interpolation::Interpolator;
+use reactive_grasp::error::Error;
+use reactive_grasp::interpolation::Interpolator;
 
 enum InterpAny {
     D6(Interpolator<6>),
@@ -132,7 +132,7 @@ pub unsafe extern "C" fn rg_interpolator_sample(
         let mut y = [0.0; N];
         let s = it.sample(&mut y);
         out.copy_from_slice(&y);
-        Ok(s)
+        Ok(s.into())
     }
     with_handle(interpolator, |i| {
         expect_len(n, i.dof(), "qd_rad_s")?;
@@ -209,7 +209,8 @@ pub unsafe extern "C" fn rg_interpolator_preview(
 ) -> rg_status {
     fn run<const N: usize>(it: &Interpolator<N>, buf: &mut [f64]) -> (usize, rg_stream_state) {
         // `buf` holds whole samples (its length is capacity · N): every chunk converts.
-        it.preview(buf.chunks_exact_mut(N).filter_map(|c| <&mut [f64; N]>::try_from(c).ok()))
+        let (n, s) = it.preview(buf.chunks_exact_mut(N).filter_map(|c| <&mut [f64; N]>::try_from(c).ok()));
+        (n, s.into())
     }
     with_handle(interpolator, |i| {
         let count = ref_out!(n_samples, "n_samples");

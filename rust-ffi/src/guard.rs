@@ -7,7 +7,7 @@ use core::fmt::{self, Write};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use super::{RG_ERROR_CAPACITY, rg_status};
-use crate::error::Error;
+use reactive_grasp::error::Error;
 
 pub(super) struct Fail {
     status: rg_status,
@@ -96,8 +96,8 @@ pub(super) trait Handle {
 /// Implements [`Handle`] for a struct with the fields `error: LastError` and `poisoned: bool`.
 macro_rules! impl_handle {
     ($t:ty) => {
-        impl $crate::ffi::Handle for $t {
-            fn last_error(&mut self) -> &mut $crate::ffi::LastError {
+        impl $crate::Handle for $t {
+            fn last_error(&mut self) -> &mut $crate::LastError {
                 &mut self.error
             }
             fn poisoned(&mut self) -> &mut bool {
@@ -194,7 +194,7 @@ pub extern "C" fn rg_last_error() -> *const c_char {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ffi::{rg_model_dof, rg_model_free, rg_model_last_error, rg_model_new_panda};
+    use crate::{rg_model_dof, rg_model_free, rg_model_last_error, rg_model_new_panda};
     use std::ffi::CStr;
 
     /// A panic inside a call is caught, reported as RG_ERR_PANIC, and poisons the handle.
