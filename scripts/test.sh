@@ -53,7 +53,7 @@ else
   echo "docs/results reproduced exactly"
 fi
 
-# The committed C header must be the one generated from rust-core/src (tools/rg-header runs
+# The committed C header must be the one generated from rust-core/src and rust-ffi/src (tools/rg-header runs
 # cbindgen and writes what macros generate); the build never writes it.
 stage "generated header include/reactive_grasp.h is current (cargo run -p rg-header -- --check)"
 if ! cargo run --locked -q -p rg-header -- --check; then
