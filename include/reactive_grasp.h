@@ -660,13 +660,14 @@ typedef struct rg_param_info {
 
 // What the caller reports about the gripper (`rg_controller_set_gripper_state`).
 //
-// `moving` must be true from the moment a command (a change of `gripper_command` or
+// `moving` and `holding` are C-safe booleans: 1 (true) or 0 (false), any other byte refused.
+// `moving` must be 1 from the moment a command (a change of `gripper_command` or
 // `gripper_width_m`) is sent until the motion it started has finished, including the time
-// before the hand starts: a report with `moving` false stamped at or after the grasp event's
-// cycle is the closure's outcome (`holding` true: lift; false: the closure was empty, retry or
-// fail), and a report of a hand at rest, open (not `holding`, `width_m` at least 0.9 ×
+// before the hand starts: a report with `moving` 0 stamped at or after the grasp event's
+// cycle is the closure's outcome (`holding` 1: lift; 0: the closure was empty, retry or
+// fail), and a report of a hand at rest, open (`holding` 0, `width_m` at least 0.9 ×
 // `gripper_width_m`), lets the descent start. After a successful closure, a report with `moving`
-// false and `holding` false is a slip. `holding` is the hand's judgement that it holds an
+// 0 and `holding` 0 is a slip. `holding` is the hand's judgement that it holds an
 // object: with franka_gripper, the last grasp action succeeded (the fingers stopped within the
 // grasp goal's epsilon of its width: the epsilon is the caller's, the grasp width is
 // `gripper_grasp_width_m`), no open since, and the width not below the grasp width minus the
