@@ -5,12 +5,14 @@ scene on ~report (std_msgs/String, 10 Hz: object height, lifted, reflexes, the r
 Run from the repository root with the physics venv's python (scripts/physics_env.sh)."""
 
 import argparse
+import dataclasses
 import json
 import signal
 import sys
 from pathlib import Path
 
 from . import model_library
+from .trials import ROWS_HELP, controller_parameters, trial_params
 
 CLOCK_ORIGIN_S = 1000.0
 
@@ -33,6 +35,12 @@ def parse_args(argv):
     p.add_argument("--mass-kg", type=float, default=0.2)
     p.add_argument("--start-offset-m", type=float, default=0.0, help="cube start along the belt from y = -0.45 m")
     p.add_argument("--seed", type=int, default=1, help="estimate offset/noise and perception noise")
+    p.add_argument("--row", default=None,
+                   help="a measured row's trial instead (franka_emulator/trials.py: " + ROWS_HELP + "; "
+                        "--index and --seed choose the trial as physics/bench.py draws it)")
+    p.add_argument("--index", type=int, default=0, help="trial index within --row")
+    p.add_argument("--controller-config-out", default=None,
+                   help="write the controller parameters the trial's task sets (YAML, for roslaunch)")
     p.add_argument("--obstacle", type=_floats(6), default=None, help="box cx,cy,cz,hx,hy,hz [m] in the scene")
     p.add_argument("--obstacle-until-recovery", action="store_true",
                    help="the obstacle is taken away at the first AutomaticErrorRecovery")
@@ -79,7 +87,7 @@ class RosLink:
         self.clock.clock = self.rospy.Time.from_sec(CLOCK_ORIGIN_S + t_s)
         self.clock_pub.publish(self.clock)
 
-    def target(self, target, t_now):
+    def target(self, target):
         stamp_s, pos, quat = target
         msg = self.PoseStamped()
         # Stamped when it was measured (it arrives the latency later), in the emulator's clock.
@@ -94,6 +102,19 @@ class RosLink:
         self.report_pub.publish(self.String(data=json.dumps(rep)))
 
 
+def trial_for(args):
+    """The trial (physics/trial.py's TrialParams): a measured row's, or the conveyor with the options'
+    cube, speed and placement (the sensor models physics/'s defaults)."""
+    from physics import trial
+
+    if args.row is not None:
+        p = trial_params(args.row, args.index, args.seed)
+    else:
+        p = trial.TrialParams(speed_m_min=args.speed_m_min, cube_size_m=args.cube_size_m, mass_kg=args.mass_kg,
+                              start_offset_m=args.start_offset_m, seed=args.seed)
+    return dataclasses.replace(p, obstacle=args.obstacle)
+
+
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     from .model_library import Model
@@ -101,7 +122,11 @@ def main(argv=None):
 
     lib = model_library.build(args.model_dir)
     model = Model(lib)
-    emu = Emulator(args, model, Path(lib).read_bytes())
+    emu = Emulator(args, model, Path(lib).read_bytes(), trial_for(args))
+    if args.controller_config_out:
+        values = controller_parameters(emu.params, emu.world.world)
+        # YAML (JSON is YAML): rosparam loads it.
+        Path(args.controller_config_out).write_text(json.dumps({"reactive_grasp_controller": values} if values else {}))
     ros = RosLink() if args.ros else None
 
     def on_term(*_):

@@ -285,6 +285,8 @@ class Robot:
         """Move (joint velocity, joint impedance): the motion generator starts from the desired state."""
         if self.mg != P.MG_IDLE or self.errors.any():
             return False
+        # last_motion_errors (reflex_reason) says what stopped the previous motion until the next one starts.
+        self.reflex_reason[:] = 0
         self.check.start(self.arm.q_d, self.dq_d, self.ddq_d)
         self.mg, self.mode = P.MG_JOINT_VELOCITY, P.MODE_MOVE
         self.cmd[:] = self.dq_d
@@ -336,7 +338,6 @@ class Robot:
         if self.mg != P.MG_IDLE:
             return False
         self.errors[:] = 0
-        self.reflex_reason[:] = 0
         self.mode = P.MODE_IDLE
         return True
 

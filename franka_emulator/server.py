@@ -9,15 +9,15 @@ import select
 import socket
 import struct
 import time
-from collections import deque
 
 import numpy as np
 
 from physics import scene, trial
-from physics.world import Conveyor
+from physics.sensors import Camera
+from physics.world import TASKS, Conveyor
 
 from . import protocol as P
-from .robot import Robot
+from .robot import EstimateNoise, Robot
 
 # franka_ros' ready pose (franka_control's move_to_start): where the emulated robot starts.
 READY_Q_RAD = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4]
@@ -35,84 +35,67 @@ class Client:
         self.addr = sock.getpeername()
 
 
-class Perception:
-    """physics/'s perception model (trial.py): the object's pose at `rate_hz`, Gaussian noise, delivered after
-    the latency; the grasp target as the harness makes it (the cube's centre raised for the fingertips, tool z
-    down at the cube's nearest symmetric yaw)."""
+class HeldWorld:
+    """A physics/world.py task held still until the trial starts: the belt, the pushes, the person's hand
+    run from the first motion the robot is asked for (the task's clock starts then, with the controller, as
+    physics/'s trial starts with it, not with the emulator)."""
 
-    def __init__(self, world, cube_size_m, rate_hz=30.0, latency_s=1.0 / 30.0, position_noise_m=0.001,
-                 orientation_noise_rad=0.01, seed=1):
-        self.world, self.rate, self.latency = world, rate_hz, latency_s
-        self.pos_noise, self.rot_noise = position_noise_m, orientation_noise_rad
-        self.rng = np.random.default_rng(seed + 7919)
-        self.queue = deque()
-        self.next_s = 0.0
-        half = 0.5 * cube_size_m
-        self.grasp_dz = max(0.0, trial.FINGERTIP_BELOW_TCP_M + trial.FINGERTIP_CLEARANCE_M - half)
-
-    def step(self, t, p_obj, r_obj):
-        """The targets delivered at `t`: list of (stamp_s, position, quat_xyzw)."""
-        while self.next_s <= t + 1e-12:
-            pos = p_obj + self.rng.normal(0.0, self.pos_noise, 3)
-            rot = trial.exp_so3(self.rng.normal(0.0, self.rot_noise, 3)) @ r_obj
-            self.queue.append((self.next_s + self.latency, self.next_s, pos, rot))
-            self.next_s += 1.0 / self.rate
-        out = []
-        while self.queue and self.queue[0][0] <= t + 1e-12:
-            _, stamp, pos, rot = self.queue.popleft()
-            out.append((stamp, pos + [0.0, 0.0, self.grasp_dz], self.world.grasp_quat_xyzw(rot)))
-        return out
-
-
-class HeldConveyor:
-    """physics/'s conveyor, held still until the trial starts: the belt runs (and the cube with it, at the
-    belt's speed, as physics/ starts it) from the first motion the robot is asked for, so that a trial's
-    clock starts with the controller, as in physics/, not with the emulator."""
-
-    def __init__(self, conveyor, m, d):
-        self.conveyor, self.d = conveyor, d
-        self.belt_q = m.joint("belt_slide").qposadr[0]
-        self.belt_v = m.joint("belt_slide").dofadr[0]
+    def __init__(self, world, m, d):
+        self.world, self.d = world, d
+        self.conveyor = isinstance(world, Conveyor)
+        if self.conveyor:
+            self.belt_q = m.joint("belt_slide").qposadr[0]
+            self.belt_v = m.joint("belt_slide").dofadr[0]
         self.obj_v = m.joint("object_free").dofadr[0]
         self.t0 = None
 
     def start(self, t):
         if self.t0 is None:
             self.t0 = t
-            self.d.qvel[self.obj_v : self.obj_v + 3] = self.conveyor.initial_object_velocity()
+            self.d.qvel[self.obj_v : self.obj_v + 3] = self.world.initial_object_velocity()
+
+    def trial_t(self, t):
+        """The task's time at emulated time `t` (None before the trial starts)."""
+        return None if self.t0 is None else t - self.t0
 
     def before_step(self, t):
-        if self.t0 is None:
+        if self.t0 is not None:
+            self.world.before_step(t - self.t0)
+        elif self.conveyor:
             self.d.qpos[self.belt_q] = 0.0
             self.d.qvel[self.belt_v] = 0.0
         else:
-            self.conveyor.before_step(t - self.t0)
-
-    def grasp_quat_xyzw(self, rot):
-        return self.conveyor.grasp_quat_xyzw(rot)
+            self.world.before_step(0.0)
 
 
 class Emulator:
-    def __init__(self, args, model, model_bytes):
-        self.args = args
-        opts = scene.SceneOptions(cube_size_m=args.cube_size_m, cube_mass_kg=args.mass_kg,
-                                  object_y_m=scene.BELT_START_Y_M + args.start_offset_m,
-                                  obstacle=args.obstacle)
-        from .robot import load_scene
-
-        m, d, bodies = load_scene(opts)
-        params = trial.TrialParams(speed_m_min=args.speed_m_min, cube_size_m=args.cube_size_m, mass_kg=args.mass_kg)
-        self.world = HeldConveyor(Conveyor(m, d, params), m, d)
+    def __init__(self, args, model, model_bytes, params):
+        """`params`: the trial (physics/trial.py's TrialParams: task, object, its motion, sensor settings)."""
+        self.args, self.params = args, params
+        # physics/'s scene and task for the trial (trial.build, world.TASKS), as physics/ runs it.
+        m, d, bodies = trial.build(params)
+        self.world = HeldWorld(TASKS[params.task](m, d, params), m, d)
         q0 = np.array(args.q0 if args.q0 else READY_Q_RAD)
-        self.robot = Robot(m, d, bodies, model, q0, seed=args.seed, world=self.world)
+        noise = EstimateNoise(force_offset_n=params.force_offset_max_n, force_noise_n=params.force_noise_n)
+        self.robot = Robot(m, d, bodies, model, q0, seed=params.seed, noise=noise, world=self.world)
         self.m, self.d = m, d
         self.obj = m.body("object").id
+        self.half_m = 0.5 * params.cube_size_m
         import mujoco
 
         mujoco.mj_forward(m, d)
-        self.obstacle_mocap = m.body_mocapid[m.body("obstacle_body").id] if args.obstacle is not None else None
+        self.obstacle_mocap = m.body_mocapid[m.body("obstacle_body").id] if params.obstacle is not None else None
         self.model_bytes = model_bytes
-        self.perception = Perception(self.world, args.cube_size_m, seed=args.seed)
+        # physics/'s camera (sensors.Camera: occlusion by the robot, dropped frames, latency jitter, noise),
+        # seeded as physics/'s trial seeds it, on the task's clock; the grasp target as the harness makes it.
+        self.camera = Camera(m, d, np.random.default_rng(params.seed), self.obj, self.half_m,
+                             self.robot.arm.robot_bodies, params.perception_hz, params.latency_s,
+                             jitter_s=params.latency_jitter_s, drop_probability=params.drop_probability,
+                             occlusion=params.occlusion, position_noise_m=params.position_noise_m,
+                             orientation_noise_rad=params.orientation_noise_rad, dropout=params.dropout)
+        on_support = params.task not in ("handover", "curve")
+        self.grasp_dz = (max(0.0, trial.FINGERTIP_BELOW_TCP_M + trial.FINGERTIP_CLEARANCE_M - self.half_m)
+                         if on_support else 0.0)
         self.ros = None
         ip = args.ip
         self.robot_tcp = self._listen(ip, P.ROBOT_PORT)
@@ -131,7 +114,8 @@ class Emulator:
         self.cmd_buf = np.zeros((), dtype=P.ROBOT_COMMAND)
         self.stats = dict(states=0, commands=0, lost=0, motions=0, moves_rejected=0, recoveries=0,
                           gripper_commands=[])
-        self.support_z = scene.BELT_TOP_Z_M
+        # The object's support once the hand holds it (world.on_hold: the handover's person lets go then).
+        self.support_z = None
         self.lifted_since = None
         self.lifted = False
         self.max_height_m = -1.0
@@ -399,9 +383,7 @@ class Emulator:
             if ros is not None:
                 if r.k % CLOCK_EVERY == 0:
                     ros.tick(r.t)
-                p_obj, r_obj = self.d.xpos[self.obj], self.d.xmat[self.obj].reshape(3, 3)
-                for target in self.perception.step(r.t, p_obj, r_obj):
-                    ros.target(target, r.t)
+                self._perceive(ros)
                 if r.t - last_report >= 0.1 - 1e-9:
                     last_report = r.t
                     ros.report(self.report())
@@ -412,16 +394,34 @@ class Emulator:
             elif ahead < -0.05:
                 wall0, k0 = time.monotonic(), r.k
 
+    def _perceive(self, ros):
+        tt = self.world.trial_t(self.robot.t)
+        if tt is None:
+            return
+        p_obj, r_obj = self.d.xpos[self.obj], self.d.xmat[self.obj].reshape(3, 3)
+        self.camera.capture(tt, lambda: (p_obj.copy(), r_obj.copy()))
+        for stamp, pos, rot in self.camera.deliver(tt):
+            ros.target((stamp + self.world.t0, pos + [0.0, 0.0, self.grasp_dz], self.world.world.grasp_quat_xyzw(rot)))
+
+    def grasping(self):
+        """The hand grasps or holds (a Grasp running or succeeded): the task's deadline no longer applies."""
+        hand = self.robot.hand
+        return hand.is_grasped() or (hand.pending is not None and hand.pending[0] == P.G_GRASP)
+
     def outcome(self):
-        """A trial's end (--exit-when-done): lifted (the harness's success: 5 cm above the belt for 1 s), the
-        object past the photocell without being lifted, or on the floor."""
+        """A trial's end (--exit-when-done): lifted (the harness's success: 5 cm above its support for 1 s,
+        held), the task's deadline passed while the hand was not grasping (physics/world.py's missed: the
+        photocell, 15 s to a grasp), or the object on the floor."""
         if self.lifted:
             return "lifted"
         p = self.d.xpos[self.obj]
-        if p[1] >= scene.PHOTOCELL_Y_M + 0.05 and self.max_height_m < trial.LIFT_SUCCESS_M:
-            return "deadline: the object passed the photocell"
         if p[2] < 0.0:
             return "dropped"
+        tt = self.world.trial_t(self.robot.t)
+        if tt is not None and not self.grasping() and self.max_height_m < trial.LIFT_SUCCESS_M:
+            missed = self.world.world.missed(tt, p)
+            if missed:
+                return f"deadline: {missed}"
         return None
 
     def contact_text(self):
@@ -431,15 +431,24 @@ class Emulator:
         return "contacts: " + (", ".join(sorted(set(names))) or "none")
 
     def _object(self):
-        p = self.d.xpos[self.obj]
-        h = float(p[2] - 0.5 * self.args.cube_size_m - self.support_z)
+        held = self.robot.hand.is_grasped()
+        if self.support_z is None:
+            if not held:
+                return
+            self.support_z = self.world.world.on_hold()
+        h = self.height_m()
         self.max_height_m = max(self.max_height_m, h)
-        if h >= trial.LIFT_SUCCESS_M:
+        if h >= trial.LIFT_SUCCESS_M and held:
             self.lifted_since = self.robot.t if self.lifted_since is None else self.lifted_since
             if self.robot.t - self.lifted_since >= trial.HOLD_S:
                 self.lifted = True
         else:
             self.lifted_since = None
+
+    def height_m(self):
+        """The object's bottom above its support (the task's until the hand holds it)."""
+        support = self.world.world.support_z_m if self.support_z is None else self.support_z
+        return float(self.world.world.height_above_support_m(self.d.xpos[self.obj], support))
 
     def report(self):
         r = self.robot
@@ -448,7 +457,7 @@ class Emulator:
         return dict(
             t_s=round(r.t, 4), trial_t_s=None if self.world.t0 is None else round(r.t - self.world.t0, 4),
             object_xyz_m=[round(float(v), 5) for v in p],
-            object_height_m=round(float(p[2] - 0.5 * self.args.cube_size_m - self.support_z), 5),
+            task=self.params.task, object_height_m=round(self.height_m(), 5),
             max_height_m=round(self.max_height_m, 5), lifted=self.lifted,
             finger_width_m=round(r.hand.width_m(), 5), is_grasped=r.hand.is_grasped(),
             robot_mode=int(r.mode), motion=int(r.mg), reflexes=r.reflexes,
