@@ -472,4 +472,6 @@ class Emulator:
     def summary_json(self):
         rep = self.report()
         rep["gripper_commands"] = self.stats["gripper_commands"]
+        # The wall clock at the end (the first stamp of a ROS log line: what happened after the trial).
+        rep["wall_end_s"] = time.time()
         return json.dumps(rep)

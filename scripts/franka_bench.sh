@@ -63,16 +63,27 @@ for token in $rows; do
     pids+=($!)
     wait "$emu" || true
     cleanup
-    errors="$(grep -c "ERROR" "$out/launch_$tag.log" || true)"
-    /usr/bin/python3 - "$out/report_$tag.json" "$errors" "$row" "$index" "$base_seed" "$((SECONDS - start))" \
-      >>"$out/trials.jsonl" <<'PY'
-import json, sys
+    # ERROR lines of the launch up to the trial's end (the emulator's report has the wall clock then, a ROS
+    # log line's first stamp); after it, the emulator is gone and libfranka's timeouts are the teardown's.
+    /usr/bin/python3 - "$out/report_$tag.json" "$out/launch_$tag.log" "$row" "$index" "$base_seed" \
+      "$((SECONDS - start))" >>"$out/trials.jsonl" <<'PY'
+import json, re, sys
 try:
     rep = json.load(open(sys.argv[1]))
 except (OSError, ValueError):
     rep = {"outcome": "no report"}
-rep.update(launch_error_lines=int(sys.argv[2]), row=sys.argv[3], index=int(sys.argv[4]), base_seed=int(sys.argv[5]),
-           wall_s=float(sys.argv[6]))
+end = rep.get("wall_end_s", float("inf"))
+during, after = [], 0
+for line in open(sys.argv[2], errors="replace"):
+    if "ERROR" not in line:
+        continue
+    m = re.search(r"\[ERROR\] \[([0-9.]+)", line)
+    if m and float(m.group(1)) > end:
+        after += 1
+    else:
+        during.append(line.strip()[:300])
+rep.update(launch_error_lines=len(during), launch_errors=during, teardown_error_lines=after, row=sys.argv[3],
+           index=int(sys.argv[4]), base_seed=int(sys.argv[5]), wall_s=float(sys.argv[6]))
 print(json.dumps(rep))
 PY
     echo "$row trial $index: $(tail -1 "$out/trials.jsonl" | cut -c1-160)"
