@@ -113,3 +113,12 @@ bool external_force_fresh       # within the core's external_force_timeout_s: th
 uint64 external_forces_accepted  # reports the core took (one per planner cycle at most: a newer one replaces one still waiting)
 uint64 external_forces_rejected  # reports dropped: unknown frame, not finite, beyond 1e4 N, or refused by the core
 string last_external_force_error # why the last dropped report was dropped
+
+# The robot's own state (the ros_control plugin on franka_hw: franka::RobotState at the last cycle;
+# robot_mode -1 and "" when the hardware has no FrankaStateInterface; reactive_grasp_node leaves
+# them 0 and ""): why the arm holds after a reflex or a refused command stream, until
+# franka_control's error_recovery action clears it.
+int8 robot_mode                  # franka::RobotMode: 0 other, 1 idle, 2 move, 3 guiding, 4 reflex, 5 user stopped, 6 automatic error recovery
+string robot_mode_name           # "idle", "move", "reflex", ...
+string robot_current_errors      # current_errors as libfranka prints them: ["joint_reflex", ...] ([]: none)
+string robot_last_motion_errors  # last_motion_errors: what stopped the last motion ([]: nothing)

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 
 #include <std_msgs/Empty.h>
@@ -17,6 +18,15 @@ namespace rg = reactive_grasp;
 namespace reactive_grasp_ros {
 
 #ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+namespace {
+// franka::Errors' flags as an array, without allocating: its public members are references to its
+// array's elements in franka::Error's order, the first (joint_position_limits_violation) to element 0.
+void copy_flags(const franka::Errors& e, std::array<bool, 41>* out) {
+  const bool* flags = &e.joint_position_limits_violation;
+  for (std::size_t i = 0; i < out->size(); ++i) (*out)[i] = flags[i];
+}
+}  // namespace
+
 // The FrankaStateInterface is optional (allow_optional_interfaces): the plugin runs on any RobotHW
 // with velocity joints.
 JointVelocityController::JointVelocityController() : JointVelocityControllerBase(true) {}
@@ -194,6 +204,8 @@ void JointVelocityController::update(const ros::Time& time, const ros::Duration&
     for (std::size_t i = 0; i < 6; ++i) m.O_F_ext_hat_K[i] = s.O_F_ext_hat_K[i];
     m.robot_mode = static_cast<int>(s.robot_mode);
     m.robot_errors = static_cast<bool>(s.current_errors);
+    copy_flags(s.current_errors, &m.current_errors);
+    copy_flags(s.last_motion_errors, &m.last_motion_errors);
   }
 #endif
   measured_.publish();
@@ -223,6 +235,19 @@ void JointVelocityController::prepare_spare_stream(const double* q) {
   }
 }
 
+void JointVelocityController::fill_robot_state(const Measured& m, Status* status) {
+  status->robot_mode = static_cast<std::int8_t>(m.have_robot_state ? m.robot_mode : -1);
+  static const char* const kModes[] = {
+      "other", "idle", "move", "guiding", "reflex", "user stopped", "automatic error recovery"};
+  status->robot_mode_name = m.robot_mode >= 0 && m.robot_mode < 7 ? kModes[m.robot_mode] : "";
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+  if (m.have_robot_state) {
+    status->robot_current_errors = std::string(franka::Errors(m.current_errors));
+    status->robot_last_motion_errors = std::string(franka::Errors(m.last_motion_errors));
+  }
+#endif
+}
+
 void JointVelocityController::take_robot_state(const Measured& m, JointInput* joint) {
   // The robot's error (a reflex, a refused command stream, ...): libfranka has ended the motion and
   // franka_control waits for error_recovery; the planner holds (as for a stale joint state) until the
@@ -230,8 +255,16 @@ void JointVelocityController::take_robot_state(const Measured& m, JointInput* jo
   constexpr int kReflex = 4;  // franka::RobotMode::kReflex
   if (m.robot_errors || m.robot_mode == kReflex) {
     if (!robot_error_logged_) {
+#ifdef REACTIVE_GRASP_ROS_HAVE_FRANKA_HW
+      ROS_ERROR(
+          "JointVelocityController: the robot reports an error (robot_mode %d, current errors %s, last motion "
+          "errors %s): holding until error recovery",
+          m.robot_mode, std::string(franka::Errors(m.current_errors)).c_str(),
+          std::string(franka::Errors(m.last_motion_errors)).c_str());
+#else
       ROS_ERROR("JointVelocityController: the robot reports an error (robot_mode %d): holding until error recovery",
                 m.robot_mode);
+#endif
       robot_error_logged_ = true;
     }
     if (joint->problem.empty()) joint->problem = "the robot reports an error (franka_control's error_recovery)";
@@ -336,6 +369,7 @@ void JointVelocityController::planner_loop() {
     if (c.planned) gripper_->on_planner_output(out);
     if (c.grasp_event) grasp_pub_.publish(std_msgs::Empty());
     fill_map(params_.wrapper.map_enabled ? map_.get() : nullptr, status);
+    fill_robot_state(last, &status);
     status_pub_.publish(status);
     // Last: it may replace the stream the cycle used (if starting() switched away from it).
     prepare_spare_stream(last.q.data());

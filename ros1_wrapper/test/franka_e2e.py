@@ -182,6 +182,11 @@ class FrankaE2E(unittest.TestCase):
         self.assertTrue(w.wait("reflex mode", lambda w: w.state.robot_mode == 4, 5.0))
         self.assertTrue(any(w.state.current_errors.cartesian_reflex or w.state.current_errors.joint_reflex
                             for _ in [0]))
+        # The plugin's ~status says why it holds: the robot's mode and its errors, as libfranka names them.
+        self.assertTrue(w.wait("reflex in ~status", lambda w: w.status.robot_mode == 4 and w.status.robot_mode_name ==
+                               "reflex" and any(n in w.status.robot_current_errors for n in names), 10.0),
+                        w.snapshot())
+        self.assertTrue(any(n in w.status.robot_last_motion_errors for n in names), w.status.robot_last_motion_errors)
         motions = rep["motions"]
         client = actionlib.SimpleActionClient("/franka_control/error_recovery", ErrorRecoveryAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(10)))
@@ -197,6 +202,7 @@ class FrankaE2E(unittest.TestCase):
         rep = snap["report"]
         self.assertEqual(rep["reflexes"], 1, rep["errors"])
         self.assertFalse(any(w.state.current_errors.__getattribute__(s) for s in w.state.current_errors.__slots__))
+        self.assertEqual((w.status.robot_mode, w.status.robot_current_errors), (2, "[]"))
         self.assert_no_stream_errors()
 
 

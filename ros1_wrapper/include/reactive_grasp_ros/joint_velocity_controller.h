@@ -104,6 +104,10 @@ class JointVelocityController : public JointVelocityControllerBase {
     std::array<double, 6> O_F_ext_hat_K{};  ///< the wrench the robot exerts, base frame, at K
     int robot_mode = -1;                    ///< franka::RobotMode
     bool robot_errors = false;              ///< franka::RobotState::current_errors has any flag
+    // franka::Errors' flags (in franka::Error's order): the robot's errors now, and what stopped the
+    // last motion (franka::Errors itself is not trivially copyable: it holds references to its flags).
+    std::array<bool, 41> current_errors{};
+    std::array<bool, 41> last_motion_errors{};
   };
   struct StreamSlot {
     std::unique_ptr<RealtimeStream> stream;
@@ -114,6 +118,8 @@ class JointVelocityController : public JointVelocityControllerBase {
   void planner_loop();
   /// The robot's state of a fresh sample: its force estimate to the session, its error to `joint`.
   void take_robot_state(const Measured& m, JointInput* joint);
+  /// The robot's own state into ~status (robot_mode, its errors, the last motion's errors).
+  static void fill_robot_state(const Measured& m, Status* status);
   void prepare_spare_stream(const double* q);
   void on_target(const geometry_msgs::PoseStamped::ConstPtr& msg);
   void on_cloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
