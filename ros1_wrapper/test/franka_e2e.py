@@ -204,6 +204,10 @@ class FrankaE2E(unittest.TestCase):
         self.assertFalse(any(w.state.current_errors.__getattribute__(s) for s in w.state.current_errors.__slots__))
         self.assertEqual((w.status.robot_mode, w.status.robot_current_errors), (2, "[]"))
         self.assert_no_stream_errors()
+        # The documented procedure before the launch goes down: ~stop, at rest. (Shut down while the arm moves,
+        # franka_hw finishes the motion with the last command and the robot refuses it: not the stream's fault.)
+        rospy.ServiceProxy(f"/{CONTROLLER}/stop", Trigger)()
+        self.assertTrue(w.wait("at rest", lambda w: max(abs(v) for v in w.state.dq) < 1e-3, 10.0))
 
 
 SCENARIO = "pick"
