@@ -122,7 +122,11 @@ def test_a_step_in_the_command_aborts_the_motion_with_the_flag(model):
     assert np.abs(r.arm.q() - q_before).max() < 1e-3  # held where it stopped, no jump
     assert not r.start_motion()  # errors pending: Move is rejected until recovery
     assert r.recover() and r.mode == P.MODE_IDLE and not r.errors.any()
+    # last_motion_errors (the state's reflex_reason) still says what stopped the motion, until the next one.
+    assert r.reflex_reason[P.ERROR_INDEX["joint_motion_generator_acceleration_discontinuity"]]
+    assert r.reflex_reason.sum() == 1
     assert r.start_motion()
+    assert not r.reflex_reason.any()
 
 
 def test_finishing_while_moving_is_refused_and_at_rest_is_accepted(model):
