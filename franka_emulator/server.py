@@ -24,6 +24,9 @@ READY_Q_RAD = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.
 # /clock every this many cycles (5 ms of ROS time resolution: rospy's publish costs about as much as a
 # physics step, so every cycle would halve the emulator's speed).
 CLOCK_EVERY = 5
+# A trial whose hand has held the object this long without lifting it ends (a lift takes about 1.5 s to
+# the 5 cm and the 1 s hold; the pick's own lift timeout is shorter).
+HELD_NOT_LIFTED_S = 8.0
 # How long the robot waits for the command of a state before it counts it as lost (wall clock).
 COMMAND_WAIT_S = 0.5
 
@@ -116,6 +119,7 @@ class Emulator:
                           gripper_commands=[])
         # The object's support once the hand holds it (world.on_hold: the handover's person lets go then).
         self.support_z = None
+        self.held_since = None  # since when the hand holds the object (is_grasped), continuously
         self.lifted_since = None
         self.lifted = False
         self.max_height_m = -1.0
@@ -417,6 +421,8 @@ class Emulator:
         p = self.d.xpos[self.obj]
         if p[2] < 0.0:
             return "dropped"
+        if self.held_since is not None and self.robot.t - self.held_since >= HELD_NOT_LIFTED_S:
+            return f"held, not lifted within {HELD_NOT_LIFTED_S:g} s of the grasp"
         tt = self.world.trial_t(self.robot.t)
         if tt is not None and not self.grasping() and self.max_height_m < trial.LIFT_SUCCESS_M:
             missed = self.world.world.missed(tt, p)
@@ -432,6 +438,7 @@ class Emulator:
 
     def _object(self):
         held = self.robot.hand.is_grasped()
+        self.held_since = (self.held_since if self.held_since is not None else self.robot.t) if held else None
         if self.support_z is None:
             if not held:
                 return
