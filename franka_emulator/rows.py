@@ -5,6 +5,7 @@ DIR's franka.md (and prints them)."""
 
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -56,7 +57,7 @@ def stack_table(by_row):
         other = {}
         for r in reps:
             if not r.get("lifted"):
-                o = r.get("outcome") or "time cap"
+                o = re.sub(r" at [0-9.]+ s$", "", r.get("outcome") or "40 s time cap")
                 other[o] = other.get(o, 0) + 1
         lines.append(
             f"| {_label(row)} | {len(reps)} | {len(ok)}/{len(reps)} | {sum(r.get('reflexes', 0) for r in reps)} | "

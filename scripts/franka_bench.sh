@@ -9,17 +9,18 @@
 # report per trial) and OUT/franka.md (the rows of docs/RESULTS.md); then the same trials in physics/
 # alone (OUT/physics.jsonl, OUT/physics.md) unless RG_FRANKA_BENCH_PHYSICS=0.
 #
-#   scripts/franka_bench.sh OUT "conveyor:2 conveyor:5 conveyor:8 conveyor:11 tabletop handover" 10 [SEED]
+#   scripts/franka_bench.sh OUT "conveyor:2 conveyor:5 conveyor:8 conveyor:11 tabletop handover" 10 [SEED [FIRST]]
 #
 # Needs the catkin workspace of scripts/ros_test.sh built with the Franka underlay, sourced
 # (source <ws>/devel/setup.bash), and the physics venv (scripts/physics_env.sh). RG_FRANKA_IP as
 # scripts/franka_test.sh (runs on different addresses, e.g. 127.0.0.2 and 127.0.0.3, do not meet).
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
-out="$(mkdir -p "${1:?usage: franka_bench.sh OUT ROWS TRIALS [SEED]}" && cd "$1" && pwd)"
+out="$(mkdir -p "${1:?usage: franka_bench.sh OUT ROWS TRIALS [SEED [FIRST]]}" && cd "$1" && pwd)"
 rows="${2:-conveyor:2 conveyor:5 conveyor:8 conveyor:11 tabletop handover}"
 trials="${3:-10}"
 base_seed="${4:-1}"
+first="${5:-0}"  # the first trial index (a run continued elsewhere)
 ip="${RG_FRANKA_IP:-127.0.0.1}"
 python="$(cd "$repo" && bash scripts/physics_env.sh)"
 pids=()
@@ -40,7 +41,7 @@ row_name() {
 }
 for token in $rows; do
   row="$(row_name "$token")"
-  for index in $(seq 0 $((trials - 1))); do
+  for index in $(seq "$first" $((trials - 1))); do
     start=$SECONDS
     port="$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
     export ROS_MASTER_URI="http://localhost:$port"
