@@ -212,10 +212,15 @@ enum rg_control_law
  {
     // The reactive grasp controller (§3, the default).
     RG_LAW_OURS = 0,
-    // Pseudo-inverse Jacobian control `q̇ = J⁺ [v; ω]`, v from the same PI (§5.1 baseline).
+    // Closed-loop pseudo-inverse Jacobian servo: `q̇ = J⁺ [v; ω]` every cycle from the measured
+    // pose, v from the same PI (a straight Cartesian path: stronger than the paper's PIJ).
     RG_LAW_PIJ = 1,
     // Position-based visual servoing: the twist in the camera (tool) frame capped per axis (§5.1 baseline).
     RG_LAW_VS = 2,
+    // The paper's PIJ (§5.1): the joint velocity `J⁺ [v; ω]` computed when a perception arrives
+    // and applied open loop until the next one (a straight line in joint space, not in
+    // Cartesian space).
+    RG_LAW_PIJ_OPEN_LOOP = 3,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -335,7 +340,11 @@ typedef int32_t rg_gripper_command;
     X(pick_approach_timeout_s, double, RG_PARAM_REAL) \
     X(pick_descent_timeout_s, double, RG_PARAM_REAL) \
     X(pick_lift_timeout_s, double, RG_PARAM_REAL) \
-    X(pick_retreat_timeout_s, double, RG_PARAM_REAL)
+    X(pick_retreat_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_occlusion_timeout_s, double, RG_PARAM_REAL) \
+    X(pick_disagreement_m, double, RG_PARAM_REAL) \
+    X(pick_force_tare_s, double, RG_PARAM_REAL) \
+    X(vs_axis_speed_fraction, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -451,8 +460,8 @@ typedef struct rg_config {
     // Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
     // [s], default 0.3, range [0, inf).
     double target_prediction_max_s;
-    // The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).
-    // default RG_LAW_OURS, range [0, 2].
+    // The control law (rg_control_law): 0 ours (§3), 1 PIJ as a closed-loop servo, 2 VS, 3 the paper's open-loop PIJ (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).
+    // default RG_LAW_OURS, range [0, 3].
     rg_control_law law;
     // Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
     // default RG_OBSTACLE_DISTANCE_WAYPOINT, range [0, 1].
@@ -544,6 +553,18 @@ typedef struct rg_config {
     // Pick: a retreat that has not reached the pre-grasp with the gripper open after this long fails the pick (RG_STOP_PICK_RETREAT_TIMEOUT).
     // [s], default 10, range (0, inf).
     double pick_retreat_timeout_s;
+    // Pick: in the descent (and backing off from it) the hand hides the object from a camera over the last centimetres: the target may be this old there before the arm stops (RG_STOP_TARGET_STALE), the grasp pose predicted over the whole age at the estimated velocity; the closure moves on what the pick learned of the object's motion and on the force, without perception; elsewhere target_timeout_s.
+    // [s], default 1, range (0, inf).
+    double pick_occlusion_timeout_s;
+    // Pick: a perception farther than this across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). It also widens the grasp event's centring check.
+    // [m], default 0.005, range (0, inf).
+    double pick_disagreement_m;
+    // Pick: time constant of the force reference (tare) taken while approaching, before any contact is possible, and subtracted from every external force report after it (a constant offset of the robot's estimate removed exactly); 0 = no tare.
+    // [s], default 0.2, range [0, inf).
+    double pick_force_tare_s;
+    // VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
+    // default 0.5773502691896258, range (0, 1].
+    double vs_axis_speed_fraction;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

@@ -293,7 +293,8 @@ class [[nodiscard]] Result {
 // Plain data: configuration, planner output, kinematics.
 
 using ParamKind = rg_param_kind;
-/// The control law (`Config::law`): RG_LAW_OURS (default), RG_LAW_PIJ, RG_LAW_VS (§5.1 baselines).
+/// The control law (`Config::law`): RG_LAW_OURS (default), RG_LAW_PIJ (closed-loop servo), RG_LAW_VS,
+/// RG_LAW_PIJ_OPEN_LOOP (the paper's open-loop PIJ) (§5.1 baselines).
 using ControlLaw = rg_control_law;
 /// Eq. (25)'s distance (`Config::obstacle_distance`): RG_OBSTACLE_DISTANCE_WAYPOINT (the paper's, default) or
 /// _FREE_ARC.

@@ -39,15 +39,18 @@ REPORT_SEEDS = (1, 2, 3)
 TUNING_SEEDS = (7, 8)
 # The methods compared: the control laws (rg_control_law values) with the pick phases off, as the paper
 # compares them, and ours with the pick phases (the default configuration); the labels of the tables.
-# VS's sensitivity row ("vs-cap", not in the default set): its per-axis cap (the common cap / sqrt(3), so that
-# the norm stays within the common cap) raised to the common cap itself (the norm then reaches sqrt(3) x).
-VS_CAP_SPEED_M_S = 0.3 * math.sqrt(3.0)
+# Not in the default set: the paper's PIJ ("pij-open": the joint velocity computed at each perception and applied
+# open loop until the next, rg_control_law 3; "pij" is a closed-loop Cartesian servo through the pseudo-inverse,
+# stronger than the paper's) and VS's sensitivity row ("vs-cap": its per-axis cap, the common cap / sqrt(3) so
+# that the norm stays within the common cap, raised to the common cap itself, vs_axis_speed_fraction = 1: the
+# norm then reaches sqrt(3) x).
 METHODS = (
     ("ours", (("law", 0), ("pick_enabled", 0)), "OURS"),
-    ("pij", (("law", 1), ("pick_enabled", 0)), "PIJ"),
+    ("pij", (("law", 1), ("pick_enabled", 0)), "PIJ servo"),
     ("vs", (("law", 2), ("pick_enabled", 0)), "VS"),
     ("pick", (("law", 0), ("pick_enabled", 1)), "OURS+PICK"),
-    ("vs-cap", (("law", 2), ("pick_enabled", 0), ("linear_speed_max_m_s", VS_CAP_SPEED_M_S)), "VS per-axis cap x sqrt3"),
+    ("pij-open", (("law", 3), ("pick_enabled", 0)), "PIJ open loop"),
+    ("vs-cap", (("law", 2), ("pick_enabled", 0), ("vs_axis_speed_fraction", 1.0)), "VS per-axis cap x sqrt3"),
 )
 LAWS = {name: config for name, config, _ in METHODS}
 LABELS = {name: label for name, _, label in METHODS}
@@ -56,8 +59,8 @@ DEFAULT_METHODS = ("ours", "pij", "vs", "pick")
 # access the target's position directly"): 200 Hz, no latency, no noise. The paper's values are over all
 # its rows (linear 2/5/8/11 m/min and a curve at 5): success %, time [s].
 TABLE2_SPEEDS_M_MIN = [2.0, 5.0, 8.0, 11.0]
-TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (45.455, 9.321), "vs": (45.455, 8.800), "pick": (math.nan, math.nan),
-                "vs-cap": (math.nan, math.nan)}
+TABLE2_PAPER = {"ours": (72.727, 7.339), "pij": (math.nan, math.nan), "vs": (45.455, 8.800), "pick": (math.nan, math.nan),
+                "pij-open": (45.455, 9.321), "vs-cap": (math.nan, math.nan)}
 # Table 2's curved path (§5.1: "with the nominal speed of 5 m/min on curved paths"), rgc's curve: a half circle
 # of radius 0.18-0.26 m about a centre near (0.42, 0, 0.05-0.2) m, either sense.
 TABLE2_CURVE_SPEED_M_MIN = 5.0
@@ -567,7 +570,7 @@ def main(argv=None):
     ap.add_argument("--trials", type=int, default=None,
                     help=f"trials per cell and method (default: {DEFAULT_TRIALS})")
     ap.add_argument("--methods", default=",".join(DEFAULT_METHODS),
-                    help=f"comma-separated subset of {','.join(LAWS)} (vs-cap: VS's cap sensitivity row)")
+                    help=f"comma-separated subset of {','.join(LAWS)} (pij-open: the paper's open-loop PIJ; vs-cap: VS's cap sensitivity row)")
     ap.add_argument("--exact-sensing", action="store_true",
                     help="the physics' exact values instead of the sensor models (ideal sensing; Table 2 always has it)")
     ap.add_argument("--force-mode", choices=["topic", "state"], default="topic",

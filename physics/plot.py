@@ -3,7 +3,8 @@ library: the figure is a few rectangles, and the committed file stays byte-ident
 
 from xml.sax.saxutils import escape
 
-COLORS = {"ours": "#1f77b4", "pij": "#ff7f0e", "vs": "#2ca02c", "pick": "#9467bd"}
+COLORS = {"ours": "#1f77b4", "pij": "#ff7f0e", "vs": "#2ca02c", "pick": "#9467bd", "pij-open": "#8c564b",
+          "vs-cap": "#7f7f7f"}
 BAR_W, GAP, H, TOP, LEFT, BOTTOM = 10, 14, 200, 40, 50, 120
 
 

@@ -104,7 +104,9 @@ class GripperReport:
     def poll(self, t_s, true_width_m):
         # The physics is known at the 1 ms ticks: a reading between two ticks takes the width at the later.
         while self.read_phase_s + self.reads * self.read_period_s <= t_s + 1e-9:
-            self.read_width_m = true_width_m
+            # The fingers' contact penetration can make the simulated width a few micrometres negative;
+            # the hand's encoder reports no width below zero.
+            self.read_width_m = max(float(true_width_m), 0.0)
             self.reads += 1
         stamp = None
         while self.publish_phase_s + self.publications * self.publish_period_s <= t_s + 1e-9:

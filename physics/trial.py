@@ -466,7 +466,7 @@ def run(params, model=None):
                 ctl.set_speed_scale(scale)
             if pick and exact:
                 # Exact sensing: the hand's true state and the physics' filtered force, every cycle.
-                ctl.set_gripper_state(t, arm.finger_width_m(), hand.moving, hand.holding)
+                ctl.set_gripper_state(t, max(arm.finger_width_m(), 0.0), hand.moving, hand.holding)
                 ctl.set_external_force(t, arm.wrench_f[:3])
             out = ctl.update(t, q, qd)
             interp.set_setpoint(out.qd_setpoint_rad_s, q)

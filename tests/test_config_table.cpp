@@ -124,10 +124,10 @@ TEST(ConfigTable, EveryParameterSetByNameLandsInItsFieldAndValidates) {
   EXPECT_EQ(rg::Config().law, RG_LAW_OURS);
   c.set("law", RG_LAW_PIJ);
   EXPECT_EQ(c.law, RG_LAW_PIJ);
-  EXPECT_NE(std::string(c.try_set("law", 1.5).message()).find("law = 1.5 is not an integer in [0, 2]"),
+  EXPECT_NE(std::string(c.try_set("law", 1.5).message()).find("law = 1.5 is not an integer in [0, 3]"),
             std::string::npos);
   c.law = static_cast<rg::ControlLaw>(5);
-  EXPECT_NE(std::string(c.try_validate().message()).find("law = 5 is out of range [0, 2]"), std::string::npos);
+  EXPECT_NE(std::string(c.try_validate().message()).find("law = 5 is out of range [0, 3]"), std::string::npos);
   c.law = RG_LAW_VS;
   c.obstacle_distance = RG_OBSTACLE_DISTANCE_FREE_ARC;
   EXPECT_TRUE(c.try_validate().ok());

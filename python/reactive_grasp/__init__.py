@@ -110,11 +110,13 @@ class ParamKind(enum.IntEnum):
 
 
 class ControlLaw(enum.IntEnum):
-    """The parameter `law` (rg_control_law): ours (§3, the default) or a §5.1 baseline."""
+    """The parameter `law` (rg_control_law): ours (§3, the default) or a §5.1 baseline (PIJ: the
+    closed-loop servo; PIJ_OPEN_LOOP: the paper's open-loop PIJ)."""
 
     OURS = 0
     PIJ = 1
     VS = 2
+    PIJ_OPEN_LOOP = 3
 
 
 class ObstacleDistance(enum.IntEnum):

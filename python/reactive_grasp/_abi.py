@@ -107,6 +107,10 @@ class rg_config(ctypes.Structure):
         ("pick_descent_timeout_s", c_double),
         ("pick_lift_timeout_s", c_double),
         ("pick_retreat_timeout_s", c_double),
+        ("pick_occlusion_timeout_s", c_double),
+        ("pick_disagreement_m", c_double),
+        ("pick_force_tare_s", c_double),
+        ("vs_axis_speed_fraction", c_double),
     ]
 
 

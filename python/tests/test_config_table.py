@@ -88,8 +88,8 @@ def test_enum_parameters_take_a_member_or_its_name_and_refuse_other_values():
         rg.Config(obstacle_distance="nearest")
     assert rg.Config(law="vs").law == rg.ControlLaw.VS
     with pytest.raises(rg.Error) as e:
-        cfg.set("law", 3)
-    assert e.value.message.startswith("law = 3 is out of range [0, 2]")
+        cfg.set("law", 4)
+    assert e.value.message.startswith("law = 4 is out of range [0, 3]")
     cfg.law = 7  # a raw field write is checked where the config is used
     with pytest.raises(rg.Error):
         cfg.validate()

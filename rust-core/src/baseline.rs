@@ -1,7 +1,16 @@
-//! The closed-loop baselines of §5.1, selected by the parameter `law`
-//! ([`ControlLaw::Pij`], [`ControlLaw::Vs`]), as strong as their idea allows:
+//! The baselines of §5.1, selected by the parameter `law` ([`ControlLaw::Pij`],
+//! [`ControlLaw::PijOpenLoop`], [`ControlLaw::Vs`]):
 //!
-//! - **PIJ**, pseudo-inverse Jacobian control: `q̇ = J⁺ [v; ω]`.
+//! - **PIJ servo** (`Pij`), a closed-loop pseudo-inverse Jacobian servo: `q̇ = J⁺ [v; ω]` every
+//!   cycle from the measured pose. `J⁺` reproduces the twist, so the path is the straight
+//!   segment to the goal: stronger than the paper's PIJ, as strong as the idea allows.
+//! - **Open-loop PIJ** (`PijOpenLoop`), the paper's (§5.1: "joint commands that minimize the
+//!   norm of the required joint velocities … applied in open loop, the resulting motion does
+//!   not necessarily follow a straight path"): when a perception arrives, the joint velocity
+//!   `q̇ = J⁺(q_k) [v_k; ω_k]` from the same PI; until the next one that joint velocity is
+//!   applied as it is, without looking at the measured pose (a straight line in joint space,
+//!   curved in Cartesian space). It is passed to the shared resolution as the twist it makes
+//!   at the current configuration, `J(q) q̇_k`, so that the limits and the braking apply.
 //! - **VS**, position-based visual servoing: the same twist expressed in the camera frame
 //!   (the eye-in-hand camera is mounted parallel to the gripper, so the tool frame), capped
 //!   *per axis*, mapped through `J⁺`.
@@ -23,10 +32,11 @@
 //! retreat) its velocity replaces their PI's.
 //!
 //! "Same maximum end-effector speed" for VS means per-axis caps of `linear_speed_max_m_s / √3`
-//! (and `angular_speed_max_rad_s / √3`): the largest speed a per-axis capped velocity can reach
-//! is then the common cap. This is VS's known weakness (§5.1: "typically capped and require
-//! careful tuning of the maximum speed along each axis … overly conservative when handling
-//! fast motions").
+//! (and `angular_speed_max_rad_s / √3`; parameter `vs_axis_speed_fraction`, default `1/√3`): the
+//! largest speed a per-axis capped velocity can reach is then the common cap. This is VS's
+//! known weakness (§5.1: "typically capped and require careful tuning of the maximum speed along
+//! each axis … overly conservative when handling fast motions"); `vs_axis_speed_fraction = 1`
+//! is its sensitivity row (each axis at the common cap, the norm up to √3 times it).
 //!
 //! They are strategies over the same shared steps as ours ([`crate::strategy`]): only the
 //! twist below is theirs.
@@ -36,14 +46,35 @@ use nalgebra::{SVector, Vector3};
 use crate::config::ControlLaw;
 use crate::cycle::{PlannerOutput, StopReason, flags};
 use crate::goal::GoalAdvance;
+use crate::law::damped_pseudo_inverse;
 use crate::orientation::{angular_correction_base, log_so3};
 use crate::strategy::{LawInput, LawState, LawStep};
 
 /// One cycle of a baseline law toward `x.goal`: its twist. Never stops by itself.
-pub fn step<const N: usize>(law: ControlLaw, x: &LawInput<N>, st: &mut LawState, o: &mut PlannerOutput<N>) -> LawStep {
+pub fn step<const N: usize>(
+    law: ControlLaw,
+    x: &LawInput<N>,
+    st: &mut LawState<N>,
+    o: &mut PlannerOutput<N>,
+) -> LawStep {
     o.velocity_scale = x.speed_scale;
+    let stamp_s = x.estimate.estimate().map(|e| e.stamp_s);
+    let twist = if law != ControlLaw::PijOpenLoop {
+        twist(law, x, st, o)
+    } else if stamp_s.is_some() && stamp_s == st.open_loop_stamp_s && x.speed_scale == st.open_loop_scale {
+        // Between perceptions: the joint velocity of the last one, open loop.
+        report_errors(x, o);
+        x.kin.jacobian * st.open_loop_qd_rad_s
+    } else {
+        let t = twist(law, x, st, o);
+        let dpi = damped_pseudo_inverse(&x.kin.jacobian, x.cfg.manipulability_threshold, x.cfg.damping_max);
+        st.open_loop_qd_rad_s = dpi.pinv * t;
+        st.open_loop_stamp_s = stamp_s;
+        st.open_loop_scale = x.speed_scale;
+        t
+    };
     LawStep {
-        twist: twist(law, x, st, o),
+        twist,
         secondary_scale: 1.0,
         stop_reason: StopReason::None,
         command_zero: false,
@@ -51,11 +82,18 @@ pub fn step<const N: usize>(law: ControlLaw, x: &LawInput<N>, st: &mut LawState,
     }
 }
 
+/// The distance and orientation error to the goal, reported in `o` (no state changes).
+fn report_errors<const N: usize>(x: &LawInput<N>, o: &mut PlannerOutput<N>) {
+    let tool = &x.kin.base_T_tool;
+    o.distance_to_target_m = (x.goal.base_T_goal.translation_m - tool.translation_m).norm();
+    o.orientation_error_rad = log_so3(&(x.goal.base_T_goal.rotation.transpose() * tool.rotation)).norm();
+}
+
 /// The Cartesian twist `[v; ω]` a baseline asks for, in the base frame.
 fn twist<const N: usize>(
     law: ControlLaw,
     x: &LawInput<N>,
-    st: &mut LawState,
+    st: &mut LawState<N>,
     o: &mut PlannerOutput<N>,
 ) -> SVector<f64, 6> {
     let (cfg, goal, dt, s) = (x.cfg, x.goal, x.dt_s, x.speed_scale);
@@ -103,8 +141,9 @@ fn twist<const N: usize>(
 
     match law {
         ControlLaw::Vs => {
-            // Camera (tool) frame, each axis capped so that the norm stays within the caps.
-            let (v_axis, w_axis) = (v_cap / 3f64.sqrt(), w_cap / 3f64.sqrt());
+            // Camera (tool) frame, each axis capped (by default so that the norm stays within
+            // the caps).
+            let (v_axis, w_axis) = (v_cap * cfg.vs_axis_speed_fraction, w_cap * cfg.vs_axis_speed_fraction);
             let mut v_c = r_ee.transpose() * v;
             let mut w_c = r_ee.transpose() * w;
             for k in 0..3 {
@@ -117,7 +156,8 @@ fn twist<const N: usize>(
             let (v, w) = (r_ee * v_c, r_ee * w_c);
             SVector::<f64, 6>::new(v.x, v.y, v.z, w.x, w.y, w.z)
         }
-        // PIJ (and, not dispatched here, ours): v is within the cap by the PI; ω capped in norm.
+        // PIJ (servo, and open loop at a perception; not dispatched here, ours): v is within
+        // the cap by the PI; ω capped in norm.
         _ => {
             let n = w.norm();
             if n > w_cap {
@@ -154,6 +194,17 @@ mod tests {
     /// Kinematic closed loop at the planner rate (q += q̇ dt) toward a static goal at `offset_m`
     /// from the ready pose, returning the tool positions.
     fn static_run(law: ControlLaw, offset_m: Vector3<f64>) -> (Vec<Vector3<f64>>, Vector3<f64>) {
+        let (path, goal, _) = perceived_run(law, offset_m, 1);
+        (path, goal)
+    }
+
+    /// [`static_run`] with the goal perceived every `every` cycles, also returning the joint
+    /// setpoints.
+    fn perceived_run(
+        law: ControlLaw,
+        offset_m: Vector3<f64>,
+        every: usize,
+    ) -> (Vec<Vector3<f64>>, Vector3<f64>, Vec<[f64; 7]>) {
         let model = panda();
         // The paper's baselines: no pick (its phases would make a pre-grasp the goal).
         let cfg = ControllerConfig { law, pick_enabled: false, ..Default::default() };
@@ -165,17 +216,41 @@ mod tests {
         let mut out = PlannerOutput::<7>::default();
         let mut path = Vec::new();
         let mut walls = Walls(0);
+        let mut setpoints = Vec::new();
         for k in 0..600 {
             let t = k as f64 * dt;
-            b.set_target(t, BASE_FRAME, &goal).unwrap();
+            if k % every == 0 {
+                b.set_target(t, BASE_FRAME, &goal).unwrap();
+            }
             b.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut walls, &mut out).unwrap();
             for i in 0..7 {
                 q[i] += out.qd_setpoint_rad_s[i] * dt;
             }
             path.push(tool_pose(&model, &q).translation_m);
+            setpoints.push(out.qd_setpoint_rad_s);
         }
         assert_eq!(walls.0, 0, "a baseline queried the clearance");
-        (path, goal.translation_m)
+        (path, goal.translation_m, setpoints)
+    }
+
+    /// The open-loop PIJ perceiving every cycle is the PIJ servo (the same twist every cycle);
+    /// perceiving every 12th cycle it still reaches the goal, but between perceptions it moves
+    /// on the joint velocity of the last one: the tool leaves the straight segment.
+    #[test]
+    fn open_loop_pij_is_the_servo_at_every_perception_and_open_loop_between() {
+        let offset = Vector3::new(0.12, -0.15, -0.1);
+        let (servo, goal, _) = perceived_run(ControlLaw::Pij, offset, 1);
+        let (every_cycle, _, _) = perceived_run(ControlLaw::PijOpenLoop, offset, 1);
+        for (a, b) in servo.iter().zip(&every_cycle) {
+            assert!((a - b).norm() < 1e-12);
+        }
+        let (open, _, _) = perceived_run(ControlLaw::PijOpenLoop, offset, 12);
+        assert!((open.last().unwrap() - goal).norm() < 1e-3, "{}", (open.last().unwrap() - goal).norm());
+        let start = servo[0] - (servo[1] - servo[0]);
+        let dir = offset.normalize();
+        let off_line = |p: &Vector3<f64>| ((p - start) - dir * (p - start).dot(&dir)).norm();
+        let worst = open.iter().map(off_line).fold(0.0, f64::max);
+        assert!(worst > 2e-3, "off the straight line by only {worst}");
     }
 
     /// PIJ on a static goal with the orientation already right: J⁺ reproduces the twist

@@ -7,6 +7,34 @@
 //! (`rg_config_param_*`), the header generator (`tools/rg-header`) and the bindings iterate.
 //! Only the checks between parameters (`d_min_m < d_max_m`, the periods) are written by hand,
 //! in [`InterpolatorConfig::validate`] and [`ControllerConfig::validate`].
+//!
+//! # Defaults that differ from the paper, and why
+//!
+//! The defaults serve a real Franka cell (a camera that the hand hides, perception 30-200 ms
+//! late, the robot's force estimate with an offset of several newtons, the gripper node's
+//! reports). Where the paper's behaviour is wanted, these rows give it back:
+//!
+//! - `pick_enabled = true`: the paper's controller ends at the grasp event and has "no closed
+//!   loop feedback during the closure of the gripper", a cause of its conveyor failures); the pick
+//!   (docs/PICK.md) descends, closes, lifts and retries. `false`: the paper's phases only.
+//! - `target_prediction_max_s = 0.3`, `target_filter_s = 0.03`: the paper uses the last
+//!   perceived pose as it is ("no velocity model"); with the latency of a real camera the goal
+//!   then lags the object by its speed times the latency, and detector noise reaches the
+//!   joints. `0` and `0`: the paper's.
+//! - `virtual_orientation = false`: §4's virtual orientation; with the pick its pre-grasp on the
+//!   approach axis takes that role (in physics the virtual orientation turned the hand into
+//!   tabletop and handover objects). `true`: the paper's.
+//! - `orientation_ki_per_s2 = 2.25`: an integral on the orientation error near the goal (the
+//!   paper's Eq. 14 is proportional, and lags a turning object by `ω / K_R`). `0`: the paper's.
+//! - The pick's rows (`pick_*`, `gripper_*`, `external_force_timeout_s`) have no counterpart
+//!   in the paper. Among them, for a camera the hand hides and a force estimate with an
+//!   offset: `pick_occlusion_timeout_s` (the descent's target may be this old; the closure
+//!   moves on what the pick learned, not on perception), `pick_disagreement_m` (a perception
+//!   that disagrees with the estimate stops the descent), `pick_force_tare_s` (the force
+//!   reference taken before contact).
+//! - `law = RG_LAW_OURS`; the paper's baselines are `RG_LAW_PIJ_OPEN_LOOP` (its PIJ) and
+//!   `RG_LAW_VS` with `vs_axis_speed_fraction = 1/√3` (the same maximum end-effector speed);
+//!   `RG_LAW_PIJ` is a closed-loop servo, stronger than the paper's PIJ.
 
 use core::ffi::CStr;
 use core::fmt;
@@ -47,10 +75,15 @@ crate::ffi::abi_enum! {
     pub enum ControlLaw as rg_control_law {
         /// The reactive grasp controller (§3, the default).
         Ours = 0 as RG_LAW_OURS,
-        /// Pseudo-inverse Jacobian control `q̇ = J⁺ [v; ω]`, v from the same PI (§5.1 baseline).
+        /// Closed-loop pseudo-inverse Jacobian servo: `q̇ = J⁺ [v; ω]` every cycle from the measured
+        /// pose, v from the same PI (a straight Cartesian path: stronger than the paper's PIJ).
         Pij = 1 as RG_LAW_PIJ,
         /// Position-based visual servoing: the twist in the camera (tool) frame capped per axis (§5.1 baseline).
         Vs = 2 as RG_LAW_VS,
+        /// The paper's PIJ (§5.1): the joint velocity `J⁺ [v; ω]` computed when a perception arrives
+        /// and applied open loop until the next one (a straight line in joint space, not in
+        /// Cartesian space).
+        PijOpenLoop = 3 as RG_LAW_PIJ_OPEN_LOOP,
     }
 }
 
@@ -409,7 +442,8 @@ macro_rules! config_table {
             }
         }
 
-        /// Flat parameters of the planner (defaults: the paper's setup, tuned in simulation).
+        /// Flat parameters of the planner (defaults: for a real Franka cell; which differ from
+        /// the paper and why: the module documentation).
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct ControllerConfig {
             /// Periods, rise time and limit margins shared with the interpolator; the planner
@@ -542,8 +576,8 @@ config_table! {
         target_filter_s: f64 = 0.03, "s", (ge 0.0, lt INF);
         /// Predict the target to the current time from its estimated velocity up to this horizon (0: no prediction, the paper's behaviour).
         target_prediction_max_s: f64 = 0.3, "s", (ge 0.0, lt INF);
-        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ, 2 VS (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).
-        law: ControlLaw = ControlLaw::Ours, "", (ge 0.0, le 2.0);
+        /// The control law (rg_control_law): 0 ours (§3), 1 PIJ as a closed-loop servo, 2 VS, 3 the paper's open-loop PIJ (the §5.1 baselines: same estimate, PI, speed caps, resolution with the null-space tasks, grasp trigger and pick phases; no line, no obstacle regulation).
+        law: ControlLaw = ControlLaw::Ours, "", (ge 0.0, le 3.0);
         /// Eq. (25)'s distance d (rg_obstacle_distance): 0 the arc from the end-effector to the first blocked waypoint w_o (the paper's), 1 the free arc before w_o plus its clearance above d_min_m.
         obstacle_distance: ObstacleDistance = ObstacleDistance::Waypoint, "", (ge 0.0, le 1.0);
         /// Pick phases: pre-grasp, descent, closure, lift and retry over the control law (false: the paper's behaviour, phases 0-3 only).
@@ -604,6 +638,14 @@ config_table! {
         pick_lift_timeout_s: f64 = 10.0, "s", (gt 0.0, lt INF);
         /// Pick: a retreat that has not reached the pre-grasp with the gripper open after this long fails the pick (RG_STOP_PICK_RETREAT_TIMEOUT).
         pick_retreat_timeout_s: f64 = 10.0, "s", (gt 0.0, lt INF);
+        /// Pick: in the descent (and backing off from it) the hand hides the object from a camera over the last centimetres: the target may be this old there before the arm stops (RG_STOP_TARGET_STALE), the grasp pose predicted over the whole age at the estimated velocity; the closure moves on what the pick learned of the object's motion and on the force, without perception; elsewhere target_timeout_s.
+        pick_occlusion_timeout_s: f64 = 1.0, "s", (gt 0.0, lt INF);
+        /// Pick: a perception farther than this across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). It also widens the grasp event's centring check.
+        pick_disagreement_m: f64 = 0.005, "m", (gt 0.0, lt INF);
+        /// Pick: time constant of the force reference (tare) taken while approaching, before any contact is possible, and subtracted from every external force report after it (a constant offset of the robot's estimate removed exactly); 0 = no tare.
+        pick_force_tare_s: f64 = 0.2, "s", (ge 0.0, lt INF);
+        /// VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
+        vs_axis_speed_fraction: f64 = 0.5773502691896258, "", (gt 0.0, le 1.0);
     }
 }
 
@@ -706,7 +748,7 @@ mod tests {
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
         assert!(last_end <= core::mem::size_of::<rg_config>());
-        assert_eq!(PARAMS.len(), 66);
+        assert_eq!(PARAMS.len(), 70);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }
@@ -777,7 +819,7 @@ mod tests {
                 raw.check_enums().unwrap();
                 assert_eq!(raw.to_config_unchecked(), c);
                 raw.law = 7;
-                assert!(raw.check_enums().unwrap_err().to_string().starts_with("law = 7 is out of range [0, 2]"));
+                assert!(raw.check_enums().unwrap_err().to_string().starts_with("law = 7 is out of range [0, 3]"));
             }
         }
         assert_eq!(ControllerConfig::default().law, ControlLaw::Ours);

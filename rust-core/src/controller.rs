@@ -134,7 +134,7 @@ pub struct Controller<const N: usize> {
     frames: Vec<(String, Transform)>,
     estimate: TargetEstimator,
     /// The integrals every law keeps.
-    law_state: LawState,
+    law_state: LawState<N>,
     /// Ours' own state (the line, the obstacle latch).
     tracker: Tracker,
     speed_scale: f64,
@@ -359,7 +359,7 @@ impl<const N: usize> Controller<N> {
         let reason = match self.estimate.estimate().copied() {
             _ if self.stop_requested => StopReason::StopRequested,
             None => StopReason::NoTarget,
-            Some(t) if input.t_s - t.stamp_s > self.config.target_timeout_s && self.pick_needs_target() => {
+            Some(t) if self.target_timeout_s().is_some_and(|timeout| input.t_s - t.stamp_s > timeout) => {
                 StopReason::TargetStale
             }
             Some(t) => self.supervise(&t, input, dt, clearance, &mut qd_desired, &mut o),
@@ -414,7 +414,11 @@ impl<const N: usize> Controller<N> {
         qd_desired: &mut [f64; N],
         o: &mut PlannerOutput<N>,
     ) -> StopReason {
-        let h = self.estimate.prediction_horizon_s(&self.config.estimator_params(), input.t_s);
+        let mut params = self.config.estimator_params();
+        if self.config.pick_enabled {
+            params.prediction_max_s = self.pick.prediction_max_s(&self.config);
+        }
+        let h = self.estimate.prediction_horizon_s(&params, input.t_s);
         let base_T_grasp = Transform::new(
             target.base_T_goal.rotation,
             target.base_T_goal.translation_m + self.estimate.velocity_m_s() * h,
@@ -437,6 +441,8 @@ impl<const N: usize> Controller<N> {
             tool_velocity_m_s: self.tool_velocity(input),
             target_velocity_m_s: *self.estimate.velocity_m_s(),
             base_T_grasp,
+            target_stamp_s: target.stamp_s,
+            target_innovation_m: *self.estimate.innovation_m(),
             speed_scale: self.speed_scale,
             unslowed: tracked.unslowed,
         };
@@ -488,9 +494,14 @@ impl<const N: usize> Controller<N> {
         Tracked { stop_reason: step.stop_reason, unslowed: step.unslowed }
     }
 
-    /// Whether the target's age matters (not once the pick holds the object).
-    fn pick_needs_target(&self) -> bool {
-        !self.config.pick_enabled || self.pick.needs_target()
+    /// How old the target may be before the arm stops (`None`: any age, once the pick's
+    /// fingers close around the object).
+    fn target_timeout_s(&self) -> Option<f64> {
+        if self.config.pick_enabled {
+            self.pick.target_timeout_s(&self.config)
+        } else {
+            Some(self.config.target_timeout_s)
+        }
     }
 
     /// The tool's linear velocity from the measured joint velocity (the previous setpoint

@@ -55,6 +55,7 @@ pub struct TargetEstimate {
 pub struct TargetEstimator {
     estimate: Option<TargetEstimate>,
     velocity_m_s: Vector3<f64>,
+    innovation_m: Vector3<f64>,
 }
 
 impl TargetEstimator {
@@ -68,6 +69,10 @@ impl TargetEstimator {
                 return Err(Error::OutOfRange { what: "target stamp_s older than the current target", value: stamp_s });
             }
             let dt = stamp_s - prev.stamp_s;
+            // Where the last perception said the object would be, moving on at the estimated
+            // velocity: zero for an object that keeps its motion, `Δv·dt` one perception
+            // after its velocity changed by `Δv`.
+            self.innovation_m = raw.translation_m - (prev.raw_position_m + self.velocity_m_s * dt);
             if dt > 1e-4 {
                 let v = (raw.translation_m - prev.raw_position_m) / dt;
                 let k = 1.0 - (-dt / params.velocity_filter_s).exp();
@@ -80,6 +85,7 @@ impl TargetEstimator {
             filtered = Transform::new(slerp(&prev.base_T_goal.rotation, &raw.rotation, k), p);
         } else {
             self.velocity_m_s = Vector3::zeros();
+            self.innovation_m = Vector3::zeros();
         }
         self.estimate = Some(TargetEstimate { base_T_goal: filtered, raw_position_m: raw.translation_m, stamp_s });
         Ok(())
@@ -93,6 +99,13 @@ impl TargetEstimator {
     /// The estimated target velocity (zero until two perceptions arrived).
     pub fn velocity_m_s(&self) -> &Vector3<f64> {
         &self.velocity_m_s
+    }
+
+    /// The last perception's disagreement with the estimate: its position minus the previous
+    /// perception's moved on at the velocity estimated then (zero until two perceptions
+    /// arrived). An object that changes its motion shows here one perception later.
+    pub fn innovation_m(&self) -> &Vector3<f64> {
+        &self.innovation_m
     }
 
     /// How far ahead of the estimate the goal is predicted at `t_s`: the filtered pose is
@@ -158,6 +171,29 @@ mod tests {
         assert_eq!(e, before);
         e.clear();
         assert!(e.estimate().is_none() && e.predicted_position_m(&P, 1.0).is_none());
+    }
+
+    /// The innovation is the velocity error times the gap: it vanishes for an object that
+    /// keeps its velocity (whatever the gaps between perceptions, dropped frames doubling
+    /// them) and is `Δv·dt` at the first perception after a velocity step `Δv`.
+    #[test]
+    fn innovation_is_the_velocity_step_times_the_period() {
+        let v = Vector3::new(0.0, 0.1, 0.0);
+        let p0 = Vector3::new(0.4, 0.0, 0.1);
+        let mut e = TargetEstimator::default();
+        let (mut t, dt) = (0.0, 0.1);
+        for k in 0..60 {
+            t += if k % 7 == 3 { 2.0 * dt } else { dt };
+            e.update(&P, t, &at(p0 + v * t)).unwrap();
+        }
+        assert!(e.innovation_m().norm() < 1e-12, "{}", e.innovation_m());
+        let dv = Vector3::new(0.02, -0.1, 0.0);
+        let p_step = p0 + v * t;
+        e.update(&P, t + dt, &at(p_step + (v + dv) * dt)).unwrap();
+        assert!((e.innovation_m() - dv * dt).norm() < 1e-12, "{}", e.innovation_m());
+        e.clear();
+        e.update(&P, 0.0, &at(p0)).unwrap();
+        assert_eq!(*e.innovation_m(), Vector3::zeros());
     }
 
     /// The pose low-pass is the exact discretisation of a first-order lag: a step of size

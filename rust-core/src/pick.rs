@@ -120,6 +120,9 @@ pub enum PickPhase {
     Approaching {
         /// When this phase began (the gripper's opening is bounded from then).
         since_s: f64,
+        /// An aborted descent backs off along the approach axis first, moving with the
+        /// object across it, until the tool is back at the pre-grasp's distance.
+        backing_off: bool,
     },
     /// Along the approach axis toward the grasp pose.
     Descending {
@@ -130,8 +133,10 @@ pub enum PickPhase {
     Closing {
         /// When the closure began.
         since_s: f64,
-        /// The tool's offset from the grasp pose held during the closure.
-        hold_offset_m: Vector3<f64>,
+        /// The pose the tool holds: the grasp pose at the event with the tool's offset
+        /// across the closing axis, moved on since at the velocity the pick learned (the
+        /// hand hides the object, and what perception still sees moves with the hand).
+        base_T_hold: Transform,
         /// The external force reported contact: the tool yields to it.
         in_contact: bool,
     },
@@ -183,6 +188,11 @@ pub struct PickInput {
     pub target_velocity_m_s: Vector3<f64>,
     /// The grasp pose predicted to `t_s` (base frame).
     pub base_T_grasp: Transform,
+    /// Perception time of the last target (controller clock).
+    pub target_stamp_s: f64,
+    /// The last perception's disagreement with the estimate
+    /// ([`crate::estimate::TargetEstimator::innovation_m`]).
+    pub target_innovation_m: Vector3<f64>,
     /// The external speed scale in [0, 1].
     pub speed_scale: f64,
     /// The law ran this cycle at full speed (see [`crate::goal::Tracked::unslowed`]); false
@@ -214,17 +224,21 @@ pub struct Pick {
     integral_m_s: Vector3<f64>,
     gripper: Option<GripperState>,
     force: Option<ExternalForce>,
+    /// The force reference taken while approaching (the robot's estimate before any
+    /// contact), with the stamp of the last report it took.
+    force_tare: Option<(Vector3<f64>, f64)>,
 }
 
 impl Default for Pick {
     fn default() -> Self {
         Self {
-            phase: PickPhase::Approaching { since_s: 0.0 },
+            phase: PickPhase::Approaching { since_s: 0.0, backing_off: false },
             attempt: 0,
             attempt_since_s: 0.0,
             integral_m_s: Vector3::zeros(),
             gripper: None,
             force: None,
+            force_tare: None,
         }
     }
 }
@@ -306,9 +320,38 @@ impl Pick {
     }
 
     /// The reported force at `t_s` if fresh (within `external_force_timeout_s`, not from
-    /// the future beyond it either).
+    /// the future beyond it either), the tare removed.
     fn fresh_force_n(&self, cfg: &ControllerConfig, t_s: f64) -> Option<Vector3<f64>> {
-        self.force.filter(|f| (t_s - f.stamp_s).abs() <= cfg.external_force_timeout_s).map(|f| f.base_force_n)
+        let tare = self.force_tare.map_or_else(Vector3::zeros, |(f, _)| f);
+        self.fresh_report(cfg, t_s).map(|f| f.base_force_n - tare)
+    }
+
+    /// The last external force report if fresh at `t_s`, as reported.
+    fn fresh_report(&self, cfg: &ControllerConfig, t_s: f64) -> Option<ExternalForce> {
+        self.force.filter(|f| (t_s - f.stamp_s).abs() <= cfg.external_force_timeout_s)
+    }
+
+    /// The force reference: what the robot reports while approaching, before any contact is
+    /// possible (its estimate's offset), low-passed over `pick_force_tare_s` per report (the
+    /// first report taken as it is, so a constant offset is removed exactly).
+    pub fn force_tare_n(&self) -> Option<&Vector3<f64>> {
+        self.force_tare.as_ref().map(|(f, _)| f)
+    }
+
+    /// Takes a new fresh force report into the tare while approaching.
+    fn learn_tare(&mut self, cfg: &ControllerConfig, t_s: f64) {
+        if cfg.pick_force_tare_s <= 0.0 || !matches!(self.phase, PickPhase::Approaching { backing_off: false, .. }) {
+            return;
+        }
+        let Some(f) = self.fresh_report(cfg, t_s) else { return };
+        self.force_tare = match self.force_tare {
+            None => Some((f.base_force_n, f.stamp_s)),
+            Some((tare, last_s)) if f.stamp_s > last_s => {
+                let k = 1.0 - (-(f.stamp_s - last_s) / cfg.pick_force_tare_s).exp();
+                Some((tare + (f.base_force_n - tare) * k, f.stamp_s))
+            }
+            kept => kept,
+        };
     }
 
     /// The force `f` beyond the contact force `f_c`: `f − f_c·f/|f|` (a dead band on the
@@ -326,9 +369,41 @@ impl Pick {
         Self::force_beyond_contact_n(cfg, &self.fresh_force_n(cfg, t_s).unwrap_or_else(Vector3::zeros))
     }
 
-    /// Whether the phase needs a fresh target: not once the object is in the hand.
+    /// Whether the phase needs a fresh target: not once the fingers close around the object
+    /// (the closure moves on what the pick learned and on the force).
     pub fn needs_target(&self) -> bool {
-        !matches!(self.phase, PickPhase::Lifting(_) | PickPhase::Done(_) | PickPhase::Failed { .. })
+        !matches!(
+            self.phase,
+            PickPhase::Closing { .. } | PickPhase::Lifting(_) | PickPhase::Done(_) | PickPhase::Failed { .. }
+        )
+    }
+
+    /// The hand may hide the object: in the descent, and backing off from it (the tool starts
+    /// where the descent stopped).
+    fn may_be_occluded(&self) -> bool {
+        matches!(self.phase, PickPhase::Descending { .. } | PickPhase::Approaching { backing_off: true, .. })
+    }
+
+    /// How old the target may be in this phase before the arm stops (`None`: any age). Where
+    /// the hand may hide the object (the descent, backing off): up to
+    /// `pick_occlusion_timeout_s` (at least `target_timeout_s`).
+    pub fn target_timeout_s(&self, cfg: &ControllerConfig) -> Option<f64> {
+        match self.phase {
+            _ if !self.needs_target() => None,
+            _ if self.may_be_occluded() => Some(cfg.pick_occlusion_timeout_s.max(cfg.target_timeout_s)),
+            _ => Some(cfg.target_timeout_s),
+        }
+    }
+
+    /// The longest prediction of the grasp pose in this phase: where the hand may hide the
+    /// object, over the whole age the target may have there (the hidden object moves on at
+    /// its estimated velocity), else `target_prediction_max_s`.
+    pub fn prediction_max_s(&self, cfg: &ControllerConfig) -> f64 {
+        if self.may_be_occluded() {
+            cfg.target_prediction_max_s.max(cfg.pick_occlusion_timeout_s)
+        } else {
+            cfg.target_prediction_max_s
+        }
     }
 
     /// The stop reason of a phase that commands zero (Done, Failed).
@@ -359,9 +434,7 @@ impl Pick {
         match &self.phase {
             PickPhase::Approaching { .. } | PickPhase::Retreating { .. } => along_z(-cfg.pick_standoff_m),
             PickPhase::Descending { .. } | PickPhase::Failed { .. } => along_z(0.0),
-            PickPhase::Closing { hold_offset_m, .. } => {
-                Transform::new(base_T_grasp.rotation, base_T_grasp.translation_m + hold_offset_m)
-            }
+            PickPhase::Closing { base_T_hold, .. } => *base_T_hold,
             PickPhase::Lifting(lift) | PickPhase::Done(lift) => {
                 let (_, carried_m) = Self::carry(cfg, lift, t_s);
                 Transform::new(lift.goal.rotation, lift.goal.translation_m + carried_m)
@@ -393,6 +466,12 @@ impl Pick {
         let base_T_goal = self.goal(cfg, base_T_grasp, t_s);
         let advance = match self.phase {
             PickPhase::Done(_) | PickPhase::Failed { .. } => return None,
+            PickPhase::Approaching { backing_off: true, .. } => {
+                // Along the approach axis only, moving with the object across it.
+                let z = approach_axis(base_T_grasp);
+                let to_goal = z * z.dot(&(base_T_goal.translation_m - tool_m));
+                capped(to_goal * cfg.alpha_kp_per_s, cfg.pick_descent_speed_m_s * speed_scale) + self.integral_m_s
+            }
             PickPhase::Approaching { .. } => {
                 return Some(TrackGoal {
                     base_T_goal,
@@ -432,10 +511,14 @@ impl Pick {
         (v0 * (1.0 - tau / big_t), v0 * (tau - 0.5 * tau * tau / big_t))
     }
 
-    /// A fresh report (stamped at or after `since_s`) of a gripper that stopped moving:
-    /// `Some(holding)`.
-    fn settled_since(&self, since_s: f64) -> Option<bool> {
-        self.gripper.filter(|g| g.stamp_s >= since_s && !g.moving).map(|g| g.holding)
+    /// A report of a gripper that stopped moving, stamped after `since_s` (the close
+    /// command) and closed (holding, or narrower than the commanded opening): `Some(holding)`.
+    /// A report stamped at the command's instant, or a still open hand, says what the gripper
+    /// did before it heard the command.
+    fn settled_since(&self, cfg: &ControllerConfig, since_s: f64) -> Option<bool> {
+        self.gripper
+            .filter(|g| g.stamp_s > since_s && !g.moving && (g.holding || g.width_m < 0.9 * cfg.gripper_width_m))
+            .map(|g| g.holding)
     }
 
     /// Open (or never reported): the descent may start.
@@ -450,10 +533,9 @@ impl Pick {
     fn learn(&mut self, cfg: &ControllerConfig, input: &PickInput) {
         let z = approach_axis(&input.base_T_grasp);
         let e = self.goal(cfg, &input.base_T_grasp, input.t_s).translation_m - input.base_T_tool.translation_m;
-        let servo = matches!(
-            self.phase,
-            PickPhase::Descending { .. } | PickPhase::Closing { in_contact: false, .. } | PickPhase::Retreating { .. }
-        );
+        // Not while closing: the hold pose moves at the integral itself, and the perceived
+        // pose the error would come from is hidden or moves with the hand.
+        let servo = matches!(self.phase, PickPhase::Descending { .. } | PickPhase::Retreating { .. });
         if servo
             && input.unslowed
             && e.norm() < cfg.alpha_integral_zone_m
@@ -470,6 +552,10 @@ impl Pick {
             PickPhase::Descending { .. } | PickPhase::Closing { in_contact: false, .. } => {
                 self.integral_m_s -= z * self.integral_m_s.dot(&z);
             }
+            // Backing off moves with the object as now estimated (it changed its motion).
+            PickPhase::Approaching { backing_off: true, .. } => {
+                self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s * input.speed_scale);
+            }
             // In contact: the integral learns the velocity of what holds the object from the
             // force (the perceived pose only says where the hand is now).
             PickPhase::Closing { in_contact: true, .. } => {
@@ -481,6 +567,10 @@ impl Pick {
             }
             _ => {}
         }
+        if let PickPhase::Closing { base_T_hold, .. } = &mut self.phase {
+            base_T_hold.translation_m += self.integral_m_s * input.dt_s;
+        }
+        self.learn_tare(cfg, input.t_s);
     }
 
     /// An empty closure or a slip (or a closure without a settled report, `cause`): retreat
@@ -506,8 +596,19 @@ impl Pick {
         let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;
         let to_grasp = grasp.translation_m - p;
         let failed = |cause| Some(PickPhase::Failed { cause, holding: false });
+        let disagreement_m = |axis: &Vector3<f64>| across(&input.target_innovation_m, axis).norm();
         match self.phase {
-            PickPhase::Approaching { since_s } => {
+            PickPhase::Approaching { since_s, backing_off: true } => {
+                if z.dot(&to_pregrasp) >= -cfg.pick_pregrasp_tolerance_m {
+                    // Back at the pre-grasp's distance: the law's approach again.
+                    Some(PickPhase::Approaching { since_s, backing_off: false })
+                } else if t - self.attempt_since_s > cfg.pick_approach_timeout_s {
+                    failed(PickFailure::ApproachTimeout)
+                } else {
+                    None
+                }
+            }
+            PickPhase::Approaching { since_s, .. } => {
                 if across(&to_pregrasp, &z).norm() <= cfg.pick_lateral_tolerance_m
                     && to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m
                     && v_rel.norm() <= cfg.pick_match_velocity_tolerance_m_s
@@ -524,25 +625,35 @@ impl Pick {
                 }
             }
             PickPhase::Descending { since_s } => {
-                if across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m {
-                    // The object got away (a speed change): back to the hover, same attempt.
-                    Some(PickPhase::Approaching { since_s: t })
+                let y = closing_axis(grasp);
+                if (input.target_stamp_s > since_s && disagreement_m(&z) > cfg.pick_disagreement_m)
+                    || across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m
+                {
+                    // The object changed its motion (a new perception disagrees with the
+                    // estimate) or got away: back off along the approach axis at once, then
+                    // approach again (same attempt).
+                    Some(PickPhase::Approaching { since_s: t, backing_off: true })
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
-                    && to_grasp.dot(&closing_axis(grasp)).abs() <= cfg.pick_closing_axis_tolerance_m
+                    // Centred as far as perception confirms the estimate: its last
+                    // disagreement along the closing axis counts against the tolerance.
+                    && to_grasp.dot(&y).abs() + input.target_innovation_m.dot(&y).abs()
+                        <= cfg.pick_closing_axis_tolerance_m
                 {
                     // Along the fingers' closing axis (the tool's y) the tool centres on the
                     // object (the fingers close symmetrically); across it, it keeps its offset.
-                    let hold_offset_m = -across(&to_grasp, &closing_axis(grasp));
-                    Some(PickPhase::Closing { since_s: t, hold_offset_m, in_contact: false })
+                    // From here the hold pose moves at the learned velocity, not with perception.
+                    let hold_offset_m = -across(&to_grasp, &y);
+                    let base_T_hold = Transform::new(grasp.rotation, grasp.translation_m + hold_offset_m);
+                    Some(PickPhase::Closing { since_s: t, base_T_hold, in_contact: false })
                 } else if t - since_s > cfg.pick_descent_timeout_s {
                     failed(PickFailure::DescentTimeout)
                 } else {
                     None
                 }
             }
-            PickPhase::Closing { since_s, hold_offset_m, in_contact } => match self.settled_since(since_s) {
+            PickPhase::Closing { since_s, base_T_hold, in_contact } => match self.settled_since(cfg, since_s) {
                 Some(true) => Some(PickPhase::Lifting(Lift {
                     closed_since_s: since_s,
                     since_s: t,
@@ -558,12 +669,12 @@ impl Pick {
                 None if !in_contact
                     && self.fresh_force_n(cfg, t).is_some_and(|f| f.norm() > cfg.pick_contact_force_n) =>
                 {
-                    Some(PickPhase::Closing { since_s, hold_offset_m, in_contact: true })
+                    Some(PickPhase::Closing { since_s, base_T_hold, in_contact: true })
                 }
                 None => None,
             },
             PickPhase::Lifting(lift) => {
-                if self.settled_since(lift.closed_since_s) == Some(false) {
+                if self.settled_since(cfg, lift.closed_since_s) == Some(false) {
                     Some(self.missed(cfg, t, PickFailure::AttemptsExhausted)) // slipped
                 } else if t - lift.since_s >= cfg.pick_lift_carry_s
                     && (self.goal(cfg, grasp, t).translation_m - p).norm() <= cfg.grasp_position_tolerance_m
@@ -575,13 +686,13 @@ impl Pick {
                     None
                 }
             }
-            PickPhase::Done(lift) if self.settled_since(lift.closed_since_s) == Some(false) => {
+            PickPhase::Done(lift) if self.settled_since(cfg, lift.closed_since_s) == Some(false) => {
                 Some(self.missed(cfg, t, PickFailure::AttemptsExhausted)) // slipped
             }
             PickPhase::Done(_) => None,
             PickPhase::Retreating { since_s } => {
                 if to_pregrasp.norm() <= cfg.pick_pregrasp_tolerance_m && self.gripper_open(cfg) {
-                    Some(PickPhase::Approaching { since_s: t })
+                    Some(PickPhase::Approaching { since_s: t, backing_off: false })
                 } else if t - since_s > cfg.gripper_timeout_s && !self.gripper_open(cfg) {
                     failed(PickFailure::GripperTimeout)
                 } else if t - since_s > cfg.pick_retreat_timeout_s {
@@ -601,7 +712,7 @@ impl Pick {
         if self.attempt == 0 {
             self.attempt = 1;
             self.attempt_since_s = input.t_s;
-            self.phase = PickPhase::Approaching { since_s: input.t_s };
+            self.phase = PickPhase::Approaching { since_s: input.t_s, backing_off: false };
         }
         self.learn(cfg, input);
         let Some(next) = self.next(cfg, input) else {
@@ -618,6 +729,10 @@ impl Pick {
             PickPhase::Closing { in_contact: false, .. } => ev.grasp_event = true,
             // The pre-grasp moves with the object.
             PickPhase::Retreating { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),
+            // Backing off: the object's velocity as now estimated (learned each cycle).
+            PickPhase::Approaching { backing_off: true, .. } => {
+                self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s);
+            }
             PickPhase::Approaching { .. } => {
                 if matches!(self.phase, PickPhase::Retreating { .. }) {
                     self.attempt += 1;

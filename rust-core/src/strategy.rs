@@ -37,17 +37,37 @@ pub struct LawInput<'a, const N: usize> {
 }
 
 /// The integrals every law keeps across cycles.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct LawState {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawState<const N: usize> {
     /// The PI of §5 (ours: α along the line; the baselines: their direct servo).
     pub pi: AdvancePi,
     /// The orientation integral within the integral zone.
     pub orientation_integral_rad_s: Vector3<f64>,
     /// The tool was within `alpha_integral_zone_m` of the goal last cycle.
     pub in_integral_zone: bool,
+    /// The open-loop PIJ's joint velocity, computed at the perception stamped
+    /// `open_loop_stamp_s` under the speed scale `open_loop_scale`.
+    pub open_loop_qd_rad_s: SVector<f64, N>,
+    /// See `open_loop_qd_rad_s` (`None`: none computed yet).
+    pub open_loop_stamp_s: Option<f64>,
+    /// See `open_loop_qd_rad_s`.
+    pub open_loop_scale: f64,
 }
 
-impl LawState {
+impl<const N: usize> Default for LawState<N> {
+    fn default() -> Self {
+        Self {
+            pi: AdvancePi::default(),
+            orientation_integral_rad_s: Vector3::zeros(),
+            in_integral_zone: false,
+            open_loop_qd_rad_s: SVector::zeros(),
+            open_loop_stamp_s: None,
+            open_loop_scale: 0.0,
+        }
+    }
+}
+
+impl<const N: usize> LawState<N> {
     /// Forgets the integrals.
     pub fn reset(&mut self) {
         *self = Self::default();

@@ -82,7 +82,7 @@ impl Tracker {
     pub fn step<const N: usize>(
         &mut self,
         x: &LawInput<N>,
-        st: &mut LawState,
+        st: &mut LawState<N>,
         clearance: &mut dyn ClearanceQuery,
         o: &mut PlannerOutput<N>,
     ) -> LawStep {
@@ -216,7 +216,7 @@ impl Tracker {
     fn advance_step_3_5<const N: usize>(
         &self,
         x: &LawInput<N>,
-        st: &mut LawState,
+        st: &mut LawState<N>,
         eval: &TraceEval,
         r: f64,
         o: &mut PlannerOutput<N>,
@@ -262,7 +262,7 @@ impl Tracker {
     fn orientation_step_3_4<const N: usize>(
         &self,
         x: &LawInput<N>,
-        st: &mut LawState,
+        st: &mut LawState<N>,
         advance: &AdvanceStep,
         r: f64,
         o: &mut PlannerOutput<N>,
@@ -291,7 +291,7 @@ impl Tracker {
     fn twist_eq20<const N: usize>(
         &self,
         x: &LawInput<N>,
-        st: &LawState,
+        st: &LawState<N>,
         eval: &TraceEval,
         advance: &AdvanceStep,
         omega: &Vector3<f64>,

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use pick_world::PickWorld;
 use reactive_grasp::controller::{ControlLaw, ControllerConfig, Phase, PlannerOutput, StopReason};
 use reactive_grasp::error::Error;
-use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState};
+use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState, PickPhase};
 
 /// 8 m/min.
 const BELT_M_S: f64 = 8.0 / 60.0;
@@ -375,4 +375,119 @@ fn every_phase_is_bounded_in_time_and_fails_naming_it() {
         let command = if holding { GripperCommand::Close } else { GripperCommand::Open };
         assert_eq!(last.gripper.command, command, "{phase:?}");
     }
+}
+
+/// The robot's force estimate carries an offset of several newtons (more than the contact
+/// force): the tare taken while approaching removes a constant offset exactly, so the closure
+/// is not faked into contact; without the tare the same offset is a contact at once.
+#[test]
+fn a_constant_force_offset_is_tared_exactly() {
+    let offset = Vector3::new(3.5, -4.0, 2.5);
+    for tare_s in [0.2, 0.0] {
+        let mut w = PickWorld::new(ControllerConfig { pick_force_tare_s: tare_s, ..Default::default() }, BELT_M_S);
+        w.force_offset_n = offset;
+        run(&mut w, 10.0, |o| o.grasp_event);
+        let mut out = PlannerOutput::default();
+        let mut in_contact = false;
+        while out.phase != Phase::Lifting && w.t_s < 20.0 {
+            w.step(&mut out);
+            in_contact |= w.controller.pick().in_contact();
+        }
+        if tare_s > 0.0 {
+            assert_eq!(w.controller.pick().force_tare_n(), Some(&offset));
+            assert!(!in_contact && out.phase == Phase::Lifting);
+        } else {
+            assert_eq!(w.controller.pick().force_tare_n(), None);
+            assert!(in_contact, "an untared offset above the contact force is a contact");
+        }
+    }
+}
+
+/// An object that stops during the descent: the first perception after the stop (one period,
+/// the belt moving on at its old speed in the estimate) disagrees by `Δv·T` and the descent
+/// stops at once; the tool backs off along the approach axis (it never goes lower), then
+/// approaches again and lifts the object (same attempt).
+#[test]
+fn the_descent_stops_within_one_perception_period_after_a_velocity_step() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    w.perception_every = 6; // 10 Hz
+    let period_s = 6.0 * pick_world::DT_S;
+    assert!(BELT_M_S * period_s > cfg.pick_disagreement_m);
+    run(&mut w, 10.0, |o| o.phase == Phase::Descending);
+    // Descend a while, then stop the belt right after a perception.
+    let mut out = PlannerOutput::default();
+    for _ in 0..6 {
+        w.step(&mut out);
+    }
+    while w.cycles % w.perception_every != 1 {
+        w.step(&mut out);
+    }
+    assert_eq!(out.phase, Phase::Descending);
+    w.belt_m_s = Vector3::zeros();
+    let stopped_at_s = w.t_s;
+    let mut lowest = w.tool_m().z;
+    while out.phase == Phase::Descending {
+        w.step(&mut out);
+        lowest = lowest.min(w.tool_m().z);
+    }
+    assert_eq!(out.phase, Phase::Approaching);
+    let lowest_at_stop = lowest;
+    assert!(w.t_s - stopped_at_s <= period_s + 1.5 * pick_world::DT_S, "stopped after {} s", w.t_s - stopped_at_s);
+    // Backing off: up along the approach axis to the pre-grasp's height, never lower.
+    while matches!(w_phase(&w), PickPhase::Approaching { backing_off: true, .. }) && w.t_s < 20.0 {
+        w.step(&mut out);
+        lowest = lowest.min(w.tool_m().z);
+    }
+    assert!(w.tool_m().z >= w.object_m.z + cfg.pick_standoff_m - cfg.pick_pregrasp_tolerance_m - 1e-3);
+    let outs = run(&mut w, 30.0, |o| o.phase == Phase::Done);
+    assert_eq!(outs.last().unwrap().phase, Phase::Done);
+    assert_eq!(outs.last().unwrap().attempt, 1);
+    // After the descent stopped, the tool went no lower than its braking.
+    assert!(lowest >= lowest_at_stop - 2e-3, "went on down {} m after the stop", lowest_at_stop - lowest);
+}
+
+fn w_phase(w: &PickWorld) -> PickPhase {
+    *w.controller.pick().state()
+}
+
+/// A gripper report stamped at the close command's instant says what the gripper did before it
+/// heard the command; so does an open hand reported after it: neither is a settled closure.
+#[test]
+fn a_gripper_report_from_before_the_close_command_is_not_a_settled_closure() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    run(&mut w, 10.0, |o| o.grasp_event);
+    let PickPhase::Closing { since_s, .. } = w_phase(&w) else { panic!("not closing") };
+    for stamp_s in [since_s, w.t_s] {
+        let open = GripperState { stamp_s, width_m: cfg.gripper_width_m, moving: false, holding: false };
+        w.controller.set_gripper_state(&open).unwrap();
+        let mut out = PlannerOutput::default();
+        let input = reactive_grasp::controller::PlannerInput { t_s: w.t_s, q_rad: w.q, qd_rad_s: Some(w.qd) };
+        w.controller.update(&input, &mut reactive_grasp::regulation::NoObstacles, &mut out).unwrap();
+        assert_eq!(out.phase, Phase::Closing, "a report stamped {stamp_s} ended the closure");
+    }
+    let outs = run(&mut w, 20.0, |o| o.phase == Phase::Done);
+    assert_eq!(outs.last().unwrap().phase, Phase::Done);
+}
+
+/// The hand hides the object from the end of the approach on: the descent moves on the
+/// prediction, the closure on the velocity the pick learned, and neither stops as stale.
+#[test]
+fn a_hidden_object_in_descent_and_closure_is_not_stale_and_the_hold_moves_with_it() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    run(&mut w, 10.0, |o| o.phase == Phase::Descending);
+    w.hidden = true;
+    let descent = run(&mut w, 20.0, |o| o.phase != Phase::Descending);
+    assert_eq!(descent.last().unwrap().phase, Phase::Closing);
+    let closure = run(&mut w, 20.0, |o| o.phase != Phase::Closing);
+    let all: Vec<_> = descent.iter().chain(&closure).collect();
+    assert!(all.iter().all(|o| o.stop_reason != StopReason::TargetStale));
+    assert!(descent.len() as f64 * pick_world::DT_S > cfg.target_timeout_s.min(0.2));
+    assert_eq!(closure.last().unwrap().phase, Phase::Lifting);
+    assert!(w.held);
+    // The tool held the object across the closing axis (the hand's free play is 15 mm).
+    let d = w.tool_m() - w.object_m;
+    assert!(d.xy().norm() < 3e-3, "{d}");
 }

@@ -43,6 +43,15 @@ pub struct PickWorld {
     pub force_n: Vector3<f64>,
     /// A broken hand: the fingers stay where they are and the reports say `moving` = this.
     pub stuck: Option<bool>,
+    /// The camera does not see the object (the hand hides it).
+    pub hidden: bool,
+    /// Perceive every this many planner cycles (1: every cycle).
+    pub perception_every: usize,
+    /// Planner cycles so far.
+    pub cycles: usize,
+    /// Added to every force report (the robot's estimate's offset); with a nonzero offset the
+    /// force is reported every cycle.
+    pub force_offset_n: Vector3<f64>,
 }
 
 impl PickWorld {
@@ -67,6 +76,10 @@ impl PickWorld {
             contact: None,
             force_n: Vector3::zeros(),
             stuck: None,
+            hidden: false,
+            perception_every: 1,
+            cycles: 0,
+            force_offset_n: Vector3::zeros(),
         }
     }
 
@@ -78,7 +91,10 @@ impl PickWorld {
     /// One planner cycle: perceive, plan, move the arm, move the hand, report the hand.
     pub fn step(&mut self, out: &mut PlannerOutput<7>) {
         let p = self.object_m;
-        self.controller.set_target_pose(self.t_s, BASE_FRAME, [p.x, p.y, p.z], DOWN).unwrap();
+        if !self.hidden && self.cycles % self.perception_every == 0 {
+            self.controller.set_target_pose(self.t_s, BASE_FRAME, [p.x, p.y, p.z], DOWN).unwrap();
+        }
+        self.cycles += 1;
         let input = PlannerInput { t_s: self.t_s, q_rad: self.q, qd_rad_s: Some(self.qd) };
         self.controller.update(&input, &mut NoObstacles, out).unwrap();
         let before = self.tool_m();
@@ -95,12 +111,12 @@ impl PickWorld {
             self.belt_m_s += self.belt_accel_m_s2 * DT_S;
         }
         self.hand(out.gripper.command, out.gripper.speed_m_s);
-        if self.contact_k_n_m > 0.0 {
+        if self.contact_k_n_m > 0.0 || self.force_offset_n != Vector3::zeros() {
             self.force_n = match self.contact {
-                Some((_, d0)) => -(self.tool_m() - self.object_m - d0) * self.contact_k_n_m,
-                None => Vector3::zeros(),
+                Some((_, d0)) if self.contact_k_n_m > 0.0 => -(self.tool_m() - self.object_m - d0) * self.contact_k_n_m,
+                _ => Vector3::zeros(),
             };
-            let f = ExternalForce { stamp_s: self.t_s, base_force_n: self.force_n };
+            let f = ExternalForce { stamp_s: self.t_s, base_force_n: self.force_n + self.force_offset_n };
             self.controller.set_external_force(&f).unwrap();
         }
     }
