@@ -378,7 +378,7 @@ mod tests {
     fn an_enum_or_boolean_outside_its_values_is_refused_naming_the_field() {
         let mut raw = rg_config::from_config(&ControllerConfig::default());
         raw.law = 7;
-        assert_eq!(raw.check_fields().unwrap_err().to_string(), "law = 7 is out of range [0, 2]");
+        assert_eq!(raw.check_fields().unwrap_err().to_string(), "law = 7 is out of range [0, 3]");
         raw.law = 0;
         raw.pick_enabled = 2;
         assert_eq!(raw.check_fields().unwrap_err().to_string(), "pick_enabled = 2 is not a bool (0 or 1)");
