@@ -31,7 +31,7 @@ fn planner_step(c: &mut Criterion) {
     // Warm up into the approach phase.
     for _ in 0..20 {
         controller.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
-        controller.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+        controller.update(&PlannerInput::measured(t, q, None), &mut NoObstacles, &mut out).unwrap();
         for i in 0..7 {
             q[i] += out.qd_setpoint_rad_s[i] / 60.0;
         }
@@ -45,12 +45,8 @@ fn planner_step(c: &mut Criterion) {
             || controller.clone(),
             |ctl| {
                 ctl.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
-                ctl.update(
-                    &PlannerInput { t_s: t + 1.0 / 60.0, q_rad: black_box(q), qd_rad_s: None },
-                    &mut NoObstacles,
-                    &mut out,
-                )
-                .unwrap();
+                ctl.update(&PlannerInput::measured(t + 1.0 / 60.0, black_box(q), None), &mut NoObstacles, &mut out)
+                    .unwrap();
                 black_box(out.qd_setpoint_rad_s);
             },
             BatchSize::SmallInput,

@@ -10,7 +10,7 @@ fn main() {
     let mut t = 0.0;
     for _ in 0..2000 {
         controller.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + 0.05 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
-        controller.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+        controller.update(&PlannerInput::measured(t, q, None), &mut NoObstacles, &mut out).unwrap();
         for i in 0..7 {
             q[i] += out.qd_setpoint_rad_s[i] / 60.0;
         }

@@ -168,7 +168,7 @@ mod tests {
         for k in 0..600 {
             let t = k as f64 * dt;
             b.set_target(t, BASE_FRAME, &goal).unwrap();
-            b.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut walls, &mut out).unwrap();
+            b.update(&PlannerInput::measured(t, q, None), &mut walls, &mut out).unwrap();
             for i in 0..7 {
                 q[i] += out.qd_setpoint_rad_s[i] * dt;
             }
@@ -226,9 +226,9 @@ mod tests {
         let mut out = PlannerOutput::<7>::default();
         q[2] = f64::NAN;
         let mut walls = Walls(0);
-        assert!(b.update(&PlannerInput { t_s: 0.0, q_rad: q, qd_rad_s: None }, &mut walls, &mut out).is_err());
+        assert!(b.update(&PlannerInput::measured(0.0, q, None), &mut walls, &mut out).is_err());
         let qd = [0.0, 0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0];
-        let input = PlannerInput { t_s: 0.0, q_rad: PANDA_Q_READY_RAD, qd_rad_s: Some(qd) };
+        let input = PlannerInput::measured(0.0, PANDA_Q_READY_RAD, Some(qd));
         assert!(matches!(b.update(&input, &mut walls, &mut out), Err(Error::NonFinite { what: "qd_rad_s", index: 3 })));
         assert_eq!(out, PlannerOutput::<7>::default());
     }

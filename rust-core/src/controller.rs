@@ -16,8 +16,8 @@ use nalgebra::{SVector, Vector3};
 
 use crate::advance::AdvanceGains;
 pub use crate::config::{ControlLaw, ControllerConfig};
+pub use crate::cycle::{FrameId, PlannerInput, PlannerOutput, TargetInput, check_output_finite};
 pub use crate::cycle::{Phase, StopReason, flags};
-pub use crate::cycle::{PlannerInput, PlannerOutput, check_output_finite};
 use crate::error::{Error, check_finite, check_time};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::goal::{TrackGoal, Tracked};
@@ -73,10 +73,30 @@ impl ControllerConfig {
     }
 }
 
-/// A named frame the targets may be expressed in.
-pub type FrameId = usize;
 /// The robot's base frame, always registered.
 pub const BASE_FRAME: FrameId = 0;
+
+/// The optional parts of a cycle's input, as [`Controller::update`] and the setters hand them
+/// to the one function that validates and applies them.
+struct CycleNews {
+    target: Option<TargetInput>,
+    gripper: Option<GripperState>,
+    external_force: Option<ExternalForce>,
+    speed_scale: Option<f64>,
+}
+
+impl CycleNews {
+    const NONE: Self = Self { target: None, gripper: None, external_force: None, speed_scale: None };
+
+    fn of<const N: usize>(input: &PlannerInput<N>) -> Self {
+        Self {
+            target: input.target,
+            gripper: input.gripper,
+            external_force: input.external_force,
+            speed_scale: input.speed_scale,
+        }
+    }
+}
 
 /// Checks a planner cycle's input and advances the planner clock `last_t_s`. Returns the
 /// time since the previous cycle, at most five periods (a stalled caller does not integrate
@@ -227,12 +247,8 @@ impl<const N: usize> Controller<N> {
     /// Rejected (the last good target kept) on NaN/Inf, an unknown frame or a stamp
     /// older than the current target's.
     pub fn set_target(&mut self, stamp_s: f64, frame: FrameId, frame_T_goal: &Transform) -> Result<(), Error> {
-        check_target_pose(stamp_s, frame_T_goal)?;
-        let (_, base_T_frame) = self.frames.get(frame).ok_or(Error::UnknownFrame { id: frame })?;
-        let base_T_goal = base_T_frame.compose(frame_T_goal);
-        let params = self.config.estimator_params();
-        self.estimate.update(&params, stamp_s, &base_T_goal)?;
-        Ok(())
+        let target = TargetInput { stamp_s, frame, frame_T_goal: *frame_T_goal };
+        self.apply_inputs(&CycleNews { target: Some(target), ..CycleNews::NONE })
     }
 
     /// [`Self::set_target`] from position + quaternion `(x, y, z, w)`.
@@ -258,13 +274,13 @@ impl<const N: usize> Controller<N> {
 
     /// The caller's report of the gripper (the pick phases' feedback); on error nothing changes.
     pub fn set_gripper_state(&mut self, state: &GripperState) -> Result<(), Error> {
-        self.pick.set_gripper_state(state)
+        self.apply_inputs(&CycleNews { gripper: Some(*state), ..CycleNews::NONE })
     }
 
     /// The caller's report of the external force on the tool (the pick's compliant
     /// closure); on error nothing changes.
     pub fn set_external_force(&mut self, force: &ExternalForce) -> Result<(), Error> {
-        self.pick.set_external_force(force)
+        self.apply_inputs(&CycleNews { external_force: Some(*force), ..CycleNews::NONE })
     }
 
     /// The pick phases' state (phase, attempt, last gripper report).
@@ -280,13 +296,38 @@ impl<const N: usize> Controller<N> {
 
     /// External speed scale in [0, 1] (e.g. a person near the robot, §4.3).
     pub fn set_speed_scale(&mut self, scale: f64) -> Result<(), Error> {
-        if !scale.is_finite() {
-            return Err(Error::NonFinite { what: "speed scale", index: 0 });
+        self.apply_inputs(&CycleNews { speed_scale: Some(scale), ..CycleNews::NONE })
+    }
+
+    /// Validates every optional input of a cycle on copies of the state they change, then
+    /// applies them all, or, if any is refused, none (the one place of their rules; the
+    /// setters are this with one input).
+    fn apply_inputs(&mut self, news: &CycleNews) -> Result<(), Error> {
+        let mut estimate = self.estimate;
+        if let Some(t) = &news.target {
+            check_target_pose(t.stamp_s, &t.frame_T_goal)?;
+            let (_, base_T_frame) = self.frames.get(t.frame).ok_or(Error::UnknownFrame { id: t.frame })?;
+            let base_T_goal = base_T_frame.compose(&t.frame_T_goal);
+            estimate.update(&self.config.estimator_params(), t.stamp_s, &base_T_goal)?;
         }
-        if !(0.0..=1.0).contains(&scale) {
-            return Err(Error::OutOfRange { what: "speed scale", value: scale });
+        let mut pick = self.pick;
+        if let Some(g) = &news.gripper {
+            pick.set_gripper_state(g)?;
         }
-        self.speed_scale = scale;
+        if let Some(f) = &news.external_force {
+            pick.set_external_force(f)?;
+        }
+        if let Some(scale) = news.speed_scale {
+            if !scale.is_finite() {
+                return Err(Error::NonFinite { what: "speed scale", index: 0 });
+            }
+            if !(0.0..=1.0).contains(&scale) {
+                return Err(Error::OutOfRange { what: "speed scale", value: scale });
+            }
+        }
+        self.estimate = estimate;
+        self.pick = pick;
+        self.speed_scale = news.speed_scale.unwrap_or(self.speed_scale);
         Ok(())
     }
 
@@ -331,7 +372,10 @@ impl<const N: usize> Controller<N> {
 
     /// One planner cycle. On error `out` is left untouched and no state changes: the
     /// caller keeps the interpolator on its last setpoint (it ramps down by itself if
-    /// errors persist). Every input is validated before anything changes; `Ok` implies
+    /// errors persist). Every input is validated before anything changes: the optional
+    /// ones (target, gripper state, external force, speed scale; the setters' rules) are
+    /// applied, then the cycle runs on them, only if the joint state and all of them are
+    /// valid. `Ok` implies
     /// every number of `out` is finite, except the documented `+∞` of
     /// `distance_to_target_m` (no target), `distance_to_blocked_m` (not blocked) and
     /// `min_clearance_m` (nothing near). Should the law still produce a non-finite value,
@@ -343,10 +387,12 @@ impl<const N: usize> Controller<N> {
         clearance: &mut dyn ClearanceQuery,
         out: &mut PlannerOutput<N>,
     ) -> Result<(), Error> {
-        let last_t_s = self.last_t_s;
-        let grasp_latched = self.grasp_latched;
-        let pick = self.pick;
-        let dt = begin_cycle(input, &self.model.limits, &mut self.last_t_s, self.config.stream.setpoint_period_s)?;
+        let (last_t_s, grasp_latched, pick) = (self.last_t_s, self.grasp_latched, self.pick);
+        let (estimate, speed_scale) = (self.estimate, self.speed_scale);
+        let mut t_s = last_t_s;
+        let dt = begin_cycle(input, &self.model.limits, &mut t_s, self.config.stream.setpoint_period_s)?;
+        self.apply_inputs(&CycleNews::of(input))?;
+        self.last_t_s = t_s;
         if self.rest_posture_rad.is_none() {
             self.rest_posture_rad = Some(input.q_rad);
         }
@@ -381,6 +427,8 @@ impl<const N: usize> Controller<N> {
             self.last_t_s = last_t_s;
             self.grasp_latched = grasp_latched;
             self.pick = pick;
+            self.estimate = estimate;
+            self.speed_scale = speed_scale;
             self.restart_tracking();
             return Err(e);
         }

@@ -3,7 +3,7 @@
 //! control laws and the pick supervisor, which all speak it.
 
 use crate::error::{Error, check_finite};
-use crate::gripper::GripperRequest;
+use crate::gripper::{ExternalForce, GripperRequest, GripperState};
 use crate::spatial::Transform;
 
 crate::value_enum::value_enum! {
@@ -121,7 +121,24 @@ pub mod flags {
     }
 }
 
-/// One planner cycle's input.
+/// A named frame the targets may be expressed in.
+pub type FrameId = usize;
+
+/// A perceived target as one cycle's input carries it: the desired tool pose for the grasp,
+/// `frame_T_goal`, perceived at `stamp_s`, in the registered frame `frame`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetInput {
+    /// Perception time (controller clock).
+    pub stamp_s: f64,
+    /// A frame registered with the controller (0: the base frame).
+    pub frame: FrameId,
+    /// The desired tool pose in `frame`.
+    pub frame_T_goal: Transform,
+}
+
+/// One planner cycle's input: the measured joints and time, and what else arrived since the
+/// previous cycle (each `None` keeps the controller's last value). The cycle validates every
+/// part before it applies any: a refused input changes nothing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlannerInput<const N: usize> {
     /// Controller clock, the same clock as the targets' stamps.
@@ -130,6 +147,21 @@ pub struct PlannerInput<const N: usize> {
     pub q_rad: [f64; N],
     /// Measured joint velocity, if available (used for the grasp velocity match).
     pub qd_rad_s: Option<[f64; N]>,
+    /// A new perception of the target.
+    pub target: Option<TargetInput>,
+    /// A new report of the gripper (the pick phases' feedback).
+    pub gripper: Option<GripperState>,
+    /// A new report of the external force on the tool (the pick's compliant closure).
+    pub external_force: Option<ExternalForce>,
+    /// A new external speed scale in [0, 1].
+    pub speed_scale: Option<f64>,
+}
+
+impl<const N: usize> PlannerInput<N> {
+    /// The measured joints and time only (nothing else new this cycle).
+    pub fn measured(t_s: f64, q_rad: [f64; N], qd_rad_s: Option<[f64; N]>) -> Self {
+        Self { t_s, q_rad, qd_rad_s, target: None, gripper: None, external_force: None, speed_scale: None }
+    }
 }
 
 /// One planner cycle's output.

@@ -51,7 +51,7 @@ fn calls_per_cycle(
         }
         let before = query.calls;
         let t = if k == refused_at { t_s - 1.0 } else { t_s };
-        let r = c.update(&PlannerInput { t_s: t, q_rad: PANDA_Q_READY_RAD, qd_rad_s: None }, &mut query, &mut out);
+        let r = c.update(&PlannerInput::measured(t, PANDA_Q_READY_RAD, None), &mut query, &mut out);
         assert_eq!(r.is_err(), k == refused_at, "cycle {k}: {r:?}");
         calls.push(query.calls - before);
     }

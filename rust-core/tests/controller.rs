@@ -4,12 +4,13 @@
 
 use nalgebra::Vector3;
 use reactive_grasp::controller::{
-    BASE_FRAME, Controller, ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason, flags,
+    BASE_FRAME, Controller, ControllerConfig, Phase, PlannerInput, PlannerOutput, StopReason, TargetInput, flags,
 };
 use reactive_grasp::error::Error;
 use reactive_grasp::interpolation::Interpolator;
 use reactive_grasp::kinematics::tool_pose;
 use reactive_grasp::model::{PANDA_Q_READY_RAD, panda};
+use reactive_grasp::pick::{ExternalForce, GripperState};
 use reactive_grasp::regulation::{ClearanceQuery, NoObstacles, QueryFailed};
 use reactive_grasp::spatial::Transform;
 
@@ -20,7 +21,7 @@ fn controller() -> Controller<7> {
 }
 
 fn input(t: f64, q: [f64; 7]) -> PlannerInput<7> {
-    PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }
+    PlannerInput::measured(t, q, None)
 }
 
 /// Planner + interpolator + an ideal robot, run in stretches that share one stream.
@@ -116,7 +117,7 @@ fn bad_joint_state_is_rejected_and_output_untouched() {
         c.update(&input(0.0, q), &mut NoObstacles, &mut out),
         Err(Error::NonFinite { what: "q_rad", index: 3 })
     ));
-    let bad_qd = PlannerInput { t_s: 0.0, q_rad: PANDA_Q_READY_RAD, qd_rad_s: Some([f64::INFINITY; 7]) };
+    let bad_qd = PlannerInput::measured(0.0, PANDA_Q_READY_RAD, Some([f64::INFINITY; 7]));
     assert!(c.update(&bad_qd, &mut NoObstacles, &mut out).is_err());
     assert_eq!(out.alpha_m_s, 123.0);
     c.update(&input(1.0, PANDA_Q_READY_RAD), &mut NoObstacles, &mut out).unwrap();
@@ -241,4 +242,105 @@ fn request_stop_and_resume() {
     let out = l.run(3.0, &mut NoObstacles, target);
     assert_eq!(out.phase, Phase::GraspReady);
     assert_within_limits(&l.stream);
+}
+
+fn target_at(stamp_s: f64, position_m: [f64; 3]) -> Option<TargetInput> {
+    let pose = Transform::from_position_quaternion(position_m, DOWN).unwrap();
+    Some(TargetInput { stamp_s, frame: BASE_FRAME, frame_T_goal: pose })
+}
+
+#[test]
+fn a_refused_cycle_applies_none_of_its_inputs() {
+    let mut c = Controller::new(panda(), ControllerConfig::default()).unwrap();
+    let mut out = PlannerOutput::<7> { alpha_m_s: 123.0, ..Default::default() };
+    let gripper = GripperState { stamp_s: 0.0, width_m: 0.08, moving: false, holding: false };
+    let bad_force = ExternalForce { stamp_s: 0.0, base_force_n: Vector3::new(0.0, f64::NAN, 0.0) };
+    let refused = [
+        // A valid target, gripper report and scale with an invalid force.
+        PlannerInput {
+            target: target_at(0.0, [0.5, 0.0, 0.2]),
+            gripper: Some(gripper),
+            external_force: Some(bad_force),
+            speed_scale: Some(0.5),
+            ..PlannerInput::measured(1.0, PANDA_Q_READY_RAD, None)
+        },
+        // A valid target with an invalid speed scale.
+        PlannerInput {
+            target: target_at(0.0, [0.5, 0.0, 0.2]),
+            speed_scale: Some(1.5),
+            ..PlannerInput::measured(1.0, PANDA_Q_READY_RAD, None)
+        },
+        // A target in an unknown frame with a valid gripper report.
+        PlannerInput {
+            target: Some(TargetInput { frame: 9, ..target_at(0.0, [0.5, 0.0, 0.2]).unwrap() }),
+            gripper: Some(gripper),
+            ..PlannerInput::measured(1.0, PANDA_Q_READY_RAD, None)
+        },
+        // Valid optional inputs with an invalid joint state.
+        PlannerInput {
+            target: target_at(0.0, [0.5, 0.0, 0.2]),
+            gripper: Some(gripper),
+            ..PlannerInput::measured(1.0, [f64::NAN; 7], None)
+        },
+    ];
+    for input in &refused {
+        assert!(c.update(input, &mut NoObstacles, &mut out).is_err());
+        assert_eq!(out.alpha_m_s, 123.0, "a refused cycle wrote its output");
+        assert!(c.pick().gripper_state().is_none(), "a refused cycle applied its gripper report");
+        assert!(c.pick().external_force().is_none());
+    }
+    assert!(matches!(
+        c.update(&refused[1], &mut NoObstacles, &mut out),
+        Err(Error::OutOfRange { what: "speed scale", .. })
+    ));
+    assert!(matches!(c.update(&refused[2], &mut NoObstacles, &mut out), Err(Error::UnknownFrame { id: 9 })));
+    // No target was applied and the clock did not advance: an earlier cycle is accepted, idle.
+    c.update(&input(0.5, PANDA_Q_READY_RAD), &mut NoObstacles, &mut out).unwrap();
+    assert_eq!(out.phase, Phase::Idle);
+    assert_eq!(out.stop_reason, StopReason::NoTarget);
+}
+
+/// The one call and the setters followed by a measured-only cycle are the same controller:
+/// bit-identical outputs over a pick with a moving target, gripper reports, forces and scales.
+#[test]
+fn one_call_per_cycle_equals_the_setters_then_the_cycle() {
+    let cfg = ControllerConfig::default();
+    let (mut step, mut set) = (Controller::new(panda(), cfg).unwrap(), Controller::new(panda(), cfg).unwrap());
+    let (mut out_step, mut out_set) = (PlannerOutput::<7>::default(), PlannerOutput::<7>::default());
+    let mut q = PANDA_Q_READY_RAD;
+    for k in 0..240 {
+        let t = k as f64 / 60.0;
+        let mut input = PlannerInput::measured(t, q, None);
+        if k % 2 == 0 {
+            input.target = target_at(t, [0.5, -0.2 + 0.05 * t, 0.15]);
+        }
+        if k % 3 == 0 {
+            input.gripper = Some(GripperState { stamp_s: t, width_m: 0.08, moving: k < 30, holding: false });
+        }
+        if k % 5 == 0 {
+            input.external_force = Some(ExternalForce { stamp_s: t, base_force_n: Vector3::new(0.0, 0.0, -0.5) });
+        }
+        if k % 7 == 0 {
+            input.speed_scale = Some(0.5 + 0.5 * ((k / 7) % 2) as f64);
+        }
+        step.update(&input, &mut NoObstacles, &mut out_step).unwrap();
+        if let Some(tg) = &input.target {
+            set.set_target(tg.stamp_s, tg.frame, &tg.frame_T_goal).unwrap();
+        }
+        if let Some(g) = &input.gripper {
+            set.set_gripper_state(g).unwrap();
+        }
+        if let Some(f) = &input.external_force {
+            set.set_external_force(f).unwrap();
+        }
+        if let Some(s) = input.speed_scale {
+            set.set_speed_scale(s).unwrap();
+        }
+        set.update(&PlannerInput::measured(t, q, None), &mut NoObstacles, &mut out_set).unwrap();
+        assert_eq!(out_step, out_set, "cycle {k}");
+        for (qi, qdi) in q.iter_mut().zip(out_step.qd_setpoint_rad_s) {
+            *qi += qdi / 60.0;
+        }
+    }
+    assert_ne!(out_step.phase, Phase::Idle);
 }

@@ -191,7 +191,7 @@ fn planner_is_finite(m: &RobotModel<7>, measured: &[(f64, [f64; 7])]) -> Result<
         let q = at(m, u);
         // Up to the accepted bound on measured velocities.
         let qd: [f64; 7] = core::array::from_fn(|i| speed * MEASURED_VELOCITY_FACTOR * m.limits.qd_max_rad_s[i]);
-        c.update(&PlannerInput { t_s, q_rad: q, qd_rad_s: Some(qd) }, &mut NoObstacles, &mut out)
+        c.update(&PlannerInput::measured(t_s, q, Some(qd)), &mut NoObstacles, &mut out)
             .map_err(|e| format!("cycle {k}: {e}"))?;
         if !planner_output_is_finite(&out) {
             return Err(format!("cycle {k}: {out:?}"));

@@ -33,7 +33,7 @@ fn joint_velocity_for(q: &[f64; 7], v_m_s: &Vector3<f64>) -> [f64; 7] {
 }
 
 fn input(t_s: f64, q: [f64; 7], qd: Option<[f64; 7]>) -> PlannerInput<7> {
-    PlannerInput { t_s, q_rad: q, qd_rad_s: qd }
+    PlannerInput::measured(t_s, q, qd)
 }
 
 /// The defaults, with the speeds these tests' closed forms assume pinned: the advance

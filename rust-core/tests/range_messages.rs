@@ -36,8 +36,7 @@ fn a_joint_position_out_of_range_names_the_joint_and_its_limits() {
             }
             let mut q = PANDA_Q_READY_RAD;
             q[i] = value;
-            let e =
-                c.update(&PlannerInput { t_s: 0.0, q_rad: q, qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap_err();
+            let e = c.update(&PlannerInput::measured(0.0, q, None), &mut NoObstacles, &mut out).unwrap_err();
             assert!(matches!(e, Error::OutsideRange { what: "q_rad", index: Some(j), .. } if j == i), "{e:?}");
             assert_eq!(
                 e.to_string(),
@@ -55,7 +54,7 @@ fn a_joint_position_out_of_range_names_the_joint_and_its_limits() {
     // Within the tolerance: accepted.
     let mut q = PANDA_Q_READY_RAD;
     q[3] = limits.q_max_rad[3] + 0.5 * Q_RANGE_TOLERANCE;
-    c.update(&PlannerInput { t_s: 0.0, q_rad: q, qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+    c.update(&PlannerInput::measured(0.0, q, None), &mut NoObstacles, &mut out).unwrap();
 }
 
 #[test]
@@ -88,11 +87,7 @@ fn a_velocity_beyond_its_bound_names_the_joint_and_the_bound() {
         let mut qd = [0.0; 7];
         qd[i] = -1.01 * bound;
         let e = c
-            .update(
-                &PlannerInput { t_s: 0.0, q_rad: PANDA_Q_READY_RAD, qd_rad_s: Some(qd) },
-                &mut NoObstacles,
-                &mut out,
-            )
+            .update(&PlannerInput::measured(0.0, PANDA_Q_READY_RAD, Some(qd)), &mut NoObstacles, &mut out)
             .unwrap_err();
         assert_eq!(
             e.to_string(),

@@ -101,7 +101,7 @@ fn planner_step_interpolator_sample_and_kinematics_do_not_allocate() {
                     out: &mut PlannerOutput<7>| {
         let y = 0.1 * t;
         controller.set_target_pose(t, BASE_FRAME, [0.55, -0.3 + y, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
-        controller.update(&PlannerInput { t_s: t, q_rad: *q, qd_rad_s: Some(*qd) }, &mut sphere, out).unwrap();
+        controller.update(&PlannerInput::measured(t, *q, Some(*qd)), &mut sphere, out).unwrap();
         interp.set_setpoint(&out.qd_setpoint_rad_s, Some(q)).unwrap();
         for _ in 0..17 {
             interp.sample(qd);
@@ -129,7 +129,7 @@ fn planner_step_interpolator_sample_and_kinematics_do_not_allocate() {
             interp.sample(&mut qd);
         }
         controller.request_stop();
-        controller.update(&PlannerInput { t_s: t + 10.0, q_rad: q, qd_rad_s: None }, &mut sphere, &mut out).unwrap();
+        controller.update(&PlannerInput::measured(t + 10.0, q, None), &mut sphere, &mut out).unwrap();
     });
     assert_eq!(n, 0);
 }
@@ -208,4 +208,37 @@ fn real_time_modules_have_no_locks_logging_or_io() {
             assert!(!code.contains(f), "{module} contains `{f}`");
         }
     }
+}
+
+/// The one-call cycle with every optional input (target, gripper report, external force,
+/// speed scale) allocates nothing either.
+#[test]
+fn a_cycle_carrying_every_optional_input_does_not_allocate() {
+    use reactive_grasp::controller::TargetInput;
+    use reactive_grasp::pick::{ExternalForce, GripperState};
+    use reactive_grasp::spatial::Transform;
+    let mut controller = Controller::new(panda(), ControllerConfig::default()).unwrap();
+    let mut out = PlannerOutput::<7>::default();
+    let mut sphere = Sphere;
+    let mut cycle = |t: f64, controller: &mut Controller<7>, out: &mut PlannerOutput<7>| {
+        let pose = Transform::from_position_quaternion([0.55, -0.3 + 0.1 * t, 0.1], [1.0, 0.0, 0.0, 0.0]).unwrap();
+        let input = PlannerInput {
+            target: Some(TargetInput { stamp_s: t, frame: BASE_FRAME, frame_T_goal: pose }),
+            gripper: Some(GripperState { stamp_s: t, width_m: 0.08, moving: false, holding: false }),
+            external_force: Some(ExternalForce { stamp_s: t, base_force_n: [0.0, 0.0, -1.0].into() }),
+            speed_scale: Some(0.5),
+            ..PlannerInput::measured(t, PANDA_Q_READY_RAD, Some([0.0; 7]))
+        };
+        controller.update(&input, &mut sphere, out).unwrap();
+    };
+    for k in 0..30 {
+        cycle(k as f64 / 60.0, &mut controller, &mut out);
+    }
+    let n = count_allocations(|| {
+        for k in 30..330 {
+            cycle(k as f64 / 60.0, &mut controller, &mut out);
+        }
+    });
+    assert_eq!(n, 0, "the one-call cycle allocated {n} times");
+    assert_eq!(controller.pick().gripper_state().map(|g| g.width_m), Some(0.08));
 }

@@ -69,12 +69,12 @@ fn apply(c: &mut Controller<7>, a: Absurd, t_s: f64, q: &[f64; 7], out: &mut Pla
         Absurd::JointPosition { joint, value } => {
             let mut q = *q;
             q[joint] = value;
-            c.update(&PlannerInput { t_s, q_rad: q, qd_rad_s: None }, &mut NoObstacles, out).is_err()
+            c.update(&PlannerInput::measured(t_s, q, None), &mut NoObstacles, out).is_err()
         }
         Absurd::JointVelocity { joint, value } => {
             let mut qd = [0.0; 7];
             qd[joint] = value;
-            c.update(&PlannerInput { t_s, q_rad: *q, qd_rad_s: Some(qd) }, &mut NoObstacles, out).is_err()
+            c.update(&PlannerInput::measured(t_s, *q, Some(qd)), &mut NoObstacles, out).is_err()
         }
         Absurd::TargetPosition { axis, value, in_camera } => {
             let mut p = [0.5, 0.1, 0.3];
@@ -98,9 +98,7 @@ fn apply(c: &mut Controller<7>, a: Absurd, t_s: f64, q: &[f64; 7], out: &mut Pla
             qd[joint] = value;
             c.set_previous_setpoint(&qd).is_err()
         }
-        Absurd::Time { value } => {
-            c.update(&PlannerInput { t_s: value, q_rad: *q, qd_rad_s: None }, &mut NoObstacles, out).is_err()
-        }
+        Absurd::Time { value } => c.update(&PlannerInput::measured(value, *q, None), &mut NoObstacles, out).is_err(),
         Absurd::TargetStamp { value } => {
             let p = [0.5, 0.1, 0.3];
             c.set_target(value, BASE_FRAME, &Transform::new(nalgebra::Matrix3::identity(), p.into())).is_err()
@@ -143,7 +141,7 @@ fn normal_cycle(c: &mut Controller<7>, k: usize, q: &mut [f64; 7]) -> PlannerOut
     let t = k as f64 * PERIOD_S;
     c.set_target_pose(t, BASE_FRAME, target(k), DOWN).unwrap();
     let mut out = PlannerOutput::default();
-    c.update(&PlannerInput { t_s: t, q_rad: *q, qd_rad_s: None }, &mut NoObstacles, &mut out).unwrap();
+    c.update(&PlannerInput::measured(t, *q, None), &mut NoObstacles, &mut out).unwrap();
     assert_finite(&out, "normal cycle");
     for i in 0..7 {
         q[i] += out.qd_setpoint_rad_s[i] * PERIOD_S;
@@ -184,8 +182,7 @@ fn every_absurd_input_is_rejected_and_the_next_cycle_equals_a_fresh_controllers(
     // Within the documented tolerance, a measured position just past a limit is accepted.
     let mut q = q_good;
     q[3] = limits.q_max_rad[3] + 0.5 * Q_RANGE_TOLERANCE;
-    good.update(&PlannerInput { t_s: k as f64 * PERIOD_S, q_rad: q, qd_rad_s: None }, &mut NoObstacles, &mut out)
-        .unwrap();
+    good.update(&PlannerInput::measured(k as f64 * PERIOD_S, q, None), &mut NoObstacles, &mut out).unwrap();
     assert_finite(&out, "just past a limit");
 }
 
@@ -300,7 +297,7 @@ fn any_clearance_answer_gives_a_finite_cycle_and_the_next_one_works() {
             clearance_m.fill(v);
             Ok(())
         };
-        c.update(&PlannerInput { t_s: t, q_rad: q, qd_rad_s: None }, &mut answer, &mut out)
+        c.update(&PlannerInput::measured(t, q, None), &mut answer, &mut out)
             .unwrap_or_else(|e| panic!("clearance {v}: {e}"));
         assert_finite(&out, &format!("clearance {v}"));
         if v.is_nan() || v == f64::NEG_INFINITY {

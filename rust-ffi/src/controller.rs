@@ -346,7 +346,7 @@ pub unsafe extern "C" fn rg_controller_update(
             None => None,
         };
         let mut out = PlannerOutput::<N>::default();
-        ctl.update(&PlannerInput { t_s, q_rad, qd_rad_s }, query, &mut out)?;
+        ctl.update(&PlannerInput::measured(t_s, q_rad, qd_rad_s), query, &mut out)?;
         Ok(convert_output(&out))
     }
     with_handle(controller, |c| {

@@ -268,7 +268,7 @@ pub fn run_with_model(params: &ScenarioParams, options: &SimOptions, model: Robo
                     .set_speed_scale(area.speed_scale(&p, HANDOVER_SLOW_DISTANCE_M, HANDOVER_MIN_SCALE))
                     .expect("scale in [0, 1]");
             }
-            let input = PlannerInput { t_s: t, q_rad: q, qd_rad_s: Some(qd) };
+            let input = PlannerInput::measured(t, q, Some(qd));
             let mut query = ObstacleQuery { obstacle: obstacle.as_ref(), t_s: t };
             controller.update(&input, &mut query, &mut out).expect("simulated joint states are valid");
             interp.set_setpoint(&out.qd_setpoint_rad_s, Some(&q)).expect("planner setpoints are finite");

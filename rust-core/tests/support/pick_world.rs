@@ -79,7 +79,7 @@ impl PickWorld {
     pub fn step(&mut self, out: &mut PlannerOutput<7>) {
         let p = self.object_m;
         self.controller.set_target_pose(self.t_s, BASE_FRAME, [p.x, p.y, p.z], DOWN).unwrap();
-        let input = PlannerInput { t_s: self.t_s, q_rad: self.q, qd_rad_s: Some(self.qd) };
+        let input = PlannerInput::measured(self.t_s, self.q, Some(self.qd));
         self.controller.update(&input, &mut NoObstacles, out).unwrap();
         let before = self.tool_m();
         for i in 0..7 {
