@@ -6,7 +6,7 @@
  * and `rg_config_param_count` ones returns an rg_status: RG_OK (0) or the reason of the
  * failure, with a message naming the bad argument in the handle's `rg_*_last_error(handle)`
  * (calls on a handle) or the thread's `rg_last_error()` (calls without a handle: the `_new`
- * functions, `rg_config_*`, `rg_panda_q_ready`, `rg_rotation_to_quaternion`,
+ * functions, `rg_config_*`, `rg_cycle_input_init`, `rg_panda_q_ready`, `rg_rotation_to_quaternion`,
  * `rg_interaction_cylinder_speed_scale`); a success clears that message. Out-parameters are
  * written only on success (the one exception: RG_ERR_BUFFER_TOO_SMALL writes the size needed).
  * No panic crosses the boundary: an internal error returns RG_ERR_PANIC and poisons the handle
@@ -28,7 +28,7 @@
  * `rg_interpolator_new`). Different handles may be used concurrently from different threads:
  * the planner thread owns the rg_controller and the 1 kHz thread the rg_interpolator. The
  * calls without a handle may run on any thread at any time. The clearance callback runs on the
- * thread calling `rg_controller_update`. `rg_interpolator_sample` and
+ * thread calling `rg_controller_step` (or `rg_controller_update`). `rg_interpolator_sample` and
  * `rg_interpolator_set_setpoint` never allocate, lock, log or call back.
  *
  * Units and frames are in the names: SI units (`_m`, `_rad`, `_s`, `_m_s`, `_rad_s`,
@@ -36,10 +36,17 @@
  * [x, y, z] in metres and a unit quaternion [x, y, z, w]; matrices are row-major. Arrays are
  * passed as (pointer, length).
  *
- * struct_size. rg_config starts with `struct_size`, which `rg_config_init` sets to the
- * sizeof(rg_config) the caller was compiled with; the library refuses a struct whose
- * struct_size is not its own (RG_ERR_INCOMPATIBLE_STRUCT), so a header/library mismatch is an
- * error, never a misread. Always start from `rg_config_init` (or `rg_controller_get_config`).
+ * struct_size. rg_config and rg_cycle_input start with `struct_size`, which `rg_config_init` /
+ * `rg_cycle_input_init` set to the sizeof the caller was compiled with; the library refuses a
+ * struct whose struct_size is not its own (RG_ERR_INCOMPATIBLE_STRUCT), so a header/library
+ * mismatch is an error, never a misread. Always start from `rg_config_init` (or
+ * `rg_controller_get_config`) and `rg_cycle_input_init`.
+ *
+ * The planner cycle. `rg_controller_step(controller, &input, &output)` is the per-cycle call:
+ * one rg_cycle_input carries the measured joints and time and, each when present, a target, a
+ * gripper report, an external force and a speed scale, all validated before any is applied;
+ * `rg_controller_update` and the setters are conveniences equivalent to a step with only their
+ * fields.
  *
  * Configuration. Every field of rg_config is documented below with its unit, default and
  * range; the same table is available at run time (`rg_config_param_count`,
@@ -624,7 +631,7 @@ typedef int32_t rg_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// The planner: one `rg_controller_update` per planner period.
+// The planner: one `rg_controller_step` per planner period.
 typedef struct rg_controller rg_controller;
 
 // The 1 kHz micro-interpolator; owned by the real-time loop.
@@ -706,6 +713,47 @@ typedef int32_t (*rg_clearance_fn)(void *user,
                                    const double *points_xyz_m,
                                    size_t n,
                                    double *clearance_m);
+
+// One planner cycle's input, for `rg_controller_step`: the measured joints and time, and
+// whatever else arrived since the previous cycle, each part present when its `has_` byte is 1
+// (0: absent, the controller keeps its last value; any other byte is refused with
+// `RG_ERR_OUT_OF_RANGE` naming the field). Start from `rg_cycle_input_init`.
+typedef struct rg_cycle_input {
+    // sizeof(rg_cycle_input) as the caller was compiled with (`rg_cycle_input_init` sets it).
+    size_t struct_size;
+    // Controller time (finite, within ±1e10 s, never decreasing).
+    double t_s;
+    // The measured joint positions, `n_q` of them (the model's DoF).
+    const double *q_rad;
+    // Length of `q_rad`.
+    size_t n_q;
+    // The measured joint velocities, `n_qd` of them (the model's DoF), or NULL (not measured).
+    const double *qd_rad_s;
+    // Length of `qd_rad_s` (unread when it is NULL).
+    size_t n_qd;
+    // 1: a new target perception (the `target_` fields), as `rg_controller_set_target`.
+    uint8_t has_target;
+    // The target's perception time (controller clock).
+    double target_stamp_s;
+    // The frame of the target's pose, an id from `rg_controller_add_frame` (0: the base frame).
+    size_t target_frame_id;
+    // The desired tool position for the grasp in the target's frame.
+    double target_frame_T_goal_position_m[3];
+    // The desired tool orientation for the grasp in the target's frame, a unit quaternion.
+    double target_frame_T_goal_quat_xyzw[4];
+    // 1: a new gripper report (`gripper_state`), as `rg_controller_set_gripper_state`.
+    uint8_t has_gripper_state;
+    // The gripper report.
+    struct rg_gripper_state gripper_state;
+    // 1: a new external force report (`external_force`), as `rg_controller_set_external_force`.
+    uint8_t has_external_force;
+    // The external force report.
+    struct rg_external_force external_force;
+    // 1: a new external speed scale (`speed_scale`), as `rg_controller_set_speed_scale`.
+    uint8_t has_speed_scale;
+    // External speed scale in [0, 1].
+    double speed_scale;
+} rg_cycle_input;
 
 // One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
 typedef struct rg_planner_output {
@@ -895,7 +943,8 @@ rg_status rg_controller_frame_id(struct rg_controller *controller,
 // The desired tool pose for the grasp, `frame_T_goal`, perceived at `stamp_s` (controller
 // clock, finite and within ±1e10 s), in the frame of id `frame_id` (0 is the base frame), its
 // position within 10 m of that frame's origin. A rejected target leaves the last good one in
-// place.
+// place. A convenience: the same as the target of an `rg_controller_step` (`has_target` 1), with
+// the same rules, applied at once.
 rg_status rg_controller_set_target(struct rg_controller *controller,
                                    double stamp_s,
                                    size_t frame_id,
@@ -910,7 +959,8 @@ rg_status rg_controller_clear_target(struct rg_controller *controller);
 // [0, 10] m; on error nothing changes. Only the newest report counts (see `rg_gripper_state`
 // for what `moving` and `holding` must mean): report after every change, at least once per
 // planner period while a command is executing; a closure with no report that has stopped moving
-// within `gripper_timeout_s` of the grasp event counts as empty.
+// within `gripper_timeout_s` of the grasp event counts as empty. A convenience: the same as the
+// gripper state of an `rg_controller_step` (`has_gripper_state` 1), applied at once.
 rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
                                           const struct rg_gripper_state *state);
 
@@ -920,11 +970,13 @@ rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
 // error nothing changes. Reports older than `external_force_timeout_s` (0.1 s by default) are
 // not used: report faster than 1 / `external_force_timeout_s` (10 Hz), best once per planner
 // period (60 Hz; franka_state_controller publishes `F_ext` at 30 Hz by default). The frame is
-// the base frame: see `rg_external_force`.
+// the base frame: see `rg_external_force`. A convenience: the same as the external force of an
+// `rg_controller_step` (`has_external_force` 1), applied at once.
 rg_status rg_controller_set_external_force(struct rg_controller *controller,
                                            const struct rg_external_force *force);
 
-// External speed scale in [0, 1] (for example a person near the robot, §4.3).
+// External speed scale in [0, 1] (for example a person near the robot, §4.3). A convenience: the
+// same as the speed scale of an `rg_controller_step` (`has_speed_scale` 1), applied at once.
 rg_status rg_controller_set_speed_scale(struct rg_controller *controller, double scale);
 
 // Commands a smooth stop until `rg_controller_resume`.
@@ -934,23 +986,42 @@ rg_status rg_controller_request_stop(struct rg_controller *controller);
 rg_status rg_controller_resume(struct rg_controller *controller);
 
 // Sets the clearance query asked about the tool and the waypoints of EE⁺ (NULL callback: no
-// obstacles). `user` is passed back unchanged. How often `rg_controller_update` calls it:
-// `rg_controller_update`'s documentation.
+// obstacles). `user` is passed back unchanged. How often a cycle (`rg_controller_step`,
+// `rg_controller_update`) calls it: `rg_controller_step`'s documentation.
 rg_status rg_controller_set_clearance_callback(struct rg_controller *controller,
                                                rg_clearance_fn callback,
                                                void *user);
 
-// One planner cycle at controller time `t_s` (finite, within ±1e10 s, never decreasing) with
-// the measured joint positions `q_rad[0..n_q]` and, optionally (NULL), velocities
-// `qd_rad_s[0..n_qd]`. Each position must lie within its joint's range widened by 0.1 rad (or m;
-// `Q_RANGE_TOLERANCE`: a robot braking at its limit is measured slightly beyond it), within
-// ±1000 rad for a continuous joint; each velocity within 2 × its joint's velocity limit
-// (`MEASURED_VELOCITY_FACTOR`); else `RG_ERR_OUT_OF_RANGE`. Writes `*output` only on success; a
-// rejected cycle changes no state. The clearance callback: with `law` `RG_LAW_OURS`, called
-// exactly once in a cycle that tracks a target (at most 256 points: the tool, then the waypoints
-// of EE⁺ up to `d_max_m` plus one `waypoint_spacing_m` ahead), not at all in a rejected cycle,
-// without a target, with a stale target (older than `target_timeout_s` while the motion needs
-// it) or a stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
+// Writes an input with nothing present (no joints: set `t_s`, `q_rad`, `n_q` before a step),
+// `struct_size` set.
+rg_status rg_cycle_input_init(struct rg_cycle_input *input);
+
+// THE per-cycle call: one planner cycle with everything that arrived since the previous one
+// (`rg_cycle_input`). Every part is validated before any is applied: the measured joints (as
+// `rg_controller_update`), then each present part by the rules of its setter
+// (`rg_controller_set_target`, `_set_gripper_state`, `_set_external_force`, `_set_speed_scale`);
+// a refused input (NULL, a `struct_size` that is not this library's sizeof(rg_cycle_input):
+// `RG_ERR_INCOMPATIBLE_STRUCT`, a presence byte other than 0/1, NaN/Inf, a wrong length, an
+// unknown frame, a value out of range) changes no state and leaves `*output` unwritten. On
+// success the present parts are applied, then the cycle runs on them and writes `*output`. The
+// clearance callback is called as documented here: with `law` `RG_LAW_OURS`, exactly once in a
+// cycle that tracks a target (at most 256 points: the tool, then the waypoints of EE⁺ up to
+// `d_max_m` plus one `waypoint_spacing_m` ahead), not at all in a rejected cycle, without a
+// target, with a stale target (older than `target_timeout_s` while the motion needs it) or a
+// stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
+rg_status rg_controller_step(struct rg_controller *controller,
+                             const struct rg_cycle_input *input,
+                             struct rg_planner_output *output);
+
+// One planner cycle with the measured joints only: the same as `rg_controller_step` with
+// nothing else present (a convenience; targets and reports then come through the setters). At
+// controller time `t_s` (finite, within ±1e10 s, never decreasing) with the measured joint
+// positions `q_rad[0..n_q]` and, optionally (NULL), velocities `qd_rad_s[0..n_qd]`. Each
+// position must lie within its joint's range widened by 0.1 rad (or m; `Q_RANGE_TOLERANCE`: a
+// robot braking at its limit is measured slightly beyond it), within ±1000 rad for a continuous
+// joint; each velocity within 2 × its joint's velocity limit (`MEASURED_VELOCITY_FACTOR`); else
+// `RG_ERR_OUT_OF_RANGE`. Writes `*output` only on success; a rejected cycle changes no state.
+// The clearance callback: as `rg_controller_step`.
 rg_status rg_controller_update(struct rg_controller *controller,
                                double t_s,
                                const double *q_rad,

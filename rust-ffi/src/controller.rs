@@ -1,5 +1,6 @@
 //! The planner handle (`rg_controller`): configuration, frames, targets, the clearance
-//! callback, one `rg_controller_update` per planner period, and the paths EE⁺ / EE⁻.
+//! callback, one `rg_controller_step` per planner period (its input `rg_cycle_input`), and
+//! the paths EE⁺ / EE⁻.
 
 use super::{
     Fail, LastError, ModelAny, RG_MAX_DOF, c_bool, config_or_default, expect_len, fixed, free_handle, guarded,
@@ -7,7 +8,7 @@ use super::{
     rg_planner_output, rg_status, with_handle,
 };
 use core::ffi::{c_char, c_void};
-use reactive_grasp::controller::{Controller, FrameId, PlannerInput, PlannerOutput};
+use reactive_grasp::controller::{Controller, FrameId, PlannerInput, PlannerOutput, TargetInput};
 use reactive_grasp::error::Error;
 use reactive_grasp::pick::{ExternalForce, GripperState};
 use reactive_grasp::regulation::{ClearanceQuery, QueryFailed};
@@ -18,7 +19,7 @@ enum ControllerAny {
     D7(Box<Controller<7>>),
 }
 
-/// The planner: one `rg_controller_update` per planner period.
+/// The planner: one `rg_controller_step` per planner period.
 pub struct rg_controller {
     inner: ControllerAny,
     callback: rg_clearance_fn,
@@ -199,7 +200,8 @@ pub unsafe extern "C" fn rg_controller_frame_id(
 /// The desired tool pose for the grasp, `frame_T_goal`, perceived at `stamp_s` (controller
 /// clock, finite and within ±1e10 s), in the frame of id `frame_id` (0 is the base frame), its
 /// position within 10 m of that frame's origin. A rejected target leaves the last good one in
-/// place.
+/// place. A convenience: the same as the target of an `rg_controller_step` (`has_target` 1), with
+/// the same rules, applied at once.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_target(
     controller: *mut rg_controller,
@@ -230,23 +232,31 @@ pub unsafe extern "C" fn rg_controller_clear_target(controller: *mut rg_controll
 /// [0, 10] m; on error nothing changes. Only the newest report counts (see `rg_gripper_state`
 /// for what `moving` and `holding` must mean): report after every change, at least once per
 /// planner period while a command is executing; a closure with no report that has stopped moving
-/// within `gripper_timeout_s` of the grasp event counts as empty.
+/// within `gripper_timeout_s` of the grasp event counts as empty. A convenience: the same as the
+/// gripper state of an `rg_controller_step` (`has_gripper_state` 1), applied at once.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_gripper_state(
     controller: *mut rg_controller,
     state: *const rg_gripper_state,
 ) -> rg_status {
     with_handle(controller, |c| {
-        let s = ref_in!(state, "state");
-        let g = GripperState {
-            stamp_s: s.stamp_s,
-            width_m: s.width_m,
-            moving: c_bool(s.moving, "rg_gripper_state.moving (0 or 1)")?,
-            holding: c_bool(s.holding, "rg_gripper_state.holding (0 or 1)")?,
-        };
+        let g = gripper_state_in(ref_in!(state, "state"))?;
         with_controller!(c, ctl => ctl.set_gripper_state(&g)?);
         Ok(())
     })
+}
+
+fn gripper_state_in(s: &rg_gripper_state) -> Result<GripperState, Fail> {
+    Ok(GripperState {
+        stamp_s: s.stamp_s,
+        width_m: s.width_m,
+        moving: c_bool(s.moving, "rg_gripper_state.moving (0 or 1)")?,
+        holding: c_bool(s.holding, "rg_gripper_state.holding (0 or 1)")?,
+    })
+}
+
+fn external_force_in(f: &rg_external_force) -> ExternalForce {
+    ExternalForce { stamp_s: f.stamp_s, base_force_n: nalgebra::Vector3::from(f.base_force_n) }
 }
 
 /// Reports the external force on the tool (the pick's compliant closure: once in contact
@@ -255,21 +265,22 @@ pub unsafe extern "C" fn rg_controller_set_gripper_state(
 /// error nothing changes. Reports older than `external_force_timeout_s` (0.1 s by default) are
 /// not used: report faster than 1 / `external_force_timeout_s` (10 Hz), best once per planner
 /// period (60 Hz; franka_state_controller publishes `F_ext` at 30 Hz by default). The frame is
-/// the base frame: see `rg_external_force`.
+/// the base frame: see `rg_external_force`. A convenience: the same as the external force of an
+/// `rg_controller_step` (`has_external_force` 1), applied at once.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_external_force(
     controller: *mut rg_controller,
     force: *const rg_external_force,
 ) -> rg_status {
     with_handle(controller, |c| {
-        let f = ref_in!(force, "force");
-        let f = ExternalForce { stamp_s: f.stamp_s, base_force_n: nalgebra::Vector3::from(f.base_force_n) };
+        let f = external_force_in(ref_in!(force, "force"));
         with_controller!(c, ctl => ctl.set_external_force(&f)?);
         Ok(())
     })
 }
 
-/// External speed scale in [0, 1] (for example a person near the robot, §4.3).
+/// External speed scale in [0, 1] (for example a person near the robot, §4.3). A convenience: the
+/// same as the speed scale of an `rg_controller_step` (`has_speed_scale` 1), applied at once.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_speed_scale(controller: *mut rg_controller, scale: f64) -> rg_status {
     with_handle(controller, |c| {
@@ -297,8 +308,8 @@ pub unsafe extern "C" fn rg_controller_resume(controller: *mut rg_controller) ->
 }
 
 /// Sets the clearance query asked about the tool and the waypoints of EE⁺ (NULL callback: no
-/// obstacles). `user` is passed back unchanged. How often `rg_controller_update` calls it:
-/// `rg_controller_update`'s documentation.
+/// obstacles). `user` is passed back unchanged. How often a cycle (`rg_controller_step`,
+/// `rg_controller_update`) calls it: `rg_controller_step`'s documentation.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_clearance_callback(
     controller: *mut rg_controller,
@@ -312,17 +323,159 @@ pub unsafe extern "C" fn rg_controller_set_clearance_callback(
     })
 }
 
-/// One planner cycle at controller time `t_s` (finite, within ±1e10 s, never decreasing) with
-/// the measured joint positions `q_rad[0..n_q]` and, optionally (NULL), velocities
-/// `qd_rad_s[0..n_qd]`. Each position must lie within its joint's range widened by 0.1 rad (or m;
-/// `Q_RANGE_TOLERANCE`: a robot braking at its limit is measured slightly beyond it), within
-/// ±1000 rad for a continuous joint; each velocity within 2 × its joint's velocity limit
-/// (`MEASURED_VELOCITY_FACTOR`); else `RG_ERR_OUT_OF_RANGE`. Writes `*output` only on success; a
-/// rejected cycle changes no state. The clearance callback: with `law` `RG_LAW_OURS`, called
-/// exactly once in a cycle that tracks a target (at most 256 points: the tool, then the waypoints
-/// of EE⁺ up to `d_max_m` plus one `waypoint_spacing_m` ahead), not at all in a rejected cycle,
-/// without a target, with a stale target (older than `target_timeout_s` while the motion needs
-/// it) or a stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
+/// One planner cycle's input, for `rg_controller_step`: the measured joints and time, and
+/// whatever else arrived since the previous cycle, each part present when its `has_` byte is 1
+/// (0: absent, the controller keeps its last value; any other byte is refused with
+/// `RG_ERR_OUT_OF_RANGE` naming the field). Start from `rg_cycle_input_init`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct rg_cycle_input {
+    /// sizeof(rg_cycle_input) as the caller was compiled with (`rg_cycle_input_init` sets it).
+    pub struct_size: usize,
+    /// Controller time (finite, within ±1e10 s, never decreasing).
+    pub t_s: f64,
+    /// The measured joint positions, `n_q` of them (the model's DoF).
+    pub q_rad: *const f64,
+    /// Length of `q_rad`.
+    pub n_q: usize,
+    /// The measured joint velocities, `n_qd` of them (the model's DoF), or NULL (not measured).
+    pub qd_rad_s: *const f64,
+    /// Length of `qd_rad_s` (unread when it is NULL).
+    pub n_qd: usize,
+    /// 1: a new target perception (the `target_` fields), as `rg_controller_set_target`.
+    pub has_target: u8,
+    /// The target's perception time (controller clock).
+    pub target_stamp_s: f64,
+    /// The frame of the target's pose, an id from `rg_controller_add_frame` (0: the base frame).
+    pub target_frame_id: usize,
+    /// The desired tool position for the grasp in the target's frame.
+    pub target_frame_T_goal_position_m: [f64; 3],
+    /// The desired tool orientation for the grasp in the target's frame, a unit quaternion.
+    pub target_frame_T_goal_quat_xyzw: [f64; 4],
+    /// 1: a new gripper report (`gripper_state`), as `rg_controller_set_gripper_state`.
+    pub has_gripper_state: u8,
+    /// The gripper report.
+    pub gripper_state: rg_gripper_state,
+    /// 1: a new external force report (`external_force`), as `rg_controller_set_external_force`.
+    pub has_external_force: u8,
+    /// The external force report.
+    pub external_force: rg_external_force,
+    /// 1: a new external speed scale (`speed_scale`), as `rg_controller_set_speed_scale`.
+    pub has_speed_scale: u8,
+    /// External speed scale in [0, 1].
+    pub speed_scale: f64,
+}
+
+impl rg_cycle_input {
+    /// The optional parts, converted (presence bytes and the gripper's booleans checked); the
+    /// controller validates the values.
+    fn news<const N: usize>(&self, measured: PlannerInput<N>) -> Result<PlannerInput<N>, Fail> {
+        let target = if c_bool(self.has_target, "rg_cycle_input.has_target (0 or 1)")? {
+            let frame_T_goal = Transform::from_position_quaternion(
+                self.target_frame_T_goal_position_m,
+                self.target_frame_T_goal_quat_xyzw,
+            )?;
+            Some(TargetInput { stamp_s: self.target_stamp_s, frame: self.target_frame_id, frame_T_goal })
+        } else {
+            None
+        };
+        let gripper = match c_bool(self.has_gripper_state, "rg_cycle_input.has_gripper_state (0 or 1)")? {
+            true => Some(gripper_state_in(&self.gripper_state)?),
+            false => None,
+        };
+        let external_force = c_bool(self.has_external_force, "rg_cycle_input.has_external_force (0 or 1)")?
+            .then(|| external_force_in(&self.external_force));
+        let speed_scale =
+            c_bool(self.has_speed_scale, "rg_cycle_input.has_speed_scale (0 or 1)")?.then_some(self.speed_scale);
+        Ok(PlannerInput { target, gripper, external_force, speed_scale, ..measured })
+    }
+}
+
+/// Writes an input with nothing present (no joints: set `t_s`, `q_rad`, `n_q` before a step),
+/// `struct_size` set.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_cycle_input_init(input: *mut rg_cycle_input) -> rg_status {
+    guarded(|| {
+        let out = ref_out!(input, "input");
+        let zero_gripper = rg_gripper_state { stamp_s: 0.0, width_m: 0.0, moving: 0, holding: 0 };
+        *out = rg_cycle_input {
+            struct_size: core::mem::size_of::<rg_cycle_input>(),
+            t_s: 0.0,
+            q_rad: core::ptr::null(),
+            n_q: 0,
+            qd_rad_s: core::ptr::null(),
+            n_qd: 0,
+            has_target: 0,
+            target_stamp_s: 0.0,
+            target_frame_id: 0,
+            target_frame_T_goal_position_m: [0.0; 3],
+            target_frame_T_goal_quat_xyzw: [0.0, 0.0, 0.0, 1.0],
+            has_gripper_state: 0,
+            gripper_state: zero_gripper,
+            has_external_force: 0,
+            external_force: rg_external_force { stamp_s: 0.0, base_force_n: [0.0; 3] },
+            has_speed_scale: 0,
+            speed_scale: 1.0,
+        };
+        Ok(())
+    })
+}
+
+/// THE per-cycle call: one planner cycle with everything that arrived since the previous one
+/// (`rg_cycle_input`). Every part is validated before any is applied: the measured joints (as
+/// `rg_controller_update`), then each present part by the rules of its setter
+/// (`rg_controller_set_target`, `_set_gripper_state`, `_set_external_force`, `_set_speed_scale`);
+/// a refused input (NULL, a `struct_size` that is not this library's sizeof(rg_cycle_input):
+/// `RG_ERR_INCOMPATIBLE_STRUCT`, a presence byte other than 0/1, NaN/Inf, a wrong length, an
+/// unknown frame, a value out of range) changes no state and leaves `*output` unwritten. On
+/// success the present parts are applied, then the cycle runs on them and writes `*output`. The
+/// clearance callback is called as documented here: with `law` `RG_LAW_OURS`, exactly once in a
+/// cycle that tracks a target (at most 256 points: the tool, then the waypoints of EE⁺ up to
+/// `d_max_m` plus one `waypoint_spacing_m` ahead), not at all in a rejected cycle, without a
+/// target, with a stale target (older than `target_timeout_s` while the motion needs it) or a
+/// stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rg_controller_step(
+    controller: *mut rg_controller,
+    input: *const rg_cycle_input,
+    output: *mut rg_planner_output,
+) -> rg_status {
+    fn run<const N: usize>(
+        ctl: &mut Controller<N>,
+        query: &mut CallbackQuery,
+        input: &rg_cycle_input,
+        q: &[f64],
+        qd: Option<&[f64]>,
+    ) -> Result<rg_planner_output, Fail> {
+        let input = input.news(measured::<N>(input.t_s, q, qd)?)?;
+        cycle(ctl, query, &input)
+    }
+    with_handle(controller, |c| {
+        let i = ref_in!(input, "input");
+        if i.struct_size != core::mem::size_of::<rg_cycle_input>() {
+            return Err(Fail::msg(
+                rg_status::RG_ERR_INCOMPATIBLE_STRUCT,
+                "rg_cycle_input.struct_size differs from this library's sizeof(rg_cycle_input): call rg_cycle_input_init",
+            ));
+        }
+        let (q, qd) = joints_in(c.dof(), i.q_rad, i.n_q, i.qd_rad_s, i.n_qd)?;
+        let out = ref_out!(output, "output");
+        let mut query = CallbackQuery { callback: c.callback, user: c.user };
+        let result = with_controller!(c, ctl => run(ctl, &mut query, i, q, qd)?);
+        *out = result;
+        Ok(())
+    })
+}
+
+/// One planner cycle with the measured joints only: the same as `rg_controller_step` with
+/// nothing else present (a convenience; targets and reports then come through the setters). At
+/// controller time `t_s` (finite, within ±1e10 s, never decreasing) with the measured joint
+/// positions `q_rad[0..n_q]` and, optionally (NULL), velocities `qd_rad_s[0..n_qd]`. Each
+/// position must lie within its joint's range widened by 0.1 rad (or m; `Q_RANGE_TOLERANCE`: a
+/// robot braking at its limit is measured slightly beyond it), within ±1000 rad for a continuous
+/// joint; each velocity within 2 × its joint's velocity limit (`MEASURED_VELOCITY_FACTOR`); else
+/// `RG_ERR_OUT_OF_RANGE`. Writes `*output` only on success; a rejected cycle changes no state.
+/// The clearance callback: as `rg_controller_step`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_update(
     controller: *mut rg_controller,
@@ -340,29 +493,52 @@ pub unsafe extern "C" fn rg_controller_update(
         q: &[f64],
         qd: Option<&[f64]>,
     ) -> Result<rg_planner_output, Fail> {
-        let q_rad: [f64; N] = fixed(q, "q_rad")?;
-        let qd_rad_s = match qd {
-            Some(v) => Some(fixed::<N>(v, "qd_rad_s")?),
-            None => None,
-        };
-        let mut out = PlannerOutput::<N>::default();
-        ctl.update(&PlannerInput::measured(t_s, q_rad, qd_rad_s), query, &mut out)?;
-        Ok(convert_output(&out))
+        cycle(ctl, query, &measured::<N>(t_s, q, qd)?)
     }
     with_handle(controller, |c| {
-        let dof = c.dof();
-        expect_len(n_q, dof, "q_rad")?;
-        if !qd_rad_s.is_null() {
-            expect_len(n_qd, dof, "qd_rad_s")?;
-        }
-        let q = slice_in!(q_rad, n_q, "q_rad");
-        let qd = opt_slice_in!(qd_rad_s, n_qd, "qd_rad_s");
+        let (q, qd) = joints_in(c.dof(), q_rad, n_q, qd_rad_s, n_qd)?;
         let out = ref_out!(output, "output");
         let mut query = CallbackQuery { callback: c.callback, user: c.user };
         let result = with_controller!(c, ctl => run(ctl, &mut query, t_s, q, qd)?);
         *out = result;
         Ok(())
     })
+}
+
+/// The measured joints from C: lengths checked against the DoF before any slice is formed.
+fn joints_in<'a>(
+    dof: usize,
+    q_rad: *const f64,
+    n_q: usize,
+    qd_rad_s: *const f64,
+    n_qd: usize,
+) -> Result<(&'a [f64], Option<&'a [f64]>), Fail> {
+    expect_len(n_q, dof, "q_rad")?;
+    if !qd_rad_s.is_null() {
+        expect_len(n_qd, dof, "qd_rad_s")?;
+    }
+    let q = slice_in!(q_rad, n_q, "q_rad");
+    let qd = opt_slice_in!(qd_rad_s, n_qd, "qd_rad_s");
+    Ok((q, qd))
+}
+
+fn measured<const N: usize>(t_s: f64, q: &[f64], qd: Option<&[f64]>) -> Result<PlannerInput<N>, Fail> {
+    let q_rad: [f64; N] = fixed(q, "q_rad")?;
+    let qd_rad_s = match qd {
+        Some(v) => Some(fixed::<N>(v, "qd_rad_s")?),
+        None => None,
+    };
+    Ok(PlannerInput::measured(t_s, q_rad, qd_rad_s))
+}
+
+fn cycle<const N: usize>(
+    ctl: &mut Controller<N>,
+    query: &mut CallbackQuery,
+    input: &PlannerInput<N>,
+) -> Result<rg_planner_output, Fail> {
+    let mut out = PlannerOutput::<N>::default();
+    ctl.update(input, query, &mut out)?;
+    Ok(convert_output(&out))
 }
 
 fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {

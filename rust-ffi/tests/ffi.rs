@@ -533,3 +533,157 @@ fn overflowing_sizes_are_errors_and_write_nothing_to_stderr() {
     assert!(stdout.contains("1 passed"), "the child did not run the cases:\n{stdout}");
     assert!(out.stderr.is_empty(), "the library wrote to stderr:\n{}", String::from_utf8_lossy(&out.stderr));
 }
+
+fn cycle_input(t_s: f64, q: &[f64; 7]) -> rg_cycle_input {
+    let mut i = unsafe { core::mem::zeroed::<rg_cycle_input>() };
+    assert_eq!(unsafe { rg_cycle_input_init(&mut i) }, rg_status::RG_OK);
+    assert_eq!(i.struct_size, core::mem::size_of::<rg_cycle_input>());
+    (i.t_s, i.q_rad, i.n_q) = (t_s, q.as_ptr(), 7);
+    i
+}
+
+fn with_target(mut i: rg_cycle_input, stamp_s: f64, frame_id: usize, position_m: [f64; 3]) -> rg_cycle_input {
+    i.has_target = 1;
+    (i.target_stamp_s, i.target_frame_id) = (stamp_s, frame_id);
+    i.target_frame_T_goal_position_m = position_m;
+    i.target_frame_T_goal_quat_xyzw = [1.0, 0.0, 0.0, 0.0];
+    i
+}
+
+#[test]
+fn a_step_validates_every_part_of_its_input_before_applying_any() {
+    let m = panda_model();
+    let mut c = null_mut();
+    assert_eq!(unsafe { rg_controller_new(m, null(), &mut c) }, rg_status::RG_OK);
+    let q = PANDA_Q_READY_RAD;
+    let mut out: rg_planner_output = unsafe { core::mem::zeroed() };
+    out.alpha_m_s = 123.0;
+    let good = with_target(cycle_input(1.0, &q), 1.0, 0, [0.5, 0.0, 0.2]);
+    let nan_force = rg_external_force { stamp_s: 1.0, base_force_n: [0.0, f64::NAN, 0.0] };
+    let refused: Vec<(rg_cycle_input, rg_status, &str)> = vec![
+        (
+            rg_cycle_input { has_external_force: 1, external_force: nan_force, ..good },
+            rg_status::RG_ERR_NON_FINITE,
+            "base_force_n",
+        ),
+        (
+            rg_cycle_input { struct_size: good.struct_size - 8, ..good },
+            rg_status::RG_ERR_INCOMPATIBLE_STRUCT,
+            "rg_cycle_input.struct_size",
+        ),
+        (rg_cycle_input { struct_size: usize::MAX, ..good }, rg_status::RG_ERR_INCOMPATIBLE_STRUCT, "struct_size"),
+        (
+            rg_cycle_input { has_target: 2, ..good },
+            rg_status::RG_ERR_OUT_OF_RANGE,
+            "rg_cycle_input.has_target (0 or 1) = 2",
+        ),
+        (
+            rg_cycle_input { has_gripper_state: 0x80, ..good },
+            rg_status::RG_ERR_OUT_OF_RANGE,
+            "rg_cycle_input.has_gripper_state (0 or 1) = 128",
+        ),
+        (rg_cycle_input { has_external_force: 2, ..good }, rg_status::RG_ERR_OUT_OF_RANGE, "has_external_force"),
+        (rg_cycle_input { has_speed_scale: 0xff, ..good }, rg_status::RG_ERR_OUT_OF_RANGE, "has_speed_scale"),
+        (
+            rg_cycle_input { has_speed_scale: 1, speed_scale: f64::NAN, ..good },
+            rg_status::RG_ERR_NON_FINITE,
+            "speed scale",
+        ),
+        (
+            rg_cycle_input { has_speed_scale: 1, speed_scale: 1.5, ..good },
+            rg_status::RG_ERR_OUT_OF_RANGE,
+            "speed scale",
+        ),
+        (
+            rg_cycle_input {
+                has_gripper_state: 1,
+                gripper_state: rg_gripper_state { stamp_s: 1.0, width_m: 0.05, moving: 0, holding: 2 },
+                ..good
+            },
+            rg_status::RG_ERR_OUT_OF_RANGE,
+            "rg_gripper_state.holding",
+        ),
+        (with_target(good, 1.0, 7, [0.5, 0.0, 0.2]), rg_status::RG_ERR_UNKNOWN_FRAME, "frame"),
+        (with_target(good, f64::NAN, 0, [0.5, 0.0, 0.2]), rg_status::RG_ERR_NON_FINITE, "stamp_s"),
+        (with_target(good, 1.0, 0, [0.5, f64::NAN, 0.2]), rg_status::RG_ERR_NON_FINITE, "position_m"),
+        (rg_cycle_input { n_q: 6, ..good }, rg_status::RG_ERR_WRONG_LENGTH, "q_rad"),
+        (rg_cycle_input { q_rad: null(), ..good }, rg_status::RG_ERR_NULL_POINTER, "q_rad is NULL"),
+        (rg_cycle_input { qd_rad_s: q.as_ptr(), n_qd: 8, ..good }, rg_status::RG_ERR_WRONG_LENGTH, "qd_rad_s"),
+        (rg_cycle_input { t_s: f64::INFINITY, ..good }, rg_status::RG_ERR_NON_FINITE, "t_s"),
+    ];
+    for (k, (input, status, message)) in refused.iter().enumerate() {
+        assert_eq!(unsafe { rg_controller_step(c, input, &mut out) }, *status, "case {k}: {}", last_error(c));
+        assert!(last_error(c).contains(message), "case {k}: {:?} lacks {message:?}", last_error(c));
+        assert_eq!(out.alpha_m_s, 123.0, "case {k} wrote the output");
+    }
+    assert_eq!(unsafe { rg_controller_step(c, null(), &mut out) }, rg_status::RG_ERR_NULL_POINTER);
+    assert_eq!(unsafe { rg_controller_step(c, &good, null_mut()) }, rg_status::RG_ERR_NULL_POINTER);
+    assert_eq!(unsafe { rg_controller_step(null_mut(), &good, &mut out) }, rg_status::RG_ERR_NULL_POINTER);
+    assert_eq!(unsafe { rg_cycle_input_init(null_mut()) }, rg_status::RG_ERR_NULL_POINTER);
+    // Nothing was applied and the clock did not advance: an earlier cycle is accepted, idle.
+    let idle = cycle_input(0.5, &q);
+    assert_eq!(unsafe { rg_controller_step(c, &idle, &mut out) }, rg_status::RG_OK);
+    assert_eq!(out.phase, i32::from(Phase::Idle));
+    assert_eq!(out.stop_reason, i32::from(StopReason::NoTarget));
+    // The valid input is applied and the cycle runs on it.
+    assert_eq!(unsafe { rg_controller_step(c, &good, &mut out) }, rg_status::RG_OK, "{}", last_error(c));
+    assert_ne!(out.phase, i32::from(Phase::Idle));
+    let p = tool_pose(&panda(), &q).translation_m;
+    let d = ((0.5 - p[0]).powi(2) + p[1].powi(2) + (0.2 - p[2]).powi(2)).sqrt();
+    assert!((out.distance_to_target_m - d).abs() < 1e-12);
+    unsafe {
+        rg_controller_free(c);
+        rg_model_free(m);
+    }
+}
+
+/// A step with every part present and the setters followed by `rg_controller_update` drive two
+/// controllers identically.
+#[test]
+fn a_step_equals_the_setters_then_an_update() {
+    let m = panda_model();
+    let (mut a, mut b) = (null_mut(), null_mut());
+    unsafe {
+        assert_eq!(rg_controller_new(m, null(), &mut a), rg_status::RG_OK);
+        assert_eq!(rg_controller_new(m, null(), &mut b), rg_status::RG_OK);
+    }
+    let mut q = PANDA_Q_READY_RAD;
+    let qd = [0.0; 7];
+    let (mut out_a, mut out_b): (rg_planner_output, rg_planner_output) = unsafe { core::mem::zeroed() };
+    for k in 0..120 {
+        let t = k as f64 / 60.0;
+        let mut i = with_target(cycle_input(t, &q), t, 0, [0.5, -0.2 + 0.05 * t, 0.15]);
+        (i.qd_rad_s, i.n_qd) = (qd.as_ptr(), 7);
+        i.has_gripper_state = 1;
+        i.gripper_state = rg_gripper_state { stamp_s: t, width_m: 0.08, moving: 0, holding: 0 };
+        i.has_external_force = 1;
+        i.external_force = rg_external_force { stamp_s: t, base_force_n: [0.0, 0.0, -0.5] };
+        i.has_speed_scale = 1;
+        i.speed_scale = 0.75;
+        unsafe {
+            assert_eq!(rg_controller_step(a, &i, &mut out_a), rg_status::RG_OK, "{}", last_error(a));
+            let (p, quat) = (i.target_frame_T_goal_position_m, i.target_frame_T_goal_quat_xyzw);
+            assert_eq!(rg_controller_set_target(b, t, 0, p.as_ptr(), quat.as_ptr()), rg_status::RG_OK);
+            assert_eq!(rg_controller_set_gripper_state(b, &i.gripper_state), rg_status::RG_OK);
+            assert_eq!(rg_controller_set_external_force(b, &i.external_force), rg_status::RG_OK);
+            assert_eq!(rg_controller_set_speed_scale(b, 0.75), rg_status::RG_OK);
+            assert_eq!(rg_controller_update(b, t, q.as_ptr(), 7, qd.as_ptr(), 7, &mut out_b), rg_status::RG_OK);
+        }
+        assert_eq!(out_a.qd_setpoint_rad_s, out_b.qd_setpoint_rad_s, "cycle {k}");
+        assert_eq!(
+            (out_a.phase, out_a.gripper_command, out_a.attempt),
+            (out_b.phase, out_b.gripper_command, out_b.attempt)
+        );
+        assert_eq!(out_a.distance_to_target_m.to_bits(), out_b.distance_to_target_m.to_bits());
+        assert_eq!(out_a.velocity_scale.to_bits(), out_b.velocity_scale.to_bits());
+        for (qi, v) in q.iter_mut().zip(out_a.qd_setpoint_rad_s) {
+            *qi += v / 60.0;
+        }
+    }
+    assert!(out_a.velocity_scale <= 0.75);
+    unsafe {
+        rg_controller_free(a);
+        rg_controller_free(b);
+        rg_model_free(m);
+    }
+}
