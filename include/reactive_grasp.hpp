@@ -5,8 +5,8 @@
  *   auto model = reactive_grasp::Model::panda();
  *   reactive_grasp::Controller controller(model);                 // default Config
  *   reactive_grasp::Interpolator stream(model, q_rad);             // at rest at q_rad
- *   controller.set_target(t_s, reactive_grasp::base_frame, base_T_goal);
- *   auto out = controller.update(t_s, q_rad);                      // one planner cycle
+ *   auto out = controller.step(reactive_grasp::CycleInput(t_s, q_rad)   // one planner cycle
+ *                                  .target(stamp_s, reactive_grasp::base_frame, base_T_goal));
  *   stream.set_setpoint(out);                                      // then, at 1 kHz:
  *   if (!stream.sample(qd_rad_s)) { ... }                          // noexcept, no allocation
  *
@@ -597,7 +597,63 @@ class Model {
   std::size_t dof_ = 0;
 };
 
-/// The planner: call `update` once per planner period (60 Hz by default).
+/// One planner cycle's input (`rg_cycle_input`, `struct_size` set by `rg_cycle_input_init`): the
+/// measured joints and time, and each part that arrived since the previous cycle (absent parts
+/// keep the controller's last value). The joint spans are referenced, not copied: they must
+/// outlive the `Controller::step` call the input is passed to.
+class CycleInput {
+ public:
+  CycleInput(double t_s, Span<const double> q_rad) noexcept : input_{} {
+    (void)rg_cycle_input_init(&input_);
+    input_.t_s = t_s;
+    input_.q_rad = q_rad.data();
+    input_.n_q = q_rad.size();
+  }
+  /// The measured joint velocities (dof entries).
+  CycleInput& velocities(Span<const double> qd_rad_s) noexcept {
+    input_.qd_rad_s = qd_rad_s.data();
+    input_.n_qd = qd_rad_s.size();
+    return *this;
+  }
+  /// A new target perception: the desired tool pose `frame_T_goal` perceived at `stamp_s` in `frame`.
+  CycleInput& target(double stamp_s, FrameId frame, const Pose& frame_T_goal) noexcept {
+    input_.has_target = 1;
+    input_.target_stamp_s = stamp_s;
+    input_.target_frame_id = frame;
+    for (std::size_t k = 0; k < 3; ++k) input_.target_frame_T_goal_position_m[k] = frame_T_goal.position_m[k];
+    for (std::size_t k = 0; k < 4; ++k) input_.target_frame_T_goal_quat_xyzw[k] = frame_T_goal.quat_xyzw[k];
+    return *this;
+  }
+  template <class T, class = std::enable_if_t<PoseConversion<T>::value>>
+  CycleInput& target(double stamp_s, FrameId frame, const T& frame_T_goal) noexcept {
+    return target(stamp_s, frame, PoseConversion<T>::to_pose(frame_T_goal));
+  }
+  /// A new gripper report.
+  CycleInput& gripper_state(const GripperState& state) noexcept {
+    input_.has_gripper_state = 1;
+    input_.gripper_state = state;
+    return *this;
+  }
+  /// A new external force report (base frame, the force on the robot).
+  CycleInput& external_force(const ExternalForce& force) noexcept {
+    input_.has_external_force = 1;
+    input_.external_force = force;
+    return *this;
+  }
+  /// A new external speed scale in [0, 1].
+  CycleInput& speed_scale(double scale) noexcept {
+    input_.has_speed_scale = 1;
+    input_.speed_scale = scale;
+    return *this;
+  }
+  const rg_cycle_input& c() const noexcept { return input_; }
+  rg_cycle_input& c() noexcept { return input_; }
+
+ private:
+  rg_cycle_input input_;
+};
+
+/// The planner: call `step` once per planner period (60 Hz by default).
 class Controller {
  public:
   /// A controller for `model` (copied) with `config` (NULL: the defaults).
@@ -655,7 +711,8 @@ class Controller {
     return value_or_throw(try_frame_id(name.c_str()), "rg_controller_frame_id");
   }
 
-  // Target and commands.
+  // Target and commands. The setters apply one part of a cycle's input at once, by the same
+  // rules as `step` (conveniences: `CycleInput` carries them all in one call).
   /// The desired tool pose `frame_T_goal` perceived at `stamp_s` (controller clock) in frame
   /// `frame`. A rejected target leaves the last good one in place.
   Status try_set_target(double stamp_s, FrameId frame, const Pose& frame_T_goal) noexcept {
@@ -717,8 +774,20 @@ class Controller {
   void clear_clearance() { check(try_clear_clearance(), "rg_controller_set_clearance_callback"); }
 
   // The planner cycle.
-  /// One planner cycle at controller time `t_s` with the measured joint positions `q_rad`
-  /// and, optionally, velocities `qd_rad_s` (dof entries each). Writes `out` only on success.
+  /// One planner cycle with everything that arrived since the previous one: every part of
+  /// `input` is validated before any is applied (a refused input changes nothing). Writes `out`
+  /// only on success.
+  Status try_step(const CycleInput& input, PlannerOutput& out) noexcept {
+    return status(rg_controller_step(get(), &input.c(), &out));
+  }
+  PlannerOutput step(const CycleInput& input) {
+    PlannerOutput out;
+    check(try_step(input, out), "rg_controller_step");
+    return out;
+  }
+  /// A `step` with the measured joints only (the setters above are the same with their part
+  /// only): at controller time `t_s` with the measured joint positions `q_rad` and,
+  /// optionally, velocities `qd_rad_s` (dof entries each). Writes `out` only on success.
   Status try_update(double t_s, Span<const double> q_rad, PlannerOutput& out) noexcept {
     return status(rg_controller_update(get(), t_s, q_rad.data(), q_rad.size(), nullptr, 0, &out));
   }

@@ -291,6 +291,25 @@ int main(void) {
   CHECK_OK(rg_controller_clear_target(ctl));
   CHECK_OK(rg_controller_update(ctl, 21 / 60.0, q, 7, qd, 7, &out));
   CHECK(out.phase == RG_PHASE_IDLE && out.stop_reason == RG_STOP_NO_TARGET);
+  {
+    /* The per-cycle call: the joints and a new target in one input. */
+    rg_cycle_input input;
+    CHECK_OK(rg_cycle_input_init(&input));
+    CHECK(input.struct_size == sizeof input && input.has_target == 0 && input.q_rad == NULL);
+    input.t_s = 22 / 60.0;
+    input.q_rad = q;
+    input.n_q = 7;
+    input.has_target = 1;
+    input.target_stamp_s = 22 / 60.0;
+    input.target_frame_id = frame;
+    memcpy(input.target_frame_T_goal_position_m, goal, sizeof goal);
+    memcpy(input.target_frame_T_goal_quat_xyzw, down_q, sizeof input.target_frame_T_goal_quat_xyzw);
+    CHECK_OK(rg_controller_step(ctl, &input, &out));
+    CHECK(out.phase != RG_PHASE_IDLE && out.stop_reason == RG_STOP_NONE);
+    input.has_speed_scale = 2;
+    CHECK(rg_controller_step(ctl, &input, &out) == RG_ERR_OUT_OF_RANGE);
+    CHECK(strstr(rg_controller_last_error(ctl), "has_speed_scale") != NULL);
+  }
 
   CHECK_OK(rg_interpolator_request_stop(it));
   for (k = 0; k < 500; ++k) {

@@ -18,6 +18,7 @@
 // Built and run by ctest in build/ and under ASan + UBSan in build-sanitize/ (scripts/test.sh).
 //
 //   rg_fuzz_abi [--seed N] [--iterations N per thread] [--threads N]
+#include <algorithm>
 #include <atomic>
 #include <cfloat>
 #include <cmath>
@@ -251,7 +252,8 @@ void run(std::uint64_t seed, long iterations) {
     return;
   }
   const std::size_t n_params = rg_config_param_count();
-  double t_clock = 0.0;  // the normal cycles' clock: after every accepted time
+  double t_clock = 0.0;      // the normal cycles' clock: after every accepted time
+  std::size_t n_frames = 1;  // the frames registered on `ctl` (ids below it), the base frame first
   double blocked_clearance = 0.01;
   const double down[4] = {1.0, 0.0, 0.0, 0.0};
   const double goal[3] = {0.5, 0.1, 0.3};
@@ -297,7 +299,7 @@ void run(std::uint64_t seed, long iterations) {
   };
 
   for (long it = 0; it < iterations; ++it) {
-    const int fn = static_cast<int>(r.below(37));
+    const int fn = static_cast<int>(r.below(38));
     switch (fn) {
       case 0: {  // rg_controller_update
         double q[7], qd[7];
@@ -347,8 +349,9 @@ void run(std::uint64_t seed, long iterations) {
         const std::string name = "f" + std::to_string(it);
         const rg_status s = rg_controller_add_frame(ctl, null_n ? nullptr : name.c_str(), null_p ? nullptr : p, quat,
                                                     null_id ? nullptr : &id);
-        if (!check("rg_controller_add_frame", s, null_n || null_p || null_id, rg_controller_last_error(ctl)) &&
-            !is_canary(id))
+        if (check("rg_controller_add_frame", s, null_n || null_p || null_id, rg_controller_last_error(ctl)))
+          n_frames = std::max(n_frames, id + 1);
+        else if (!is_canary(id))
           fail("rg_controller_add_frame", "a failed call wrote the id");
         break;
       }
@@ -769,6 +772,77 @@ void run(std::uint64_t seed, long iterations) {
           }
         } else if (!buf.untouched() || !is_canary(count)) {
           fail("rg_interpolator_preview", "a failed call wrote its output");
+        }
+        break;
+      }
+      case 36: {  // rg_controller_step with a hostile rg_cycle_input
+        double q[7], qd[7], p[3], quat[4];
+        std::memcpy(q, q_ready, sizeof q);
+        for (int i = 0; i < 7; ++i) {
+          if (r.chance(0.1)) q[i] = hostile(r, -3.0, 3.0);
+          qd[i] = r.chance(0.2) ? hostile(r, -3.0, 3.0) : 0.0;
+        }
+        std::memcpy(p, goal, sizeof p);
+        if (r.chance(0.3)) hostile_vec(p, 3, -1.0, 1.0);
+        hostile_quat(quat);
+        rg_cycle_input in;
+        fill_canary(in);
+        rg_cycle_input_init(&in);
+        // A presence byte as C may leave it: only 0 and 1 may be accepted.
+        const auto flag = [&]() { return static_cast<uint8_t>(r.chance(0.1) ? r.below(256) : r.chance(0.5)); };
+        bool bad = false;
+        if (r.chance(0.05)) {
+          in.struct_size = r.chance(0.5) ? r.below(2000) : (r.chance(0.5) ? sizeof in + 8 : std::size_t{1} << 40);
+          bad = in.struct_size != sizeof in;
+        }
+        in.t_s = r.chance(0.8) ? t_clock + 1.0 / 60.0 : hostile(r, -10.0, 1e4);
+        const bool null_q = r.chance(0.05), with_qd = r.chance(0.5);
+        in.q_rad = null_q ? nullptr : q;
+        in.n_q = hostile_len(r, 7);
+        in.qd_rad_s = with_qd ? qd : nullptr;
+        in.n_qd = hostile_len(r, 7);
+        bad = bad || in.n_q != 7 || (with_qd && in.n_qd != 7);
+        in.has_target = flag();
+        in.target_stamp_s = r.chance(0.7) ? in.t_s : hostile(r, -10.0, 1e4);
+        in.target_frame_id = r.chance(0.8) ? 0 : hostile_len(r, 1);
+        std::memcpy(in.target_frame_T_goal_position_m, p, sizeof p);
+        std::memcpy(in.target_frame_T_goal_quat_xyzw, quat, sizeof quat);
+        in.has_gripper_state = flag();
+        in.gripper_state.stamp_s = r.chance(0.7) ? in.t_s : hostile(r, -10.0, 1e4);
+        in.gripper_state.width_m = hostile(r, 0.0, 0.08);
+        in.gripper_state.moving = flag();
+        in.gripper_state.holding = flag();
+        in.has_external_force = flag();
+        in.external_force.stamp_s = r.chance(0.7) ? in.t_s : hostile(r, -10.0, 1e4);
+        hostile_vec(in.external_force.base_force_n, 3, -30.0, 30.0);
+        in.has_speed_scale = flag();
+        in.speed_scale = hostile(r, 0.0, 1.0);
+        bad =
+            bad || in.has_target > 1 || in.has_gripper_state > 1 || in.has_external_force > 1 || in.has_speed_scale > 1;
+        // A present part outside the header's range (the same ranges as the setters).
+        const auto stamp_bad = [](double t) { return !(std::isfinite(t) && std::fabs(t) <= 1e10); };
+        const rg_gripper_state& g = in.gripper_state;
+        if (in.has_gripper_state == 1)
+          bad = bad || stamp_bad(g.stamp_s) || !(std::isfinite(g.width_m) && g.width_m >= 0.0 && g.width_m <= 10.0) ||
+                g.moving > 1 || g.holding > 1;
+        if (in.has_external_force == 1) {
+          bad = bad || stamp_bad(in.external_force.stamp_s);
+          for (double v : in.external_force.base_force_n) bad = bad || !(std::isfinite(v) && std::fabs(v) <= 1e4);
+        }
+        if (in.has_speed_scale == 1) bad = bad || !(in.speed_scale >= 0.0 && in.speed_scale <= 1.0);
+        if (in.has_target == 1) bad = bad || stamp_bad(in.target_stamp_s) || in.target_frame_id >= n_frames;
+        const bool null_c = r.chance(0.05), null_in = r.chance(0.05), null_out = r.chance(0.05);
+        rg_planner_output o;
+        fill_canary(o);
+        const rg_status s =
+            rg_controller_step(null_c ? nullptr : ctl, null_in ? nullptr : &in, null_out ? nullptr : &o);
+        const bool required_null = null_c || null_in || null_out || (null_q && !bad);
+        if (check("rg_controller_step", s, required_null, rg_controller_last_error(ctl), bad)) {
+          if (bad) fail("rg_controller_step", "an input outside the header's range gave RG_OK");
+          if (!planner_output_finite(o)) fail("rg_controller_step", "RG_OK with a non-finite output");
+          t_clock = std::fmax(t_clock, in.t_s);
+        } else if (!is_canary(o)) {
+          fail("rg_controller_step", "a failed call wrote its output");
         }
         break;
       }

@@ -20,8 +20,13 @@ _Static_assert((RG_FLAG_JOINT_VELOCITY_SATURATED | RG_FLAG_STEP_LIMITED | RG_FLA
 
 int main(void) {
   rg_config cfg;
+  rg_cycle_input input;
   if (rg_abi_version() != RG_ABI_VERSION || rg_config_init(&cfg) != RG_OK || cfg.struct_size != sizeof cfg) {
     fprintf(stderr, "header_c11: ABI version or rg_config size mismatch\n");
+    return 1;
+  }
+  if (rg_cycle_input_init(&input) != RG_OK || input.struct_size != sizeof input) {
+    fprintf(stderr, "header_c11: rg_cycle_input size mismatch\n");
     return 1;
   }
   return 0;

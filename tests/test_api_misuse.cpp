@@ -926,6 +926,87 @@ TEST_F(ControllerMisuse, UpdateRefusesBadArgumentsAndLeavesTheOutputUntouched) {
   EXPECT_EQ(out.dof, 7u);
 }
 
+TEST_F(ControllerMisuse, StepRefusesBadInputsAppliesNoneOfThemAndLeavesTheOutputUntouched) {
+  std::array<double, 8> q8{};
+  std::copy(kQReady.begin(), kQReady.end(), q8.begin());
+  const Vec3 goal{0.45, 0.05, 0.35};
+  rg_cycle_input good = sentinel<rg_cycle_input>();
+  ASSERT_EQ(rg_cycle_input_init(&good), RG_OK);
+  EXPECT_EQ(good.struct_size, sizeof(rg_cycle_input));
+  EXPECT_TRUE(good.has_target == 0 && good.has_gripper_state == 0 && good.has_external_force == 0 &&
+              good.has_speed_scale == 0 && good.q_rad == nullptr && good.qd_rad_s == nullptr);
+  good.t_s = 1.0;
+  good.q_rad = q8.data();
+  good.n_q = 7;
+  good.has_target = 1;
+  good.target_stamp_s = 1.0;
+  std::copy(goal.begin(), goal.end(), good.target_frame_T_goal_position_m);
+  std::copy(kDown.begin(), kDown.end(), good.target_frame_T_goal_quat_xyzw);
+  good.has_gripper_state = 1;
+  good.gripper_state.stamp_s = 1.0;
+  good.gripper_state.width_m = 0.08;
+  good.has_external_force = 1;
+  good.external_force.stamp_s = 1.0;
+  good.has_speed_scale = 1;
+  good.speed_scale = 0.5;
+  rg_planner_output out = sentinel<rg_planner_output>();
+
+  EXPECT_EQ(rg_controller_step(nullptr, &good, &out), RG_ERR_NULL_POINTER);
+  EXPECT_EQ(rg_controller_step(ctl.get(), nullptr, &out), RG_ERR_NULL_POINTER);
+  expect_error_then_cleared();
+  EXPECT_EQ(rg_controller_step(ctl.get(), &good, nullptr), RG_ERR_NULL_POINTER);
+  expect_error_then_cleared();
+  EXPECT_EQ(rg_cycle_input_init(nullptr), RG_ERR_NULL_POINTER);
+  struct Case {
+    const char *what;  // also a part of the expected message
+    rg_status status;
+    void (*edit)(rg_cycle_input &);
+  };
+  const Case cases[] = {
+      {"struct_size", RG_ERR_INCOMPATIBLE_STRUCT, [](rg_cycle_input &i) { i.struct_size = 0; }},
+      {"struct_size", RG_ERR_INCOMPATIBLE_STRUCT, [](rg_cycle_input &i) { i.struct_size -= 8; }},
+      {"struct_size", RG_ERR_INCOMPATIBLE_STRUCT, [](rg_cycle_input &i) { i.struct_size = size_t{1} << 40; }},
+      {"rg_cycle_input.has_target", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.has_target = 2; }},
+      {"rg_cycle_input.has_gripper_state", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.has_gripper_state = 0x80; }},
+      {"rg_cycle_input.has_external_force", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.has_external_force = 2; }},
+      {"rg_cycle_input.has_speed_scale", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.has_speed_scale = 0xff; }},
+      {"rg_gripper_state.moving", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.gripper_state.moving = 2; }},
+      {"q_rad", RG_ERR_NULL_POINTER, [](rg_cycle_input &i) { i.q_rad = nullptr; }},
+      {"q_rad", RG_ERR_WRONG_LENGTH, [](rg_cycle_input &i) { i.n_q = 8; }},
+      {"qd_rad_s", RG_ERR_WRONG_LENGTH, [](rg_cycle_input &i) { i.qd_rad_s = i.q_rad, i.n_qd = 6; }},
+      {"t_s", RG_ERR_NON_FINITE, [](rg_cycle_input &i) { i.t_s = kNaN; }},
+      {"stamp_s", RG_ERR_NON_FINITE, [](rg_cycle_input &i) { i.target_stamp_s = kInf; }},
+      {"position_m", RG_ERR_NON_FINITE, [](rg_cycle_input &i) { i.target_frame_T_goal_position_m[1] = kNaN; }},
+      {"norm", RG_ERR_NON_UNIT_QUATERNION, [](rg_cycle_input &i) { i.target_frame_T_goal_quat_xyzw[3] = 2.0; }},
+      {"frame", RG_ERR_UNKNOWN_FRAME, [](rg_cycle_input &i) { i.target_frame_id = 5; }},
+      {"gripper width_m", RG_ERR_NON_FINITE, [](rg_cycle_input &i) { i.gripper_state.width_m = kNaN; }},
+      {"base_force_n", RG_ERR_NON_FINITE, [](rg_cycle_input &i) { i.external_force.base_force_n[2] = kNaN; }},
+      {"base_force_n", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.external_force.base_force_n[0] = 2e4; }},
+      {"speed scale", RG_ERR_NON_FINITE, [](rg_cycle_input &i) { i.speed_scale = kNaN; }},
+      {"speed scale", RG_ERR_OUT_OF_RANGE, [](rg_cycle_input &i) { i.speed_scale = -0.1; }},
+  };
+  for (const Case &c : cases) {
+    rg_cycle_input bad = good;
+    c.edit(bad);
+    EXPECT_EQ(rg_controller_step(ctl.get(), &bad, &out), c.status) << c.what;
+    EXPECT_NE(last_error().find(c.what), std::string::npos) << c.what << ": " << last_error();
+    expect_error_then_cleared();
+  }
+  EXPECT_TRUE(is_sentinel(out)) << "a failed rg_controller_step wrote *output";
+  // None of the refused inputs was applied (no target, the clock not advanced): idle at t = 0.5.
+  rg_cycle_input idle{};
+  ASSERT_EQ(rg_cycle_input_init(&idle), RG_OK);
+  idle.t_s = 0.5;
+  idle.q_rad = q8.data();
+  idle.n_q = 7;
+  ASSERT_EQ(rg_controller_step(ctl.get(), &idle, &out), RG_OK) << last_error();
+  EXPECT_EQ(out.phase, RG_PHASE_IDLE);
+  EXPECT_EQ(out.stop_reason, RG_STOP_NO_TARGET);
+  ASSERT_EQ(rg_controller_step(ctl.get(), &good, &out), RG_OK) << last_error();
+  EXPECT_NE(out.phase, RG_PHASE_IDLE);
+  EXPECT_LE(out.velocity_scale, 0.5);
+}
+
 // ---------------------------------------------------------------------------------------
 // Path copies.
 

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "reactive_grasp.hpp"
@@ -32,6 +34,10 @@ struct PickLoop {
   double width = 0.08;
   rg_planner_output out{};
   std::vector<int32_t> phases;  // repetitions folded
+  // Set: every cycle is one Controller::step through the C++ wrapper, the hand's report of the
+  // previous cycle in it (else: the C setters, then rg_controller_update).
+  std::optional<reactive_grasp::Controller> wrapped;
+  std::optional<rg_gripper_state> report;
 
   explicit PickLoop(const rg_config& cfg) {
     ctl = make_controller(model.get(), &cfg);
@@ -45,8 +51,18 @@ struct PickLoop {
     return p;
   }
   void step() {
-    ASSERT_EQ(rg_controller_set_target(ctl.get(), t, 0, object.data(), kDown.data()), RG_OK);
-    ASSERT_EQ(rg_controller_update(ctl.get(), t, q.data(), 7, qd.data(), 7, &out), RG_OK);
+    if (wrapped) {
+      reactive_grasp::CycleInput input(t, q);
+      input.velocities(qd).target(t, reactive_grasp::base_frame, reactive_grasp::Pose{object, kDown});
+      if (report) input.gripper_state(*report);
+      reactive_grasp::PlannerOutput o;
+      const reactive_grasp::Status s = wrapped->try_step(input, o);
+      ASSERT_TRUE(s.ok()) << s.message();
+      out = o;
+    } else {
+      ASSERT_EQ(rg_controller_set_target(ctl.get(), t, 0, object.data(), kDown.data()), RG_OK);
+      ASSERT_EQ(rg_controller_update(ctl.get(), t, q.data(), 7, qd.data(), 7, &out), RG_OK);
+    }
     const Vec3 before = tool_position();
     for (int i = 0; i < 7; ++i) {
       qd[i] = out.qd_setpoint_rad_s[i];
@@ -74,7 +90,10 @@ struct PickLoop {
     s.width_m = width;
     s.moving = out.gripper_command != RG_GRIPPER_NONE && !arrived;
     s.holding = held;
-    ASSERT_EQ(rg_controller_set_gripper_state(ctl.get(), &s), RG_OK);
+    if (wrapped)
+      report = s;
+    else
+      ASSERT_EQ(rg_controller_set_gripper_state(ctl.get(), &s), RG_OK);
   }
   void run_until(int32_t phase, double t_max) {
     while (t < t_max && out.phase != phase) {
@@ -97,6 +116,34 @@ TEST(PickPhases, APickGoesThroughEveryPhaseLiftsAndReportsDone) {
   EXPECT_TRUE(l.held);
   EXPECT_NEAR(l.object[2] - z0, default_config().pick_lift_height_m,
               default_config().grasp_position_tolerance_m + 1e-3);
+}
+
+TEST(PickPhases, OneStepPerCycleThroughTheWrapperEqualsTheSettersThenAnUpdate) {
+  PickLoop setters(default_config());
+  PickLoop stepped(default_config());
+  stepped.wrapped = reactive_grasp::Controller(reactive_grasp::Model::panda(), default_config());
+  for (int k = 0; k < 20 * 60 && setters.out.phase != RG_PHASE_DONE; ++k) {
+    setters.step();
+    stepped.step();
+    if (::testing::Test::HasFatalFailure()) return;
+    ASSERT_EQ(
+        std::memcmp(setters.out.qd_setpoint_rad_s, stepped.out.qd_setpoint_rad_s, sizeof setters.out.qd_setpoint_rad_s),
+        0)
+        << "cycle " << k;
+    ASSERT_EQ(setters.out.gripper_command, stepped.out.gripper_command) << "cycle " << k;
+  }
+  EXPECT_EQ(stepped.out.phase, RG_PHASE_DONE);
+  EXPECT_EQ(stepped.phases, setters.phases);
+  // A refused step (a presence byte of 2 beside a valid target) names the field, changes nothing.
+  reactive_grasp::CycleInput bad(stepped.t, stepped.q);
+  bad.target(stepped.t, reactive_grasp::base_frame, reactive_grasp::Pose{stepped.object, kDown});
+  bad.c().has_external_force = 2;
+  reactive_grasp::PlannerOutput o;
+  const reactive_grasp::Status s = stepped.wrapped->try_step(bad, o);
+  EXPECT_EQ(s.code(), RG_ERR_OUT_OF_RANGE);
+  EXPECT_NE(std::strstr(s.message(), "rg_cycle_input.has_external_force"), nullptr) << s.message();
+  EXPECT_THROW(stepped.wrapped->step(bad), reactive_grasp::Error);
+  EXPECT_EQ(o.dof, 0u) << "a refused step wrote its output";
 }
 
 TEST(PickPhases, AnEmptyClosureRetriesUntilTheAttemptsAreExhausted) {

@@ -226,6 +226,19 @@ def _ptr(a):
     return a.ctypes.data_as(ctypes.POINTER(c_double))
 
 
+def _gripper_state(stamp_s, width_m, moving, holding):
+    """An rg_gripper_state (`moving`, `holding` by their truth value)."""
+    return _abi.rg_gripper_state(float(stamp_s), float(width_m), int(bool(moving)), int(bool(holding)))
+
+
+def _external_force(stamp_s, base_force_n):
+    """An rg_external_force (N, base frame)."""
+    a = _vec(base_force_n, "base_force_n")
+    if a.size != 3:
+        raise ValueError(f"base_force_n needs 3 values, got {a.size}")
+    return _abi.rg_external_force(float(stamp_s), (c_double * 3)(*a))
+
+
 def _optional(values, name):
     """(array or None, pointer or NULL, length) of an optional array argument; keep the array alive
     until the call returns."""
@@ -524,6 +537,7 @@ class Controller(_Handle):
         self._limits = model.limits()  # for the joint index and range of an out-of-range error
         self._callback = None  # keeps the ctypes trampoline alive while the library holds it
         self._out = _abi.rg_planner_output()
+        self._input = _abi.rg_cycle_input()  # reused by step (rg_cycle_input_init before each)
 
     @property
     def dof(self):
@@ -557,7 +571,8 @@ class Controller(_Handle):
         return fid.value
 
     def set_target(self, stamp_s, position_m, quat_xyzw, frame_id=0):
-        """The desired tool pose `frame_T_goal` perceived at `stamp_s` (controller clock)."""
+        """The desired tool pose `frame_T_goal` perceived at `stamp_s` (controller clock); the same as a
+        `step` with only this target."""
         p, r = _pose(position_m, quat_xyzw)
         self._call("rg_controller_set_target", float(stamp_s), int(frame_id), _ptr(p), _ptr(r))
 
@@ -565,21 +580,60 @@ class Controller(_Handle):
         self._call("rg_controller_clear_target")
 
     def set_gripper_state(self, stamp_s, width_m, moving, holding):
-        """The gripper as measured (the pick phases' feedback): opening, fingers moving, holding an object."""
-        s = _abi.rg_gripper_state(float(stamp_s), float(width_m), int(bool(moving)), int(bool(holding)))
+        """The gripper as measured (the pick phases' feedback): opening, fingers moving, holding an object;
+        the same as a `step` with only this report."""
+        s = _gripper_state(stamp_s, width_m, moving, holding)
         self._call("rg_controller_set_gripper_state", byref(s))
 
     def set_external_force(self, stamp_s, base_force_n):
         """The external force on the tool (N, base frame, what the environment exerts on the robot: franka_ros'
-        F_ext negated): the pick's compliant closure yields to it once in contact."""
-        a = _vec(base_force_n, "base_force_n")
-        if a.size != 3:
-            raise ValueError(f"base_force_n needs 3 values, got {a.size}")
-        f = _abi.rg_external_force(float(stamp_s), (c_double * 3)(*a))
+        F_ext negated): the pick's compliant closure yields to it once in contact. The same as a `step` with
+        only this report."""
+        f = _external_force(stamp_s, base_force_n)
         self._call("rg_controller_set_external_force", byref(f))
 
     def set_speed_scale(self, scale):
+        """External speed scale in [0, 1]; the same as a `step` with only this scale."""
         self._call("rg_controller_set_speed_scale", float(scale))
+
+    def step(
+        self,
+        t_s,
+        q_rad,
+        qd_rad_s=None,
+        *,
+        target=None,
+        gripper_state=None,
+        external_force=None,
+        speed_scale=None,
+    ):
+        """One planner cycle with everything that arrived since the previous one (the per-cycle call):
+        the measured joint state and, each if not None, `target` = (stamp_s, position_m, quat_xyzw[,
+        frame_id]), `gripper_state` = (stamp_s, width_m, moving, holding), `external_force` = (stamp_s,
+        base_force_n) and `speed_scale`. Every part is validated before any is applied: on an error
+        nothing changes."""
+        c = self._input
+        _check(library().rg_cycle_input_init(byref(c)), "rg_cycle_input_init", library().rg_last_error)
+        q = _vec(q_rad, "q_rad")
+        qd, qd_p, n_qd = _optional(qd_rad_s, "qd_rad_s")
+        c.t_s, c.q_rad, c.n_q, c.qd_rad_s, c.n_qd = float(t_s), _ptr(q), q.size, qd_p, n_qd
+        if target is not None:
+            stamp_s, position_m, quat_xyzw, *frame = target
+            if len(frame) > 1:
+                raise ValueError("target is (stamp_s, position_m, quat_xyzw[, frame_id])")
+            p, r = _pose(position_m, quat_xyzw)
+            c.has_target, c.target_stamp_s, c.target_frame_id = 1, float(stamp_s), int(frame[0]) if frame else 0
+            c.target_frame_T_goal_position_m[:] = p
+            c.target_frame_T_goal_quat_xyzw[:] = r
+        if gripper_state is not None:
+            c.has_gripper_state, c.gripper_state = 1, _gripper_state(*gripper_state)
+        if external_force is not None:
+            c.has_external_force, c.external_force = 1, _external_force(*external_force)
+        if speed_scale is not None:
+            c.has_speed_scale, c.speed_scale = 1, float(speed_scale)
+        _call_with_joints(lambda: self._call("rg_controller_step", byref(c), byref(self._out)), q, self._limits)
+        del qd  # kept alive until the call returned
+        return PlannerOutput.from_c(self._out)
 
     def request_stop(self):
         self._call("rg_controller_request_stop")

@@ -153,6 +153,28 @@ class rg_external_force(ctypes.Structure):
     ]
 
 
+class rg_cycle_input(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("t_s", c_double),
+        ("q_rad", POINTER(c_double)),
+        ("n_q", c_size_t),
+        ("qd_rad_s", POINTER(c_double)),
+        ("n_qd", c_size_t),
+        ("has_target", c_uint8),
+        ("target_stamp_s", c_double),
+        ("target_frame_id", c_size_t),
+        ("target_frame_T_goal_position_m", c_double * 3),
+        ("target_frame_T_goal_quat_xyzw", c_double * 4),
+        ("has_gripper_state", c_uint8),
+        ("gripper_state", rg_gripper_state),
+        ("has_external_force", c_uint8),
+        ("external_force", rg_external_force),
+        ("has_speed_scale", c_uint8),
+        ("speed_scale", c_double),
+    ]
+
+
 class rg_interaction_cylinder(ctypes.Structure):
     _fields_ = [
         ("base_center_m", c_double * 3),
@@ -186,6 +208,7 @@ STRUCTS = {
         rg_planner_output,
         rg_gripper_state,
         rg_external_force,
+        rg_cycle_input,
         rg_interaction_cylinder,
         rg_param_info,
     )
@@ -238,6 +261,8 @@ FUNCTIONS = {
         rg_status,
         [_handle, c_double, _dp, c_size_t, _dp, c_size_t, POINTER(rg_planner_output)],
     ),
+    "rg_cycle_input_init": (rg_status, [POINTER(rg_cycle_input)]),
+    "rg_controller_step": (rg_status, [_handle, POINTER(rg_cycle_input), POINTER(rg_planner_output)]),
     "rg_controller_path_plus": (rg_status, [_handle, _dp, c_size_t, POINTER(c_size_t)]),
     "rg_controller_path_minus": (rg_status, [_handle, _dp, c_size_t, POINTER(c_size_t)]),
     "rg_interpolator_new": (rg_status, [_handle, POINTER(rg_config), _dp, c_size_t, POINTER(_handle)]),

@@ -24,6 +24,7 @@ C_TYPES = {
     "rg_control_law": ctypes.c_int32,
     "rg_obstacle_distance": ctypes.c_int32,
     "const char *": ctypes.c_char_p,
+    "const double *": ctypes.POINTER(ctypes.c_double),
 }
 
 
@@ -45,7 +46,7 @@ def header_structs():
             decl = " ".join(decl.split())
             if not decl:
                 continue
-            f = re.fullmatch(r"(const char \*|\w+) ?(\w+)(?:\[(\w+)\])?", decl)
+            f = re.fullmatch(r"(const char \*|const double \*|struct \w+|\w+) ?(\w+)(?:\[(\w+)\])?", decl)
             assert f, f"unparsed field declaration {decl!r} in {m.group(1)}"
             fields.append(f.groups())
         structs[m.group(1)] = fields
@@ -55,7 +56,8 @@ def header_structs():
 def test_the_header_parses_into_the_structs_we_expect():
     # Guards the parser itself: a regex that matched nothing would make the other tests vacuous.
     structs = header_structs()
-    assert {"rg_config", "rg_planner_output", "rg_joint_desc", "rg_joint_limits"} <= set(structs)
+    assert {"rg_config", "rg_planner_output", "rg_joint_desc", "rg_joint_limits", "rg_cycle_input"} <= set(structs)
+    assert ("struct rg_gripper_state", "gripper_state", None) in structs["rg_cycle_input"]
     assert len(structs["rg_config"]) > 30
 
 
@@ -68,7 +70,7 @@ def test_every_struct_matches_field_by_field():
         py = _abi.STRUCTS[name]._fields_
         assert [f[1] for f in fields] == [p[0] for p in py], f"{name}: field names/order differ"
         for (ctype, fname, length), (pname, ptype) in zip(fields, py):
-            base = C_TYPES[ctype]
+            base = _abi.STRUCTS[ctype[len("struct ") :]] if ctype.startswith("struct ") else C_TYPES[ctype]
             if length is None:
                 assert ptype is base, f"{name}.{fname}: {ctype} declared as {ptype}"
             else:
@@ -86,6 +88,15 @@ def test_sizeof_rg_config_is_the_library_s():
     c = _abi.rg_config()
     assert rg.library().rg_config_init(ctypes.byref(c)) == 0
     assert c.struct_size == ctypes.sizeof(_abi.rg_config)
+
+
+def test_sizeof_rg_cycle_input_is_the_library_s():
+    # Into a buffer larger than any layout first: a ctypes struct smaller than the library's must not
+    # be overrun by the init that measures it.
+    probe = ctypes.create_string_buffer(4096)
+    lib = rg.library()
+    assert lib.rg_cycle_input_init(ctypes.cast(probe, ctypes.POINTER(_abi.rg_cycle_input))) == 0
+    assert ctypes.c_size_t.from_buffer(probe).value == ctypes.sizeof(_abi.rg_cycle_input)
 
 
 def test_every_exported_function_is_declared_with_its_arity():

@@ -192,3 +192,55 @@ def test_the_external_force_is_validated_and_takes_three_components():
     assert e.value.status == rg.Status.ERR_OUT_OF_RANGE
     with pytest.raises(ValueError):
         ctl.set_external_force(0.0, [1.0, 2.0])
+
+
+def test_one_step_per_cycle_equals_the_setters_then_an_update():
+    model = rg.Model.panda()
+    q = model.q_ready()
+    stepped, set_then_update = rg.Controller(model), rg.Controller(model)
+    p0 = model.forward_kinematics(q).position_m
+    for k in range(90):
+        t = k / 60.0
+        goal = p0 + [0.1, -0.1 + 0.05 * t, -0.2]
+        grip = (t, 0.08, False, False)
+        force = (t, [0.0, 0.0, -0.5])
+        a = stepped.step(
+            t, q, target=(t, goal, DOWN_XYZW), gripper_state=grip, external_force=force, speed_scale=0.75
+        )
+        set_then_update.set_target(t, goal, DOWN_XYZW)
+        set_then_update.set_gripper_state(*grip)
+        set_then_update.set_external_force(*force)
+        set_then_update.set_speed_scale(0.75)
+        b = set_then_update.update(t, q)
+        assert np.array_equal(a.qd_setpoint_rad_s, b.qd_setpoint_rad_s), k
+        assert (a.phase, a.gripper_command, a.attempt) == (b.phase, b.gripper_command, b.attempt), k
+        q = q + a.qd_setpoint_rad_s / 60.0
+    assert a.phase != rg.Phase.IDLE and a.velocity_scale <= 0.75
+
+
+def test_a_refused_step_applies_none_of_its_inputs():
+    model = rg.Model.panda()
+    q = model.q_ready()
+    ctl = rg.Controller(model)
+    goal = model.forward_kinematics(q).position_m + [0.1, 0.0, -0.2]
+    target = (1.0, goal, DOWN_XYZW)
+    for kwargs, status in [
+        (dict(external_force=(1.0, [0.0, float("nan"), 0.0])), rg.Status.ERR_NON_FINITE),
+        (dict(speed_scale=1.5), rg.Status.ERR_OUT_OF_RANGE),
+        (dict(gripper_state=(1.0, -0.01, False, False)), rg.Status.ERR_OUT_OF_RANGE),
+    ]:
+        with pytest.raises(rg.Error) as e:
+            ctl.step(1.0, q, target=target, **kwargs)
+        assert e.value.status == status and e.value.function == "rg_controller_step"
+    with pytest.raises(rg.Error) as e:
+        ctl.step(1.0, q, target=(1.0, goal, DOWN_XYZW, 3))
+    assert e.value.status == rg.Status.ERR_UNKNOWN_FRAME
+    with pytest.raises(rg.Error) as e:
+        ctl.step(1.0, q[:6], target=target)
+    assert e.value.status == rg.Status.ERR_WRONG_LENGTH
+    with pytest.raises(ValueError):
+        ctl.step(1.0, q, target=(1.0, goal, DOWN_XYZW, 0, 0))
+    # No target was applied and the clock did not advance: an earlier cycle is accepted, idle.
+    out = ctl.step(0.5, q)
+    assert out.phase == rg.Phase.IDLE and out.stop_reason == rg.StopReason.NO_TARGET
+    assert ctl.step(1.0, q, target=target).phase == rg.Phase.APPROACHING
