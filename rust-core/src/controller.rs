@@ -374,9 +374,8 @@ impl<const N: usize> Controller<N> {
     /// caller keeps the interpolator on its last setpoint (it ramps down by itself if
     /// errors persist). Every input is validated before anything changes: the optional
     /// ones (target, gripper state, external force, speed scale; the setters' rules) are
-    /// applied, then the cycle runs on them, only if the joint state and all of them are
-    /// valid. `Ok` implies
-    /// every number of `out` is finite, except the documented `+∞` of
+    /// applied, and the cycle runs on them, only if the joint state and all of them are
+    /// valid. `Ok` implies every number of `out` is finite, except the documented `+∞` of
     /// `distance_to_target_m` (no target), `distance_to_blocked_m` (not blocked) and
     /// `min_clearance_m` (nothing near). Should the law still produce a non-finite value,
     /// the cycle is refused with [`Error::NonFinite`] (`what` = "planner output") and the
