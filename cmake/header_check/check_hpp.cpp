@@ -184,6 +184,10 @@ int main() {
   eigen_controller.set_target(0.0, rg::base_frame, base_T_goal_iso);
   const rg::PlannerOutput eo = eigen_controller.update(0.0, q_ready);  // a Vector7d as a Span
   EXPECT(std::abs(eo.distance_to_target_m - 0.05) < 1e-6 && rg::qd_setpoint_map(eo).size() == 7);
+  rg::Controller eigen_stepped(model);  // the same cycle as one step: an Isometry3d target, a Vector7d
+  const rg::PlannerOutput so =
+      eigen_stepped.step(rg::CycleInput(0.0, q_ready).target(0.0, rg::base_frame, base_T_goal_iso));
+  EXPECT(so.distance_to_target_m == eo.distance_to_target_m && so.phase == eo.phase);
   const Eigen::VectorXd too_short = Eigen::VectorXd::Zero(3);
   rg::PlannerOutput scratch;
   EXPECT(eigen_controller.try_update(1.0 / 60.0, too_short, scratch).code() == RG_ERR_WRONG_LENGTH);
