@@ -303,20 +303,31 @@ impl<const N: usize> Controller<N> {
     /// applies them all, or, if any is refused, none (the one place of their rules; the
     /// setters are this with one input).
     fn apply_inputs(&mut self, news: &CycleNews) -> Result<(), Error> {
-        let mut estimate = self.estimate;
-        if let Some(t) = &news.target {
-            check_target_pose(t.stamp_s, &t.frame_T_goal)?;
-            let (_, base_T_frame) = self.frames.get(t.frame).ok_or(Error::UnknownFrame { id: t.frame })?;
-            let base_T_goal = base_T_frame.compose(&t.frame_T_goal);
-            estimate.update(&self.config.estimator_params(), t.stamp_s, &base_T_goal)?;
-        }
-        let mut pick = self.pick;
-        if let Some(g) = &news.gripper {
-            pick.set_gripper_state(g)?;
-        }
-        if let Some(f) = &news.external_force {
-            pick.set_external_force(f)?;
-        }
+        // Copies only of what this cycle changes (a cycle with nothing new copies nothing).
+        let estimate = match &news.target {
+            Some(t) => {
+                check_target_pose(t.stamp_s, &t.frame_T_goal)?;
+                let (_, base_T_frame) = self.frames.get(t.frame).ok_or(Error::UnknownFrame { id: t.frame })?;
+                let base_T_goal = base_T_frame.compose(&t.frame_T_goal);
+                let mut estimate = self.estimate;
+                estimate.update(&self.config.estimator_params(), t.stamp_s, &base_T_goal)?;
+                Some(estimate)
+            }
+            None => None,
+        };
+        let pick = match (&news.gripper, &news.external_force) {
+            (None, None) => None,
+            (gripper, force) => {
+                let mut pick = self.pick;
+                if let Some(g) = gripper {
+                    pick.set_gripper_state(g)?;
+                }
+                if let Some(f) = force {
+                    pick.set_external_force(f)?;
+                }
+                Some(pick)
+            }
+        };
         if let Some(scale) = news.speed_scale {
             if !scale.is_finite() {
                 return Err(Error::NonFinite { what: "speed scale", index: 0 });
@@ -324,10 +335,14 @@ impl<const N: usize> Controller<N> {
             if !(0.0..=1.0).contains(&scale) {
                 return Err(Error::OutOfRange { what: "speed scale", value: scale });
             }
+            self.speed_scale = scale;
         }
-        self.estimate = estimate;
-        self.pick = pick;
-        self.speed_scale = news.speed_scale.unwrap_or(self.speed_scale);
+        if let Some(e) = estimate {
+            self.estimate = e;
+        }
+        if let Some(p) = pick {
+            self.pick = p;
+        }
         Ok(())
     }
 
