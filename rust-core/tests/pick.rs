@@ -463,7 +463,7 @@ fn a_gripper_report_from_before_the_close_command_is_not_a_settled_closure() {
         let open = GripperState { stamp_s, width_m: cfg.gripper_width_m, moving: false, holding: false };
         w.controller.set_gripper_state(&open).unwrap();
         let mut out = PlannerOutput::default();
-        let input = reactive_grasp::controller::PlannerInput { t_s: w.t_s, q_rad: w.q, qd_rad_s: Some(w.qd) };
+        let input = reactive_grasp::controller::PlannerInput::measured(w.t_s, w.q, Some(w.qd));
         w.controller.update(&input, &mut reactive_grasp::regulation::NoObstacles, &mut out).unwrap();
         assert_eq!(out.phase, Phase::Closing, "a report stamped {stamp_s} ended the closure");
     }

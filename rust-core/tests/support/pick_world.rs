@@ -95,7 +95,7 @@ impl PickWorld {
             self.controller.set_target_pose(self.t_s, BASE_FRAME, [p.x, p.y, p.z], DOWN).unwrap();
         }
         self.cycles += 1;
-        let input = PlannerInput { t_s: self.t_s, q_rad: self.q, qd_rad_s: Some(self.qd) };
+        let input = PlannerInput::measured(self.t_s, self.q, Some(self.qd));
         self.controller.update(&input, &mut NoObstacles, out).unwrap();
         let before = self.tool_m();
         for i in 0..7 {
