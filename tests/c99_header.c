@@ -118,7 +118,9 @@ static void check_config_table(void) {
   CHECK(cfg.law == RG_LAW_OURS && cfg.obstacle_distance == RG_OBSTACLE_DISTANCE_WAYPOINT);
   CHECK_OK(rg_config_set_param(&cfg, "law", (double)RG_LAW_VS));
   CHECK(cfg.law == RG_LAW_VS);
-  CHECK(rg_config_set_param(&cfg, "law", 3.0) == RG_ERR_INVALID_CONFIG);
+  CHECK_OK(rg_config_set_param(&cfg, "law", (double)RG_LAW_PIJ_OPEN_LOOP));
+  CHECK(cfg.law == RG_LAW_PIJ_OPEN_LOOP);
+  CHECK(rg_config_set_param(&cfg, "law", 4.0) == RG_ERR_INVALID_CONFIG);
   cfg.obstacle_distance = RG_OBSTACLE_DISTANCE_FREE_ARC;
   CHECK_OK(rg_config_validate(&cfg));
   cfg.law = (rg_control_law)7;
