@@ -650,8 +650,13 @@ long rss_kb_of(const std::string& name) {
 // ball moving across the path, a second one where no ray of the camera passes (only
 // map/forget_after can clear it), bad targets between the good ones (NaN, a zero quaternion, an
 // unknown frame, 1e6 m), and joint states paused for 1 s. After each round's disturbances end,
-// the map must hold nothing above the floor within 4 s (forget_after's 10 clouds at 5 Hz, plus
-// marker latency), the arm must resume and grasp; the node's resident memory must stay flat.
+// the map must come to hold nothing above the floor, the arm must resume and grasp; the node's
+// resident memory must stay flat. The waits are generous and the times only recorded: on an idle
+// machine the map clears ~2.5 s after the balls leave (forget_after's 10 clouds at 5 Hz, plus
+// marker latency) and the grasp follows within ~7 s, but on a loaded one the camera thread, the
+// node's 2-cloud queue and the simulated robot all run late, so a wall-clock bound measured the
+// machine, not the node. That a cell is freed after exactly forget_after clouds is asserted in
+// test_octomap_clearance.
 TEST(SimLoop, SoakMovingObstaclesBadTargetsPausedJointStates) {
   Observer o;
   CameraRig rig;
@@ -771,9 +776,9 @@ TEST(SimLoop, SoakMovingObstaclesBadTargetsPausedJointStates) {
       markers_at_removal = o.obstacle_markers;
     }
     const bool map_clear =
-        o.wait_for([&] { return o.obstacle_markers > markers_at_removal + 1 && above_floor() == 0; }, 4.0);
+        o.wait_for([&] { return o.obstacle_markers > markers_at_removal + 1 && above_floor() == 0; }, 20.0);
     const double cleared_after = now_s() - removed;
-    const bool grasped = o.wait_for([&] { return o.grasp_s > 0.0; }, 25.0);
+    const bool grasped = o.wait_for([&] { return o.grasp_s > 0.0; }, 60.0);
     {
       std::lock_guard<std::mutex> lock(o.mutex_);
       EXPECT_TRUE(map_clear) << "round " << round << ": " << above_floor() << " occupied cells above the floor";
