@@ -357,7 +357,7 @@ impl<const N: usize> Controller<N> {
     }
 
     /// EE⁺, from the current waypoint to the goal.
-    pub fn path_plus(&self) -> &[Vector3<f64>] {
+    pub fn path_plus(&self) -> impl ExactSizeIterator<Item = Vector3<f64>> + Clone + '_ {
         self.tracker.path_plus()
     }
 

@@ -3,7 +3,9 @@
 //! The path is `EE = EE⁻ ∪ EE⁺`: EE⁻ the waypoints already executed, EE⁺ the straight
 //! line of waypoints spaced δ from the current waypoint `w_i` to the goal. At each
 //! target update EE⁺ is regenerated from `w_i`, so the path bends as the target moves
-//! (Fig. 1). Storage is allocated once, at construction.
+//! (Fig. 1). EE⁺ is kept as its generator (origin, direction, spacing, count): a cycle
+//! reads only its first few waypoints, and each is computed when read, with the same
+//! arithmetic as a stored line. Storage is allocated once, at construction.
 
 use nalgebra::Vector3;
 
@@ -13,8 +15,15 @@ use crate::trace::MAX_WINDOW;
 #[derive(Debug, Clone)]
 pub struct LinePath {
     spacing_m: f64,
-    plus: Vec<Vector3<f64>>,
     capacity_plus: usize,
+    /// EE⁺ holds `plus_len` waypoints: the last is `goal`, waypoint `i` before it is
+    /// `origin + direction · (step_m · (plus_first + i))` (the line as generated, less the
+    /// `plus_first` waypoints passed since).
+    origin: Vector3<f64>,
+    step_m: f64,
+    plus_first: usize,
+    plus_len: usize,
+    goal: Vector3<f64>,
     /// Ring buffer of executed waypoints, newest at `minus_head − 1`.
     minus: Vec<Vector3<f64>>,
     minus_head: usize,
@@ -33,8 +42,12 @@ impl LinePath {
         let capacity_plus = max_waypoints.max(2);
         Self {
             spacing_m,
-            plus: Vec::with_capacity(capacity_plus),
             capacity_plus,
+            origin: Vector3::zeros(),
+            step_m: spacing_m,
+            plus_first: 0,
+            plus_len: 0,
+            goal: Vector3::zeros(),
             minus: vec![Vector3::zeros(); history.max(MAX_WINDOW)],
             minus_head: 0,
             minus_len: 0,
@@ -50,23 +63,21 @@ impl LinePath {
 
     /// True before the first waypoint.
     pub fn is_empty(&self) -> bool {
-        self.plus.is_empty()
+        self.plus_len == 0
     }
 
     /// Starts a new line from `start` (the previous path, if any, stays in EE⁻).
     pub fn restart(&mut self, start: &Vector3<f64>, goal: &Vector3<f64>) {
-        if let Some(w) = self.plus.first().copied() {
-            self.push_minus(w);
+        if !self.is_empty() {
+            self.push_minus(self.plus_point(0));
         }
         self.minus_since_restart = 0;
-        self.plus.clear();
-        self.plus.push(*start);
-        self.regenerate(goal);
+        self.generate(start, goal);
     }
 
     /// Forgets EE⁻ and EE⁺.
     pub fn clear(&mut self) {
-        self.plus.clear();
+        self.plus_len = 0;
         self.minus_len = 0;
         self.minus_head = 0;
         self.minus_since_restart = 0;
@@ -76,13 +87,13 @@ impl LinePath {
     /// EE⁺ closest to `p_ee`. Distance to the points of a straight line is convex in the
     /// index, so walking forward while it decreases finds the minimum.
     pub fn advance(&mut self, p_ee: &Vector3<f64>) -> usize {
+        if self.is_empty() {
+            return 0;
+        }
         let mut k = 0;
-        let mut best = match self.plus.first() {
-            Some(w) => (w - p_ee).norm_squared(),
-            None => return 0,
-        };
-        while k + 1 < self.plus.len() {
-            let d = (self.plus[k + 1] - p_ee).norm_squared();
+        let mut best = (self.plus_point(0) - p_ee).norm_squared();
+        while k + 1 < self.plus_len {
+            let d = (self.plus_point(k + 1) - p_ee).norm_squared();
             if d > best {
                 break;
             }
@@ -90,26 +101,28 @@ impl LinePath {
             k += 1;
         }
         for j in 0..k {
-            let w = self.plus[j];
-            self.push_minus(w);
+            self.push_minus(self.plus_point(j));
         }
-        if k > 0 {
-            self.plus.drain(..k);
-        }
+        self.plus_first += k;
+        self.plus_len -= k;
         k
     }
 
     /// Regenerates EE⁺ as the straight line from `w_i` to `goal` (§3.2).
     pub fn regenerate(&mut self, goal: &Vector3<f64>) {
-        let start = match self.plus.first() {
-            Some(w) => *w,
-            None => *goal,
-        };
-        self.plus.clear();
+        let start = if self.is_empty() { *goal } else { self.plus_point(0) };
+        self.generate(&start, goal);
+    }
+
+    /// EE⁺ as the straight line from `start` to `goal`.
+    fn generate(&mut self, start: &Vector3<f64>, goal: &Vector3<f64>) {
+        self.goal = *goal;
+        self.origin = *start;
+        self.plus_first = 0;
         let delta = goal - start;
         let length = delta.norm();
         if length < 1e-9 {
-            self.plus.push(*goal);
+            self.plus_len = 1;
             return;
         }
         self.direction = delta / length;
@@ -121,17 +134,38 @@ impl LinePath {
         } else {
             length / (self.capacity_plus - 1) as f64
         };
-        let mut k = 0;
-        while spacing * (k as f64) < length - 1e-9 && self.plus.len() + 1 < self.capacity_plus {
-            self.plus.push(start + self.direction * (spacing * k as f64));
+        self.step_m = spacing;
+        // The waypoints before the goal are those k < capacity − 1 with k·spacing short of
+        // the goal: from the quotient, corrected to the exact comparison.
+        let end = length - 1e-9;
+        let limit = self.capacity_plus - 1;
+        let mut k = nominal_segments.min(limit);
+        while k > 0 && spacing * index_f64(k - 1) >= end {
+            k -= 1;
+        }
+        while k < limit && spacing * index_f64(k) < end {
             k += 1;
         }
-        self.plus.push(*goal);
+        self.plus_len = k + 1;
+    }
+
+    /// Number of waypoints of EE⁺.
+    pub fn plus_len(&self) -> usize {
+        self.plus_len
+    }
+
+    /// Waypoint `i` of EE⁺ (`w_i` is 0, the goal `plus_len() − 1`); the goal when out of range.
+    #[inline]
+    pub fn plus_point(&self, i: usize) -> Vector3<f64> {
+        if i + 1 >= self.plus_len {
+            return self.goal;
+        }
+        self.origin + self.direction * (self.step_m * index_f64(self.plus_first + i))
     }
 
     /// EE⁺, `w_i` first and the goal last.
-    pub fn plus(&self) -> &[Vector3<f64>] {
-        &self.plus
+    pub fn plus(&self) -> impl ExactSizeIterator<Item = Vector3<f64>> + Clone + '_ {
+        (0..self.plus_len).map(move |i| self.plus_point(i))
     }
 
     /// EE⁻ from oldest to newest (bounded history).
@@ -160,8 +194,8 @@ impl LinePath {
             out[n] = self.minus[(self.minus_head + cap - behind + k) % cap];
             n += 1;
         }
-        for w in self.plus.iter().take(half + 1) {
-            out[n] = *w;
+        for i in 0..self.plus_len.min(half + 1) {
+            out[n] = self.plus_point(i);
             n += 1;
         }
         n
@@ -180,6 +214,13 @@ impl LinePath {
     }
 }
 
+/// A waypoint index as a float (exact: indices are far below 2⁵³; the signed conversion is
+/// one instruction on x86-64, the unsigned one a branch).
+#[inline(always)]
+fn index_f64(k: usize) -> f64 {
+    k as i64 as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,7 +231,7 @@ mod tests {
         let start = Vector3::new(0.3, 0.0, 0.5);
         let goal = Vector3::new(0.5, -0.2, 0.1);
         l.restart(&start, &goal);
-        let p = l.plus();
+        let p: Vec<_> = l.plus().collect();
         assert_eq!(p[0], start);
         assert!((p[p.len() - 1] - goal).norm() < 1e-12);
         for w in p.windows(2).take(p.len() - 2) {
@@ -200,7 +241,7 @@ mod tests {
         assert!(last > 0.0 && last <= 0.01 + 1e-12);
         // Every waypoint is on the segment.
         let u = (goal - start).normalize();
-        for w in p {
+        for w in &p {
             assert!(((w - start) - u * u.dot(&(w - start))).norm() < 1e-12);
         }
     }
@@ -211,12 +252,12 @@ mod tests {
         l.restart(&Vector3::zeros(), &Vector3::new(0.2, 0.0, 0.0));
         let moved = l.advance(&Vector3::new(0.052, 0.003, 0.0));
         assert_eq!(moved, 5);
-        assert!((l.plus()[0] - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+        assert!((l.plus_point(0) - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
         assert_eq!(l.minus_len(), 5);
         let new_goal = Vector3::new(0.2, 0.1, 0.0);
         l.regenerate(&new_goal);
-        assert!((l.plus()[0] - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
-        assert!((l.direction() - (new_goal - l.plus()[0]).normalize()).norm() < 1e-12);
+        assert!((l.plus_point(0) - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+        assert!((l.direction() - (new_goal - l.plus_point(0)).normalize()).norm() < 1e-12);
         let mut buf = [Vector3::zeros(); MAX_WINDOW];
         let n = l.window(3, &mut buf);
         assert_eq!(n, 7);
@@ -230,15 +271,46 @@ mod tests {
     }
 
     #[test]
+    fn advancing_keeps_the_remaining_waypoints_and_regenerating_bends_only_from_w_i() {
+        let mut l = LinePath::new(0.01, 512, 64);
+        let goal = Vector3::new(0.4, -0.1, 0.2);
+        l.restart(&Vector3::new(0.1, 0.2, 0.3), &goal);
+        let before: Vec<_> = l.plus().collect();
+        let moved = l.advance(&(before[7] + Vector3::new(0.0, 0.001, 0.0)));
+        assert_eq!(moved, 7);
+        let after: Vec<_> = l.plus().collect();
+        assert_eq!(after[..], before[7..]);
+        let minus: Vec<_> = l.minus().copied().collect();
+        assert_eq!(minus[..], before[..7]);
+        // The same goal regenerates the same line from w_i (up to rounding).
+        l.regenerate(&goal);
+        let again: Vec<_> = l.plus().collect();
+        assert_eq!(again.len(), after.len());
+        for (a, b) in again.iter().zip(&after) {
+            assert!((a - b).norm() < 1e-15);
+        }
+        // Passing the last waypoint leaves the goal alone.
+        l.advance(&(goal + Vector3::new(0.0, 0.0, 0.001)));
+        assert_eq!(l.plus().collect::<Vec<_>>(), vec![goal]);
+    }
+
+    #[test]
     fn long_lines_respect_the_capacity() {
         let mut l = LinePath::new(0.001, 100, 64);
         l.restart(&Vector3::zeros(), &Vector3::new(1.0, 0.0, 0.0));
         assert!(l.plus().len() <= 100);
         assert!((l.plus().last().unwrap() - Vector3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
-        let cap_before = l.plus.capacity();
         for k in 0..50 {
-            l.regenerate(&Vector3::new(1.0, 0.01 * k as f64, 0.0));
+            let goal = Vector3::new(1.0, 0.01 * k as f64, 0.0);
+            l.regenerate(&goal);
+            let p: Vec<_> = l.plus().collect();
+            assert!(p.len() <= 100 && p[p.len() - 1] == goal);
+            // Equal spacing up to the last segment, which lands on the goal.
+            let first = (p[1] - p[0]).norm();
+            for w in p.windows(2).take(p.len() - 2) {
+                assert!(((w[1] - w[0]).norm() - first).abs() < 1e-9);
+            }
+            assert!((p[p.len() - 1] - p[p.len() - 2]).norm() <= first + 1e-9);
         }
-        assert_eq!(l.plus.capacity(), cap_before);
     }
 }

@@ -72,7 +72,7 @@ impl Tracker {
     }
 
     /// EE⁺, from the current waypoint to the goal.
-    pub fn path_plus(&self) -> &[Vector3<f64>] {
+    pub fn path_plus(&self) -> impl ExactSizeIterator<Item = Vector3<f64>> + Clone + '_ {
         self.line.plus()
     }
 
@@ -125,7 +125,7 @@ impl Tracker {
         }
         self.line.advance(&p);
         let previous_direction = *self.line.direction();
-        if (self.line.plus()[0] - p).norm() > x.cfg.reanchor_distance_m {
+        if (self.line.plus_point(0) - p).norm() > x.cfg.reanchor_distance_m {
             self.line.restart(&p, goal);
         }
         self.line.regenerate(goal);
@@ -162,14 +162,15 @@ impl Tracker {
         let mut prev = p;
         self.query_points[m] = p.into();
         m += 1;
-        for w in self.line.plus().iter().skip(1) {
+        for i in 1..self.line.plus_len() {
             if m == MAX_QUERY_POINTS || arc > cfg.d_max_m + cfg.waypoint_spacing_m {
                 break;
             }
+            let w = self.line.plus_point(i);
             let segment = (w - prev).norm();
             arc += segment;
-            prev = *w;
-            self.query_points[m] = (*w).into();
+            prev = w;
+            self.query_points[m] = w.into();
             self.query_segment_m[m] = segment;
             m += 1;
         }

@@ -260,7 +260,7 @@ fn advance_follows_the_fitted_tangent_on_a_bent_path() {
         t += DT_S;
         assert!(t < 2.0, "the tool did not advance");
     }
-    let w = c.path_plus()[0];
+    let w = c.path_plus().next().unwrap();
     let bend = Rotation3::from_axis_angle(&Vector3::z_axis(), 30f64.to_radians());
     let goal_b = w + bend * (goal_a - w);
     aim(&mut c, t, &goal_b, &tool.rotation);
@@ -271,7 +271,7 @@ fn advance_follows_the_fitted_tangent_on_a_bent_path() {
 
     let minus: Vec<Vector3<f64>> = after.path_minus().copied().collect();
     let mut window: Vec<Vector3<f64>> = minus[minus.len() - half..].to_vec();
-    window.extend(after.path_plus().iter().take(half + 1));
+    window.extend(after.path_plus().take(half + 1));
     assert_eq!(window.len(), 2 * half + 1);
     let s = tangent_of_cubic_fit(&window, p.x);
     let to_goal = goal_b - p;

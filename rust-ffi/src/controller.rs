@@ -630,7 +630,7 @@ fn copy_path(
                 buf[3 * k..3 * k + 3].copy_from_slice(p.as_slice());
                 k += 1;
             };
-            if plus { ctl.path_plus().iter().for_each(&mut put) } else { ctl.path_minus().for_each(&mut put) }
+            if plus { ctl.path_plus().for_each(|p| put(&p)) } else { ctl.path_minus().for_each(&mut put) }
         });
         *count = k;
         Ok(())
