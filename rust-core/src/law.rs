@@ -52,50 +52,112 @@ pub fn damped_pseudo_inverse<const N: usize>(
     lambda_max: f64,
 ) -> DampedPseudoInverse<N> {
     let d = DampedSystem::new(j, w0, lambda_max);
-    let inv = match &d.factor {
-        Some(c) => c.inverse(),
-        None => SMatrix::<f64, 6, 6>::identity() * d.fallback_inverse_scale,
-    };
+    let mut inv = SMatrix::<f64, 6, 6>::zeros();
+    for k in 0..6 {
+        inv.set_column(k, &d.solve(&Vector6::ith(k, 1.0)));
+    }
     DampedPseudoInverse { pinv: j.transpose() * inv, damping: d.damping, manipulability: d.manipulability }
 }
 
 /// `J Jᵀ + λ² I` factorised, with the damping λ and the manipulability of
 /// [`damped_pseudo_inverse`]: `J⁺ x = Jᵀ (J Jᵀ + λ² I)⁻¹ x` by one solve, without forming `J⁺`.
 struct DampedSystem {
-    /// The Cholesky factor of `J Jᵀ + λ² I` (`None` if rounding made it indefinite).
-    factor: Option<nalgebra::Cholesky<f64, nalgebra::U6>>,
+    /// The Cholesky factor of `J Jᵀ + λ² I`, if `factored` (false if rounding made it
+    /// indefinite).
+    factor: Lower6,
+    factored: bool,
     /// Without a factor the inverse is taken as this multiple of the identity.
     fallback_inverse_scale: f64,
     damping: f64,
     manipulability: f64,
 }
 
+/// A symmetric 6 × 6 matrix or its Cholesky factor, by its lower triangle (`m[i][j]`, `i ≥ j`;
+/// the upper entries are never read).
+type Lower6 = [[f64; 6]; 6];
+
 impl DampedSystem {
     fn new<const N: usize>(j: &SMatrix<f64, 6, N>, w0: f64, lambda_max: f64) -> Self {
-        let jjt = j * j.transpose();
+        // J Jᵀ is symmetric: only its lower triangle, each entry the sum in the order of
+        // nalgebra's product (k ascending), so the result is the same to the bit.
+        let mut jjt: Lower6 = [[0.0; 6]; 6];
+        for r in 0..6 {
+            for c in 0..=r {
+                let mut s = j[(r, 0)] * j[(c, 0)];
+                for k in 1..N {
+                    s += j[(r, k)] * j[(c, k)];
+                }
+                jjt[r][c] = s;
+            }
+        }
         // det(J Jᵀ) from its Cholesky factor (singular or indefinite by rounding: w = 0).
-        let w = match jjt.cholesky() {
-            Some(c) => c.l_dirty().diagonal().iter().product::<f64>().abs(),
-            None => 0.0,
-        };
+        let mut l = jjt;
+        let w = if cholesky6(&mut l) { (0..6).map(|k| l[k][k]).product::<f64>().abs() } else { 0.0 };
         let lambda = if w < w0 { lambda_max * (1.0 - w / w0) } else { 0.0 };
         // A tiny floor keeps the factorisation defined exactly at a singularity.
-        let reg = jjt + SMatrix::<f64, 6, 6>::identity() * (lambda * lambda + 1e-12);
+        for (k, row) in jjt.iter_mut().enumerate() {
+            row[k] += lambda * lambda + 1e-12;
+        }
+        let factored = cholesky6(&mut jjt);
         Self {
-            factor: reg.cholesky(),
+            factor: jjt,
+            factored,
             fallback_inverse_scale: 1.0 / (lambda_max * lambda_max + 1e-12),
             damping: lambda,
             manipulability: w,
         }
     }
 
-    /// `(J Jᵀ + λ² I)⁻¹ v`.
+    /// `(J Jᵀ + λ² I)⁻¹ v`: `L y = v`, then `Lᵀ x = y` (nalgebra's `Cholesky::solve`, the same
+    /// operations in the same order).
     fn solve(&self, v: &Vector6<f64>) -> Vector6<f64> {
-        match &self.factor {
-            Some(c) => c.solve(v),
-            None => v * self.fallback_inverse_scale,
+        if !self.factored {
+            return v * self.fallback_inverse_scale;
+        }
+        let l = &self.factor;
+        let mut b = *v;
+        for i in 0..6 {
+            let c = b[i] / l[i][i];
+            b[i] = c;
+            for r in i + 1..6 {
+                b[r] -= c * l[r][i];
+            }
+        }
+        for i in (0..6).rev() {
+            let mut dot = 0.0;
+            for r in i + 1..6 {
+                dot += l[r][i] * b[r];
+            }
+            b[i] = (b[i] - dot) / l[i][i];
+        }
+        b
+    }
+}
+
+/// Replaces the symmetric positive-definite `l` (its lower triangle) by its lower Cholesky
+/// factor; false when a pivot is not positive (`l` is then partly overwritten). Column by
+/// column, each column updated by the ones before it in order: the operations of nalgebra's
+/// `Matrix::cholesky`, on the lower triangle only.
+fn cholesky6(l: &mut Lower6) -> bool {
+    for j in 0..6 {
+        for k in 0..j {
+            let f = l[j][k];
+            for i in j..6 {
+                l[i][j] -= f * l[i][k];
+            }
+        }
+        let d = l[j][j];
+        // Zero, negative or NaN: not positive definite (as nalgebra's `is_zero`/`try_sqrt`).
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let s = d.sqrt();
+        l[j][j] = s;
+        for row in l.iter_mut().skip(j + 1) {
+            row[j] /= s;
         }
     }
+    true
 }
 
 /// Fraction of each joint's range, at either end, in which the joint-limit task acts.
@@ -289,6 +351,38 @@ mod tests {
             );
         }
         assert!(damped, "one case must be damped");
+    }
+
+    /// The lower-triangle factorisation and solve are nalgebra's Cholesky, bit for bit.
+    #[test]
+    fn damped_system_matches_nalgebra_cholesky() {
+        let model = panda();
+        let mut data = KinematicsData::<7>::new();
+        for q in [PANDA_Q_READY_RAD, [0.3, -0.4, 0.2, -2.0, 0.5, 1.9, -0.6], [0.0, 0.0, 0.0, -0.08, 0.0, 0.0, 0.0]] {
+            forward_kinematics(&model, &q, &mut data);
+            let j = data.jacobian;
+            let jjt = j * j.transpose();
+            let d = DampedSystem::new(&j, 0.05, 0.1);
+            let want_w = jjt.cholesky().map_or(0.0, |c| c.l_dirty().diagonal().iter().product::<f64>().abs());
+            assert_eq!(d.manipulability, want_w);
+            let reg = jjt + SMatrix::<f64, 6, 6>::identity() * (d.damping * d.damping + 1e-12);
+            let chol = reg.cholesky().unwrap();
+            assert!(d.factored);
+            let l = d.factor;
+            for r in 0..6 {
+                for c in 0..=r {
+                    assert_eq!(l[r][c], chol.l_dirty()[(r, c)]);
+                }
+            }
+            let v = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.0, -0.1);
+            assert_eq!(d.solve(&v), chol.solve(&v));
+            assert_eq!(damped_pseudo_inverse(&j, 0.05, 0.1).pinv, j.transpose() * chol.inverse());
+        }
+        // Not positive definite: no factor, as nalgebra.
+        let mut singular: Lower6 = [[0.0; 6]; 6];
+        singular[0][0] = 1.0;
+        assert!(!cholesky6(&mut singular));
+        assert!(SMatrix::<f64, 6, 6>::from_diagonal_element(0.0).cholesky().is_none());
     }
 
     #[test]
