@@ -21,10 +21,17 @@ fn kinematics(c: &mut Criterion) {
 }
 
 /// One planner cycle mid-approach (line, fit, law, SNS pseudo-inverse, shaping), with
-/// the clearance query answering "free" (its cost is the caller's).
+/// the clearance query answering "free" (its cost is the caller's): `planner_step` in the
+/// default configuration (the pick supervisor on), `planner_step_pick_off` the paper's
+/// tracker alone (`pick_enabled = false`).
 fn planner_step(c: &mut Criterion) {
+    planner_step_with(c, "planner_step", ControllerConfig::default());
+    planner_step_with(c, "planner_step_pick_off", ControllerConfig { pick_enabled: false, ..Default::default() });
+}
+
+fn planner_step_with(c: &mut Criterion, id: &str, cfg: ControllerConfig) {
     let model = panda();
-    let mut controller = Controller::new(model.clone(), ControllerConfig::default()).unwrap();
+    let mut controller = Controller::new(model.clone(), cfg).unwrap();
     let mut out = PlannerOutput::<7>::default();
     let mut q = PANDA_Q_READY_RAD;
     let mut t = 0.0;
@@ -40,7 +47,7 @@ fn planner_step(c: &mut Criterion) {
     // Each iteration runs the same cycle on its own copy of the warmed-up controller, made
     // outside the timing and used in place (a by-value routine would also time moving the
     // controller, about 14 KB, in and out of criterion's buffers).
-    c.bench_function("planner_step", |b| {
+    c.bench_function(id, |b| {
         b.iter_batched_ref(
             || controller.clone(),
             |ctl| {
