@@ -225,16 +225,23 @@ pub fn resolve_within_bounds<const N: usize>(
     let mut fixed = SVector::<f64, N>::zeros();
     let mut last = None;
     for _ in 0..=N {
-        let mut ja = *j;
+        // The first pass (usually the only one) has no joint held: J itself, and nothing to
+        // take off the twist.
+        let mut masked: SMatrix<f64, 6, N>;
         let mut sec = *qd_secondary;
-        for i in 0..N {
-            if active & (1 << i) != 0 {
-                ja.set_column(i, &nalgebra::Vector6::zeros());
-                sec[i] = 0.0;
+        let (ja, rest) = if active == 0 {
+            (j, *twist)
+        } else {
+            masked = *j;
+            for i in 0..N {
+                if active & (1 << i) != 0 {
+                    masked.set_column(i, &nalgebra::Vector6::zeros());
+                    sec[i] = 0.0;
+                }
             }
-        }
-        let rest = twist - j * fixed;
-        let dpi = DampedSystem::new(&ja, w0, lambda_max);
+            (&masked, twist - j * fixed)
+        };
+        let dpi = DampedSystem::new(ja, w0, lambda_max);
         // `J⁺ rest + (I − J⁺ J) sec` as `sec + J⁺ (rest − J sec)`: one solve with the factor
         // instead of forming J⁺ (equal in exact arithmetic; rounding differs in the last bits).
         let mut qd = sec + ja.tr_mul(&dpi.solve(&(rest - ja * sec)));
