@@ -371,7 +371,11 @@ typedef int32_t rg_gripper_command;
     X(pick_occlusion_timeout_s, double, RG_PARAM_REAL) \
     X(pick_disagreement_m, double, RG_PARAM_REAL) \
     X(pick_force_tare_s, double, RG_PARAM_REAL) \
-    X(vs_axis_speed_fraction, double, RG_PARAM_REAL)
+    X(vs_axis_speed_fraction, double, RG_PARAM_REAL) \
+    X(acceleration_feedforward, uint8_t, RG_PARAM_BOOL) \
+    X(target_acceleration_filter_s, double, RG_PARAM_REAL) \
+    X(grasp_symmetry_order, size_t, RG_PARAM_INTEGER) \
+    X(grasp_symmetry_hysteresis_rad, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -592,6 +596,18 @@ typedef struct rg_config {
     // VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
     // default 0.5773502691896258, range (0, 1].
     double vs_axis_speed_fraction;
+    // Feed the target's estimated acceleration forward into the integrals that learn its velocity (the PI of α of every law within alpha_integral_zone_m, the pick's servo and hold), until the next perception is due: no steady lag behind an object that accelerates (carried on a curve: v²/r); false: a lag of acceleration / alpha_ki_per_s2.
+    // default 1, 0 or 1 (any other byte is refused).
+    uint8_t acceleration_feedforward;
+    // Time constant of the target-acceleration estimate (a low-pass of the change of the velocity estimate between perceptions).
+    // [s], default 0.2, range (0, inf).
+    double target_acceleration_filter_s;
+    // Order of the object's symmetry about the grasp's approach axis (a cube grasped from above: 4; 1: none): of the equivalent grasp poses (turned about the tool z by 360°/order) the one nearest the current estimate is kept, so an object that turns is followed continuously whatever equivalent the detector reports.
+    // default 1, range [1, 360].
+    size_t grasp_symmetry_order;
+    // Before the descent (approaching, retreating) the grasp moves to the symmetric equivalent nearest the tool when it is nearer the tool than the kept one by more than this (the first perception takes the nearest).
+    // [rad], default 0.3, range [0, inf).
+    double grasp_symmetry_hysteresis_rad;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

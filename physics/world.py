@@ -59,7 +59,9 @@ class World:
         self.obj = m.body("object").id
 
     def configure(self, cfg):
-        """Task-specific controller parameters (rgc's default_config_for)."""
+        """Task-specific controller parameters (rgc's default_config_for). The cube grasped from above has four
+        equivalent grasps: the library keeps the one it follows, whatever yaw the detector folds to."""
+        cfg.grasp_symmetry_order = 4
 
     def initial_object_velocity(self):
         return np.zeros(3)

@@ -71,6 +71,16 @@ impl AdvancePi {
         self.integral_m_s += axis * (value - self.integral_m_s.dot(axis));
     }
 
+    /// Feeds the target's acceleration `a` forward into the integral (`İ = k_i e + a`, see
+    /// [`crate::acceleration`]): one step of `a·dt`, the norm capped at `alpha_max_m_s`.
+    pub fn accelerate(&mut self, a_m_s2: &Vector3<f64>, dt_s: f64, alpha_max_m_s: f64) {
+        self.integral_m_s += a_m_s2 * dt_s;
+        let n = self.integral_m_s.norm();
+        if n > alpha_max_m_s {
+            self.integral_m_s *= alpha_max_m_s / n;
+        }
+    }
+
     /// The integral's contribution `k_i ∫ e dt`: at steady state, the target's velocity.
     pub fn integral_m_s(&self) -> &Vector3<f64> {
         &self.integral_m_s

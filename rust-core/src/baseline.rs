@@ -118,6 +118,10 @@ fn twist<const N: usize>(
             st.in_integral_zone = distance < cfg.alpha_integral_zone_m;
             let dir = if distance > 1e-12 { e / distance } else { Vector3::x() };
             let v = st.pi.update(&gains, &e, &dir, dt, s > 0.0).velocity_m_s;
+            if st.in_integral_zone && s > 0.0 {
+                // The same feed-forward of the target's acceleration as ours.
+                st.pi.accelerate(&x.acceleration_m_s2, dt, gains.alpha_max_m_s);
+            }
             if advance == GoalAdvance::LawWithObjectVelocity && !st.in_integral_zone {
                 // Outside the zone the integral has not learned the goal's motion: the
                 // estimated velocity instead, within the common speed cap.

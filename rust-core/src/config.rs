@@ -471,6 +471,14 @@ config_table! {
         pick_force_tare_s: f64 = 0.2, "s", (ge 0.0, lt INF);
         /// VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
         vs_axis_speed_fraction: f64 = 0.5773502691896258, "", (gt 0.0, le 1.0);
+        /// Feed the target's estimated acceleration forward into the integrals that learn its velocity (the PI of α of every law within alpha_integral_zone_m, the pick's servo and hold), until the next perception is due: no steady lag behind an object that accelerates (carried on a curve: v²/r); false: a lag of acceleration / alpha_ki_per_s2.
+        acceleration_feedforward: bool = true, "", (ge 0.0, le 1.0);
+        /// Time constant of the target-acceleration estimate (a low-pass of the change of the velocity estimate between perceptions).
+        target_acceleration_filter_s: f64 = 0.2, "s", (gt 0.0, lt INF);
+        /// Order of the object's symmetry about the grasp's approach axis (a cube grasped from above: 4; 1: none): of the equivalent grasp poses (turned about the tool z by 360°/order) the one nearest the current estimate is kept, so an object that turns is followed continuously whatever equivalent the detector reports.
+        grasp_symmetry_order: usize = 1, "", (ge 1.0, le 360.0);
+        /// Before the descent (approaching, retreating) the grasp moves to the symmetric equivalent nearest the tool when it is nearer the tool than the kept one by more than this (the first perception takes the nearest).
+        grasp_symmetry_hysteresis_rad: f64 = 0.3, "rad", (ge 0.0, lt INF);
     }
 }
 
@@ -556,7 +564,7 @@ mod tests {
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert_eq!(PARAMS.len(), 70);
+        assert_eq!(PARAMS.len(), 74);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

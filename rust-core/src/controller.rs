@@ -14,6 +14,7 @@
 
 use nalgebra::{SVector, Vector3};
 
+use crate::acceleration::{AccelerationEstimate, AccelerationParams};
 use crate::advance::AdvanceGains;
 pub use crate::config::{ControlLaw, ControllerConfig};
 pub use crate::cycle::{FrameId, PlannerInput, PlannerOutput, TargetInput, check_output_finite};
@@ -21,6 +22,7 @@ pub use crate::cycle::{Phase, StopReason, flags};
 use crate::error::{Error, check_finite, check_time};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::goal::{TrackGoal, Tracked};
+use crate::grasp_symmetry::choose_grasp_rotation;
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
@@ -39,6 +41,14 @@ impl ControllerConfig {
             velocity_filter_s: self.target_velocity_filter_s,
             pose_filter_s: self.target_filter_s,
             prediction_max_s: self.target_prediction_max_s,
+        }
+    }
+
+    /// The parameters of the target's acceleration estimate.
+    pub fn acceleration_params(&self) -> AccelerationParams {
+        AccelerationParams {
+            filter_s: self.target_acceleration_filter_s,
+            velocity_filter_s: self.target_velocity_filter_s,
         }
     }
 
@@ -153,6 +163,8 @@ pub struct Controller<const N: usize> {
     kin: KinematicsData<N>,
     frames: Vec<(String, Transform)>,
     estimate: TargetEstimator,
+    /// The target's acceleration (fed forward into the integrals).
+    acceleration: AccelerationEstimate,
     /// The integrals every law keeps.
     law_state: LawState<N>,
     /// Ours' own state (the line, the obstacle latch).
@@ -185,6 +197,7 @@ impl<const N: usize> Controller<N> {
             kin: KinematicsData::new(),
             frames: vec![("base".to_string(), Transform::identity())],
             estimate: TargetEstimator::default(),
+            acceleration: AccelerationEstimate::default(),
             law_state: LawState::default(),
             tracker: Tracker::new(config.waypoint_spacing_m),
             speed_scale: 1.0,
@@ -267,6 +280,7 @@ impl<const N: usize> Controller<N> {
     /// object). The only call that resets the target's velocity estimate.
     pub fn clear_target(&mut self) {
         self.estimate.clear();
+        self.acceleration.clear();
         self.restart_tracking();
         self.grasp_latched = false;
         self.pick.reset();
@@ -308,10 +322,12 @@ impl<const N: usize> Controller<N> {
             Some(t) => {
                 check_target_pose(t.stamp_s, &t.frame_T_goal)?;
                 let (_, base_T_frame) = self.frames.get(t.frame).ok_or(Error::UnknownFrame { id: t.frame })?;
-                let base_T_goal = base_T_frame.compose(&t.frame_T_goal);
+                let base_T_goal = self.symmetric_grasp(&base_T_frame.compose(&t.frame_T_goal));
                 let mut estimate = self.estimate;
                 estimate.update(&self.config.estimator_params(), t.stamp_s, &base_T_goal)?;
-                Some(estimate)
+                let mut acceleration = self.acceleration;
+                acceleration.update(&self.config.acceleration_params(), t.stamp_s, estimate.velocity_m_s());
+                Some((estimate, acceleration))
             }
             None => None,
         };
@@ -337,13 +353,41 @@ impl<const N: usize> Controller<N> {
             }
             self.speed_scale = scale;
         }
-        if let Some(e) = estimate {
+        if let Some((e, a)) = estimate {
             self.estimate = e;
+            self.acceleration = a;
         }
         if let Some(p) = pick {
             self.pick = p;
         }
         Ok(())
+    }
+
+    /// Of a symmetric object's equivalent grasp poses ([`crate::grasp_symmetry`],
+    /// `grasp_symmetry_order`), the one the tool goes to: the current estimate's continued,
+    /// or before the descent the one nearest the tool beyond the hysteresis.
+    fn symmetric_grasp(&self, base_T_goal: &Transform) -> Transform {
+        let cfg = &self.config;
+        if cfg.grasp_symmetry_order <= 1 {
+            return *base_T_goal;
+        }
+        let kept = self.estimate.estimate().map(|e| &e.base_T_goal.rotation);
+        let may_switch = if cfg.pick_enabled { self.pick.may_change_grasp() } else { !self.grasp_latched };
+        let rotation = choose_grasp_rotation(
+            &base_T_goal.rotation,
+            cfg.grasp_symmetry_order,
+            kept,
+            &self.kin.base_T_tool.rotation,
+            cfg.grasp_symmetry_hysteresis_rad,
+            may_switch,
+        );
+        Transform::new(rotation, base_T_goal.translation_m)
+    }
+
+    /// The target acceleration fed forward this cycle (zero with `acceleration_feedforward`
+    /// off, or once the next perception is overdue).
+    fn acceleration_feedforward_m_s2(&self, t_s: f64) -> Vector3<f64> {
+        if self.config.acceleration_feedforward { self.acceleration.feedforward_m_s2(t_s) } else { Vector3::zeros() }
     }
 
     /// Commands a smooth stop until [`Self::resume`].
@@ -402,10 +446,11 @@ impl<const N: usize> Controller<N> {
         out: &mut PlannerOutput<N>,
     ) -> Result<(), Error> {
         let (last_t_s, grasp_latched, pick) = (self.last_t_s, self.grasp_latched, self.pick);
-        let (estimate, speed_scale) = (self.estimate, self.speed_scale);
+        let (estimate, acceleration, speed_scale) = (self.estimate, self.acceleration, self.speed_scale);
         let mut t_s = last_t_s;
         let dt = begin_cycle(input, &self.model.limits, &mut t_s, self.config.stream.setpoint_period_s)?;
         self.apply_inputs(&CycleNews::of(input))?;
+        self.acceleration.note_cycle(input.t_s);
         self.last_t_s = t_s;
         if self.rest_posture_rad.is_none() {
             self.rest_posture_rad = Some(input.q_rad);
@@ -442,6 +487,7 @@ impl<const N: usize> Controller<N> {
             self.grasp_latched = grasp_latched;
             self.pick = pick;
             self.estimate = estimate;
+            self.acceleration = acceleration;
             self.speed_scale = speed_scale;
             self.restart_tracking();
             return Err(e);
@@ -505,6 +551,7 @@ impl<const N: usize> Controller<N> {
             base_T_grasp,
             target_stamp_s: target.stamp_s,
             target_innovation_m: *self.estimate.innovation_m(),
+            target_acceleration_m_s2: self.acceleration_feedforward_m_s2(input.t_s),
             speed_scale: self.speed_scale,
             unslowed: tracked.unslowed,
         };
@@ -540,6 +587,7 @@ impl<const N: usize> Controller<N> {
             model: &self.model,
             kin: &self.kin,
             estimate: &self.estimate,
+            acceleration_m_s2: self.acceleration_feedforward_m_s2(input.t_s),
             goal,
             speed_scale: self.speed_scale,
             dt_s: dt,

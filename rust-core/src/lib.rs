@@ -10,6 +10,7 @@ pub mod model;
 pub mod spatial;
 
 pub use error::Error;
+pub mod acceleration;
 pub mod advance;
 pub mod baseline;
 pub mod config;
@@ -17,6 +18,7 @@ pub mod controller;
 pub mod cycle;
 pub mod estimate;
 pub mod goal;
+pub mod grasp_symmetry;
 pub mod gripper;
 pub mod interpolation;
 pub mod law;

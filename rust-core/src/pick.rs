@@ -193,6 +193,9 @@ pub struct PickInput {
     /// The last perception's disagreement with the estimate
     /// ([`crate::estimate::TargetEstimator::innovation_m`]).
     pub target_innovation_m: Vector3<f64>,
+    /// The object's acceleration to feed forward into the integral ([`crate::acceleration`];
+    /// zero when not fed forward).
+    pub target_acceleration_m_s2: Vector3<f64>,
     /// The external speed scale in [0, 1].
     pub speed_scale: f64,
     /// The law ran this cycle at full speed (see [`crate::goal::Tracked::unslowed`]); false
@@ -434,12 +437,20 @@ impl Pick {
         match &self.phase {
             PickPhase::Approaching { .. } | PickPhase::Retreating { .. } => along_z(-cfg.pick_standoff_m),
             PickPhase::Descending { .. } | PickPhase::Failed { .. } => along_z(0.0),
-            PickPhase::Closing { base_T_hold, .. } => *base_T_hold,
+            PickPhase::Closing { base_T_hold, .. } => Self::hold_turning_with_object(base_T_hold, base_T_grasp),
             PickPhase::Lifting(lift) | PickPhase::Done(lift) => {
                 let (_, carried_m) = Self::carry(cfg, lift, t_s);
                 Transform::new(lift.goal.rotation, lift.goal.translation_m + carried_m)
             }
         }
+    }
+
+    /// The closure's goal: the hold position, in the object's grasp orientation as estimated now
+    /// (an object that turns, carried on a curve, turns by ~10° while the fingers close: a
+    /// fixed hold orientation would put a finger on a corner). Hidden by the hand, the estimate
+    /// keeps the last perceived orientation, the hold's at the event.
+    fn hold_turning_with_object(base_T_hold: &Transform, base_T_grasp: &Transform) -> Transform {
+        Transform::new(base_T_grasp.rotation, base_T_hold.translation_m)
     }
 
     /// This cycle's goal for the law, `None` in DONE and FAILED (the law does not run). On the
@@ -546,6 +557,7 @@ impl Pick {
                 cfg.alpha_max_m_s * input.speed_scale,
             );
         }
+        self.feed_forward_acceleration(cfg, input);
         match self.phase {
             // Nothing integrated along the approach axis (no overshoot into the support, no
             // noise of the velocity estimate along it); across it the integral keeps learning.
@@ -571,6 +583,28 @@ impl Pick {
             base_T_hold.translation_m += self.integral_m_s * input.dt_s;
         }
         self.learn_tare(cfg, input.t_s);
+    }
+
+    /// `İ = k_i e + a` in the servo phases and the hold before contact (see
+    /// [`crate::acceleration`]): the integral, and with it the hold pose, follows an object
+    /// that accelerates (on a curve, its centripetal acceleration) without a steady lag.
+    fn feed_forward_acceleration(&mut self, cfg: &ControllerConfig, input: &PickInput) {
+        let fed = matches!(
+            self.phase,
+            PickPhase::Descending { .. } | PickPhase::Retreating { .. } | PickPhase::Closing { in_contact: false, .. }
+        );
+        if fed && input.unslowed {
+            self.integral_m_s = capped(
+                self.integral_m_s + input.target_acceleration_m_s2 * input.dt_s,
+                cfg.alpha_max_m_s * input.speed_scale,
+            );
+        }
+    }
+
+    /// Whether the grasp may move to another of a symmetric object's equivalent grasp poses
+    /// ([`crate::grasp_symmetry`]): before the descent (approaching, retreating), not from it on.
+    pub fn may_change_grasp(&self) -> bool {
+        matches!(self.phase, PickPhase::Approaching { backing_off: false, .. } | PickPhase::Retreating { .. })
     }
 
     /// An empty closure or a slip (or a closure without a settled report, `cause`): retreat

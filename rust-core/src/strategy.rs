@@ -28,6 +28,9 @@ pub struct LawInput<'a, const N: usize> {
     pub kin: &'a KinematicsData<N>,
     /// The target estimate (its velocity presets the integrals).
     pub estimate: &'a TargetEstimator,
+    /// The target's acceleration to feed forward into the PI's integral
+    /// ([`crate::acceleration`]; zero when not fed forward).
+    pub acceleration_m_s2: Vector3<f64>,
     /// The goal the supervisor chose.
     pub goal: &'a TrackGoal,
     /// The external speed scale in [0, 1] (§4.3).

@@ -250,6 +250,10 @@ impl Tracker {
         }
         st.in_integral_zone = distance < cfg.alpha_integral_zone_m;
         let mut adv = st.pi.update(&gains, &to_goal, &eval.s, dt, r > 0.999 && s > 0.0);
+        if st.in_integral_zone && r > 0.999 && s > 0.0 {
+            // İ = k_i e + a: no steady lag behind an accelerating target.
+            st.pi.accelerate(&x.acceleration_m_s2, dt, gains.alpha_max_m_s);
+        }
         o.alpha_m_s = adv.alpha_m_s * r * self.fade();
         if goal.advance == GoalAdvance::LawWithObjectVelocity {
             // The line law passes only `I·S`: add the integral across S (weighted as the line
