@@ -23,6 +23,9 @@
 //!   perceived pose as it is ("no velocity model"); with the latency of a real camera the goal
 //!   then lags the object by its speed times the latency, and detector noise reaches the
 //!   joints. `0` and `0`: the paper's.
+//! - `acceleration_feedforward = true`: the target's estimated acceleration is added to the
+//!   rate of the PI's integral (the paper's PI lags an accelerating object, on its curved path
+//!   by `v²/r / k_i`). `false`: the paper's.
 //! - `virtual_orientation = false`: §4's virtual orientation; with the pick its pre-grasp on the
 //!   approach axis takes that role (in physics the virtual orientation turned the hand into
 //!   tabletop and handover objects). `true`: the paper's.
