@@ -167,7 +167,8 @@ pub struct TableRun {
 pub struct BenchOptions {
     pub trials: Option<usize>,
     pub seed: u64,
-    /// Ours without the target prediction (the paper's law: `target_prediction_max_s = 0`).
+    /// The paper's law: no target prediction and no acceleration feed-forward
+    /// (`target_prediction_max_s = 0`, `acceleration_feedforward = false`), for every method.
     pub paper_law: bool,
 }
 
@@ -233,6 +234,7 @@ fn options_for(kind: ScenarioKind, method: Method, opts: &BenchOptions) -> SimOp
     let mut config: ControllerConfig = default_config_for(kind);
     if opts.paper_law {
         config.target_prediction_max_s = 0.0;
+        config.acceleration_feedforward = false;
     }
     SimOptions { record_trace: false, config, method }
 }

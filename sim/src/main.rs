@@ -89,7 +89,7 @@ struct BenchArgs {
     #[arg(long)]
     json: bool,
 
-    /// Run ours with the paper's law: no target prediction (target_prediction_max_s = 0).
+    /// Run with the paper's law: no target prediction and no acceleration feed-forward (target_prediction_max_s = 0, acceleration_feedforward = false).
     #[arg(long)]
     paper_law: bool,
 }
