@@ -375,7 +375,8 @@ typedef int32_t rg_gripper_command;
     X(acceleration_feedforward, uint8_t, RG_PARAM_BOOL) \
     X(target_acceleration_filter_s, double, RG_PARAM_REAL) \
     X(grasp_symmetry_order, size_t, RG_PARAM_INTEGER) \
-    X(grasp_symmetry_hysteresis_rad, double, RG_PARAM_REAL)
+    X(grasp_symmetry_hysteresis_rad, double, RG_PARAM_REAL) \
+    X(target_acceleration_max_m_s2, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -608,6 +609,9 @@ typedef struct rg_config {
     // Before the descent (approaching, retreating) the grasp moves to the symmetric equivalent nearest the tool when it is nearer the tool than the kept one by more than this (the first perception takes the nearest).
     // [rad], default 0.3, range [0, inf).
     double grasp_symmetry_hysteresis_rad;
+    // The acceleration fed forward (acceleration_feedforward) is capped at this norm: the integrals follow a smooth motion (a carrier's curve, v²/r of a few cm/s²); an abrupt change (a belt that stops, a push, a cube sliding) is the descent's disagreement check's, and its estimate, late by the filters, would overshoot.
+    // [m/s^2], default 0.1, range [0, inf).
+    double target_acceleration_max_m_s2;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

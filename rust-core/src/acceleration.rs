@@ -15,6 +15,10 @@
 //! an acceleration: `â` starts once the velocity estimate is [`SETTLE_TIME_CONSTANTS`] of its
 //! time constants old (its initial error then below 1 %).
 //!
+//! The controller caps the acceleration it feeds forward at `target_acceleration_max_m_s2`:
+//! the integrals follow smooth motions; an abrupt change (a belt that stops), which the
+//! filters report late and which would then overshoot, is left to the PI and the pick's checks.
+//!
 //! The feed-forward is applied only until the next perception is due (1.5 of the last
 //! perception period after the current one arrived, [`FEEDFORWARD_PERIODS`]): a target the
 //! hand hides is predicted at constant velocity, so a noisy `â` held over a hidden stretch

@@ -482,6 +482,8 @@ config_table! {
         grasp_symmetry_order: usize = 1, "", (ge 1.0, le 360.0);
         /// Before the descent (approaching, retreating) the grasp moves to the symmetric equivalent nearest the tool when it is nearer the tool than the kept one by more than this (the first perception takes the nearest).
         grasp_symmetry_hysteresis_rad: f64 = 0.3, "rad", (ge 0.0, lt INF);
+        /// The acceleration fed forward (acceleration_feedforward) is capped at this norm: the integrals follow a smooth motion (a carrier's curve, v²/r of a few cm/s²); an abrupt change (a belt that stops, a push, a cube sliding) is the descent's disagreement check's, and its estimate, late by the filters, would overshoot.
+        target_acceleration_max_m_s2: f64 = 0.1, "m/s^2", (ge 0.0, lt INF);
     }
 }
 
@@ -567,7 +569,7 @@ mod tests {
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert_eq!(PARAMS.len(), 74);
+        assert_eq!(PARAMS.len(), 75);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

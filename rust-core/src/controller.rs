@@ -387,7 +387,12 @@ impl<const N: usize> Controller<N> {
     /// The target acceleration fed forward this cycle (zero with `acceleration_feedforward`
     /// off, or once the next perception is overdue).
     fn acceleration_feedforward_m_s2(&self, t_s: f64) -> Vector3<f64> {
-        if self.config.acceleration_feedforward { self.acceleration.feedforward_m_s2(t_s) } else { Vector3::zeros() }
+        if !self.config.acceleration_feedforward {
+            return Vector3::zeros();
+        }
+        let a = self.acceleration.feedforward_m_s2(t_s);
+        let (n, cap) = (a.norm(), self.config.target_acceleration_max_m_s2);
+        if n > cap { a * (cap / n) } else { a }
     }
 
     /// Commands a smooth stop until [`Self::resume`].
