@@ -337,6 +337,8 @@ fn config_table_rows_address_their_fields_and_errors_name_them() {
         let value = match ParamKind::try_from(info.kind).unwrap() {
             ParamKind::Real if info.max_value.is_finite() => 0.5 * (info.default_value + info.max_value),
             ParamKind::Real => info.default_value + 0.5,
+            // A value other than the default: the minimum, or one above it where that is the default.
+            ParamKind::Integer if info.default_value == info.min_value => info.min_value + 1.0,
             ParamKind::Integer => info.min_value,
             ParamKind::Bool => 1.0 - info.default_value,
             ParamKind::Enum => info.max_value,
