@@ -603,6 +603,152 @@ typedef struct rg_config {
 // Capacity of the per-handle last-error message, NUL included.
 #define RG_ERROR_CAPACITY 256
 
+// What the caller reports about the gripper (`rg_controller_set_gripper_state`).
+//
+// `moving` and `holding` are C-safe booleans: 1 (true) or 0 (false), any other byte refused.
+// `moving` must be 1 from the moment a command (a change of `gripper_command` or
+// `gripper_width_m`) is sent until the motion it started has finished, including the time
+// before the hand starts: a report with `moving` 0 stamped at or after the grasp event's
+// cycle is the closure's outcome (`holding` 1: lift; 0: the closure was empty, retry or
+// fail), and a report of a hand at rest, open (`holding` 0, `width_m` at least 0.9 ×
+// `gripper_width_m`), lets the descent start. After a successful closure, a report with `moving`
+// 0 and `holding` 0 is a slip. `holding` is the hand's judgement that it holds an
+// object: with franka_gripper, the last grasp action succeeded (the fingers stopped within the
+// grasp goal's epsilon of its width: the epsilon is the caller's, the grasp width is
+// `gripper_grasp_width_m`), no open since, and the width not below the grasp width minus the
+// inner epsilon.
+typedef struct rg_gripper_state {
+    // Controller clock, as the targets' stamps.
+    double stamp_s;
+    // Measured opening between the fingers.
+    double width_m;
+    // The fingers are still moving (closing or opening not finished).
+    // 1 (true) or 0 (false); any other byte is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
+    uint8_t moving;
+    // The gripper's own judgement: an object is held between the fingers under force.
+    // 1 (true) or 0 (false); any other byte is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
+    uint8_t holding;
+} rg_gripper_state;
+
+// What the caller reports about the external force on the tool
+// (`rg_controller_set_external_force`), in the base frame. franka_ros' `F_ext` (libfranka's
+// `K_F_ext_hat_K`) is expressed in the stiffness frame `<arm_id>_K`, not the base frame: rotate
+// it into the base frame (libfranka's `O_F_ext_hat_K` is the same force in the base frame), and
+// negate it (see `base_force_n`).
+typedef struct rg_external_force {
+    // Controller clock, as the targets' stamps.
+    double stamp_s;
+    // The force the environment exerts on the robot at the tool (base frame; franka_ros'
+    // `F_ext`, libfranka's `O_F_ext_hat_K`, is the force the robot exerts: negate it).
+    double base_force_n[3];
+} rg_external_force;
+
+// One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
+typedef struct rg_planner_output {
+    // Number of valid entries of the joint arrays (the model's DoF).
+    size_t dof;
+    // The setpoint for the interpolator, already inside the limits' per-step budget.
+    double qd_setpoint_rad_s[RG_MAX_DOF];
+    // Where the controller is after this cycle.
+    rg_phase phase;
+    // Why the command is (ramping) to zero (`StopReason::None` while tracking).
+    rg_stop_reason stop_reason;
+    // True in the one cycle in which the grasp tolerances were first met (close the gripper).
+    // 1 (true) or 0 (false).
+    uint8_t grasp_event;
+    // Advancing speed α after all scales.
+    double alpha_m_s;
+    // Collision regulation scale (Eq. 25) × external speed scale.
+    double velocity_scale;
+    // Distance from the tool to the (predicted) goal position (with the pick phases: to the
+    // grasp pose, whatever the phase's goal).
+    double distance_to_target_m;
+    // Angle of the rotation from the tool's orientation to the grasp orientation.
+    double orientation_error_rad;
+    // True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
+    // 1 (true) or 0 (false).
+    uint8_t blocked;
+    // First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
+    double blocked_waypoint_m[3];
+    // Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
+    double distance_to_blocked_m;
+    // Smallest clearance reported for the queried points.
+    double min_clearance_m;
+    // Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
+    double manipulability;
+    // Damping of the pseudo-inverse (0 away from singularities).
+    double damping;
+    // Bits of `flags`: what limited the command in this cycle.
+    uint32_t flags;
+    // Forward kinematics of the measured configuration.
+    // Its position.
+    double base_T_tool_position_m[3];
+    // Its orientation (x, y, z, w).
+    double base_T_tool_quat_xyzw[4];
+    // Estimated target velocity (base frame).
+    double target_velocity_m_s[3];
+    // The gripper's desired state, repeated every cycle (a level, not an edge: send it when it
+    // changes); `GripperCommand::None` with the pick disabled.
+    // What the gripper should do.
+    rg_gripper_command gripper_command;
+    // Opening for Open, the expected object width for Close.
+    double gripper_width_m;
+    // Speed of the opening between the fingers (the width's rate, franka_gripper's Move and
+    // Grasp `speed`: each finger moves at half of it).
+    double gripper_speed_m_s;
+    // Grasp force for Close.
+    double gripper_force_n;
+    // 1-based attempt of the current pick (0: no target yet, or the pick disabled).
+    uint32_t attempt;
+} rg_planner_output;
+
+// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
+// acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
+// chain. Accepted (else `RG_ERR_INVALID_MODEL` naming the joint and the bound,
+// `RG_ERR_NON_FINITE` for NaN/Inf): the origin within 10 m of the parent frame
+// (`MAX_POSITION_M`); `q_min < q_max`, within ±1000 rad for a revolute joint
+// (`MAX_JOINT_RANGE_RAD`), ±10 m for a prismatic one; `qd_max` in [1e-3, 100]
+// (`MAX_JOINT_VELOCITY`), `qdd_max` in [1e-3, 1e4] (`MAX_JOINT_ACCELERATION`), `qddd_max` in
+// [1e-3, 1e7] (`MAX_JOINT_JERK`), the lower bound `MIN_JOINT_LIMIT`: physical magnitudes, so
+// that no accepted model makes an output non-finite (a placeholder such as DBL_MAX is refused).
+typedef struct rg_joint_desc {
+    // Revolute, prismatic, fixed or continuous.
+    // An `rg_joint_kind` value (any other is refused: `RG_ERR_INVALID_ENUM`).
+    int32_t kind;
+    // `parent_T_joint` translation.
+    double origin_xyz_m[3];
+    // `parent_T_joint` rotation, URDF roll-pitch-yaw.
+    double origin_rpy_rad[3];
+    // Motion axis in the joint frame (need not be normalised; must be non-zero).
+    double axis[3];
+    // Lower position limit (rad or m; ignored for fixed and continuous joints).
+    double q_min;
+    // Upper position limit.
+    double q_max;
+    // Velocity limit (rad/s or m/s).
+    double qd_max;
+    // Acceleration limit (rad/s² or m/s²).
+    double qdd_max;
+    // Jerk limit (rad/s³ or m/s³).
+    double qddd_max;
+} rg_joint_desc;
+
+// Per-joint limits of a model (entries past `dof` are 0).
+typedef struct rg_joint_limits {
+    // Number of valid entries of the joint arrays (the model's DoF).
+    size_t dof;
+    // Lower position limits.
+    double q_min_rad[RG_MAX_DOF];
+    // Upper position limits.
+    double q_max_rad[RG_MAX_DOF];
+    // Velocity limits.
+    double qd_max_rad_s[RG_MAX_DOF];
+    // Acceleration limits.
+    double qdd_max_rad_s2[RG_MAX_DOF];
+    // Jerk limits.
+    double qddd_max_rad_s3[RG_MAX_DOF];
+} rg_joint_limits;
+
 // Status of every call. Values are stable: never renumbered, only appended.
 enum rg_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -686,47 +832,6 @@ typedef struct rg_param_info {
     size_t offset;
 } rg_param_info;
 
-// What the caller reports about the gripper (`rg_controller_set_gripper_state`).
-//
-// `moving` and `holding` are C-safe booleans: 1 (true) or 0 (false), any other byte refused.
-// `moving` must be 1 from the moment a command (a change of `gripper_command` or
-// `gripper_width_m`) is sent until the motion it started has finished, including the time
-// before the hand starts: a report with `moving` 0 stamped at or after the grasp event's
-// cycle is the closure's outcome (`holding` 1: lift; 0: the closure was empty, retry or
-// fail), and a report of a hand at rest, open (`holding` 0, `width_m` at least 0.9 ×
-// `gripper_width_m`), lets the descent start. After a successful closure, a report with `moving`
-// 0 and `holding` 0 is a slip. `holding` is the hand's judgement that it holds an
-// object: with franka_gripper, the last grasp action succeeded (the fingers stopped within the
-// grasp goal's epsilon of its width: the epsilon is the caller's, the grasp width is
-// `gripper_grasp_width_m`), no open since, and the width not below the grasp width minus the
-// inner epsilon.
-typedef struct rg_gripper_state {
-    // The controller clock, as the targets' stamps.
-    double stamp_s;
-    // Measured opening between the fingers.
-    double width_m;
-    // 1: the fingers are still moving (closing or opening not finished); 0: at rest. Any other
-    // value is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
-    uint8_t moving;
-    // 1: the gripper's own judgement is that an object is between the fingers under force
-    // (franka_gripper: the grasp action succeeded within epsilon); 0: empty or lost. Any other
-    // value is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
-    uint8_t holding;
-} rg_gripper_state;
-
-// What the caller reports about the external force on the tool
-// (`rg_controller_set_external_force`), in the base frame. franka_ros' `F_ext` (libfranka's
-// `K_F_ext_hat_K`) is expressed in the stiffness frame `<arm_id>_K`, not the base frame: rotate
-// it into the base frame (libfranka's `O_F_ext_hat_K` is the same force in the base frame), and
-// negate it (see `base_force_n`).
-typedef struct rg_external_force {
-    // The controller clock, as the targets' stamps.
-    double stamp_s;
-    // The force the environment exerts on the robot at the tool, base frame (franka_ros'
-    // `F_ext`, libfranka's `O_F_ext_hat_K`, is the force the robot exerts: negate it).
-    double base_force_n[3];
-} rg_external_force;
-
 // Clearance query: write the distance (m) from `points_xyz_m[3k..3k+3]` to the nearest
 // obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
 // controller treat the path as blocked at the tool (the arm stops smoothly). Must not throw.
@@ -765,70 +870,16 @@ typedef struct rg_cycle_input {
     // 1: a new gripper report (`gripper_state`), as `rg_controller_set_gripper_state`.
     uint8_t has_gripper_state;
     // The gripper report.
-    struct rg_gripper_state gripper_state;
+    rg_gripper_state gripper_state;
     // 1: a new external force report (`external_force`), as `rg_controller_set_external_force`.
     uint8_t has_external_force;
     // The external force report.
-    struct rg_external_force external_force;
+    rg_external_force external_force;
     // 1: a new external speed scale (`speed_scale`), as `rg_controller_set_speed_scale`.
     uint8_t has_speed_scale;
     // External speed scale in [0, 1].
     double speed_scale;
 } rg_cycle_input;
-
-// One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
-typedef struct rg_planner_output {
-    // Number of valid entries of the joint arrays.
-    size_t dof;
-    // The setpoint for the interpolator, already inside the limits' per-step budget.
-    double qd_setpoint_rad_s[RG_MAX_DOF];
-    // Where the controller is.
-    rg_phase phase;
-    // Why the command is (ramping) to zero.
-    rg_stop_reason stop_reason;
-    // 1 in the one cycle in which the grasp tolerances were first met (close the gripper), else 0.
-    uint8_t grasp_event;
-    // Advancing speed α after all scales.
-    double alpha_m_s;
-    // Eq. (25) regulation × external speed scale.
-    double velocity_scale;
-    // Distance from the tool to the goal.
-    double distance_to_target_m;
-    // Angle between the tool and goal orientations.
-    double orientation_error_rad;
-    // 1 when a waypoint of EE⁺ (or the tool) is within `d_min_m` of an obstacle, else 0.
-    uint8_t blocked;
-    // The first blocked waypoint (base frame).
-    double blocked_waypoint_m[3];
-    // Arc length from the tool to the first blocked waypoint.
-    double distance_to_blocked_m;
-    // Smallest clearance reported for the queried points.
-    double min_clearance_m;
-    // `√det(J Jᵀ)` at the input joint state.
-    double manipulability;
-    // Damping of the pseudo-inverse.
-    double damping;
-    // Bits `RG_FLAG_*`.
-    uint32_t flags;
-    // `base_T_tool` at the input joint state.
-    double base_T_tool_position_m[3];
-    // `base_T_tool` orientation (x, y, z, w).
-    double base_T_tool_quat_xyzw[4];
-    // Estimated target velocity (base frame).
-    double target_velocity_m_s[3];
-    // `rg_gripper_command`: the gripper's desired state, repeated every cycle (a level, not
-    // an edge: send it when it changes). `RG_GRIPPER_NONE` with the pick disabled.
-    int32_t gripper_command;
-    // Target opening for OPEN; the expected object width (a hint) for CLOSE.
-    double gripper_width_m;
-    // Speed of the opening between the fingers (the width's rate of change, franka_gripper's
-    // Move and Grasp `speed`: each finger moves at half of it).
-    double gripper_speed_m_s;
-    // Grasp force for CLOSE.
-    double gripper_force_n;
-    // 1-based attempt number of the current pick (0 = no target yet, or the pick disabled).
-    uint32_t attempt;
-} rg_planner_output;
 
 // The operator's interaction area (§4.3): an upright cylinder in the base frame.
 typedef struct rg_interaction_cylinder {
@@ -839,52 +890,6 @@ typedef struct rg_interaction_cylinder {
     // Height of the cylinder.
     double height_m;
 } rg_interaction_cylinder;
-
-// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
-// acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
-// chain; `kind` is an `rg_joint_kind` value. Accepted (else `RG_ERR_INVALID_MODEL` naming the
-// joint and the bound, `RG_ERR_NON_FINITE` for NaN/Inf): the origin within 10 m of the parent
-// frame (`MAX_POSITION_M`); `q_min < q_max`, within ±1000 rad for a revolute joint
-// (`MAX_JOINT_RANGE_RAD`), ±10 m for a prismatic one; `qd_max` in [1e-3, 100]
-// (`MAX_JOINT_VELOCITY`), `qdd_max` in [1e-3, 1e4] (`MAX_JOINT_ACCELERATION`), `qddd_max` in
-// [1e-3, 1e7] (`MAX_JOINT_JERK`), the lower bound `MIN_JOINT_LIMIT`: physical magnitudes, so
-// that no accepted model makes an output non-finite (a placeholder such as DBL_MAX is refused).
-typedef struct rg_joint_desc {
-    // An `rg_joint_kind` value.
-    int32_t kind;
-    // `parent_T_joint` translation (m).
-    double origin_xyz_m[3];
-    // `parent_T_joint` rotation: URDF roll-pitch-yaw (rad).
-    double origin_rpy_rad[3];
-    // Motion axis in the joint frame (any non-zero length).
-    double axis[3];
-    // Lower position limit (ignored for fixed and continuous joints).
-    double q_min;
-    // Upper position limit.
-    double q_max;
-    // Velocity limit.
-    double qd_max;
-    // Acceleration limit.
-    double qdd_max;
-    // Jerk limit.
-    double qddd_max;
-} rg_joint_desc;
-
-// Per-joint limits of a model (entries past `dof` are 0).
-typedef struct rg_joint_limits {
-    // Number of actuated joints.
-    size_t dof;
-    // Lower position limits (rad).
-    double q_min_rad[RG_MAX_DOF];
-    // Upper position limits (rad).
-    double q_max_rad[RG_MAX_DOF];
-    // Velocity limits (rad/s).
-    double qd_max_rad_s[RG_MAX_DOF];
-    // Acceleration limits (rad/s²).
-    double qdd_max_rad_s2[RG_MAX_DOF];
-    // Jerk limits (rad/s³).
-    double qddd_max_rad_s3[RG_MAX_DOF];
-} rg_joint_limits;
 
 #ifdef __cplusplus
 extern "C" {
@@ -983,7 +988,7 @@ rg_status rg_controller_clear_target(struct rg_controller *controller);
 // within `gripper_timeout_s` of the grasp event counts as empty. A convenience: the same as the
 // gripper state of an `rg_controller_step` (`has_gripper_state` 1), applied at once.
 rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
-                                          const struct rg_gripper_state *state);
+                                          const rg_gripper_state *state);
 
 // Reports the external force on the tool (the pick's compliant closure: once in contact
 // while closing, the tool yields to it; see `pick_closing_compliance_m_s_per_n`). Rejects
@@ -994,7 +999,7 @@ rg_status rg_controller_set_gripper_state(struct rg_controller *controller,
 // the base frame: see `rg_external_force`. A convenience: the same as the external force of an
 // `rg_controller_step` (`has_external_force` 1), applied at once.
 rg_status rg_controller_set_external_force(struct rg_controller *controller,
-                                           const struct rg_external_force *force);
+                                           const rg_external_force *force);
 
 // External speed scale in [0, 1] (for example a person near the robot, §4.3). A convenience: the
 // same as the speed scale of an `rg_controller_step` (`has_speed_scale` 1), applied at once.
@@ -1032,7 +1037,7 @@ rg_status rg_cycle_input_init(struct rg_cycle_input *input);
 // stop requested; with `RG_LAW_PIJ` and `RG_LAW_VS` (no obstacle regulation) never.
 rg_status rg_controller_step(struct rg_controller *controller,
                              const struct rg_cycle_input *input,
-                             struct rg_planner_output *output);
+                             rg_planner_output *output);
 
 // One planner cycle with the measured joints only: the same as `rg_controller_step` with
 // nothing else present (a convenience; targets and reports then come through the setters). At
@@ -1049,7 +1054,7 @@ rg_status rg_controller_update(struct rg_controller *controller,
                                size_t n_q,
                                const double *qd_rad_s,
                                size_t n_qd,
-                               struct rg_planner_output *output);
+                               rg_planner_output *output);
 
 // Copies EE⁺ (from the current waypoint to the goal) as xyz triples into
 // `points_xyz_m[0..3·capacity]` and writes the number of points to `*n_points`. If
@@ -1171,9 +1176,7 @@ rg_status rg_model_new_panda(struct rg_model **out);
 // in), at most 256 (`RG_ERR_OUT_OF_RANGE` beyond). The number of actuated joints must be 6 or 7.
 // Each description within the bounds of `rg_joint_desc` (origins within 10 m, limits of
 // physical magnitude), else `RG_ERR_INVALID_MODEL` naming the joint and the bound.
-rg_status rg_model_new_from_joints(const struct rg_joint_desc *joints,
-                                   size_t n,
-                                   struct rg_model **out);
+rg_status rg_model_new_from_joints(const rg_joint_desc *joints, size_t n, struct rg_model **out);
 
 // Frees a model (NULL: nothing). Controllers and interpolators made from it keep their own copy.
 void rg_model_free(struct rg_model *model);
@@ -1183,7 +1186,7 @@ void rg_model_free(struct rg_model *model);
 rg_status rg_model_dof(struct rg_model *model, size_t *dof);
 
 // The model's joint limits.
-rg_status rg_model_limits(struct rg_model *model, struct rg_joint_limits *limits);
+rg_status rg_model_limits(struct rg_model *model, rg_joint_limits *limits);
 
 // Sets the tool offset `flange_T_tool` (position + quaternion x, y, z, w), where the
 // "flange" is the frame the described chain ends in (for `rg_model_new_panda`,

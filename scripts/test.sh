@@ -53,11 +53,12 @@ else
   echo "docs/results reproduced exactly"
 fi
 
-# The committed C header must be the one generated from rust-core/src and rust-ffi/src (tools/rg-header runs
-# cbindgen and writes what macros generate); the build never writes it.
-stage "generated header include/reactive_grasp.h is current (cargo run -p rg-header -- --check)"
+# The committed C header and the Python binding's generated ctypes module must be the ones generated from
+# rust-core/src and rust-ffi/src (tools/rg-header runs cbindgen and writes what macros generate); the build
+# never writes them.
+stage "generated include/reactive_grasp.h and python/reactive_grasp/_abi_generated.py are current (rg-header --check)"
 if ! cargo run --locked -q -p rg-header -- --check; then
-  echo "include/reactive_grasp.h is stale: run \`cargo run -p rg-header -- --write\` and commit it" >&2
+  echo "a generated file is stale: run \`cargo run -p rg-header -- --write\` and commit it" >&2
   exit 1
 fi
 

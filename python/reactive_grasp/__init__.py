@@ -6,13 +6,24 @@ rg_*_last_error / rg_last_error. See README.md.
 """
 
 import ctypes
-import enum
 from ctypes import byref, c_double, c_size_t
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import _abi
+
+# The enums, generated with the header from the library's own declarations (_abi_generated.py).
+from ._abi_generated import (
+    ControlLaw,
+    GripperCommand,
+    ObstacleDistance,
+    ParamKind,
+    Phase,
+    Status,
+    StopReason,
+    StreamState,
+)
 
 __all__ = [
     "Config",
@@ -47,95 +58,10 @@ def library():
     return _lib
 
 
-class Status(enum.IntEnum):
-    OK = 0
-    ERR_NULL_POINTER = 1
-    ERR_WRONG_LENGTH = 2
-    ERR_NON_FINITE = 3
-    ERR_NON_UNIT_QUATERNION = 4
-    ERR_UNKNOWN_FRAME = 5
-    ERR_INVALID_CONFIG = 6
-    ERR_INVALID_MODEL = 7
-    ERR_OUT_OF_RANGE = 8
-    ERR_INVALID_ENUM = 9
-    ERR_UNSUPPORTED_DOF = 10
-    ERR_INVALID_UTF8 = 11
-    ERR_BUFFER_TOO_SMALL = 12
-    ERR_INCOMPATIBLE_STRUCT = 13
-    ERR_POISONED = 14
-    ERR_PANIC = 15
-    ERR_UNKNOWN_PARAMETER = 16
-
-
-class Phase(enum.IntEnum):
-    IDLE = 0
-    APPROACHING = 1
-    GRASP_READY = 2
-    STOPPING = 3
-    DESCENDING = 4
-    CLOSING = 5
-    LIFTING = 6
-    DONE = 7
-    RETREATING = 8
-    FAILED = 9
-
-
-class StopReason(enum.IntEnum):
-    NONE = 0
-    NO_TARGET = 1
-    TARGET_STALE = 2
-    OBSTACLE_ON_PATH = 3
-    CLEARANCE_QUERY_FAILED = 4
-    REQUESTED = 5
-    PICK_DONE = 6
-    PICK_FAILED = 7
-    PICK_GRIPPER_TIMEOUT = 8
-    PICK_APPROACH_TIMEOUT = 9
-    PICK_DESCENT_TIMEOUT = 10
-    PICK_LIFT_TIMEOUT = 11
-    PICK_RETREAT_TIMEOUT = 12
-
-
-class GripperCommand(enum.IntEnum):
-    NONE = 0
-    OPEN = 1
-    CLOSE = 2
-
-
-class ParamKind(enum.IntEnum):
-    REAL = 0
-    INTEGER = 1
-    BOOL = 2
-    ENUM = 3
-
-
-class ControlLaw(enum.IntEnum):
-    """The parameter `law` (rg_control_law): ours (§3, the default) or a §5.1 baseline (PIJ: the
-    closed-loop servo; PIJ_OPEN_LOOP: the paper's open-loop PIJ)."""
-
-    OURS = 0
-    PIJ = 1
-    VS = 2
-    PIJ_OPEN_LOOP = 3
-
-
-class ObstacleDistance(enum.IntEnum):
-    """The parameter `obstacle_distance` (rg_obstacle_distance): Eq. (25)'s d."""
-
-    WAYPOINT = 0
-    FREE_ARC = 1
-
-
 # The enum parameters and their Python enums (Config.set accepts a member or its name).
 _ENUM_PARAMS = {"law": ControlLaw, "obstacle_distance": ObstacleDistance}
 # The C-safe booleans (uint8_t 0/1) of rg_planner_output, read as bool.
 _OUTPUT_BOOLS = {"grasp_event", "blocked"}
-
-
-class StreamState(enum.IntEnum):
-    TRACKING = 0
-    RAMPING_DOWN = 1
-    STOPPED = 2
 
 
 def _enum_or_int(cls, value):

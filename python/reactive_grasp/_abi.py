@@ -1,11 +1,12 @@
 """ctypes declarations of include/reactive_grasp.h (the C ABI, version RG_ABI_VERSION).
 
-The struct declarations below mirror the header field by field, but for rg_config, whose fields come from
-the loaded library's own parameter table (rg_config_param_info: name, kind, offset) when it is loaded, so
-that the binding follows the library's table without a copy of it; python/tests/test_abi_layout.py parses
-the header and fails on any drift (names, order, types, array lengths, sizeof). Booleans are the ABI's
-C-safe uint8_t (0 or 1). Functions are declared with their exact argument and result types so ctypes
-converts and checks every call.
+The constants, flags, enums and every struct but rg_config are generated (_abi_generated.py, written by
+tools/rg-header from the header and the tables it is generated from; its `--check` fails on drift). rg_config's
+fields come from the loaded library's own parameter table (rg_config_param_info: name, kind, offset) when it is
+loaded, so that the binding follows the library's table without a copy of it; python/tests/test_abi_layout.py
+parses the header and checks every struct (names, order, types, array lengths, sizeof). Booleans are the ABI's
+C-safe uint8_t (0 or 1). Functions are declared with their exact argument and result types so ctypes converts
+and checks every call.
 """
 
 import ctypes
@@ -13,32 +14,25 @@ import os
 from ctypes import POINTER, c_char_p, c_double, c_int32, c_size_t, c_uint8, c_uint32, c_void_p
 from pathlib import Path
 
-RG_ABI_VERSION = 3
-RG_MAX_DOF = 7
-RG_ERROR_CAPACITY = 256
-
-RG_FLAG_JOINT_VELOCITY_SATURATED = 1
-RG_FLAG_STEP_LIMITED = 2
-RG_FLAG_POSITION_BRAKING = 4
-RG_FLAG_OUT_OF_REACH = 8
-RG_FLAG_NEAR_SINGULARITY = 16
-RG_FLAG_FIT_FALLBACK = 32
-RG_FLAG_CARTESIAN_SPEED_CAPPED = 64
-
-# Enums are int32 in every struct and call (the header's pre-C23 typedefs).
-rg_status = c_int32
-rg_phase = c_int32
-rg_stop_reason = c_int32
-rg_stream_state = c_int32
-rg_param_kind = c_int32
-rg_control_law = c_int32
-rg_obstacle_distance = c_int32
-rg_gripper_command = c_int32
-
-RG_PARAM_REAL = 0
-RG_PARAM_INTEGER = 1
-RG_PARAM_BOOL = 2
-RG_PARAM_ENUM = 3
+from ._abi_generated import *  # noqa: F401,F403 (the generated constants, enums and structs)
+from ._abi_generated import (
+    GENERATED_STRUCTS,
+    RG_ABI_VERSION,
+    RG_PARAM_BOOL,
+    RG_PARAM_ENUM,
+    RG_PARAM_INTEGER,
+    RG_PARAM_REAL,
+    rg_cycle_input,
+    rg_external_force,
+    rg_gripper_state,
+    rg_interaction_cylinder,
+    rg_joint_desc,
+    rg_joint_limits,
+    rg_param_info,
+    rg_planner_output,
+    rg_status,
+    rg_stream_state,
+)
 
 
 class rg_config(ctypes.Structure):
@@ -83,136 +77,8 @@ def _declare_config(lib):
     return rows
 
 
-class rg_joint_desc(ctypes.Structure):
-    _fields_ = [
-        ("kind", c_int32),
-        ("origin_xyz_m", c_double * 3),
-        ("origin_rpy_rad", c_double * 3),
-        ("axis", c_double * 3),
-        ("q_min", c_double),
-        ("q_max", c_double),
-        ("qd_max", c_double),
-        ("qdd_max", c_double),
-        ("qddd_max", c_double),
-    ]
-
-
-class rg_joint_limits(ctypes.Structure):
-    _fields_ = [
-        ("dof", c_size_t),
-        ("q_min_rad", c_double * RG_MAX_DOF),
-        ("q_max_rad", c_double * RG_MAX_DOF),
-        ("qd_max_rad_s", c_double * RG_MAX_DOF),
-        ("qdd_max_rad_s2", c_double * RG_MAX_DOF),
-        ("qddd_max_rad_s3", c_double * RG_MAX_DOF),
-    ]
-
-
-class rg_planner_output(ctypes.Structure):
-    _fields_ = [
-        ("dof", c_size_t),
-        ("qd_setpoint_rad_s", c_double * RG_MAX_DOF),
-        ("phase", rg_phase),
-        ("stop_reason", rg_stop_reason),
-        ("grasp_event", c_uint8),
-        ("alpha_m_s", c_double),
-        ("velocity_scale", c_double),
-        ("distance_to_target_m", c_double),
-        ("orientation_error_rad", c_double),
-        ("blocked", c_uint8),
-        ("blocked_waypoint_m", c_double * 3),
-        ("distance_to_blocked_m", c_double),
-        ("min_clearance_m", c_double),
-        ("manipulability", c_double),
-        ("damping", c_double),
-        ("flags", c_uint32),
-        ("base_T_tool_position_m", c_double * 3),
-        ("base_T_tool_quat_xyzw", c_double * 4),
-        ("target_velocity_m_s", c_double * 3),
-        ("gripper_command", c_int32),
-        ("gripper_width_m", c_double),
-        ("gripper_speed_m_s", c_double),
-        ("gripper_force_n", c_double),
-        ("attempt", c_uint32),
-    ]
-
-
-class rg_gripper_state(ctypes.Structure):
-    _fields_ = [
-        ("stamp_s", c_double),
-        ("width_m", c_double),
-        ("moving", c_uint8),
-        ("holding", c_uint8),
-    ]
-
-
-class rg_external_force(ctypes.Structure):
-    _fields_ = [
-        ("stamp_s", c_double),
-        ("base_force_n", c_double * 3),
-    ]
-
-
-class rg_cycle_input(ctypes.Structure):
-    _fields_ = [
-        ("struct_size", c_size_t),
-        ("t_s", c_double),
-        ("q_rad", POINTER(c_double)),
-        ("n_q", c_size_t),
-        ("qd_rad_s", POINTER(c_double)),
-        ("n_qd", c_size_t),
-        ("has_target", c_uint8),
-        ("target_stamp_s", c_double),
-        ("target_frame_id", c_size_t),
-        ("target_frame_T_goal_position_m", c_double * 3),
-        ("target_frame_T_goal_quat_xyzw", c_double * 4),
-        ("has_gripper_state", c_uint8),
-        ("gripper_state", rg_gripper_state),
-        ("has_external_force", c_uint8),
-        ("external_force", rg_external_force),
-        ("has_speed_scale", c_uint8),
-        ("speed_scale", c_double),
-    ]
-
-
-class rg_interaction_cylinder(ctypes.Structure):
-    _fields_ = [
-        ("base_center_m", c_double * 3),
-        ("radius_m", c_double),
-        ("height_m", c_double),
-    ]
-
-
-class rg_param_info(ctypes.Structure):
-    _fields_ = [
-        ("name", c_char_p),
-        ("unit", c_char_p),
-        ("doc", c_char_p),
-        ("kind", c_int32),
-        ("default_value", c_double),
-        ("min_value", c_double),
-        ("max_value", c_double),
-        ("min_exclusive", c_uint8),
-        ("max_exclusive", c_uint8),
-        ("offset", c_size_t),
-    ]
-
-
 # Every struct the header declares with fields (opaque handles are void pointers here).
-STRUCTS = {
-    cls.__name__: cls
-    for cls in (
-        rg_config,
-        rg_joint_desc,
-        rg_joint_limits,
-        rg_planner_output,
-        rg_gripper_state,
-        rg_external_force,
-        rg_cycle_input,
-        rg_interaction_cylinder,
-        rg_param_info,
-    )
-}
+STRUCTS = {cls.__name__: cls for cls in (rg_config, *GENERATED_STRUCTS)}
 
 rg_clearance_fn = ctypes.CFUNCTYPE(c_int32, c_void_p, POINTER(c_double), c_size_t, POINTER(c_double))
 

@@ -14,6 +14,7 @@ tags = wheel.name[: -len(".whl")].split("-")[-3:]
 assert tags[:2] == ["py3", "none"] and tags[2] != "any", f"wheel tags {tags}"
 names = zipfile.ZipFile(wheel).namelist()
 assert "reactive_grasp/libreactive_grasp.so" in names, f"no library in the wheel: {names}"
+assert "reactive_grasp/_abi_generated.py" in names, f"no generated ctypes module in the wheel: {names}"
 
 import numpy as np  # noqa: E402
 

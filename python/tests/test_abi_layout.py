@@ -23,6 +23,7 @@ C_TYPES = {
     "rg_param_kind": ctypes.c_int32,
     "rg_control_law": ctypes.c_int32,
     "rg_obstacle_distance": ctypes.c_int32,
+    "rg_gripper_command": ctypes.c_int32,
     "const char *": ctypes.c_char_p,
     "const double *": ctypes.POINTER(ctypes.c_double),
 }
@@ -57,7 +58,7 @@ def test_the_header_parses_into_the_structs_we_expect():
     # Guards the parser itself: a regex that matched nothing would make the other tests vacuous.
     structs = header_structs()
     assert {"rg_config", "rg_planner_output", "rg_joint_desc", "rg_joint_limits", "rg_cycle_input"} <= set(structs)
-    assert ("struct rg_gripper_state", "gripper_state", None) in structs["rg_cycle_input"]
+    assert ("rg_gripper_state", "gripper_state", None) in structs["rg_cycle_input"]
     assert len(structs["rg_config"]) > 30
 
 
@@ -70,7 +71,8 @@ def test_every_struct_matches_field_by_field():
         py = _abi.STRUCTS[name]._fields_
         assert [f[1] for f in fields] == [p[0] for p in py], f"{name}: field names/order differ"
         for (ctype, fname, length), (pname, ptype) in zip(fields, py):
-            base = _abi.STRUCTS[ctype[len("struct ") :]] if ctype.startswith("struct ") else C_TYPES[ctype]
+            struct = ctype.removeprefix("struct ")
+            base = _abi.STRUCTS[struct] if struct in _abi.STRUCTS else C_TYPES[ctype]
             if length is None:
                 assert ptype is base, f"{name}.{fname}: {ctype} declared as {ptype}"
             else:

@@ -164,48 +164,52 @@ impl<const N: usize> PlannerInput<N> {
     }
 }
 
-/// One planner cycle's output.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlannerOutput<const N: usize> {
-    /// The setpoint for the interpolator, already inside the limits' per-step budget.
-    pub qd_setpoint_rad_s: [f64; N],
-    /// Where the controller is after this cycle.
-    pub phase: Phase,
-    /// Why the command is (ramping) to zero, [`StopReason::None`] while tracking.
-    pub stop_reason: StopReason,
-    /// True in the one cycle in which the grasp tolerances were first met.
-    pub grasp_event: bool,
-    /// Advancing speed α after all scales.
-    pub alpha_m_s: f64,
-    /// Collision regulation scale (Eq. 25) × external speed scale.
-    pub velocity_scale: f64,
-    /// Distance from the tool to the (predicted) goal position (with the pick phases: to the
-    /// grasp pose, whatever the phase's goal).
-    pub distance_to_target_m: f64,
-    /// Angle of the rotation from the tool's orientation to the grasp orientation.
-    pub orientation_error_rad: f64,
-    /// True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
-    pub blocked: bool,
-    /// First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
-    pub blocked_waypoint_m: [f64; 3],
-    /// Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
-    pub distance_to_blocked_m: f64,
-    /// Smallest clearance reported for the queried points.
-    pub min_clearance_m: f64,
-    /// Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
-    pub manipulability: f64,
-    /// Damping of the pseudo-inverse (0 away from singularities).
-    pub damping: f64,
-    /// Bits of [`flags`].
-    pub flags: u32,
-    /// Forward kinematics of the measured configuration.
-    pub base_T_tool: Transform,
-    /// Estimated target velocity (base frame).
-    pub target_velocity_m_s: [f64; 3],
-    /// The gripper's desired state (pick phases; `None` with the pick disabled).
-    pub gripper: GripperRequest,
-    /// 1-based attempt of the current pick (0: no target yet, or the pick disabled).
-    pub attempt: u32,
+crate::declare::declared_struct! {
+    $ for_each_planner_output_field;
+    /// One planner cycle's output.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct PlannerOutput<const N: usize> {
+        /// The setpoint for the interpolator, already inside the limits' per-step budget.
+        pub qd_setpoint_rad_s: [f64; N],
+        /// Where the controller is after this cycle.
+        pub phase: Phase,
+        /// Why the command is (ramping) to zero ([`StopReason::None`] while tracking).
+        pub stop_reason: StopReason,
+        /// True in the one cycle in which the grasp tolerances were first met (close the gripper).
+        pub grasp_event: bool,
+        /// Advancing speed α after all scales.
+        pub alpha_m_s: f64,
+        /// Collision regulation scale (Eq. 25) × external speed scale.
+        pub velocity_scale: f64,
+        /// Distance from the tool to the (predicted) goal position (with the pick phases: to the
+        /// grasp pose, whatever the phase's goal).
+        pub distance_to_target_m: f64,
+        /// Angle of the rotation from the tool's orientation to the grasp orientation.
+        pub orientation_error_rad: f64,
+        /// True when a waypoint of EE⁺ (or the tool) is within `d_min` of an obstacle (§3.7).
+        pub blocked: bool,
+        /// First blocked waypoint of EE⁺ (base frame; valid when `blocked`).
+        pub blocked_waypoint_m: [f64; 3],
+        /// Arc length along EE⁺ from the tool to the blocked waypoint (∞ when not blocked).
+        pub distance_to_blocked_m: f64,
+        /// Smallest clearance reported for the queried points.
+        pub min_clearance_m: f64,
+        /// Yoshikawa manipulability `√det(J Jᵀ)` at the measured configuration.
+        pub manipulability: f64,
+        /// Damping of the pseudo-inverse (0 away from singularities).
+        pub damping: f64,
+        /// Bits of [`flags`]: what limited the command in this cycle.
+        pub flags: u32,
+        /// Forward kinematics of the measured configuration.
+        pub base_T_tool: Transform,
+        /// Estimated target velocity (base frame).
+        pub target_velocity_m_s: [f64; 3],
+        /// The gripper's desired state, repeated every cycle (a level, not an edge: send it when it
+        /// changes); `GripperCommand::None` with the pick disabled.
+        pub gripper: GripperRequest,
+        /// 1-based attempt of the current pick (0: no target yet, or the pick disabled).
+        pub attempt: u32,
+    }
 }
 
 impl<const N: usize> Default for PlannerOutput<N> {

@@ -18,17 +18,20 @@ crate::value_enum::value_enum! {
     }
 }
 
-/// What the caller reports about the gripper.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GripperState {
-    /// Controller clock, as the targets' stamps.
-    pub stamp_s: f64,
-    /// Measured opening between the fingers.
-    pub width_m: f64,
-    /// The fingers are still moving (closing or opening not finished).
-    pub moving: bool,
-    /// The gripper's own judgement: an object is held between the fingers under force.
-    pub holding: bool,
+crate::declare::declared_struct! {
+    $ for_each_gripper_state_field;
+    /// What the caller reports about the gripper.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct GripperState {
+        /// Controller clock, as the targets' stamps.
+        pub stamp_s: f64,
+        /// Measured opening between the fingers.
+        pub width_m: f64,
+        /// The fingers are still moving (closing or opening not finished).
+        pub moving: bool,
+        /// The gripper's own judgement: an object is held between the fingers under force.
+        pub holding: bool,
+    }
 }
 
 impl GripperState {
@@ -48,15 +51,19 @@ impl GripperState {
 /// The largest external force a report may carry (far beyond what a Panda measures).
 pub const MAX_EXTERNAL_FORCE_N: f64 = 1e4;
 
-/// What the caller reports about the external force on the tool: the force the environment
-/// exerts on the robot, at the tool, in the base frame (libfranka's `O_F_ext_hat_K` is the
-/// force the robot exerts, the opposite sign: franka_ros' `F_ext` negated).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExternalForce {
-    /// Controller clock, as the targets' stamps.
-    pub stamp_s: f64,
-    /// The force on the tool (base frame).
-    pub base_force_n: Vector3<f64>,
+crate::declare::declared_struct! {
+    $ for_each_external_force_field;
+    /// What the caller reports about the external force on the tool: the force the environment
+    /// exerts on the robot, at the tool, in the base frame (libfranka's `O_F_ext_hat_K` is the
+    /// force the robot exerts, the opposite sign: franka_ros' `F_ext` negated).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ExternalForce {
+        /// Controller clock, as the targets' stamps.
+        pub stamp_s: f64,
+        /// The force the environment exerts on the robot at the tool (base frame; franka_ros'
+        /// `F_ext`, libfranka's `O_F_ext_hat_K`, is the force the robot exerts: negate it).
+        pub base_force_n: Vector3<f64>,
+    }
 }
 
 impl ExternalForce {
@@ -72,17 +79,21 @@ impl ExternalForce {
     }
 }
 
-/// The gripper command of a cycle, as the planner output carries it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GripperRequest {
-    /// The gripper's desired state.
-    pub command: GripperCommand,
-    /// Opening for Open, the expected object width for Close.
-    pub width_m: f64,
-    /// Speed of the opening between the fingers (the width's rate, franka_gripper's `speed`).
-    pub speed_m_s: f64,
-    /// Grasp force for Close.
-    pub force_n: f64,
+crate::declare::declared_struct! {
+    $ for_each_gripper_request_field;
+    /// The gripper command of a cycle, as the planner output carries it.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct GripperRequest {
+        /// What the gripper should do.
+        pub command: GripperCommand,
+        /// Opening for Open, the expected object width for Close.
+        pub width_m: f64,
+        /// Speed of the opening between the fingers (the width's rate, franka_gripper's Move and
+        /// Grasp `speed`: each finger moves at half of it).
+        pub speed_m_s: f64,
+        /// Grasp force for Close.
+        pub force_n: f64,
+    }
 }
 
 impl Default for GripperRequest {

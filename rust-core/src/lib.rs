@@ -15,6 +15,7 @@ pub mod baseline;
 pub mod config;
 pub mod controller;
 pub mod cycle;
+pub mod declare;
 pub mod estimate;
 pub mod goal;
 pub mod gripper;

@@ -51,28 +51,31 @@ impl JointKind {
     }
 }
 
-/// One joint as a URDF describes it, plus the acceleration and jerk limits that a URDF
-/// does not carry (they come from configuration, e.g. `franka_limits.md`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointDesc {
-    /// Revolute, prismatic, fixed or continuous.
-    pub kind: JointKind,
-    /// `parent_T_joint` translation.
-    pub origin_xyz_m: [f64; 3],
-    /// `parent_T_joint` rotation, URDF roll-pitch-yaw.
-    pub origin_rpy_rad: [f64; 3],
-    /// Motion axis in the joint frame (need not be normalised; must be non-zero).
-    pub axis: [f64; 3],
-    /// Lower position limit (rad or m; ignored for fixed and continuous joints).
-    pub q_min: f64,
-    /// Upper position limit.
-    pub q_max: f64,
-    /// Velocity limit (rad/s or m/s).
-    pub qd_max: f64,
-    /// Acceleration limit (rad/s² or m/s²).
-    pub qdd_max: f64,
-    /// Jerk limit (rad/s³ or m/s³).
-    pub qddd_max: f64,
+crate::declare::declared_struct! {
+    $ for_each_joint_desc_field;
+    /// One joint as a URDF describes it, plus the acceleration and jerk limits that a URDF
+    /// does not carry (they come from configuration, e.g. `franka_limits.md`).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct JointDesc {
+        /// Revolute, prismatic, fixed or continuous.
+        pub kind: JointKind,
+        /// `parent_T_joint` translation.
+        pub origin_xyz_m: [f64; 3],
+        /// `parent_T_joint` rotation, URDF roll-pitch-yaw.
+        pub origin_rpy_rad: [f64; 3],
+        /// Motion axis in the joint frame (need not be normalised; must be non-zero).
+        pub axis: [f64; 3],
+        /// Lower position limit (rad or m; ignored for fixed and continuous joints).
+        pub q_min: f64,
+        /// Upper position limit.
+        pub q_max: f64,
+        /// Velocity limit (rad/s or m/s).
+        pub qd_max: f64,
+        /// Acceleration limit (rad/s² or m/s²).
+        pub qdd_max: f64,
+        /// Jerk limit (rad/s³ or m/s³).
+        pub qddd_max: f64,
+    }
 }
 
 impl JointDesc {
@@ -92,19 +95,22 @@ impl JointDesc {
     }
 }
 
-/// Per-joint limits of the actuated joints, in the robot's own units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimits<const N: usize> {
-    /// Lower position limits.
-    pub q_min_rad: [f64; N],
-    /// Upper position limits.
-    pub q_max_rad: [f64; N],
-    /// Velocity limits.
-    pub qd_max_rad_s: [f64; N],
-    /// Acceleration limits.
-    pub qdd_max_rad_s2: [f64; N],
-    /// Jerk limits.
-    pub qddd_max_rad_s3: [f64; N],
+crate::declare::declared_struct! {
+    $ for_each_joint_limits_field;
+    /// Per-joint limits of the actuated joints, in the robot's own units.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct JointLimits<const N: usize> {
+        /// Lower position limits.
+        pub q_min_rad: [f64; N],
+        /// Upper position limits.
+        pub q_max_rad: [f64; N],
+        /// Velocity limits.
+        pub qd_max_rad_s: [f64; N],
+        /// Acceleration limits.
+        pub qdd_max_rad_s2: [f64; N],
+        /// Jerk limits.
+        pub qddd_max_rad_s3: [f64; N],
+    }
 }
 
 impl<const N: usize> JointLimits<N> {

@@ -3,7 +3,7 @@
 //! the paths EE⁺ / EE⁻.
 
 use super::{
-    Fail, LastError, ModelAny, RG_MAX_DOF, c_bool, config_or_default, expect_len, fixed, free_handle, guarded,
+    Fail, LastError, ModelAny, ToC, c_bool, config_or_default, expect_len, fixed, free_handle, from_c, guarded,
     impl_handle, last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model,
     rg_planner_output, rg_status, with_handle,
 };
@@ -240,23 +240,10 @@ pub unsafe extern "C" fn rg_controller_set_gripper_state(
     state: *const rg_gripper_state,
 ) -> rg_status {
     with_handle(controller, |c| {
-        let g = gripper_state_in(ref_in!(state, "state"))?;
+        let g = from_c::<GripperState, _>(ref_in!(state, "state"))?;
         with_controller!(c, ctl => ctl.set_gripper_state(&g)?);
         Ok(())
     })
-}
-
-fn gripper_state_in(s: &rg_gripper_state) -> Result<GripperState, Fail> {
-    Ok(GripperState {
-        stamp_s: s.stamp_s,
-        width_m: s.width_m,
-        moving: c_bool(s.moving, "rg_gripper_state.moving (0 or 1)")?,
-        holding: c_bool(s.holding, "rg_gripper_state.holding (0 or 1)")?,
-    })
-}
-
-fn external_force_in(f: &rg_external_force) -> ExternalForce {
-    ExternalForce { stamp_s: f.stamp_s, base_force_n: nalgebra::Vector3::from(f.base_force_n) }
 }
 
 /// Reports the external force on the tool (the pick's compliant closure: once in contact
@@ -273,7 +260,7 @@ pub unsafe extern "C" fn rg_controller_set_external_force(
     force: *const rg_external_force,
 ) -> rg_status {
     with_handle(controller, |c| {
-        let f = external_force_in(ref_in!(force, "force"));
+        let f = from_c::<ExternalForce, _>(ref_in!(force, "force"))?;
         with_controller!(c, ctl => ctl.set_external_force(&f)?);
         Ok(())
     })
@@ -380,11 +367,13 @@ impl rg_cycle_input {
             None
         };
         let gripper = match c_bool(self.has_gripper_state, "rg_cycle_input.has_gripper_state (0 or 1)")? {
-            true => Some(gripper_state_in(&self.gripper_state)?),
+            true => Some(from_c(&self.gripper_state)?),
             false => None,
         };
-        let external_force = c_bool(self.has_external_force, "rg_cycle_input.has_external_force (0 or 1)")?
-            .then(|| external_force_in(&self.external_force));
+        let external_force = match c_bool(self.has_external_force, "rg_cycle_input.has_external_force (0 or 1)")? {
+            true => Some(from_c(&self.external_force)?),
+            false => None,
+        };
         let speed_scale =
             c_bool(self.has_speed_scale, "rg_cycle_input.has_speed_scale (0 or 1)")?.then_some(self.speed_scale);
         Ok(PlannerInput { target, gripper, external_force, speed_scale, ..measured })
@@ -538,38 +527,7 @@ fn cycle<const N: usize>(
 ) -> Result<rg_planner_output, Fail> {
     let mut out = PlannerOutput::<N>::default();
     ctl.update(input, query, &mut out)?;
-    Ok(convert_output(&out))
-}
-
-fn convert_output<const N: usize>(o: &PlannerOutput<N>) -> rg_planner_output {
-    let mut qd = [0.0; RG_MAX_DOF];
-    qd[..N].copy_from_slice(&o.qd_setpoint_rad_s);
-    rg_planner_output {
-        dof: N,
-        qd_setpoint_rad_s: qd,
-        phase: o.phase.into(),
-        stop_reason: o.stop_reason.into(),
-        grasp_event: u8::from(o.grasp_event),
-        alpha_m_s: o.alpha_m_s,
-        velocity_scale: o.velocity_scale,
-        distance_to_target_m: o.distance_to_target_m,
-        orientation_error_rad: o.orientation_error_rad,
-        blocked: u8::from(o.blocked),
-        blocked_waypoint_m: o.blocked_waypoint_m,
-        distance_to_blocked_m: o.distance_to_blocked_m,
-        min_clearance_m: o.min_clearance_m,
-        manipulability: o.manipulability,
-        damping: o.damping,
-        flags: o.flags,
-        base_T_tool_position_m: o.base_T_tool.translation_m.into(),
-        base_T_tool_quat_xyzw: o.base_T_tool.quaternion_xyzw(),
-        target_velocity_m_s: o.target_velocity_m_s,
-        gripper_command: o.gripper.command.into(),
-        gripper_width_m: o.gripper.width_m,
-        gripper_speed_m_s: o.gripper.speed_m_s,
-        gripper_force_n: o.gripper.force_n,
-        attempt: o.attempt,
-    }
+    Ok(out.to_c())
 }
 
 /// Copies EE⁺ (from the current waypoint to the goal) as xyz triples into

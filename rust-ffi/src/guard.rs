@@ -13,11 +13,23 @@ pub(super) struct Fail {
     status: rg_status,
     error: Option<Error>,
     text: &'static str,
+    /// For an enum value C wrote that its enum does not list: the enum's C name.
+    not_enum: Option<&'static str>,
 }
 
 impl Fail {
     pub(super) fn msg(status: rg_status, text: &'static str) -> Self {
-        Fail { status, error: None, text }
+        Fail { status, error: None, text, not_enum: None }
+    }
+
+    /// `RG_ERR_INVALID_ENUM`: "`field` is not an `enum_c_name`".
+    pub(super) fn not_enum(field: &'static str, enum_c_name: &'static str) -> Self {
+        Fail { not_enum: Some(enum_c_name), ..Self::msg(rg_status::RG_ERR_INVALID_ENUM, field) }
+    }
+
+    #[cfg(test)]
+    pub(super) fn status(&self) -> rg_status {
+        self.status
     }
 }
 
@@ -36,15 +48,16 @@ impl From<Error> for Fail {
             Error::InvalidModel { .. } => rg_status::RG_ERR_INVALID_MODEL,
             Error::OutOfRange { .. } | Error::OutsideRange { .. } => rg_status::RG_ERR_OUT_OF_RANGE,
         };
-        Fail { status, error: Some(e), text: "" }
+        Fail { status, error: Some(e), text: "", not_enum: None }
     }
 }
 
 impl fmt::Display for Fail {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.error {
-            Some(e) => write!(f, "{e}"),
-            None => f.write_str(self.text),
+        match (&self.error, self.not_enum) {
+            (Some(e), _) => write!(f, "{e}"),
+            (None, Some(enum_c_name)) => write!(f, "{} is not an {enum_c_name}", self.text),
+            (None, None) => f.write_str(self.text),
         }
     }
 }

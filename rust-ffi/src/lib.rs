@@ -5,7 +5,8 @@
 //!
 //! One module per concern, as rustls-ffi: [`guard`](self) (panic guard, error buffers),
 //! `ptr` (the pointer, slice and string checks), `config`, `model`, `controller`,
-//! `interpolator`, `misc` (calls without a handle), `enums` (the C names of the core's enums).
+//! `interpolator`, `misc` (calls without a handle), `enums` (the C names of the core's enums),
+//! `mirror` (the C mirrors of the core's plain structs).
 //!
 //! Conventions, after rustls-ffi:
 //! - every function returns an [`rg_status`] (0 = `RG_OK`) and runs inside a panic guard:
@@ -44,6 +45,7 @@ mod controller;
 mod enums;
 mod guard;
 mod interpolator;
+mod mirror;
 mod misc;
 mod model;
 
@@ -53,6 +55,7 @@ pub use enums::{AbiEnumInfo, CEnum};
 pub use guard::rg_last_error;
 use guard::{Fail, Handle, LastError, free_handle, guarded, impl_handle, last_error_of, with_handle};
 pub use interpolator::*;
+pub use mirror::*;
 pub use misc::*;
 use model::ModelAny;
 pub use model::*;
@@ -119,157 +122,6 @@ pub enum rg_status {
     RG_ERR_PANIC = 15,
     /// A parameter name that is not in the configuration table.
     RG_ERR_UNKNOWN_PARAMETER = 16,
-}
-
-/// One joint as a URDF describes it (what walking a chain with urdfdom yields), plus the
-/// acceleration and jerk limits a URDF does not carry. Fixed joints are folded into the
-/// chain; `kind` is an `rg_joint_kind` value. Accepted (else `RG_ERR_INVALID_MODEL` naming the
-/// joint and the bound, `RG_ERR_NON_FINITE` for NaN/Inf): the origin within 10 m of the parent
-/// frame (`MAX_POSITION_M`); `q_min < q_max`, within ±1000 rad for a revolute joint
-/// (`MAX_JOINT_RANGE_RAD`), ±10 m for a prismatic one; `qd_max` in [1e-3, 100]
-/// (`MAX_JOINT_VELOCITY`), `qdd_max` in [1e-3, 1e4] (`MAX_JOINT_ACCELERATION`), `qddd_max` in
-/// [1e-3, 1e7] (`MAX_JOINT_JERK`), the lower bound `MIN_JOINT_LIMIT`: physical magnitudes, so
-/// that no accepted model makes an output non-finite (a placeholder such as DBL_MAX is refused).
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct rg_joint_desc {
-    /// An `rg_joint_kind` value.
-    pub kind: i32,
-    /// `parent_T_joint` translation (m).
-    pub origin_xyz_m: [f64; 3],
-    /// `parent_T_joint` rotation: URDF roll-pitch-yaw (rad).
-    pub origin_rpy_rad: [f64; 3],
-    /// Motion axis in the joint frame (any non-zero length).
-    pub axis: [f64; 3],
-    /// Lower position limit (ignored for fixed and continuous joints).
-    pub q_min: f64,
-    /// Upper position limit.
-    pub q_max: f64,
-    /// Velocity limit.
-    pub qd_max: f64,
-    /// Acceleration limit.
-    pub qdd_max: f64,
-    /// Jerk limit.
-    pub qddd_max: f64,
-}
-
-/// Per-joint limits of a model (entries past `dof` are 0).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Default)]
-pub struct rg_joint_limits {
-    /// Number of actuated joints.
-    pub dof: usize,
-    /// Lower position limits (rad).
-    pub q_min_rad: [f64; RG_MAX_DOF],
-    /// Upper position limits (rad).
-    pub q_max_rad: [f64; RG_MAX_DOF],
-    /// Velocity limits (rad/s).
-    pub qd_max_rad_s: [f64; RG_MAX_DOF],
-    /// Acceleration limits (rad/s²).
-    pub qdd_max_rad_s2: [f64; RG_MAX_DOF],
-    /// Jerk limits (rad/s³).
-    pub qddd_max_rad_s3: [f64; RG_MAX_DOF],
-}
-
-/// One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct rg_planner_output {
-    /// Number of valid entries of the joint arrays.
-    pub dof: usize,
-    /// The setpoint for the interpolator, already inside the limits' per-step budget.
-    pub qd_setpoint_rad_s: [f64; RG_MAX_DOF],
-    /// Where the controller is.
-    pub phase: rg_phase,
-    /// Why the command is (ramping) to zero.
-    pub stop_reason: rg_stop_reason,
-    /// 1 in the one cycle in which the grasp tolerances were first met (close the gripper), else 0.
-    pub grasp_event: u8,
-    /// Advancing speed α after all scales.
-    pub alpha_m_s: f64,
-    /// Eq. (25) regulation × external speed scale.
-    pub velocity_scale: f64,
-    /// Distance from the tool to the goal.
-    pub distance_to_target_m: f64,
-    /// Angle between the tool and goal orientations.
-    pub orientation_error_rad: f64,
-    /// 1 when a waypoint of EE⁺ (or the tool) is within `d_min_m` of an obstacle, else 0.
-    pub blocked: u8,
-    /// The first blocked waypoint (base frame).
-    pub blocked_waypoint_m: [f64; 3],
-    /// Arc length from the tool to the first blocked waypoint.
-    pub distance_to_blocked_m: f64,
-    /// Smallest clearance reported for the queried points.
-    pub min_clearance_m: f64,
-    /// `√det(J Jᵀ)` at the input joint state.
-    pub manipulability: f64,
-    /// Damping of the pseudo-inverse.
-    pub damping: f64,
-    /// Bits `RG_FLAG_*`.
-    pub flags: u32,
-    /// `base_T_tool` at the input joint state.
-    pub base_T_tool_position_m: [f64; 3],
-    /// `base_T_tool` orientation (x, y, z, w).
-    pub base_T_tool_quat_xyzw: [f64; 4],
-    /// Estimated target velocity (base frame).
-    pub target_velocity_m_s: [f64; 3],
-    /// `rg_gripper_command`: the gripper's desired state, repeated every cycle (a level, not
-    /// an edge: send it when it changes). `RG_GRIPPER_NONE` with the pick disabled.
-    pub gripper_command: i32,
-    /// Target opening for OPEN; the expected object width (a hint) for CLOSE.
-    pub gripper_width_m: f64,
-    /// Speed of the opening between the fingers (the width's rate of change, franka_gripper's
-    /// Move and Grasp `speed`: each finger moves at half of it).
-    pub gripper_speed_m_s: f64,
-    /// Grasp force for CLOSE.
-    pub gripper_force_n: f64,
-    /// 1-based attempt number of the current pick (0 = no target yet, or the pick disabled).
-    pub attempt: u32,
-}
-
-/// What the caller reports about the gripper (`rg_controller_set_gripper_state`).
-///
-/// `moving` and `holding` are C-safe booleans: 1 (true) or 0 (false), any other byte refused.
-/// `moving` must be 1 from the moment a command (a change of `gripper_command` or
-/// `gripper_width_m`) is sent until the motion it started has finished, including the time
-/// before the hand starts: a report with `moving` 0 stamped at or after the grasp event's
-/// cycle is the closure's outcome (`holding` 1: lift; 0: the closure was empty, retry or
-/// fail), and a report of a hand at rest, open (`holding` 0, `width_m` at least 0.9 ×
-/// `gripper_width_m`), lets the descent start. After a successful closure, a report with `moving`
-/// 0 and `holding` 0 is a slip. `holding` is the hand's judgement that it holds an
-/// object: with franka_gripper, the last grasp action succeeded (the fingers stopped within the
-/// grasp goal's epsilon of its width: the epsilon is the caller's, the grasp width is
-/// `gripper_grasp_width_m`), no open since, and the width not below the grasp width minus the
-/// inner epsilon.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct rg_gripper_state {
-    /// The controller clock, as the targets' stamps.
-    pub stamp_s: f64,
-    /// Measured opening between the fingers.
-    pub width_m: f64,
-    /// 1: the fingers are still moving (closing or opening not finished); 0: at rest. Any other
-    /// value is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
-    pub moving: u8,
-    /// 1: the gripper's own judgement is that an object is between the fingers under force
-    /// (franka_gripper: the grasp action succeeded within epsilon); 0: empty or lost. Any other
-    /// value is refused (`RG_ERR_OUT_OF_RANGE` naming the field).
-    pub holding: u8,
-}
-
-/// What the caller reports about the external force on the tool
-/// (`rg_controller_set_external_force`), in the base frame. franka_ros' `F_ext` (libfranka's
-/// `K_F_ext_hat_K`) is expressed in the stiffness frame `<arm_id>_K`, not the base frame: rotate
-/// it into the base frame (libfranka's `O_F_ext_hat_K` is the same force in the base frame), and
-/// negate it (see `base_force_n`).
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct rg_external_force {
-    /// The controller clock, as the targets' stamps.
-    pub stamp_s: f64,
-    /// The force the environment exerts on the robot at the tool, base frame (franka_ros'
-    /// `F_ext`, libfranka's `O_F_ext_hat_K`, is the force the robot exerts: negate it).
-    pub base_force_n: [f64; 3],
 }
 
 /// The operator's interaction area (§4.3): an upright cylinder in the base frame.

@@ -4,12 +4,12 @@
 use core::ffi::c_char;
 
 use super::{
-    Fail, LastError, expect_len, fixed, free_handle, guarded, impl_handle, last_error_of, rg_joint_desc,
+    Fail, LastError, ToC, expect_len, fixed, free_handle, from_c, guarded, impl_handle, last_error_of, rg_joint_desc,
     rg_joint_limits, rg_status, with_handle,
 };
 use reactive_grasp::error::Error;
 use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
-use reactive_grasp::model::{JointDesc, JointKind, JointLimits, RobotModel, panda};
+use reactive_grasp::model::{JointDesc, JointKind, RobotModel, panda};
 use reactive_grasp::spatial::Transform;
 
 pub(super) enum ModelAny {
@@ -74,38 +74,17 @@ pub unsafe extern "C" fn rg_model_new_from_joints(
         check_null!(out, "out");
         let mut descs = Vec::with_capacity(n);
         for (i, j) in js.iter().enumerate() {
-            let geometry = [
-                j.origin_xyz_m[0],
-                j.origin_xyz_m[1],
-                j.origin_xyz_m[2],
-                j.origin_rpy_rad[0],
-                j.origin_rpy_rad[1],
-                j.origin_rpy_rad[2],
-                j.axis[0],
-                j.axis[1],
-                j.axis[2],
-            ];
-            let kind = JointKind::try_from(j.kind)
-                .map_err(|_| Fail::msg(rg_status::RG_ERR_INVALID_ENUM, "rg_joint_desc.kind is not an rg_joint_kind"))?;
-            let actuated = kind != JointKind::Fixed;
-            let bounded = kind != JointKind::Continuous;
-            let finite = geometry.iter().all(|v| v.is_finite())
-                && (!actuated || [j.qd_max, j.qdd_max, j.qddd_max].iter().all(|v| v.is_finite()))
-                && (!actuated || !bounded || (j.q_min.is_finite() && j.q_max.is_finite()));
+            let d: JointDesc = from_c(j)?;
+            let actuated = d.kind != JointKind::Fixed;
+            let bounded = d.kind != JointKind::Continuous;
+            let geometry = d.origin_xyz_m.iter().chain(&d.origin_rpy_rad).chain(&d.axis);
+            let finite = geometry.into_iter().all(|v| v.is_finite())
+                && (!actuated || [d.qd_max, d.qdd_max, d.qddd_max].iter().all(|v| v.is_finite()))
+                && (!actuated || !bounded || (d.q_min.is_finite() && d.q_max.is_finite()));
             if !finite {
                 return Err(Error::NonFinite { what: "joints[i] (origin, axis or limits)", index: i }.into());
             }
-            descs.push(JointDesc {
-                kind,
-                origin_xyz_m: j.origin_xyz_m,
-                origin_rpy_rad: j.origin_rpy_rad,
-                axis: j.axis,
-                q_min: j.q_min,
-                q_max: j.q_max,
-                qd_max: j.qd_max,
-                qdd_max: j.qdd_max,
-                qddd_max: j.qddd_max,
-            });
+            descs.push(d);
         }
         let actuated = descs.iter().filter(|d| d.kind != JointKind::Fixed).count();
         let inner = match actuated {
@@ -139,20 +118,11 @@ pub unsafe extern "C" fn rg_model_dof(model: *mut rg_model, dof: *mut usize) -> 
 /// The model's joint limits.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_limits(model: *mut rg_model, limits: *mut rg_joint_limits) -> rg_status {
-    fn fill<const N: usize>(l: &JointLimits<N>) -> rg_joint_limits {
-        let mut o = rg_joint_limits { dof: N, ..Default::default() };
-        o.q_min_rad[..N].copy_from_slice(&l.q_min_rad);
-        o.q_max_rad[..N].copy_from_slice(&l.q_max_rad);
-        o.qd_max_rad_s[..N].copy_from_slice(&l.qd_max_rad_s);
-        o.qdd_max_rad_s2[..N].copy_from_slice(&l.qdd_max_rad_s2);
-        o.qddd_max_rad_s3[..N].copy_from_slice(&l.qddd_max_rad_s3);
-        o
-    }
     with_handle(model, |m| {
         let out = ref_out!(limits, "limits");
         *out = match &m.inner {
-            ModelAny::D6(r, _) => fill(&r.limits),
-            ModelAny::D7(r, _) => fill(&r.limits),
+            ModelAny::D6(r, _) => r.limits.to_c(),
+            ModelAny::D7(r, _) => r.limits.to_c(),
         };
         Ok(())
     })

@@ -671,8 +671,8 @@ fn a_step_equals_the_setters_then_an_update() {
         }
         assert_eq!(out_a.qd_setpoint_rad_s, out_b.qd_setpoint_rad_s, "cycle {k}");
         assert_eq!(
-            (out_a.phase, out_a.gripper_command, out_a.attempt),
-            (out_b.phase, out_b.gripper_command, out_b.attempt)
+            (out_a.phase, out_a.gripper.command, out_a.attempt),
+            (out_b.phase, out_b.gripper.command, out_b.attempt)
         );
         assert_eq!(out_a.distance_to_target_m.to_bits(), out_b.distance_to_target_m.to_bits());
         assert_eq!(out_a.velocity_scale.to_bits(), out_b.velocity_scale.to_bits());
