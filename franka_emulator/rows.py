@@ -45,11 +45,10 @@ def _load(paths):
     return out
 
 
-def stack_table(by_row):
-    lines = ["| row | trials | lifted | reflexes | robot errors (stream-caused) | franka_control ERROR lines | "
-             "peak contact force [N] (median / max) | trial s to lifted (median) | wall s per trial (median) | "
-             "other outcomes |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+def _table(by_row, header, outcome, cells):
+    """The markdown rows of one table: per row of the trials (conveyor speeds first), the number of trials,
+    how many lifted, the table's own `cells(reps, lifted, peaks)`, and the other outcomes by `outcome(rep)`."""
+    lines = list(header)
     for row in sorted(by_row, key=_key):
         reps = list(by_row[row].values())
         ok = [r for r in reps if r.get("lifted")]
@@ -57,35 +56,48 @@ def stack_table(by_row):
         other = {}
         for r in reps:
             if not r.get("lifted"):
-                o = re.sub(r" at [0-9.]+ s$", "", r.get("outcome") or "40 s time cap")
-                other[o] = other.get(o, 0) + 1
+                other[outcome(r)] = other.get(outcome(r), 0) + 1
         lines.append(
-            f"| {_label(row)} | {len(reps)} | {len(ok)}/{len(reps)} | {sum(r.get('reflexes', 0) for r in reps)} | "
-            f"{sum(len(r.get('errors', [])) for r in reps)} ({sum(r.get('stream_errors', 0) for r in reps)}) | "
-            f"{sum(r.get('launch_error_lines', 0) for r in reps)} | {_median(peaks):.1f} / {max(peaks):.1f} | "
-            f"{_median([r.get('trial_t_s') for r in ok]):.2f} | {_median([r['wall_s'] for r in reps]):.0f} | "
+            f"| {_label(row)} | {len(reps)} | {len(ok)}/{len(reps)} | {' | '.join(cells(reps, ok, peaks))} | "
             f"{', '.join(f'{k} ({v})' for k, v in sorted(other.items())) or '-'} |")
     return lines
+
+
+def _peaks(peaks):
+    return f"{_median(peaks):.1f} / {max(peaks):.1f}"
+
+
+def stack_table(by_row):
+    header = ["| row | trials | lifted | reflexes | robot errors (stream-caused) | franka_control ERROR lines | "
+              "peak contact force [N] (median / max) | trial s to lifted (median) | wall s per trial (median) | "
+              "other outcomes |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+    return _table(
+        by_row, header,
+        lambda r: re.sub(r" at [0-9.]+ s$", "", r.get("outcome") or "40 s time cap"),
+        lambda reps, ok, peaks: [
+            f"{sum(r.get('reflexes', 0) for r in reps)}",
+            f"{sum(len(r.get('errors', [])) for r in reps)} ({sum(r.get('stream_errors', 0) for r in reps)})",
+            f"{sum(r.get('launch_error_lines', 0) for r in reps)}",
+            _peaks(peaks),
+            f"{_median([r.get('trial_t_s') for r in ok]):.2f}",
+            f"{_median([r['wall_s'] for r in reps]):.0f}",
+        ])
 
 
 def physics_table(by_row):
-    lines = ["| row | trials | lifted | reflexes | limit violations | peak contact force [N] (median / max) | "
-             "trial s to lifted (median) | other outcomes |",
-             "|---|---:|---:|---:|---:|---:|---:|---|"]
-    for row in sorted(by_row, key=_key):
-        reps = list(by_row[row].values())
-        ok = [r for r in reps if r.get("lifted")]
-        peaks = [r.get("peak_force_n", float("nan")) for r in reps]
-        other = {}
-        for r in reps:
-            if not r.get("lifted"):
-                other[r.get("cause") or "?"] = other.get(r.get("cause") or "?", 0) + 1
-        lines.append(
-            f"| {_label(row)} | {len(reps)} | {len(ok)}/{len(reps)} | {sum(bool(r.get('reflex')) for r in reps)} | "
-            f"{sum(r.get('limit_violations', 0) for r in reps)} | {_median(peaks):.1f} / {max(peaks):.1f} | "
-            f"{_median([r.get('time_s') for r in ok]):.2f} | "
-            f"{', '.join(f'{k} ({v})' for k, v in sorted(other.items())) or '-'} |")
-    return lines
+    header = ["| row | trials | lifted | reflexes | limit violations | peak contact force [N] (median / max) | "
+              "trial s to lifted (median) | other outcomes |",
+              "|---|---:|---:|---:|---:|---:|---:|---|"]
+    return _table(
+        by_row, header,
+        lambda r: r.get("cause") or "?",
+        lambda reps, ok, peaks: [
+            f"{sum(bool(r.get('reflex')) for r in reps)}",
+            f"{sum(r.get('limit_violations', 0) for r in reps)}",
+            _peaks(peaks),
+            f"{_median([r.get('time_s') for r in ok]):.2f}",
+        ])
 
 
 def main(argv=None):
