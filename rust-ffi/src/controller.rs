@@ -3,9 +3,9 @@
 //! the paths EE⁺ / EE⁻.
 
 use super::{
-    Fail, LastError, ModelAny, ToC, c_bool, config_or_default, expect_len, fixed, free_handle, from_c, guarded,
-    impl_handle, last_error_of, rg_clearance_fn, rg_config, rg_external_force, rg_gripper_state, rg_model,
-    rg_planner_output, rg_status, with_handle,
+    ByDof, Fail, LastError, ModelAny, ToC, by_dof, c_bool, config_or_default, dof_out, fixed, fixed_opt, free_handle,
+    from_c, guarded, impl_handle, last_error_of, model_for_new, on_handle, put_handle, rg_clearance_fn, rg_config,
+    rg_external_force, rg_gripper_state, rg_model, rg_planner_output, rg_status, with_handle,
 };
 use core::ffi::{c_char, c_void};
 use reactive_grasp::controller::{Controller, FrameId, PlannerInput, PlannerOutput, TargetInput};
@@ -14,14 +14,9 @@ use reactive_grasp::pick::{ExternalForce, GripperState};
 use reactive_grasp::regulation::{ClearanceQuery, QueryFailed};
 use reactive_grasp::spatial::Transform;
 
-enum ControllerAny {
-    D6(Box<Controller<6>>),
-    D7(Box<Controller<7>>),
-}
-
 /// The planner: one `rg_controller_step` per planner period.
 pub struct rg_controller {
-    inner: ControllerAny,
+    inner: ByDof<Box<Controller<6>>, Box<Controller<7>>>,
     callback: rg_clearance_fn,
     user: *mut c_void,
     error: LastError,
@@ -30,10 +25,7 @@ pub struct rg_controller {
 
 impl rg_controller {
     fn dof(&self) -> usize {
-        match self.inner {
-            ControllerAny::D6(_) => 6,
-            ControllerAny::D7(_) => 7,
-        }
+        self.inner.dof()
     }
 }
 
@@ -69,24 +61,20 @@ pub unsafe extern "C" fn rg_controller_new(
     out: *mut *mut rg_controller,
 ) -> rg_status {
     guarded(|| {
-        let m = ref_in!(model, "model");
-        check_null!(out, "out");
-        if m.poisoned {
-            return Err(Fail::msg(rg_status::RG_ERR_POISONED, "model is poisoned"));
-        }
+        let m = model_for_new(model, out)?;
         let cfg = config_or_default(config)?;
         let inner = match &m.inner {
-            ModelAny::D6(r, _) => ControllerAny::D6(Box::new(Controller::new(r.clone(), cfg)?)),
-            ModelAny::D7(r, _) => ControllerAny::D7(Box::new(Controller::new(r.clone(), cfg)?)),
+            ModelAny::D6(r, _) => ByDof::D6(Box::new(Controller::new(r.clone(), cfg)?)),
+            ModelAny::D7(r, _) => ByDof::D7(Box::new(Controller::new(r.clone(), cfg)?)),
         };
-        let c = Box::new(rg_controller {
+        let c = rg_controller {
             inner,
             callback: None,
             user: core::ptr::null_mut(),
             error: LastError::new(),
             poisoned: false,
-        });
-        unsafe { *out = Box::into_raw(c) };
+        };
+        put_handle(c, out);
         Ok(())
     })
 }
@@ -104,22 +92,10 @@ pub unsafe extern "C" fn rg_controller_last_error(controller: *const rg_controll
     last_error_of(controller, c"controller is NULL")
 }
 
-macro_rules! with_controller {
-    ($c:expr, $ctl:ident => $body:expr) => {
-        match &mut $c.inner {
-            ControllerAny::D6($ctl) => $body,
-            ControllerAny::D7($ctl) => $body,
-        }
-    };
-}
-
 /// Number of actuated joints of the controller's model.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_dof(controller: *mut rg_controller, dof: *mut usize) -> rg_status {
-    with_handle(controller, |c| {
-        *ref_out!(dof, "dof") = c.dof();
-        Ok(())
-    })
+    dof_out(controller, dof, rg_controller::dof)
 }
 
 /// Replaces the tunable parameters at run time (α_max, gains, d_min/d_max, …); the stream
@@ -131,7 +107,7 @@ pub unsafe extern "C" fn rg_controller_set_config(
 ) -> rg_status {
     with_handle(controller, |c| {
         let cfg = ref_in!(config, "config").to_rust()?;
-        with_controller!(c, ctl => ctl.set_config(cfg)?);
+        by_dof!(c.inner, ctl => ctl.set_config(cfg)?);
         Ok(())
     })
 }
@@ -141,7 +117,7 @@ pub unsafe extern "C" fn rg_controller_set_config(
 pub unsafe extern "C" fn rg_controller_get_config(controller: *mut rg_controller, config: *mut rg_config) -> rg_status {
     with_handle(controller, |c| {
         let out = ref_out!(config, "config");
-        *out = with_controller!(c, ctl => rg_config::from_config(ctl.config()));
+        *out = by_dof!(c.inner, ctl => rg_config::from_config(ctl.config()));
         Ok(())
     })
 }
@@ -154,7 +130,7 @@ pub unsafe extern "C" fn rg_controller_set_base_frame_name(
 ) -> rg_status {
     with_handle(controller, |c| {
         let name = str_in!(name, "name");
-        with_controller!(c, ctl => ctl.set_base_frame_name(name));
+        by_dof!(c.inner, ctl => ctl.set_base_frame_name(name));
         Ok(())
     })
 }
@@ -176,7 +152,7 @@ pub unsafe extern "C" fn rg_controller_add_frame(
         let q = array_in!(base_T_frame_quat_xyzw, 4, "base_T_frame_quat_xyzw");
         let out = ref_out!(frame_id, "frame_id");
         let t = Transform::from_position_quaternion(p, q)?;
-        *out = with_controller!(c, ctl => ctl.add_frame(name, t)?);
+        *out = by_dof!(c.inner, ctl => ctl.add_frame(name, t)?);
         Ok(())
     })
 }
@@ -191,7 +167,7 @@ pub unsafe extern "C" fn rg_controller_frame_id(
     with_handle(controller, |c| {
         let name = str_in!(name, "name");
         let out = ref_out!(frame_id, "frame_id");
-        let id: Option<FrameId> = with_controller!(c, ctl => ctl.frame_id(name));
+        let id: Option<FrameId> = by_dof!(c.inner, ctl => ctl.frame_id(name));
         *out = id.ok_or(Fail::msg(rg_status::RG_ERR_UNKNOWN_FRAME, "no frame of that name is registered"))?;
         Ok(())
     })
@@ -210,21 +186,20 @@ pub unsafe extern "C" fn rg_controller_set_target(
     frame_T_goal_position_m: *const f64,
     frame_T_goal_quat_xyzw: *const f64,
 ) -> rg_status {
-    with_handle(controller, |c| {
-        let p = array_in!(frame_T_goal_position_m, 3, "frame_T_goal_position_m");
-        let q = array_in!(frame_T_goal_quat_xyzw, 4, "frame_T_goal_quat_xyzw");
-        with_controller!(c, ctl => ctl.set_target_pose(stamp_s, frame_id, p, q)?);
-        Ok(())
-    })
+    on_handle!(
+        controller,
+        (p, q) = (
+            array_in!(frame_T_goal_position_m, 3, "frame_T_goal_position_m"),
+            array_in!(frame_T_goal_quat_xyzw, 4, "frame_T_goal_quat_xyzw")
+        ),
+        ctl => ctl.set_target_pose(stamp_s, frame_id, p, q)?
+    )
 }
 
 /// Forgets the target, the path and the grasp latch (before the next object).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_clear_target(controller: *mut rg_controller) -> rg_status {
-    with_handle(controller, |c| {
-        with_controller!(c, ctl => ctl.clear_target());
-        Ok(())
-    })
+    on_handle!(controller, ctl => ctl.clear_target())
 }
 
 /// Reports the gripper's state (the pick phases' feedback: holding, or an empty closure).
@@ -239,11 +214,7 @@ pub unsafe extern "C" fn rg_controller_set_gripper_state(
     controller: *mut rg_controller,
     state: *const rg_gripper_state,
 ) -> rg_status {
-    with_handle(controller, |c| {
-        let g = from_c::<GripperState, _>(ref_in!(state, "state"))?;
-        with_controller!(c, ctl => ctl.set_gripper_state(&g)?);
-        Ok(())
-    })
+    on_handle!(controller, g = from_c::<GripperState, _>(ref_in!(state, "state"))?, ctl => ctl.set_gripper_state(&g)?)
 }
 
 /// Reports the external force on the tool (the pick's compliant closure: once in contact
@@ -259,39 +230,26 @@ pub unsafe extern "C" fn rg_controller_set_external_force(
     controller: *mut rg_controller,
     force: *const rg_external_force,
 ) -> rg_status {
-    with_handle(controller, |c| {
-        let f = from_c::<ExternalForce, _>(ref_in!(force, "force"))?;
-        with_controller!(c, ctl => ctl.set_external_force(&f)?);
-        Ok(())
-    })
+    on_handle!(controller, f = from_c::<ExternalForce, _>(ref_in!(force, "force"))?, ctl => ctl.set_external_force(&f)?)
 }
 
 /// External speed scale in [0, 1] (for example a person near the robot, §4.3). A convenience: the
 /// same as the speed scale of an `rg_controller_step` (`has_speed_scale` 1), applied at once.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_set_speed_scale(controller: *mut rg_controller, scale: f64) -> rg_status {
-    with_handle(controller, |c| {
-        with_controller!(c, ctl => ctl.set_speed_scale(scale)?);
-        Ok(())
-    })
+    on_handle!(controller, ctl => ctl.set_speed_scale(scale)?)
 }
 
 /// Commands a smooth stop until `rg_controller_resume`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_request_stop(controller: *mut rg_controller) -> rg_status {
-    with_handle(controller, |c| {
-        with_controller!(c, ctl => ctl.request_stop());
-        Ok(())
-    })
+    on_handle!(controller, ctl => ctl.request_stop())
 }
 
 /// Ends a stop requested by `rg_controller_request_stop`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_controller_resume(controller: *mut rg_controller) -> rg_status {
-    with_handle(controller, |c| {
-        with_controller!(c, ctl => ctl.resume());
-        Ok(())
-    })
+    on_handle!(controller, ctl => ctl.resume())
 }
 
 /// Sets the clearance query asked about the tool and the waypoints of EE⁺ (NULL callback: no
@@ -447,10 +405,10 @@ pub unsafe extern "C" fn rg_controller_step(
                 "rg_cycle_input.struct_size differs from this library's sizeof(rg_cycle_input): call rg_cycle_input_init",
             ));
         }
-        let (q, qd) = joints_in(c.dof(), i.q_rad, i.n_q, i.qd_rad_s, i.n_qd)?;
+        let (q, qd) = joints_in!(c.dof(), (i.q_rad, i.n_q, "q_rad"), optional(i.qd_rad_s, i.n_qd, "qd_rad_s"));
         let out = ref_out!(output, "output");
         let mut query = CallbackQuery { callback: c.callback, user: c.user };
-        let result = with_controller!(c, ctl => run(ctl, &mut query, i, q, qd)?);
+        let result = by_dof!(c.inner, ctl => run(ctl, &mut query, i, q, qd)?);
         *out = result;
         Ok(())
     })
@@ -485,39 +443,17 @@ pub unsafe extern "C" fn rg_controller_update(
         cycle(ctl, query, &measured::<N>(t_s, q, qd)?)
     }
     with_handle(controller, |c| {
-        let (q, qd) = joints_in(c.dof(), q_rad, n_q, qd_rad_s, n_qd)?;
+        let (q, qd) = joints_in!(c.dof(), (q_rad, n_q, "q_rad"), optional(qd_rad_s, n_qd, "qd_rad_s"));
         let out = ref_out!(output, "output");
         let mut query = CallbackQuery { callback: c.callback, user: c.user };
-        let result = with_controller!(c, ctl => run(ctl, &mut query, t_s, q, qd)?);
+        let result = by_dof!(c.inner, ctl => run(ctl, &mut query, t_s, q, qd)?);
         *out = result;
         Ok(())
     })
 }
 
-/// The measured joints from C: lengths checked against the DoF before any slice is formed.
-fn joints_in<'a>(
-    dof: usize,
-    q_rad: *const f64,
-    n_q: usize,
-    qd_rad_s: *const f64,
-    n_qd: usize,
-) -> Result<(&'a [f64], Option<&'a [f64]>), Fail> {
-    expect_len(n_q, dof, "q_rad")?;
-    if !qd_rad_s.is_null() {
-        expect_len(n_qd, dof, "qd_rad_s")?;
-    }
-    let q = slice_in!(q_rad, n_q, "q_rad");
-    let qd = opt_slice_in!(qd_rad_s, n_qd, "qd_rad_s");
-    Ok((q, qd))
-}
-
 fn measured<const N: usize>(t_s: f64, q: &[f64], qd: Option<&[f64]>) -> Result<PlannerInput<N>, Fail> {
-    let q_rad: [f64; N] = fixed(q, "q_rad")?;
-    let qd_rad_s = match qd {
-        Some(v) => Some(fixed::<N>(v, "qd_rad_s")?),
-        None => None,
-    };
-    Ok(PlannerInput::measured(t_s, q_rad, qd_rad_s))
+    Ok(PlannerInput::measured(t_s, fixed(q, "q_rad")?, fixed_opt(qd, "qd_rad_s")?))
 }
 
 fn cycle<const N: usize>(
@@ -565,7 +501,7 @@ fn copy_path(
 ) -> rg_status {
     with_handle(controller, |c| {
         let count = ref_out!(n, "n_points");
-        let needed = with_controller!(c, ctl => if plus { ctl.path_plus().len() } else { ctl.path_minus().count() });
+        let needed = by_dof!(c.inner, ctl => if plus { ctl.path_plus().len() } else { ctl.path_minus().count() });
         if needed > capacity {
             *count = needed;
             return Err(Fail::msg(rg_status::RG_ERR_BUFFER_TOO_SMALL, "capacity is smaller than the path"));
@@ -583,7 +519,7 @@ fn copy_path(
             value: capacity as f64,
         })?;
         let buf = slice_out!(points, len, "points_xyz_m");
-        with_controller!(c, ctl => {
+        by_dof!(c.inner, ctl => {
             let mut put = |p: &nalgebra::Vector3<f64>| {
                 buf[3 * k..3 * k + 3].copy_from_slice(p.as_slice());
                 k += 1;

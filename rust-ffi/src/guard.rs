@@ -6,7 +6,7 @@ use core::ffi::c_char;
 use core::fmt::{self, Write};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use super::{RG_ERROR_CAPACITY, rg_status};
+use super::{RG_ERROR_CAPACITY, rg_model, rg_status};
 use reactive_grasp::error::Error;
 
 pub(super) struct Fail {
@@ -129,6 +129,77 @@ pub(super) fn free_handle<H>(h: *mut H) {
     if !h.is_null() {
         let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(h) })));
     }
+}
+
+/// A handle's core object for the model's DoF (6 or 7 joints): the controller's and the
+/// interpolator's `inner`, dispatched with [`by_dof!`].
+pub(super) enum ByDof<A, B> {
+    D6(A),
+    D7(B),
+}
+
+impl<A, B> ByDof<A, B> {
+    pub(super) fn dof(&self) -> usize {
+        match self {
+            ByDof::D6(_) => 6,
+            ByDof::D7(_) => 7,
+        }
+    }
+}
+
+/// `$body` with `$x` bound to the object of a [`ByDof`] (`&mut`), whatever its DoF.
+macro_rules! by_dof {
+    ($inner:expr, $x:ident => $body:expr) => {
+        match &mut $inner {
+            $crate::ByDof::D6($x) => $body,
+            $crate::ByDof::D7($x) => $body,
+        }
+    };
+}
+pub(super) use by_dof;
+
+/// An export that runs `$body` on the handle's object (`$x`), after reading its arguments
+/// (`pattern = expression,`: after the handle's NULL and poison checks, before its object is
+/// used): the panic guard and the last error as [`with_handle`]; both may use `?`.
+macro_rules! on_handle {
+    ($h:expr, $x:ident => $body:expr) => {
+        $crate::with_handle($h, |handle| {
+            $crate::by_dof!(handle.inner, $x => $body);
+            Ok(())
+        })
+    };
+    ($h:expr, $v:pat = $e:expr, $x:ident => $body:expr) => {
+        $crate::with_handle($h, |handle| {
+            let $v = $e;
+            $crate::by_dof!(handle.inner, $x => $body);
+            Ok(())
+        })
+    };
+}
+pub(super) use on_handle;
+
+/// A `_new` export's preamble: the model it is made from (NULL or poisoned refused) and the
+/// out-pointer (NULL refused), in that order.
+pub(super) fn model_for_new<'a, H>(model: *const rg_model, out: *mut *mut H) -> Result<&'a rg_model, Fail> {
+    let m = ref_in!(model, "model");
+    if m.poisoned {
+        return Err(Fail::msg(rg_status::RG_ERR_POISONED, "model is poisoned"));
+    }
+    check_null!(out, "out");
+    Ok(m)
+}
+
+/// Hands a new handle to C through `*out` (checked non-NULL by the caller, e.g. [`model_for_new`]).
+pub(super) fn put_handle<H>(handle: H, out: *mut *mut H) {
+    unsafe { *out = Box::into_raw(Box::new(handle)) };
+}
+
+/// A `_dof` export: the handle's number of joints into `*dof`.
+pub(super) fn dof_out<H: Handle>(h: *mut H, dof: *mut usize, of: fn(&H) -> usize) -> rg_status {
+    with_handle(h, |handle| {
+        *ref_out!(dof, "dof") = of(handle);
+        Ok(())
+    })
 }
 
 /// The handle's last-error message, or `null_message` for a NULL handle (never NULL).

@@ -4,43 +4,27 @@
 use core::ffi::c_char;
 
 use super::{
-    Fail, LastError, ModelAny, config_or_default, expect_len, fixed, free_handle, guarded, impl_handle, last_error_of,
-    rg_config, rg_model, rg_status, rg_stream_state, with_handle,
+    ByDof, Fail, LastError, ModelAny, by_dof, config_or_default, dof_out, expect_len, fixed, fixed_opt, free_handle,
+    guarded, impl_handle, last_error_of, model_for_new, on_handle, put_handle, rg_config, rg_model, rg_status,
+    rg_stream_state, with_handle,
 };
 use reactive_grasp::error::Error;
 use reactive_grasp::interpolation::Interpolator;
 
-enum InterpAny {
-    D6(Interpolator<6>),
-    D7(Interpolator<7>),
-}
-
 /// The 1 kHz micro-interpolator; owned by the real-time loop.
 pub struct rg_interpolator {
-    inner: InterpAny,
+    inner: ByDof<Interpolator<6>, Interpolator<7>>,
     error: LastError,
     poisoned: bool,
 }
 
 impl rg_interpolator {
     fn dof(&self) -> usize {
-        match self.inner {
-            InterpAny::D6(_) => 6,
-            InterpAny::D7(_) => 7,
-        }
+        self.inner.dof()
     }
 }
 
 impl_handle!(rg_interpolator);
-
-macro_rules! with_interp {
-    ($i:expr, $it:ident => $body:expr) => {
-        match &mut $i.inner {
-            InterpAny::D6($it) => $body,
-            InterpAny::D7($it) => $body,
-        }
-    };
-}
 
 /// A stream at rest at `q_rad[0..n]` (each within its joint's range ± 0.1 rad) for `model`'s
 /// limits, with the stream parameters of `config` (NULL: defaults; validated as
@@ -54,20 +38,15 @@ pub unsafe extern "C" fn rg_interpolator_new(
     out: *mut *mut rg_interpolator,
 ) -> rg_status {
     guarded(|| {
-        let m = ref_in!(model, "model");
-        if m.poisoned {
-            return Err(Fail::msg(rg_status::RG_ERR_POISONED, "model is poisoned"));
-        }
+        let m = model_for_new(model, out)?;
         expect_len(n, m.dof(), "q_rad")?;
         let q = slice_in!(q_rad, n, "q_rad");
-        check_null!(out, "out");
         let cfg = config_or_default(config)?;
         let inner = match &m.inner {
-            ModelAny::D6(r, _) => InterpAny::D6(Interpolator::new(cfg.stream, &r.limits, &fixed::<6>(q, "q_rad")?)?),
-            ModelAny::D7(r, _) => InterpAny::D7(Interpolator::new(cfg.stream, &r.limits, &fixed::<7>(q, "q_rad")?)?),
+            ModelAny::D6(r, _) => ByDof::D6(Interpolator::new(cfg.stream, &r.limits, &fixed::<6>(q, "q_rad")?)?),
+            ModelAny::D7(r, _) => ByDof::D7(Interpolator::new(cfg.stream, &r.limits, &fixed::<7>(q, "q_rad")?)?),
         };
-        let it = Box::new(rg_interpolator { inner, error: LastError::new(), poisoned: false });
-        unsafe { *out = Box::into_raw(it) };
+        put_handle(rg_interpolator { inner, error: LastError::new(), poisoned: false }, out);
         Ok(())
     })
 }
@@ -98,21 +77,12 @@ pub unsafe extern "C" fn rg_interpolator_set_setpoint(
 ) -> rg_status {
     fn run<const N: usize>(it: &mut Interpolator<N>, qd: &[f64], q: Option<&[f64]>) -> Result<(), Fail> {
         let qd: [f64; N] = fixed(qd, "qd_rad_s")?;
-        let q = match q {
-            Some(v) => Some(fixed::<N>(v, "q_measured_rad")?),
-            None => None,
-        };
-        it.set_setpoint(&qd, q.as_ref())?;
+        it.set_setpoint(&qd, fixed_opt::<N>(q, "q_measured_rad")?.as_ref())?;
         Ok(())
     }
     with_handle(interpolator, |i| {
-        expect_len(n, i.dof(), "qd_rad_s")?;
-        if !q_measured_rad.is_null() {
-            expect_len(n_q, i.dof(), "q_measured_rad")?;
-        }
-        let qd = slice_in!(qd_rad_s, n, "qd_rad_s");
-        let q = opt_slice_in!(q_measured_rad, n_q, "q_measured_rad");
-        with_interp!(i, it => run(it, qd, q))
+        let (qd, q) = joints_in!(i.dof(), (qd_rad_s, n, "qd_rad_s"), optional(q_measured_rad, n_q, "q_measured_rad"));
+        by_dof!(i.inner, it => run(it, qd, q))
     })
 }
 
@@ -137,7 +107,7 @@ pub unsafe extern "C" fn rg_interpolator_sample(
     with_handle(interpolator, |i| {
         expect_len(n, i.dof(), "qd_rad_s")?;
         let out = slice_out!(qd_rad_s, n, "qd_rad_s");
-        let s = with_interp!(i, it => run(it, out)?);
+        let s = by_dof!(i.inner, it => run(it, out)?);
         if let Some(st) = unsafe { state.as_mut() } {
             *st = s;
         }
@@ -148,19 +118,13 @@ pub unsafe extern "C" fn rg_interpolator_sample(
 /// Number of joints of the stream.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_interpolator_dof(interpolator: *mut rg_interpolator, dof: *mut usize) -> rg_status {
-    with_handle(interpolator, |i| {
-        *ref_out!(dof, "dof") = i.dof();
-        Ok(())
-    })
+    dof_out(interpolator, dof, rg_interpolator::dof)
 }
 
 /// Ramp down to zero now (smoothly, inside the limits), until the next setpoint.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_interpolator_request_stop(interpolator: *mut rg_interpolator) -> rg_status {
-    with_handle(interpolator, |i| {
-        with_interp!(i, it => it.request_stop());
-        Ok(())
-    })
+    on_handle!(interpolator, it => it.request_stop())
 }
 
 /// Restarts the stream at `q_rad[0..n_q]` (each within its joint's range ± 0.1 rad) with the
@@ -187,7 +151,7 @@ pub unsafe extern "C" fn rg_interpolator_restart(
         expect_len(n_qd, i.dof(), "qd_rad_s")?;
         let q = slice_in!(q_rad, n_q, "q_rad");
         let qd = slice_in!(qd_rad_s, n_qd, "qd_rad_s");
-        with_interp!(i, it => run(it, q, qd))
+        by_dof!(i.inner, it => run(it, q, qd))
     })
 }
 
@@ -219,7 +183,7 @@ pub unsafe extern "C" fn rg_interpolator_preview(
             value: capacity as f64,
         })?;
         let buf = slice_out!(qd_rad_s, len, "qd_rad_s");
-        let (n, s) = with_interp!(i, it => run(it, buf));
+        let (n, s) = by_dof!(i.inner, it => run(it, buf));
         *count = n;
         if let Some(st) = unsafe { state.as_mut() } {
             *st = s;
@@ -238,7 +202,7 @@ pub unsafe extern "C" fn rg_interpolator_position_estimate(
     with_handle(interpolator, |i| {
         expect_len(n, i.dof(), "q_rad")?;
         let out = slice_out!(q_rad, n, "q_rad");
-        let est: &[f64] = with_interp!(i, it => it.position_estimate().as_slice());
+        let est: &[f64] = by_dof!(i.inner, it => it.position_estimate().as_slice());
         if est.len() != n {
             return Err(Error::WrongLength { what: "q_rad", expected: est.len(), got: n }.into());
         }

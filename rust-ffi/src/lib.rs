@@ -53,13 +53,16 @@ pub use config::*;
 pub use controller::*;
 pub use enums::{AbiEnumInfo, CEnum};
 pub use guard::rg_last_error;
-use guard::{Fail, Handle, LastError, free_handle, guarded, impl_handle, last_error_of, with_handle};
+use guard::{
+    ByDof, Fail, Handle, LastError, by_dof, dof_out, free_handle, guarded, impl_handle, last_error_of, model_for_new,
+    on_handle, put_handle, with_handle,
+};
 pub use interpolator::*;
 pub use mirror::*;
 pub use misc::*;
 use model::ModelAny;
 pub use model::*;
-use ptr::{c_bool, check_byte_size, expect_len, fixed};
+use ptr::{c_bool, check_byte_size, expect_len, fixed, fixed_opt};
 
 // The core's value enums as C spells them (values: the core's declaration).
 enums::c_enums! {

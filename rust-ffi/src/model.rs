@@ -4,8 +4,8 @@
 use core::ffi::c_char;
 
 use super::{
-    Fail, LastError, ToC, expect_len, fixed, free_handle, from_c, guarded, impl_handle, last_error_of, rg_joint_desc,
-    rg_joint_limits, rg_status, with_handle,
+    Fail, LastError, ToC, dof_out, expect_len, fixed, free_handle, from_c, guarded, impl_handle, last_error_of,
+    put_handle, rg_joint_desc, rg_joint_limits, rg_status, with_handle,
 };
 use reactive_grasp::error::Error;
 use reactive_grasp::kinematics::{KinematicsData, forward_kinematics};
@@ -36,8 +36,7 @@ impl rg_model {
 }
 
 fn box_model(inner: ModelAny, out: *mut *mut rg_model) {
-    let m = Box::new(rg_model { inner, error: LastError::new(), poisoned: false });
-    unsafe { *out = Box::into_raw(m) };
+    put_handle(rg_model { inner, error: LastError::new(), poisoned: false }, out);
 }
 
 /// Most joint descriptions `rg_model_new_from_joints` takes.
@@ -109,10 +108,7 @@ pub unsafe extern "C" fn rg_model_free(model: *mut rg_model) {
 /// records the last error and, for kinematics, holds the workspace.)
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rg_model_dof(model: *mut rg_model, dof: *mut usize) -> rg_status {
-    with_handle(model, |m| {
-        *ref_out!(dof, "dof") = m.dof();
-        Ok(())
-    })
+    dof_out(model, dof, rg_model::dof)
 }
 
 /// The model's joint limits.

@@ -67,6 +67,18 @@ macro_rules! opt_slice_out {
     ($ptr:expr, $len:expr, $what:literal) => {{ if $ptr.is_null() { None } else { Some(slice_out!($ptr, $len, $what)) } }};
 }
 
+/// A DoF-long array and an optional (NULL) one from C, `(&[f64], Option<&[f64]>)`: both lengths
+/// checked against the DoF before any slice is formed (the optional one's only when non-NULL).
+macro_rules! joints_in {
+    ($dof:expr, ($a:expr, $na:expr, $wa:literal), optional ($b:expr, $nb:expr, $wb:literal)) => {{
+        $crate::expect_len($na, $dof, $wa)?;
+        if !$b.is_null() {
+            $crate::expect_len($nb, $dof, $wb)?;
+        }
+        (slice_in!($a, $na, $wa), opt_slice_in!($b, $nb, $wb))
+    }};
+}
+
 /// A fixed-size array `[f64; N]` read from a pointer, with NULL refused.
 macro_rules! array_in {
     ($ptr:expr, $n:literal, $what:literal) => {{
@@ -116,6 +128,11 @@ pub(super) fn fixed<const N: usize>(s: &[f64], what: &'static str) -> Result<[f6
     let mut a = [0.0; N];
     a.copy_from_slice(s);
     Ok(a)
+}
+
+/// `Option<[f64; N]>` from an optional slice of length N.
+pub(super) fn fixed_opt<const N: usize>(s: Option<&[f64]>, what: &'static str) -> Result<Option<[f64; N]>, Fail> {
+    s.map(|v| fixed(v, what)).transpose()
 }
 
 /// A C-safe boolean (`uint8_t`): 0 or 1, anything else refused naming the field (`what`). C may
