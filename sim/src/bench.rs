@@ -110,6 +110,19 @@ pub struct Plan {
     pub trials: Vec<Trial>,
 }
 
+impl Plan {
+    /// The methods of the plan's cells, in their order.
+    pub fn methods(&self) -> Vec<Method> {
+        let mut methods = Vec::new();
+        for c in &self.cells {
+            if !methods.contains(&c.conditions.method) {
+                methods.push(c.conditions.method);
+            }
+        }
+        methods
+    }
+}
+
 /// The outcome of one trial, one line of the CSV.
 #[derive(Debug, Clone, Serialize)]
 pub struct TrialOutcome {
@@ -163,21 +176,25 @@ pub struct TableRun {
 }
 
 /// Trial counts: the paper's per row unless `trials` overrides them all.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BenchOptions {
     pub trials: Option<usize>,
     pub seed: u64,
     /// Ours without the target prediction (the paper's law: `target_prediction_max_s = 0`).
     pub paper_law: bool,
+    /// The methods run, in this order (Table 1 is ours alone whatever they are).
+    pub methods: Vec<Method>,
 }
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        Self { trials: None, seed: 1, paper_law: false }
+        Self { trials: None, seed: 1, paper_law: false, methods: Method::BENCH_DEFAULT.to_vec() }
     }
 }
 
-const TABLE2_PAPER: [(Method, PaperValues); 3] = [
+/// The paper's Table 2 by method (its PIJ is the open-loop law: the closed-loop servo `Pij`
+/// carries the same values, as the committed tables have always shown them).
+const TABLE2_PAPER: [(Method, PaperValues); 4] = [
     (
         Method::Ours,
         PaperValues {
@@ -203,6 +220,15 @@ const TABLE2_PAPER: [(Method, PaperValues); 3] = [
             path_length_m: Some(1.595),
             effort_rad: Some(7.100),
             time_s: Some(8.800),
+        },
+    ),
+    (
+        Method::PijOpenLoop,
+        PaperValues {
+            success_pct: Some(45.455),
+            path_length_m: Some(1.599),
+            effort_rad: Some(7.131),
+            time_s: Some(9.321),
         },
     ),
 ];
@@ -249,7 +275,7 @@ pub fn plan(table: TableId, opts: &BenchOptions) -> Plan {
 fn plan_table2(opts: &BenchOptions) -> Plan {
     let n = opts.trials.unwrap_or(10);
     let mut p = Plan { table: TableId::Table2, cells: Vec::new(), trials: Vec::new() };
-    for method in Method::ALL {
+    for &method in &opts.methods {
         for (group, &(kind, name, speed)) in TABLE2_CONDITIONS.iter().enumerate() {
             let cell = p.cells.len();
             p.cells.push(Cell {
@@ -289,7 +315,7 @@ fn plan_table2(opts: &BenchOptions) -> Plan {
 fn plan_table3(opts: &BenchOptions) -> Plan {
     let n = opts.trials.unwrap_or(10);
     let mut p = Plan { table: TableId::Table3, cells: Vec::new(), trials: Vec::new() };
-    for method in Method::ALL {
+    for &method in &opts.methods {
         for (si, &speed) in TABLE3_SPEEDS_M_MIN.iter().enumerate() {
             for (ri, &rate) in TABLE3_RATES_HZ.iter().enumerate() {
                 let group = si * TABLE3_RATES_HZ.len() + ri;
@@ -497,7 +523,7 @@ pub fn summarize(plan: &Plan, trials: &[TrialOutcome]) -> Vec<Row> {
     let table2 = plan.table == TableId::Table2;
     let mut rows = Vec::new();
     if table2 {
-        for (method, paper) in TABLE2_PAPER {
+        for (method, paper) in TABLE2_PAPER.into_iter().filter(|(m, _)| plan.methods().contains(m)) {
             let members: Vec<&TrialOutcome> = trials.iter().filter(|t| t.conditions.method == method).collect();
             let conditions = Conditions {
                 table: TableId::Table2,
@@ -580,8 +606,13 @@ pub fn markdown(run: &TableRun, opts: &BenchOptions) -> String {
     let mut s = String::new();
     let trials = opts.trials.map_or("the paper's counts".to_string(), |n| n.to_string());
     let law = if opts.paper_law { " --paper-law" } else { "" };
+    let methods = if opts.methods == Method::BENCH_DEFAULT {
+        String::new()
+    } else {
+        opts.methods.iter().map(|m| format!(" --method {}", m.cli_name())).collect()
+    };
     let cmd = format!(
-        "rgc bench {}{law} --seed {}{}",
+        "rgc bench {}{law}{methods} --seed {}{}",
         run.table.name(),
         opts.seed,
         opts.trials.map_or(String::new(), |n| format!(" --trials {n}"))

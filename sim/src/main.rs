@@ -49,7 +49,7 @@ const BENCH_AFTER_HELP: &str = "\
 Prints each table as Markdown (ours, the paper's value in brackets) and writes to DIR:
 <table>.md, <table>_trials.csv (every trial), <table>_success.svg and (tables 1-2)
 <table>_time.svg. --json prints {\"rows\": [...]} instead, one object per table row with
-table, method (ours, pij, vs), the row's conditions (task, condition, target_speed_m_min,
+table, method (ours, pij, vs, pij_open_loop), the row's conditions (task, condition, target_speed_m_min,
 perception_hz as they apply), trials, successes, success_pct, fail_pct, path_length_m,
 effort_rad, time_s (null without a success), limit_violations, min_clearance_m (null
 without an obstacle) and paper {success_pct, path_length_m, effort_rad, time_s}.
@@ -92,6 +92,12 @@ struct BenchArgs {
     /// Run ours with the paper's law: no target prediction (target_prediction_max_s = 0).
     #[arg(long)]
     paper_law: bool,
+
+    /// A method to run (repeat for several; default: ours, pij, vs, the methods of the committed
+    /// tables). pij-open-loop is the paper's open-loop PIJ. Table 2 counts a failed trial with the
+    /// worst value of the methods run, so its path, effort and time depend on which are run together.
+    #[arg(long = "method", value_enum, value_name = "METHOD")]
+    methods: Vec<Method>,
 }
 
 /// The defaults the options fall back to (the same for every scenario kind).
@@ -352,7 +358,9 @@ fn run_command(args: &RunArgs) -> ExitCode {
 }
 
 fn bench_command(args: &BenchArgs) -> ExitCode {
-    let opts = BenchOptions { trials: args.trials.map(|n| n as usize), seed: args.seed, paper_law: args.paper_law };
+    let methods = if args.methods.is_empty() { Method::BENCH_DEFAULT.to_vec() } else { args.methods.clone() };
+    let opts =
+        BenchOptions { trials: args.trials.map(|n| n as usize), seed: args.seed, paper_law: args.paper_law, methods };
     let tables: Vec<TableId> = match args.table {
         TableChoice::Table1 => vec![TableId::Table1],
         TableChoice::Table2 => vec![TableId::Table2],
@@ -475,6 +483,10 @@ mod tests {
         let a = bench_args(&["bench", "table3", "--trials", "4", "--seed", "9", "--out", "/tmp/x", "--json"]).unwrap();
         assert_eq!((a.table, a.trials, a.seed, a.json), (TableChoice::Table3, Some(4), 9, true));
         assert_eq!(a.out, PathBuf::from("/tmp/x"));
+        assert!(a.methods.is_empty(), "no --method: the default methods");
+        let a = bench_args(&["bench", "table2", "--method", "pij-open-loop", "--method", "ours"]).unwrap();
+        assert_eq!(a.methods, [Method::PijOpenLoop, Method::Ours]);
+        assert!(bench_args(&["bench", "table2", "--method", "pij_open"]).is_err());
         assert_eq!(bench_args(&["bench", "table4"]).unwrap_err().kind(), ErrorKind::InvalidValue);
         assert_eq!(bench_args(&["bench", "all", "--trials", "0"]).unwrap_err().kind(), ErrorKind::ValueValidation);
         assert_eq!(bench_args(&["bench", "all", "--trials", "-3"]).unwrap_err().kind(), ErrorKind::UnknownArgument);

@@ -1,7 +1,7 @@
-//! The control laws the simulator compares (§5.1): ours and the two closed-loop
-//! baselines, the core's `law` parameter ([`ControlLaw`], rust-core/src/baseline.rs), so that
-//! the rest of the loop (perception, the 1 kHz micro-interpolation, the robot, the metrics) is
-//! the same for all.
+//! The control laws the simulator compares (§5.1): ours, the two closed-loop baselines and
+//! the paper's open-loop PIJ, the core's `law` parameter ([`ControlLaw`]), so that the rest of
+//! the loop (perception, the 1 kHz micro-interpolation, the robot, the metrics) is the same for
+//! all.
 
 use reactive_grasp::Error;
 use reactive_grasp::controller::{ControlLaw, Controller, ControllerConfig};
@@ -19,16 +19,32 @@ pub enum Method {
     /// Position-based visual servoing: the pose error in the camera (tool) frame, capped
     /// per axis, mapped through `J⁺`, with the same PI.
     Vs,
+    /// The paper's pseudo-inverse Jacobian baseline, open loop (§5.1; the core's
+    /// `ControlLaw::PijOpenLoop`); `Pij` above is the closed-loop servo.
+    #[serde(rename = "pij_open_loop")]
+    PijOpenLoop,
 }
 
 impl Method {
-    pub const ALL: [Method; 3] = [Method::Ours, Method::Pij, Method::Vs];
+    pub const ALL: [Method; 4] = [Method::Ours, Method::Pij, Method::Vs, Method::PijOpenLoop];
+    /// What `rgc bench` runs unless told otherwise (`--method`): the methods of the committed
+    /// tables in docs/results.
+    pub const BENCH_DEFAULT: [Method; 3] = [Method::Ours, Method::Pij, Method::Vs];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::Ours => "ours",
             Method::Pij => "pij",
             Method::Vs => "vs",
+            Method::PijOpenLoop => "pij_open_loop",
+        }
+    }
+
+    /// The value of `--method` that selects it.
+    pub fn cli_name(self) -> &'static str {
+        match self {
+            Method::PijOpenLoop => "pij-open-loop",
+            m => m.name(),
         }
     }
 
@@ -38,6 +54,7 @@ impl Method {
             Method::Ours => "OURS",
             Method::Pij => "PIJ",
             Method::Vs => "VS",
+            Method::PijOpenLoop => "PIJ open loop",
         }
     }
 
@@ -47,6 +64,7 @@ impl Method {
             Method::Ours => ControlLaw::Ours,
             Method::Pij => ControlLaw::Pij,
             Method::Vs => ControlLaw::Vs,
+            Method::PijOpenLoop => ControlLaw::PijOpenLoop,
         }
     }
 
