@@ -678,7 +678,7 @@ typedef struct rg_planner_output {
     double manipulability;
     // Damping of the pseudo-inverse (0 away from singularities).
     double damping;
-    // Bits of `flags`: what limited the command in this cycle.
+    // Bits of the `flags` module: what limited the command in this cycle.
     uint32_t flags;
     // Forward kinematics of the measured configuration.
     // Its position.
@@ -688,9 +688,10 @@ typedef struct rg_planner_output {
     // Estimated target velocity (base frame).
     double target_velocity_m_s[3];
     // The gripper's desired state, repeated every cycle (a level, not an edge: send it when it
-    // changes); `GripperCommand::None` with the pick disabled.
+    // changes); no command with the pick disabled.
     // What the gripper should do.
-    rg_gripper_command gripper_command;
+    // An `rg_gripper_command` value (take one this header does not list, from a newer library, as none).
+    int32_t gripper_command;
     // Opening for Open, the expected object width for Close.
     double gripper_width_m;
     // Speed of the opening between the fingers (the width's rate, franka_gripper's Move and
@@ -748,6 +749,16 @@ typedef struct rg_joint_limits {
     // Jerk limits.
     double qddd_max_rad_s3[RG_MAX_DOF];
 } rg_joint_limits;
+
+// The operator's interaction area (§4.3): an upright cylinder in the base frame.
+typedef struct rg_interaction_cylinder {
+    // Centre of the bottom disc (base frame).
+    double base_center_m[3];
+    // Radius of the cylinder.
+    double radius_m;
+    // Height of the cylinder.
+    double height_m;
+} rg_interaction_cylinder;
 
 // Status of every call. Values are stable: never renumbered, only appended.
 enum rg_status
@@ -880,16 +891,6 @@ typedef struct rg_cycle_input {
     // External speed scale in [0, 1].
     double speed_scale;
 } rg_cycle_input;
-
-// The operator's interaction area (§4.3): an upright cylinder in the base frame.
-typedef struct rg_interaction_cylinder {
-    // Centre of the bottom disc (base frame).
-    double base_center_m[3];
-    // Radius of the cylinder.
-    double radius_m;
-    // Height of the cylinder.
-    double height_m;
-} rg_interaction_cylinder;
 
 #ifdef __cplusplus
 extern "C" {
@@ -1158,7 +1159,7 @@ rg_status rg_panda_q_ready(double *q_rad, size_t n);
 
 // Speed scale in [`min_scale`, 1] for a tool at `p_m` near the operator's area (§4.3): 1
 // beyond `slow_distance_m` from the cylinder, falling linearly to `min_scale` at its boundary.
-rg_status rg_interaction_cylinder_speed_scale(const struct rg_interaction_cylinder *cylinder,
+rg_status rg_interaction_cylinder_speed_scale(const rg_interaction_cylinder *cylinder,
                                               const double *p_m,
                                               double slow_distance_m,
                                               double min_scale,

@@ -255,7 +255,7 @@ class rg_planner_output(ctypes.Structure):
         ("base_T_tool_position_m", c_double * 3),
         ("base_T_tool_quat_xyzw", c_double * 4),
         ("target_velocity_m_s", c_double * 3),
-        ("gripper_command", rg_gripper_command),
+        ("gripper_command", c_int32),
         ("gripper_width_m", c_double),
         ("gripper_speed_m_s", c_double),
         ("gripper_force_n", c_double),
@@ -285,6 +285,14 @@ class rg_joint_limits(ctypes.Structure):
         ("qd_max_rad_s", c_double * RG_MAX_DOF),
         ("qdd_max_rad_s2", c_double * RG_MAX_DOF),
         ("qddd_max_rad_s3", c_double * RG_MAX_DOF),
+    ]
+
+
+class rg_interaction_cylinder(ctypes.Structure):
+    _fields_ = [
+        ("base_center_m", c_double * 3),
+        ("radius_m", c_double),
+        ("height_m", c_double),
     ]
 
 
@@ -325,14 +333,6 @@ class rg_cycle_input(ctypes.Structure):
     ]
 
 
-class rg_interaction_cylinder(ctypes.Structure):
-    _fields_ = [
-        ("base_center_m", c_double * 3),
-        ("radius_m", c_double),
-        ("height_m", c_double),
-    ]
-
-
 # The structs above, in header order (rg_config is the binding's, from the library's table).
 GENERATED_STRUCTS = (
     rg_gripper_state,
@@ -340,7 +340,7 @@ GENERATED_STRUCTS = (
     rg_planner_output,
     rg_joint_desc,
     rg_joint_limits,
+    rg_interaction_cylinder,
     rg_param_info,
     rg_cycle_input,
-    rg_interaction_cylinder,
 )

@@ -198,14 +198,14 @@ crate::declare::declared_struct! {
         pub manipulability: f64,
         /// Damping of the pseudo-inverse (0 away from singularities).
         pub damping: f64,
-        /// Bits of [`flags`]: what limited the command in this cycle.
+        /// Bits of the `flags` module: what limited the command in this cycle.
         pub flags: u32,
         /// Forward kinematics of the measured configuration.
         pub base_T_tool: Transform,
         /// Estimated target velocity (base frame).
         pub target_velocity_m_s: [f64; 3],
         /// The gripper's desired state, repeated every cycle (a level, not an edge: send it when it
-        /// changes); `GripperCommand::None` with the pick disabled.
+        /// changes); no command with the pick disabled.
         pub gripper: GripperRequest,
         /// 1-based attempt of the current pick (0: no target yet, or the pick disabled).
         pub attempt: u32,

@@ -38,9 +38,9 @@ macro_rules! declared_struct {
         }
 
         #[doc = concat!(
-            "Calls `callback! { tokens fields { [\"doc\", …] name: Type, … } }` with the fields of [`",
-            stringify!($name),
-            "`](", module_path!(), "), in declaration order (see the core's `declared_struct!`)."
+            "Calls `callback! { tokens fields { [\"doc\", …] name: Type, … } }` with the fields of `",
+            module_path!(), "::", stringify!($name),
+            "`, in declaration order (see the core's `declared_struct!`)."
         )]
         #[macro_export]
         macro_rules! $each {

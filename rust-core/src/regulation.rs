@@ -139,15 +139,18 @@ pub fn regulate_segments(
     }
 }
 
-/// The operator's interaction area of §4.3: an upright cylinder.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InteractionCylinder {
-    /// Centre of the bottom disc, base frame.
-    pub base_center_m: [f64; 3],
-    /// Radius of the cylinder.
-    pub radius_m: f64,
-    /// Height of the cylinder.
-    pub height_m: f64,
+crate::declare::declared_struct! {
+    $ for_each_interaction_cylinder_field;
+    /// The operator's interaction area of §4.3: an upright cylinder.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct InteractionCylinder {
+        /// Centre of the bottom disc (base frame).
+        pub base_center_m: [f64; 3],
+        /// Radius of the cylinder.
+        pub radius_m: f64,
+        /// Height of the cylinder.
+        pub height_m: f64,
+    }
 }
 
 impl InteractionCylinder {

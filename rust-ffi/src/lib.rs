@@ -127,18 +127,6 @@ pub enum rg_status {
     RG_ERR_UNKNOWN_PARAMETER = 16,
 }
 
-/// The operator's interaction area (§4.3): an upright cylinder in the base frame.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct rg_interaction_cylinder {
-    /// Centre of the bottom disc (base frame).
-    pub base_center_m: [f64; 3],
-    /// Radius of the cylinder.
-    pub radius_m: f64,
-    /// Height of the cylinder.
-    pub height_m: f64,
-}
-
 /// Clearance query: write the distance (m) from `points_xyz_m[3k..3k+3]` to the nearest
 /// obstacle into `clearance_m[k]` for k < n; return 0 on success. Any other value makes the
 /// controller treat the path as blocked at the tool (the arm stops smoothly). Must not throw.

@@ -1,5 +1,5 @@
 //! The C mirrors of the core's plain structs (the planner output, the joint descriptions and
-//! limits, the gripper and force reports), expanded from the core's one declaration of each
+//! limits, the gripper and force reports, the interaction cylinder), expanded from the core's one declaration of each
 //! (`for_each_<struct>_field!`): the `#[repr(C)]` struct, its conversion (to C for what the
 //! library writes, from C, checked, for what it reads) and the description of its C fields that
 //! `tools/rg-header` writes into the header and the Python binding's generated module. How each
@@ -14,6 +14,7 @@ use super::{CEnum, Fail, RG_MAX_DOF};
 use reactive_grasp::cycle::{Phase, PlannerOutput, StopReason};
 use reactive_grasp::gripper::{ExternalForce, GripperCommand, GripperRequest, GripperState};
 use reactive_grasp::model::{JointDesc, JointKind, JointLimits};
+use reactive_grasp::regulation::InteractionCylinder;
 use reactive_grasp::spatial::Transform;
 
 /// The joint arrays' length in the C mirrors: the declarations' `[f64; N]` name `N`, which in
@@ -230,7 +231,7 @@ impl ToC<CPose> for Transform {
 }
 
 /// Which way a mirror crosses the boundary: the library writes it (`output`) or reads it
-/// (`input`: converted with [`FromC`], enums held as `int32_t` since C may write any value).
+/// (`input`: converted with `FromC`, enums held as `int32_t` since C may write any value).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Direction {
     /// The library writes it.
@@ -273,6 +274,10 @@ pub struct MirrorInfo {
     pub size: usize,
     /// Its C fields in order.
     pub parts: fn() -> Vec<CPart>,
+    /// C fields of an enum the header declares `int32_t` although the library writes them: a
+    /// caller must take a value its header does not list (from a newer library) as "none", and in
+    /// C++ may store one there (an enum-typed field would refuse it).
+    pub open_enums: &'static [&'static str],
 }
 
 /// The C mirror of a core struct from its declaration: `c_mirror! { /// doc  output|input
@@ -282,6 +287,7 @@ macro_rules! c_mirror {
     (
         $(#[doc = $sdoc:literal])*
         $dir:ident $cname:ident = $rust:ident $(<$n:ident>)?;
+        $(open enums { $($open:ident),* };)?
         fields { $( [$($doc:literal),+] $field:ident: $ty:ty, )* }
     ) => {
         $(#[doc = $sdoc])*
@@ -326,6 +332,7 @@ macro_rules! c_mirror {
                 c_name: stringify!($cname),
                 doc: &[$($sdoc),*],
                 direction: c_mirror!(@direction $dir),
+                open_enums: &[$($(stringify!($open)),*)?],
                 size: core::mem::size_of::<$cname>(),
                 parts: $cname::c_parts,
             };
@@ -395,6 +402,7 @@ reactive_grasp::for_each_gripper_request_field!(c_mirror {
 reactive_grasp::for_each_planner_output_field!(c_mirror {
     /// One planner cycle's result (see the Rust `PlannerOutput`). Arrays hold `dof` entries.
     output rg_planner_output = PlannerOutput<N>;
+    open enums { gripper_command };
 });
 
 reactive_grasp::for_each_gripper_state_field!(c_mirror {
@@ -424,6 +432,11 @@ reactive_grasp::for_each_external_force_field!(c_mirror {
     input rg_external_force = ExternalForce;
 });
 
+reactive_grasp::for_each_interaction_cylinder_field!(c_mirror {
+    /// The operator's interaction area (§4.3): an upright cylinder in the base frame.
+    input rg_interaction_cylinder = InteractionCylinder;
+});
+
 /// The mirrors the header declares, in its order (`rg_gripper_request` is not one: its fields
 /// are `rg_planner_output`'s `gripper_*`).
 pub const MIRRORS: &[MirrorInfo] = &[
@@ -432,6 +445,7 @@ pub const MIRRORS: &[MirrorInfo] = &[
     rg_planner_output::INFO,
     rg_joint_desc::INFO,
     rg_joint_limits::INFO,
+    rg_interaction_cylinder::INFO,
 ];
 
 #[cfg(test)]
@@ -457,6 +471,11 @@ mod tests {
                 end = at + size * p.len.unwrap_or(1);
             }
             assert_eq!(m.size, end.next_multiple_of(8), "sizeof({})", m.c_name);
+            let parts = (m.parts)();
+            for open in m.open_enums {
+                let p = parts.iter().find(|p| p.name == *open).unwrap_or_else(|| panic!("{}.{open}", m.c_name));
+                assert!(matches!(p.kind, CPartKind::Enum(_)), "{}.{open} is not an enum", m.c_name);
+            }
         }
     }
 

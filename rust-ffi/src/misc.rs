@@ -6,7 +6,7 @@ use std::ffi::CStr;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
-use super::{RG_ABI_VERSION, expect_len, guarded, rg_interaction_cylinder, rg_status};
+use super::{RG_ABI_VERSION, expect_len, from_c, guarded, rg_interaction_cylinder, rg_status};
 use reactive_grasp::error::Error;
 use reactive_grasp::regulation::InteractionCylinder;
 
@@ -64,7 +64,7 @@ pub unsafe extern "C" fn rg_interaction_cylinder_speed_scale(
     scale: *mut f64,
 ) -> rg_status {
     guarded(|| {
-        let c = ref_in!(cylinder, "cylinder");
+        let c: InteractionCylinder = from_c(ref_in!(cylinder, "cylinder"))?;
         let p = array_in!(p_m, 3, "p_m");
         let out = ref_out!(scale, "scale");
         let values = [
@@ -87,8 +87,7 @@ pub unsafe extern "C" fn rg_interaction_cylinder_speed_scale(
             }
             .into());
         }
-        let cyl = InteractionCylinder { base_center_m: c.base_center_m, radius_m: c.radius_m, height_m: c.height_m };
-        *out = cyl.speed_scale(&p, slow_distance_m, min_scale);
+        *out = c.speed_scale(&p, slow_distance_m, min_scale);
         Ok(())
     })
 }

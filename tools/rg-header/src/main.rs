@@ -126,7 +126,7 @@ fn c_config(out: &mut String) {
 
 /// A C mirror exactly as cbindgen writes a `#[repr(C)]` struct, a comment per field. A boolean
 /// says it is 1 or 0; an enum of a struct the library reads is an `int32_t` (C may write any
-/// value: it is checked), of one it writes the enum's type.
+/// value: it is checked), of one it writes the enum's type (but its `open_enums`: `int32_t`).
 fn c_mirror(out: &mut String, m: &MirrorInfo) {
     comment(out, "", m.doc);
     let _ = writeln!(out, "typedef struct {} {{", m.c_name);
@@ -143,6 +143,12 @@ fn c_mirror(out: &mut String, m: &MirrorInfo) {
                     " 1 (true) or 0 (false); any other byte is refused (`RG_ERR_OUT_OF_RANGE` naming the field)."
                         .into(),
                 );
+                p.c_type
+            }
+            (CPartKind::Enum(name), Direction::Output) if m.open_enums.contains(&p.name.as_str()) => {
+                doc.push(format!(
+                    " An `{name}` value (take one this header does not list, from a newer library, as none)."
+                ));
                 p.c_type
             }
             (CPartKind::Enum(name), Direction::Output) => name,
