@@ -371,7 +371,9 @@ typedef int32_t rg_gripper_command;
     X(pick_occlusion_timeout_s, double, RG_PARAM_REAL) \
     X(pick_disagreement_m, double, RG_PARAM_REAL) \
     X(pick_force_tare_s, double, RG_PARAM_REAL) \
-    X(vs_axis_speed_fraction, double, RG_PARAM_REAL)
+    X(vs_axis_speed_fraction, double, RG_PARAM_REAL) \
+    X(target_position_noise_m, double, RG_PARAM_REAL) \
+    X(pick_disagreement_sigmas, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -583,7 +585,7 @@ typedef struct rg_config {
     // Pick: in the descent (and backing off from it) the hand hides the object from a camera over the last centimetres: the target may be this old there before the arm stops (RG_STOP_TARGET_STALE), the grasp pose predicted over the whole age at the estimated velocity; the closure moves on what the pick learned of the object's motion and on the force, without perception; elsewhere target_timeout_s.
     // [s], default 1, range (0, inf).
     double pick_occlusion_timeout_s;
-    // Pick: a perception farther than this across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). It also widens the grasp event's centring check.
+    // Pick: a perception farther than this (and than pick_disagreement_sigmas of its noise) across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). A fresh perception's disagreement along the closing axis also counts against the grasp event's centring.
     // [m], default 0.005, range (0, inf).
     double pick_disagreement_m;
     // Pick: time constant of the force reference (tare) taken while approaching, before any contact is possible, and subtracted from every external force report after it (a constant offset of the robot's estimate removed exactly); 0 = no tare.
@@ -592,6 +594,12 @@ typedef struct rg_config {
     // VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
     // default 0.5773502691896258, range (0, 1].
     double vs_axis_speed_fraction;
+    // The perception's position noise, its standard deviation per axis (e.g. a camera's 1 mm): with target_velocity_filter_s it gives the noise of the innovation and of the velocity estimate of an object that keeps its motion, against which pick_disagreement_sigmas judges them; 0 = exact perception.
+    // [m], default 0.001, range [0, inf).
+    double target_position_noise_m;
+    // Pick: the descent backs off once a perception after its start disagrees with the estimate by more than this many standard deviations of its noise (target_position_noise_m), and no less than pick_disagreement_m, across the approach axis, or once the velocity estimate changed since the descent began by more than this many standard deviations of its change (4.5: a false back-off once in about 25 000 perceptions of an object that keeps its motion).
+    // default 4.5, range (0, inf).
+    double pick_disagreement_sigmas;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

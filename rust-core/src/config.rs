@@ -31,8 +31,9 @@
 //! - The pick's rows (`pick_*`, `gripper_*`, `external_force_timeout_s`) have no counterpart
 //!   in the paper. Among them, for a camera the hand hides and a force estimate with an
 //!   offset: `pick_occlusion_timeout_s` (the descent's target may be this old; the closure
-//!   moves on what the pick learned, not on perception), `pick_disagreement_m` (a perception
-//!   that disagrees with the estimate stops the descent), `pick_force_tare_s` (the force
+//!   moves on what the pick learned, not on perception), `pick_disagreement_m` and
+//!   `pick_disagreement_sigmas` with `target_position_noise_m` (a perception that disagrees
+//!   with the estimate beyond its noise stops the descent), `pick_force_tare_s` (the force
 //!   reference taken before contact).
 //! - `law = RG_LAW_OURS`; the paper's baselines are `RG_LAW_PIJ_OPEN_LOOP` (its PIJ) and
 //!   `RG_LAW_VS` with `vs_axis_speed_fraction = 1/√3` (the same maximum end-effector speed);
@@ -465,12 +466,16 @@ config_table! {
         pick_retreat_timeout_s: f64 = 10.0, "s", (gt 0.0, lt INF);
         /// Pick: in the descent (and backing off from it) the hand hides the object from a camera over the last centimetres: the target may be this old there before the arm stops (RG_STOP_TARGET_STALE), the grasp pose predicted over the whole age at the estimated velocity; the closure moves on what the pick learned of the object's motion and on the force, without perception; elsewhere target_timeout_s.
         pick_occlusion_timeout_s: f64 = 1.0, "s", (gt 0.0, lt INF);
-        /// Pick: a perception farther than this across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). It also widens the grasp event's centring check.
+        /// Pick: a perception farther than this (and than pick_disagreement_sigmas of its noise) across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). A fresh perception's disagreement along the closing axis also counts against the grasp event's centring.
         pick_disagreement_m: f64 = 0.005, "m", (gt 0.0, lt INF);
         /// Pick: time constant of the force reference (tare) taken while approaching, before any contact is possible, and subtracted from every external force report after it (a constant offset of the robot's estimate removed exactly); 0 = no tare.
         pick_force_tare_s: f64 = 0.2, "s", (ge 0.0, lt INF);
         /// VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
         vs_axis_speed_fraction: f64 = 0.5773502691896258, "", (gt 0.0, le 1.0);
+        /// The perception's position noise, its standard deviation per axis (e.g. a camera's 1 mm): with target_velocity_filter_s it gives the noise of the innovation and of the velocity estimate of an object that keeps its motion, against which pick_disagreement_sigmas judges them; 0 = exact perception.
+        target_position_noise_m: f64 = 0.001, "m", (ge 0.0, lt INF);
+        /// Pick: the descent backs off once a perception after its start disagrees with the estimate by more than this many standard deviations of its noise (target_position_noise_m), and no less than pick_disagreement_m, across the approach axis, or once the velocity estimate changed since the descent began by more than this many standard deviations of its change (4.5: a false back-off once in about 25 000 perceptions of an object that keeps its motion).
+        pick_disagreement_sigmas: f64 = 4.5, "", (gt 0.0, lt INF);
     }
 }
 
@@ -556,7 +561,7 @@ mod tests {
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert_eq!(PARAMS.len(), 70);
+        assert_eq!(PARAMS.len(), 72);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

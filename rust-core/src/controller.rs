@@ -505,6 +505,16 @@ impl<const N: usize> Controller<N> {
             base_T_grasp,
             target_stamp_s: target.stamp_s,
             target_innovation_m: *self.estimate.innovation_m(),
+            target_innovation_sigma_m: TargetEstimator::innovation_sigma_m(
+                &self.config.estimator_params(),
+                self.config.target_position_noise_m,
+                self.estimate.gap_s(),
+            ),
+            target_velocity_sigma_m_s: TargetEstimator::velocity_sigma_m_s(
+                &self.config.estimator_params(),
+                self.config.target_position_noise_m,
+                self.estimate.gap_s(),
+            ),
             speed_scale: self.speed_scale,
             unslowed: tracked.unslowed,
         };

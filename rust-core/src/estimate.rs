@@ -56,6 +56,8 @@ pub struct TargetEstimator {
     estimate: Option<TargetEstimate>,
     velocity_m_s: Vector3<f64>,
     innovation_m: Vector3<f64>,
+    /// The time between the last two perceptions (0 until two arrived).
+    gap_s: f64,
 }
 
 impl TargetEstimator {
@@ -69,6 +71,7 @@ impl TargetEstimator {
                 return Err(Error::OutOfRange { what: "target stamp_s older than the current target", value: stamp_s });
             }
             let dt = stamp_s - prev.stamp_s;
+            self.gap_s = dt;
             // Where the last perception said the object would be, moving on at the estimated
             // velocity: zero for an object that keeps its motion, `Δv·dt` one perception
             // after its velocity changed by `Δv`.
@@ -86,6 +89,7 @@ impl TargetEstimator {
         } else {
             self.velocity_m_s = Vector3::zeros();
             self.innovation_m = Vector3::zeros();
+            self.gap_s = 0.0;
         }
         self.estimate = Some(TargetEstimate { base_T_goal: filtered, raw_position_m: raw.translation_m, stamp_s });
         Ok(())
@@ -106,6 +110,38 @@ impl TargetEstimator {
     /// arrived). An object that changes its motion shows here one perception later.
     pub fn innovation_m(&self) -> &Vector3<f64> {
         &self.innovation_m
+    }
+
+    /// The time between the last two perceptions (0 until two arrived): the period the
+    /// innovation and the last velocity update span (a dropped frame doubles it).
+    pub fn gap_s(&self) -> f64 {
+        self.gap_s
+    }
+
+    /// The velocity low-pass's gain over a perception gap `gap_s`: `k = 1 − e^(−gap/τ)`.
+    fn gain(params: &EstimatorParams, gap_s: f64) -> f64 {
+        1.0 - (-gap_s / params.velocity_filter_s).exp()
+    }
+
+    /// The standard deviation, per axis, of the innovation of an object that keeps its motion,
+    /// perceived with white position noise of `position_noise_m` per axis every `gap_s`: the
+    /// innovation is `n_k − (1+k)·n_{k−1} + k²·Σ_{j≥1} (1−k)^{j−1}·n_{k−1−j}` (the new noise,
+    /// the previous one and the velocity estimate's memory of older ones), whose variance is
+    /// `σ²·(1 + (1+k)² + k³/(2−k))` (`k` the velocity low-pass's gain over the gap).
+    pub fn innovation_sigma_m(params: &EstimatorParams, position_noise_m: f64, gap_s: f64) -> f64 {
+        let k = Self::gain(params, gap_s);
+        position_noise_m * (1.0 + (1.0 + k) * (1.0 + k) + k * k * k / (2.0 - k)).sqrt()
+    }
+
+    /// The standard deviation, per axis, of the velocity estimate of an object that keeps its
+    /// motion, perceived as in [`Self::innovation_sigma_m`]: `σ·(k/gap)·√(2/(2−k))` (the
+    /// low-pass of the position differences).
+    pub fn velocity_sigma_m_s(params: &EstimatorParams, position_noise_m: f64, gap_s: f64) -> f64 {
+        if gap_s <= 0.0 {
+            return 0.0;
+        }
+        let k = Self::gain(params, gap_s);
+        position_noise_m * (k / gap_s) * (2.0 / (2.0 - k)).sqrt()
     }
 
     /// How far ahead of the estimate the goal is predicted at `t_s`: the filtered pose is
@@ -194,6 +230,45 @@ mod tests {
         e.clear();
         e.update(&P, 0.0, &at(p0)).unwrap();
         assert_eq!(*e.innovation_m(), Vector3::zeros());
+    }
+
+    /// The closed forms of the innovation's and the velocity estimate's noise against the
+    /// sample variance of a long run of a still object under white noise (fixed seed; the
+    /// sample variance of 200 000 draws is within 2 % of the true one with overwhelming
+    /// probability), at the gains of 30, 10 and 5 Hz.
+    #[test]
+    fn innovation_and_velocity_noise_match_their_closed_forms() {
+        let sigma = 1e-3;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut normal = || {
+            // Box-Muller on a xorshift64* stream.
+            let mut uniform = || {
+                state ^= state >> 12;
+                state ^= state << 25;
+                state ^= state >> 27;
+                ((state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+            };
+            let (u1, u2) = (uniform(), uniform());
+            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        };
+        for dt in [1.0 / 30.0, 0.1, 0.2] {
+            let mut e = TargetEstimator::default();
+            let (mut si, mut sv, mut n) = (0.0, 0.0, 0.0);
+            for k in 0..200_100 {
+                let p = Vector3::new(0.4, 0.1, 0.2) + Vector3::new(normal(), normal(), normal()) * sigma;
+                e.update(&P, k as f64 * dt, &at(p)).unwrap();
+                if k >= 100 {
+                    si += e.innovation_m().x * e.innovation_m().x;
+                    sv += e.velocity_m_s().x * e.velocity_m_s().x;
+                    n += 1.0;
+                }
+            }
+            assert!((e.gap_s() - dt).abs() < 1e-9);
+            let want_i = TargetEstimator::innovation_sigma_m(&P, sigma, dt);
+            let want_v = TargetEstimator::velocity_sigma_m_s(&P, sigma, dt);
+            assert!(((si / n).sqrt() / want_i - 1.0).abs() < 0.02, "{dt}: {} vs {want_i}", (si / n).sqrt());
+            assert!(((sv / n).sqrt() / want_v - 1.0).abs() < 0.02, "{dt}: {} vs {want_v}", (sv / n).sqrt());
+        }
     }
 
     /// The pose low-pass is the exact discretisation of a first-order lag: a step of size

@@ -193,6 +193,12 @@ pub struct PickInput {
     /// The last perception's disagreement with the estimate
     /// ([`crate::estimate::TargetEstimator::innovation_m`]).
     pub target_innovation_m: Vector3<f64>,
+    /// The standard deviation per axis of that disagreement for an object that keeps its
+    /// motion ([`crate::estimate::TargetEstimator::innovation_sigma_m`]).
+    pub target_innovation_sigma_m: f64,
+    /// The standard deviation per axis of the velocity estimate's noise
+    /// ([`crate::estimate::TargetEstimator::velocity_sigma_m_s`]).
+    pub target_velocity_sigma_m_s: f64,
     /// The external speed scale in [0, 1].
     pub speed_scale: f64,
     /// The law ran this cycle at full speed (see [`crate::goal::Tracked::unslowed`]); false
@@ -227,6 +233,9 @@ pub struct Pick {
     /// The force reference taken while approaching (the robot's estimate before any
     /// contact), with the stamp of the last report it took.
     force_tare: Option<(Vector3<f64>, f64)>,
+    /// The object's estimated velocity when the descent began (what a change of its motion
+    /// is measured against).
+    descent_velocity_m_s: Vector3<f64>,
 }
 
 impl Default for Pick {
@@ -239,6 +248,7 @@ impl Default for Pick {
             gripper: None,
             force: None,
             force_tare: None,
+            descent_velocity_m_s: Vector3::zeros(),
         }
     }
 }
@@ -596,7 +606,6 @@ impl Pick {
         let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;
         let to_grasp = grasp.translation_m - p;
         let failed = |cause| Some(PickPhase::Failed { cause, holding: false });
-        let disagreement_m = |axis: &Vector3<f64>| across(&input.target_innovation_m, axis).norm();
         match self.phase {
             PickPhase::Approaching { since_s, backing_off: true } => {
                 if z.dot(&to_pregrasp) >= -cfg.pick_pregrasp_tolerance_m {
@@ -626,7 +635,9 @@ impl Pick {
             }
             PickPhase::Descending { since_s } => {
                 let y = closing_axis(grasp);
-                if (input.target_stamp_s > since_s && disagreement_m(&z) > cfg.pick_disagreement_m)
+                // Perceived since the descent began, and not stale: what perception confirms.
+                let fresh = input.target_stamp_s > since_s && t - input.target_stamp_s <= cfg.target_timeout_s;
+                if (input.target_stamp_s > since_s && self.motion_changed(cfg, input, &z))
                     || across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m
                 {
                     // The object changed its motion (a new perception disagrees with the
@@ -636,9 +647,10 @@ impl Pick {
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
-                    // Centred as far as perception confirms the estimate: its last
-                    // disagreement along the closing axis counts against the tolerance.
-                    && to_grasp.dot(&y).abs() + input.target_innovation_m.dot(&y).abs()
+                    // Centred as far as perception confirms the estimate: a fresh perception's
+                    // disagreement along the closing axis counts against the tolerance; a stale
+                    // one (the hand hides the object) has been taken into the estimate already.
+                    && to_grasp.dot(&y).abs() + if fresh { input.target_innovation_m.dot(&y).abs() } else { 0.0 }
                         <= cfg.pick_closing_axis_tolerance_m
                 {
                     // Along the fingers' closing axis (the tool's y) the tool centres on the
@@ -705,6 +717,32 @@ impl Pick {
         }
     }
 
+    /// The limits of the descent's disagreement tests: the innovation's (across the approach
+    /// axis) and the velocity estimate's change since the descent began, each
+    /// `pick_disagreement_sigmas` standard deviations of its noise for an object that keeps
+    /// its motion (the change of two velocity estimates far apart: `√2·σ_v`), and no less
+    /// than `pick_disagreement_m` (the velocity's: over `target_velocity_filter_s`, the sum of
+    /// the innovations a velocity change leaves, `Δv·τ`).
+    pub fn disagreement_limits(cfg: &ControllerConfig, input: &PickInput) -> (f64, f64) {
+        let n = cfg.pick_disagreement_sigmas;
+        (
+            cfg.pick_disagreement_m.max(n * input.target_innovation_sigma_m),
+            (cfg.pick_disagreement_m / cfg.target_velocity_filter_s)
+                .max(n * core::f64::consts::SQRT_2 * input.target_velocity_sigma_m_s),
+        )
+    }
+
+    /// The object changed its motion during the descent: the last perception disagrees with
+    /// the estimate, or the velocity estimate moved away from the one the descent began with,
+    /// across the approach axis `z`, beyond [`Pick::disagreement_limits`]. The innovation
+    /// alone sees a change of `Δv` only once it exceeds the limit within one period; the
+    /// velocity estimate accumulates it (`Δv·(1 − (1−k)^m)` after `m` perceptions).
+    fn motion_changed(&self, cfg: &ControllerConfig, input: &PickInput, z: &Vector3<f64>) -> bool {
+        let (innovation_limit_m, velocity_limit_m_s) = Self::disagreement_limits(cfg, input);
+        across(&input.target_innovation_m, z).norm() > innovation_limit_m
+            || across(&(input.target_velocity_m_s - self.descent_velocity_m_s), z).norm() > velocity_limit_m_s
+    }
+
     /// One cycle after the law ran: the integral learns (`learn`), then at most one
     /// transition (`next`) with its entry action.
     pub fn step(&mut self, cfg: &ControllerConfig, input: &PickInput) -> PickEvents {
@@ -725,7 +763,10 @@ impl Pick {
         );
         match next {
             // The descent's goal is a standoff away: start it at the object's speed.
-            PickPhase::Descending { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),
+            PickPhase::Descending { .. } => {
+                self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s);
+                self.descent_velocity_m_s = input.target_velocity_m_s;
+            }
             PickPhase::Closing { in_contact: false, .. } => ev.grasp_event = true,
             // The pre-grasp moves with the object.
             PickPhase::Retreating { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),

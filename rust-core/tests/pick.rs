@@ -5,11 +5,13 @@
 #[path = "support/pick_world.rs"]
 mod pick_world;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use pick_world::PickWorld;
 use reactive_grasp::controller::{ControlLaw, ControllerConfig, Phase, PlannerOutput, StopReason};
 use reactive_grasp::error::Error;
-use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState, PickPhase};
+use reactive_grasp::estimate::TargetEstimator;
+use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState, Pick, PickInput, PickPhase};
+use reactive_grasp::spatial::Transform;
 
 /// 8 m/min.
 const BELT_M_S: f64 = 8.0 / 60.0;
@@ -414,37 +416,47 @@ fn the_descent_stops_within_one_perception_period_after_a_velocity_step() {
     w.perception_every = 6; // 10 Hz
     let period_s = 6.0 * pick_world::DT_S;
     assert!(BELT_M_S * period_s > cfg.pick_disagreement_m);
-    run(&mut w, 10.0, |o| o.phase == Phase::Descending);
-    // Descend a while, then stop the belt right after a perception.
+    // Stop the belt right after a perception.
+    let (reaction_s, sank_m) = stop_the_belt_in_the_descent(&mut w, 1);
+    assert!(reaction_s <= period_s + 1.5 * pick_world::DT_S, "stopped after {reaction_s} s");
+    // After the descent stopped, the tool went no lower than its braking.
+    assert!(sank_m <= 2e-3, "went on down {sank_m} m after the stop");
+}
+
+/// Descends a while, stops the belt at the cycle where `cycles % perception_every == phase`,
+/// runs the pick to its end and checks that the descent stopped, backed off to the
+/// pre-grasp's height and lifted the object on the first attempt. Returns the time from the
+/// stop until the descent stopped, and how far the tool went on down after that.
+fn stop_the_belt_in_the_descent(w: &mut PickWorld, phase: usize) -> (f64, f64) {
+    let cfg = *w.controller.config();
+    run(w, 10.0, |o| o.phase == Phase::Descending);
     let mut out = PlannerOutput::default();
     for _ in 0..6 {
         w.step(&mut out);
     }
-    while w.cycles % w.perception_every != 1 {
+    while w.cycles % w.perception_every != phase {
         w.step(&mut out);
     }
     assert_eq!(out.phase, Phase::Descending);
     w.belt_m_s = Vector3::zeros();
     let stopped_at_s = w.t_s;
-    let mut lowest = w.tool_m().z;
     while out.phase == Phase::Descending {
         w.step(&mut out);
-        lowest = lowest.min(w.tool_m().z);
     }
     assert_eq!(out.phase, Phase::Approaching);
-    let lowest_at_stop = lowest;
-    assert!(w.t_s - stopped_at_s <= period_s + 1.5 * pick_world::DT_S, "stopped after {} s", w.t_s - stopped_at_s);
+    let reaction_s = w.t_s - stopped_at_s;
+    let z_at_stop = w.tool_m().z;
+    let mut lowest = z_at_stop;
     // Backing off: up along the approach axis to the pre-grasp's height, never lower.
-    while matches!(w_phase(&w), PickPhase::Approaching { backing_off: true, .. }) && w.t_s < 20.0 {
+    while matches!(w_phase(w), PickPhase::Approaching { backing_off: true, .. }) && w.t_s < 20.0 {
         w.step(&mut out);
         lowest = lowest.min(w.tool_m().z);
     }
     assert!(w.tool_m().z >= w.object_m.z + cfg.pick_standoff_m - cfg.pick_pregrasp_tolerance_m - 1e-3);
-    let outs = run(&mut w, 30.0, |o| o.phase == Phase::Done);
+    let outs = run(w, 30.0, |o| o.phase == Phase::Done);
     assert_eq!(outs.last().unwrap().phase, Phase::Done);
     assert_eq!(outs.last().unwrap().attempt, 1);
-    // After the descent stopped, the tool went no lower than its braking.
-    assert!(lowest >= lowest_at_stop - 2e-3, "went on down {} m after the stop", lowest_at_stop - lowest);
+    (reaction_s, z_at_stop - lowest)
 }
 
 fn w_phase(w: &PickWorld) -> PickPhase {
@@ -490,4 +502,135 @@ fn a_hidden_object_in_descent_and_closure_is_not_stale_and_the_hold_moves_with_i
     // The tool held the object across the closing axis (the hand's free play is 15 mm).
     let d = w.tool_m() - w.object_m;
     assert!(d.xy().norm() < 3e-3, "{d}");
+}
+
+/// The grasp pose of the supervisor tests below: tool z down, at `p`.
+fn down_at(p: Vector3<f64>) -> Transform {
+    Transform::new(Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)), p)
+}
+
+/// A pick driven into DESCENDING at t = 0 (the tool at the pre-grasp, moving with the object),
+/// and the input of a later cycle of its descent: the tool `above_m` over the grasp pose,
+/// moving with the object, the last perception stamped `stamp_s` without disagreement.
+fn descending(cfg: &ControllerConfig, above_m: f64, stamp_s: f64) -> (Pick, PickInput) {
+    let v = Vector3::new(0.0, BELT_M_S, 0.0);
+    let grasp = down_at(Vector3::new(0.5, 0.0, 0.1));
+    let input = PickInput {
+        t_s: 0.0,
+        dt_s: pick_world::DT_S,
+        base_T_tool: down_at(grasp.translation_m + Vector3::z() * cfg.pick_standoff_m),
+        tool_velocity_m_s: v,
+        target_velocity_m_s: v,
+        base_T_grasp: grasp,
+        target_stamp_s: -0.01,
+        target_innovation_m: Vector3::zeros(),
+        target_innovation_sigma_m: 0.0,
+        target_velocity_sigma_m_s: 0.0,
+        speed_scale: 1.0,
+        unslowed: true,
+    };
+    let mut pick = Pick::default();
+    pick.step(cfg, &input);
+    assert!(matches!(pick.state(), PickPhase::Descending { .. }));
+    let later = PickInput {
+        t_s: stamp_s + pick_world::DT_S,
+        base_T_tool: down_at(grasp.translation_m + Vector3::z() * above_m),
+        target_stamp_s: stamp_s,
+        ..input
+    };
+    (pick, later)
+}
+
+/// What one cycle of the descent leads to from `input`.
+fn after(cfg: &ControllerConfig, pick: &Pick, input: &PickInput) -> (PickPhase, bool) {
+    let mut p = *pick;
+    let ev = p.step(cfg, input);
+    (*p.state(), ev.grasp_event)
+}
+
+/// The grasp event's centring counts a perception's disagreement along the closing axis only
+/// while the perception is fresh: the same disagreement from a perception older than
+/// `target_timeout_s` (the hand hides the object) does not hold the event back, and a
+/// perception from before the descent never counts.
+#[test]
+fn a_stale_perception_never_counts_in_the_grasp_events_centring() {
+    let cfg = ControllerConfig::default();
+    let off_centre = Vector3::new(0.0, cfg.pick_closing_axis_tolerance_m + 0.5e-3, 0.0);
+    assert!(off_centre.norm() < cfg.pick_disagreement_m);
+    let (pick, at_grasp) = descending(&cfg, 0.0, 0.1);
+    // Centred, no disagreement: the event fires.
+    assert!(after(&cfg, &pick, &at_grasp).1);
+    // A fresh disagreement along the closing axis beyond the tolerance holds it back.
+    let fresh = PickInput { target_innovation_m: off_centre, ..at_grasp };
+    let (phase, event) = after(&cfg, &pick, &fresh);
+    assert!(!event && matches!(phase, PickPhase::Descending { .. }), "{phase:?}");
+    // The same, the perception now stale: the estimate alone decides.
+    let stale = PickInput { t_s: 0.1 + cfg.target_timeout_s + 1e-3, ..fresh };
+    assert!(after(&cfg, &pick, &stale).1);
+    // From before the descent began: never counted.
+    let before = PickInput { target_stamp_s: -0.01, t_s: 0.05, ..fresh };
+    assert!(after(&cfg, &pick, &before).1);
+}
+
+/// The descent's disagreement tests at their limits: a perception's disagreement across the
+/// approach axis up to `pick_disagreement_sigmas` standard deviations of its noise (and up to
+/// `pick_disagreement_m`) never backs off, one beyond does; along the approach axis it is
+/// not a disagreement. The same for the velocity estimate's change since the descent began,
+/// against `√2·σ_v` (and `pick_disagreement_m / target_velocity_filter_s`).
+#[test]
+fn noise_never_backs_the_descent_off_within_its_limits_and_a_change_beyond_does() {
+    let cfg = ControllerConfig::default();
+    let backs_off = |input: &PickInput, pick: &Pick| {
+        matches!(after(&cfg, pick, input).0, PickPhase::Approaching { backing_off: true, .. })
+    };
+    let (pick, above) = descending(&cfg, 0.03, 0.1);
+    assert!(matches!(after(&cfg, &pick, &above).0, PickPhase::Descending { .. }));
+    for (sigma_m, sigma_v) in [(0.0, 0.0), (2e-3, 20e-3), (0.5e-3, 5e-3)] {
+        let input = PickInput { target_innovation_sigma_m: sigma_m, target_velocity_sigma_m_s: sigma_v, ..above };
+        let (limit_m, limit_m_s) = Pick::disagreement_limits(&cfg, &input);
+        assert_eq!(limit_m, cfg.pick_disagreement_m.max(cfg.pick_disagreement_sigmas * sigma_m));
+        let limit_v = (cfg.pick_disagreement_m / cfg.target_velocity_filter_s)
+            .max(cfg.pick_disagreement_sigmas * 2f64.sqrt() * sigma_v);
+        assert!((limit_m_s - limit_v).abs() < 1e-15);
+        let across = Vector3::new(0.6, 0.8, 0.0);
+        for (scale, want) in [(0.999, false), (1.001, true)] {
+            let i = PickInput { target_innovation_m: across * (limit_m * scale), ..input };
+            assert_eq!(backs_off(&i, &pick), want, "innovation {scale} x {limit_m} m");
+            let v =
+                PickInput { target_velocity_m_s: input.target_velocity_m_s + across * (limit_m_s * scale), ..input };
+            assert_eq!(backs_off(&v, &pick), want, "velocity change {scale} x {limit_m_s} m/s");
+        }
+        let along = PickInput { target_innovation_m: Vector3::z() * (10.0 * limit_m), ..input };
+        assert!(!backs_off(&along, &pick));
+        // A perception from before the descent began is no disagreement.
+        let old = PickInput { target_stamp_s: -0.01, target_innovation_m: across * (2.0 * limit_m), ..input };
+        assert!(!backs_off(&old, &pick));
+    }
+}
+
+/// A belt that stops during the descent, perceived at 30 Hz: one perception's disagreement
+/// (`Δv·T`, 4.4 mm) stays under its limit, but the velocity estimate moves by
+/// `Δv·(1 − (1−k)^m)` after `m` perceptions and stops the descent at the first `m` where that
+/// exceeds its limit (two periods here); the tool goes no lower than its braking.
+#[test]
+fn a_belt_stop_seen_at_30_hz_stops_the_descent_within_two_periods() {
+    let mut w = PickWorld::new(ControllerConfig::default(), BELT_M_S);
+    let cfg = *w.controller.config();
+    w.perception_every = 2; // 30 Hz
+    let period_s = 2.0 * pick_world::DT_S;
+    let p = cfg.estimator_params();
+    let sigma_i = TargetEstimator::innovation_sigma_m(&p, cfg.target_position_noise_m, period_s);
+    let sigma_v = TargetEstimator::velocity_sigma_m_s(&p, cfg.target_position_noise_m, period_s);
+    let limit_m = cfg.pick_disagreement_m.max(cfg.pick_disagreement_sigmas * sigma_i);
+    let limit_m_s = (cfg.pick_disagreement_m / cfg.target_velocity_filter_s)
+        .max(cfg.pick_disagreement_sigmas * 2f64.sqrt() * sigma_v);
+    assert!(BELT_M_S * period_s < limit_m, "one perception's disagreement alone would stop it");
+    let k = 1.0 - (-period_s / cfg.target_velocity_filter_s).exp();
+    let m = (1.0 - limit_m_s / BELT_M_S).ln() / (1.0 - k).ln();
+    let m = m.ceil();
+    assert_eq!(m, 2.0);
+    // Stop the belt at a perception's instant: each later perception sees it stopped.
+    let (reaction_s, sank_m) = stop_the_belt_in_the_descent(&mut w, 0);
+    assert!(reaction_s <= m * period_s + 1.5 * pick_world::DT_S, "stopped after {reaction_s} s");
+    assert!(sank_m <= 2e-3, "went on down {sank_m} m after the stop");
 }
