@@ -118,7 +118,8 @@ pub struct Lift {
 pub enum PickPhase {
     /// To the pre-grasp, the law's own advance.
     Approaching {
-        /// When this phase began (the gripper's opening is bounded from then).
+        /// When this phase began (the gripper's opening is bounded from then; the descent
+        /// needs a perception stamped after it).
         since_s: f64,
         /// An aborted descent backs off along the approach axis first, moving with the
         /// object across it, until the tool is back at the pre-grasp's distance.
@@ -607,10 +608,11 @@ impl Pick {
         let to_grasp = grasp.translation_m - p;
         let failed = |cause| Some(PickPhase::Failed { cause, holding: false });
         match self.phase {
-            PickPhase::Approaching { since_s, backing_off: true } => {
+            PickPhase::Approaching { backing_off: true, .. } => {
                 if z.dot(&to_pregrasp) >= -cfg.pick_pregrasp_tolerance_m {
-                    // Back at the pre-grasp's distance: the law's approach again.
-                    Some(PickPhase::Approaching { since_s, backing_off: false })
+                    // Back at the pre-grasp's distance: the law's approach again, which starts
+                    // a descent only once the object is perceived again.
+                    Some(PickPhase::Approaching { since_s: t, backing_off: false })
                 } else if t - self.attempt_since_s > cfg.pick_approach_timeout_s {
                     failed(PickFailure::ApproachTimeout)
                 } else {
@@ -623,6 +625,9 @@ impl Pick {
                     && v_rel.norm() <= cfg.pick_match_velocity_tolerance_m_s
                     && orientation_ok
                     && self.gripper_open(cfg)
+                    // Perceived since this approach began: not a descent on what was seen before
+                    // a back-off or a retreat (the hand may have hidden the object since).
+                    && input.target_stamp_s > since_s
                 {
                     Some(PickPhase::Descending { since_s: t })
                 } else if t - since_s > cfg.gripper_timeout_s && !self.gripper_open(cfg) {

@@ -509,7 +509,8 @@ fn down_at(p: Vector3<f64>) -> Transform {
     Transform::new(Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)), p)
 }
 
-/// A pick driven into DESCENDING at t = 0 (the tool at the pre-grasp, moving with the object),
+/// A pick driven into DESCENDING at t = DT (the tool at the pre-grasp, moving with the object,
+/// a perception since the approach began),
 /// and the input of a later cycle of its descent: the tool `above_m` over the grasp pose,
 /// moving with the object, the last perception stamped `stamp_s` without disagreement.
 fn descending(cfg: &ControllerConfig, above_m: f64, stamp_s: f64) -> (Pick, PickInput) {
@@ -531,6 +532,9 @@ fn descending(cfg: &ControllerConfig, above_m: f64, stamp_s: f64) -> (Pick, Pick
     };
     let mut pick = Pick::default();
     pick.step(cfg, &input);
+    // At the pre-grasp, but perceived last before the approach began: no descent yet.
+    assert!(matches!(pick.state(), PickPhase::Approaching { backing_off: false, .. }));
+    pick.step(cfg, &PickInput { t_s: pick_world::DT_S, target_stamp_s: 0.5 * pick_world::DT_S, ..input });
     assert!(matches!(pick.state(), PickPhase::Descending { .. }));
     let later = PickInput {
         t_s: stamp_s + pick_world::DT_S,
