@@ -15,13 +15,16 @@
 //!
 //! - APPROACHING: goal = pre-grasp `g − standoff·z`, the law's own advance with the object's
 //!   velocity fed forward. Descent starts once the tool is there (lateral error across `z`
-//!   and distance under their bounds), moving with the object and with the gripper open; the
-//!   pick's integral is preset with the object's velocity at that moment.
+//!   and distance under their bounds), moving with the object, with the gripper open and the
+//!   object perceived since the approach began; the pick's integral is preset with the
+//!   object's velocity at that moment.
 //! - DESCENDING: goal = the grasp pose `g`; the tool moves at `sat(k_p e) + I`, the
 //!   proportional part capped at `pick_descent_speed_m_s`; along `z` the proportional servo
 //!   alone (the integral's component along `z` is zero). The grasp event fires within the
 //!   grasp tolerances with the relative speed along `z` under
-//!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis.
+//!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis (a fresh perception's
+//!   disagreement counting against it). A perception showing that the object changed its
+//!   motion beyond the perception's noise ([`Pick::disagreement_limits`]) backs off along `z`.
 //! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
 //!   fired, except along the fingers' closing axis (the tool's y, where the tool centres on
 //!   the object as the coupled fingers do): the tool holds still relative to the object. The
