@@ -296,8 +296,11 @@ class Config:
         return {name for name, _, kind, _ in library().config_rows if kind == _abi.RG_PARAM_BOOL}
 
     def __init__(self, **fields):
+        # The library first: loading it declares rg_config's fields, which ctypes freezes at the
+        # first instance.
+        lib = library()
         object.__setattr__(self, "_c", _abi.rg_config())
-        _check(library().rg_config_init(byref(self._c)), "rg_config_init", _global_error)
+        _check(lib.rg_config_init(byref(self._c)), "rg_config_init", _global_error)
         for k, v in fields.items():
             setattr(self, k, v)
 

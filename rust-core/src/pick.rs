@@ -43,7 +43,9 @@
 //!   (the velocity it learned), ramped down to zero over `pick_lift_carry_s` (the object
 //!   leaves its support moving with it, then stops); the integral follows the same ramp.
 //! - RETREATING: goal = the pre-grasp again, gripper open, the integral preset with the
-//!   object's velocity (the pre-grasp moves with it); then APPROACHING, a new attempt.
+//!   object's velocity (the pre-grasp moves with it); nearer the object than the pre-grasp's
+//!   distance along `z`, the tool rises along `z` only first (as backing off); then
+//!   APPROACHING, a new attempt.
 //! - DONE, FAILED: the law does not run; the command ramps to zero. DONE still watches for a
 //!   slip; FAILED is final and carries its cause ([`PickFailure`]).
 //!
@@ -480,7 +482,7 @@ impl Pick {
         let base_T_goal = self.goal(cfg, base_T_grasp, t_s);
         let advance = match self.phase {
             PickPhase::Done(_) | PickPhase::Failed { .. } => return None,
-            PickPhase::Approaching { backing_off: true, .. } => {
+            _ if self.rises_first(cfg, base_T_grasp, tool_m) => {
                 // Along the approach axis only, moving with the object across it.
                 let z = approach_axis(base_T_grasp);
                 let to_goal = z * z.dot(&(base_T_goal.translation_m - tool_m));
@@ -502,6 +504,21 @@ impl Pick {
             }
         };
         Some(TrackGoal { base_T_goal, advance: GoalAdvance::Servo(advance), virtual_orientation: false })
+    }
+
+    /// The tool moves along the approach axis only (and with the object across it): backing
+    /// off from a descent, and retreating while nearer the object along the axis than the
+    /// pre-grasp's distance, so that an open hand leaves the object the way it came instead of
+    /// sweeping across it toward a pre-grasp that moved (a closure that missed the object
+    /// where it was hidden).
+    fn rises_first(&self, cfg: &ControllerConfig, base_T_grasp: &Transform, tool_m: &Vector3<f64>) -> bool {
+        let z = approach_axis(base_T_grasp);
+        let to_pregrasp = base_T_grasp.translation_m - z * cfg.pick_standoff_m - tool_m;
+        match self.phase {
+            PickPhase::Approaching { backing_off, .. } => backing_off,
+            PickPhase::Retreating { .. } => z.dot(&to_pregrasp) < -cfg.pick_pregrasp_tolerance_m,
+            _ => false,
+        }
     }
 
     /// The cap of the servo's proportional part in the phases that move relative to the object.
@@ -549,7 +566,8 @@ impl Pick {
         let e = self.goal(cfg, &input.base_T_grasp, input.t_s).translation_m - input.base_T_tool.translation_m;
         // Not while closing: the hold pose moves at the integral itself, and the perceived
         // pose the error would come from is hidden or moves with the hand.
-        let servo = matches!(self.phase, PickPhase::Descending { .. } | PickPhase::Retreating { .. });
+        let rising = self.rises_first(cfg, &input.base_T_grasp, &input.base_T_tool.translation_m);
+        let servo = matches!(self.phase, PickPhase::Descending { .. } | PickPhase::Retreating { .. }) && !rising;
         if servo
             && input.unslowed
             && e.norm() < cfg.alpha_integral_zone_m
@@ -566,8 +584,9 @@ impl Pick {
             PickPhase::Descending { .. } | PickPhase::Closing { in_contact: false, .. } => {
                 self.integral_m_s -= z * self.integral_m_s.dot(&z);
             }
-            // Backing off moves with the object as now estimated (it changed its motion).
-            PickPhase::Approaching { backing_off: true, .. } => {
+            // Backing off (and a retreat rising to the pre-grasp's distance) moves with the
+            // object as now estimated (it may have changed its motion).
+            _ if rising => {
                 self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s * input.speed_scale);
             }
             // In contact: the integral learns the velocity of what holds the object from the

@@ -10,6 +10,7 @@ use pick_world::PickWorld;
 use reactive_grasp::controller::{ControlLaw, ControllerConfig, Phase, PlannerOutput, StopReason};
 use reactive_grasp::error::Error;
 use reactive_grasp::estimate::TargetEstimator;
+use reactive_grasp::goal::GoalAdvance;
 use reactive_grasp::pick::{ExternalForce, GripperCommand, GripperState, Pick, PickInput, PickPhase};
 use reactive_grasp::spatial::Transform;
 
@@ -637,4 +638,34 @@ fn a_belt_stop_seen_at_30_hz_stops_the_descent_within_two_periods() {
     let (reaction_s, sank_m) = stop_the_belt_in_the_descent(&mut w, 0);
     assert!(reaction_s <= m * period_s + 1.5 * pick_world::DT_S, "stopped after {reaction_s} s");
     assert!(sank_m <= 2e-3, "went on down {sank_m} m after the stop");
+}
+
+/// A retreat from an empty closure, the tool nearer the object than the pre-grasp's distance:
+/// it rises along the approach axis only, moving with the object across it (the servo's
+/// advance minus the object's velocity is along `z`), even with the pre-grasp far to the side
+/// (the object was not where the hand closed); at the pre-grasp's distance, the servo toward
+/// the pre-grasp takes over.
+#[test]
+fn a_retreat_rises_along_the_approach_axis_before_it_moves_across() {
+    let cfg = ControllerConfig::default();
+    let (mut pick, at_grasp) = descending(&cfg, 0.0, 0.1);
+    pick.step(&cfg, &at_grasp);
+    let PickPhase::Closing { since_s, .. } = *pick.state() else { panic!("{:?}", pick.state()) };
+    let empty = GripperState { stamp_s: since_s + 0.5, width_m: 0.0, moving: false, holding: false };
+    pick.set_gripper_state(&empty).unwrap();
+    let t = since_s + 0.6;
+    pick.step(&cfg, &PickInput { t_s: t, target_stamp_s: t - 0.01, ..at_grasp });
+    assert!(matches!(pick.state(), PickPhase::Retreating { .. }), "{:?}", pick.state());
+    // The object is 4 cm to the side of the hand, which is still at the grasp height.
+    let z = Vector3::new(0.0, 0.0, -1.0);
+    let grasp = down_at(at_grasp.base_T_grasp.translation_m + Vector3::new(0.0, 0.04, 0.0));
+    let v = at_grasp.target_velocity_m_s;
+    for (height_m, rises) in [(0.0, true), (0.5 * cfg.pick_standoff_m, true), (cfg.pick_standoff_m, false)] {
+        let tool = at_grasp.base_T_grasp.translation_m - z * height_m;
+        let goal = pick.plan(&cfg, &grasp, &tool, 1.0, t).unwrap();
+        let GoalAdvance::Servo(advance) = goal.advance else { panic!("{:?}", goal.advance) };
+        let across = (advance - pick.integral_m_s()).cross(&z).norm();
+        assert_eq!(across < 1e-12, rises, "{height_m} m up: {across} m/s across");
+        assert!((pick.integral_m_s() - v).norm() < 1e-12);
+    }
 }
