@@ -373,7 +373,8 @@ typedef int32_t rg_gripper_command;
     X(pick_force_tare_s, double, RG_PARAM_REAL) \
     X(vs_axis_speed_fraction, double, RG_PARAM_REAL) \
     X(target_position_noise_m, double, RG_PARAM_REAL) \
-    X(pick_disagreement_sigmas, double, RG_PARAM_REAL)
+    X(pick_disagreement_sigmas, double, RG_PARAM_REAL) \
+    X(pick_descent_contact_force_n, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -600,6 +601,9 @@ typedef struct rg_config {
     // Pick: the descent backs off once a perception after its start disagrees with the estimate by more than this many standard deviations of its noise (target_position_noise_m), and no less than pick_disagreement_m, across the approach axis, or once the velocity estimate changed since the descent began by more than this many standard deviations of its change (4.5: a false back-off once in about 25 000 perceptions of an object that keeps its motion).
     // default 4.5, range (0, inf).
     double pick_disagreement_sigmas;
+    // Pick: a fresh external force report (the tare removed) above this during the descent means a finger met the object (it moved where the hand hid it): the descent backs off along the approach axis at once; above the force estimate's noise (about 1 N per axis), below franka_ros's collision reflex (20 N).
+    // [N], default 8, range (0, inf).
+    double pick_descent_contact_force_n;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

@@ -33,8 +33,9 @@
 //!   offset: `pick_occlusion_timeout_s` (the descent's target may be this old; the closure
 //!   moves on what the pick learned, not on perception), `pick_disagreement_m` and
 //!   `pick_disagreement_sigmas` with `target_position_noise_m` (a perception that disagrees
-//!   with the estimate beyond its noise stops the descent), `pick_force_tare_s` (the force
-//!   reference taken before contact).
+//!   with the estimate beyond its noise stops the descent), `pick_descent_contact_force_n` (so
+//!   does a finger meeting the object), `pick_force_tare_s` (the force reference taken before
+//!   contact).
 //! - `law = RG_LAW_OURS`; the paper's baselines are `RG_LAW_PIJ_OPEN_LOOP` (its PIJ) and
 //!   `RG_LAW_VS` with `vs_axis_speed_fraction = 1/√3` (the same maximum end-effector speed);
 //!   `RG_LAW_PIJ` is a closed-loop servo, stronger than the paper's PIJ.
@@ -476,6 +477,8 @@ config_table! {
         target_position_noise_m: f64 = 0.001, "m", (ge 0.0, lt INF);
         /// Pick: the descent backs off once a perception after its start disagrees with the estimate by more than this many standard deviations of its noise (target_position_noise_m), and no less than pick_disagreement_m, across the approach axis, or once the velocity estimate changed since the descent began by more than this many standard deviations of its change (4.5: a false back-off once in about 25 000 perceptions of an object that keeps its motion).
         pick_disagreement_sigmas: f64 = 4.5, "", (gt 0.0, lt INF);
+        /// Pick: a fresh external force report (the tare removed) above this during the descent means a finger met the object (it moved where the hand hid it): the descent backs off along the approach axis at once; above the force estimate's noise (about 1 N per axis), below franka_ros's collision reflex (20 N).
+        pick_descent_contact_force_n: f64 = 8.0, "N", (gt 0.0, lt INF);
     }
 }
 
@@ -561,7 +564,7 @@ mod tests {
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert_eq!(PARAMS.len(), 72);
+        assert_eq!(PARAMS.len(), 73);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

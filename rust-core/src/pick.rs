@@ -666,10 +666,11 @@ impl Pick {
                 let fresh = input.target_stamp_s > since_s && t - input.target_stamp_s <= cfg.target_timeout_s;
                 if (input.target_stamp_s > since_s && self.motion_changed(cfg, input, &z))
                     || across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m
+                    || self.fresh_force_n(cfg, t).is_some_and(|f| f.norm() > cfg.pick_descent_contact_force_n)
                 {
                     // The object changed its motion (a new perception disagrees with the
-                    // estimate) or got away: back off along the approach axis at once, then
-                    // approach again (same attempt).
+                    // estimate), got away, or a finger met it (where the hand hid it): back off
+                    // along the approach axis at once, then approach again (same attempt).
                     Some(PickPhase::Approaching { since_s: t, backing_off: true })
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok

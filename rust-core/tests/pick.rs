@@ -669,3 +669,24 @@ fn a_retreat_rises_along_the_approach_axis_before_it_moves_across() {
         assert!((pick.integral_m_s() - v).norm() < 1e-12);
     }
 }
+
+/// A finger that meets the object in the descent (the force report, tare removed, above
+/// `pick_descent_contact_force_n`) backs the descent off at once; a report under it, or one
+/// too old to be used, does not.
+#[test]
+fn a_contact_force_in_the_descent_backs_it_off() {
+    let cfg = ControllerConfig::default();
+    let (pick, above) = descending(&cfg, 0.03, 0.1);
+    let along = Vector3::new(0.0, 0.6, 0.8);
+    for (newtons, age_s, want) in [
+        (0.999 * cfg.pick_descent_contact_force_n, 0.0, false),
+        (1.001 * cfg.pick_descent_contact_force_n, 0.0, true),
+        (1.001 * cfg.pick_descent_contact_force_n, 1.5 * cfg.external_force_timeout_s, false),
+    ] {
+        let mut p = pick;
+        let report = ExternalForce { stamp_s: above.t_s - age_s, base_force_n: along * newtons };
+        p.set_external_force(&report).unwrap();
+        p.step(&cfg, &above);
+        assert_eq!(matches!(p.state(), PickPhase::Approaching { backing_off: true, .. }), want, "{newtons} N");
+    }
+}
