@@ -23,6 +23,9 @@
 //!   perceived pose as it is ("no velocity model"); with the latency of a real camera the goal
 //!   then lags the object by its speed times the latency, and detector noise reaches the
 //!   joints. `0` and `0`: the paper's.
+//! - `acceleration_feedforward = true`: the target's estimated acceleration is added to the
+//!   rate of the PI's integral (the paper's PI lags an accelerating object, on its curved path
+//!   by `v²/r / k_i`). `false`: the paper's.
 //! - `virtual_orientation = false`: §4's virtual orientation; with the pick its pre-grasp on the
 //!   approach axis takes that role (in physics the virtual orientation turned the hand into
 //!   tabletop and handover objects). `true`: the paper's.
@@ -473,6 +476,16 @@ config_table! {
         pick_force_tare_s: f64 = 0.2, "s", (ge 0.0, lt INF);
         /// VS: each camera-frame axis of the twist capped at this fraction of linear_speed_max_m_s (and of angular_speed_max_rad_s); 1/sqrt(3), the default, keeps the norm within the common cap (§5.1: the same maximum controlled velocity); 1 is VS's sensitivity row.
         vs_axis_speed_fraction: f64 = 0.5773502691896258, "", (gt 0.0, le 1.0);
+        /// Feed the target's estimated acceleration forward into the integrals that learn its velocity (the PI of α of every law within alpha_integral_zone_m, the pick's servo and hold), until the next perception is due: no steady lag behind an object that accelerates (carried on a curve: v²/r); false: a lag of acceleration / alpha_ki_per_s2.
+        acceleration_feedforward: bool = true, "", (ge 0.0, le 1.0);
+        /// Time constant of the target-acceleration estimate (a low-pass of the change of the velocity estimate between perceptions).
+        target_acceleration_filter_s: f64 = 0.2, "s", (gt 0.0, lt INF);
+        /// Order of the object's symmetry about the grasp's approach axis (a cube grasped from above: 4; 1: none): of the equivalent grasp poses (turned about the tool z by 360°/order) the one nearest the current estimate is kept, so an object that turns is followed continuously whatever equivalent the detector reports.
+        grasp_symmetry_order: usize = 1, "", (ge 1.0, le 360.0);
+        /// Before the descent (approaching, retreating) the grasp moves to the symmetric equivalent nearest the tool when it is nearer the tool than the kept one by more than this (the first perception takes the nearest).
+        grasp_symmetry_hysteresis_rad: f64 = 0.3, "rad", (ge 0.0, lt INF);
+        /// The acceleration fed forward (acceleration_feedforward) is capped at this norm: the integrals follow a smooth motion (a carrier's curve, v²/r of a few cm/s²); an abrupt change (a belt that stops, a push, a cube sliding) is the descent's disagreement check's, and its estimate, late by the filters, would overshoot.
+        target_acceleration_max_m_s2: f64 = 0.1, "m/s^2", (ge 0.0, lt INF);
         /// The perception's position noise, its standard deviation per axis (e.g. a camera's 1 mm): with target_velocity_filter_s it gives the noise of the innovation and of the velocity estimate of an object that keeps its motion, against which pick_disagreement_sigmas judges them; 0 = exact perception.
         target_position_noise_m: f64 = 0.001, "m", (ge 0.0, lt INF);
         /// Pick: the descent backs off once a perception after its start disagrees with the estimate by more than this many standard deviations of its noise (target_position_noise_m), and no less than pick_disagreement_m, across the approach axis, or once the velocity estimate changed since the descent began by more than this many standard deviations of its change (4.5: a false back-off once in about 25 000 perceptions of an object that keeps its motion).
@@ -564,7 +577,7 @@ mod tests {
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert_eq!(PARAMS.len(), 73);
+        assert_eq!(PARAMS.len(), 78);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

@@ -528,6 +528,7 @@ fn descending(cfg: &ControllerConfig, above_m: f64, stamp_s: f64) -> (Pick, Pick
         target_innovation_m: Vector3::zeros(),
         target_innovation_sigma_m: 0.0,
         target_velocity_sigma_m_s: 0.0,
+        target_acceleration_m_s2: Vector3::zeros(),
         speed_scale: 1.0,
         unslowed: true,
     };
