@@ -36,7 +36,7 @@ SUITES = ["conveyor-sweep", "table2", "table1", "table3", "obstacle", "motions"]
 # Seeds: the report is on seeds 1-3 (nobody reruns their trials one by one to fix them); diagnosis and
 # tuning use seed 7 and up.
 REPORT_SEEDS = (1, 2, 3)
-TUNING_SEEDS = (7, 8)
+TUNING_SEEDS = (7, 8, 11, 13, 17)
 # The methods compared: the control laws (rg_control_law values) with the pick phases off, as the paper
 # compares them, and ours with the pick phases (the default configuration); the labels of the tables.
 # Not in the default set: the paper's PIJ ("pij-open": the joint velocity computed at each perception and applied
