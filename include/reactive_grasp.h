@@ -376,7 +376,10 @@ typedef int32_t rg_gripper_command;
     X(target_acceleration_filter_s, double, RG_PARAM_REAL) \
     X(grasp_symmetry_order, size_t, RG_PARAM_INTEGER) \
     X(grasp_symmetry_hysteresis_rad, double, RG_PARAM_REAL) \
-    X(target_acceleration_max_m_s2, double, RG_PARAM_REAL)
+    X(target_acceleration_max_m_s2, double, RG_PARAM_REAL) \
+    X(target_position_noise_m, double, RG_PARAM_REAL) \
+    X(pick_disagreement_sigmas, double, RG_PARAM_REAL) \
+    X(pick_descent_contact_force_n, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -588,7 +591,7 @@ typedef struct rg_config {
     // Pick: in the descent (and backing off from it) the hand hides the object from a camera over the last centimetres: the target may be this old there before the arm stops (RG_STOP_TARGET_STALE), the grasp pose predicted over the whole age at the estimated velocity; the closure moves on what the pick learned of the object's motion and on the force, without perception; elsewhere target_timeout_s.
     // [s], default 1, range (0, inf).
     double pick_occlusion_timeout_s;
-    // Pick: a perception farther than this across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). It also widens the grasp event's centring check.
+    // Pick: a perception farther than this (and than pick_disagreement_sigmas of its noise) across the approach axis from where the previous one, moved on at the estimated velocity, said the object would be (the object changed its motion) stops the descent at once: the tool backs off along the approach axis to the pre-grasp, then approaches again (same attempt). A fresh perception's disagreement along the closing axis also counts against the grasp event's centring.
     // [m], default 0.005, range (0, inf).
     double pick_disagreement_m;
     // Pick: time constant of the force reference (tare) taken while approaching, before any contact is possible, and subtracted from every external force report after it (a constant offset of the robot's estimate removed exactly); 0 = no tare.
@@ -612,6 +615,15 @@ typedef struct rg_config {
     // The acceleration fed forward (acceleration_feedforward) is capped at this norm: the integrals follow a smooth motion (a carrier's curve, v²/r of a few cm/s²); an abrupt change (a belt that stops, a push, a cube sliding) is the descent's disagreement check's, and its estimate, late by the filters, would overshoot.
     // [m/s^2], default 0.1, range [0, inf).
     double target_acceleration_max_m_s2;
+    // The perception's position noise, its standard deviation per axis (e.g. a camera's 1 mm): with target_velocity_filter_s it gives the noise of the innovation and of the velocity estimate of an object that keeps its motion, against which pick_disagreement_sigmas judges them; 0 = exact perception.
+    // [m], default 0.001, range [0, inf).
+    double target_position_noise_m;
+    // Pick: the descent backs off once a perception after its start disagrees with the estimate by more than this many standard deviations of its noise (target_position_noise_m), and no less than pick_disagreement_m, across the approach axis, or once the velocity estimate changed since the descent began by more than this many standard deviations of its change (4.5: a false back-off once in about 25 000 perceptions of an object that keeps its motion).
+    // default 4.5, range (0, inf).
+    double pick_disagreement_sigmas;
+    // Pick: a fresh external force report (the tare removed) above this during the descent means a finger met the object (it moved where the hand hid it): the descent backs off along the approach axis at once; above the force estimate's noise (about 1 N per axis), below franka_ros's collision reflex (20 N).
+    // [N], default 8, range (0, inf).
+    double pick_descent_contact_force_n;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

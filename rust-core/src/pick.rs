@@ -15,13 +15,16 @@
 //!
 //! - APPROACHING: goal = pre-grasp `g − standoff·z`, the law's own advance with the object's
 //!   velocity fed forward. Descent starts once the tool is there (lateral error across `z`
-//!   and distance under their bounds), moving with the object and with the gripper open; the
-//!   pick's integral is preset with the object's velocity at that moment.
+//!   and distance under their bounds), moving with the object, with the gripper open and the
+//!   object perceived since the approach began; the pick's integral is preset with the
+//!   object's velocity at that moment.
 //! - DESCENDING: goal = the grasp pose `g`; the tool moves at `sat(k_p e) + I`, the
 //!   proportional part capped at `pick_descent_speed_m_s`; along `z` the proportional servo
 //!   alone (the integral's component along `z` is zero). The grasp event fires within the
 //!   grasp tolerances with the relative speed along `z` under
-//!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis.
+//!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis (a fresh perception's
+//!   disagreement counting against it). A perception showing that the object changed its
+//!   motion beyond the perception's noise ([`Pick::disagreement_limits`]) backs off along `z`.
 //! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
 //!   fired, except along the fingers' closing axis (the tool's y, where the tool centres on
 //!   the object as the coupled fingers do): the tool holds still relative to the object. The
@@ -40,7 +43,9 @@
 //!   (the velocity it learned), ramped down to zero over `pick_lift_carry_s` (the object
 //!   leaves its support moving with it, then stops); the integral follows the same ramp.
 //! - RETREATING: goal = the pre-grasp again, gripper open, the integral preset with the
-//!   object's velocity (the pre-grasp moves with it); then APPROACHING, a new attempt.
+//!   object's velocity (the pre-grasp moves with it); nearer the object than the pre-grasp's
+//!   distance along `z`, the tool rises along `z` only first (as backing off); then
+//!   APPROACHING, a new attempt.
 //! - DONE, FAILED: the law does not run; the command ramps to zero. DONE still watches for a
 //!   slip; FAILED is final and carries its cause ([`PickFailure`]).
 //!
@@ -118,7 +123,8 @@ pub struct Lift {
 pub enum PickPhase {
     /// To the pre-grasp, the law's own advance.
     Approaching {
-        /// When this phase began (the gripper's opening is bounded from then).
+        /// When this phase began (the gripper's opening is bounded from then; the descent
+        /// needs a perception stamped after it).
         since_s: f64,
         /// An aborted descent backs off along the approach axis first, moving with the
         /// object across it, until the tool is back at the pre-grasp's distance.
@@ -193,6 +199,12 @@ pub struct PickInput {
     /// The last perception's disagreement with the estimate
     /// ([`crate::estimate::TargetEstimator::innovation_m`]).
     pub target_innovation_m: Vector3<f64>,
+    /// The standard deviation per axis of that disagreement for an object that keeps its
+    /// motion ([`crate::estimate::TargetEstimator::innovation_sigma_m`]).
+    pub target_innovation_sigma_m: f64,
+    /// The standard deviation per axis of the velocity estimate's noise
+    /// ([`crate::estimate::TargetEstimator::velocity_sigma_m_s`]).
+    pub target_velocity_sigma_m_s: f64,
     /// The object's acceleration to feed forward into the integral ([`crate::acceleration`];
     /// zero when not fed forward).
     pub target_acceleration_m_s2: Vector3<f64>,
@@ -230,6 +242,9 @@ pub struct Pick {
     /// The force reference taken while approaching (the robot's estimate before any
     /// contact), with the stamp of the last report it took.
     force_tare: Option<(Vector3<f64>, f64)>,
+    /// The object's estimated velocity when the descent began (what a change of its motion
+    /// is measured against).
+    descent_velocity_m_s: Vector3<f64>,
 }
 
 impl Default for Pick {
@@ -242,6 +257,7 @@ impl Default for Pick {
             gripper: None,
             force: None,
             force_tare: None,
+            descent_velocity_m_s: Vector3::zeros(),
         }
     }
 }
@@ -477,7 +493,7 @@ impl Pick {
         let base_T_goal = self.goal(cfg, base_T_grasp, t_s);
         let advance = match self.phase {
             PickPhase::Done(_) | PickPhase::Failed { .. } => return None,
-            PickPhase::Approaching { backing_off: true, .. } => {
+            _ if self.rises_first(cfg, base_T_grasp, tool_m) => {
                 // Along the approach axis only, moving with the object across it.
                 let z = approach_axis(base_T_grasp);
                 let to_goal = z * z.dot(&(base_T_goal.translation_m - tool_m));
@@ -499,6 +515,21 @@ impl Pick {
             }
         };
         Some(TrackGoal { base_T_goal, advance: GoalAdvance::Servo(advance), virtual_orientation: false })
+    }
+
+    /// The tool moves along the approach axis only (and with the object across it): backing
+    /// off from a descent, and retreating while nearer the object along the axis than the
+    /// pre-grasp's distance, so that an open hand leaves the object the way it came instead of
+    /// sweeping across it toward a pre-grasp that moved (a closure that missed the object
+    /// where it was hidden).
+    fn rises_first(&self, cfg: &ControllerConfig, base_T_grasp: &Transform, tool_m: &Vector3<f64>) -> bool {
+        let z = approach_axis(base_T_grasp);
+        let to_pregrasp = base_T_grasp.translation_m - z * cfg.pick_standoff_m - tool_m;
+        match self.phase {
+            PickPhase::Approaching { backing_off, .. } => backing_off,
+            PickPhase::Retreating { .. } => z.dot(&to_pregrasp) < -cfg.pick_pregrasp_tolerance_m,
+            _ => false,
+        }
     }
 
     /// The cap of the servo's proportional part in the phases that move relative to the object.
@@ -546,7 +577,8 @@ impl Pick {
         let e = self.goal(cfg, &input.base_T_grasp, input.t_s).translation_m - input.base_T_tool.translation_m;
         // Not while closing: the hold pose moves at the integral itself, and the perceived
         // pose the error would come from is hidden or moves with the hand.
-        let servo = matches!(self.phase, PickPhase::Descending { .. } | PickPhase::Retreating { .. });
+        let rising = self.rises_first(cfg, &input.base_T_grasp, &input.base_T_tool.translation_m);
+        let servo = matches!(self.phase, PickPhase::Descending { .. } | PickPhase::Retreating { .. }) && !rising;
         if servo
             && input.unslowed
             && e.norm() < cfg.alpha_integral_zone_m
@@ -564,8 +596,9 @@ impl Pick {
             PickPhase::Descending { .. } | PickPhase::Closing { in_contact: false, .. } => {
                 self.integral_m_s -= z * self.integral_m_s.dot(&z);
             }
-            // Backing off moves with the object as now estimated (it changed its motion).
-            PickPhase::Approaching { backing_off: true, .. } => {
+            // Backing off (and a retreat rising to the pre-grasp's distance) moves with the
+            // object as now estimated (it may have changed its motion).
+            _ if rising => {
                 self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s * input.speed_scale);
             }
             // In contact: the integral learns the velocity of what holds the object from the
@@ -630,12 +663,12 @@ impl Pick {
         let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;
         let to_grasp = grasp.translation_m - p;
         let failed = |cause| Some(PickPhase::Failed { cause, holding: false });
-        let disagreement_m = |axis: &Vector3<f64>| across(&input.target_innovation_m, axis).norm();
         match self.phase {
-            PickPhase::Approaching { since_s, backing_off: true } => {
+            PickPhase::Approaching { backing_off: true, .. } => {
                 if z.dot(&to_pregrasp) >= -cfg.pick_pregrasp_tolerance_m {
-                    // Back at the pre-grasp's distance: the law's approach again.
-                    Some(PickPhase::Approaching { since_s, backing_off: false })
+                    // Back at the pre-grasp's distance: the law's approach again, which starts
+                    // a descent only once the object is perceived again.
+                    Some(PickPhase::Approaching { since_s: t, backing_off: false })
                 } else if t - self.attempt_since_s > cfg.pick_approach_timeout_s {
                     failed(PickFailure::ApproachTimeout)
                 } else {
@@ -648,6 +681,9 @@ impl Pick {
                     && v_rel.norm() <= cfg.pick_match_velocity_tolerance_m_s
                     && orientation_ok
                     && self.gripper_open(cfg)
+                    // Perceived since this approach began: not a descent on what was seen before
+                    // a back-off or a retreat (the hand may have hidden the object since).
+                    && input.target_stamp_s > since_s
                 {
                     Some(PickPhase::Descending { since_s: t })
                 } else if t - since_s > cfg.gripper_timeout_s && !self.gripper_open(cfg) {
@@ -660,19 +696,23 @@ impl Pick {
             }
             PickPhase::Descending { since_s } => {
                 let y = closing_axis(grasp);
-                if (input.target_stamp_s > since_s && disagreement_m(&z) > cfg.pick_disagreement_m)
+                // Perceived since the descent began, and not stale: what perception confirms.
+                let fresh = input.target_stamp_s > since_s && t - input.target_stamp_s <= cfg.target_timeout_s;
+                if (input.target_stamp_s > since_s && self.motion_changed(cfg, input, &z))
                     || across(&to_grasp, &z).norm() > cfg.pick_abort_lateral_m
+                    || self.fresh_force_n(cfg, t).is_some_and(|f| f.norm() > cfg.pick_descent_contact_force_n)
                 {
                     // The object changed its motion (a new perception disagrees with the
-                    // estimate) or got away: back off along the approach axis at once, then
-                    // approach again (same attempt).
+                    // estimate), got away, or a finger met it (where the hand hid it): back off
+                    // along the approach axis at once, then approach again (same attempt).
                     Some(PickPhase::Approaching { since_s: t, backing_off: true })
                 } else if cfg.grasp_tolerances_met(to_grasp.norm(), 0.0, v_rel.norm())
                     && orientation_ok
                     && v_rel.dot(&z).abs() <= cfg.pick_axial_velocity_tolerance_m_s
-                    // Centred as far as perception confirms the estimate: its last
-                    // disagreement along the closing axis counts against the tolerance.
-                    && to_grasp.dot(&y).abs() + input.target_innovation_m.dot(&y).abs()
+                    // Centred as far as perception confirms the estimate: a fresh perception's
+                    // disagreement along the closing axis counts against the tolerance; a stale
+                    // one (the hand hides the object) has been taken into the estimate already.
+                    && to_grasp.dot(&y).abs() + if fresh { input.target_innovation_m.dot(&y).abs() } else { 0.0 }
                         <= cfg.pick_closing_axis_tolerance_m
                 {
                     // Along the fingers' closing axis (the tool's y) the tool centres on the
@@ -739,6 +779,32 @@ impl Pick {
         }
     }
 
+    /// The limits of the descent's disagreement tests: the innovation's (across the approach
+    /// axis) and the velocity estimate's change since the descent began, each
+    /// `pick_disagreement_sigmas` standard deviations of its noise for an object that keeps
+    /// its motion (the change of two velocity estimates far apart: `√2·σ_v`), and no less
+    /// than `pick_disagreement_m` (the velocity's: over `target_velocity_filter_s`, the sum of
+    /// the innovations a velocity change leaves, `Δv·τ`).
+    pub fn disagreement_limits(cfg: &ControllerConfig, input: &PickInput) -> (f64, f64) {
+        let n = cfg.pick_disagreement_sigmas;
+        (
+            cfg.pick_disagreement_m.max(n * input.target_innovation_sigma_m),
+            (cfg.pick_disagreement_m / cfg.target_velocity_filter_s)
+                .max(n * core::f64::consts::SQRT_2 * input.target_velocity_sigma_m_s),
+        )
+    }
+
+    /// The object changed its motion during the descent: the last perception disagrees with
+    /// the estimate, or the velocity estimate moved away from the one the descent began with,
+    /// across the approach axis `z`, beyond [`Pick::disagreement_limits`]. The innovation
+    /// alone sees a change of `Δv` only once it exceeds the limit within one period; the
+    /// velocity estimate accumulates it (`Δv·(1 − (1−k)^m)` after `m` perceptions).
+    fn motion_changed(&self, cfg: &ControllerConfig, input: &PickInput, z: &Vector3<f64>) -> bool {
+        let (innovation_limit_m, velocity_limit_m_s) = Self::disagreement_limits(cfg, input);
+        across(&input.target_innovation_m, z).norm() > innovation_limit_m
+            || across(&(input.target_velocity_m_s - self.descent_velocity_m_s), z).norm() > velocity_limit_m_s
+    }
+
     /// One cycle after the law ran: the integral learns (`learn`), then at most one
     /// transition (`next`) with its entry action.
     pub fn step(&mut self, cfg: &ControllerConfig, input: &PickInput) -> PickEvents {
@@ -759,7 +825,10 @@ impl Pick {
         );
         match next {
             // The descent's goal is a standoff away: start it at the object's speed.
-            PickPhase::Descending { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),
+            PickPhase::Descending { .. } => {
+                self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s);
+                self.descent_velocity_m_s = input.target_velocity_m_s;
+            }
             PickPhase::Closing { in_contact: false, .. } => ev.grasp_event = true,
             // The pre-grasp moves with the object.
             PickPhase::Retreating { .. } => self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s),
