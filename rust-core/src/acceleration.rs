@@ -5,7 +5,7 @@
 //! on a curve: the centripetal `v²/r`; a belt speeding up) does: the integral can only follow
 //! `İ = k_i e`, so it lags by `e = a / k_i` (8 mm for `v²/r = 0.033 m/s²` at `k_i = 4`).
 //! Adding the target's acceleration to the integral's rate, `İ = k_i e + â`, removes it:
-//! with `â = a` the steady state is `e = 0` ([`tests`] proves it in closed form).
+//! with `â = a` the steady state is `e = 0` (this module's tests prove it in closed form).
 //!
 //! `â` is a first-order low-pass (`target_acceleration_filter_s`) of the change of the
 //! velocity estimate between perceptions. For a target at constant acceleration the
