@@ -44,9 +44,10 @@ def test_task_parameters_are_the_tasks_own():
     assert cyl["enabled"] is True and cyl["radius"] == radius and cyl["height"] == height
     assert cyl["center"] == [float(v) for v in base]
     assert cyl["slow_distance"] == world.HANDOVER_SLOW_DISTANCE_M and cyl["min_scale"] == world.HANDOVER_MIN_SCALE
+    # The conveyor's own: only the cube's four equivalent grasps (World.configure).
     p = trial_params("conveyor 5", 0, 1)
     m, d, _ = trial.build(p)
-    assert controller_parameters(p, world.Conveyor(m, d, p)) == {}
+    assert controller_parameters(p, world.Conveyor(m, d, p)) == {"grasp_symmetry_order": 4}
 
 
 def test_tabletop_pushes_run_on_the_task_clock():
