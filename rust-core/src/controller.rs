@@ -532,10 +532,18 @@ impl<const N: usize> Controller<N> {
             params.prediction_max_s = self.pick.prediction_max_s(&self.config);
         }
         let h = self.estimate.prediction_horizon_s(&params, input.t_s);
-        let base_T_grasp = Transform::new(
-            target.base_T_goal.rotation,
-            target.base_T_goal.translation_m + self.estimate.velocity_m_s() * h,
+        let velocity_sigma_m_s = TargetEstimator::velocity_sigma_m_s(
+            &self.config.estimator_params(),
+            self.config.target_position_noise_m,
+            self.estimate.gap_s(),
         );
+        // In the descent, the pick's line through its perceptions once it is less noisy.
+        let v_m_s = if self.config.pick_enabled {
+            self.pick.object_velocity_m_s(&self.config, self.estimate.velocity_m_s(), velocity_sigma_m_s)
+        } else {
+            *self.estimate.velocity_m_s()
+        };
+        let base_T_grasp = Transform::new(target.base_T_goal.rotation, target.base_T_goal.translation_m + v_m_s * h);
         if !self.config.pick_enabled {
             let tracked = self.track(&TrackGoal::paper(base_T_grasp), input, dt, clearance, qd_desired, o);
             self.grasp_step(input, o.distance_to_target_m, o);
@@ -555,17 +563,14 @@ impl<const N: usize> Controller<N> {
             target_velocity_m_s: *self.estimate.velocity_m_s(),
             base_T_grasp,
             target_stamp_s: target.stamp_s,
+            target_position_m: target.raw_position_m,
             target_innovation_m: *self.estimate.innovation_m(),
             target_innovation_sigma_m: TargetEstimator::innovation_sigma_m(
                 &self.config.estimator_params(),
                 self.config.target_position_noise_m,
                 self.estimate.gap_s(),
             ),
-            target_velocity_sigma_m_s: TargetEstimator::velocity_sigma_m_s(
-                &self.config.estimator_params(),
-                self.config.target_position_noise_m,
-                self.estimate.gap_s(),
-            ),
+            target_velocity_sigma_m_s: velocity_sigma_m_s,
             target_acceleration_m_s2: self.acceleration_feedforward_m_s2(input.t_s),
             speed_scale: self.speed_scale,
             unslowed: tracked.unslowed,

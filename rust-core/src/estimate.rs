@@ -166,6 +166,71 @@ impl TargetEstimator {
     }
 }
 
+/// A least-squares line through perceived positions (running sums, no allocation): over a
+/// stretch where the object keeps its motion, its slope estimates the velocity with a standard
+/// deviation `σ/√Σ(tⱼ − t̄)²` per axis under white position noise `σ`
+/// ([`Self::velocity_sigma_m_s`]), which falls as the stretch grows (`≈ σ·√(12/n³)/T` for
+/// `n` perceptions every `T`), where the low-pass's stays at
+/// [`TargetEstimator::velocity_sigma_m_s`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VelocityFit {
+    n: u32,
+    /// The first stamp (the sums are over `t − t0` for their precision).
+    t0_s: f64,
+    /// The last stamp taken.
+    last_s: f64,
+    st: f64,
+    stt: f64,
+    sp: Vector3<f64>,
+    stp: Vector3<f64>,
+}
+
+impl VelocityFit {
+    /// Takes the position `p_m` perceived at `stamp_s` if newer than the last one taken.
+    pub fn add(&mut self, stamp_s: f64, p_m: &Vector3<f64>) {
+        if self.n == 0 {
+            self.t0_s = stamp_s;
+        } else if stamp_s <= self.last_s {
+            return;
+        }
+        let t = stamp_s - self.t0_s;
+        self.n += 1;
+        self.last_s = stamp_s;
+        self.st += t;
+        self.stt += t * t;
+        self.sp += p_m;
+        self.stp += p_m * t;
+    }
+
+    /// The number of perceptions taken.
+    pub fn len(&self) -> u32 {
+        self.n
+    }
+
+    /// No perception taken.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// `Σ(tⱼ − t̄)²` of the stamps taken.
+    fn spread_s2(&self) -> f64 {
+        if self.n == 0 { 0.0 } else { self.stt - self.st * self.st / f64::from(self.n) }
+    }
+
+    /// The slope of the line (`None` before two perceptions at different stamps).
+    pub fn velocity_m_s(&self) -> Option<Vector3<f64>> {
+        let spread = self.spread_s2();
+        (self.n >= 2 && spread > 0.0).then(|| (self.stp - self.sp * (self.st / f64::from(self.n))) / spread)
+    }
+
+    /// The slope's standard deviation per axis under white position noise `position_noise_m`
+    /// (infinite before two perceptions).
+    pub fn velocity_sigma_m_s(&self, position_noise_m: f64) -> f64 {
+        let spread = self.spread_s2();
+        if self.n >= 2 && spread > 0.0 { position_noise_m / spread.sqrt() } else { f64::INFINITY }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,6 +239,56 @@ mod tests {
 
     fn at(p: Vector3<f64>) -> Transform {
         Transform::new(nalgebra::Matrix3::identity(), p)
+    }
+
+    /// Standard normal samples: Box-Muller on a xorshift64* stream of a fixed seed.
+    fn normals() -> impl FnMut() -> f64 {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        move || {
+            let mut uniform = || {
+                state ^= state >> 12;
+                state ^= state << 25;
+                state ^= state >> 27;
+                ((state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+            };
+            let (u1, u2) = (uniform(), uniform());
+            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        }
+    }
+
+    /// The line fit recovers a constant velocity exactly (irregular gaps, a repeated stamp
+    /// ignored), and under white noise its slope's spread is its closed form
+    /// `σ/√Σ(t − t̄)²` (for `n` perceptions every `T`: `σ·√(12/(n(n²−1)))/T`).
+    #[test]
+    fn the_line_fit_is_exact_on_a_line_and_its_noise_matches_its_closed_form() {
+        let v = Vector3::new(0.02, 0.133, -0.004);
+        let p0 = Vector3::new(0.4, -0.2, 0.1);
+        let mut fit = VelocityFit::default();
+        assert!(fit.velocity_m_s().is_none() && fit.velocity_sigma_m_s(1e-3).is_infinite());
+        for t in [10.0, 10.03, 10.07, 10.07, 10.1, 10.2] {
+            fit.add(t, &(p0 + v * t));
+        }
+        assert_eq!(fit.len(), 5);
+        assert!((fit.velocity_m_s().unwrap() - v).norm() < 1e-9);
+        let (sigma, dt) = (1e-3, 1.0 / 30.0);
+        let mut normal = normals();
+        for n in [3u32, 8, 15] {
+            let (mut s2, mut want) = (0.0, 0.0);
+            let runs = 20_000;
+            for _ in 0..runs {
+                let mut fit = VelocityFit::default();
+                for j in 0..n {
+                    let t = f64::from(j) * dt;
+                    fit.add(t, &(p0 + v * t + Vector3::new(normal(), normal(), normal()) * sigma));
+                }
+                s2 += (fit.velocity_m_s().unwrap().y - v.y).powi(2);
+                want = fit.velocity_sigma_m_s(sigma);
+            }
+            let closed = sigma * (12.0 / f64::from(n * (n * n - 1))).sqrt() / dt;
+            assert!((want / closed - 1.0).abs() < 1e-9, "{want} vs {closed}");
+            let got = (s2 / f64::from(runs)).sqrt();
+            assert!((got / closed - 1.0).abs() < 0.03, "{n}: {got} vs {closed}");
+        }
     }
 
     /// A target at constant velocity: the estimate converges to it (first-order filter,
@@ -239,18 +354,7 @@ mod tests {
     #[test]
     fn innovation_and_velocity_noise_match_their_closed_forms() {
         let sigma = 1e-3;
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut normal = || {
-            // Box-Muller on a xorshift64* stream.
-            let mut uniform = || {
-                state ^= state >> 12;
-                state ^= state << 25;
-                state ^= state >> 27;
-                ((state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-            };
-            let (u1, u2) = (uniform(), uniform());
-            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-        };
+        let mut normal = normals();
         for dt in [1.0 / 30.0, 0.1, 0.2] {
             let mut e = TargetEstimator::default();
             let (mut si, mut sv, mut n) = (0.0, 0.0, 0.0);

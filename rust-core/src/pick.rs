@@ -25,6 +25,9 @@
 //!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis (a fresh perception's
 //!   disagreement counting against it). A perception showing that the object changed its
 //!   motion beyond the perception's noise ([`Pick::disagreement_limits`]) backs off along `z`.
+//!   The grasp pose is predicted at the slope of the line through the descent's perceptions
+//!   once it is less noisy than the velocity low-pass ([`Pick::object_velocity_m_s`]): the hand
+//!   hides the object over the last centimetres, where the goal moves on at it alone.
 //! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
 //!   fired, except along the fingers' closing axis (the tool's y, where the tool centres on
 //!   the object as the coupled fingers do): the tool holds still relative to the object. The
@@ -59,6 +62,7 @@ use nalgebra::Vector3;
 use crate::config::ControllerConfig;
 use crate::cycle::{Phase, StopReason};
 use crate::error::Error;
+use crate::estimate::VelocityFit;
 use crate::goal::{GoalAdvance, TrackGoal};
 use crate::orientation::log_so3;
 use crate::spatial::Transform;
@@ -196,6 +200,8 @@ pub struct PickInput {
     pub base_T_grasp: Transform,
     /// Perception time of the last target (controller clock).
     pub target_stamp_s: f64,
+    /// The last perceived grasp position, as perceived at `target_stamp_s` (base frame).
+    pub target_position_m: Vector3<f64>,
     /// The last perception's disagreement with the estimate
     /// ([`crate::estimate::TargetEstimator::innovation_m`]).
     pub target_innovation_m: Vector3<f64>,
@@ -245,6 +251,8 @@ pub struct Pick {
     /// The object's estimated velocity when the descent began (what a change of its motion
     /// is measured against).
     descent_velocity_m_s: Vector3<f64>,
+    /// The line through the perceptions since the descent began ([`Pick::object_velocity_m_s`]).
+    descent_fit: VelocityFit,
 }
 
 impl Default for Pick {
@@ -258,6 +266,7 @@ impl Default for Pick {
             force: None,
             force_tare: None,
             descent_velocity_m_s: Vector3::zeros(),
+            descent_fit: VelocityFit::default(),
         }
     }
 }
@@ -331,6 +340,31 @@ impl Pick {
     /// The last external force reported.
     pub fn external_force(&self) -> Option<&ExternalForce> {
         self.force.as_ref()
+    }
+
+    /// The object's velocity the descent predicts the grasp pose with and judges the relative
+    /// velocity against: the slope of the line through the perceptions since the descent began
+    /// once its noise (`σ/√Σ(t − t̄)²`, `σ = target_position_noise_m`) is below the low-pass's
+    /// (`velocity_sigma_m_s`, [`crate::estimate::TargetEstimator::velocity_sigma_m_s`]), else
+    /// the low-pass's `velocity_m_s`. The hand hides the object over the descent's last
+    /// centimetres, where the goal moves on at this velocity alone: a velocity error `δv`
+    /// leaves the tool `δv·t` off after `t` hidden. The line assumes the motion the descent
+    /// began with; a change beyond the perception's noise backs the descent off
+    /// ([`Pick::disagreement_limits`]) and the next descent starts a new line.
+    pub fn object_velocity_m_s(
+        &self,
+        cfg: &ControllerConfig,
+        velocity_m_s: &Vector3<f64>,
+        velocity_sigma_m_s: f64,
+    ) -> Vector3<f64> {
+        match (self.phase, self.descent_fit.velocity_m_s()) {
+            (PickPhase::Descending { .. }, Some(v))
+                if self.descent_fit.velocity_sigma_m_s(cfg.target_position_noise_m) < velocity_sigma_m_s =>
+            {
+                v
+            }
+            _ => *velocity_m_s,
+        }
     }
 
     /// Whether the closing tool is in contact (the correction toward the object stopped).
@@ -657,7 +691,8 @@ impl Pick {
         let grasp = &input.base_T_grasp;
         let z = approach_axis(grasp);
         let p = input.base_T_tool.translation_m;
-        let v_rel = input.tool_velocity_m_s - input.target_velocity_m_s;
+        let v_rel = input.tool_velocity_m_s
+            - self.object_velocity_m_s(cfg, &input.target_velocity_m_s, input.target_velocity_sigma_m_s);
         let orientation_ok = log_so3(&(grasp.rotation.transpose() * input.base_T_tool.rotation)).norm()
             <= cfg.grasp_orientation_tolerance_rad;
         let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;
@@ -815,6 +850,11 @@ impl Pick {
             self.phase = PickPhase::Approaching { since_s: input.t_s, backing_off: false };
         }
         self.learn(cfg, input);
+        if let PickPhase::Descending { since_s } = self.phase
+            && input.target_stamp_s > since_s
+        {
+            self.descent_fit.add(input.target_stamp_s, &input.target_position_m);
+        }
         let Some(next) = self.next(cfg, input) else {
             return ev;
         };
@@ -828,6 +868,7 @@ impl Pick {
             PickPhase::Descending { .. } => {
                 self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s);
                 self.descent_velocity_m_s = input.target_velocity_m_s;
+                self.descent_fit = VelocityFit::default();
             }
             PickPhase::Closing { in_contact: false, .. } => ev.grasp_event = true,
             // The pre-grasp moves with the object.
