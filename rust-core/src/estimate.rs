@@ -207,6 +207,11 @@ impl VelocityFit {
         self.n
     }
 
+    /// The last stamp taken (`None` before the first).
+    pub fn last_stamp_s(&self) -> Option<f64> {
+        (self.n > 0).then_some(self.last_s)
+    }
+
     /// No perception taken.
     pub fn is_empty(&self) -> bool {
         self.n == 0
@@ -221,6 +226,25 @@ impl VelocityFit {
     pub fn velocity_m_s(&self) -> Option<Vector3<f64>> {
         let spread = self.spread_s2();
         (self.n >= 2 && spread > 0.0).then(|| (self.stp - self.sp * (self.st / f64::from(self.n))) / spread)
+    }
+
+    /// The line's position at `t_s` (`None` before two perceptions at different stamps).
+    pub fn position_m(&self, t_s: f64) -> Option<Vector3<f64>> {
+        let n = f64::from(self.n);
+        self.velocity_m_s().map(|v| self.sp / n + v * (t_s - self.t0_s - self.st / n))
+    }
+
+    /// The standard deviation per axis of a new perception at `t_s` from the line, for an
+    /// object that keeps its motion: `σ·√(1 + 1/n + (t − t̄)²/Σ(tⱼ − t̄)²)` (its own noise,
+    /// the line's mean and slope; infinite before two perceptions).
+    pub fn residual_sigma_m(&self, position_noise_m: f64, t_s: f64) -> f64 {
+        let spread = self.spread_s2();
+        if self.n < 2 || spread <= 0.0 {
+            return f64::INFINITY;
+        }
+        let n = f64::from(self.n);
+        let dt = t_s - self.t0_s - self.st / n;
+        position_noise_m * (1.0 + 1.0 / n + dt * dt / spread).sqrt()
     }
 
     /// The slope's standard deviation per axis under white position noise `position_noise_m`
@@ -256,9 +280,10 @@ mod tests {
         }
     }
 
-    /// The line fit recovers a constant velocity exactly (irregular gaps, a repeated stamp
-    /// ignored), and under white noise its slope's spread is its closed form
-    /// `σ/√Σ(t − t̄)²` (for `n` perceptions every `T`: `σ·√(12/(n(n²−1)))/T`).
+    /// The line fit recovers a constant velocity and position exactly (irregular gaps, a
+    /// repeated stamp ignored), and under white noise its slope's spread is its closed form
+    /// `σ/√Σ(t − t̄)²` (for `n` perceptions every `T`: `σ·√(12/(n(n²−1)))/T`) and a next
+    /// perception's residual from it `σ·√(1 + 1/n + (t − t̄)²/Σ(tⱼ − t̄)²)`.
     #[test]
     fn the_line_fit_is_exact_on_a_line_and_its_noise_matches_its_closed_form() {
         let v = Vector3::new(0.02, 0.133, -0.004);
@@ -270,10 +295,11 @@ mod tests {
         }
         assert_eq!(fit.len(), 5);
         assert!((fit.velocity_m_s().unwrap() - v).norm() < 1e-9);
+        assert!((fit.position_m(10.5).unwrap() - (p0 + v * 10.5)).norm() < 1e-9);
         let (sigma, dt) = (1e-3, 1.0 / 30.0);
         let mut normal = normals();
         for n in [3u32, 8, 15] {
-            let (mut s2, mut want) = (0.0, 0.0);
+            let (mut s2, mut want, mut r2, mut want_last_r) = (0.0, 0.0, 0.0, 0.0);
             let runs = 20_000;
             for _ in 0..runs {
                 let mut fit = VelocityFit::default();
@@ -283,8 +309,23 @@ mod tests {
                 }
                 s2 += (fit.velocity_m_s().unwrap().y - v.y).powi(2);
                 want = fit.velocity_sigma_m_s(sigma);
+                // The next perception, one period after the last, from the line.
+                let t = f64::from(n) * dt;
+                let next = p0 + v * t + Vector3::new(normal(), normal(), normal()) * sigma;
+                r2 += (next.y - fit.position_m(t).unwrap().y).powi(2);
+                want_last_r = fit.residual_sigma_m(sigma, t);
             }
             let closed = sigma * (12.0 / f64::from(n * (n * n - 1))).sqrt() / dt;
+            let (got_r, want_r) = (
+                (r2 / f64::from(runs)).sqrt(),
+                sigma
+                    * (1.0
+                        + 1.0 / f64::from(n)
+                        + (f64::from(n + 1) * 0.5).powi(2) * dt * dt * 12.0 / (f64::from(n * (n * n - 1)) * dt * dt))
+                        .sqrt(),
+            );
+            assert!((got_r / want_r - 1.0).abs() < 0.03, "{n}: residual {got_r} vs {want_r}");
+            assert!((want_r / want_last_r - 1.0).abs() < 1e-9);
             assert!((want / closed - 1.0).abs() < 1e-9, "{want} vs {closed}");
             let got = (s2 / f64::from(runs)).sqrt();
             assert!((got / closed - 1.0).abs() < 0.03, "{n}: {got} vs {closed}");

@@ -25,7 +25,8 @@
 //!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis (a fresh perception's
 //!   disagreement counting against it). A perception showing that the object changed its
 //!   motion beyond the perception's noise ([`Pick::disagreement_limits`]) backs off along `z`.
-//!   The grasp pose is predicted at the slope of the line through the descent's perceptions
+//!   So does a perception off the line through the descent's earlier ones
+//!   (`Pick::off_the_line`). The grasp pose is predicted at the slope of that line
 //!   once it is less noisy than the velocity low-pass ([`Pick::object_velocity_m_s`]): the hand
 //!   hides the object over the last centimetres, where the goal moves on at it alone.
 //! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
@@ -253,6 +254,9 @@ pub struct Pick {
     descent_velocity_m_s: Vector3<f64>,
     /// The line through the perceptions since the descent began ([`Pick::object_velocity_m_s`]).
     descent_fit: VelocityFit,
+    /// That line one and two perceptions ago: a new perception is judged against the line
+    /// without the last two ([`Pick::off_the_line`]), which a change of motion has not bent yet.
+    descent_fit_lag: [VelocityFit; 2],
 }
 
 impl Default for Pick {
@@ -267,6 +271,7 @@ impl Default for Pick {
             force_tare: None,
             descent_velocity_m_s: Vector3::zeros(),
             descent_fit: VelocityFit::default(),
+            descent_fit_lag: [VelocityFit::default(); 2],
         }
     }
 }
@@ -838,6 +843,28 @@ impl Pick {
         let (innovation_limit_m, velocity_limit_m_s) = Self::disagreement_limits(cfg, input);
         across(&input.target_innovation_m, z).norm() > innovation_limit_m
             || across(&(input.target_velocity_m_s - self.descent_velocity_m_s), z).norm() > velocity_limit_m_s
+            || self.off_the_line(cfg, input, z)
+    }
+
+    /// A new perception of the descent lies off the line through the descent's earlier ones
+    /// but the last two (which the change may already have bent toward it: a slow change shows
+    /// over three perceptions), across `z`, by more than `pick_disagreement_sigmas` standard deviations of its residual
+    /// for an object that keeps its motion ([`VelocityFit::residual_sigma_m`]:
+    /// `σ·√(1 + 1/n + (t − t̄)²/Σ(tⱼ − t̄)²)`, near `σ` once the line has a few perceptions,
+    /// where the innovation's is `1.63·σ` at 30 Hz) and than `pick_disagreement_m`. A velocity
+    /// step `Δv` at `t₀` puts the perception at `t` `Δv·(t − t₀)` off the line.
+    fn off_the_line(&self, cfg: &ControllerConfig, input: &PickInput, z: &Vector3<f64>) -> bool {
+        let fit = &self.descent_fit_lag[1];
+        match (fit.position_m(input.target_stamp_s), self.descent_fit.last_stamp_s()) {
+            (Some(line_m), Some(last_s)) if input.target_stamp_s > last_s => {
+                let limit_m = cfg.pick_disagreement_m.max(
+                    cfg.pick_disagreement_sigmas
+                        * fit.residual_sigma_m(cfg.target_position_noise_m, input.target_stamp_s),
+                );
+                across(&(input.target_position_m - line_m), z).norm() > limit_m
+            }
+            _ => false,
+        }
     }
 
     /// One cycle after the law ran: the integral learns (`learn`), then at most one
@@ -850,12 +877,16 @@ impl Pick {
             self.phase = PickPhase::Approaching { since_s: input.t_s, backing_off: false };
         }
         self.learn(cfg, input);
-        if let PickPhase::Descending { since_s } = self.phase
+        let next = self.next(cfg, input);
+        // A perception of the descent that keeps its motion joins the descent's line.
+        if let (PickPhase::Descending { since_s }, None) = (self.phase, next)
             && input.target_stamp_s > since_s
+            && self.descent_fit.last_stamp_s().is_none_or(|s| input.target_stamp_s > s)
         {
+            self.descent_fit_lag = [self.descent_fit, self.descent_fit_lag[0]];
             self.descent_fit.add(input.target_stamp_s, &input.target_position_m);
         }
-        let Some(next) = self.next(cfg, input) else {
+        let Some(next) = next else {
             return ev;
         };
         // Contact changes the closure's law, not its goal: the line goes on.
@@ -869,6 +900,7 @@ impl Pick {
                 self.integral_m_s = capped(input.target_velocity_m_s, cfg.alpha_max_m_s);
                 self.descent_velocity_m_s = input.target_velocity_m_s;
                 self.descent_fit = VelocityFit::default();
+                self.descent_fit_lag = [VelocityFit::default(); 2];
             }
             PickPhase::Closing { in_contact: false, .. } => ev.grasp_event = true,
             // The pre-grasp moves with the object.

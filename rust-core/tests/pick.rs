@@ -740,3 +740,51 @@ fn the_hidden_descent_moves_on_the_line_through_its_perceptions_once_it_is_less_
     assert!(matches!(backed.state(), PickPhase::Approaching { backing_off: true, .. }));
     assert_eq!(backed.object_velocity_m_s(&cfg, &lowpass, sigma_v), lowpass);
 }
+
+/// A belt stopping just after the descent's eighth perception puts the `k`-th perception after
+/// it `Δv·k·T` off the line through the perceptions before the last two (`n = 6 + k` of them
+/// up to `k = 2`, all from before the stop up to `k = 3`): the descent backs off at the first
+/// `k` where that exceeds `max(pick_disagreement_m, n_σ·σ·√(1 + 1/n + (t − t̄)²/Σ(tⱼ − t̄)²))`
+/// and not before (30 Hz, 1 mm of noise: the second perception at 8 m/min, the third at
+/// 5 m/min, where the velocity low-pass's test needs the second and the fourth). The low-pass
+/// and the innovation are held at no change, so that only the line's test can fire.
+#[test]
+fn a_belt_stop_leaves_the_descents_line_and_backs_off_at_the_closed_form_perception() {
+    let cfg = ControllerConfig::default();
+    let period_s = 1.0 / 30.0;
+    for (belt_m_s, want_k) in [(8.0 / 60.0, 2u32), (5.0 / 60.0, 3)] {
+        let (mut pick, later) = descending(&cfg, 0.03, 0.0);
+        let v = Vector3::new(0.0, belt_m_s, 0.0);
+        let p0 = later.base_T_grasp.translation_m;
+        let at = |j: u32| 2.0 * pick_world::DT_S + f64::from(j) * period_s;
+        let input = |stamp_s: f64, p: Vector3<f64>| PickInput {
+            t_s: stamp_s + pick_world::DT_S,
+            target_stamp_s: stamp_s,
+            target_position_m: p,
+            ..later
+        };
+        let n0 = 8u32;
+        for j in 0..n0 {
+            pick.step(&cfg, &input(at(j), p0 + v * at(j)));
+            assert!(matches!(pick.state(), PickPhase::Descending { .. }), "{j}: {:?}", pick.state());
+        }
+        let stop = p0 + v * at(n0 - 1);
+        // The closed form: the line through the first n0 + k − 3 stamps (before the stop for k ≤ 3).
+        let limit = |k: u32| {
+            let times: Vec<f64> = (0..n0 + k - 3).map(at).collect();
+            let n = times.len() as f64;
+            let mean = times.iter().sum::<f64>() / n;
+            let spread: f64 = times.iter().map(|t| (t - mean).powi(2)).sum();
+            let t = at(n0 - 1 + k);
+            let sigma_r = cfg.target_position_noise_m * (1.0 + 1.0 / n + (t - mean).powi(2) / spread).sqrt();
+            cfg.pick_disagreement_m.max(cfg.pick_disagreement_sigmas * sigma_r)
+        };
+        let k_back = (1u32..=3).find(|&k| belt_m_s * f64::from(k) * period_s > limit(k)).unwrap();
+        assert_eq!(k_back, want_k);
+        for k in 1..=k_back {
+            pick.step(&cfg, &input(at(n0 - 1 + k), stop));
+            let backed = matches!(pick.state(), PickPhase::Approaching { backing_off: true, .. });
+            assert_eq!(backed, k == k_back, "{belt_m_s}: perception {k} of {k_back}");
+        }
+    }
+}
