@@ -537,13 +537,10 @@ impl<const N: usize> Controller<N> {
             self.config.target_position_noise_m,
             self.estimate.gap_s(),
         );
-        // In the descent, the pick's line through its perceptions once it is less noisy.
-        let v_m_s = if self.config.pick_enabled {
-            self.pick.object_velocity_m_s(&self.config, self.estimate.velocity_m_s(), velocity_sigma_m_s)
-        } else {
-            *self.estimate.velocity_m_s()
-        };
-        let base_T_grasp = Transform::new(target.base_T_goal.rotation, target.base_T_goal.translation_m + v_m_s * h);
+        let base_T_grasp = Transform::new(
+            target.base_T_goal.rotation,
+            target.base_T_goal.translation_m + self.estimate.velocity_m_s() * h,
+        );
         if !self.config.pick_enabled {
             let tracked = self.track(&TrackGoal::paper(base_T_grasp), input, dt, clearance, qd_desired, o);
             self.grasp_step(input, o.distance_to_target_m, o);

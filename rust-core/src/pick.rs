@@ -25,10 +25,8 @@
 //!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis (a fresh perception's
 //!   disagreement counting against it). A perception showing that the object changed its
 //!   motion beyond the perception's noise ([`Pick::disagreement_limits`]) backs off along `z`.
-//!   So does a perception off the line through the descent's earlier ones
-//!   (`Pick::off_the_line`). The grasp pose is predicted at the slope of that line
-//!   once it is less noisy than the velocity low-pass ([`Pick::object_velocity_m_s`]): the hand
-//!   hides the object over the last centimetres, where the goal moves on at it alone.
+//!   So does a perception off the least-squares line through the descent's earlier ones
+//!   (`Pick::off_the_line`).
 //! - CLOSING: goal = `g + Δ`, `Δ` the tool's offset from the grasp pose when the event
 //!   fired, except along the fingers' closing axis (the tool's y, where the tool centres on
 //!   the object as the coupled fingers do): the tool holds still relative to the object. The
@@ -252,7 +250,7 @@ pub struct Pick {
     /// The object's estimated velocity when the descent began (what a change of its motion
     /// is measured against).
     descent_velocity_m_s: Vector3<f64>,
-    /// The line through the perceptions since the descent began ([`Pick::object_velocity_m_s`]).
+    /// The line through the perceptions since the descent began (`Pick::off_the_line`).
     descent_fit: VelocityFit,
     /// That line one and two perceptions ago: a new perception is judged against the line
     /// without the last two ([`Pick::off_the_line`]), which a change of motion has not bent yet.
@@ -345,31 +343,6 @@ impl Pick {
     /// The last external force reported.
     pub fn external_force(&self) -> Option<&ExternalForce> {
         self.force.as_ref()
-    }
-
-    /// The object's velocity the descent predicts the grasp pose with and judges the relative
-    /// velocity against: the slope of the line through the perceptions since the descent began
-    /// once its noise (`σ/√Σ(t − t̄)²`, `σ = target_position_noise_m`) is below the low-pass's
-    /// (`velocity_sigma_m_s`, [`crate::estimate::TargetEstimator::velocity_sigma_m_s`]), else
-    /// the low-pass's `velocity_m_s`. The hand hides the object over the descent's last
-    /// centimetres, where the goal moves on at this velocity alone: a velocity error `δv`
-    /// leaves the tool `δv·t` off after `t` hidden. The line assumes the motion the descent
-    /// began with; a change beyond the perception's noise backs the descent off
-    /// ([`Pick::disagreement_limits`]) and the next descent starts a new line.
-    pub fn object_velocity_m_s(
-        &self,
-        cfg: &ControllerConfig,
-        velocity_m_s: &Vector3<f64>,
-        velocity_sigma_m_s: f64,
-    ) -> Vector3<f64> {
-        match (self.phase, self.descent_fit.velocity_m_s()) {
-            (PickPhase::Descending { .. }, Some(v))
-                if self.descent_fit.velocity_sigma_m_s(cfg.target_position_noise_m) < velocity_sigma_m_s =>
-            {
-                v
-            }
-            _ => *velocity_m_s,
-        }
     }
 
     /// Whether the closing tool is in contact (the correction toward the object stopped).
@@ -696,8 +669,7 @@ impl Pick {
         let grasp = &input.base_T_grasp;
         let z = approach_axis(grasp);
         let p = input.base_T_tool.translation_m;
-        let v_rel = input.tool_velocity_m_s
-            - self.object_velocity_m_s(cfg, &input.target_velocity_m_s, input.target_velocity_sigma_m_s);
+        let v_rel = input.tool_velocity_m_s - input.target_velocity_m_s;
         let orientation_ok = log_so3(&(grasp.rotation.transpose() * input.base_T_tool.rotation)).norm()
             <= cfg.grasp_orientation_tolerance_rad;
         let to_pregrasp = grasp.translation_m - z * cfg.pick_standoff_m - p;

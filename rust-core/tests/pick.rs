@@ -693,54 +693,6 @@ fn a_contact_force_in_the_descent_backs_it_off() {
     }
 }
 
-/// The descent's object velocity is the low-pass's until the line through the perceptions
-/// since the descent began is less noisy (`σ·√(12/(n(n²−1)))/T < σ_v`: at 30 Hz with
-/// `τ = 0.1 s`, from the sixth perception on), then the line's slope: a low-pass estimate
-/// 16 mm/s off (1.8 of its σ at 1 mm noise) no longer carries the hidden goal away; outside
-/// the descent, and in the next descent until its line is good enough, the low-pass again.
-#[test]
-fn the_hidden_descent_moves_on_the_line_through_its_perceptions_once_it_is_less_noisy() {
-    let cfg = ControllerConfig::default();
-    let period_s = 1.0 / 30.0;
-    let sigma_v = TargetEstimator::velocity_sigma_m_s(&cfg.estimator_params(), cfg.target_position_noise_m, period_s);
-    let first = (2u32..)
-        .find(|&n| cfg.target_position_noise_m * (12.0 / f64::from(n * (n * n - 1))).sqrt() / period_s < sigma_v)
-        .unwrap();
-    assert_eq!(first, 6);
-    let (mut pick, later) = descending(&cfg, 0.03, 0.0);
-    let v = later.target_velocity_m_s;
-    let lowpass = v + Vector3::new(0.0, 0.016, -0.004);
-    let p0 = later.base_T_grasp.translation_m;
-    for n in 1..=10u32 {
-        let stamp_s = 2.0 * pick_world::DT_S + f64::from(n) * period_s;
-        let input = PickInput {
-            t_s: stamp_s + pick_world::DT_S,
-            target_stamp_s: stamp_s,
-            target_position_m: p0 + v * stamp_s,
-            target_velocity_m_s: lowpass,
-            target_velocity_sigma_m_s: sigma_v,
-            ..later
-        };
-        pick.step(&cfg, &input);
-        assert!(matches!(pick.state(), PickPhase::Descending { .. }));
-        let used = pick.object_velocity_m_s(&cfg, &lowpass, sigma_v);
-        if n < first {
-            assert_eq!(used, lowpass, "{n}");
-        } else {
-            assert!((used - v).norm() < 1e-9, "{n}: {used}");
-        }
-    }
-    // Exact perception (σ = 0): the low-pass is exact too and stays in use.
-    let exact = ControllerConfig { target_position_noise_m: 0.0, ..cfg };
-    assert_eq!(pick.object_velocity_m_s(&exact, &lowpass, 0.0), lowpass);
-    // Backing off: the low-pass.
-    let mut backed = pick;
-    let changed = Vector3::x() * 0.02;
-    backed.step(&cfg, &PickInput { t_s: 1.1, target_stamp_s: 1.0, target_innovation_m: changed, ..later });
-    assert!(matches!(backed.state(), PickPhase::Approaching { backing_off: true, .. }));
-    assert_eq!(backed.object_velocity_m_s(&cfg, &lowpass, sigma_v), lowpass);
-}
-
 /// A belt stopping just after the descent's eighth perception puts the `k`-th perception after
 /// it `Δv·k·T` off the line through the perceptions before the last two (`n = 6 + k` of them
 /// up to `k = 2`, all from before the stop up to `k = 3`): the descent backs off at the first
