@@ -379,7 +379,10 @@ typedef int32_t rg_gripper_command;
     X(target_acceleration_max_m_s2, double, RG_PARAM_REAL) \
     X(target_position_noise_m, double, RG_PARAM_REAL) \
     X(pick_disagreement_sigmas, double, RG_PARAM_REAL) \
-    X(pick_descent_contact_force_n, double, RG_PARAM_REAL)
+    X(pick_descent_contact_force_n, double, RG_PARAM_REAL) \
+    X(grasp_across_motion, uint8_t, RG_PARAM_BOOL) \
+    X(grasp_across_motion_speed_m_s, double, RG_PARAM_REAL) \
+    X(pick_descent_kp_per_s, double, RG_PARAM_REAL)
 
 // Parameters of the planner and of the 1 kHz stream (one struct for both, so the two loops
 // agree). Initialise with `rg_config_init`, which also sets `struct_size`; change fields
@@ -624,6 +627,15 @@ typedef struct rg_config {
     // Pick: a fresh external force report (the tare removed) above this during the descent means a finger met the object (it moved where the hand hid it): the descent backs off along the approach axis at once; above the force estimate's noise (about 1 N per axis), below franka_ros's collision reflex (20 N).
     // [N], default 8, range (0, inf).
     double pick_descent_contact_force_n;
+    // Of a symmetric object's equivalent grasps (grasp_symmetry_order > 1), while it moves, the one whose fingers close most nearly across its motion (measured against the tool turned so; a cube: within 45° of across): what the estimate gets wrong along the motion (its lag, a belt that stops or restarts while the hand hides the object) moves the object along the open fingers instead of into one; an object at rest keeps the grasp chosen. For a camera that sees between the fingers (overhead): one beside the belt, with the fingers closing toward it, loses the object behind the near finger from 10 cm above. false: the equivalent nearest the tool.
+    // default 0, 0 or 1 (any other byte is refused).
+    uint8_t grasp_across_motion;
+    // The object's speed across the approach axis from which it has a direction of motion for grasp_across_motion (above the velocity estimate's noise at rest, about 1.4 × 9 mm/s at 30 Hz and 1 mm noise, below a slow belt's 2 m/min).
+    // [m/s], default 0.025, range (0, inf).
+    double grasp_across_motion_speed_m_s;
+    // Pick: the descent's proportional gain along the approach axis (across it alpha_kp_per_s), its speed capped at pick_descent_speed_m_s: the exponential tail from e₀ to e₁ lasts ln(e₀/e₁)/gain, and the hand hides the object over it (the object dead-reckoned on its estimated velocity, a change of its motion unseen); the grasp event's axial speed tolerance is met at pick_axial_velocity_tolerance_m_s / gain from the grasp pose.
+    // [1/s], default 10, range (0, inf).
+    double pick_descent_kp_per_s;
 } rg_config;
 
 // Version of this ABI; bumped on any incompatible change. Compare with `rg_abi_version()`.

@@ -492,6 +492,12 @@ config_table! {
         pick_disagreement_sigmas: f64 = 4.5, "", (gt 0.0, lt INF);
         /// Pick: a fresh external force report (the tare removed) above this during the descent means a finger met the object (it moved where the hand hid it): the descent backs off along the approach axis at once; above the force estimate's noise (about 1 N per axis), below franka_ros's collision reflex (20 N).
         pick_descent_contact_force_n: f64 = 8.0, "N", (gt 0.0, lt INF);
+        /// Of a symmetric object's equivalent grasps (grasp_symmetry_order > 1), while it moves, the one whose fingers close most nearly across its motion (measured against the tool turned so; a cube: within 45° of across): what the estimate gets wrong along the motion (its lag, a belt that stops or restarts while the hand hides the object) moves the object along the open fingers instead of into one; an object at rest keeps the grasp chosen. For a camera that sees between the fingers (overhead): one beside the belt, with the fingers closing toward it, loses the object behind the near finger from 10 cm above. false: the equivalent nearest the tool.
+        grasp_across_motion: bool = false, "", (ge 0.0, le 1.0);
+        /// The object's speed across the approach axis from which it has a direction of motion for grasp_across_motion (above the velocity estimate's noise at rest, about 1.4 × 9 mm/s at 30 Hz and 1 mm noise, below a slow belt's 2 m/min).
+        grasp_across_motion_speed_m_s: f64 = 0.025, "m/s", (gt 0.0, lt INF);
+        /// Pick: the descent's proportional gain along the approach axis (across it alpha_kp_per_s), its speed capped at pick_descent_speed_m_s: the exponential tail from e₀ to e₁ lasts ln(e₀/e₁)/gain, and the hand hides the object over it (the object dead-reckoned on its estimated velocity, a change of its motion unseen); the grasp event's axial speed tolerance is met at pick_axial_velocity_tolerance_m_s / gain from the grasp pose.
+        pick_descent_kp_per_s: f64 = 10.0, "1/s", (gt 0.0, lt INF);
     }
 }
 
@@ -577,7 +583,7 @@ mod tests {
             assert!(p.info.accepts(p.default_value()), "default of {} out of its range", p.info.name());
             assert!(!p.info.doc().is_empty() && !p.info.doc().starts_with(' '));
         }
-        assert_eq!(PARAMS.len(), 78);
+        assert_eq!(PARAMS.len(), 81);
         assert_eq!(stream_params().count(), 6);
         ControllerConfig::default().validate().unwrap();
     }

@@ -22,7 +22,7 @@ pub use crate::cycle::{Phase, StopReason, flags};
 use crate::error::{Error, check_finite, check_time};
 use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_target_pose};
 use crate::goal::{TrackGoal, Tracked};
-use crate::grasp_symmetry::choose_grasp_rotation;
+use crate::grasp_symmetry::{across_motion_reference, choose_grasp_rotation};
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{joint_limit_gradient, resolve_within_bounds};
 use crate::limits::{StepBudget, shape_setpoint};
@@ -372,12 +372,31 @@ impl<const N: usize> Controller<N> {
             return *base_T_goal;
         }
         let kept = self.estimate.estimate().map(|e| &e.base_T_goal.rotation);
-        let may_switch = if cfg.pick_enabled { self.pick.may_change_grasp() } else { !self.grasp_latched };
+        let mut may_switch = if cfg.pick_enabled { self.pick.may_change_grasp() } else { !self.grasp_latched };
+        let tool = &self.kin.base_T_tool.rotation;
+        // A moving object: the fingers closing across its motion (grasp_symmetry's module
+        // documentation); one at rest keeps the grasp chosen (no direction to prefer).
+        let across = cfg.grasp_across_motion.then(|| {
+            across_motion_reference(
+                &base_T_goal.rotation,
+                kept.unwrap_or(tool),
+                self.estimate.velocity_m_s(),
+                cfg.grasp_across_motion_speed_m_s,
+            )
+        });
+        let reference = match across {
+            Some(Some(r)) => r,
+            Some(None) => {
+                may_switch &= kept.is_none();
+                *tool
+            }
+            None => *tool,
+        };
         let rotation = choose_grasp_rotation(
             &base_T_goal.rotation,
             cfg.grasp_symmetry_order,
             kept,
-            &self.kin.base_T_tool.rotation,
+            &reference,
             cfg.grasp_symmetry_hysteresis_rad,
             may_switch,
         );

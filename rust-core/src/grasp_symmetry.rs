@@ -10,6 +10,16 @@
 //! descent) it moves to the equivalent nearest the tool, and then only when that one is nearer
 //! than the kept one by more than a hysteresis (no switching back and forth between two
 //! equally near ones). The first perception takes the equivalent nearest the tool.
+//!
+//! Of an object that moves (a belt), the reference the choice is measured against is not the
+//! tool but the tool turned about the approach axis so that its fingers close across the
+//! object's motion ([`across_motion_reference`]): what the estimate gets wrong along the
+//! motion (its lag, a belt that stops or restarts while the hand hides the object) then moves
+//! the object along the open fingers instead of into one. An open parallel gripper has its
+//! whole clearance, `(opening − object width)/2`, along its closing axis; along the motion,
+//! with the closing axis at the angle `β` to it, an error `e` takes `e·|cos β|` of it, and of
+//! the `order` equivalents one has `|cos β| ≤ sin(π/order)` (the cube's: `≤ sin 45°`, the
+//! nearest-the-tool one can have 1).
 
 use core::f64::consts::PI;
 
@@ -53,6 +63,28 @@ pub fn choose_grasp_rotation(
     let Some(kept) = kept else { return to_tool };
     let (continued, _) = nearest_equivalent(base_R_goal, order, kept);
     if may_switch && tool_angle + hysteresis_rad < angle_rad(&continued, base_R_tool) { to_tool } else { continued }
+}
+
+/// The reference rotation for an object moving at `velocity_m_s` (base frame): `base_R_goal`'s
+/// approach axis `z`, its closing axis (the y axis) across the velocity's part across `z`,
+/// of the two such the one whose closing axis is nearer `base_R_near`'s (the grasp kept, or
+/// the tool). `None` when that part of the velocity is under `min_speed_m_s` (no direction).
+pub fn across_motion_reference(
+    base_R_goal: &Matrix3<f64>,
+    base_R_near: &Matrix3<f64>,
+    velocity_m_s: &Vector3<f64>,
+    min_speed_m_s: f64,
+) -> Option<Matrix3<f64>> {
+    let z = base_R_goal.column(2).into_owned();
+    let u = velocity_m_s - z * z.dot(velocity_m_s);
+    if u.norm() < min_speed_m_s || u.norm() == 0.0 {
+        return None;
+    }
+    let mut y = z.cross(&u).normalize();
+    if y.dot(&base_R_near.column(1)) < 0.0 {
+        y = -y;
+    }
+    Some(Matrix3::from_columns(&[y.cross(&z), y, z]))
 }
 
 #[cfg(test)]
@@ -109,5 +141,40 @@ mod tests {
         // Order 1: the pose as perceived.
         let r = choose_grasp_rotation(&top_grasp(2.0), 1, Some(&tool), &tool, 0.3, true);
         assert!(angle_rad(&r, &top_grasp(2.0)) < 1e-12);
+    }
+
+    /// The across-motion reference is a rotation with the goal's approach axis and its closing
+    /// axis across the motion; of a cube's four equivalents the one nearest it closes at
+    /// `|cos β| ≤ sin 45°` to the motion, the least of the four, for any yaw and direction.
+    #[test]
+    fn the_reference_closes_across_the_motion_and_its_nearest_equivalent_at_most_45_degrees_off() {
+        for i in 0..72 {
+            let yaw = -PI + i as f64 * (2.0 * PI / 72.0) + 0.01;
+            let goal = top_grasp(yaw);
+            for j in 0..16 {
+                let heading = j as f64 * (2.0 * PI / 16.0);
+                let v = Vector3::new(heading.cos(), heading.sin(), 0.3) * 0.1;
+                let tool = top_grasp(0.2 * j as f64);
+                let r = across_motion_reference(&goal, &tool, &v, 0.025).unwrap();
+                assert!(
+                    (r.transpose() * r - Matrix3::identity()).norm() < 1e-12 && (r.determinant() - 1.0).abs() < 1e-12
+                );
+                assert!((r.column(2) - goal.column(2)).norm() < 1e-12);
+                let u = Vector3::new(heading.cos(), heading.sin(), 0.0);
+                assert!(r.column(1).dot(&u).abs() < 1e-12);
+                assert!(r.column(1).dot(&tool.column(1)) >= 0.0);
+                let (best, _) = nearest_equivalent(&goal, 4, &r);
+                let cos_best = best.column(1).dot(&u).abs();
+                assert!(cos_best <= (0.25 * PI).sin() + 1e-12, "yaw {yaw} heading {heading}: {cos_best}");
+                for k in 0..4 {
+                    let e = goal * Rotation3::from_axis_angle(&Vector3::z_axis(), 0.5 * PI * k as f64).matrix();
+                    assert!(cos_best <= e.column(1).dot(&u).abs() + 1e-12);
+                }
+            }
+        }
+        // Slower across the approach axis than the threshold (here: along it only): no direction.
+        let goal = top_grasp(0.0);
+        assert!(across_motion_reference(&goal, &goal, &Vector3::new(0.02, 0.0, -0.5), 0.025).is_none());
+        assert!(across_motion_reference(&goal, &goal, &Vector3::zeros(), 0.0).is_none());
     }
 }

@@ -20,7 +20,8 @@
 //!   object's velocity at that moment.
 //! - DESCENDING: goal = the grasp pose `g`; the tool moves at `sat(k_p e) + I`, the
 //!   proportional part capped at `pick_descent_speed_m_s`; along `z` the proportional servo
-//!   alone (the integral's component along `z` is zero). The grasp event fires within the
+//!   alone (the integral's component along `z` is zero), at `pick_descent_kp_per_s` (the tail
+//!   the hand hides the object over is short). The grasp event fires within the
 //!   grasp tolerances with the relative speed along `z` under
 //!   `pick_axial_velocity_tolerance_m_s`, centred along the closing axis (a fresh perception's
 //!   disagreement counting against it). A perception showing that the object changed its
@@ -511,7 +512,8 @@ impl Pick {
             }
             _ => {
                 let to_goal = base_T_goal.translation_m - tool_m;
-                capped(to_goal * cfg.alpha_kp_per_s, self.servo_cap_m_s(cfg) * speed_scale) + self.integral_m_s
+                let proportional = self.proportional_m_s(cfg, &approach_axis(base_T_grasp), &to_goal);
+                capped(proportional, self.servo_cap_m_s(cfg) * speed_scale) + self.integral_m_s
             }
         };
         Some(TrackGoal { base_T_goal, advance: GoalAdvance::Servo(advance), virtual_orientation: false })
@@ -529,6 +531,19 @@ impl Pick {
             PickPhase::Approaching { backing_off, .. } => backing_off,
             PickPhase::Retreating { .. } => z.dot(&to_pregrasp) < -cfg.pick_pregrasp_tolerance_m,
             _ => false,
+        }
+    }
+
+    /// The servo's proportional part for the error `e` (before its cap): `k_p e`, in the descent
+    /// along the approach axis `z` at `pick_descent_kp_per_s` instead (its exponential tail, the
+    /// last centimetres the hand hides the object, lasts `ln(e₀/e₁)/k` from `e₀` to `e₁`).
+    fn proportional_m_s(&self, cfg: &ControllerConfig, z: &Vector3<f64>, e: &Vector3<f64>) -> Vector3<f64> {
+        match self.phase {
+            PickPhase::Descending { .. } => {
+                let along = z * z.dot(e);
+                along * cfg.pick_descent_kp_per_s + (e - along) * cfg.alpha_kp_per_s
+            }
+            _ => e * cfg.alpha_kp_per_s,
         }
     }
 
@@ -582,7 +597,7 @@ impl Pick {
         if servo
             && input.unslowed
             && e.norm() < cfg.alpha_integral_zone_m
-            && (e * cfg.alpha_kp_per_s).norm() <= self.servo_cap_m_s(cfg) * input.speed_scale
+            && self.proportional_m_s(cfg, &z, &e).norm() <= self.servo_cap_m_s(cfg) * input.speed_scale
         {
             self.integral_m_s = capped(
                 self.integral_m_s + e * (cfg.alpha_ki_per_s2 * input.dt_s),

@@ -691,3 +691,61 @@ fn a_contact_force_in_the_descent_backs_it_off() {
         assert_eq!(matches!(p.state(), PickPhase::Approaching { backing_off: true, .. }), want, "{newtons} N");
     }
 }
+
+/// The tool's closing axis (its y) at the current joint state.
+fn closing_axis_of_tool(w: &PickWorld) -> Vector3<f64> {
+    reactive_grasp::kinematics::tool_pose(w.controller.model(), &w.q).rotation.column(1).into_owned()
+}
+
+/// A cube on the belt (grasp symmetry of order 4), reported as the grasp whose fingers close
+/// along the belt, the equivalent nearest the tool at the ready pose: with grasp_across_motion
+/// the hand turns before the descent so that at the grasp event its fingers close across the
+/// motion (the grasp's closing axis exactly across it, the tool's within the orientation
+/// tolerance), and lifts; without it, and for a cube at rest, they close along the reported
+/// grasp's axis, the one nearest the tool.
+#[test]
+fn a_moving_cube_is_grasped_with_the_fingers_closing_across_its_motion() {
+    let belt = Vector3::y();
+    for (across, speed_m_s) in [(true, BELT_M_S), (false, BELT_M_S), (true, 0.0)] {
+        let cfg = ControllerConfig { grasp_symmetry_order: 4, grasp_across_motion: across, ..Default::default() };
+        let mut w = PickWorld::new(cfg, speed_m_s);
+        let outs = run(&mut w, 15.0, |o| o.grasp_event);
+        assert!(outs.last().unwrap().grasp_event, "across {across}, {speed_m_s} m/s: no grasp event");
+        let along = closing_axis_of_tool(&w).dot(&belt).abs();
+        if across && speed_m_s > 0.0 {
+            assert!(along <= cfg.grasp_orientation_tolerance_rad.sin(), "closing axis · motion {along}");
+        } else {
+            assert!(along >= cfg.grasp_orientation_tolerance_rad.cos(), "closing axis · belt {along}");
+        }
+        let outs = run(&mut w, 20.0, |o| o.phase == Phase::Done);
+        assert_eq!(outs.last().unwrap().phase, Phase::Done, "across {across}, {speed_m_s} m/s");
+        assert!(w.held);
+    }
+}
+
+/// The descent's proportional part: along the approach axis `pick_descent_kp_per_s · e`, across
+/// it `alpha_kp_per_s · e`, plus the integral; far from the grasp pose its norm is capped at
+/// `pick_descent_speed_m_s`.
+#[test]
+fn the_descent_servoes_along_the_approach_axis_at_its_own_gain() {
+    for kp in [4.0, 10.0, 25.0] {
+        let cfg = ControllerConfig { pick_descent_kp_per_s: kp, ..Default::default() };
+        let (pick, later) = descending(&cfg, 0.003, 0.1);
+        assert!(matches!(pick.state(), PickPhase::Descending { .. }));
+        let z = Vector3::new(0.0, 0.0, -1.0);
+        let grasp = later.base_T_grasp.translation_m;
+        for (above_m, across_m) in [(0.003, 0.001), (0.001, 0.0), (0.0, 0.002), (0.04, 0.001)] {
+            let tool = grasp - z * above_m + Vector3::new(across_m, 0.0, 0.0);
+            let goal = pick.plan(&cfg, &later.base_T_grasp, &tool, 1.0, later.t_s).unwrap();
+            let GoalAdvance::Servo(advance) = goal.advance else { panic!("{:?}", goal.advance) };
+            let e = grasp - tool;
+            let along = z * z.dot(&e);
+            let mut proportional = along * kp + (e - along) * cfg.alpha_kp_per_s;
+            if proportional.norm() > cfg.pick_descent_speed_m_s {
+                proportional *= cfg.pick_descent_speed_m_s / proportional.norm();
+            }
+            let expected = proportional + pick.integral_m_s();
+            assert!((advance - expected).norm() < 1e-12, "kp {kp}, {above_m} m: {advance} vs {expected}");
+        }
+    }
+}

@@ -302,7 +302,7 @@ fn helpers_validate_their_input() {
 fn config_table_rows_address_their_fields_and_errors_name_them() {
     use reactive_grasp::config::ParamKind;
     let n = rg_config_param_count();
-    assert_eq!(n, 78);
+    assert_eq!(n, 81);
     let bytes = |c: &rg_config| unsafe {
         std::slice::from_raw_parts((c as *const rg_config).cast::<u8>(), size_of::<rg_config>()).to_vec()
     };
