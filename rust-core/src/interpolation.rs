@@ -73,6 +73,17 @@ impl Segment {
         self.k >= self.ticks
     }
 
+    /// Advances to the next sample and returns its value ([`Self::value_at`]). A finished
+    /// segment keeps `k` at `ticks` (it stays done and returns `v_end`).
+    #[inline(always)]
+    fn next_value(&mut self) -> f64 {
+        if self.k >= self.ticks {
+            return self.v_end;
+        }
+        self.k += 1;
+        self.value_at(self.k)
+    }
+
     #[inline]
     fn value_at(&self, k: u32) -> f64 {
         if k >= self.ticks {
@@ -336,45 +347,79 @@ impl<const N: usize> Interpolator<N> {
     /// rest ([`brake_step`]) and holds zero until the next setpoint.
     pub fn sample(&mut self, qd_rad_s: &mut [f64; N]) -> StreamState {
         self.ticks_since_setpoint = self.ticks_since_setpoint.saturating_add(1);
-        let stale = self.stop_requested || self.ticks_since_setpoint > self.stale_ticks;
+        // Fresh setpoints: no ramp-down to start and the state is known without a pass over
+        // the joints; stale: the joints' pass also tells whether the stream has stopped.
+        if !self.stop_requested && self.ticks_since_setpoint <= self.stale_ticks {
+            self.sample_joints::<false>(qd_rad_s);
+            StreamState::Tracking
+        } else if self.sample_joints::<true>(qd_rad_s) {
+            StreamState::Stopped
+        } else {
+            StreamState::RampingDown
+        }
+    }
+
+    /// One sample of every joint ([`Self::sample`]); with `STALE`, ramp-down transitions
+    /// start where a segment ended, and the result is whether every output is zero with its
+    /// segment done (the stream stopped; `false` without `STALE`).
+    #[inline(always)]
+    fn sample_joints<const STALE: bool>(&mut self, qd_rad_s: &mut [f64; N]) -> bool {
         let dt = self.config.sample_period_s;
+        let mut stopped = STALE;
         for i in 0..N {
-            if !self.braking[i] && stale && self.segments[i].done() && self.y_curr[i] != 0.0 {
-                // Chain ramp-down transitions back to back until the output is zero.
+            let mut braking = self.braking[i];
+            if STALE && !braking && self.segments[i].done() && self.y_curr[i] != 0.0 {
+                // Chain ramp-down transitions back to back until the output is zero (or brake,
+                // when no transition stays inside the limits).
                 self.start_segment(i, 0.0);
+                braking = self.braking[i];
             }
-            let mut y = if self.braking[i] {
-                self.brake(i)
+            // The sample and the position it drives to (the guard's and the estimate's).
+            let (y, q) = if braking {
+                let y = self.brake(i);
+                (y, self.q_est_rad[i] + y * dt)
             } else {
-                let seg = &mut self.segments[i];
-                seg.k = seg.k.saturating_add(1);
-                seg.value_at(seg.k)
+                let y = self.segments[i].next_value();
+                let q = self.q_est_rad[i] + y * dt;
+                if self.can_stop_in_range(i, y, q) {
+                    (y, q)
+                } else {
+                    braking = true;
+                    self.braking[i] = true;
+                    let y = self.brake(i);
+                    (y, self.q_est_rad[i] + y * dt)
+                }
             };
-            if !self.braking[i] && !self.can_stop_in_range(i, y) {
-                self.braking[i] = true;
-                y = self.brake(i);
-            }
-            if self.braking[i] && y == 0.0 {
+            if braking && y == 0.0 {
                 self.braking[i] = false;
                 self.segments[i] = Segment::hold(0.0);
             }
             self.y_prev[i] = self.y_curr[i];
             self.y_curr[i] = y;
-            self.q_est_rad[i] += y * dt;
+            self.q_est_rad[i] = q;
             qd_rad_s[i] = y;
+            if STALE {
+                stopped &= y == 0.0 && self.segments[i].done();
+            }
         }
-        self.state()
+        stopped
     }
 
-    /// Whether joint `i`, emitting `y` next, could still stop inside its (margined)
-    /// position range braking at the full margined limits.
-    fn can_stop_in_range(&self, i: usize, y: f64) -> bool {
+    /// Whether joint `i`, emitting `y` next (at position `q` after it), could still stop
+    /// inside its (margined) position range braking at the full margined limits.
+    #[inline(always)]
+    fn can_stop_in_range(&self, i: usize, y: f64, q: f64) -> bool {
+        let b = &self.budget;
+        // Far from both limits (the usual case): the band alone decides, inline.
+        q - b.q_min_rad[i] > self.guard_band_rad[i] && b.q_max_rad[i] - q > self.guard_band_rad[i]
+            || self.can_stop_near_limit(i, y, q)
+    }
+
+    /// [`Self::can_stop_in_range`] inside the guard band, at position `q` after the sample.
+    #[inline(never)]
+    fn can_stop_near_limit(&self, i: usize, y: f64, q: f64) -> bool {
         let dt = self.config.sample_period_s;
         let b = &self.budget;
-        let q = self.q_est_rad[i] + y * dt;
-        if q - b.q_min_rad[i] > self.guard_band_rad[i] && b.q_max_rad[i] - q > self.guard_band_rad[i] {
-            return true;
-        }
         let a = (y - self.y_curr[i]) / dt;
         let s = if y != 0.0 { y.signum() } else { a.signum() };
         // Two samples of travel cover the discrete brake's lag behind the continuous one.
