@@ -25,7 +25,7 @@ use crate::goal::{TrackGoal, Tracked};
 use crate::grasp_symmetry::choose_grasp_rotation;
 use crate::kinematics::{KinematicsData, forward_kinematics};
 use crate::law::{joint_limit_gradient, resolve_within_bounds};
-use crate::limits::{StepBudget, shape_setpoint};
+use crate::limits::{ShapeReport, StepBudget, shape_setpoint_within};
 use crate::model::{JointLimits, RobotModel};
 use crate::pick::{ExternalForce, GripperState, Pick, PickInput};
 use crate::regulation::ClearanceQuery;
@@ -135,15 +135,8 @@ pub fn begin_cycle<const N: usize>(
     Ok(dt)
 }
 
-/// [`shape_setpoint`] and the [`flags`] that report what it changed.
-pub fn shape_setpoint_flags<const N: usize>(
-    budget: &StepBudget<N>,
-    q_rad: &[f64; N],
-    qd_previous: &[f64; N],
-    qd_desired: &[f64; N],
-    qd_out: &mut [f64; N],
-) -> u32 {
-    let report = shape_setpoint(budget, q_rad, qd_previous, qd_desired, qd_out);
+/// The [`flags`] that report what [`shape_setpoint_within`] changed.
+pub fn shape_flags(report: &ShapeReport) -> u32 {
     let mut f = 0;
     if report.step_scale < 1.0 {
         f |= flags::STEP_LIMITED;
@@ -161,6 +154,10 @@ pub struct Controller<const N: usize> {
     config: ControllerConfig,
     budget: StepBudget<N>,
     kin: KinematicsData<N>,
+    /// This cycle's braking intervals of the measured joints over one setpoint period
+    /// ([`StepBudget::braking_intervals`]), lower and upper bounds.
+    braking_lo_rad_s: [f64; N],
+    braking_hi_rad_s: [f64; N],
     frames: Vec<(String, Transform)>,
     estimate: TargetEstimator,
     /// The target's acceleration (fed forward into the integrals).
@@ -195,6 +192,8 @@ impl<const N: usize> Controller<N> {
             model,
             config,
             kin: KinematicsData::new(),
+            braking_lo_rad_s: [0.0; N],
+            braking_hi_rad_s: [0.0; N],
             frames: vec![("base".to_string(), Transform::identity())],
             estimate: TargetEstimator::default(),
             acceleration: AccelerationEstimate::default(),
@@ -462,6 +461,9 @@ impl<const N: usize> Controller<N> {
         }
 
         forward_kinematics(&self.model, &input.q_rad, &mut self.kin);
+        // Once per cycle: the resolution and the shaping both brake within them.
+        (self.braking_lo_rad_s, self.braking_hi_rad_s) =
+            self.budget.braking_intervals(&input.q_rad, self.budget.setpoint_period_s);
         let mut o = PlannerOutput::<N> { base_T_tool: self.kin.base_T_tool, ..Default::default() };
         o.target_velocity_m_s = (*self.estimate.velocity_m_s()).into();
 
@@ -484,7 +486,9 @@ impl<const N: usize> Controller<N> {
         o.stop_reason = reason;
 
         let mut shaped = [0.0; N];
-        o.flags |= shape_setpoint_flags(&self.budget, &input.q_rad, &self.qd_previous, &qd_desired, &mut shaped);
+        let (lo, hi) = (&self.braking_lo_rad_s, &self.braking_hi_rad_s);
+        o.flags |=
+            shape_flags(&shape_setpoint_within(&self.budget, lo, hi, &self.qd_previous, &qd_desired, &mut shaped));
         o.qd_setpoint_rad_s = shaped;
         if let Err(e) = check_output_finite(&o) {
             // Not reachable with validated inputs; if it were, nothing of this cycle stays.
@@ -653,17 +657,12 @@ impl<const N: usize> Controller<N> {
             * cfg.nullspace_gain_per_s
             + posture * cfg.posture_gain_per_s)
             * (step.secondary_scale * self.speed_scale);
-        let mut lo = [0.0; N];
-        let mut hi = [0.0; N];
-        for i in 0..N {
-            (lo[i], hi[i]) = self.budget.braking_interval(i, input.q_rad[i], cfg.stream.setpoint_period_s);
-        }
         let res = resolve_within_bounds(
             &self.kin.jacobian,
             &step.twist,
             &secondary,
-            &lo,
-            &hi,
+            &self.braking_lo_rad_s,
+            &self.braking_hi_rad_s,
             cfg.manipulability_threshold,
             cfg.damping_max,
         );

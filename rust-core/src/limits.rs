@@ -102,6 +102,16 @@ impl<const N: usize> StepBudget<N> {
         let lo = if self.q_min_rad[i].is_finite() { -bound(q_rad - self.q_min_rad[i]) } else { f64::NEG_INFINITY };
         (lo.max(-self.qd_max_rad_s[i]), hi.min(self.qd_max_rad_s[i]))
     }
+
+    /// [`Self::braking_interval`] of every joint at `q_rad`: the lower bounds, then the upper.
+    pub fn braking_intervals(&self, q_rad: &[f64; N], travel_time_s: f64) -> ([f64; N], [f64; N]) {
+        let mut lo = [0.0; N];
+        let mut hi = [0.0; N];
+        for i in 0..N {
+            (lo[i], hi[i]) = self.braking_interval(i, q_rad[i], travel_time_s);
+        }
+        (lo, hi)
+    }
 }
 
 /// How the planner's wish was changed to fit the limits.
@@ -124,10 +134,25 @@ pub fn shape_setpoint<const N: usize>(
     qd_desired: &[f64; N],
     qd_out: &mut [f64; N],
 ) -> ShapeReport {
+    let (lo, hi) = budget.braking_intervals(q_rad, budget.setpoint_period_s);
+    shape_setpoint_within(budget, &lo, &hi, qd_previous, qd_desired, qd_out)
+}
+
+/// [`shape_setpoint`] with the braking intervals at `q_rad` over one setpoint period given
+/// ([`StepBudget::braking_intervals`], `braking_lo`/`braking_hi`): a planner that computed
+/// them for its own resolution does not compute them again.
+pub fn shape_setpoint_within<const N: usize>(
+    budget: &StepBudget<N>,
+    braking_lo: &[f64; N],
+    braking_hi: &[f64; N],
+    qd_previous: &[f64; N],
+    qd_desired: &[f64; N],
+    qd_out: &mut [f64; N],
+) -> ShapeReport {
     let mut scale: f64 = 1.0;
     let mut intervals = [(0.0, 0.0); N];
     for i in 0..N {
-        let (blo, bhi) = budget.braking_interval(i, q_rad[i], budget.setpoint_period_s);
+        let (blo, bhi) = (braking_lo[i], braking_hi[i]);
         let lo = blo.max(qd_previous[i] - budget.step_rad_s[i]);
         let hi = bhi.min(qd_previous[i] + budget.step_rad_s[i]);
         intervals[i] = (lo, hi);
