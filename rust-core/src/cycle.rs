@@ -243,6 +243,21 @@ impl<const N: usize> Default for PlannerOutput<N> {
 pub fn check_output_finite<const N: usize>(o: &PlannerOutput<N>) -> Result<(), Error> {
     const WHAT: &str = "planner output";
     let none_or_finite = |v: f64| v.is_finite() || v == f64::INFINITY;
+    // Every cycle: one branch-free pass over all of them; the search below, for the error's
+    // index, only when something is not finite.
+    let all_finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+    let scalars = [o.alpha_m_s, o.velocity_scale, o.orientation_error_rad, o.manipulability, o.damping];
+    let nones = [o.distance_to_target_m, o.distance_to_blocked_m, o.min_clearance_m];
+    if all_finite(&o.qd_setpoint_rad_s)
+        & all_finite(&scalars)
+        & all_finite(&o.blocked_waypoint_m)
+        & all_finite(&o.target_velocity_m_s)
+        & all_finite(o.base_T_tool.translation_m.as_slice())
+        & all_finite(o.base_T_tool.rotation.as_slice())
+        & nones.iter().fold(true, |ok, v| ok & none_or_finite(*v))
+    {
+        return Ok(());
+    }
     check_finite(WHAT, &o.qd_setpoint_rad_s)?;
     check_finite(WHAT, &[o.alpha_m_s, o.velocity_scale, o.orientation_error_rad, o.manipulability, o.damping])?;
     check_finite(WHAT, &o.blocked_waypoint_m)?;
@@ -253,5 +268,58 @@ pub fn check_output_finite<const N: usize>(o: &PlannerOutput<N>) -> Result<(), E
     {
         Some(index) => Err(Error::NonFinite { what: WHAT, index }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every number of the output, one at a time made NaN, +∞ or −∞, is refused (with its
+    /// index in its group), except the `+∞` that the three distances use for "none".
+    #[test]
+    fn output_check_refuses_every_non_finite_number() {
+        let base = PlannerOutput::<7>::default();
+        assert_eq!(check_output_finite(&base), Ok(()));
+        type Field = fn(&mut PlannerOutput<7>) -> &mut f64;
+        let mut fields: Vec<(Field, usize, bool)> = Vec::new();
+        for i in 0..7 {
+            let g: [Field; 7] = [
+                |o| &mut o.qd_setpoint_rad_s[0],
+                |o| &mut o.qd_setpoint_rad_s[1],
+                |o| &mut o.qd_setpoint_rad_s[2],
+                |o| &mut o.qd_setpoint_rad_s[3],
+                |o| &mut o.qd_setpoint_rad_s[4],
+                |o| &mut o.qd_setpoint_rad_s[5],
+                |o| &mut o.qd_setpoint_rad_s[6],
+            ];
+            fields.push((g[i], i, false));
+        }
+        fields.push((|o| &mut o.alpha_m_s, 0, false));
+        fields.push((|o| &mut o.velocity_scale, 1, false));
+        fields.push((|o| &mut o.orientation_error_rad, 2, false));
+        fields.push((|o| &mut o.manipulability, 3, false));
+        fields.push((|o| &mut o.damping, 4, false));
+        fields.push((|o| &mut o.blocked_waypoint_m[0], 0, false));
+        fields.push((|o| &mut o.blocked_waypoint_m[2], 2, false));
+        fields.push((|o| &mut o.target_velocity_m_s[1], 1, false));
+        fields.push((|o| &mut o.base_T_tool.translation_m[2], 2, false));
+        fields.push((|o| &mut o.base_T_tool.rotation[(0, 0)], 0, false));
+        fields.push((|o| &mut o.base_T_tool.rotation[(2, 2)], 8, false));
+        fields.push((|o| &mut o.distance_to_target_m, 0, true));
+        fields.push((|o| &mut o.distance_to_blocked_m, 1, true));
+        fields.push((|o| &mut o.min_clearance_m, 2, true));
+        for (field, index, none_allowed) in fields {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut o = base;
+                *field(&mut o) = bad;
+                let expected = if none_allowed && bad == f64::INFINITY {
+                    Ok(())
+                } else {
+                    Err(Error::NonFinite { what: "planner output", index })
+                };
+                assert_eq!(check_output_finite(&o), expected, "value {bad}, index {index}");
+            }
+        }
     }
 }
