@@ -118,14 +118,34 @@ impl<const N: usize> JointLimits<N> {
     /// range widened by [`Q_RANGE_TOLERANCE`] (within ±[`MAX_UNLIMITED_Q_RAD`] for a joint
     /// without limits).
     pub fn check_positions(&self, what: &'static str, q: &[f64; N]) -> Result<(), Error> {
+        // Every cycle: one branch-free pass (inside the finite accepted range implies finite);
+        // the checks in their order, for the error, only when it fails.
+        let mut inside = true;
+        for i in 0..N {
+            let (lo, hi) = self.accepted_position_range(i);
+            inside &= (lo..=hi).contains(&q[i]);
+        }
+        if inside { Ok(()) } else { self.position_error(what, q) }
+    }
+
+    /// Joint `i`'s accepted positions (see [`Self::check_positions`]).
+    #[inline(always)]
+    fn accepted_position_range(&self, i: usize) -> (f64, f64) {
+        if self.q_min_rad[i].is_finite() && self.q_max_rad[i].is_finite() {
+            (self.q_min_rad[i] - Q_RANGE_TOLERANCE, self.q_max_rad[i] + Q_RANGE_TOLERANCE)
+        } else {
+            (-MAX_UNLIMITED_Q_RAD, MAX_UNLIMITED_Q_RAD)
+        }
+    }
+
+    /// The error [`Self::check_positions`] reports for `q`: the first non-finite value, else
+    /// the first joint outside its accepted range (`Ok` if there is none).
+    #[cold]
+    fn position_error(&self, what: &'static str, q: &[f64; N]) -> Result<(), Error> {
         check_finite(what, q)?;
         for i in 0..N {
             let limited = self.q_min_rad[i].is_finite() && self.q_max_rad[i].is_finite();
-            let (lo, hi) = if limited {
-                (self.q_min_rad[i] - Q_RANGE_TOLERANCE, self.q_max_rad[i] + Q_RANGE_TOLERANCE)
-            } else {
-                (-MAX_UNLIMITED_Q_RAD, MAX_UNLIMITED_Q_RAD)
-            };
+            let (lo, hi) = self.accepted_position_range(i);
             if !(lo..=hi).contains(&q[i]) {
                 // The joint's own limits in the message (the tolerance said in words): the
                 // widened ends would print as rounding noise (2.8973 + 0.1 = 2.9973000000000001).
