@@ -91,14 +91,10 @@ impl TraceFit {
                 accumulate_powers::<K>(&mut moments[axis], p[axis] - mean[axis]);
             }
         }
-        let mut best = (f64::INFINITY, 0usize);
-        for (axis, mo) in moments.iter().enumerate() {
-            let cond = condition_of_hankel::<K>(mo);
-            if cond < best.0 {
-                best = (cond, axis);
-            }
+        for mo in &mut moments {
+            mo[0] = n as f64;
         }
-        let (condition_number, axis) = best;
+        let (condition_number, axis) = best_axis::<K>(&moments);
         if !condition_number.is_finite() {
             return None;
         }
@@ -116,8 +112,10 @@ impl TraceFit {
         let mut atb = [[0.0; M]; 2];
         for p in points {
             let u = (p[axis] - center) / scale;
-            let mut pw = 1.0;
-            for j in 0..2 * K - 1 {
+            atb[0][0] += p[b];
+            atb[1][0] += p[c];
+            let mut pw = u;
+            for j in 1..2 * K - 1 {
                 moments[j] += pw;
                 if j < K {
                     atb[0][j] += pw * p[b];
@@ -126,6 +124,8 @@ impl TraceFit {
                 pw *= u;
             }
         }
+        // Σ u⁰: the count, exactly (as adding n ones gives).
+        moments[0] = n as f64;
         let gamma = solve_normal_equations::<K>(&moments, &atb)?;
         Some(TraceFit { axis, degree: d, condition_number, center, scale, gamma, forward })
     }
@@ -175,6 +175,45 @@ impl TraceFit {
     }
 }
 
+/// The axis of the lowest criterion ([`condition_of_hankel`]) and its value, the first axis
+/// on a tie (`(∞, 0)` when none is finite). The most promising axis (lowest
+/// [`condition_lower_bound`]) is evaluated first, and an axis whose bound already loses to
+/// the best so far is not evaluated: the result is the plain scan's, to the bit.
+#[inline(always)]
+fn best_axis<const K: usize>(moments: &[[f64; 2 * MAX_DEGREE + 1]; 3]) -> (f64, usize) {
+    let bound: [f64; 3] = core::array::from_fn(|a| condition_lower_bound::<K>(&moments[a]));
+    let mut order = [0, 1, 2];
+    // Three elements: a fixed sorting network (NaN bounds compare false and stay put).
+    for (i, j) in [(0, 1), (1, 2), (0, 1)] {
+        if bound[order[j]] < bound[order[i]] {
+            order.swap(i, j);
+        }
+    }
+    let mut best = (f64::INFINITY, 0usize);
+    for axis in order {
+        // The criterion is at least its bound: this axis cannot be the first lowest.
+        if bound[axis] > best.0 || (bound[axis] == best.0 && axis > best.1) {
+            continue;
+        }
+        let cond = condition_of_hankel::<K>(&moments[axis]);
+        if cond < best.0 || (cond == best.0 && axis < best.1) {
+            best = (cond, axis);
+        }
+    }
+    best
+}
+
+/// A lower bound of [`condition_of_hankel`] as computed (not only in exact arithmetic):
+/// `n · (1/√A_dd)²` with `A_00 = n` and `A_dd = Σ u^(2d)` (`d = K − 1`). The computed 1-norm of
+/// `A` is at least `A_00`, the last pivot of the factor at most `√A_dd`, so the last diagonal
+/// entry of the computed `A⁻¹`, and with it its 1-norm, at least `(1/√A_dd)²`: each step
+/// rounds monotonically and every term added is non-negative.
+#[inline(always)]
+fn condition_lower_bound<const K: usize>(moments: &[f64; 2 * MAX_DEGREE + 1]) -> f64 {
+    let q = 1.0 / moments[2 * K - 2].sqrt();
+    moments[0] * (q * q)
+}
+
 fn dependents(axis: usize) -> (usize, usize) {
     match axis {
         0 => (1, 2),
@@ -222,11 +261,12 @@ fn solve_normal_equations<const K: usize>(
     Some(gamma)
 }
 
-/// Adds `u^0, …, u^(2K−2)` to the power sums (the entries of the `K × K` Hankel matrix).
+/// Adds `u^1, …, u^(2K−2)` to the power sums (the entries of the `K × K` Hankel matrix);
+/// the caller sets `Σ u⁰`, the count.
 #[inline(always)]
 fn accumulate_powers<const K: usize>(moments: &mut [f64; 2 * MAX_DEGREE + 1], u: f64) {
-    let mut pw = 1.0;
-    for mo in moments.iter_mut().take(2 * K - 1) {
+    let mut pw = u;
+    for mo in moments.iter_mut().take(2 * K - 1).skip(1) {
         *mo += pw;
         pw *= u;
     }
@@ -305,6 +345,7 @@ mod tests {
             let mut moments = [0.0; 2 * MAX_DEGREE + 1];
             for u in values {
                 accumulate_powers::<K>(&mut moments, u);
+                moments[0] += 1.0;
             }
             condition_of_hankel::<K>(&moments)
         }
@@ -393,6 +434,63 @@ mod tests {
                 assert!(k1 >= k2 / m * (1.0 - 1e-6) && k1 <= k2 * m * (1.0 + 1e-6), "d={d}: κ1={k1} κ2²={k2}");
             }
         }
+    }
+
+    /// The plain scan of the criterion over the three axes (the first lowest).
+    fn scan<const K: usize>(moments: &[[f64; 2 * MAX_DEGREE + 1]; 3]) -> (f64, usize) {
+        let mut best = (f64::INFINITY, 0usize);
+        for (axis, mo) in moments.iter().enumerate() {
+            let cond = condition_of_hankel::<K>(mo);
+            if cond < best.0 {
+                best = (cond, axis);
+            }
+        }
+        best
+    }
+
+    /// The bound never exceeds the computed criterion, and the pruned choice equals the
+    /// plain scan bit for bit: windows of every spread and direction, ties included.
+    #[test]
+    fn pruned_axis_choice_is_the_plain_scan() {
+        fn check<const K: usize>(rnd: &mut impl FnMut() -> f64) {
+            for case in 0..400 {
+                let n = 2 + (rnd() * 31.0) as usize;
+                // Spreads from 1e-7 to 1 per axis, some axes exactly equal (ties), some constant.
+                let spread: [f64; 3] = core::array::from_fn(|_| 10f64.powf(-7.0 * rnd()));
+                let mut us = [[0.0; MAX_WINDOW]; 3];
+                for (a, u) in us.iter_mut().enumerate() {
+                    for v in u.iter_mut().take(n) {
+                        *v = spread[a] * (rnd() - 0.5);
+                    }
+                }
+                match case % 4 {
+                    1 => us[2] = us[0],
+                    2 => us[1] = [0.0; MAX_WINDOW],
+                    _ => {}
+                }
+                let mut moments = [[0.0; 2 * MAX_DEGREE + 1]; 3];
+                for (mo, u) in moments.iter_mut().zip(&us) {
+                    for &v in u.iter().take(n) {
+                        accumulate_powers::<K>(mo, v);
+                    }
+                    mo[0] = n as f64;
+                    let cond = condition_of_hankel::<K>(mo);
+                    let bound = condition_lower_bound::<K>(mo);
+                    assert!(bound <= cond || cond.is_nan(), "K={K}: bound {bound} > criterion {cond}");
+                }
+                let (a, b) = (best_axis::<K>(&moments), scan::<K>(&moments));
+                assert_eq!((a.0.to_bits(), a.1), (b.0.to_bits(), b.1), "K={K} case {case}");
+            }
+        }
+        let mut seed = 777u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        check::<2>(&mut rnd);
+        check::<3>(&mut rnd);
+        check::<4>(&mut rnd);
+        check::<5>(&mut rnd);
     }
 
     #[test]
