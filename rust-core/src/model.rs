@@ -262,6 +262,9 @@ pub struct RobotModel<const N: usize> {
     /// `last_T_flange · flange_T_tool`, kept with them so that kinematics does not compose it
     /// each call.
     pub(crate) last_T_tool: Transform,
+    /// [`Self::reach_bound_m`], kept with the chain and the tool it is computed from (the
+    /// planner reads it every cycle).
+    reach_bound_m: f64,
     /// Limits of the actuated joints.
     pub limits: JointLimits<N>,
 }
@@ -367,13 +370,16 @@ impl<const N: usize> RobotModel<N> {
         }
         let last_T_flange =
             Transform::new(prev_turn.transpose() * pending.rotation, prev_turn.transpose() * pending.translation_m);
-        Ok(Self {
+        let mut model = Self {
             joints: chain,
             last_T_flange,
             flange_T_tool: Transform::identity(),
             last_T_tool: last_T_flange,
+            reach_bound_m: 0.0,
             limits,
-        })
+        };
+        model.reach_bound_m = model.compute_reach_bound_m();
+        Ok(model)
     }
 
     /// Replaces the flange → tool offset (e.g. a different gripper or grasp depth). Its
@@ -382,6 +388,7 @@ impl<const N: usize> RobotModel<N> {
     pub fn with_tool(mut self, flange_T_tool: Transform) -> Self {
         self.flange_T_tool = flange_T_tool;
         self.last_T_tool = self.last_T_flange.compose(&flange_T_tool);
+        self.reach_bound_m = self.compute_reach_bound_m();
         self
     }
 
@@ -393,6 +400,11 @@ impl<const N: usize> RobotModel<N> {
     /// Largest distance the tool can be from the first joint's origin: an upper bound
     /// on reach used to report unreachable targets.
     pub fn reach_bound_m(&self) -> f64 {
+        self.reach_bound_m
+    }
+
+    /// [`Self::reach_bound_m`] from the chain and the tool.
+    fn compute_reach_bound_m(&self) -> f64 {
         let mut total = 0.0;
         for j in self.joints.iter().skip(1) {
             total += j.origin.translation_m.norm();
@@ -475,4 +487,34 @@ pub fn panda() -> RobotModel<7> {
 /// Built-in Panda with the tool at the flange (`panda_link8`).
 pub fn panda_flange() -> RobotModel<7> {
     RobotModel::from_joints(&panda_joints()[..8]).expect("built-in Panda description is valid")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::{KinematicsData, forward_kinematics};
+
+    /// The kept bound follows the tool, and bounds the tool's distance from the first joint's
+    /// origin over the joint range.
+    #[test]
+    fn reach_bound_follows_the_tool_and_bounds_the_reach() {
+        let bare = panda();
+        let tool = Transform::new(nalgebra::Matrix3::identity(), Vector3::new(0.0, 0.0, 0.3));
+        let tooled = panda().with_tool(tool);
+        assert_eq!(bare.reach_bound_m(), bare.compute_reach_bound_m());
+        assert_eq!(tooled.reach_bound_m(), tooled.compute_reach_bound_m());
+        assert!(tooled.reach_bound_m() > bare.reach_bound_m() + 0.29);
+        let mut kin = KinematicsData::new();
+        let mut seed = 99u64;
+        for _ in 0..200 {
+            let q: [f64; 7] = core::array::from_fn(|i| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                tooled.limits.q_min_rad[i] + u * (tooled.limits.q_max_rad[i] - tooled.limits.q_min_rad[i])
+            });
+            forward_kinematics(&tooled, &q, &mut kin);
+            let r = (kin.base_T_tool.translation_m - tooled.first_joint_origin_m()).norm();
+            assert!(r <= tooled.reach_bound_m(), "reach {r} beyond the bound {}", tooled.reach_bound_m());
+        }
+    }
 }
