@@ -171,7 +171,7 @@ impl LinePath {
     /// EE⁻ from oldest to newest (bounded history).
     pub fn minus(&self) -> impl Iterator<Item = &Vector3<f64>> + '_ {
         let cap = self.minus.len();
-        (0..self.minus_len).map(move |k| &self.minus[(self.minus_head + cap - self.minus_len + k) % cap])
+        (0..self.minus_len).map(move |k| &self.minus[wrap(self.minus_head + cap - self.minus_len + k, cap)])
     }
 
     /// Number of points of EE⁻ held.
@@ -191,7 +191,7 @@ impl LinePath {
         let cap = self.minus.len();
         let mut n = 0;
         for k in 0..behind {
-            out[n] = self.minus[(self.minus_head + cap - behind + k) % cap];
+            out[n] = self.minus[wrap(self.minus_head + cap - behind + k, cap)];
             n += 1;
         }
         for i in 0..self.plus_len.min(half + 1) {
@@ -204,14 +204,22 @@ impl LinePath {
     fn push_minus(&mut self, w: Vector3<f64>) {
         let cap = self.minus.len();
         // Skip duplicates (a restart at the current waypoint).
-        if self.minus_len > 0 && (self.minus[(self.minus_head + cap - 1) % cap] - w).norm() < 1e-12 {
+        if self.minus_len > 0 && (self.minus[wrap(self.minus_head + cap - 1, cap)] - w).norm() < 1e-12 {
             return;
         }
         self.minus[self.minus_head] = w;
-        self.minus_head = (self.minus_head + 1) % cap;
+        self.minus_head = wrap(self.minus_head + 1, cap);
         self.minus_len = (self.minus_len + 1).min(cap);
         self.minus_since_restart += 1;
     }
+}
+
+/// `i % cap` for `i < 2 cap` (every index into the EE⁻ ring is the head plus less than one
+/// turn): a comparison instead of an integer division.
+#[inline(always)]
+fn wrap(i: usize, cap: usize) -> usize {
+    debug_assert!(i < 2 * cap);
+    if i >= cap { i - cap } else { i }
 }
 
 /// A waypoint index as a float (exact: indices are far below 2⁵³; the signed conversion is
