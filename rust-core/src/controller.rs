@@ -24,7 +24,7 @@ use crate::estimate::{EstimatorParams, TargetEstimate, TargetEstimator, check_ta
 use crate::goal::{TrackGoal, Tracked};
 use crate::grasp_symmetry::choose_grasp_rotation;
 use crate::kinematics::{KinematicsData, forward_kinematics};
-use crate::law::{joint_limit_gradient, resolve_within_bounds};
+use crate::law::{JointLimitZones, resolve_within_bounds};
 use crate::limits::{ShapeReport, StepBudget, shape_setpoint_within};
 use crate::model::{JointLimits, RobotModel};
 use crate::pick::{ExternalForce, GripperState, Pick, PickInput};
@@ -153,6 +153,8 @@ pub struct Controller<const N: usize> {
     model: RobotModel<N>,
     config: ControllerConfig,
     budget: StepBudget<N>,
+    /// The joint-limit task's constants of `model.limits`.
+    limit_zones: JointLimitZones<N>,
     kin: KinematicsData<N>,
     /// This cycle's braking intervals of the measured joints over one setpoint period
     /// ([`StepBudget::braking_intervals`]), lower and upper bounds.
@@ -189,6 +191,7 @@ impl<const N: usize> Controller<N> {
         }
         Ok(Self {
             budget: config.stream.budget(&model.limits),
+            limit_zones: JointLimitZones::new(&model.limits),
             model,
             config,
             kin: KinematicsData::new(),
@@ -653,8 +656,7 @@ impl<const N: usize> Controller<N> {
         let cfg = &self.config;
         let rest = self.rest_posture_rad.unwrap_or(input.q_rad);
         let posture = SVector::<f64, N>::from(rest) - SVector::<f64, N>::from(input.q_rad);
-        let secondary: SVector<f64, N> = (joint_limit_gradient(&input.q_rad, &self.model.limits)
-            * cfg.nullspace_gain_per_s
+        let secondary: SVector<f64, N> = (self.limit_zones.gradient(&input.q_rad) * cfg.nullspace_gain_per_s
             + posture * cfg.posture_gain_per_s)
             * (step.secondary_scale * self.speed_scale);
         let res = resolve_within_bounds(

@@ -168,17 +168,49 @@ pub const JOINT_LIMIT_ZONE: f64 = 0.15;
 /// the outer [`JOINT_LIMIT_ZONE`] of its range. Zero in the middle of the range, so the
 /// redundancy is left alone (and effort low) until a joint nears a limit.
 pub fn joint_limit_gradient<const N: usize>(q_rad: &[f64; N], limits: &JointLimits<N>) -> SVector<f64, N> {
-    let mut g = SVector::<f64, N>::zeros();
-    for i in 0..N {
-        let (lo, hi) = (limits.q_min_rad[i], limits.q_max_rad[i]);
-        if lo.is_finite() && hi.is_finite() {
-            let zone = JOINT_LIMIT_ZONE * (hi - lo);
-            let below = (lo + zone - q_rad[i]).max(0.0);
-            let above = (q_rad[i] - (hi - zone)).max(0.0);
-            g[i] = (below - above) / zone;
+    JointLimitZones::new(limits).gradient(q_rad)
+}
+
+/// The constants of [`joint_limit_gradient`] for one set of limits (a planner computes them
+/// once, not every cycle): each limited joint's zone and the zone's inner edges.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimitZones<const N: usize> {
+    limited: [bool; N],
+    zone: [f64; N],
+    /// `q_min + zone` and `q_max − zone`.
+    inner_lo: [f64; N],
+    inner_hi: [f64; N],
+}
+
+impl<const N: usize> JointLimitZones<N> {
+    /// The zones of `limits` (a joint without both limits finite has none).
+    pub fn new(limits: &JointLimits<N>) -> Self {
+        let mut z = Self { limited: [false; N], zone: [0.0; N], inner_lo: [0.0; N], inner_hi: [0.0; N] };
+        for i in 0..N {
+            let (lo, hi) = (limits.q_min_rad[i], limits.q_max_rad[i]);
+            if lo.is_finite() && hi.is_finite() {
+                let zone = JOINT_LIMIT_ZONE * (hi - lo);
+                z.limited[i] = true;
+                z.zone[i] = zone;
+                z.inner_lo[i] = lo + zone;
+                z.inner_hi[i] = hi - zone;
+            }
         }
+        z
     }
-    g
+
+    /// [`joint_limit_gradient`] at `q_rad`.
+    pub fn gradient(&self, q_rad: &[f64; N]) -> SVector<f64, N> {
+        let mut g = SVector::<f64, N>::zeros();
+        for i in 0..N {
+            if self.limited[i] {
+                let below = (self.inner_lo[i] - q_rad[i]).max(0.0);
+                let above = (q_rad[i] - self.inner_hi[i]).max(0.0);
+                g[i] = (below - above) / self.zone[i];
+            }
+        }
+        g
+    }
 }
 
 /// `q̇ = J⁺ twist + (I − J⁺ J) q̇₀`.
