@@ -634,7 +634,7 @@ typedef struct rg_config {
     // [m/s], default 0.025, range (0, inf).
     double grasp_across_motion_speed_m_s;
     // Pick: the descent's proportional gain along the approach axis (across it alpha_kp_per_s), its speed capped at pick_descent_speed_m_s: the exponential tail from e₀ to e₁ lasts ln(e₀/e₁)/gain, and the hand hides the object over it (the object dead-reckoned on its estimated velocity, a change of its motion unseen); the grasp event's axial speed tolerance is met at pick_axial_velocity_tolerance_m_s / gain from the grasp pose.
-    // [1/s], default 10, range (0, inf).
+    // [1/s], default 4, range (0, inf).
     double pick_descent_kp_per_s;
 } rg_config;
 

@@ -497,7 +497,7 @@ config_table! {
         /// The object's speed across the approach axis from which it has a direction of motion for grasp_across_motion (above the velocity estimate's noise at rest, about 1.4 × 9 mm/s at 30 Hz and 1 mm noise, below a slow belt's 2 m/min).
         grasp_across_motion_speed_m_s: f64 = 0.025, "m/s", (gt 0.0, lt INF);
         /// Pick: the descent's proportional gain along the approach axis (across it alpha_kp_per_s), its speed capped at pick_descent_speed_m_s: the exponential tail from e₀ to e₁ lasts ln(e₀/e₁)/gain, and the hand hides the object over it (the object dead-reckoned on its estimated velocity, a change of its motion unseen); the grasp event's axial speed tolerance is met at pick_axial_velocity_tolerance_m_s / gain from the grasp pose.
-        pick_descent_kp_per_s: f64 = 10.0, "1/s", (gt 0.0, lt INF);
+        pick_descent_kp_per_s: f64 = 4.0, "1/s", (gt 0.0, lt INF);
     }
 }
 
